@@ -1,0 +1,43 @@
+# dustdem -- DEM of dust-aggregate collisions (Wada et al. 2007 contact model).
+cmake_minimum_required(VERSION 3.18)
+project(dustdem VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Release: -O3 (the default -O3 of CMake is kept); no -ffast-math, no -march:
+# results must be bitwise reproducible across machines of one architecture.
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
+
+option(DUST_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(DUST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DUST_LONG_TESTS "Register tests labelled 'long' as well" ON)
+
+add_compile_options(-Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes
+                    -Wvla -Wformat=2 -ffp-contract=off)
+if(DUST_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(DUST_SANITIZE)
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(cJSON REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(proto)
+add_subdirectory(daemon)
+add_subdirectory(bench)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,19 @@
+# libdustcore: the engine.  Depends on libc, libm and OpenMP only.
+add_library(dustcore STATIC
+  errors.c
+  material.c
+  system.c
+  effects/registry.c
+  nlist.c
+  sim.c
+  sim_kernels.c
+  rng.c
+  aggregate_cpe.c
+  collision.c
+  scene.c
+  analysis.c
+  outcome.c
+  job.c
+)
+target_include_directories(dustcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dustcore PUBLIC OpenMP::OpenMP_C m)

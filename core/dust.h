@@ -1,0 +1,448 @@
+/*
+ * dust.h -- public API of libdustcore, the dust-aggregate DEM engine.
+ *
+ * The engine integrates translation and rotation of adhesive elastic spheres
+ * ("monomers") that interact only through contacts, with the contact model of
+ * Wada et al. (2007, ApJ 661, 320): JKR normal force with create/break
+ * hysteresis, optional normal damping, and sliding, rolling and twisting
+ * springs that turn inelastic past critical displacements.  The full model is
+ * specified in shared/design/physics.md; section numbers (§n) below refer to
+ * it.
+ *
+ * Units: SI at every interface of this header (m, kg, s, N, J, rad).  The only
+ * exception is the time step, given as h = dt / t_c (physics.md §10), because
+ * that is how the literature states it; the resolved dt in seconds is reported.
+ *
+ * Layers, from low to high:
+ *   dust_material / dust_effects  -- what a scene is made of and which effects run
+ *   dust_system + dust_sim        -- particles, contacts, the time step
+ *   dust_scene + dust_job         -- a whole run: set-up, stopping rule, result
+ *
+ * Conventions: every fallible function returns a dust_status and, where a
+ * human needs detail, writes a NUL-terminated message into a caller buffer
+ * (err, errlen; may be NULL/0).  The library never prints and never exits.
+ * Objects are created with *_new and destroyed with *_destroy(&p), which sets
+ * p to NULL.
+ *
+ * Determinism: for the same inputs and thread count every result is bitwise
+ * reproducible, and the engine is written so that results are also bitwise
+ * identical for any thread count (fixed-order gathers and block reductions,
+ * see sim.c).
+ */
+#ifndef DUST_H
+#define DUST_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define DUST_VERSION "0.1.0"
+
+/* ------------------------------------------------------------------ errors */
+
+typedef enum dust_status {
+    DUST_OK = 0,
+    DUST_EINVAL,      /* an input field is out of range or inconsistent */
+    DUST_ENOMEM,      /* allocation failed */
+    DUST_ENONFINITE,  /* a non-finite value appeared in the state */
+    DUST_ECOINCIDENT, /* two particle centres (nearly) coincide */
+    DUST_ESTABILITY,  /* time step beyond the stability limit */
+    DUST_EOVERLAP,    /* initial configuration overlaps too much */
+    DUST_EINTERNAL    /* an internal invariant failed (a bug) */
+} dust_status;
+
+/* A static, human-readable name for a status code. */
+const char *dust_strerror(dust_status st);
+
+/* ---------------------------------------------------------------- material */
+
+/* One kind of monomer: its radius and material constants (physics.md §2). */
+typedef struct dust_material {
+    double radius;                        /* m */
+    double density;                       /* kg m^-3 */
+    double youngs_modulus;                /* Pa */
+    double poisson_ratio;                 /* 1 */
+    double surface_energy;                /* J m^-2 (gamma) */
+    double critical_rolling_displacement; /* m (xi_crit) */
+} dust_material;
+
+/* The ice monomer of physics.md §2: r1 = 0.1 um, rho = 1000, E = 7 GPa,
+ * nu = 0.25, gamma = 0.1 J/m^2, xi_crit = 0.8 nm. */
+dust_material dust_material_ice(void);
+
+/* Checks every field; names the bad one in err (prefix: field path). */
+dust_status dust_material_check(const dust_material *m, const char *path, char *err, size_t errlen);
+
+/* Derived constants of one species pair (physics.md §2).  Mixing rules for
+ * unlike materials: E*, G*, G_tw and s_crit as in §2; gamma_ij =
+ * sqrt(gamma_i gamma_j) (Berthelot; a project decision, physics.md is silent);
+ * xi_crit,ij = (xi_i + xi_j)/2 (project decision). */
+typedef struct dust_pair_constants {
+    double ri, rj;        /* radii, m */
+    double mi, mj;        /* masses, kg */
+    double R, mu;         /* reduced radius (m) and mass (kg) */
+    double estar, gstar, gtw; /* Pa */
+    double gamma;         /* J m^-2 */
+    double a0, delta0, deltac; /* m */
+    double fc;            /* pull-off force 3 pi gamma R, N */
+    double kn, ks, kr, kt; /* N/m, N/m, N/m, N m/rad */
+    double s_crit, xi_crit, phit_crit; /* m, m, rad */
+    double nu_i, nu_j;    /* Poisson ratios */
+    double un_break;      /* U_N(-delta_c), J */
+} dust_pair_constants;
+
+void dust_pair_constants_compute(const dust_material *a, const dust_material *b, dust_pair_constants *pc);
+
+/* t_c = sqrt(m delta_c / F_c) for two equal spheres of material m (§10), s. */
+double dust_time_unit(const dust_material *m);
+
+/* ----------------------------------------------------------------- effects */
+
+/* Effect kinds.  Each kind has a registry of named effects (effects/registry.c)
+ * with a "none" entry; a scene chooses one per kind.  An effect that is off is
+ * not computed and gets no storage. */
+typedef enum dust_effect_kind {
+    DUST_KIND_NORMAL = 0,
+    DUST_KIND_DAMPING,
+    DUST_KIND_SLIDING,
+    DUST_KIND_ROLLING,
+    DUST_KIND_TWISTING,
+    DUST_KIND_COUNT
+} dust_effect_kind;
+
+#define DUST_EFFECT_NAME_MAX 24
+
+typedef struct dust_effects {
+    char name[DUST_KIND_COUNT][DUST_EFFECT_NAME_MAX]; /* e.g. "jkr","none","wada","wada","wada" */
+    double damping_ratio;  /* zeta, for damping "viscous"; 1 */
+    double t_vis;          /* T_vis, for damping "viscoelastic"; s */
+} dust_effects;
+
+/* The full Wada model, no damping. */
+dust_effects dust_effects_default(void);
+
+/* Name of a kind ("normal", "damping", ...). */
+const char *dust_effect_kind_name(dust_effect_kind k);
+
+/* i-th registered effect name of a kind, or NULL past the end. */
+const char *dust_effect_registered(dust_effect_kind k, int i);
+
+/* Checks names and coefficients against the registry and each other. */
+dust_status dust_effects_check(const dust_effects *e, char *err, size_t errlen);
+
+/* -------------------------------------------------------------- the system */
+
+#define DUST_MAX_MATERIALS 8
+
+/* A particle configuration with its initial contacts, ready to simulate.
+ * Arrays are owned by the system (dust_system_alloc/free).  Positions x,
+ * velocities v and spins w hold 3 doubles per particle (x0,y0,z0,x1,...). */
+typedef struct dust_system {
+    size_t n;                 /* particles */
+    double *x, *v, *w;        /* m, m/s, rad/s; 3n each */
+    uint8_t *material;        /* index into materials[], n entries */
+    int n_materials;
+    dust_material materials[DUST_MAX_MATERIALS];
+    size_t n_contacts;        /* initial contacts */
+    int32_t *contacts;        /* 2 per contact, (i, j) with i < j; pointers
+                                 start along the bond, phi_t = 0 (§4, §14) */
+    /* Bookkeeping for collisions (0 when not a collision). */
+    size_t n_target, n_projectile; /* particles [0, n_target) are the target */
+} dust_system;
+
+dust_status dust_system_alloc(dust_system *s, size_t n, size_t n_contacts);
+void dust_system_free(dust_system *s);
+
+/* ------------------------------------------------------------- simulation */
+
+typedef struct dust_sim dust_sim;
+
+typedef struct dust_sim_params {
+    dust_effects effects;
+    double time_step;   /* h = dt / t_c, t_c of materials[0] (§10) */
+    int threads;        /* OpenMP threads; <= 0 means 1 */
+    double skin;        /* neighbour-list skin, m; <= 0 means 0.1 * smallest radius */
+} dust_sim_params;
+
+/* Energy bookkeeping of physics.md §12, J.  total = sum of all other terms
+ * and is conserved up to integration error. */
+typedef struct dust_energy {
+    double kin_trans, kin_rot;
+    double u_normal, u_sliding, u_rolling, u_twisting;
+    double formed;        /* E_form: sum of -U_N(delta_form) over created contacts */
+    double broken;        /* E_break: U_N(-delta_c) + U_s + U_r + U_t at deletion */
+    double inel_sliding;  /* exact potential drops of the sliding correction */
+    double inel_rolling;  /* ... of the rolling correction */
+    double inel_twisting; /* ... of the twist clip */
+    double damping;       /* E_damp, work of the normal damping */
+    double total;
+} dust_energy;
+
+/* Cumulative event counters. */
+typedef struct dust_counters {
+    int64_t contacts;          /* existing now */
+    int64_t created, deleted;  /* cumulative */
+    int64_t inel_sliding, inel_rolling, inel_twisting; /* corrections applied */
+    int64_t nlist_builds;      /* neighbour-list rebuilds */
+} dust_counters;
+
+/* Largest stable h = dt/t_c for this system and set of effects: from the
+ * stiffest mode of the active springs (see sim.c: stability), Verlet limit
+ * dt < T_min / pi. */
+double dust_stability_limit(const dust_system *sys, const dust_effects *e);
+
+/* Creates a simulation; takes a copy of the system.  Refuses (with a message)
+ * bad effects, a step beyond the stability limit, coincident or overlapping
+ * particles, initial contacts stretched past breaking. */
+dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err,
+                         size_t errlen);
+void dust_sim_destroy(dust_sim **s);
+
+/* Advances nsteps steps.  On a non-finite value or coincident centres it
+ * stops, leaves the state of the last good step boundary unspecified, and
+ * returns the error with a message. */
+dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen);
+
+int64_t dust_sim_steps(const dust_sim *s);
+double dust_sim_time(const dust_sim *s);   /* s */
+double dust_sim_dt(const dust_sim *s);     /* s */
+double dust_sim_t_c(const dust_sim *s);    /* s */
+size_t dust_sim_n(const dust_sim *s);
+int dust_sim_threads(const dust_sim *s);
+const dust_effects *dust_sim_effects(const dust_sim *s);
+
+/* Read-only views of the state (3n doubles each, SI). */
+const double *dust_sim_positions(const dust_sim *s);
+const double *dust_sim_velocities(const dust_sim *s);
+const double *dust_sim_spins(const dust_sim *s);
+const double *dust_sim_forces(const dust_sim *s);
+const double *dust_sim_torques(const dust_sim *s);
+double dust_sim_mass(const dust_sim *s, size_t i);
+double dust_sim_radius(const dust_sim *s, size_t i);
+double dust_sim_inertia(const dust_sim *s, size_t i);
+
+/* Mutable access for tests and kinematic drives: velocities and spins may be
+ * overwritten between steps (positions are managed by the integrator). */
+double *dust_sim_velocities_mut(dust_sim *s);
+double *dust_sim_spins_mut(dust_sim *s);
+
+/* Energies of the current state (a pass over particles and contacts). */
+void dust_sim_energy(const dust_sim *s, dust_energy *e);
+void dust_sim_counters(const dust_sim *s, dust_counters *c);
+
+/* Current contacts as (i, j) pairs in canonical order (sorted by i, then j).
+ * Writes at most cap pairs into pairs (2 ints each) and returns the count of
+ * existing contacts (which may exceed cap). */
+size_t dust_sim_contacts(const dust_sim *s, int32_t *pairs, size_t cap);
+
+/* Per-contact detail for tests and analysis: the k-th contact in canonical
+ * order.  Fields that belong to an effect that is off are zero. */
+typedef struct dust_contact_info {
+    int32_t i, j;
+    double delta;        /* overlap r_i + r_j - d, m */
+    double a;            /* contact radius, m */
+    double ni[3], nj[3]; /* pointers (lab frame) */
+    double phi_t;        /* twist angle, rad */
+    double force_i[3];   /* total force on i, N */
+    double torque_i[3], torque_j[3]; /* N m */
+} dust_contact_info;
+dust_status dust_sim_contact_info(const dust_sim *s, size_t k, dust_contact_info *out);
+
+/* ------------------------------------------------------------- analysis */
+
+/* Connected components of the contact graph (§16).  label[i] = component
+ * index, components numbered by decreasing size (ties: smallest particle
+ * index first).  sizes[] holds the component sizes, descending. */
+typedef struct dust_fragments {
+    size_t n_fragments;
+    size_t *sizes;   /* n_fragments entries */
+    int32_t *label;  /* n entries */
+} dust_fragments;
+
+dust_status dust_fragments_compute(size_t n, const int32_t *pairs, size_t n_pairs, dust_fragments *out);
+dust_status dust_sim_fragments(const dust_sim *s, dust_fragments *out);
+void dust_fragments_free(dust_fragments *f);
+
+/* Coordination number C = 2 N_contacts / N (§14). */
+double dust_coordination(size_t n, size_t n_contacts);
+
+/* ------------------------------------------------------------ scenes */
+
+typedef enum dust_setup_kind { DUST_SETUP_PAIR = 0, DUST_SETUP_COLLISION = 1 } dust_setup_kind;
+
+typedef enum dust_spacing {
+    DUST_SPACING_EQUILIBRIUM = 0, /* d_nn = 2 r1 - delta_0 (default) */
+    DUST_SPACING_TOUCHING = 1     /* d_nn = 2 r1 */
+} dust_spacing;
+
+/* Fields documented as "NaN = default" are resolved by dust_scene_resolve. */
+typedef struct dust_pair_setup {
+    double relative_velocity; /* approach speed, m/s (> 0) */
+    double gap;               /* initial surface gap, m; NaN: v dt (10 + 1/2), touching at mid-step */
+    double offset;            /* lateral offset of j along +y, m (0: head-on) */
+    double spin_i[3], spin_j[3]; /* rad/s */
+} dust_pair_setup;
+
+typedef struct dust_cpe_params {
+    double radius_over_r1;    /* R_agg / r1 */
+    double filling_factor;    /* phi, in (0, 0.74] */
+    dust_spacing spacing;
+} dust_cpe_params;
+
+typedef struct dust_collision_setup {
+    double relative_velocity; /* v_col, m/s (> 0) */
+    double impact_parameter;  /* b_imp along +y, m */
+    double gap;               /* smallest surface gap g, m; NaN: 0.5 r1 */
+    uint64_t seed;
+    dust_cpe_params aggregate;            /* target A */
+    bool projectile_differs;              /* false: projectile uses `aggregate` too */
+    dust_cpe_params projectile;           /* projectile B when projectile_differs */
+} dust_collision_setup;
+
+typedef struct dust_stop {
+    double max_time;        /* s; NaN: t_touch + 10 T_R */
+    bool when_decided;      /* stop as soon as the outcome is decided (§16) */
+    double check_interval;  /* s; NaN: 0.01 T_R */
+    double min_time;        /* s; NaN: t_touch + 2 T_R */
+    double quiet_window;    /* s; NaN: 0.5 T_R */
+    double separation_gap;  /* m; NaN: 0.5 r1 */
+} dust_stop;
+
+typedef struct dust_scene {
+    dust_material material;
+    char material_name[16]; /* "ice" or "custom" (informational) */
+    dust_effects effects;
+    dust_setup_kind kind;
+    dust_pair_setup pair;
+    dust_collision_setup collision;
+    double time_step;       /* h = dt / t_c; NaN: default 0.02 */
+    dust_stop stop;
+} dust_scene;
+
+/* A scene with every default unset (NaN) and the full model: fill in
+ * material, kind and the setup's velocity, then resolve. */
+dust_scene dust_scene_default(void);
+
+/* Fills every default (NaN field) from the others and checks the physics
+ * (ranges, stability).  Idempotent. */
+dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen);
+
+/* T_R = R_agg / v (collision) or r1 / v (pair), and t_touch = g / v, s. */
+double dust_scene_crossing_time(const dust_scene *sc);
+double dust_scene_touch_time(const dust_scene *sc);
+
+/* ---------------------------------------------------- builders (set-up) */
+
+/* Deterministic random numbers (xoshiro256**, seeded by splitmix64); streams
+ * derive from (seed, stream id) so A and B aggregates are independent. */
+typedef struct dust_rng {
+    uint64_t s[4];
+} dust_rng;
+void dust_rng_seed(dust_rng *r, uint64_t seed, uint64_t stream);
+uint64_t dust_rng_next(dust_rng *r);
+double dust_rng_uniform(dust_rng *r);              /* [0, 1) */
+uint64_t dust_rng_below(dust_rng *r, uint64_t n);  /* [0, n), unbiased */
+
+/* Report of one CPE aggregate (§14.6). */
+typedef struct dust_cpe_report {
+    size_t n;                 /* particles kept */
+    size_t sites;             /* lattice sites inside the cut */
+    size_t contacts;          /* initial contacts (lattice bonds) */
+    double coordination;      /* 2 contacts / n */
+    double coordination_interior; /* over particles with |x| < R_agg - 4 r1 */
+    size_t histogram[13];     /* particles with k contacts, k = 0..12 */
+    size_t components;        /* connected components (1) */
+    size_t removal_skips;     /* draws rejected to keep connectivity */
+} dust_cpe_report;
+
+/* Builds one CPE aggregate of material m centred on its centre of mass,
+ * randomly oriented, into sys (allocated here; contacts i < j). */
+dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                           dust_cpe_report *rep, char *err, size_t errlen);
+
+/* Two-aggregate collision of §15 / two-particle scene; sys is allocated. */
+dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cpe_report *rep_a,
+                                 dust_cpe_report *rep_b, char *err, size_t errlen);
+dust_status dust_pair_build(const dust_scene *sc, dust_system *sys, char *err, size_t errlen);
+
+/* --------------------------------------------------------------- jobs */
+
+typedef enum dust_outcome {
+    DUST_OUTCOME_STICKING = 0,
+    DUST_OUTCOME_BOUNCING,
+    DUST_OUTCOME_FRAGMENTATION
+} dust_outcome;
+const char *dust_outcome_name(dust_outcome o);
+
+typedef enum dust_stop_reason {
+    DUST_STOP_NONE = 0,   /* still running */
+    DUST_STOP_DECIDED,
+    DUST_STOP_MAX_TIME
+} dust_stop_reason;
+const char *dust_stop_reason_name(dust_stop_reason r);
+
+typedef struct dust_progress {
+    int64_t step, max_steps;
+    double time, max_time;   /* s */
+    int64_t contacts;
+    size_t n_largest;        /* as of the last outcome check */
+    size_t n_fragments;
+    bool finished;
+} dust_progress;
+
+typedef struct dust_fragment_summary {
+    size_t size;
+    double com_velocity[3];  /* m/s */
+} dust_fragment_summary;
+
+typedef struct dust_result {
+    size_t n_total, n_target, n_projectile, n_largest;
+    double f_gro;
+    dust_outcome outcome;
+    size_t n_fragments;
+    size_t *fragments;        /* all fragment sizes, descending */
+    size_t n_monomers;        /* fragments of size 1 */
+    dust_fragment_summary largest[3]; /* up to 3 largest (size 0 if absent) */
+    int64_t steps;
+    double time;              /* s */
+    double dt;                /* s */
+    double t_c;               /* s */
+    dust_stop_reason stopped_because;
+    double coordination_initial;
+    dust_cpe_report cpe[2];   /* target, projectile (collisions) */
+    dust_energy energy_initial, energy_final;
+    dust_counters counters;
+    /* pair scenes */
+    double relative_velocity_after; /* m/s, along the line of centres, >0 receding */
+    double restitution;
+    bool stuck;
+} dust_result;
+
+void dust_result_free(dust_result *r);
+
+typedef struct dust_job dust_job;
+
+/* Resolves a copy of the scene, builds the system and the simulation. */
+dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char *err, size_t errlen);
+void dust_job_destroy(dust_job **j);
+
+/* Advances at most max_steps steps (or to the end) and applies the stopping
+ * rule at its check interval.  *finished is set when the run has ended. */
+dust_status dust_job_advance(dust_job *j, int64_t max_steps, bool *finished, char *err, size_t errlen);
+
+const dust_scene *dust_job_scene(const dust_job *j); /* resolved */
+const dust_sim *dust_job_sim(const dust_job *j);
+void dust_job_progress(const dust_job *j, dust_progress *p);
+
+/* Result of the current state (final once finished). wall_seconds is the
+ * caller's business. */
+dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t errlen);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* DUST_H */

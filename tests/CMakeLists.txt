@@ -1,0 +1,23 @@
+# Tests in layers (style.md principle 13).  Labels:
+#   fast      unit and physics checks, seconds
+#   physics   validation cases of physics.md §13
+#   regress   end-to-end runs with stated tolerances
+#   long      minutes; registered when DUST_LONG_TESTS is ON
+#   integration  the command-line programs, black box
+function(dust_add_test name src)
+  cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE dustcore ${T_LIBS})
+  add_test(NAME ${name} COMMAND ${name})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(physics)
+add_subdirectory(regress)
+add_subdirectory(proto)
+add_subdirectory(integration)
