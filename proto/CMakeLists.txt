@@ -1,0 +1,9 @@
+# libdustproto: scene and result formats (JSON), encode/decode and validation.
+# Depends on libdustcore and cJSON only; no sockets, no files.
+add_library(dustproto STATIC
+  json.c
+  scene.c
+  result.c
+)
+target_include_directories(dustproto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dustproto PUBLIC dustcore cjson)

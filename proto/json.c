@@ -1,0 +1,122 @@
+/*
+ * json.c -- exact number formatting for cJSON output (see json.h for why).
+ *
+ * Layout: number constructors, add/append helpers with the "delete on
+ * failure" ownership rule, array builders, and the shortest round-trip
+ * formatter used in error messages.
+ *
+ * "%.17g" always reproduces a double exactly when read back with strtod (17
+ * significant digits suffice for IEEE binary64).  The C locale is assumed
+ * (the programs of this project never call setlocale), so the decimal point
+ * is '.'.
+ */
+#include "json.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+cJSON *proto_json_number(double v)
+{
+    char buf[40];
+    if (!isfinite(v))
+        return cJSON_CreateNull();
+    snprintf(buf, sizeof buf, "%.17g", v);
+    return cJSON_CreateRaw(buf);
+}
+
+cJSON *proto_json_int(int64_t v)
+{
+    char buf[32];
+    snprintf(buf, sizeof buf, "%" PRId64, v);
+    return cJSON_CreateRaw(buf);
+}
+
+cJSON *proto_json_uint(uint64_t v)
+{
+    char buf[32];
+    snprintf(buf, sizeof buf, "%" PRIu64, v);
+    return cJSON_CreateRaw(buf);
+}
+
+cJSON *proto_json_add(cJSON *obj, const char *key, cJSON *item)
+{
+    if (item == NULL)
+        return NULL;
+    if (obj == NULL || !cJSON_AddItemToObject(obj, key, item)) {
+        cJSON_Delete(item);
+        return NULL;
+    }
+    return item;
+}
+
+cJSON *proto_json_append(cJSON *arr, cJSON *item)
+{
+    if (item == NULL)
+        return NULL;
+    if (arr == NULL || !cJSON_AddItemToArray(arr, item)) {
+        cJSON_Delete(item);
+        return NULL;
+    }
+    return item;
+}
+
+cJSON *proto_json_add_number(cJSON *obj, const char *key, double v)
+{
+    return proto_json_add(obj, key, proto_json_number(v));
+}
+
+cJSON *proto_json_add_int(cJSON *obj, const char *key, int64_t v)
+{
+    return proto_json_add(obj, key, proto_json_int(v));
+}
+
+cJSON *proto_json_add_uint(cJSON *obj, const char *key, uint64_t v)
+{
+    return proto_json_add(obj, key, proto_json_uint(v));
+}
+
+cJSON *proto_json_number_array(const double *v, size_t n)
+{
+    cJSON *arr = cJSON_CreateArray();
+    if (arr == NULL)
+        return NULL;
+    for (size_t i = 0; i < n; i++) {
+        if (proto_json_append(arr, proto_json_number(v[i])) == NULL) {
+            cJSON_Delete(arr);
+            return NULL;
+        }
+    }
+    return arr;
+}
+
+cJSON *proto_json_size_array(const size_t *v, size_t n)
+{
+    cJSON *arr = cJSON_CreateArray();
+    if (arr == NULL)
+        return NULL;
+    for (size_t i = 0; i < n; i++) {
+        if (proto_json_append(arr, proto_json_uint((uint64_t)v[i])) == NULL) {
+            cJSON_Delete(arr);
+            return NULL;
+        }
+    }
+    return arr;
+}
+
+char *proto_json_format_double(char *buf, size_t cap, double v)
+{
+    if (cap == 0)
+        return buf;
+    if (!isfinite(v)) {
+        snprintf(buf, cap, "%s", isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf"));
+        return buf;
+    }
+    for (int prec = 15; prec <= 17; prec++) {
+        snprintf(buf, cap, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    return buf;
+}

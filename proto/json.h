@@ -1,0 +1,51 @@
+/*
+ * json.h -- small cJSON helpers shared by the encoders of proto/ (internal).
+ *
+ * cJSON prints numbers with "%1.15g" when that re-reads within DBL_EPSILON,
+ * which loses the last bits (ecosystem.md §3), and prints NaN/Inf as null.
+ * Everything proto/ writes must re-read bit for bit, so numbers are
+ * formatted here ("%.17g" for doubles, exact decimal for integers) and
+ * inserted as raw JSON text.  Non-finite doubles become JSON null, which no
+ * decoder of proto/ accepts as a number.
+ *
+ * Every function returns the created item, or NULL when out of memory (then
+ * nothing was added).
+ */
+#ifndef PROTO_JSON_H
+#define PROTO_JSON_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cjson/cJSON.h>
+
+/* A double as a raw JSON number with 17 significant digits (null if not
+ * finite). */
+cJSON *proto_json_number(double v);
+
+/* Integers as exact decimal raw JSON numbers. */
+cJSON *proto_json_int(int64_t v);
+cJSON *proto_json_uint(uint64_t v);
+
+/* Adds item under key to obj; on failure deletes item.  Returns item or NULL
+ * (also when item is NULL on entry, so calls can be chained). */
+cJSON *proto_json_add(cJSON *obj, const char *key, cJSON *item);
+
+/* Appends item to array arr; same ownership rule as proto_json_add. */
+cJSON *proto_json_append(cJSON *arr, cJSON *item);
+
+/* Convenience: proto_json_add(obj, key, proto_json_number(v)) etc. */
+cJSON *proto_json_add_number(cJSON *obj, const char *key, double v);
+cJSON *proto_json_add_int(cJSON *obj, const char *key, int64_t v);
+cJSON *proto_json_add_uint(cJSON *obj, const char *key, uint64_t v);
+
+/* A JSON array of n doubles / n size_t values (NULL when out of memory). */
+cJSON *proto_json_number_array(const double *v, size_t n);
+cJSON *proto_json_size_array(const size_t *v, size_t n);
+
+/* Shortest "%.{15,16,17}g" text of v that reads back as the same double,
+ * for human-readable messages.  Writes at most cap bytes (cap >= 32 is
+ * always enough) and returns buf. */
+char *proto_json_format_double(char *buf, size_t cap, double v);
+
+#endif /* PROTO_JSON_H */

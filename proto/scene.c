@@ -1,0 +1,871 @@
+/*
+ * scene.c -- decode, validate and encode scene files (format: scene.h).
+ *
+ * Everything about a scene key lives in one place, the field table `fields`
+ * below: its full path, JSON type, the condition under which it exists
+ * (e.g. "setup.aggregate" only for kind "collision"), whether it is
+ * required, its unit and range, where it is stored in dust_scene, and the
+ * default that applies when it is absent.  The decoder, the encoder and the
+ * help text are three walks over that table; none of them knows a key name.
+ *
+ * Decoding (walk_object) visits every member of every JSON object:
+ *   1. "selector" fields (setup.kind, effects.damping.model) are applied
+ *      first, because the conditions of their siblings depend on them;
+ *   2. each member is looked up by (parent path, key) among the rows whose
+ *      condition holds.  A key with no row is unknown; a key whose row does
+ *      not apply under the current selector is refused as such; a second
+ *      member with the same key is a duplicate (cJSON keeps duplicates and
+ *      its look-up returns the first, so they must be caught here);
+ *   3. every required row of the object that was not seen is reported.
+ * Values are written into a working copy of the scene, which is copied to
+ * the caller only when everything passed, so on error *out is unchanged.
+ *
+ * Encoding (emit_object) walks the same rows under the same conditions and
+ * writes every field that is set (NaN = unset optional numbers are left
+ * out).  Doubles are written with 17 significant digits (json.h), so a
+ * decode of the encoding is bitwise the same scene.
+ *
+ * Polymorphic keys: "material" is the string "ice" or an object of the
+ * material.* rows; "effects.damping" is a string naming a model that takes
+ * no coefficient, or an object with "model" and the coefficient rows of that
+ * model.  A string naming a model that needs a coefficient is refused with
+ * the path of the missing coefficient.
+ */
+#include "scene.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "json.h"
+
+/* ------------------------------------------------------------ the table */
+
+typedef enum field_type {
+    FT_OBJECT,   /* a JSON object whose members are further rows */
+    FT_NUMBER,   /* a finite double within [min, max] (ends open by flags) */
+    FT_INTEGER,  /* an integral number within [min, max], max < 2^53; uint64_t */
+    FT_BOOL,     /* true / false */
+    FT_VEC3,     /* an array of exactly 3 numbers, each within [min, max] */
+    FT_CHOICE,   /* a string from the row's choice list */
+    FT_EFFECT,   /* a string naming a registered effect of the row's kind */
+    FT_MATERIAL, /* "ice" or an object of the material.* rows */
+    FT_DAMPING   /* a coefficient-free damping name, or an object */
+} field_type;
+
+/* When a row exists, as a function of the selectors decoded so far. */
+typedef enum field_when {
+    W_ALWAYS,
+    W_PAIR,        /* setup.kind == "pair" */
+    W_COLLISION,   /* setup.kind == "collision" */
+    W_VISCOUS,     /* effects.damping model == "viscous" */
+    W_VISCOELASTIC /* effects.damping model == "viscoelastic" */
+} field_when;
+
+enum {
+    F_REQUIRED = 1 << 0,   /* must be present when its parent is present and `when` holds */
+    F_SELECTOR = 1 << 1,   /* decoded before its siblings (they depend on it) */
+    F_LO_OPEN = 1 << 2,    /* range excludes min */
+    F_HI_OPEN = 1 << 3,    /* range excludes max */
+    F_PROJECTILE = 1 << 4  /* presence sets collision.projectile_differs */
+};
+
+/* Choice lists (FT_CHOICE).  `store` says which typed member receives the
+ * value, so that no enum is written through an int pointer. */
+typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_NONE } choice_store;
+
+typedef struct choice_list {
+    choice_store store;
+    int n;
+    const char *names[4];
+    int values[4];
+} choice_list;
+
+static const choice_list choice_kind = {CS_SETUP_KIND, 2, {"pair", "collision"},
+                                        {DUST_SETUP_PAIR, DUST_SETUP_COLLISION}};
+static const choice_list choice_spacing = {CS_SPACING, 2, {"equilibrium", "touching"},
+                                           {DUST_SPACING_EQUILIBRIUM, DUST_SPACING_TOUCHING}};
+static const choice_list choice_method = {CS_NONE, 1, {"cpe"}, {0}};
+
+typedef struct field {
+    const char *path;          /* full path below "scene", e.g. "setup.aggregate.filling_factor" */
+    field_type type;
+    field_when when;
+    unsigned flags;
+    const char *unit;          /* SI unit, "1" for dimensionless, "" for non-numbers */
+    double min, max;           /* range of FT_NUMBER / FT_INTEGER / FT_VEC3 */
+    size_t offset;             /* member of dust_scene (numbers, integers, bools, vec3, choices) */
+    const choice_list *choice; /* FT_CHOICE */
+    dust_effect_kind kind;     /* FT_EFFECT */
+    const char *dflt;          /* what applies when absent (help text) */
+} field;
+
+#define OFF(member) offsetof(dust_scene, member)
+#define MAX_SAFE_INTEGER 9007199254740991.0 /* 2^53 - 1 */
+
+/* The two CPE aggregates share their rows. */
+#define CPE_ROWS(prefix, member, flags0, dflt0)                                                           \
+    {prefix, FT_OBJECT, W_COLLISION, flags0, "", 0, 0, 0, NULL, 0, dflt0},                                \
+    {prefix ".method", FT_CHOICE, W_COLLISION, 0, "", 0, 0, 0, &choice_method, 0, "\"cpe\""},             \
+    {prefix ".radius_over_r1", FT_NUMBER, W_COLLISION, F_REQUIRED, "1", 1, 200,                           \
+     OFF(collision.member.radius_over_r1), NULL, 0, ""},                                                  \
+    {prefix ".filling_factor", FT_NUMBER, W_COLLISION, F_REQUIRED | F_LO_OPEN, "1", 0, 0.74,              \
+     OFF(collision.member.filling_factor), NULL, 0, ""},                                                  \
+    {prefix ".spacing", FT_CHOICE, W_COLLISION, 0, "", 0, 0, OFF(collision.member.spacing),               \
+     &choice_spacing, 0, "\"equilibrium\" (d_nn = 2 r1 - delta_0)"}
+
+static const field fields[] = {
+    {"material", FT_MATERIAL, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "\"ice\" (physics.md §2)"},
+    {"material.radius", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-2, OFF(material.radius), NULL,
+     0, ""},
+    {"material.density", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "kg m^-3", 0, 1e5, OFF(material.density),
+     NULL, 0, ""},
+    {"material.youngs_modulus", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "Pa", 0, 1e13,
+     OFF(material.youngs_modulus), NULL, 0, ""},
+    {"material.poisson_ratio", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN | F_HI_OPEN, "1", 0, 0.5,
+     OFF(material.poisson_ratio), NULL, 0, ""},
+    {"material.surface_energy", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "J m^-2", 0, 100,
+     OFF(material.surface_energy), NULL, 0, ""},
+    {"material.critical_rolling_displacement", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-3,
+     OFF(material.critical_rolling_displacement), NULL, 0, ""},
+
+    {"effects", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the full Wada model, no damping"},
+    {"effects.normal", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_NORMAL, "\"jkr\""},
+    {"effects.damping", FT_DAMPING, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_DAMPING, "\"none\""},
+    {"effects.damping.model", FT_EFFECT, W_ALWAYS, F_REQUIRED | F_SELECTOR, "", 0, 0, 0, NULL, DUST_KIND_DAMPING,
+     ""},
+    {"effects.damping.ratio", FT_NUMBER, W_VISCOUS, F_REQUIRED | F_LO_OPEN, "1", 0, 100,
+     OFF(effects.damping_ratio), NULL, 0, "zeta, ratio to critical damping (physics.md §9)"},
+    {"effects.damping.t_vis", FT_NUMBER, W_VISCOELASTIC, F_REQUIRED | F_LO_OPEN, "s", 0, 1e-6,
+     OFF(effects.t_vis), NULL, 0, "viscoelastic relaxation time (physics.md §9)"},
+    {"effects.sliding", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_SLIDING, "\"wada\""},
+    {"effects.rolling", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_ROLLING, "\"wada\""},
+    {"effects.twisting", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_TWISTING, "\"wada\""},
+
+    {"setup", FT_OBJECT, W_ALWAYS, F_REQUIRED, "", 0, 0, 0, NULL, 0, ""},
+    {"setup.kind", FT_CHOICE, W_ALWAYS, F_REQUIRED | F_SELECTOR, "", 0, 0, OFF(kind), &choice_kind, 0, ""},
+
+    {"setup.relative_velocity", FT_NUMBER, W_PAIR, F_REQUIRED | F_LO_OPEN, "m/s", 0, 1e4,
+     OFF(pair.relative_velocity), NULL, 0, ""},
+    {"setup.gap", FT_NUMBER, W_PAIR, 0, "m", 0, 1e-3, OFF(pair.gap), NULL, 0,
+     "v dt (10 + 1/2): touching at mid-step"},
+    {"setup.offset", FT_NUMBER, W_PAIR, 0, "m", -1e-3, 1e-3, OFF(pair.offset), NULL, 0, "0 (head-on)"},
+    {"setup.spin_i", FT_VEC3, W_PAIR, 0, "rad/s", -1e12, 1e12, OFF(pair.spin_i), NULL, 0, "[0, 0, 0]"},
+    {"setup.spin_j", FT_VEC3, W_PAIR, 0, "rad/s", -1e12, 1e12, OFF(pair.spin_j), NULL, 0, "[0, 0, 0]"},
+
+    {"setup.relative_velocity", FT_NUMBER, W_COLLISION, F_REQUIRED | F_LO_OPEN, "m/s", 0, 1e4,
+     OFF(collision.relative_velocity), NULL, 0, ""},
+    {"setup.impact_parameter", FT_NUMBER, W_COLLISION, 0, "m", -1e-3, 1e-3, OFF(collision.impact_parameter),
+     NULL, 0, "0 (head-on)"},
+    {"setup.gap", FT_NUMBER, W_COLLISION, 0, "m", 0, 1e-3, OFF(collision.gap), NULL, 0, "0.5 r1"},
+    {"setup.seed", FT_INTEGER, W_COLLISION, 0, "1", 0, MAX_SAFE_INTEGER, OFF(collision.seed), NULL, 0,
+     "the engine's default seed"},
+    CPE_ROWS("setup.aggregate", aggregate, F_REQUIRED, ""),
+    CPE_ROWS("setup.projectile", projectile, F_PROJECTILE, "same as setup.aggregate"),
+
+    {"time_step", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "t_c", 0, 1, OFF(time_step), NULL, 0,
+     "0.02 (h = dt / t_c, physics.md §10)"},
+
+    {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16"},
+    {"stop.max_time", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.max_time), NULL, 0,
+     "t_touch + 10 T_R"},
+    {"stop.when_decided", FT_BOOL, W_ALWAYS, 0, "", 0, 0, OFF(stop.when_decided), NULL, 0,
+     "the engine's default (stop once decided)"},
+    {"stop.check_interval", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.check_interval), NULL, 0,
+     "0.01 T_R"},
+    {"stop.min_time", FT_NUMBER, W_ALWAYS, 0, "s", 0, 1, OFF(stop.min_time), NULL, 0, "t_touch + 2 T_R"},
+    {"stop.quiet_window", FT_NUMBER, W_ALWAYS, 0, "s", 0, 1, OFF(stop.quiet_window), NULL, 0, "0.5 T_R"},
+    {"stop.separation_gap", FT_NUMBER, W_ALWAYS, 0, "m", 0, 1e-3, OFF(stop.separation_gap), NULL, 0,
+     "0.5 r1"},
+};
+
+#define N_FIELDS (sizeof fields / sizeof fields[0])
+
+/* Damping models that take a coefficient are those with a row conditioned
+ * on them; this maps a model name to that condition. */
+static field_when damping_when(const char *model)
+{
+    if (strcmp(model, "viscous") == 0)
+        return W_VISCOUS;
+    if (strcmp(model, "viscoelastic") == 0)
+        return W_VISCOELASTIC;
+    return W_ALWAYS;
+}
+
+/* ------------------------------------------------------ decoding context */
+
+typedef struct ctx {
+    dust_scene w;  /* working copy; given to the caller only on success */
+    bool kind_set; /* setup.kind decoded (or, when encoding, always) */
+    char *err;
+    size_t errlen;
+} ctx;
+
+static bool when_holds(const ctx *c, field_when when)
+{
+    switch (when) {
+    case W_ALWAYS:
+        return true;
+    case W_PAIR:
+        return c->kind_set && c->w.kind == DUST_SETUP_PAIR;
+    case W_COLLISION:
+        return c->kind_set && c->w.kind == DUST_SETUP_COLLISION;
+    case W_VISCOUS:
+    case W_VISCOELASTIC:
+        return damping_when(c->w.effects.name[DUST_KIND_DAMPING]) == when;
+    }
+    return false;
+}
+
+/* The parent path of a row ("" for top-level keys) is the text before the
+ * last '.'; its key is the text after. */
+static const char *row_key(const field *f)
+{
+    const char *dot = strrchr(f->path, '.');
+    return dot ? dot + 1 : f->path;
+}
+
+static bool row_under(const field *f, const char *parent)
+{
+    size_t plen = (size_t)(row_key(f) - f->path); /* includes the '.' when nested */
+    size_t want = strlen(parent);
+    if (want == 0)
+        return plen == 0;
+    return plen == want + 1 && memcmp(f->path, parent, want) == 0;
+}
+
+static bool row_is(const field *f, const char *parent, const char *key)
+{
+    return row_under(f, parent) && strcmp(row_key(f), key) == 0;
+}
+
+#if defined(__GNUC__)
+#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF_LIKE(a, b)
+#endif
+
+static dust_status fail(ctx *c, const char *fmt, ...) PRINTF_LIKE(2, 3);
+static dust_status fail(ctx *c, const char *fmt, ...)
+{
+    if (c->err != NULL && c->errlen > 0) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(c->err, c->errlen, fmt, ap);
+        va_end(ap);
+    }
+    return DUST_EINVAL;
+}
+
+/* "scene" or "scene.<path>" into buf. */
+static const char *full_path(char *buf, size_t cap, const char *path)
+{
+    snprintf(buf, cap, "%s%s%s", "scene", path[0] ? "." : "", path);
+    return buf;
+}
+
+/* A user-supplied string, shortened and with control characters replaced,
+ * for quoting in a message. */
+static const char *quote(char *buf, size_t cap, const char *s)
+{
+    size_t n = 0;
+    for (; s[n] != '\0' && n + 4 < cap && n < 40; n++)
+        buf[n] = ((unsigned char)s[n] < 0x20 || s[n] == 0x7f) ? '?' : s[n];
+    if (s[n] != '\0' && n + 4 <= cap) {
+        memcpy(buf + n, "...", 3);
+        n += 3;
+    }
+    buf[n] = '\0';
+    return buf;
+}
+
+static const char *json_type_name(const cJSON *v)
+{
+    if (cJSON_IsObject(v))
+        return "an object";
+    if (cJSON_IsArray(v))
+        return "an array";
+    if (cJSON_IsString(v))
+        return "a string";
+    if (cJSON_IsNumber(v))
+        return "a number";
+    if (cJSON_IsBool(v))
+        return "a boolean";
+    if (cJSON_IsNull(v))
+        return "null";
+    return "an invalid value";
+}
+
+/* "(0, 0.74]" */
+static const char *range_text(char *buf, size_t cap, const field *f)
+{
+    char lo[40], hi[40];
+    snprintf(buf, cap, "%c%s, %s%c", (f->flags & F_LO_OPEN) ? '(' : '[',
+             proto_json_format_double(lo, sizeof lo, f->min), proto_json_format_double(hi, sizeof hi, f->max),
+             (f->flags & F_HI_OPEN) ? ')' : ']');
+    return buf;
+}
+
+static bool in_range(const field *f, double v)
+{
+    bool lo = (f->flags & F_LO_OPEN) ? v > f->min : v >= f->min;
+    bool hi = (f->flags & F_HI_OPEN) ? v < f->max : v <= f->max;
+    return lo && hi;
+}
+
+/* The registered names of an effect kind: "wada, none". */
+static const char *effect_list(char *buf, size_t cap, dust_effect_kind k)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int i = 0; dust_effect_registered(k, i) != NULL && n < cap; i++) {
+        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", dust_effect_registered(k, i));
+        if (w < 0)
+            break;
+        n += (size_t)w;
+    }
+    return buf;
+}
+
+static bool effect_known(dust_effect_kind k, const char *name)
+{
+    for (int i = 0; dust_effect_registered(k, i) != NULL; i++)
+        if (strcmp(dust_effect_registered(k, i), name) == 0)
+            return true;
+    return false;
+}
+
+/* ---------------------------------------------------------------- decode */
+
+static dust_status walk_object(ctx *c, const cJSON *obj, const char *path);
+
+static double *num_at(dust_scene *s, const field *f)
+{
+    return (double *)(void *)((char *)s + f->offset);
+}
+
+static dust_status check_number(ctx *c, const field *f, const char *where, const cJSON *v, double *out)
+{
+    char val[40], rng[100];
+    if (!cJSON_IsNumber(v))
+        return fail(c, "%s must be a number (%s), got %s", where, f->unit, json_type_name(v));
+    if (!isfinite(v->valuedouble))
+        return fail(c, "%s must be finite, got %s", where, proto_json_format_double(val, sizeof val, v->valuedouble));
+    if (!in_range(f, v->valuedouble))
+        return fail(c, "%s must be in %s %s, got %s", where, range_text(rng, sizeof rng, f), f->unit,
+                    proto_json_format_double(val, sizeof val, v->valuedouble));
+    *out = v->valuedouble;
+    return DUST_OK;
+}
+
+static dust_status set_effect(ctx *c, const field *f, const char *where, const cJSON *v)
+{
+    char list[200], q[48];
+    if (!cJSON_IsString(v))
+        return fail(c, "%s must be a string naming an effect (known: %s), got %s", where,
+                    effect_list(list, sizeof list, f->kind), json_type_name(v));
+    if (!effect_known(f->kind, v->valuestring))
+        return fail(c, "%s: unknown effect '%s' (known: %s)", where, quote(q, sizeof q, v->valuestring),
+                    effect_list(list, sizeof list, f->kind));
+    /* Registered names fit (dust.h: DUST_EFFECT_NAME_MAX). */
+    snprintf(c->w.effects.name[f->kind], DUST_EFFECT_NAME_MAX, "%s", v->valuestring);
+    return DUST_OK;
+}
+
+static dust_status set_choice(ctx *c, const field *f, const char *where, const cJSON *v)
+{
+    const choice_list *cl = f->choice;
+    char q[48], list[120];
+    size_t n = 0;
+    list[0] = '\0';
+    for (int i = 0; i < cl->n; i++)
+        n += (size_t)snprintf(list + n, sizeof list - n, "%s\"%s\"", i ? ", " : "", cl->names[i]);
+    if (!cJSON_IsString(v))
+        return fail(c, "%s must be one of %s, got %s", where, list, json_type_name(v));
+    for (int i = 0; i < cl->n; i++) {
+        if (strcmp(v->valuestring, cl->names[i]) != 0)
+            continue;
+        switch (cl->store) {
+        case CS_SETUP_KIND:
+            c->w.kind = (dust_setup_kind)cl->values[i];
+            c->kind_set = true;
+            break;
+        case CS_SPACING:
+            *(dust_spacing *)(void *)((char *)&c->w + f->offset) = (dust_spacing)cl->values[i];
+            break;
+        case CS_NONE:
+            break;
+        }
+        return DUST_OK;
+    }
+    return fail(c, "%s must be one of %s, got '%s'", where, list, quote(q, sizeof q, v->valuestring));
+}
+
+/* A damping given as a bare string must name a model without coefficients;
+ * otherwise name the coefficient that is missing. */
+static dust_status check_bare_damping(ctx *c, const char *where)
+{
+    const char *model = c->w.effects.name[DUST_KIND_DAMPING];
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        const field *f = &fields[i];
+        if (!row_under(f, "effects.damping") || (f->flags & F_SELECTOR) || !(f->flags & F_REQUIRED) ||
+            !when_holds(c, f->when))
+            continue;
+        char p[128];
+        return fail(c, "%s is required for damping '%s': write %s as {\"model\": \"%s\", \"%s\": ...}",
+                    full_path(p, sizeof p, f->path), model, where, model, row_key(f));
+    }
+    return DUST_OK;
+}
+
+static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
+{
+    char where[128];
+    full_path(where, sizeof where, f->path);
+    switch (f->type) {
+    case FT_OBJECT:
+        if (!cJSON_IsObject(v))
+            return fail(c, "%s must be an object, got %s", where, json_type_name(v));
+        if (f->flags & F_PROJECTILE)
+            c->w.collision.projectile_differs = true;
+        return walk_object(c, v, f->path);
+
+    case FT_NUMBER:
+        return check_number(c, f, where, v, num_at(&c->w, f));
+
+    case FT_INTEGER: {
+        char val[40], rng[100];
+        if (!cJSON_IsNumber(v))
+            return fail(c, "%s must be an integer, got %s", where, json_type_name(v));
+        double d = v->valuedouble; /* never valueint: it saturates (ecosystem.md §3) */
+        if (!isfinite(d) || d != floor(d) || !in_range(f, d))
+            return fail(c, "%s must be an integer in %s, got %s", where, range_text(rng, sizeof rng, f),
+                        proto_json_format_double(val, sizeof val, d));
+        *(uint64_t *)(void *)((char *)&c->w + f->offset) = (uint64_t)d;
+        return DUST_OK;
+    }
+
+    case FT_BOOL:
+        if (!cJSON_IsBool(v))
+            return fail(c, "%s must be true or false, got %s", where, json_type_name(v));
+        *(bool *)(void *)((char *)&c->w + f->offset) = cJSON_IsTrue(v) != 0;
+        return DUST_OK;
+
+    case FT_VEC3: {
+        double tmp[3];
+        if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 3)
+            return fail(c, "%s must be an array of 3 numbers (%s), got %s", where, f->unit,
+                        cJSON_IsArray(v) ? "an array of another length" : json_type_name(v));
+        int i = 0;
+        for (const cJSON *e = v->child; e != NULL; e = e->next, i++) {
+            char wi[140];
+            snprintf(wi, sizeof wi, "%s[%d]", where, i);
+            dust_status st = check_number(c, f, wi, e, &tmp[i]);
+            if (st != DUST_OK)
+                return st;
+        }
+        memcpy(num_at(&c->w, f), tmp, sizeof tmp);
+        return DUST_OK;
+    }
+
+    case FT_CHOICE:
+        return set_choice(c, f, where, v);
+
+    case FT_EFFECT:
+        return set_effect(c, f, where, v);
+
+    case FT_MATERIAL:
+        if (cJSON_IsString(v)) {
+            char q[48];
+            if (strcmp(v->valuestring, "ice") != 0)
+                return fail(c, "%s: unknown material '%s' (known: ice; or give an object with radius, density, "
+                               "youngs_modulus, poisson_ratio, surface_energy, critical_rolling_displacement)",
+                            where, quote(q, sizeof q, v->valuestring));
+            c->w.material = dust_material_ice();
+            snprintf(c->w.material_name, sizeof c->w.material_name, "ice");
+            return DUST_OK;
+        }
+        if (!cJSON_IsObject(v))
+            return fail(c, "%s must be \"ice\" or an object, got %s", where, json_type_name(v));
+        snprintf(c->w.material_name, sizeof c->w.material_name, "custom");
+        return walk_object(c, v, f->path);
+
+    case FT_DAMPING:
+        if (cJSON_IsString(v)) {
+            dust_status st = set_effect(c, f, where, v);
+            return st != DUST_OK ? st : check_bare_damping(c, where);
+        }
+        if (!cJSON_IsObject(v))
+            return fail(c, "%s must be \"none\" or an object {\"model\": ..., <coefficient>: ...}, got %s", where,
+                        json_type_name(v));
+        return walk_object(c, v, f->path);
+    }
+    return DUST_EINTERNAL;
+}
+
+/* The row for (parent, key) under the current conditions, or NULL; *exists
+ * tells whether some row with that path exists under other conditions. */
+static const field *find_row(const ctx *c, const char *parent, const char *key, bool *exists)
+{
+    *exists = false;
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        if (!row_is(&fields[i], parent, key))
+            continue;
+        *exists = true;
+        if (when_holds(c, fields[i].when))
+            return &fields[i];
+    }
+    return NULL;
+}
+
+/* Why a row of the given path does not apply, for a message. */
+static const char *condition_text(char *buf, size_t cap, const ctx *c, const char *path)
+{
+    if (strncmp(path, "setup", 5) == 0)
+        snprintf(buf, cap, "setup.kind '%s'", c->w.kind == DUST_SETUP_PAIR ? "pair" : "collision");
+    else
+        snprintf(buf, cap, "damping model '%s'", c->w.effects.name[DUST_KIND_DAMPING]);
+    return buf;
+}
+
+static dust_status unknown_key(ctx *c, const char *path, const char *key, bool exists)
+{
+    char where[128], q[48], known[400], cond[80];
+    full_path(where, sizeof where, path);
+    if (exists)
+        return fail(c, "%s.%s does not apply to %s", where, quote(q, sizeof q, key),
+                    condition_text(cond, sizeof cond, c, path));
+    size_t n = 0;
+    known[0] = '\0';
+    for (size_t i = 0; i < N_FIELDS && n < sizeof known; i++) {
+        if (!row_under(&fields[i], path) || !when_holds(c, fields[i].when))
+            continue;
+        int w = snprintf(known + n, sizeof known - n, "%s%s", n ? ", " : "", row_key(&fields[i]));
+        if (w < 0)
+            break;
+        n += (size_t)w;
+    }
+    return fail(c, "%s: unknown key '%s' (known: %s)", where, quote(q, sizeof q, key), known);
+}
+
+static dust_status walk_object(ctx *c, const cJSON *obj, const char *path)
+{
+    bool seen[N_FIELDS];
+    memset(seen, 0, sizeof seen);
+
+    /* 1. selectors first: their siblings' conditions depend on them */
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        const field *f = &fields[i];
+        if (!(f->flags & F_SELECTOR) || !row_under(f, path))
+            continue;
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, row_key(f));
+        if (v == NULL) {
+            char p[128];
+            if (f->flags & F_REQUIRED)
+                return fail(c, "%s is required", full_path(p, sizeof p, f->path));
+            continue;
+        }
+        dust_status st = apply_field(c, f, v);
+        if (st != DUST_OK)
+            return st;
+    }
+
+    /* 2. every member: known, applicable, not repeated */
+    for (const cJSON *m = obj->child; m != NULL; m = m->next) {
+        const char *key = m->string != NULL ? m->string : "";
+        bool exists;
+        const field *f = find_row(c, path, key, &exists);
+        if (f == NULL)
+            return unknown_key(c, path, key, exists);
+        size_t idx = (size_t)(f - fields);
+        if (seen[idx]) {
+            char where[128], q[48];
+            return fail(c, "%s: duplicate key '%s'", full_path(where, sizeof where, path), quote(q, sizeof q, key));
+        }
+        seen[idx] = true;
+        if (f->flags & F_SELECTOR)
+            continue; /* applied in pass 1 (that was the first occurrence) */
+        dust_status st = apply_field(c, f, m);
+        if (st != DUST_OK)
+            return st;
+    }
+
+    /* 3. required members that are missing */
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        const field *f = &fields[i];
+        if (!(f->flags & F_REQUIRED) || seen[i] || !row_under(f, path) || !when_holds(c, f->when))
+            continue;
+        char p[128];
+        return fail(c, "%s is required", full_path(p, sizeof p, f->path));
+    }
+    return DUST_OK;
+}
+
+dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, char *err, size_t errlen)
+{
+    ctx c;
+    memset(&c, 0, sizeof c);
+    c.w = dust_scene_default();
+    c.err = err;
+    c.errlen = errlen;
+    if (err != NULL && errlen > 0)
+        err[0] = '\0';
+
+    if (json == NULL || len == 0)
+        return fail(&c, "scene is empty");
+    if (len > PROTO_SCENE_MAX_BYTES)
+        return fail(&c, "scene is %zu bytes, more than the limit of %u", len, (unsigned)PROTO_SCENE_MAX_BYTES);
+
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(json, len, &end, 0);
+    if (root == NULL) {
+        size_t at = end != NULL && end >= json ? (size_t)(end - json) : 0;
+        return fail(&c, "scene is not valid JSON (error at byte %zu)", at);
+    }
+    for (size_t at = (size_t)(end - json); at < len; at++) {
+        char ch = json[at];
+        if (ch != ' ' && ch != '\t' && ch != '\n' && ch != '\r') {
+            cJSON_Delete(root);
+            return fail(&c, "scene has trailing content after the JSON value (at byte %zu)", at);
+        }
+    }
+    if (!cJSON_IsObject(root)) {
+        dust_status st = fail(&c, "scene must be a JSON object, got %s", json_type_name(root));
+        cJSON_Delete(root);
+        return st;
+    }
+
+    dust_status st = walk_object(&c, root, "");
+    cJSON_Delete(root);
+    if (st != DUST_OK)
+        return st;
+
+    /* Cross-field checks owned by the engine. */
+    char msg[256];
+    st = dust_material_check(&c.w.material, "scene.material", msg, sizeof msg);
+    if (st != DUST_OK)
+        return fail(&c, "%s", msg);
+    st = dust_effects_check(&c.w.effects, msg, sizeof msg);
+    if (st != DUST_OK)
+        return fail(&c, "scene.effects: %s", msg);
+
+    *out = c.w;
+    return DUST_OK;
+}
+
+/* ---------------------------------------------------------------- encode */
+
+static bool material_is_ice(const dust_scene *s)
+{
+    dust_material ice = dust_material_ice();
+    const dust_material *m = &s->material;
+    return strcmp(s->material_name, "ice") == 0 && memcmp(&m->radius, &ice.radius, sizeof(double)) == 0 &&
+           memcmp(&m->density, &ice.density, sizeof(double)) == 0 &&
+           memcmp(&m->youngs_modulus, &ice.youngs_modulus, sizeof(double)) == 0 &&
+           memcmp(&m->poisson_ratio, &ice.poisson_ratio, sizeof(double)) == 0 &&
+           memcmp(&m->surface_energy, &ice.surface_energy, sizeof(double)) == 0 &&
+           memcmp(&m->critical_rolling_displacement, &ice.critical_rolling_displacement, sizeof(double)) == 0;
+}
+
+/* Whether some non-selector row under path applies (used for the damping
+ * object form: a model with coefficient rows is written as an object). */
+static bool has_coefficients(const ctx *c, const char *path)
+{
+    for (size_t i = 0; i < N_FIELDS; i++)
+        if (row_under(&fields[i], path) && !(fields[i].flags & F_SELECTOR) && when_holds(c, fields[i].when))
+            return true;
+    return false;
+}
+
+static bool emit_object(const ctx *c, cJSON *obj, const char *path);
+
+/* Adds the row's value to obj; true on success or when the row is left out. */
+static bool emit_field(const ctx *c, cJSON *obj, const field *f)
+{
+    const dust_scene *s = &c->w;
+    const char *key = row_key(f);
+    const char *at = (const char *)s + f->offset;
+    switch (f->type) {
+    case FT_OBJECT: {
+        if ((f->flags & F_PROJECTILE) && !s->collision.projectile_differs)
+            return true;
+        cJSON *sub = cJSON_CreateObject();
+        if (sub == NULL || !emit_object(c, sub, f->path)) {
+            cJSON_Delete(sub);
+            return false;
+        }
+        if (sub->child == NULL && !(f->flags & F_REQUIRED)) {
+            cJSON_Delete(sub); /* nothing set: leave the optional object out */
+            return true;
+        }
+        return proto_json_add(obj, key, sub) != NULL;
+    }
+    case FT_NUMBER: {
+        double v;
+        memcpy(&v, at, sizeof v);
+        if (!isfinite(v))
+            return true; /* unset (NaN): the default applies */
+        return proto_json_add_number(obj, key, v) != NULL;
+    }
+    case FT_INTEGER: {
+        uint64_t v;
+        memcpy(&v, at, sizeof v);
+        return proto_json_add_uint(obj, key, v) != NULL;
+    }
+    case FT_BOOL: {
+        bool v;
+        memcpy(&v, at, sizeof v);
+        return cJSON_AddBoolToObject(obj, key, v) != NULL;
+    }
+    case FT_VEC3: {
+        double v[3];
+        memcpy(v, at, sizeof v);
+        if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]))
+            return true;
+        return proto_json_add(obj, key, proto_json_number_array(v, 3)) != NULL;
+    }
+    case FT_CHOICE: {
+        const choice_list *cl = f->choice;
+        int value = 0;
+        if (cl->store == CS_SETUP_KIND)
+            value = (int)s->kind;
+        else if (cl->store == CS_SPACING)
+            value = (int)*(const dust_spacing *)(const void *)at;
+        for (int i = 0; i < cl->n; i++)
+            if (cl->values[i] == value)
+                return cJSON_AddStringToObject(obj, key, cl->names[i]) != NULL;
+        return true; /* a value with no name: leave it out, the decoder will say what is missing */
+    }
+    case FT_EFFECT:
+        if (memchr(s->effects.name[f->kind], '\0', DUST_EFFECT_NAME_MAX) == NULL)
+            return true;
+        return cJSON_AddStringToObject(obj, key, s->effects.name[f->kind]) != NULL;
+    case FT_MATERIAL:
+    case FT_DAMPING: {
+        bool as_string = f->type == FT_MATERIAL ? material_is_ice(s) : !has_coefficients(c, f->path);
+        if (as_string)
+            return cJSON_AddStringToObject(obj, key, f->type == FT_MATERIAL ? "ice"
+                                                                            : s->effects.name[f->kind]) != NULL;
+        cJSON *sub = cJSON_CreateObject();
+        if (sub == NULL || !emit_object(c, sub, f->path)) {
+            cJSON_Delete(sub);
+            return false;
+        }
+        return proto_json_add(obj, key, sub) != NULL;
+    }
+    }
+    return false;
+}
+
+static bool emit_object(const ctx *c, cJSON *obj, const char *path)
+{
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        const field *f = &fields[i];
+        if (!row_under(f, path) || !when_holds(c, f->when))
+            continue;
+        if (!emit_field(c, obj, f))
+            return false;
+    }
+    return true;
+}
+
+cJSON *proto_scene_to_json(const dust_scene *sc)
+{
+    ctx c;
+    memset(&c, 0, sizeof c);
+    c.w = *sc;
+    c.kind_set = true;
+    cJSON *root = cJSON_CreateObject();
+    if (root == NULL || !emit_object(&c, root, "")) {
+        cJSON_Delete(root);
+        return NULL;
+    }
+    return root;
+}
+
+/* ------------------------------------------------------------------ help */
+
+static const char *type_text(const field *f)
+{
+    switch (f->type) {
+    case FT_OBJECT:
+        return "object";
+    case FT_NUMBER:
+        return "number";
+    case FT_INTEGER:
+        return "integer";
+    case FT_BOOL:
+        return "boolean";
+    case FT_VEC3:
+        return "[3 numbers]";
+    case FT_CHOICE:
+        return "string";
+    case FT_EFFECT:
+        return "effect name";
+    case FT_MATERIAL:
+        return "\"ice\" | object";
+    case FT_DAMPING:
+        return "string | object";
+    }
+    return "";
+}
+
+static const char *when_text(field_when w)
+{
+    switch (w) {
+    case W_ALWAYS:
+        return "";
+    case W_PAIR:
+        return " (kind pair)";
+    case W_COLLISION:
+        return " (kind collision)";
+    case W_VISCOUS:
+        return " (model viscous)";
+    case W_VISCOELASTIC:
+        return " (model viscoelastic)";
+    }
+    return "";
+}
+
+size_t proto_scene_describe(char *buf, size_t cap)
+{
+    size_t n = 0;
+    char tmp[512];
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        const field *f = &fields[i];
+        char extra[300] = "";
+        if (f->type == FT_NUMBER || f->type == FT_INTEGER || f->type == FT_VEC3) {
+            char rng[100];
+            snprintf(extra, sizeof extra, " in %s %s", range_text(rng, sizeof rng, f), f->unit);
+        } else if (f->type == FT_CHOICE) {
+            size_t k = 0;
+            k += (size_t)snprintf(extra, sizeof extra, " one of");
+            for (int j = 0; j < f->choice->n && k < sizeof extra; j++)
+                k += (size_t)snprintf(extra + k, sizeof extra - k, "%s \"%s\"", j ? "," : "", f->choice->names[j]);
+        } else if (f->type == FT_EFFECT || f->type == FT_DAMPING) {
+            char list[200];
+            snprintf(extra, sizeof extra, " (registered: %s)", effect_list(list, sizeof list, f->kind));
+        }
+        int w;
+        if (f->flags & F_REQUIRED)
+            w = snprintf(tmp, sizeof tmp, "  %-40s %s%s, required%s\n", f->path, type_text(f), extra,
+                         when_text(f->when));
+        else
+            w = snprintf(tmp, sizeof tmp, "  %-40s %s%s%s%s%s\n", f->path, type_text(f), extra, when_text(f->when),
+                         f->dflt[0] ? "; default " : "", f->dflt);
+        if (w < 0)
+            continue;
+        if (n < cap)
+            snprintf(buf + n, cap - n, "%s", tmp);
+        n += (size_t)w < sizeof tmp ? (size_t)w : sizeof tmp - 1;
+    }
+    if (cap > 0 && n >= cap)
+        buf[cap - 1] = '\0';
+    else if (cap > 0 && N_FIELDS == 0)
+        buf[0] = '\0';
+    return n;
+}

@@ -1,0 +1,78 @@
+/*
+ * scene.h -- the scene file format: JSON <-> dust_scene.
+ *
+ * A scene file is one JSON object.  Its keys are a contract shared by the
+ * daemon, the client and every stored result; they are defined once, in the
+ * field table of scene.c, which lists for every key its full path, JSON type,
+ * unit, allowed range and whether it is required.  Summary (units SI, the time
+ * step in units of t_c, physics.md §10):
+ *
+ *   material   "ice" | { radius, density, youngs_modulus, poisson_ratio,
+ *                        surface_energy, critical_rolling_displacement }
+ *              (optional, default "ice"; the object form needs every key)
+ *   effects    { normal, damping, sliding, rolling, twisting } (each optional;
+ *              default: the full Wada model without damping).  damping is
+ *              "none" or an object { "model": "viscous", "ratio": zeta } |
+ *              { "model": "viscoelastic", "t_vis": s }.
+ *   setup      { "kind": "pair", relative_velocity, gap?, offset?, spin_i?,
+ *                spin_j? }
+ *            | { "kind": "collision", relative_velocity, impact_parameter?,
+ *                gap?, seed?, aggregate: {method?, radius_over_r1,
+ *                filling_factor, spacing?}, projectile? (same as aggregate) }
+ *   time_step  h = dt / t_c (optional)
+ *   stop       { max_time?, when_decided?, check_interval?, min_time?,
+ *                quiet_window?, separation_gap? }
+ *
+ * Optional numbers that are absent stay NaN ("use the default"), and
+ * dust_scene_resolve fills them; see dust.h.
+ *
+ * Error messages name the full path of the offending field, starting at
+ * "scene", e.g. "scene.setup.aggregate.filling_factor must be in (0, 0.74],
+ * got 1.2".  Like all of proto/, these functions never print and never exit.
+ */
+#ifndef PROTO_SCENE_H
+#define PROTO_SCENE_H
+
+#include <stddef.h>
+
+#include <cjson/cJSON.h>
+
+#include "dust.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Largest scene text proto_scene_parse accepts, bytes.  Scenes are a few
+ * hundred bytes; the cap bounds the work done on hostile input. */
+#define PROTO_SCENE_MAX_BYTES (1u << 20)
+
+/* Parses and validates a scene.  Starts from dust_scene_default() and
+ * overlays the JSON; every field is checked against the field table (type,
+ * range, unknown and duplicate keys), then the effects and the material are
+ * checked by the engine (dust_effects_check, dust_material_check).  Physics
+ * that depends on several fields together (stability of the time step,
+ * overlaps) is left to dust_scene_resolve.
+ *
+ * json need not be NUL-terminated; len is its length in bytes.
+ * On success writes *out and returns DUST_OK.  On failure returns DUST_EINVAL
+ * (DUST_ENOMEM if cJSON ran out of memory), writes a message into err and
+ * leaves *out unchanged. */
+dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, char *err, size_t errlen);
+
+/* The scene as a JSON object with the same keys: every field that is set is
+ * written (a resolved scene has them all), fields still NaN are left out, so
+ * that proto_scene_parse of the printed object gives back the identical
+ * scene, bit for bit (doubles are written with 17 significant digits).
+ * Returns NULL when out of memory.  Free with cJSON_Delete. */
+cJSON *proto_scene_to_json(const dust_scene *sc);
+
+/* Writes a plain-text description of every scene field (path, type, unit,
+ * range, default) into buf, NUL-terminated and truncated to cap bytes.
+ * Returns the length the full text needs (like snprintf). */
+size_t proto_scene_describe(char *buf, size_t cap);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* PROTO_SCENE_H */
