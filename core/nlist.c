@@ -1,0 +1,411 @@
+/*
+ * nlist.c -- the O(N) neighbour search: a hashed cell list and the half
+ * neighbour list whose slots carry the contacts (layout in sim_internal.h).
+ *
+ * Algorithm of one build:
+ *   1. Cell edge = the largest pair cutoff r_i + r_j + delta_c + skin.  Each
+ *      particle gets the integer cell (floor(x/edge), ...) packed into a 63-bit
+ *      key (21 bits per axis, so space is unbounded in practice: 2^20 cells
+ *      of 0.2 um each way).  Hashing the occupied cells, rather than a dense
+ *      grid over the bounding box, keeps memory O(N) when fragments fly apart.
+ *   2. Particles are ordered by key with a stable LSD radix sort (ties keep
+ *      index order: deterministic); occupied cells go into an open-addressing
+ *      hash table of (key, first, count).
+ *   3. For every particle i, the 27 neighbouring cells give the j > i within
+ *      the cutoff: one pass counts, a prefix sum places, a second pass fills
+ *      and sorts each particle's list by j.  Both passes run in parallel over
+ *      i and are deterministic.
+ *   4. Existing contacts move from the old slots to the new ones by merging
+ *      the two sorted lists of each i.  A contact missing from the new list
+ *      would be one that moved beyond its own breaking distance plus the skin
+ *      within a step: reported as an error, never dropped silently.
+ *   5. The reverse index (slots where a particle is j) is filled in slot order.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim_internal.h"
+
+#define KEY_BITS 21
+#define KEY_OFF (1LL << (KEY_BITS - 1))
+#define KEY_MASK ((1LL << KEY_BITS) - 1)
+
+typedef struct cell_entry {
+    int64_t key; /* -1 = empty */
+    int32_t first, count;
+} cell_entry;
+
+static inline uint64_t hash_key(int64_t key)
+{
+    uint64_t h = (uint64_t)key * 0x9E3779B97F4A7C15ull;
+    return h ^ (h >> 29);
+}
+
+static inline const cell_entry *cell_lookup(const cell_entry *tab, uint64_t mask, int64_t key)
+{
+    uint64_t h = hash_key(key) & mask;
+    for (;;) {
+        const cell_entry *e = &tab[h];
+        if (e->key == key)
+            return e;
+        if (e->key < 0)
+            return NULL;
+        h = (h + 1) & mask;
+    }
+}
+
+/* Stable LSD radix sort of order[] by keys[order[]], 16 bits per pass. */
+static int radix_sort(const int64_t *keys, int32_t *order, size_t n)
+{
+    int32_t *tmp = malloc((n + 1) * sizeof *tmp);
+    size_t *count = malloc(65536 * sizeof *count);
+    if (!tmp || !count) {
+        free(tmp);
+        free(count);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++)
+        order[i] = (int32_t)i;
+    for (int pass = 0; pass < 4; pass++) {
+        int shift = 16 * pass;
+        memset(count, 0, 65536 * sizeof *count);
+        for (size_t i = 0; i < n; i++)
+            count[((uint64_t)keys[order[i]] >> shift) & 0xFFFF]++;
+        size_t sum = 0;
+        for (size_t b = 0; b < 65536; b++) {
+            size_t c = count[b];
+            count[b] = sum;
+            sum += c;
+        }
+        for (size_t i = 0; i < n; i++)
+            tmp[count[((uint64_t)keys[order[i]] >> shift) & 0xFFFF]++] = order[i];
+        memcpy(order, tmp, n * sizeof *order);
+    }
+    free(tmp);
+    free(count);
+    return 0;
+}
+
+/* Per-slot arrays of one list generation. */
+typedef struct slot_arrays {
+    int32_t *start, *si, *sj;
+    uint8_t *in_contact;
+    double *sq, *ni, *nj, *phi, *ncp, *sf, *sti, *stj;
+} slot_arrays;
+
+static void slot_arrays_free(slot_arrays *a)
+{
+    free(a->start);
+    free(a->si);
+    free(a->sj);
+    free(a->in_contact);
+    free(a->sq);
+    free(a->ni);
+    free(a->nj);
+    free(a->phi);
+    free(a->ncp);
+    free(a->sf);
+    free(a->sti);
+    free(a->stj);
+    memset(a, 0, sizeof *a);
+}
+
+/* Allocates the slot arrays for m slots; only those the effects need. */
+static int slot_arrays_alloc(slot_arrays *a, size_t m, unsigned flags, int jkr)
+{
+    memset(a, 0, sizeof *a);
+    size_t mm = m + 1;
+    a->si = malloc(mm * sizeof *a->si);
+    a->sj = malloc(mm * sizeof *a->sj);
+    a->in_contact = calloc(mm, 1);
+    a->sf = malloc(3 * mm * sizeof *a->sf);
+    int ok = a->si && a->sj && a->in_contact && a->sf;
+    if (jkr)
+        ok = ok && (a->sq = malloc(mm * sizeof *a->sq)) != NULL;
+    if (flags & EFFECT_NEEDS_POINTERS)
+        ok = ok && (a->ni = malloc(3 * mm * sizeof *a->ni)) && (a->nj = malloc(3 * mm * sizeof *a->nj));
+    if (flags & EFFECT_NEEDS_TWIST)
+        ok = ok && (a->phi = malloc(mm * sizeof *a->phi)) && (a->ncp = malloc(3 * mm * sizeof *a->ncp));
+    if (flags & EFFECT_TORQUE)
+        ok = ok && (a->sti = malloc(3 * mm * sizeof *a->sti)) && (a->stj = malloc(3 * mm * sizeof *a->stj));
+    if (!ok) {
+        slot_arrays_free(a);
+        return -1;
+    }
+    return 0;
+}
+
+/* Moves the history of old slot o to new slot k. */
+static inline void move_history(const slot_arrays *o, size_t ko, slot_arrays *nw, size_t k)
+{
+    nw->in_contact[k] = 1;
+    if (o->sq)
+        nw->sq[k] = o->sq[ko];
+    if (o->ni) {
+        memcpy(&nw->ni[3 * k], &o->ni[3 * ko], 3 * sizeof(double));
+        memcpy(&nw->nj[3 * k], &o->nj[3 * ko], 3 * sizeof(double));
+    }
+    if (o->phi) {
+        nw->phi[k] = o->phi[ko];
+        memcpy(&nw->ncp[3 * k], &o->ncp[3 * ko], 3 * sizeof(double));
+    }
+}
+
+static inline void cell_of(const double *x, double inv_edge, int64_t c[3])
+{
+    for (int a = 0; a < 3; a++)
+        c[a] = (int64_t)floor(x[a] * inv_edge);
+}
+
+static inline int64_t pack_key(int64_t cx, int64_t cy, int64_t cz)
+{
+    return ((cx + KEY_OFF) << (2 * KEY_BITS)) | ((cy + KEY_OFF) << KEY_BITS) | (cz + KEY_OFF);
+}
+
+dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
+{
+    size_t n = s->n;
+    int nm = s->n_materials;
+    double edge2 = 0.0;
+    for (int a = 0; a < nm * nm; a++)
+        if (s->pk[a].cut2 > edge2)
+            edge2 = s->pk[a].cut2;
+    double edge = sqrt(edge2), inv_edge = 1.0 / edge;
+    const double *x = s->x;
+    int bad = 0;
+
+#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(| : bad)
+    for (size_t p = 0; p < n; p++) {
+        int64_t c[3];
+        for (int a = 0; a < 3; a++) {
+            double q = x[3 * p + a] * inv_edge;
+            if (!(fabs(q) < (double)(KEY_OFF - 2))) {
+                bad = 1;
+                q = 0.0;
+            }
+            c[a] = (int64_t)floor(q);
+        }
+        s->cell_key[p] = pack_key(c[0], c[1], c[2]);
+    }
+    if (bad) {
+        if (err && errlen)
+            snprintf(err, errlen, "a particle position is non-finite or beyond %.3g m of the origin at step %lld",
+                     (double)(KEY_OFF - 2) * edge, (long long)s->step);
+        return DUST_ENONFINITE;
+    }
+    if (radix_sort(s->cell_key, s->cell_order, n))
+        return DUST_ENOMEM;
+
+    /* occupied cells */
+    size_t ncells = 0;
+    for (size_t k = 0; k < n; k++)
+        if (k == 0 || s->cell_key[s->cell_order[k]] != s->cell_key[s->cell_order[k - 1]])
+            ncells++;
+    size_t tsize = 16;
+    while (tsize < 2 * ncells)
+        tsize <<= 1;
+    uint64_t mask = tsize - 1;
+    cell_entry *tab = malloc(tsize * sizeof *tab);
+    int32_t *count = malloc((n + 1) * sizeof *count);
+    if (!tab || !count) {
+        free(tab);
+        free(count);
+        return DUST_ENOMEM;
+    }
+    for (size_t k = 0; k < tsize; k++)
+        tab[k].key = -1;
+    for (size_t k = 0; k < n;) {
+        int64_t key = s->cell_key[s->cell_order[k]];
+        size_t e = k + 1;
+        while (e < n && s->cell_key[s->cell_order[e]] == key)
+            e++;
+        uint64_t h = hash_key(key) & mask;
+        while (tab[h].key >= 0)
+            h = (h + 1) & mask;
+        tab[h].key = key;
+        tab[h].first = (int32_t)k;
+        tab[h].count = (int32_t)(e - k);
+        k = e;
+    }
+
+    const uint8_t *mat = s->mat;
+    const pair_kernel *pk = s->pk;
+    const int32_t *order = s->cell_order;
+
+    /* pass 1: count the j > i within the cutoff */
+#pragma omp parallel for schedule(static) num_threads(s->threads)
+    for (size_t i = 0; i < n; i++) {
+        int64_t c[3];
+        cell_of(&x[3 * i], inv_edge, c);
+        int32_t cnt = 0;
+        const pair_kernel *row = &pk[mat[i] * nm];
+        for (int dx = -1; dx <= 1; dx++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dz = -1; dz <= 1; dz++) {
+                    const cell_entry *e = cell_lookup(tab, mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
+                    if (!e)
+                        continue;
+                    for (int32_t q = e->first; q < e->first + e->count; q++) {
+                        size_t j = (size_t)order[q];
+                        if (j <= i)
+                            continue;
+                        double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
+                               d2 = x[3 * i + 2] - x[3 * j + 2];
+                        if (d0 * d0 + d1 * d1 + d2 * d2 < row[mat[j]].cut2)
+                            cnt++;
+                    }
+                }
+        count[i] = cnt;
+    }
+
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++)
+        m += (size_t)count[i];
+    if (m > (size_t)INT32_MAX) {
+        free(tab);
+        free(count);
+        if (err && errlen)
+            snprintf(err, errlen, "neighbour list too large (%zu pairs)", m);
+        return DUST_ENOMEM;
+    }
+    slot_arrays nw, old = {s->slot_start, s->slot_i, s->slot_j, s->in_contact, s->sq, s->ni, s->nj,
+                           s->phi, s->ncp, s->sf, s->sti, s->stj};
+    if (slot_arrays_alloc(&nw, m, s->flags, s->id_normal == NORMAL_JKR) ||
+        !(nw.start = malloc((n + 1) * sizeof *nw.start))) {
+        slot_arrays_free(&nw);
+        free(tab);
+        free(count);
+        return DUST_ENOMEM;
+    }
+    nw.start[0] = 0;
+    for (size_t i = 0; i < n; i++)
+        nw.start[i + 1] = nw.start[i] + count[i];
+
+    /* pass 2: fill and sort each particle's list; then move the history */
+    int lost = 0;
+    int64_t lost_i = -1, lost_j = -1;
+#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(| : lost)
+    for (size_t i = 0; i < n; i++) {
+        int64_t c[3];
+        cell_of(&x[3 * i], inv_edge, c);
+        int32_t *out = &nw.sj[nw.start[i]];
+        int32_t cnt = 0;
+        const pair_kernel *row = &pk[mat[i] * nm];
+        for (int dx = -1; dx <= 1; dx++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dz = -1; dz <= 1; dz++) {
+                    const cell_entry *e = cell_lookup(tab, mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
+                    if (!e)
+                        continue;
+                    for (int32_t q = e->first; q < e->first + e->count; q++) {
+                        size_t j = (size_t)order[q];
+                        if (j <= i)
+                            continue;
+                        double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
+                               d2 = x[3 * i + 2] - x[3 * j + 2];
+                        if (d0 * d0 + d1 * d1 + d2 * d2 < row[mat[j]].cut2) {
+                            /* insertion keeps the list sorted by j */
+                            int32_t p = cnt++;
+                            while (p > 0 && out[p - 1] > (int32_t)j) {
+                                out[p] = out[p - 1];
+                                p--;
+                            }
+                            out[p] = (int32_t)j;
+                        }
+                    }
+                }
+        for (int32_t k = nw.start[i]; k < nw.start[i + 1]; k++)
+            nw.si[k] = (int32_t)i;
+        if (old.start) {
+            int32_t k = nw.start[i], ke = nw.start[i + 1];
+            for (int32_t ko = old.start[i]; ko < old.start[i + 1]; ko++) {
+                if (!old.in_contact[ko])
+                    continue;
+                int32_t j = old.sj[ko];
+                while (k < ke && nw.sj[k] < j)
+                    k++;
+                if (k < ke && nw.sj[k] == j) {
+                    move_history(&old, (size_t)ko, &nw, (size_t)k);
+                } else {
+                    lost = 1;
+#pragma omp critical(nlist_lost)
+                    {
+                        if (lost_i < 0 || (int64_t)i < lost_i) {
+                            lost_i = (int64_t)i;
+                            lost_j = j;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    free(tab);
+    free(count);
+    if (lost) {
+        slot_arrays_free(&nw);
+        if (err && errlen)
+            snprintf(err, errlen,
+                     "contact (%lld, %lld) moved beyond its breaking distance plus the skin within one step at "
+                     "step %lld: the time step is too large for these velocities",
+                     (long long)lost_i, (long long)lost_j, (long long)s->step);
+        return DUST_ESTABILITY;
+    }
+
+    /* reverse index, in slot order */
+    int32_t *rev_start = calloc(n + 2, sizeof *rev_start);
+    int32_t *rev_slot = malloc((m + 1) * sizeof *rev_slot);
+    if (!rev_start || !rev_slot) {
+        free(rev_start);
+        free(rev_slot);
+        slot_arrays_free(&nw);
+        return DUST_ENOMEM;
+    }
+    for (size_t k = 0; k < m; k++)
+        rev_start[nw.sj[k] + 1]++;
+    for (size_t p = 0; p < n; p++)
+        rev_start[p + 1] += rev_start[p];
+    int32_t *fill = malloc((n + 1) * sizeof *fill);
+    if (!fill) {
+        free(rev_start);
+        free(rev_slot);
+        slot_arrays_free(&nw);
+        return DUST_ENOMEM;
+    }
+    memcpy(fill, rev_start, n * sizeof *fill);
+    for (size_t k = 0; k < m; k++)
+        rev_slot[fill[nw.sj[k]]++] = (int32_t)k;
+    free(fill);
+
+    slot_arrays_free(&old);
+    free(s->rev_start);
+    free(s->rev_slot);
+    s->slot_start = nw.start;
+    s->slot_i = nw.si;
+    s->slot_j = nw.sj;
+    s->in_contact = nw.in_contact;
+    s->sq = nw.sq;
+    s->ni = nw.ni;
+    s->nj = nw.nj;
+    s->phi = nw.phi;
+    s->ncp = nw.ncp;
+    s->sf = nw.sf;
+    s->sti = nw.sti;
+    s->stj = nw.stj;
+    s->rev_start = rev_start;
+    s->rev_slot = rev_slot;
+    s->n_slots = m;
+    memcpy(s->x_ref, s->x, 3 * n * sizeof(double));
+    s->cnt.nlist_builds++;
+
+    size_t nb = (m + SIM_BLOCK - 1) / SIM_BLOCK + 1;
+    if (nb > s->cap_blocks) {
+        block_acc *b = realloc(s->blocks, nb * sizeof *b);
+        if (!b)
+            return DUST_ENOMEM;
+        s->blocks = b;
+        s->cap_blocks = nb;
+    }
+    return DUST_OK;
+}

@@ -1,0 +1,696 @@
+/*
+ * sim.c -- a simulation: set-up, the time step, energies and views.
+ *
+ * The time step is velocity Verlet (kick-drift-kick) for translation and
+ * rotation, in the order of physics.md §11:
+ *
+ *   pass A (particles)  1. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
+ *                       2. x += dt v                             (drift)
+ *                          rotation matrix of omega_half dt      (for step 3)
+ *                          displacement since the neighbour build
+ *   [neighbour rebuild when a particle moved more than skin/2]
+ *   contact pass        3.-6. pointers, lifecycle, inelastic corrections,
+ *                          forces into per-slot outputs (sim_kernels.c)
+ *   pass C (particles)  gather each particle's slot forces in fixed order
+ *                       7. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
+ *
+ * Spheres have isotropic inertia I = (2/5) m r^2, so omega is integrated
+ * like v.  The time unit is t_c = sqrt(m delta_c/F_c) of materials[0]
+ * (§10); dt = h t_c.  SI throughout.
+ *
+ * Stability limit (dust_stability_limit): the stiffest linearised mode of one
+ * contact among the active springs, for each material pair:
+ *   normal   k_n (1/m_i + 1/m_j), reduced by the damping factor
+ *            (sqrt(1 + zeta^2) - zeta) of the explicit damped oscillator
+ *   sliding  k_s (1/m_i + 1/m_j + r_i^2/I_i + r_j^2/I_j)   (slide-and-spin)
+ *   rolling  k_r R^2 (1/I_i + 1/I_j);   twisting  k_t (1/I_i + 1/I_j)
+ * The largest eigenvalue lambda of a pair times 4 bounds a fully
+ * coordinated site (a 12-neighbour fcc cluster is about 2x faster than a
+ * pair, physics.md §10), and Verlet is stable for dt < 2/sqrt(lambda), i.e.
+ * dt < T_min/pi.  For ice with the full model this gives h < 0.318.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "effects/damping_viscoelastic.h"
+#include "effects/damping_viscous.h"
+#include "effects/normal_jkr.h"
+#include "effects/rolling_wada.h"
+#include "effects/sliding_wada.h"
+#include "effects/twisting_wada.h"
+#include "sim_internal.h"
+#include "vec3.h"
+
+/* Initial overlaps beyond this many delta_0 are refused (EOVERLAP): the
+ * aggregate builder produces delta_0 exactly, and deeper initial overlaps
+ * store energies that explode the configuration on the first steps. */
+#define MAX_INITIAL_OVERLAP 3.0
+
+#define SET_ERR(...)                                                                                             \
+    do {                                                                                                         \
+        if (err && errlen)                                                                                       \
+            snprintf(err, errlen, __VA_ARGS__);                                                                  \
+    } while (0)
+
+static double pair_mode_lambda(const dust_pair_constants *pc, const dust_effects *e, unsigned flags)
+{
+    const effect_desc *nd = effect_find(DUST_KIND_NORMAL, e->name[DUST_KIND_NORMAL]);
+    const effect_desc *dd = effect_find(DUST_KIND_DAMPING, e->name[DUST_KIND_DAMPING]);
+    const effect_desc *sd = effect_find(DUST_KIND_SLIDING, e->name[DUST_KIND_SLIDING]);
+    const effect_desc *rd = effect_find(DUST_KIND_ROLLING, e->name[DUST_KIND_ROLLING]);
+    const effect_desc *td = effect_find(DUST_KIND_TWISTING, e->name[DUST_KIND_TWISTING]);
+    (void)flags;
+    double Ii = 0.4 * pc->mi * pc->ri * pc->ri, Ij = 0.4 * pc->mj * pc->rj * pc->rj;
+    double lam = 0.0;
+    if (nd && nd->id == NORMAL_JKR) {
+        double l = pc->kn * (1.0 / pc->mi + 1.0 / pc->mj);
+        double zeta = 0.0, crit = 2.0 * sqrt(pc->mu * pc->kn);
+        if (dd && dd->id == DAMPING_VISCOUS)
+            zeta = e->damping_ratio;
+        if (dd && dd->id == DAMPING_VISCOELASTIC)
+            zeta = damping_viscoelastic_coefficient(e->t_vis, pc->nu_i, pc->nu_j, pc->estar) * pc->a0 / crit;
+        double f = sqrt(1.0 + zeta * zeta) - zeta;
+        l /= f * f;
+        if (l > lam)
+            lam = l;
+    }
+    if (sd && sd->id == TANGENTIAL_WADA) {
+        double l = pc->ks * (1.0 / pc->mi + 1.0 / pc->mj + pc->ri * pc->ri / Ii + pc->rj * pc->rj / Ij);
+        if (l > lam)
+            lam = l;
+    }
+    if (rd && rd->id == TANGENTIAL_WADA) {
+        double l = pc->kr * pc->R * pc->R * (1.0 / Ii + 1.0 / Ij);
+        if (l > lam)
+            lam = l;
+    }
+    if (td && td->id == TANGENTIAL_WADA) {
+        double l = pc->kt * (1.0 / Ii + 1.0 / Ij);
+        if (l > lam)
+            lam = l;
+    }
+    return lam;
+}
+
+double dust_stability_limit(const dust_system *sys, const dust_effects *e)
+{
+    if (sys->n_materials < 1)
+        return 0.0;
+    unsigned flags = effect_flags(e);
+    double tc = dust_time_unit(&sys->materials[0]);
+    double lam = 0.0;
+    for (int a = 0; a < sys->n_materials; a++)
+        for (int b = 0; b < sys->n_materials; b++) {
+            dust_pair_constants pc;
+            dust_pair_constants_compute(&sys->materials[a], &sys->materials[b], &pc);
+            double l = pair_mode_lambda(&pc, e, flags);
+            if (l > lam)
+                lam = l;
+        }
+    if (lam == 0.0)
+        return INFINITY;
+    return 2.0 / sqrt(4.0 * lam) / tc;
+}
+
+static void pair_kernel_fill(struct dust_sim *s, int a, int b)
+{
+    dust_pair_constants pc;
+    dust_pair_constants_compute(&s->materials[a], &s->materials[b], &pc);
+    pair_kernel *k = &s->pk[a * s->n_materials + b];
+    k->ri = pc.ri;
+    k->rj = pc.rj;
+    k->sumr = pc.ri + pc.rj;
+    k->R = pc.R;
+    k->touch2 = k->sumr * k->sumr;
+    k->break_d = k->sumr + pc.deltac;
+    double cut = k->sumr + pc.deltac + s->skin;
+    k->cut2 = cut * cut;
+    k->delta0 = pc.delta0;
+    k->inv_delta0 = 1.0 / pc.delta0;
+    k->deltac = pc.deltac;
+    k->a0 = pc.a0;
+    k->fc = pc.fc;
+    k->fcdc = pc.fc * pc.deltac;
+    k->un_break = (s->id_normal == NORMAL_JKR) ? pc.un_break : 0.0;
+    k->ks = pc.ks;
+    k->kr = pc.kr;
+    k->kt = pc.kt;
+    k->kr_R2 = pc.kr * pc.R * pc.R;
+    k->s_crit = pc.s_crit;
+    k->xi_crit = pc.xi_crit;
+    k->phit_crit = pc.phit_crit;
+    k->c_damp = 0.0;
+    if (s->id_damping == DAMPING_VISCOUS)
+        k->c_damp = damping_viscous_coefficient(s->effects.damping_ratio, pc.mu, pc.kn);
+    else if (s->id_damping == DAMPING_VISCOELASTIC)
+        k->c_damp = damping_viscoelastic_coefficient(s->effects.t_vis, pc.nu_i, pc.nu_j, pc.estar);
+}
+
+static void block_sum(struct dust_sim *s, block_acc *tot)
+{
+    size_t nb = (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK;
+    memset(tot, 0, sizeof *tot);
+    tot->bad_slot = -1;
+    for (size_t b = 0; b < nb; b++) {
+        const block_acc *a = &s->blocks[b];
+        tot->formed += a->formed;
+        tot->broken += a->broken;
+        tot->inel_s += a->inel_s;
+        tot->inel_r += a->inel_r;
+        tot->inel_t += a->inel_t;
+        tot->damp += a->damp;
+        tot->created += a->created;
+        tot->deleted += a->deleted;
+        tot->n_inel_s += a->n_inel_s;
+        tot->n_inel_r += a->n_inel_r;
+        tot->n_inel_t += a->n_inel_t;
+        tot->contacts += a->contacts;
+        if (tot->bad_slot < 0 && a->bad_slot >= 0)
+            tot->bad_slot = a->bad_slot;
+    }
+}
+
+/* Runs the contact pass and books its sums; reports coincident centres. */
+static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *err, size_t errlen)
+{
+    s->contact_pass(s, dt_book, s->blocks);
+    block_acc t;
+    block_sum(s, &t);
+    s->e_formed += t.formed;
+    s->e_broken += t.broken;
+    s->e_inel_s += t.inel_s;
+    s->e_inel_r += t.inel_r;
+    s->e_inel_t += t.inel_t;
+    s->e_damp += t.damp;
+    s->cnt.created += t.created;
+    s->cnt.deleted += t.deleted;
+    s->cnt.inel_sliding += t.n_inel_s;
+    s->cnt.inel_rolling += t.n_inel_r;
+    s->cnt.inel_twisting += t.n_inel_t;
+    s->cnt.contacts = t.contacts;
+    if (t.bad_slot >= 0) {
+        size_t k = (size_t)t.bad_slot;
+        SET_ERR("particles %d and %d have (nearly) coincident centres at step %lld", s->slot_i[k], s->slot_j[k],
+                (long long)s->step);
+        return DUST_ECOINCIDENT;
+    }
+    return DUST_OK;
+}
+
+/* Gathers per-slot forces into particle forces (fixed order); with kick,
+ * also the closing half kick.  Returns nonzero on a non-finite velocity. */
+static int gather(struct dust_sim *s, int kick)
+{
+    const size_t n = s->n;
+    const int torque = (s->flags & EFFECT_TORQUE) != 0;
+    const double hdt = 0.5 * s->dt;
+    int bad = 0;
+#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(| : bad)
+    for (size_t p = 0; p < n; p++) {
+        double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
+        for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
+            F[0] += s->sf[3 * k];
+            F[1] += s->sf[3 * k + 1];
+            F[2] += s->sf[3 * k + 2];
+        }
+        for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
+            int32_t k = s->rev_slot[r];
+            F[0] -= s->sf[3 * k];
+            F[1] -= s->sf[3 * k + 1];
+            F[2] -= s->sf[3 * k + 2];
+        }
+        memcpy(&s->f[3 * p], F, sizeof F);
+        if (torque) {
+            for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
+                M[0] += s->sti[3 * k];
+                M[1] += s->sti[3 * k + 1];
+                M[2] += s->sti[3 * k + 2];
+            }
+            for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
+                int32_t k = s->rev_slot[r];
+                M[0] += s->stj[3 * k];
+                M[1] += s->stj[3 * k + 1];
+                M[2] += s->stj[3 * k + 2];
+            }
+            memcpy(&s->t[3 * p], M, sizeof M);
+        }
+        if (kick) {
+            int mt = s->mat[p];
+            double a = hdt * s->inv_mass[mt];
+            for (int c = 0; c < 3; c++) {
+                s->v[3 * p + c] += a * F[c];
+                bad |= !isfinite(s->v[3 * p + c]);
+            }
+            if (torque) {
+                double b = hdt * s->inv_inertia[mt];
+                for (int c = 0; c < 3; c++) {
+                    s->w[3 * p + c] += b * M[c];
+                    bad |= !isfinite(s->w[3 * p + c]);
+                }
+            }
+        }
+    }
+    return bad;
+}
+
+dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err, size_t errlen)
+{
+    *out = NULL;
+    dust_status st = dust_effects_check(&p->effects, err, errlen);
+    if (st)
+        return st;
+    if (sys->n < 1) {
+        SET_ERR("system has no particles");
+        return DUST_EINVAL;
+    }
+    if (sys->n > (size_t)INT32_MAX / 16) {
+        SET_ERR("system has too many particles (%zu)", sys->n);
+        return DUST_EINVAL;
+    }
+    if (sys->n_materials < 1 || sys->n_materials > DUST_MAX_MATERIALS) {
+        SET_ERR("system.n_materials must be in [1, %d], got %d", DUST_MAX_MATERIALS, sys->n_materials);
+        return DUST_EINVAL;
+    }
+    for (int a = 0; a < sys->n_materials; a++) {
+        char path[32];
+        snprintf(path, sizeof path, "materials[%d]", a);
+        if ((st = dust_material_check(&sys->materials[a], path, err, errlen)))
+            return st;
+    }
+    double hmax = dust_stability_limit(sys, &p->effects);
+    if (!(isfinite(p->time_step) && p->time_step > 0.0)) {
+        SET_ERR("time_step must be a positive number (units of t_c), got %g", p->time_step);
+        return DUST_EINVAL;
+    }
+    if (p->time_step > hmax) {
+        SET_ERR("time_step %g t_c exceeds the stability limit %.4g t_c for these effects and materials",
+                p->time_step, hmax);
+        return DUST_ESTABILITY;
+    }
+    for (size_t i = 0; i < sys->n; i++) {
+        if (sys->material[i] >= sys->n_materials) {
+            SET_ERR("particle %zu has material %d, but only %d are defined", i, sys->material[i], sys->n_materials);
+            return DUST_EINVAL;
+        }
+        for (int c = 0; c < 3; c++)
+            if (!isfinite(sys->x[3 * i + c]) || !isfinite(sys->v[3 * i + c]) || !isfinite(sys->w[3 * i + c])) {
+                SET_ERR("particle %zu has a non-finite position, velocity or spin", i);
+                return DUST_EINVAL;
+            }
+    }
+
+    struct dust_sim *s = calloc(1, sizeof *s);
+    if (!s)
+        return DUST_ENOMEM;
+    s->effects = p->effects;
+    s->flags = effect_flags(&p->effects);
+    s->id_normal = effect_find(DUST_KIND_NORMAL, p->effects.name[DUST_KIND_NORMAL])->id;
+    s->id_damping = effect_find(DUST_KIND_DAMPING, p->effects.name[DUST_KIND_DAMPING])->id;
+    s->id_sliding = effect_find(DUST_KIND_SLIDING, p->effects.name[DUST_KIND_SLIDING])->id;
+    s->id_rolling = effect_find(DUST_KIND_ROLLING, p->effects.name[DUST_KIND_ROLLING])->id;
+    s->id_twisting = effect_find(DUST_KIND_TWISTING, p->effects.name[DUST_KIND_TWISTING])->id;
+    s->contact_pass = kernels_select(s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
+    s->threads = p->threads > 0 ? p->threads : 1;
+    s->n_materials = sys->n_materials;
+    memcpy(s->materials, sys->materials, sizeof s->materials);
+    double rmin = INFINITY;
+    for (int a = 0; a < s->n_materials; a++) {
+        const dust_material *m = &s->materials[a];
+        s->radius[a] = m->radius;
+        s->mass[a] = (4.0 / 3.0) * 3.14159265358979323846 * m->density * m->radius * m->radius * m->radius;
+        s->inertia[a] = 0.4 * s->mass[a] * m->radius * m->radius;
+        s->inv_mass[a] = 1.0 / s->mass[a];
+        s->inv_inertia[a] = 1.0 / s->inertia[a];
+        if (m->radius < rmin)
+            rmin = m->radius;
+    }
+    s->skin = p->skin > 0.0 ? p->skin : 0.1 * rmin;
+    for (int a = 0; a < s->n_materials; a++)
+        for (int b = 0; b < s->n_materials; b++)
+            pair_kernel_fill(s, a, b);
+    s->h = p->time_step;
+    s->t_c = dust_time_unit(&s->materials[0]);
+    s->dt = s->h * s->t_c;
+
+    size_t n = sys->n;
+    s->n = n;
+    s->x = malloc(3 * n * sizeof(double));
+    s->v = malloc(3 * n * sizeof(double));
+    s->w = malloc(3 * n * sizeof(double));
+    s->f = calloc(3 * n, sizeof(double));
+    s->t = calloc(3 * n, sizeof(double));
+    s->x_ref = malloc(3 * n * sizeof(double));
+    s->mat = malloc(n);
+    s->cell_key = malloc(n * sizeof(int64_t));
+    s->cell_order = malloc(n * sizeof(int32_t));
+    if (s->flags & EFFECT_NEEDS_POINTERS)
+        s->rot = malloc(9 * n * sizeof(double));
+    if (!s->x || !s->v || !s->w || !s->f || !s->t || !s->x_ref || !s->mat || !s->cell_key || !s->cell_order ||
+        ((s->flags & EFFECT_NEEDS_POINTERS) && !s->rot)) {
+        dust_sim_destroy(&s);
+        return DUST_ENOMEM;
+    }
+    memcpy(s->x, sys->x, 3 * n * sizeof(double));
+    memcpy(s->v, sys->v, 3 * n * sizeof(double));
+    memcpy(s->w, sys->w, 3 * n * sizeof(double));
+    memcpy(s->mat, sys->material, n);
+    if (s->rot)
+        for (size_t i = 0; i < n; i++) {
+            double zero[3] = {0, 0, 0};
+            m3_rodrigues(zero, &s->rot[9 * i]);
+        }
+
+    if ((st = nlist_build(s, err, errlen))) {
+        dust_sim_destroy(&s);
+        return st;
+    }
+
+    /* initial contacts, from the builder's bond list (never a distance test) */
+    for (size_t c = 0; c < sys->n_contacts; c++) {
+        int32_t i = sys->contacts[2 * c], j = sys->contacts[2 * c + 1];
+        if (i > j) {
+            int32_t tmp = i;
+            i = j;
+            j = tmp;
+        }
+        if (i < 0 || (size_t)j >= n || i == j) {
+            SET_ERR("initial contact %zu has invalid particles (%d, %d)", c, sys->contacts[2 * c],
+                    sys->contacts[2 * c + 1]);
+            dust_sim_destroy(&s);
+            return DUST_EINVAL;
+        }
+        int32_t lo = s->slot_start[i], hi = s->slot_start[i + 1];
+        while (lo < hi) {
+            int32_t mid = lo + (hi - lo) / 2;
+            if (s->slot_j[mid] < j)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        const pair_kernel *pk = &s->pk[s->mat[i] * s->n_materials + s->mat[j]];
+        double dx[3] = {s->x[3 * i] - s->x[3 * j], s->x[3 * i + 1] - s->x[3 * j + 1],
+                        s->x[3 * i + 2] - s->x[3 * j + 2]};
+        double d = v3_norm(dx);
+        if (lo >= s->slot_start[i + 1] || s->slot_j[lo] != j || d > pk->break_d) {
+            SET_ERR("initial contact (%d, %d) is stretched beyond breaking: d = %.6g m > %.6g m", i, j, d,
+                    pk->break_d);
+            dust_sim_destroy(&s);
+            return DUST_EINVAL;
+        }
+        if (s->in_contact[lo]) {
+            SET_ERR("initial contact (%d, %d) is listed twice", i, j);
+            dust_sim_destroy(&s);
+            return DUST_EINVAL;
+        }
+        s->in_contact[lo] = 1;
+        double nc[3] = {dx[0] / d, dx[1] / d, dx[2] / d};
+        if (s->sq)
+            s->sq[lo] = 1.0;
+        if (s->ni)
+            for (int a = 0; a < 3; a++) {
+                s->ni[3 * lo + a] = -nc[a];
+                s->nj[3 * lo + a] = nc[a];
+            }
+        if (s->phi) {
+            s->phi[lo] = 0.0;
+            memcpy(&s->ncp[3 * lo], nc, sizeof nc);
+        }
+    }
+
+    /* refuse coincident or deeply overlapping initial particles */
+    for (size_t k = 0; k < s->n_slots; k++) {
+        int32_t i = s->slot_i[k], j = s->slot_j[k];
+        const pair_kernel *pk = &s->pk[s->mat[i] * s->n_materials + s->mat[j]];
+        double dx[3] = {s->x[3 * i] - s->x[3 * j], s->x[3 * i + 1] - s->x[3 * j + 1],
+                        s->x[3 * i + 2] - s->x[3 * j + 2]};
+        double d = v3_norm(dx);
+        if (!(d > 1e-3 * pk->sumr)) {
+            SET_ERR("particles %d and %d have (nearly) coincident centres (d = %.3g m)", i, j, d);
+            dust_sim_destroy(&s);
+            return DUST_ECOINCIDENT;
+        }
+        if (pk->sumr - d > MAX_INITIAL_OVERLAP * pk->delta0) {
+            SET_ERR("particles %d and %d overlap by %.4g m, more than %g delta_0 = %.4g m", i, j, pk->sumr - d,
+                    MAX_INITIAL_OVERLAP, MAX_INITIAL_OVERLAP * pk->delta0);
+            dust_sim_destroy(&s);
+            return DUST_EOVERLAP;
+        }
+    }
+
+    /* forces of the initial state (no step happened: nothing to book but formation) */
+    if ((st = run_contact_pass(s, 0.0, err, errlen))) {
+        dust_sim_destroy(&s);
+        return st;
+    }
+    gather(s, 0);
+    *out = s;
+    return DUST_OK;
+}
+
+void dust_sim_destroy(dust_sim **sp)
+{
+    if (!sp || !*sp)
+        return;
+    struct dust_sim *s = *sp;
+    free(s->x);
+    free(s->v);
+    free(s->w);
+    free(s->f);
+    free(s->t);
+    free(s->x_ref);
+    free(s->rot);
+    free(s->mat);
+    free(s->slot_start);
+    free(s->slot_i);
+    free(s->slot_j);
+    free(s->in_contact);
+    free(s->sq);
+    free(s->ni);
+    free(s->nj);
+    free(s->phi);
+    free(s->ncp);
+    free(s->sf);
+    free(s->sti);
+    free(s->stj);
+    free(s->rev_start);
+    free(s->rev_slot);
+    free(s->blocks);
+    free(s->cell_key);
+    free(s->cell_order);
+    free(s);
+    *sp = NULL;
+}
+
+/* Pass A: half kick, drift, rotation matrices; returns the largest squared
+ * displacement since the last neighbour build, or NAN on a non-finite value. */
+static double kick_drift(struct dust_sim *s)
+{
+    const size_t n = s->n;
+    const double dt = s->dt, hdt = 0.5 * s->dt;
+    const int torque = (s->flags & EFFECT_TORQUE) != 0;
+    double maxd2 = 0.0;
+    int bad = 0;
+#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(max : maxd2) reduction(| : bad)
+    for (size_t p = 0; p < n; p++) {
+        int mt = s->mat[p];
+        double a = hdt * s->inv_mass[mt];
+        double *x = &s->x[3 * p], *v = &s->v[3 * p];
+        const double *F = &s->f[3 * p];
+        double d2 = 0.0;
+        for (int c = 0; c < 3; c++) {
+            v[c] += a * F[c];
+            x[c] += dt * v[c];
+            double u = x[c] - s->x_ref[3 * p + c];
+            d2 += u * u;
+        }
+        if (torque) {
+            double b = hdt * s->inv_inertia[mt];
+            double *w = &s->w[3 * p];
+            const double *M = &s->t[3 * p];
+            for (int c = 0; c < 3; c++)
+                w[c] += b * M[c];
+        }
+        if (s->rot) {
+            const double *w = &s->w[3 * p];
+            double th[3] = {w[0] * dt, w[1] * dt, w[2] * dt};
+            m3_rodrigues(th, &s->rot[9 * p]);
+        }
+        bad |= !isfinite(d2);
+        if (d2 > maxd2)
+            maxd2 = d2;
+    }
+    return bad ? NAN : maxd2;
+}
+
+dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
+{
+    const double half_skin2 = 0.25 * s->skin * s->skin;
+    for (int64_t it = 0; it < nsteps; it++) {
+        double maxd2 = kick_drift(s);
+        if (isnan(maxd2)) {
+            SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
+            return DUST_ENONFINITE;
+        }
+        dust_status st;
+        if (maxd2 > half_skin2 && (st = nlist_build(s, err, errlen)))
+            return st;
+        if ((st = run_contact_pass(s, s->dt, err, errlen)))
+            return st;
+        if (gather(s, 1)) {
+            SET_ERR("non-finite force or velocity at step %lld", (long long)s->step + 1);
+            return DUST_ENONFINITE;
+        }
+        s->step++;
+        s->time = (double)s->step * s->dt;
+    }
+    return DUST_OK;
+}
+
+int64_t dust_sim_steps(const dust_sim *s) { return s->step; }
+double dust_sim_time(const dust_sim *s) { return s->time; }
+double dust_sim_dt(const dust_sim *s) { return s->dt; }
+double dust_sim_t_c(const dust_sim *s) { return s->t_c; }
+size_t dust_sim_n(const dust_sim *s) { return s->n; }
+int dust_sim_threads(const dust_sim *s) { return s->threads; }
+const dust_effects *dust_sim_effects(const dust_sim *s) { return &s->effects; }
+const double *dust_sim_positions(const dust_sim *s) { return s->x; }
+const double *dust_sim_velocities(const dust_sim *s) { return s->v; }
+const double *dust_sim_spins(const dust_sim *s) { return s->w; }
+const double *dust_sim_forces(const dust_sim *s) { return s->f; }
+const double *dust_sim_torques(const dust_sim *s) { return s->t; }
+double *dust_sim_velocities_mut(dust_sim *s) { return s->v; }
+double *dust_sim_spins_mut(dust_sim *s) { return s->w; }
+double dust_sim_mass(const dust_sim *s, size_t i) { return s->mass[s->mat[i]]; }
+double dust_sim_radius(const dust_sim *s, size_t i) { return s->radius[s->mat[i]]; }
+double dust_sim_inertia(const dust_sim *s, size_t i) { return s->inertia[s->mat[i]]; }
+
+/* Potential energies of slot k (a contact), J. */
+static void slot_potentials(const struct dust_sim *s, size_t k, double *un, double *us, double *ur, double *ut)
+{
+    size_t i = (size_t)s->slot_i[k], j = (size_t)s->slot_j[k];
+    const pair_kernel *pk = &s->pk[s->mat[i] * s->n_materials + s->mat[j]];
+    double dx[3] = {s->x[3 * i] - s->x[3 * j], s->x[3 * i + 1] - s->x[3 * j + 1], s->x[3 * i + 2] - s->x[3 * j + 2]};
+    double d = v3_norm(dx);
+    double nc[3] = {dx[0] / d, dx[1] / d, dx[2] / d};
+    *un = *us = *ur = *ut = 0.0;
+    if (s->id_normal == NORMAL_JKR)
+        *un = pk->fcdc * jkr_energy_over_fcdc(jkr_solve_s((pk->sumr - d) * pk->inv_delta0, s->sq[k]));
+    if (s->id_sliding == TANGENTIAL_WADA) {
+        double sv[3], b;
+        sliding_wada_displacement(&s->ni[3 * k], &s->nj[3 * k], nc, pk->ri, pk->rj, d, sv, &b);
+        *us = sliding_wada_energy(pk->ks, sv);
+    }
+    if (s->id_rolling == TANGENTIAL_WADA)
+        *ur = rolling_wada_energy(pk->kr, pk->R, &s->ni[3 * k], &s->nj[3 * k]);
+    if (s->id_twisting == TANGENTIAL_WADA)
+        *ut = twisting_wada_energy(pk->kt, s->phi[k]);
+}
+
+void dust_sim_energy(const dust_sim *s, dust_energy *e)
+{
+    memset(e, 0, sizeof *e);
+    /* fixed blocks, summed in order: independent of the thread count */
+    size_t nbp = (s->n + SIM_BLOCK - 1) / SIM_BLOCK, nbs = (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK;
+    size_t nb = nbp + nbs;
+    double(*part)[6] = calloc(nb + 1, sizeof *part);
+    if (!part) {
+        e->total = NAN;
+        return;
+    }
+#pragma omp parallel for schedule(static) num_threads(s->threads)
+    for (size_t b = 0; b < nb; b++) {
+        double *q = part[b];
+        if (b < nbp) {
+            size_t p1 = (b + 1) * SIM_BLOCK < s->n ? (b + 1) * SIM_BLOCK : s->n;
+            for (size_t p = b * SIM_BLOCK; p < p1; p++) {
+                int mt = s->mat[p];
+                q[0] += 0.5 * s->mass[mt] * v3_norm2(&s->v[3 * p]);
+                q[1] += 0.5 * s->inertia[mt] * v3_norm2(&s->w[3 * p]);
+            }
+        } else {
+            size_t bb = b - nbp;
+            size_t k1 = (bb + 1) * SIM_BLOCK < s->n_slots ? (bb + 1) * SIM_BLOCK : s->n_slots;
+            for (size_t k = bb * SIM_BLOCK; k < k1; k++) {
+                if (!s->in_contact[k])
+                    continue;
+                double un, us, ur, ut;
+                slot_potentials(s, k, &un, &us, &ur, &ut);
+                q[2] += un;
+                q[3] += us;
+                q[4] += ur;
+                q[5] += ut;
+            }
+        }
+    }
+    for (size_t b = 0; b < nb; b++) {
+        e->kin_trans += part[b][0];
+        e->kin_rot += part[b][1];
+        e->u_normal += part[b][2];
+        e->u_sliding += part[b][3];
+        e->u_rolling += part[b][4];
+        e->u_twisting += part[b][5];
+    }
+    free(part);
+    e->formed = s->e_formed;
+    e->broken = s->e_broken;
+    e->inel_sliding = s->e_inel_s;
+    e->inel_rolling = s->e_inel_r;
+    e->inel_twisting = s->e_inel_t;
+    e->damping = s->e_damp;
+    e->total = e->kin_trans + e->kin_rot + e->u_normal + e->u_sliding + e->u_rolling + e->u_twisting + e->formed +
+               e->broken + e->inel_sliding + e->inel_rolling + e->inel_twisting + e->damping;
+}
+
+void dust_sim_counters(const dust_sim *s, dust_counters *c) { *c = s->cnt; }
+
+size_t dust_sim_contacts(const dust_sim *s, int32_t *pairs, size_t cap)
+{
+    size_t cnt = 0;
+    for (size_t k = 0; k < s->n_slots; k++) {
+        if (!s->in_contact[k])
+            continue;
+        if (cnt < cap) {
+            pairs[2 * cnt] = s->slot_i[k];
+            pairs[2 * cnt + 1] = s->slot_j[k];
+        }
+        cnt++;
+    }
+    return cnt;
+}
+
+dust_status dust_sim_contact_info(const dust_sim *s, size_t idx, dust_contact_info *out)
+{
+    memset(out, 0, sizeof *out);
+    size_t cnt = 0;
+    for (size_t k = 0; k < s->n_slots; k++) {
+        if (!s->in_contact[k])
+            continue;
+        if (cnt++ != idx)
+            continue;
+        size_t i = (size_t)s->slot_i[k], j = (size_t)s->slot_j[k];
+        const pair_kernel *pk = &s->pk[s->mat[i] * s->n_materials + s->mat[j]];
+        double dx[3] = {s->x[3 * i] - s->x[3 * j], s->x[3 * i + 1] - s->x[3 * j + 1],
+                        s->x[3 * i + 2] - s->x[3 * j + 2]};
+        double d = v3_norm(dx);
+        out->i = (int32_t)i;
+        out->j = (int32_t)j;
+        out->delta = pk->sumr - d;
+        if (s->sq)
+            out->a = pk->a0 * s->sq[k] * s->sq[k];
+        if (s->ni) {
+            memcpy(out->ni, &s->ni[3 * k], sizeof out->ni);
+            memcpy(out->nj, &s->nj[3 * k], sizeof out->nj);
+        }
+        if (s->phi)
+            out->phi_t = s->phi[k];
+        memcpy(out->force_i, &s->sf[3 * k], sizeof out->force_i);
+        if (s->sti) {
+            memcpy(out->torque_i, &s->sti[3 * k], sizeof out->torque_i);
+            memcpy(out->torque_j, &s->stj[3 * k], sizeof out->torque_j);
+        }
+        return DUST_OK;
+    }
+    return DUST_EINVAL;
+}

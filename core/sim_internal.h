@@ -1,0 +1,115 @@
+/*
+ * sim_internal.h -- the layout of a simulation (private to core/).
+ *
+ * Particles: structure of arrays, one array per quantity, each element a
+ * packed 3-vector (x[3i+0..2]).  A particle's index is its id and never
+ * changes.  Per-particle constants come from its material index.
+ *
+ * Contacts live in the slots of a half neighbour list (CSR by the lower
+ * index i): slot k holds the pair (slot_i[k], slot_j[k]) with i < j, slots of
+ * one i sorted by j, so the slot order is the canonical contact order
+ * (sorted by i, then j).  The list holds every pair within
+ *     r_i + r_j + delta_c + skin
+ * of each other at build time; it is rebuilt when some particle has moved
+ * more than skin/2 since, so between builds it contains every existing
+ * contact (which breaks beyond r_i + r_j + delta_c) and every pair that can
+ * come within touching distance.  A slot is in one of two states: no contact
+ * (no force, no stored history) or contact.  History arrays (JKR warm start,
+ * pointers, twist) exist only for the effects that need them (effect.h
+ * flags).  On a rebuild the history of existing contacts moves to their new
+ * slots by a merge of the two sorted lists.
+ *
+ * Forces: the contact pass writes each slot's force on i and torques on i
+ * and j into per-slot outputs; the particle pass then gathers, for each
+ * particle, its own slots (as i) in order and then the slots where it is j
+ * (reverse index, in slot order).  Every sum has a fixed order, independent
+ * of the thread count: results are bitwise identical for any thread count.
+ * Scalar sums over contacts (booked energies, counters) go through fixed
+ * blocks of SIM_BLOCK slots, summed serially in block order.
+ */
+#ifndef DUST_SIM_INTERNAL_H
+#define DUST_SIM_INTERNAL_H
+#include "dust.h"
+#include "effects/effect.h"
+
+#define SIM_BLOCK 1024
+
+/* Constants of one material pair as the kernels use them. */
+typedef struct pair_kernel {
+    double ri, rj, sumr, R;
+    double touch2;       /* (r_i + r_j)^2: contact created below */
+    double break_d;      /* r_i + r_j + delta_c: contact deleted above */
+    double cut2;         /* neighbour-list cutoff squared */
+    double delta0, inv_delta0, deltac, a0;
+    double fc, fcdc;     /* F_c, F_c delta_c */
+    double un_break;     /* U_N(-delta_c) */
+    double ks, kr, kt, kr_R2;
+    double s_crit, xi_crit, phit_crit;
+    double c_damp;       /* viscous: kg/s; viscoelastic: Pa s (times a) */
+} pair_kernel;
+
+/* Per-block partial sums of the contact pass. */
+typedef struct block_acc {
+    double formed, broken, inel_s, inel_r, inel_t, damp;
+    int64_t created, deleted, n_inel_s, n_inel_r, n_inel_t, contacts;
+    int64_t bad_slot; /* first slot with coincident centres, or -1 */
+} block_acc;
+
+struct dust_sim;
+typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, block_acc *acc);
+
+struct dust_sim {
+    /* configuration */
+    dust_effects effects;
+    unsigned flags;           /* union of effect flags */
+    int id_normal, id_damping, id_sliding, id_rolling, id_twisting;
+    int threads;
+    double h, dt, t_c, skin;
+    int n_materials;
+    dust_material materials[DUST_MAX_MATERIALS];
+    double mass[DUST_MAX_MATERIALS], inv_mass[DUST_MAX_MATERIALS];
+    double inertia[DUST_MAX_MATERIALS], inv_inertia[DUST_MAX_MATERIALS];
+    double radius[DUST_MAX_MATERIALS];
+    pair_kernel pk[DUST_MAX_MATERIALS * DUST_MAX_MATERIALS];
+    contact_pass_fn contact_pass;
+
+    /* clock */
+    int64_t step;
+    double time;
+
+    /* particles (3n unless noted) */
+    size_t n;
+    double *x, *v, *w, *f, *t;
+    double *x_ref;            /* positions at the last neighbour build */
+    double *rot;              /* 9n: this step's rotation matrix (pointers only) */
+    uint8_t *mat;             /* n */
+
+    /* slots (half neighbour list, CSR by i) */
+    size_t n_slots, cap_slots;
+    int32_t *slot_start;      /* n + 1 */
+    int32_t *slot_i, *slot_j;
+    uint8_t *in_contact;
+    double *sq;               /* JKR: sqrt(a/a0) of the last step (Newton start) */
+    double *ni, *nj;          /* pointers: 3 per slot */
+    double *phi, *ncp;        /* twist angle; previous normal (3 per slot) */
+    double *sf, *sti, *stj;   /* outputs: force on i, torque on i, torque on j */
+    int32_t *rev_start;       /* n + 1: slots in which particle p is j */
+    int32_t *rev_slot;
+
+    /* bookkeeping */
+    block_acc *blocks;
+    size_t cap_blocks;
+    double e_formed, e_broken, e_inel_s, e_inel_r, e_inel_t, e_damp;
+    dust_counters cnt;
+
+    /* scratch for the neighbour build */
+    int64_t *cell_key;        /* n */
+    int32_t *cell_order;      /* n */
+};
+
+/* nlist.c */
+dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen);
+
+/* sim_kernels.c */
+contact_pass_fn kernels_select(int normal, int damping, int sliding, int rolling, int twisting);
+#endif
