@@ -1,0 +1,636 @@
+/*
+ * aggregate_cpe.c -- CPE aggregates: close packing and particle extraction
+ * (physics.md §14; the recipe follows Wada et al. 2011, ApJ 737, 36, with the
+ * project decisions of §14).
+ *
+ * 1. Lattice (§14.1).  fcc with a site at the centre: the sites are the
+ *    integer points (i, j, k) with i + j + k even, at positions s (i, j, k),
+ *    s = d_nn / sqrt(2).  The 12 nearest neighbours of a site are the offsets
+ *    (+-1, +-1, 0) and their permutations, at distance d_nn.  d_nn = 2 r1 -
+ *    delta_0 (DUST_SPACING_EQUILIBRIUM; delta_0 of the material with itself,
+ *    §2) or 2 r1 (DUST_SPACING_TOUCHING).
+ * 2. Cut (§14.2).  Keep the sites with |x| <= R_agg (1 + 1e-9), tested as
+ *    (i^2 + j^2 + k^2) s^2 <= (R_agg (1 + 1e-9))^2; R_agg = radius_over_r1 r1.
+ *    Regression counts for R_agg/r1 = 30..70 are listed in §14.2.
+ * 3. Extraction (§14.3).  Draw a uniformly random surviving site
+ *    (dust_rng_below over the list of survivors) and remove it unless that
+ *    would disconnect the bond graph; repeat until exactly
+ *    N = round(phi (R_agg/r1)^3) sites remain.  The connectivity test for a
+ *    candidate v runs one breadth-first search from each surviving bond
+ *    neighbour of v in G - v, interleaved round-robin, one expansion per
+ *    group per turn.  When a search reaches a site already claimed by another
+ *    group, the two groups merge (their FIFO queues are concatenated, O(1)).
+ *    v is removable as soon as a single group remains; it is a cut vertex as
+ *    soon as some group's queue runs empty while others remain (that group
+ *    has exhausted its component of G - v).  The work is bounded by about
+ *    (number of neighbours) x (size of the smaller side).  Sites live in an
+ *    integer index grid padded by one layer, so a neighbour lookup is one
+ *    array read; "visited" is an epoch stamp per site, never cleared.
+ * 4. Contacts (§14.4).  Exactly the lattice bonds between kept sites, from
+ *    the integer neighbour table (no floating-point distance test).
+ *    Particles are numbered in lattice order; contacts are stored with
+ *    i < j in ascending (i, j) order.
+ * 5. Orientation (§14.5).  A uniform random rotation (unit quaternion by
+ *    Shoemake's method, K. Shoemake 1992, Graphics Gems III, "Uniform random
+ *    rotations") about the centre of mass; then the positions are shifted so
+ *    that the centre of mass (equal masses: the mean position) is the origin.
+ *    Velocities and spins are zero.  Contact pointers are set by the engine
+ *    along the bond (dust.h), so nothing else needs rotating.
+ * 6. Report (§14.6): N, sites, contacts, C = 2 contacts / N, C over
+ *    |x| < R_agg - 4 r1 (0 when no particle is that deep), the histogram of
+ *    contacts per particle, the number of connected components (1).
+ *
+ * The rng is consumed in a fixed order (extraction draws, then three
+ * uniforms for the rotation), so the same seed and stream give the same
+ * aggregate bit for bit.  Units: SI (m).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "job_internal.h"
+
+#define CPE_CUT_TOL 1e-9
+#define CPE_OWNER_BLOCKED 255u
+
+/* ---------------------------------------------------------- parameters */
+
+int64_t dust_cpe_target_n(const dust_cpe_params *p)
+{
+    double r = p->radius_over_r1;
+    return (int64_t)llround(p->filling_factor * r * r * r);
+}
+
+dust_status dust_cpe_params_check(const dust_cpe_params *p, const char *path, char *err, size_t errlen)
+{
+    if (!(p->radius_over_r1 >= 1.0 && p->radius_over_r1 <= 500.0)) {
+        if (err)
+            snprintf(err, errlen, "%s.radius_over_r1 must be in [1, 500], got %g", path, p->radius_over_r1);
+        return DUST_EINVAL;
+    }
+    if (!(p->filling_factor > 0.0 && p->filling_factor <= 0.74)) {
+        if (err)
+            snprintf(err, errlen, "%s.filling_factor must be in (0, 0.74], got %g", path, p->filling_factor);
+        return DUST_EINVAL;
+    }
+    if (p->spacing != DUST_SPACING_EQUILIBRIUM && p->spacing != DUST_SPACING_TOUCHING) {
+        if (err)
+            snprintf(err, errlen, "%s.spacing must be equilibrium (0) or touching (1), got %d", path,
+                     (int)p->spacing);
+        return DUST_EINVAL;
+    }
+    int64_t n = dust_cpe_target_n(p);
+    if (n < 1) {
+        if (err)
+            snprintf(err, errlen,
+                     "%s: N = round(filling_factor * radius_over_r1^3) = %lld must be >= 1 "
+                     "(filling_factor %g, radius_over_r1 %g)",
+                     path, (long long)n, p->filling_factor, p->radius_over_r1);
+        return DUST_EINVAL;
+    }
+    return DUST_OK;
+}
+
+/* ------------------------------------------------------------- lattice */
+
+typedef struct cpe_lattice {
+    double s;   /* lattice unit d_nn / sqrt(2), m */
+    double s2;  /* s^2 */
+    double rc2; /* (R_agg (1 + tol))^2 */
+    long L;     /* |i|, |j|, |k| <= L for every site inside the cut */
+} cpe_lattice;
+
+static double cpe_nn_distance(const dust_cpe_params *p, const dust_material *m)
+{
+    if (p->spacing == DUST_SPACING_TOUCHING)
+        return 2.0 * m->radius;
+    dust_pair_constants pc;
+    dust_pair_constants_compute(m, m, &pc);
+    return 2.0 * m->radius - pc.delta0;
+}
+
+static void cpe_lattice_init(const dust_cpe_params *p, const dust_material *m, cpe_lattice *lat)
+{
+    double dnn = cpe_nn_distance(p, m);
+    double rc = p->radius_over_r1 * m->radius * (1.0 + CPE_CUT_TOL);
+    lat->s = dnn / sqrt(2.0);
+    lat->s2 = 0.5 * dnn * dnn;
+    lat->rc2 = rc * rc;
+    lat->L = (long)floor(sqrt(lat->rc2 / lat->s2)) + 1;
+}
+
+/* The cut predicate of §14.2 on the squared integer radius n2. */
+static int cpe_inside(const cpe_lattice *lat, long n2)
+{
+    return (double)n2 * lat->s2 <= lat->rc2;
+}
+
+/* Largest k >= 0 with (n2 + k^2) inside the cut, or -1 if there is none. */
+static long cpe_kmax(const cpe_lattice *lat, long n2)
+{
+    if (!cpe_inside(lat, n2))
+        return -1;
+    double rem = lat->rc2 / lat->s2 - (double)n2;
+    long k = rem > 0.0 ? (long)floor(sqrt(rem)) : 0;
+    while (cpe_inside(lat, n2 + (k + 1) * (k + 1)))
+        k++;
+    while (k > 0 && !cpe_inside(lat, n2 + k * k))
+        k--;
+    return k;
+}
+
+size_t dust_cpe_count_sites(const dust_cpe_params *p, const dust_material *m)
+{
+    cpe_lattice lat;
+    cpe_lattice_init(p, m, &lat);
+    size_t count = 0;
+    for (long i = -lat.L; i <= lat.L; i++) {
+        for (long j = -lat.L; j <= lat.L; j++) {
+            long km = cpe_kmax(&lat, i * i + j * j);
+            if (km < 0)
+                continue;
+            /* k in [-km, km] with i + j + k even */
+            if (((i + j) & 1) == 0)
+                count += (size_t)(2 * (km / 2) + 1);
+            else
+                count += (size_t)(2 * ((km + 1) / 2));
+        }
+    }
+    return count;
+}
+
+/* ------------------------------------------------------------ the build */
+
+/* Working storage of one build; released by cpe_work_free. */
+typedef struct cpe_work {
+    long P, D;          /* padding offset and grid edge (2P + 1) */
+    size_t n_sites;
+    int32_t *grid;      /* D^3 entries: surviving site id, or -1 */
+    size_t *site_g;     /* grid index of every site (ascending) */
+    int32_t *list;      /* surviving site ids, list[0..n_alive) */
+    uint32_t *stamp;    /* visit epoch per site */
+    uint8_t *owner;     /* search id of the visit */
+    int32_t *next;      /* FIFO links of the searches */
+    uint32_t epoch;
+    ptrdiff_t off[12];  /* neighbour offsets in the grid, ascending */
+} cpe_work;
+
+static void cpe_work_free(cpe_work *w)
+{
+    free(w->grid);
+    free(w->site_g);
+    free(w->list);
+    free(w->stamp);
+    free(w->owner);
+    free(w->next);
+    memset(w, 0, sizeof *w);
+}
+
+static int cpe_cmp_ptrdiff(const void *a, const void *b)
+{
+    ptrdiff_t x = *(const ptrdiff_t *)a, y = *(const ptrdiff_t *)b;
+    return (x > y) - (x < y);
+}
+
+static void cpe_neighbour_offsets(cpe_work *w)
+{
+    static const int nb[12][3] = {{1, 1, 0},  {1, -1, 0},  {-1, 1, 0}, {-1, -1, 0}, {1, 0, 1},  {1, 0, -1},
+                                  {-1, 0, 1}, {-1, 0, -1}, {0, 1, 1},  {0, 1, -1},  {0, -1, 1}, {0, -1, -1}};
+    ptrdiff_t D = (ptrdiff_t)w->D;
+    for (int q = 0; q < 12; q++)
+        w->off[q] = (ptrdiff_t)nb[q][0] * D * D + (ptrdiff_t)nb[q][1] * D + (ptrdiff_t)nb[q][2];
+    qsort(w->off, 12, sizeof w->off[0], cpe_cmp_ptrdiff);
+}
+
+/* Fills the grid and the site table with every site inside the cut, in
+ * ascending grid order (i major, then j, then k). */
+static dust_status cpe_fill_lattice(const cpe_lattice *lat, cpe_work *w, size_t expected, char *err,
+                                    size_t errlen)
+{
+    w->P = lat->L + 1;
+    w->D = 2 * w->P + 1;
+    size_t D = (size_t)w->D;
+    size_t cells = D * D * D;
+    if (cells > (size_t)INT32_MAX || expected > (size_t)INT32_MAX) {
+        if (err)
+            snprintf(err, errlen, "aggregate: lattice of %zu cells is too large", cells);
+        return DUST_EINVAL;
+    }
+    w->grid = malloc(cells * sizeof *w->grid);
+    w->site_g = malloc((expected ? expected : 1) * sizeof *w->site_g);
+    if (!w->grid || !w->site_g) {
+        if (err)
+            snprintf(err, errlen, "aggregate: out of memory for a lattice of %zu sites", expected);
+        return DUST_ENOMEM;
+    }
+    for (size_t c = 0; c < cells; c++)
+        w->grid[c] = -1;
+    size_t n = 0;
+    for (long i = -lat->L; i <= lat->L; i++) {
+        for (long j = -lat->L; j <= lat->L; j++) {
+            long km = cpe_kmax(lat, i * i + j * j);
+            for (long k = -km; k <= km; k++) {
+                if (((i + j + k) & 1) != 0)
+                    continue;
+                size_t g = ((size_t)(i + w->P) * D + (size_t)(j + w->P)) * D + (size_t)(k + w->P);
+                if (n >= expected) {
+                    if (err)
+                        snprintf(err, errlen, "aggregate: site enumeration overran its count %zu", expected);
+                    return DUST_EINTERNAL;
+                }
+                w->grid[g] = (int32_t)n;
+                w->site_g[n] = g;
+                n++;
+            }
+        }
+    }
+    if (n != expected) {
+        if (err)
+            snprintf(err, errlen, "aggregate: enumerated %zu sites, counted %zu", n, expected);
+        return DUST_EINTERNAL;
+    }
+    w->n_sites = n;
+    return DUST_OK;
+}
+
+static int cpe_find(int *parent, int a)
+{
+    while (parent[a] != a) {
+        parent[a] = parent[parent[a]];
+        a = parent[a];
+    }
+    return a;
+}
+
+/* Would removing surviving site v disconnect the surviving bond graph?
+ * Interleaved breadth-first searches from v's neighbours, see the header. */
+static bool cpe_is_cut_vertex(cpe_work *w, int32_t v)
+{
+    int32_t start[12];
+    int k = 0;
+    size_t gv = w->site_g[v];
+    for (int q = 0; q < 12; q++) {
+        int32_t u = w->grid[(ptrdiff_t)gv + w->off[q]];
+        if (u >= 0)
+            start[k++] = u;
+    }
+    if (k <= 1)
+        return false; /* a leaf (or the last site): removal keeps the rest connected */
+
+    w->epoch++;
+    if (w->epoch == 0) { /* wrapped: clear the stamps once */
+        memset(w->stamp, 0, w->n_sites * sizeof *w->stamp);
+        w->epoch = 1;
+    }
+    const uint32_t ep = w->epoch;
+    int32_t head[12], tail[12];
+    int parent[12];
+    w->stamp[v] = ep;
+    w->owner[v] = CPE_OWNER_BLOCKED;
+    for (int s = 0; s < k; s++) {
+        int32_t u = start[s];
+        w->stamp[u] = ep;
+        w->owner[u] = (uint8_t)s;
+        w->next[u] = -1;
+        head[s] = tail[s] = u;
+        parent[s] = s;
+    }
+    int groups = k;
+    for (;;) {
+        for (int s = 0; s < k; s++) {
+            if (parent[s] != s)
+                continue;
+            int32_t u = head[s];
+            if (u < 0)
+                return true; /* group s exhausted its side without meeting the others */
+            head[s] = w->next[u];
+            if (head[s] < 0)
+                tail[s] = -1;
+            size_t gu = w->site_g[u];
+            for (int q = 0; q < 12; q++) {
+                int32_t x = w->grid[(ptrdiff_t)gu + w->off[q]];
+                if (x < 0)
+                    continue;
+                if (w->stamp[x] != ep) {
+                    w->stamp[x] = ep;
+                    w->owner[x] = (uint8_t)s;
+                    w->next[x] = -1;
+                    if (tail[s] >= 0)
+                        w->next[tail[s]] = x;
+                    else
+                        head[s] = x;
+                    tail[s] = x;
+                    continue;
+                }
+                if (w->owner[x] == CPE_OWNER_BLOCKED)
+                    continue;
+                int r = cpe_find(parent, w->owner[x]);
+                if (r == s)
+                    continue;
+                /* merge group r into s: concatenate r's queue after s's */
+                parent[r] = s;
+                if (head[r] >= 0) {
+                    if (tail[s] >= 0)
+                        w->next[tail[s]] = head[r];
+                    else
+                        head[s] = head[r];
+                    tail[s] = tail[r];
+                }
+                head[r] = tail[r] = -1;
+                if (--groups == 1)
+                    return false;
+            }
+        }
+    }
+}
+
+/* Extraction of §14.3 down to n_keep survivors. */
+static dust_status cpe_extract(cpe_work *w, size_t n_keep, dust_rng *rng, size_t *skips, char *err,
+                               size_t errlen)
+{
+    size_t ns = w->n_sites;
+    w->list = malloc(ns * sizeof *w->list);
+    w->stamp = calloc(ns, sizeof *w->stamp);
+    w->owner = malloc(ns * sizeof *w->owner);
+    w->next = malloc(ns * sizeof *w->next);
+    if (!w->list || !w->stamp || !w->owner || !w->next) {
+        if (err)
+            snprintf(err, errlen, "aggregate: out of memory for the extraction of %zu sites", ns);
+        return DUST_ENOMEM;
+    }
+    for (size_t i = 0; i < ns; i++)
+        w->list[i] = (int32_t)i;
+    w->epoch = 0;
+    size_t n_alive = ns;
+    size_t rejected = 0;
+    while (n_alive > n_keep) {
+        size_t pos = (size_t)dust_rng_below(rng, (uint64_t)n_alive);
+        int32_t v = w->list[pos];
+        if (cpe_is_cut_vertex(w, v)) {
+            rejected++;
+            continue;
+        }
+        w->grid[w->site_g[v]] = -1;
+        int32_t last = w->list[n_alive - 1];
+        w->list[pos] = last;
+        n_alive--;
+    }
+    *skips = rejected;
+    return DUST_OK;
+}
+
+/* Connected components of the contact graph (union-find). */
+static size_t cpe_components(size_t n, const int32_t *contacts, size_t nc, int32_t *parent)
+{
+    for (size_t i = 0; i < n; i++)
+        parent[i] = (int32_t)i;
+    size_t comps = n;
+    for (size_t c = 0; c < nc; c++) {
+        int32_t a = contacts[2 * c], b = contacts[2 * c + 1];
+        while (parent[a] != a) {
+            parent[a] = parent[parent[a]];
+            a = parent[a];
+        }
+        while (parent[b] != b) {
+            parent[b] = parent[parent[b]];
+            b = parent[b];
+        }
+        if (a != b) {
+            if (a < b)
+                parent[b] = a;
+            else
+                parent[a] = b;
+            comps--;
+        }
+    }
+    return comps;
+}
+
+/* Uniform random rotation matrix (row-major) from a Shoemake quaternion. */
+static void cpe_random_rotation(dust_rng *rng, double r[9])
+{
+    const double two_pi = 6.283185307179586476925287;
+    double u1 = dust_rng_uniform(rng), u2 = dust_rng_uniform(rng), u3 = dust_rng_uniform(rng);
+    double a = sqrt(1.0 - u1), b = sqrt(u1);
+    double qx = a * sin(two_pi * u2), qy = a * cos(two_pi * u2);
+    double qz = b * sin(two_pi * u3), qw = b * cos(two_pi * u3);
+    r[0] = 1.0 - 2.0 * (qy * qy + qz * qz);
+    r[1] = 2.0 * (qx * qy - qw * qz);
+    r[2] = 2.0 * (qx * qz + qw * qy);
+    r[3] = 2.0 * (qx * qy + qw * qz);
+    r[4] = 1.0 - 2.0 * (qx * qx + qz * qz);
+    r[5] = 2.0 * (qy * qz - qw * qx);
+    r[6] = 2.0 * (qx * qz - qw * qy);
+    r[7] = 2.0 * (qy * qz + qw * qx);
+    r[8] = 1.0 - 2.0 * (qx * qx + qy * qy);
+}
+
+static void cpe_mean_position(const double *x, size_t n, double c[3])
+{
+    double sx = 0.0, sy = 0.0, sz = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        sx += x[3 * i];
+        sy += x[3 * i + 1];
+        sz += x[3 * i + 2];
+    }
+    c[0] = sx / (double)n;
+    c[1] = sy / (double)n;
+    c[2] = sz / (double)n;
+}
+
+dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                           dust_cpe_report *rep, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    if (!p || !m || !rng || !sys) {
+        if (err)
+            snprintf(err, errlen, "dust_cpe_build: NULL argument");
+        return DUST_EINVAL;
+    }
+    dust_status st = dust_material_check(m, "material", err, errlen);
+    if (st != DUST_OK)
+        return st;
+    st = dust_cpe_params_check(p, "aggregate", err, errlen);
+    if (st != DUST_OK)
+        return st;
+
+    cpe_lattice lat;
+    cpe_lattice_init(p, m, &lat);
+    size_t n_sites = dust_cpe_count_sites(p, m);
+    int64_t n_keep64 = dust_cpe_target_n(p);
+    if ((uint64_t)n_keep64 > (uint64_t)n_sites) {
+        if (err)
+            snprintf(err, errlen,
+                     "aggregate: N = round(filling_factor * radius_over_r1^3) = %lld exceeds the %zu lattice "
+                     "sites inside R_agg (filling_factor %g too large for radius_over_r1 %g)",
+                     (long long)n_keep64, n_sites, p->filling_factor, p->radius_over_r1);
+        return DUST_EINVAL;
+    }
+    size_t n_keep = (size_t)n_keep64;
+
+    cpe_work w;
+    memset(&w, 0, sizeof w);
+    int32_t *newidx = NULL, *parent = NULL;
+    uint8_t *deg = NULL;
+    memset(sys, 0, sizeof *sys);
+    bool sys_allocated = false;
+
+    st = cpe_fill_lattice(&lat, &w, n_sites, err, errlen);
+    if (st != DUST_OK)
+        goto fail;
+    cpe_neighbour_offsets(&w);
+    size_t skips = 0;
+    st = cpe_extract(&w, n_keep, rng, &skips, err, errlen);
+    if (st != DUST_OK)
+        goto fail;
+
+    /* Renumber the survivors in lattice order and count their bonds. */
+    newidx = malloc(n_sites * sizeof *newidx);
+    if (!newidx) {
+        st = DUST_ENOMEM;
+        if (err)
+            snprintf(err, errlen, "aggregate: out of memory");
+        goto fail;
+    }
+    size_t n = 0, n_contacts = 0;
+    for (size_t site = 0; site < n_sites; site++) {
+        if (w.grid[w.site_g[site]] < 0) {
+            newidx[site] = -1;
+            continue;
+        }
+        newidx[site] = (int32_t)n++;
+        for (int q = 6; q < 12; q++) /* the six positive offsets: partners later in lattice order */
+            if (w.grid[(ptrdiff_t)w.site_g[site] + w.off[q]] >= 0)
+                n_contacts++;
+    }
+    if (n != n_keep) {
+        st = DUST_EINTERNAL;
+        if (err)
+            snprintf(err, errlen, "aggregate: kept %zu sites, wanted %zu", n, n_keep);
+        goto fail;
+    }
+    if (n_contacts > (size_t)INT32_MAX) {
+        st = DUST_EINVAL;
+        if (err)
+            snprintf(err, errlen, "aggregate: %zu contacts is too many", n_contacts);
+        goto fail;
+    }
+
+    st = dust_system_alloc(sys, n, n_contacts);
+    if (st != DUST_OK) {
+        if (err)
+            snprintf(err, errlen, "aggregate: cannot allocate a system of %zu particles and %zu contacts", n,
+                     n_contacts);
+        goto fail;
+    }
+    sys_allocated = true;
+    sys->n_materials = 1;
+    sys->materials[0] = *m;
+    sys->n_target = 0;
+    sys->n_projectile = 0;
+
+    /* Positions, and the contacts in ascending (i, j) order: for particle i
+     * the partners j > i come from the positive grid offsets, which are sorted
+     * ascending, and grid order equals particle order. */
+    size_t D = (size_t)w.D, c = 0;
+    for (size_t site = 0; site < n_sites; site++) {
+        int32_t i = newidx[site];
+        if (i < 0)
+            continue;
+        size_t g = w.site_g[site];
+        long li = (long)(g / (D * D)) - w.P;
+        long lj = (long)((g / D) % D) - w.P;
+        long lk = (long)(g % D) - w.P;
+        sys->x[3 * (size_t)i] = lat.s * (double)li;
+        sys->x[3 * (size_t)i + 1] = lat.s * (double)lj;
+        sys->x[3 * (size_t)i + 2] = lat.s * (double)lk;
+        for (int q = 6; q < 12; q++) {
+            int32_t other = w.grid[(ptrdiff_t)g + w.off[q]];
+            if (other < 0)
+                continue;
+            sys->contacts[2 * c] = i;
+            sys->contacts[2 * c + 1] = newidx[other];
+            c++;
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        sys->material[i] = 0;
+        for (int d = 0; d < 3; d++) {
+            sys->v[3 * i + d] = 0.0;
+            sys->w[3 * i + d] = 0.0;
+        }
+    }
+    cpe_work_free(&w);
+
+    /* Random rotation about the centre of mass, then centre it on the origin
+     * (the second mean removes the round-off of the first). */
+    double rot[9], com[3];
+    cpe_random_rotation(rng, rot);
+    cpe_mean_position(sys->x, n, com);
+    for (size_t i = 0; i < n; i++) {
+        double a = sys->x[3 * i] - com[0], b = sys->x[3 * i + 1] - com[1], e = sys->x[3 * i + 2] - com[2];
+        sys->x[3 * i] = rot[0] * a + rot[1] * b + rot[2] * e;
+        sys->x[3 * i + 1] = rot[3] * a + rot[4] * b + rot[5] * e;
+        sys->x[3 * i + 2] = rot[6] * a + rot[7] * b + rot[8] * e;
+    }
+    cpe_mean_position(sys->x, n, com);
+    for (size_t i = 0; i < n; i++)
+        for (int d = 0; d < 3; d++)
+            sys->x[3 * i + d] -= com[d];
+
+    /* Report. */
+    deg = calloc(n, sizeof *deg);
+    parent = malloc(n * sizeof *parent);
+    if (!deg || !parent) {
+        st = DUST_ENOMEM;
+        if (err)
+            snprintf(err, errlen, "aggregate: out of memory");
+        goto fail;
+    }
+    for (size_t k = 0; k < n_contacts; k++) {
+        deg[sys->contacts[2 * k]]++;
+        deg[sys->contacts[2 * k + 1]]++;
+    }
+    size_t comps = cpe_components(n, sys->contacts, n_contacts, parent);
+    if (rep) {
+        memset(rep, 0, sizeof *rep);
+        rep->n = n;
+        rep->sites = n_sites;
+        rep->contacts = n_contacts;
+        rep->coordination = dust_coordination(n, n_contacts);
+        rep->components = comps;
+        rep->removal_skips = skips;
+        double r_in = p->radius_over_r1 * m->radius - 4.0 * m->radius;
+        size_t n_in = 0, deg_in = 0;
+        for (size_t i = 0; i < n; i++) {
+            rep->histogram[deg[i] <= 12 ? deg[i] : 12]++;
+            const double *xi = sys->x + 3 * i;
+            if (r_in > 0.0 && sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]) < r_in) {
+                n_in++;
+                deg_in += deg[i];
+            }
+        }
+        rep->coordination_interior = n_in ? (double)deg_in / (double)n_in : 0.0;
+    }
+    free(deg);
+    free(parent);
+    free(newidx);
+    if (comps != 1) {
+        if (err)
+            snprintf(err, errlen, "aggregate: extraction left %zu connected components", comps);
+        dust_system_free(sys);
+        return DUST_EINTERNAL;
+    }
+    return DUST_OK;
+
+fail:
+    cpe_work_free(&w);
+    free(newidx);
+    free(parent);
+    free(deg);
+    if (sys_allocated)
+        dust_system_free(sys);
+    return st;
+}

@@ -1,0 +1,377 @@
+/*
+ * job.c -- one whole run: set-up, time stepping with the stopping rule, and
+ * the result record (physics.md §15, §16; result fields in dust.h).
+ *
+ * Life of a job:
+ *   new      copy and resolve the scene (dust_scene_resolve), build the
+ *            system (dust_collision_build or dust_pair_build), create the
+ *            simulation with {effects, time_step, threads, skin = default},
+ *            record the initial energy and coordination number.
+ *   advance  steps in chunks that end exactly at the check steps.  The check
+ *            steps are the multiples of K = max(1, round(check_interval/dt)),
+ *            fixed at creation, so the trajectory and every decision are
+ *            independent of how a caller slices its calls.  At each check
+ *            (and at the last step) the fragments are computed and the rule
+ *            of §16 applied (outcome.c): an increase of the cumulative
+ *            created/deleted counters since the previous check dates a
+ *            contact event at this check.  The run ends when decided (if
+ *            stop.when_decided) or after max_steps = ceil(max_time/dt).
+ *   result   the state now: fragments, N_lar, f_gro, class, energies,
+ *            counters; for pair scenes also the relative velocity along the
+ *            line of centres, (v_j - v_i) . unit(x_j - x_i) (> 0 receding),
+ *            whether the two are stuck (one fragment) and the restitution
+ *            coefficient (v_after / v_initial; 0 when stuck).
+ * A failure of the integrator is sticky: the job keeps returning it.
+ * Units SI (s, m, m/s, J).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "job_internal.h"
+
+struct dust_job {
+    dust_scene scene; /* resolved */
+    dust_sim *sim;
+    size_t n_target, n_projectile;
+    dust_cpe_report cpe[2];
+    double coordination_initial;
+    dust_energy energy_initial;
+    int64_t max_steps;
+    int64_t check_every; /* K steps between checks */
+    int64_t next_check;  /* step number of the next check */
+    int64_t seen_events; /* created + deleted at the last check */
+    double t_last_event; /* s; -inf before the first event */
+    size_t n_largest, n_fragments; /* as of the last check */
+    bool finished;
+    dust_stop_reason reason;
+    dust_status failure; /* DUST_OK unless the integrator failed */
+};
+
+const char *dust_outcome_name(dust_outcome o)
+{
+    switch (o) {
+    case DUST_OUTCOME_STICKING:
+        return "sticking";
+    case DUST_OUTCOME_BOUNCING:
+        return "bouncing";
+    case DUST_OUTCOME_FRAGMENTATION:
+        return "fragmentation";
+    }
+    return "unknown";
+}
+
+const char *dust_stop_reason_name(dust_stop_reason r)
+{
+    switch (r) {
+    case DUST_STOP_NONE:
+        return "running";
+    case DUST_STOP_DECIDED:
+        return "decided";
+    case DUST_STOP_MAX_TIME:
+        return "max_time";
+    }
+    return "unknown";
+}
+
+static int64_t job_events(const dust_sim *s)
+{
+    dust_counters c;
+    dust_sim_counters(s, &c);
+    return c.created + c.deleted;
+}
+
+/* One outcome check at the current step; sets finished/reason. */
+static dust_status job_check(dust_job *j, bool last_step, char *err, size_t errlen)
+{
+    int64_t ev = job_events(j->sim);
+    if (ev != j->seen_events) {
+        j->seen_events = ev;
+        j->t_last_event = dust_sim_time(j->sim);
+    }
+    dust_fragments f;
+    dust_status st = dust_sim_fragments(j->sim, &f);
+    if (st != DUST_OK) {
+        if (err)
+            snprintf(err, errlen, "outcome check: cannot compute fragments (%s)", dust_strerror(st));
+        return st;
+    }
+    j->n_fragments = f.n_fragments;
+    j->n_largest = f.n_fragments ? f.sizes[0] : 0;
+    bool decided = false;
+    st = dust_outcome_decided(j->sim, &f, &j->scene.stop, j->t_last_event, &decided);
+    dust_fragments_free(&f);
+    if (st != DUST_OK) {
+        if (err)
+            snprintf(err, errlen, "outcome check: %s", dust_strerror(st));
+        return st;
+    }
+    if (decided && j->scene.stop.when_decided) {
+        j->finished = true;
+        j->reason = DUST_STOP_DECIDED;
+    } else if (last_step) {
+        j->finished = true;
+        j->reason = DUST_STOP_MAX_TIME;
+    }
+    return DUST_OK;
+}
+
+dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    if (!out || !sc) {
+        if (err)
+            snprintf(err, errlen, "dust_job_new: NULL argument");
+        return DUST_EINVAL;
+    }
+    *out = NULL;
+    dust_job *j = calloc(1, sizeof *j);
+    if (!j) {
+        if (err)
+            snprintf(err, errlen, "dust_job_new: out of memory");
+        return DUST_ENOMEM;
+    }
+    j->scene = *sc;
+    dust_status st = dust_scene_resolve(&j->scene, err, errlen);
+    if (st != DUST_OK) {
+        free(j);
+        return st;
+    }
+    dust_system sys;
+    memset(&sys, 0, sizeof sys);
+    if (j->scene.kind == DUST_SETUP_COLLISION)
+        st = dust_collision_build(&j->scene, &sys, &j->cpe[0], &j->cpe[1], err, errlen);
+    else
+        st = dust_pair_build(&j->scene, &sys, err, errlen);
+    if (st != DUST_OK) {
+        free(j);
+        return st;
+    }
+    j->n_target = sys.n_target;
+    j->n_projectile = sys.n_projectile;
+    j->coordination_initial = dust_coordination(sys.n, sys.n_contacts);
+
+    dust_sim_params sp;
+    memset(&sp, 0, sizeof sp);
+    sp.effects = j->scene.effects;
+    sp.time_step = j->scene.time_step;
+    sp.threads = threads;
+    sp.skin = 0.0;
+    st = dust_sim_new(&j->sim, &sys, &sp, err, errlen);
+    dust_system_free(&sys);
+    if (st != DUST_OK) {
+        free(j);
+        return st;
+    }
+    dust_sim_energy(j->sim, &j->energy_initial);
+
+    const double dt = dust_sim_dt(j->sim);
+    const dust_stop *stop = &j->scene.stop;
+    j->max_steps = (int64_t)ceil(stop->max_time / dt);
+    if (j->max_steps < 1)
+        j->max_steps = 1;
+    double k = floor(stop->check_interval / dt + 0.5);
+    if (!(k >= 1.0))
+        k = 1.0;
+    if (k > (double)j->max_steps)
+        k = (double)j->max_steps;
+    j->check_every = (int64_t)k;
+    j->next_check = j->check_every;
+    j->seen_events = job_events(j->sim);
+    j->t_last_event = -INFINITY;
+    j->reason = DUST_STOP_NONE;
+    j->failure = DUST_OK;
+
+    dust_fragments f;
+    st = dust_sim_fragments(j->sim, &f);
+    if (st != DUST_OK) {
+        if (err)
+            snprintf(err, errlen, "dust_job_new: cannot compute fragments (%s)", dust_strerror(st));
+        dust_sim_destroy(&j->sim);
+        free(j);
+        return st;
+    }
+    j->n_fragments = f.n_fragments;
+    j->n_largest = f.n_fragments ? f.sizes[0] : 0;
+    dust_fragments_free(&f);
+    *out = j;
+    return DUST_OK;
+}
+
+void dust_job_destroy(dust_job **jp)
+{
+    if (!jp || !*jp)
+        return;
+    dust_sim_destroy(&(*jp)->sim);
+    free(*jp);
+    *jp = NULL;
+}
+
+dust_status dust_job_advance(dust_job *j, int64_t max_steps, bool *finished, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    if (!j) {
+        if (err)
+            snprintf(err, errlen, "dust_job_advance: NULL job");
+        return DUST_EINVAL;
+    }
+    if (j->failure != DUST_OK) {
+        if (finished)
+            *finished = true;
+        if (err)
+            snprintf(err, errlen, "the job failed earlier: %s", dust_strerror(j->failure));
+        return j->failure;
+    }
+    /* max_steps < 0: no limit (run to the end). */
+    int64_t budget = max_steps < 0 ? INT64_MAX : max_steps;
+    while (!j->finished && budget > 0) {
+        int64_t now = dust_sim_steps(j->sim);
+        int64_t stop_at = j->next_check < j->max_steps ? j->next_check : j->max_steps;
+        int64_t n = stop_at - now;
+        if (n > budget)
+            n = budget;
+        if (n > 0) {
+            dust_status st = dust_sim_step(j->sim, n, err, errlen);
+            if (st != DUST_OK) {
+                j->failure = st;
+                j->finished = true;
+                if (finished)
+                    *finished = true;
+                return st;
+            }
+            budget -= n;
+            now += n;
+        }
+        if (now == stop_at) {
+            dust_status st = job_check(j, now >= j->max_steps, err, errlen);
+            if (st != DUST_OK) {
+                j->failure = st;
+                j->finished = true;
+                if (finished)
+                    *finished = true;
+                return st;
+            }
+            if (now >= j->next_check)
+                j->next_check += j->check_every;
+        }
+    }
+    if (finished)
+        *finished = j->finished;
+    return DUST_OK;
+}
+
+const dust_scene *dust_job_scene(const dust_job *j)
+{
+    return &j->scene;
+}
+
+const dust_sim *dust_job_sim(const dust_job *j)
+{
+    return j->sim;
+}
+
+void dust_job_progress(const dust_job *j, dust_progress *p)
+{
+    dust_counters c;
+    dust_sim_counters(j->sim, &c);
+    p->step = dust_sim_steps(j->sim);
+    p->max_steps = j->max_steps;
+    p->time = dust_sim_time(j->sim);
+    p->max_time = j->scene.stop.max_time;
+    p->contacts = c.contacts;
+    p->n_largest = j->n_largest;
+    p->n_fragments = j->n_fragments;
+    p->finished = j->finished;
+}
+
+void dust_result_free(dust_result *r)
+{
+    if (!r)
+        return;
+    free(r->fragments);
+    r->fragments = NULL;
+    r->n_fragments = 0;
+}
+
+dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    if (!j || !r) {
+        if (err)
+            snprintf(err, errlen, "dust_job_result: NULL argument");
+        return DUST_EINVAL;
+    }
+    memset(r, 0, sizeof *r);
+    const dust_sim *s = j->sim;
+    dust_fragments f;
+    dust_status st = dust_sim_fragments(s, &f);
+    if (st != DUST_OK) {
+        if (err)
+            snprintf(err, errlen, "dust_job_result: cannot compute fragments (%s)", dust_strerror(st));
+        return st;
+    }
+    r->n_total = dust_sim_n(s);
+    r->n_target = j->n_target;
+    r->n_projectile = j->n_projectile;
+    r->n_largest = f.n_fragments ? f.sizes[0] : 0;
+    r->f_gro = r->n_projectile
+                   ? ((double)r->n_largest - (double)r->n_target) / (double)r->n_projectile
+                   : 0.0;
+    r->outcome = dust_outcome_classify(r->n_largest, r->n_target, r->n_projectile);
+    r->n_fragments = f.n_fragments;
+    r->fragments = malloc((f.n_fragments ? f.n_fragments : 1) * sizeof *r->fragments);
+    if (!r->fragments) {
+        dust_fragments_free(&f);
+        memset(r, 0, sizeof *r);
+        if (err)
+            snprintf(err, errlen, "dust_job_result: out of memory");
+        return DUST_ENOMEM;
+    }
+    for (size_t c = 0; c < f.n_fragments; c++) {
+        r->fragments[c] = f.sizes[c];
+        if (f.sizes[c] == 1)
+            r->n_monomers++;
+    }
+    size_t nl = f.n_fragments < 3 ? f.n_fragments : 3;
+    double mass[3], cx[9], cv[9];
+    dust_fragment_moments(s, &f, nl, mass, cx, cv);
+    for (size_t c = 0; c < nl; c++) {
+        r->largest[c].size = f.sizes[c];
+        for (int d = 0; d < 3; d++)
+            r->largest[c].com_velocity[d] = cv[3 * c + d];
+    }
+    r->steps = dust_sim_steps(s);
+    r->time = dust_sim_time(s);
+    r->dt = dust_sim_dt(s);
+    r->t_c = dust_sim_t_c(s);
+    r->stopped_because = j->reason;
+    r->coordination_initial = j->coordination_initial;
+    r->cpe[0] = j->cpe[0];
+    r->cpe[1] = j->cpe[1];
+    r->energy_initial = j->energy_initial;
+    dust_sim_energy(s, &r->energy_final);
+    dust_sim_counters(s, &r->counters);
+
+    if (j->scene.kind == DUST_SETUP_PAIR && r->n_total == 2) {
+        const double *x = dust_sim_positions(s), *v = dust_sim_velocities(s);
+        double e[3], dv[3], d2 = 0.0;
+        for (int d = 0; d < 3; d++) {
+            e[d] = x[3 + d] - x[d];
+            dv[d] = v[3 + d] - v[d];
+            d2 += e[d] * e[d];
+        }
+        double dist = sqrt(d2);
+        double vr = 0.0;
+        for (int d = 0; d < 3; d++)
+            vr += dv[d] * e[d] / dist;
+        r->relative_velocity_after = vr;
+        r->stuck = f.n_fragments == 1;
+        r->restitution = r->stuck ? 0.0 : vr / j->scene.pair.relative_velocity;
+    }
+    dust_fragments_free(&f);
+    return DUST_OK;
+}

@@ -1,0 +1,58 @@
+/*
+ * job_internal.h -- helpers shared by the set-up and job modules of
+ * libdustcore (aggregate_cpe.c, collision.c, scene.c, outcome.c, job.c).
+ * Not part of the public API (dust.h); every symbol keeps the dust_ prefix.
+ * Units SI, as in dust.h.
+ */
+#ifndef DUST_JOB_INTERNAL_H
+#define DUST_JOB_INTERNAL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dust.h"
+
+/* ------------------------------------------------------ aggregate_cpe.c */
+
+/* Checks the ranges of a CPE parameter set (physics.md §14): radius_over_r1
+ * in [1, 500], filling_factor in (0, 0.74], a known spacing, and
+ * N = round(phi (R_agg/r1)^3) >= 1.  Messages name the field as
+ * "<path>.<field>". */
+dust_status dust_cpe_params_check(const dust_cpe_params *p, const char *path, char *err, size_t errlen);
+
+/* N = round(phi (R_agg/r1)^3), the particle count after extraction (§14.3). */
+int64_t dust_cpe_target_n(const dust_cpe_params *p);
+
+/* Number of fcc sites inside the cut |x| <= R_agg (1 + 1e-9) (§14.1-2) for
+ * material m (its radius r1, and delta_0 for the equilibrium spacing);
+ * O((R_agg/r1)^2) work, no allocation. */
+size_t dust_cpe_count_sites(const dust_cpe_params *p, const dust_material *m);
+
+/* ----------------------------------------------------------- outcome.c */
+
+/* Classification of §16 from N_lar, N_tar and N_pro. */
+dust_outcome dust_outcome_classify(size_t n_largest, size_t n_target, size_t n_projectile);
+
+/* Mass-weighted centre-of-mass position (m) and velocity (m/s) of every
+ * fragment label < n_want; com_x and com_v hold 3 n_want doubles, mass
+ * n_want (kg). */
+void dust_fragment_moments(const dust_sim *s, const dust_fragments *f, size_t n_want, double *mass,
+                           double *com_x, double *com_v);
+
+/* Smallest surface gap min(|x_a - x_b| - r_a - r_b) over a in fragment la
+ * and b in fragment lb (m).  Only pairs with a gap below `reach` are
+ * examined (a hash grid of cell edge 2 r_max + reach, O(N)); when no pair
+ * comes that close the result is +INFINITY, meaning "at least reach".
+ * Returns DUST_ENOMEM when the grid cannot be allocated. */
+dust_status dust_fragment_gap(const dust_sim *s, const dust_fragments *f, int32_t la, int32_t lb, double reach,
+                              double *gap);
+
+/* The outcome test of §16 at one check: (a) t >= min_time, (b) no contact
+ * event since the check at t_last_event (t - t_last_event >= quiet_window),
+ * (c) one fragment, or the two largest receding with a surface gap of at
+ * least separation_gap.  *decided receives the verdict. */
+dust_status dust_outcome_decided(const dust_sim *s, const dust_fragments *f, const dust_stop *stop,
+                                 double t_last_event, bool *decided);
+
+#endif /* DUST_JOB_INTERNAL_H */
