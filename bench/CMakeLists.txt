@@ -1,0 +1,3 @@
+# Benchmarks print figures; they are not tests (speed is never asserted).
+add_executable(bench_throughput throughput.c)
+target_link_libraries(bench_throughput PRIVATE dustcore)
