@@ -16,6 +16,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 cJSON *proto_json_number(double v)
 {
@@ -113,10 +114,18 @@ char *proto_json_format_double(char *buf, size_t cap, double v)
         snprintf(buf, cap, "%s", isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf"));
         return buf;
     }
-    for (int prec = 15; prec <= 17; prec++) {
+    for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, cap, "%.*g", prec, v);
         if (strtod(buf, NULL) == v)
             break;
+    }
+    /* Whole numbers read better without an exponent when that is no longer
+     * ("100", not "1e+02"; but "1e+13"). */
+    if (fabs(v) < 1e15 && v == floor(v)) {
+        char plain[32];
+        snprintf(plain, sizeof plain, "%.0f", v);
+        if (strlen(plain) <= strlen(buf) && strlen(plain) < cap)
+            snprintf(buf, cap, "%s", plain);
     }
     return buf;
 }

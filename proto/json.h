@@ -43,8 +43,9 @@ cJSON *proto_json_add_uint(cJSON *obj, const char *key, uint64_t v);
 cJSON *proto_json_number_array(const double *v, size_t n);
 cJSON *proto_json_size_array(const size_t *v, size_t n);
 
-/* Shortest "%.{15,16,17}g" text of v that reads back as the same double,
- * for human-readable messages.  Writes at most cap bytes (cap >= 32 is
+/* Shortest "%.<p>g" text (p = 1..17) of v that reads back as the same double,
+ * for human-readable messages; whole numbers without an exponent when that
+ * is not longer ("100", "1e+13").  Writes at most cap bytes (cap >= 32 is
  * always enough) and returns buf. */
 char *proto_json_format_double(char *buf, size_t cap, double v);
 

@@ -96,7 +96,7 @@ typedef struct field {
     field_type type;
     field_when when;
     unsigned flags;
-    const char *unit;          /* SI unit, "1" for dimensionless, "" for non-numbers */
+    const char *unit;          /* SI unit; "" for dimensionless numbers and non-numbers */
     double min, max;           /* range of FT_NUMBER / FT_INTEGER / FT_VEC3 */
     size_t offset;             /* member of dust_scene (numbers, integers, bools, vec3, choices) */
     const choice_list *choice; /* FT_CHOICE */
@@ -111,9 +111,9 @@ typedef struct field {
 #define CPE_ROWS(prefix, member, flags0, dflt0)                                                           \
     {prefix, FT_OBJECT, W_COLLISION, flags0, "", 0, 0, 0, NULL, 0, dflt0},                                \
     {prefix ".method", FT_CHOICE, W_COLLISION, 0, "", 0, 0, 0, &choice_method, 0, "\"cpe\""},             \
-    {prefix ".radius_over_r1", FT_NUMBER, W_COLLISION, F_REQUIRED, "1", 1, 200,                           \
+    {prefix ".radius_over_r1", FT_NUMBER, W_COLLISION, F_REQUIRED, "", 1, 200,                           \
      OFF(collision.member.radius_over_r1), NULL, 0, ""},                                                  \
-    {prefix ".filling_factor", FT_NUMBER, W_COLLISION, F_REQUIRED | F_LO_OPEN, "1", 0, 0.74,              \
+    {prefix ".filling_factor", FT_NUMBER, W_COLLISION, F_REQUIRED | F_LO_OPEN, "", 0, 0.74,              \
      OFF(collision.member.filling_factor), NULL, 0, ""},                                                  \
     {prefix ".spacing", FT_CHOICE, W_COLLISION, 0, "", 0, 0, OFF(collision.member.spacing),               \
      &choice_spacing, 0, "\"equilibrium\" (d_nn = 2 r1 - delta_0)"}
@@ -126,7 +126,7 @@ static const field fields[] = {
      NULL, 0, ""},
     {"material.youngs_modulus", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "Pa", 0, 1e13,
      OFF(material.youngs_modulus), NULL, 0, ""},
-    {"material.poisson_ratio", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN | F_HI_OPEN, "1", 0, 0.5,
+    {"material.poisson_ratio", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN | F_HI_OPEN, "", 0, 0.5,
      OFF(material.poisson_ratio), NULL, 0, ""},
     {"material.surface_energy", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "J m^-2", 0, 100,
      OFF(material.surface_energy), NULL, 0, ""},
@@ -138,9 +138,9 @@ static const field fields[] = {
     {"effects.damping", FT_DAMPING, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_DAMPING, "\"none\""},
     {"effects.damping.model", FT_EFFECT, W_ALWAYS, F_REQUIRED | F_SELECTOR, "", 0, 0, 0, NULL, DUST_KIND_DAMPING,
      ""},
-    {"effects.damping.ratio", FT_NUMBER, W_VISCOUS, F_REQUIRED | F_LO_OPEN, "1", 0, 100,
+    {"effects.damping.ratio", FT_NUMBER, W_VISCOUS, F_REQUIRED, "", 0, 100,
      OFF(effects.damping_ratio), NULL, 0, "zeta, ratio to critical damping (physics.md §9)"},
-    {"effects.damping.t_vis", FT_NUMBER, W_VISCOELASTIC, F_REQUIRED | F_LO_OPEN, "s", 0, 1e-6,
+    {"effects.damping.t_vis", FT_NUMBER, W_VISCOELASTIC, F_REQUIRED, "s", 0, 1e-6,
      OFF(effects.t_vis), NULL, 0, "viscoelastic relaxation time (physics.md §9)"},
     {"effects.sliding", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_SLIDING, "\"wada\""},
     {"effects.rolling", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_ROLLING, "\"wada\""},
@@ -162,7 +162,7 @@ static const field fields[] = {
     {"setup.impact_parameter", FT_NUMBER, W_COLLISION, 0, "m", -1e-3, 1e-3, OFF(collision.impact_parameter),
      NULL, 0, "0 (head-on)"},
     {"setup.gap", FT_NUMBER, W_COLLISION, 0, "m", 0, 1e-3, OFF(collision.gap), NULL, 0, "0.5 r1"},
-    {"setup.seed", FT_INTEGER, W_COLLISION, 0, "1", 0, MAX_SAFE_INTEGER, OFF(collision.seed), NULL, 0,
+    {"setup.seed", FT_INTEGER, W_COLLISION, 0, "", 0, MAX_SAFE_INTEGER, OFF(collision.seed), NULL, 0,
      "the engine's default seed"},
     CPE_ROWS("setup.aggregate", aggregate, F_REQUIRED, ""),
     CPE_ROWS("setup.projectile", projectile, F_PROJECTILE, "same as setup.aggregate"),
@@ -352,11 +352,13 @@ static dust_status check_number(ctx *c, const field *f, const char *where, const
 {
     char val[40], rng[100];
     if (!cJSON_IsNumber(v))
-        return fail(c, "%s must be a number (%s), got %s", where, f->unit, json_type_name(v));
+        return fail(c, "%s must be a number%s%s%s, got %s", where, f->unit[0] ? " (" : "", f->unit,
+                    f->unit[0] ? ")" : "", json_type_name(v));
     if (!isfinite(v->valuedouble))
         return fail(c, "%s must be finite, got %s", where, proto_json_format_double(val, sizeof val, v->valuedouble));
     if (!in_range(f, v->valuedouble))
-        return fail(c, "%s must be in %s %s, got %s", where, range_text(rng, sizeof rng, f), f->unit,
+        return fail(c, "%s must be in %s%s%s, got %s", where, range_text(rng, sizeof rng, f), f->unit[0] ? " " : "",
+                    f->unit,
                     proto_json_format_double(val, sizeof val, v->valuedouble));
     *out = v->valuedouble;
     return DUST_OK;
@@ -458,7 +460,8 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
     case FT_VEC3: {
         double tmp[3];
         if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 3)
-            return fail(c, "%s must be an array of 3 numbers (%s), got %s", where, f->unit,
+            return fail(c, "%s must be an array of 3 numbers%s%s%s, got %s", where, f->unit[0] ? " (" : "", f->unit,
+                        f->unit[0] ? ")" : "",
                         cJSON_IsArray(v) ? "an array of another length" : json_type_name(v));
         int i = 0;
         for (const cJSON *e = v->child; e != NULL; e = e->next, i++) {
@@ -650,8 +653,8 @@ dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, cha
     if (st != DUST_OK)
         return fail(&c, "%s", msg);
     st = dust_effects_check(&c.w.effects, msg, sizeof msg);
-    if (st != DUST_OK)
-        return fail(&c, "scene.effects: %s", msg);
+    if (st != DUST_OK) /* the engine names fields from "effects." on */
+        return fail(&c, "scene%s%s", strncmp(msg, "effects", 7) == 0 ? "." : ".effects: ", msg);
 
     *out = c.w;
     return DUST_OK;
@@ -840,10 +843,11 @@ size_t proto_scene_describe(char *buf, size_t cap)
         char extra[300] = "";
         if (f->type == FT_NUMBER || f->type == FT_INTEGER || f->type == FT_VEC3) {
             char rng[100];
-            snprintf(extra, sizeof extra, " in %s %s", range_text(rng, sizeof rng, f), f->unit);
+            snprintf(extra, sizeof extra, " in %s%s%s", range_text(rng, sizeof rng, f), f->unit[0] ? " " : "",
+                     f->unit);
         } else if (f->type == FT_CHOICE) {
             size_t k = 0;
-            k += (size_t)snprintf(extra, sizeof extra, " one of");
+            k += (size_t)snprintf(extra, sizeof extra, ", one of");
             for (int j = 0; j < f->choice->n && k < sizeof extra; j++)
                 k += (size_t)snprintf(extra + k, sizeof extra - k, "%s \"%s\"", j ? "," : "", f->choice->names[j]);
         } else if (f->type == FT_EFFECT || f->type == FT_DAMPING) {

@@ -1,1 +1,15 @@
-# tests/integration
+# tests/integration -- dustdemd as a black box.  Each test is a POSIX shell
+# script run as `sh SCRIPT DUSTDEMD SOURCE_DIR`; lib.sh holds the shared
+# helpers (temporary directory, failure reporting, result.json key checks).
+set(DUST_INTEGRATION_SCRIPTS
+  cli_basics
+  run_pair
+  bad_scene
+  run_collision
+  threads_identical
+)
+foreach(t ${DUST_INTEGRATION_SCRIPTS})
+  add_test(NAME integration_${t}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:dustdemd> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(integration_${t} PROPERTIES LABELS integration TIMEOUT 300)
+endforeach()

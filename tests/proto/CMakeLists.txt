@@ -1,1 +1,3 @@
-# tests/proto
+# tests/proto -- the scene and result formats (round trips, malformed input).
+dust_add_test(test_scene test_scene.c LABELS fast proto LIBS dustproto)
+target_compile_definitions(test_scene PRIVATE DUST_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

@@ -1,0 +1,208 @@
+/*
+ * files.c -- bounded reads, mkdir -p and atomic file replacement (files.h).
+ *
+ * POSIX only (open/write/fsync/rename); writes retry on EINTR and short
+ * writes.  Layout: error helper, files_read_all, files_mkdir_p,
+ * files_write_atomic.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "files.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#ifndef O_CLOEXEC
+#define O_CLOEXEC 0
+#endif
+
+static int fail_errno(char *err, size_t errlen, const char *what, const char *path)
+{
+    int e = errno;
+    if (err != NULL && errlen > 0)
+        snprintf(err, errlen, "%s %s: %s", what, path, strerror(e));
+    return -1;
+}
+
+int files_read_all(const char *path, size_t max_bytes, char **data, size_t *len, char *err, size_t errlen)
+{
+    *data = NULL;
+    *len = 0;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return fail_errno(err, errlen, "cannot open", path);
+    struct stat stt;
+    if (fstat(fd, &stt) != 0) {
+        fail_errno(err, errlen, "cannot stat", path);
+        close(fd);
+        return -1;
+    }
+    if (!S_ISREG(stt.st_mode)) {
+        if (err != NULL && errlen > 0)
+            snprintf(err, errlen, "%s is not a regular file", path);
+        close(fd);
+        return -1;
+    }
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    if (buf == NULL) {
+        close(fd);
+        errno = ENOMEM;
+        return fail_errno(err, errlen, "cannot read", path);
+    }
+    for (;;) {
+        if (n + 1 >= cap) {
+            if (cap > max_bytes + 1) {
+                if (err != NULL && errlen > 0)
+                    snprintf(err, errlen, "%s is larger than %zu bytes", path, max_bytes);
+                free(buf);
+                close(fd);
+                return -1;
+            }
+            char *nb = realloc(buf, cap * 2);
+            if (nb == NULL) {
+                free(buf);
+                close(fd);
+                errno = ENOMEM;
+                return fail_errno(err, errlen, "cannot read", path);
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        ssize_t r = read(fd, buf + n, cap - 1 - n);
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r < 0) {
+            fail_errno(err, errlen, "cannot read", path);
+            free(buf);
+            close(fd);
+            return -1;
+        }
+        if (r == 0)
+            break;
+        n += (size_t)r;
+    }
+    close(fd);
+    if (n > max_bytes) {
+        if (err != NULL && errlen > 0)
+            snprintf(err, errlen, "%s is larger than %zu bytes", path, max_bytes);
+        free(buf);
+        return -1;
+    }
+    buf[n] = '\0';
+    *data = buf;
+    *len = n;
+    return 0;
+}
+
+int files_mkdir_p(const char *dir, char *err, size_t errlen)
+{
+    size_t n = strlen(dir);
+    char *p = malloc(n + 1);
+    if (p == NULL) {
+        errno = ENOMEM;
+        return fail_errno(err, errlen, "cannot create directory", dir);
+    }
+    memcpy(p, dir, n + 1);
+    /* Create each prefix ending before a '/', then the whole path. */
+    for (size_t i = 1; i <= n; i++) {
+        if (i < n && p[i] != '/')
+            continue;
+        char saved = p[i];
+        p[i] = '\0';
+        if (mkdir(p, 0755) != 0 && errno != EEXIST) {
+            fail_errno(err, errlen, "cannot create directory", p);
+            free(p);
+            return -1;
+        }
+        p[i] = saved;
+    }
+    struct stat stt;
+    if (stat(dir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
+        if (err != NULL && errlen > 0)
+            snprintf(err, errlen, "%s exists and is not a directory", dir);
+        free(p);
+        return -1;
+    }
+    free(p);
+    return 0;
+}
+
+static int write_all(int fd, const char *data, size_t len)
+{
+    while (len > 0) {
+        ssize_t w = write(fd, data, len);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w < 0)
+            return -1;
+        data += w;
+        len -= (size_t)w;
+    }
+    return 0;
+}
+
+int files_write_atomic(const char *dir, const char *name, const void *data, size_t len, char *err, size_t errlen)
+{
+    size_t need = strlen(dir) + strlen(name) + 8;
+    char *tmp = malloc(need), *final = malloc(need);
+    if (tmp == NULL || final == NULL) {
+        free(tmp);
+        free(final);
+        errno = ENOMEM;
+        return fail_errno(err, errlen, "cannot write", name);
+    }
+    snprintf(tmp, need, "%s/.%s.tmp", dir, name);
+    snprintf(final, need, "%s/%s", dir, name);
+
+    int rc = -1;
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        fail_errno(err, errlen, "cannot create", tmp);
+        goto out;
+    }
+    if (write_all(fd, data, len) != 0) {
+        fail_errno(err, errlen, "cannot write", tmp);
+        close(fd);
+        unlink(tmp);
+        goto out;
+    }
+    if (fsync(fd) != 0) {
+        fail_errno(err, errlen, "cannot fsync", tmp);
+        close(fd);
+        unlink(tmp);
+        goto out;
+    }
+    if (close(fd) != 0) {
+        fail_errno(err, errlen, "cannot close", tmp);
+        unlink(tmp);
+        goto out;
+    }
+    if (rename(tmp, final) != 0) {
+        fail_errno(err, errlen, "cannot rename to", final);
+        unlink(tmp);
+        goto out;
+    }
+    int dfd = open(dir, O_RDONLY | O_CLOEXEC);
+    if (dfd < 0) {
+        fail_errno(err, errlen, "cannot open directory", dir);
+        goto out;
+    }
+    if (fsync(dfd) != 0 && errno != EINVAL) { /* some file systems cannot fsync a directory */
+        fail_errno(err, errlen, "cannot fsync directory", dir);
+        close(dfd);
+        goto out;
+    }
+    close(dfd);
+    rc = 0;
+out:
+    free(tmp);
+    free(final);
+    return rc;
+}

@@ -1,0 +1,63 @@
+/*
+ * main.c -- dustdemd: the command-line entry point, a table of verbs.
+ *
+ *   dustdemd run SCENE.json --out DIR [--threads N] [--quiet]
+ *   dustdemd --version | --help
+ *   dustdemd VERB --help
+ *
+ * Each verb is a row of `verbs` (name, entry point, one-line summary); main
+ * only finds the row and hands over argv from the verb on, so adding a verb
+ * is adding a row and its file.  Exit statuses are shared by all verbs
+ * (run.h): 0 ok, 1 system error, 2 usage error or bad input, 3 simulation
+ * error.  Only this file and the verbs' *_main functions decide exit codes;
+ * the libraries return statuses.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "dust.h"
+#include "run.h"
+
+typedef struct verb {
+    const char *name;
+    int (*main)(int argc, char **argv); /* argv[0] is the verb */
+    const char *summary;
+} verb;
+
+static const verb verbs[] = {
+    {"run", run_main, "run one scene in the foreground, write DIR/result.json"},
+};
+
+#define N_VERBS (sizeof verbs / sizeof verbs[0])
+
+static void print_usage(FILE *f)
+{
+    fprintf(f, "usage: dustdemd VERB [ARGS]   (dustdemd VERB --help for details)\n"
+               "       dustdemd --version | --help\n\nverbs:\n");
+    for (size_t i = 0; i < N_VERBS; i++)
+        fprintf(f, "  %-10s %s\n", verbs[i].name, verbs[i].summary);
+    fprintf(f, "\nexit status: 0 ok, 1 system error, 2 usage error or bad input, 3 simulation error\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        print_usage(stderr);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    const char *a = argv[1];
+    if (strcmp(a, "--version") == 0 || strcmp(a, "-V") == 0) {
+        printf("dustdemd %s\n", DUST_VERSION);
+        return DUSTDEMD_EXIT_OK;
+    }
+    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0 || strcmp(a, "help") == 0) {
+        print_usage(stdout);
+        return DUSTDEMD_EXIT_OK;
+    }
+    for (size_t i = 0; i < N_VERBS; i++)
+        if (strcmp(a, verbs[i].name) == 0)
+            return verbs[i].main(argc - 1, argv + 1);
+    fprintf(stderr, "dustdemd: unknown verb '%s'\n", a);
+    print_usage(stderr);
+    return DUSTDEMD_EXIT_USAGE;
+}

@@ -1,0 +1,103 @@
+/*
+ * progress.c -- step-rate EMA, ETA and the progress line (progress.h).
+ *
+ * Layout: clock, rate windows, ETA, formatting helpers.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "progress.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+double progress_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void progress_rate_init(progress_rate *r, double now, int64_t step)
+{
+    r->t0 = now;
+    r->step0 = step;
+    r->ema = NAN;
+}
+
+void progress_rate_sample(progress_rate *r, double now, int64_t step)
+{
+    double dt = now - r->t0;
+    if (dt < PROGRESS_WINDOW_S)
+        return;
+    double rate = (double)(step - r->step0) / dt;
+    r->ema = isnan(r->ema) ? rate : PROGRESS_EMA_ALPHA * rate + (1.0 - PROGRESS_EMA_ALPHA) * r->ema;
+    r->t0 = now;
+    r->step0 = step;
+}
+
+double progress_eta(const progress_rate *r, const dust_progress *p)
+{
+    if (!(r->ema > 0.0) || p->max_steps <= 0)
+        return NAN;
+    int64_t left = p->max_steps - p->step;
+    return left > 0 ? (double)left / r->ema : 0.0;
+}
+
+char *progress_duration(char *buf, size_t cap, double s)
+{
+    if (!isfinite(s) || s < 0)
+        snprintf(buf, cap, "--");
+    else if (s < 10)
+        snprintf(buf, cap, "%.1fs", s);
+    else if (s < 60)
+        snprintf(buf, cap, "%.0fs", s);
+    else if (s < 3600)
+        snprintf(buf, cap, "%dm%02ds", (int)(s / 60), (int)fmod(s, 60));
+    else if (s < 86400)
+        snprintf(buf, cap, "%dh%02dm", (int)(s / 3600), (int)fmod(s / 60, 60));
+    else
+        snprintf(buf, cap, "%.0fd%02dh", floor(s / 86400), (int)fmod(s / 3600, 24));
+    return buf;
+}
+
+char *progress_thousands(char *buf, size_t cap, int64_t v)
+{
+    char digits[32];
+    uint64_t u = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
+    snprintf(digits, sizeof digits, "%" PRIu64, u);
+    size_t nd = strlen(digits), o = 0;
+    char tmp[48];
+    if (v < 0)
+        tmp[o++] = '-';
+    for (size_t i = 0; i < nd; i++) {
+        if (i > 0 && (nd - i) % 3 == 0)
+            tmp[o++] = ',';
+        tmp[o++] = digits[i];
+    }
+    tmp[o] = '\0';
+    snprintf(buf, cap, "%s", tmp);
+    return buf;
+}
+
+char *progress_line(char *buf, size_t cap, const dust_progress *p, const progress_rate *r)
+{
+    char step[32], rate[32], eta[32], contacts[32], nlar[32], pct[32] = "";
+    progress_thousands(step, sizeof step, p->step);
+    if (isnan(r->ema))
+        snprintf(rate, sizeof rate, "-- steps/s");
+    else {
+        progress_thousands(rate, sizeof rate, (int64_t)llround(r->ema));
+        strncat(rate, " steps/s", sizeof rate - strlen(rate) - 1);
+    }
+    progress_duration(eta, sizeof eta, progress_eta(r, p));
+    progress_thousands(contacts, sizeof contacts, p->contacts);
+    progress_thousands(nlar, sizeof nlar, (int64_t)p->n_largest);
+    if (p->max_time > 0 && isfinite(p->max_time))
+        snprintf(pct, sizeof pct, " (%.1f%%)", 100.0 * p->time / p->max_time);
+    snprintf(buf, cap, "step %s  t %.4g s%s  %s  ETA %s  contacts %s  N_lar %s", step, p->time, pct, rate, eta,
+             contacts, nlar);
+    return buf;
+}
