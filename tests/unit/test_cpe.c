@@ -1,0 +1,474 @@
+/*
+ * test_cpe.c -- the random-number generator and the CPE aggregate builder
+ * (physics.md §14).
+ *
+ * Proves: lattice site counts equal the regression values of §14.2 (both
+ * spacings); N = round(phi (R_agg/r1)^3) exactly; one connected component;
+ * the contacts are exactly the lattice bonds (every contact at d_nn, every
+ * pair at d_nn a contact, no closer pair); contacts stored i < j in sorted
+ * order; coordination in the expected range; bitwise reproducibility per
+ * (seed, stream) and independence across seeds; centre of mass at the
+ * origin; isotropy of the random orientation; parameter checks with messages
+ * naming the field.  Also times the builds of R_agg/r1 = 30 and 70.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "dust.h"
+#include "job_internal.h"
+#include "testlib.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    timespec_get(&ts, TIME_UTC);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double nn_distance(const dust_material *m, dust_spacing sp)
+{
+    if (sp == DUST_SPACING_TOUCHING)
+        return 2.0 * m->radius;
+    dust_pair_constants pc;
+    dust_pair_constants_compute(m, m, &pc);
+    return 2.0 * m->radius - pc.delta0;
+}
+
+/* ------------------------------------------------------------------ rng */
+
+TEST(rng_reproducible_and_streams_differ)
+{
+    dust_rng a, b, c, d;
+    dust_rng_seed(&a, 42, 0);
+    dust_rng_seed(&b, 42, 0);
+    dust_rng_seed(&c, 42, 1);
+    dust_rng_seed(&d, 43, 0);
+    int same_ab = 1, same_ac = 0, same_ad = 0;
+    for (int k = 0; k < 1000; k++) {
+        uint64_t xa = dust_rng_next(&a), xb = dust_rng_next(&b), xc = dust_rng_next(&c), xd = dust_rng_next(&d);
+        same_ab &= xa == xb;
+        same_ac += xa == xc;
+        same_ad += xa == xd;
+    }
+    CHECK(same_ab);
+    CHECK(same_ac == 0);
+    CHECK(same_ad == 0);
+    /* seed 0, stream 0 is a valid state too */
+    dust_rng z;
+    dust_rng_seed(&z, 0, 0);
+    CHECK((z.s[0] | z.s[1] | z.s[2] | z.s[3]) != 0);
+}
+
+TEST(rng_uniform_moments)
+{
+    dust_rng r;
+    dust_rng_seed(&r, 7, 3);
+    const int n = 200000;
+    double s1 = 0.0, s2 = 0.0, lo = 1.0, hi = 0.0;
+    for (int k = 0; k < n; k++) {
+        double u = dust_rng_uniform(&r);
+        s1 += u;
+        s2 += u * u;
+        lo = fmin(lo, u);
+        hi = fmax(hi, u);
+    }
+    CHECK(lo >= 0.0 && hi < 1.0);
+    CHECK_NEAR(s1 / n, 0.5, 5.0 * sqrt(1.0 / 12.0 / n));
+    CHECK_NEAR(s2 / n, 1.0 / 3.0, 5.0 * sqrt(4.0 / 45.0 / n));
+}
+
+TEST(rng_below_unbiased)
+{
+    dust_rng r;
+    dust_rng_seed(&r, 11, 0);
+    CHECK(dust_rng_below(&r, 0) == 0);
+    CHECK(dust_rng_below(&r, 1) == 0);
+    /* chi-square over 7 bins (7 does not divide 2^64) */
+    enum { BINS = 7 };
+    long cnt[BINS] = {0};
+    const long n = 700000;
+    for (long k = 0; k < n; k++) {
+        uint64_t x = dust_rng_below(&r, BINS);
+        CHECK(x < BINS);
+        if (x < BINS)
+            cnt[x]++;
+    }
+    double chi2 = 0.0, e = (double)n / BINS;
+    for (int b = 0; b < BINS; b++)
+        chi2 += ((double)cnt[b] - e) * ((double)cnt[b] - e) / e;
+    CHECK(chi2 < 22.5); /* 6 degrees of freedom, p ~ 0.001 */
+    /* a huge range: 2^63 + 1 rejects almost half the raw draws */
+    uint64_t big = (UINT64_C(1) << 63) + 1;
+    int above = 0;
+    for (int k = 0; k < 10000; k++) {
+        uint64_t x = dust_rng_below(&r, big);
+        CHECK(x < big);
+        above += x >= (UINT64_C(1) << 62);
+    }
+    CHECK(above > 4800 && above < 5200); /* half of [0, 2^63] lies at or above 2^62 */
+}
+
+/* ------------------------------------------------------------ lattice */
+
+TEST(site_counts_regression)
+{
+    dust_material m = dust_material_ice();
+    const double radii[5] = {30, 40, 50, 60, 70};
+    const size_t eq[5] = {20377, 48149, 94155, 162631, 258221};
+    const size_t touch[5] = {20113, 47453, 92739, 160063, 254285};
+    for (int k = 0; k < 5; k++) {
+        dust_cpe_params p = {radii[k], 0.4, DUST_SPACING_EQUILIBRIUM};
+        CHECK(dust_cpe_count_sites(&p, &m) == eq[k]);
+        p.spacing = DUST_SPACING_TOUCHING;
+        CHECK(dust_cpe_count_sites(&p, &m) == touch[k]);
+    }
+}
+
+/* Full structural checks of one aggregate. */
+static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t seed, size_t want_sites,
+                            dust_cpe_report *rep_out)
+{
+    dust_material m = dust_material_ice();
+    dust_cpe_params p = {radius, phi, sp};
+    dust_rng rng;
+    dust_rng_seed(&rng, seed, 0);
+    dust_system s;
+    dust_cpe_report rep;
+    char err[256];
+    dust_status st = dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err);
+    CHECK(st == DUST_OK);
+    if (st != DUST_OK) {
+        fprintf(stderr, "  build failed: %s\n", err);
+        return;
+    }
+    const double r1 = m.radius, dnn = nn_distance(&m, sp);
+    const size_t n_want = (size_t)llround(phi * radius * radius * radius);
+    if (want_sites)
+        CHECK(rep.sites == want_sites);
+    CHECK(rep.n == n_want);
+    CHECK(s.n == n_want);
+    CHECK(rep.contacts == s.n_contacts);
+    CHECK(rep.components == 1);
+    CHECK(s.n_materials == 1);
+    CHECK(memcmp(&s.materials[0], &m, sizeof m) == 0);
+    CHECK_CLOSE(rep.coordination, 2.0 * (double)s.n_contacts / (double)s.n, 1e-15);
+
+    /* contacts: i < j, strictly ascending, at d_nn */
+    int order_ok = 1, dist_ok = 1;
+    double worst = 0.0;
+    for (size_t c = 0; c < s.n_contacts; c++) {
+        int32_t i = s.contacts[2 * c], j = s.contacts[2 * c + 1];
+        if (!(i >= 0 && i < j && (size_t)j < s.n)) {
+            order_ok = 0;
+            continue;
+        }
+        if (c > 0) {
+            int32_t pi = s.contacts[2 * c - 2], pj = s.contacts[2 * c - 1];
+            if (!(pi < i || (pi == i && pj < j)))
+                order_ok = 0;
+        }
+        double d2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+            double e = s.x[3 * (size_t)i + k] - s.x[3 * (size_t)j + k];
+            d2 += e * e;
+        }
+        double rel = fabs(sqrt(d2) - dnn) / dnn;
+        worst = fmax(worst, rel);
+        if (rel > 1e-12)
+            dist_ok = 0;
+    }
+    CHECK(order_ok);
+    CHECK(dist_ok);
+    if (!dist_ok)
+        fprintf(stderr, "  worst contact length error %.3g (relative)\n", worst);
+
+    /* every pair closer than d_nn (1 + 1e-6) is a contact, none closer than
+     * d_nn (1 - 1e-9); the next lattice distance is sqrt(2) d_nn */
+    size_t close_pairs = 0, too_close = 0;
+    for (size_t i = 0; i < s.n; i++)
+        for (size_t j = i + 1; j < s.n; j++) {
+            double d2 = 0.0;
+            for (int k = 0; k < 3; k++) {
+                double e = s.x[3 * i + k] - s.x[3 * j + k];
+                d2 += e * e;
+            }
+            if (d2 < dnn * dnn * (1.0 + 2e-6))
+                close_pairs++;
+            if (d2 < dnn * dnn * (1.0 - 2e-9))
+                too_close++;
+        }
+    CHECK(close_pairs == s.n_contacts);
+    CHECK(too_close == 0);
+
+    /* histogram and interior coordination, recomputed */
+    size_t *deg = calloc(s.n, sizeof *deg);
+    for (size_t c = 0; c < s.n_contacts; c++) {
+        deg[s.contacts[2 * c]]++;
+        deg[s.contacts[2 * c + 1]]++;
+    }
+    size_t hist[13] = {0}, n_in = 0, deg_in = 0;
+    double com[3] = {0, 0, 0}, rmax = 0.0;
+    for (size_t i = 0; i < s.n; i++) {
+        hist[deg[i]]++;
+        double r = sqrt(s.x[3 * i] * s.x[3 * i] + s.x[3 * i + 1] * s.x[3 * i + 1] + s.x[3 * i + 2] * s.x[3 * i + 2]);
+        if (r < radius * r1 - 4.0 * r1) {
+            n_in++;
+            deg_in += deg[i];
+        }
+        rmax = fmax(rmax, r);
+        for (int k = 0; k < 3; k++)
+            com[k] += s.x[3 * i + k];
+    }
+    free(deg);
+    CHECK(hist[0] == 0); /* connected: no isolated particle */
+    /* the cut is about the lattice centre, the origin is the centre of mass */
+    CHECK(rmax <= radius * r1 + 2.0 * r1);
+    CHECK(memcmp(hist, rep.histogram, sizeof hist) == 0);
+    if (n_in)
+        CHECK_CLOSE(rep.coordination_interior, (double)deg_in / (double)n_in, 1e-14);
+    for (int k = 0; k < 3; k++)
+        CHECK(fabs(com[k] / (double)s.n) < 1e-12 * r1);
+
+    /* zero velocities and spins, material 0 */
+    int zero = 1;
+    for (size_t i = 0; i < 3 * s.n; i++)
+        zero &= s.v[i] == 0.0 && s.w[i] == 0.0;
+    for (size_t i = 0; i < s.n; i++)
+        zero &= s.material[i] == 0;
+    CHECK(zero);
+
+    /* one fragment by the analysis module too */
+    dust_fragments f;
+    CHECK(dust_fragments_compute(s.n, s.contacts, s.n_contacts, &f) == DUST_OK);
+    CHECK(f.n_fragments == 1);
+    dust_fragments_free(&f);
+
+    if (rep_out)
+        *rep_out = rep;
+    dust_system_free(&s);
+}
+
+TEST(aggregate_r30_equilibrium)
+{
+    dust_cpe_report rep;
+    memset(&rep, 0, sizeof rep);
+    check_aggregate(30, 0.4, DUST_SPACING_EQUILIBRIUM, 1, 20377, &rep);
+    printf("R/r1 = 30, phi 0.4, spacing 2 r1 - delta_0, seed 1: N %zu, sites %zu, contacts %zu, C %.4f, "
+           "C_interior %.4f, skips %zu\n",
+           rep.n, rep.sites, rep.contacts, rep.coordination, rep.coordination_interior, rep.removal_skips);
+    CHECK(rep.coordination >= 5.9 && rep.coordination <= 6.4);
+    /* §14.6: interior C is about 12 N / N_sites = 6.36 */
+    CHECK_NEAR(rep.coordination_interior, 12.0 * 10800.0 / 20377.0, 0.15);
+}
+
+TEST(aggregate_r30_touching)
+{
+    dust_cpe_report rep;
+    memset(&rep, 0, sizeof rep);
+    check_aggregate(30, 0.4, DUST_SPACING_TOUCHING, 1, 20113, &rep);
+    printf("R/r1 = 30, phi 0.4, spacing 2 r1, seed 1: N %zu, sites %zu, contacts %zu, C %.4f, C_interior %.4f\n",
+           rep.n, rep.sites, rep.contacts, rep.coordination, rep.coordination_interior);
+    CHECK(rep.coordination >= 5.9 && rep.coordination <= 6.5);
+    CHECK_NEAR(rep.coordination_interior, 12.0 * 10800.0 / 20113.0, 0.15);
+}
+
+TEST(aggregate_r40_both_spacings)
+{
+    dust_material m = dust_material_ice();
+    for (int sp = 0; sp < 2; sp++) {
+        dust_cpe_params p = {40, 0.4, (dust_spacing)sp};
+        dust_rng rng;
+        dust_rng_seed(&rng, 5, 1);
+        dust_system s;
+        dust_cpe_report rep;
+        char err[256];
+        CHECK(dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err) == DUST_OK);
+        CHECK(rep.sites == (sp == 0 ? 48149u : 47453u));
+        CHECK(rep.n == 25600);
+        CHECK(rep.components == 1);
+        CHECK(rep.coordination >= 5.9 && rep.coordination <= 6.5);
+        printf("R/r1 = 40, spacing %s: sites %zu, C %.4f, C_interior %.4f\n", sp ? "2 r1" : "2 r1 - delta_0",
+               rep.sites, rep.coordination, rep.coordination_interior);
+        dust_system_free(&s);
+    }
+}
+
+TEST(aggregate_small_and_dense_cases)
+{
+    /* small radii, a dense fill (R/r1 = 5 at spacing 2 r1 has 87 sites, phi
+     * 0.6 keeps 75) and a sparse one */
+    check_aggregate(3, 0.4, DUST_SPACING_EQUILIBRIUM, 2, 0, NULL);
+    check_aggregate(5, 0.6, DUST_SPACING_TOUCHING, 3, 87, NULL);
+    check_aggregate(8, 0.15, DUST_SPACING_EQUILIBRIUM, 4, 0, NULL);
+    check_aggregate(12, 0.4, DUST_SPACING_TOUCHING, 5, 0, NULL);
+}
+
+static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system *s, dust_cpe_report *rep)
+{
+    dust_material m = dust_material_ice();
+    dust_cpe_params p = {radius, 0.4, DUST_SPACING_EQUILIBRIUM};
+    dust_rng rng;
+    dust_rng_seed(&rng, seed, stream);
+    return dust_cpe_build(&p, &m, &rng, s, rep, NULL, 0) == DUST_OK;
+}
+
+TEST(aggregate_reproducible_bitwise)
+{
+    dust_system a, b, c;
+    dust_cpe_report ra, rb, rc;
+    CHECK(build_seed(9, 0, 15, &a, &ra));
+    CHECK(build_seed(9, 0, 15, &b, &rb));
+    CHECK(build_seed(10, 0, 15, &c, &rc));
+    CHECK(a.n == b.n && a.n_contacts == b.n_contacts);
+    CHECK(memcmp(a.x, b.x, 3 * a.n * sizeof *a.x) == 0);
+    CHECK(memcmp(a.contacts, b.contacts, 2 * a.n_contacts * sizeof *a.contacts) == 0);
+    CHECK(memcmp(&ra, &rb, sizeof ra) == 0);
+    /* another seed: same N, different extraction and orientation */
+    CHECK(c.n == a.n);
+    CHECK(memcmp(a.x, c.x, 3 * a.n * sizeof *a.x) != 0);
+    CHECK(a.n_contacts != c.n_contacts ||
+          memcmp(a.contacts, c.contacts, 2 * a.n_contacts * sizeof *a.contacts) != 0);
+    /* the rng state after the build is reproducible as well */
+    dust_material m = dust_material_ice();
+    dust_cpe_params p = {15, 0.4, DUST_SPACING_EQUILIBRIUM};
+    dust_rng r1, r2;
+    dust_rng_seed(&r1, 9, 0);
+    dust_rng_seed(&r2, 9, 0);
+    dust_system t1, t2;
+    CHECK(dust_cpe_build(&p, &m, &r1, &t1, NULL, NULL, 0) == DUST_OK);
+    CHECK(dust_cpe_build(&p, &m, &r2, &t2, NULL, NULL, 0) == DUST_OK);
+    CHECK(memcmp(&r1, &r2, sizeof r1) == 0);
+    dust_system_free(&t1);
+    dust_system_free(&t2);
+    dust_system_free(&a);
+    dust_system_free(&b);
+    dust_system_free(&c);
+}
+
+TEST(orientation_isotropic)
+{
+    /* The bond directions of an unrotated fcc lattice have <e_x^4> averaged
+     * over axes of 1/6; a uniform random orientation gives 1/5.  Average the
+     * fourth moment of every bond over many small aggregates. */
+    const int n_agg = 1500;
+    double s4 = 0.0, s2 = 0.0;
+    double sxy = 0.0;
+    long nb = 0;
+    for (int k = 0; k < n_agg; k++) {
+        dust_system s;
+        if (!build_seed((uint64_t)k + 100, 0, 2.5, &s, NULL)) {
+            CHECK(0);
+            return;
+        }
+        /* one bond per aggregate keeps the samples independent */
+        int32_t i = s.contacts[0], j = s.contacts[1];
+        double e[3], d = 0.0;
+        for (int q = 0; q < 3; q++) {
+            e[q] = s.x[3 * (size_t)j + q] - s.x[3 * (size_t)i + q];
+            d += e[q] * e[q];
+        }
+        d = sqrt(d);
+        for (int q = 0; q < 3; q++) {
+            double u = e[q] / d;
+            s2 += u * u;
+            s4 += u * u * u * u;
+        }
+        sxy += (e[0] / d) * (e[1] / d);
+        nb++;
+        dust_system_free(&s);
+    }
+    double m2 = s2 / (3.0 * (double)nb), m4 = s4 / (3.0 * (double)nb), mxy = sxy / (double)nb;
+    printf("orientation: <u^2> %.4f (1/3), <u^4> %.4f (uniform 0.2, unrotated lattice 0.1667), <u_x u_y> %.4f\n", m2,
+           m4, mxy);
+    CHECK_NEAR(m2, 1.0 / 3.0, 1e-12); /* unit vectors: exact */
+    CHECK_NEAR(m4, 0.2, 0.012);       /* standard error about 0.004 */
+    CHECK_NEAR(mxy, 0.0, 0.025);
+}
+
+TEST(parameter_checks)
+{
+    dust_material m = dust_material_ice();
+    dust_rng rng;
+    dust_rng_seed(&rng, 1, 0);
+    dust_system s;
+    char err[256];
+    dust_cpe_params p = {10, 1.2, DUST_SPACING_EQUILIBRIUM};
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "aggregate.filling_factor must be in (0, 0.74], got 1.2") != NULL);
+    p.filling_factor = 0.0;
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "filling_factor") != NULL);
+    p.filling_factor = NAN;
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    p.filling_factor = 0.4;
+    p.radius_over_r1 = 0.5;
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "aggregate.radius_over_r1 must be in [1, 500]") != NULL);
+    p.radius_over_r1 = 501;
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    p.radius_over_r1 = 1.0; /* N = round(0.4) = 0 */
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "must be >= 1") != NULL);
+    p.radius_over_r1 = 10;
+    p.spacing = (dust_spacing)7;
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "aggregate.spacing") != NULL);
+    /* N larger than the lattice: R/r1 = 1.5 has 13 sites at spacing 2 r1 -
+     * delta_0 ... only if phi (1.5)^3 > 13, impossible at phi <= 0.74, so use
+     * the one-site ball R/r1 = 1.3: N = round(0.74 * 2.197) = 2 > 1 site */
+    p.spacing = DUST_SPACING_EQUILIBRIUM;
+    p.radius_over_r1 = 1.3;
+    p.filling_factor = 0.74;
+    CHECK(dust_cpe_count_sites(&p, &m) == 1);
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "exceeds") != NULL);
+    /* NULL message buffer is allowed */
+    p.filling_factor = 2.0;
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, NULL, 0) == DUST_EINVAL);
+}
+
+TEST(build_times)
+{
+    dust_material m = dust_material_ice();
+    const double radii[2] = {30, 70};
+    for (int k = 0; k < 2; k++) {
+        dust_cpe_params p = {radii[k], 0.4, DUST_SPACING_EQUILIBRIUM};
+        dust_rng rng;
+        dust_rng_seed(&rng, 1, 0);
+        dust_system s;
+        dust_cpe_report rep;
+        double t0 = now_s();
+        dust_status st = dust_cpe_build(&p, &m, &rng, &s, &rep, NULL, 0);
+        double t1 = now_s();
+        CHECK(st == DUST_OK);
+        if (st != DUST_OK)
+            continue;
+        printf("build R/r1 = %g: %.3f s (N %zu, sites %zu, contacts %zu, C %.4f, skips %zu)\n", radii[k], t1 - t0,
+               rep.n, rep.sites, rep.contacts, rep.coordination, rep.removal_skips);
+        CHECK(rep.components == 1);
+        CHECK(rep.n == (size_t)llround(0.4 * radii[k] * radii[k] * radii[k]));
+        CHECK(t1 - t0 < 20.0); /* seconds, not minutes (measured: well below 1 s) */
+        dust_system_free(&s);
+    }
+}
+
+int main(void)
+{
+    RUN(rng_reproducible_and_streams_differ);
+    RUN(rng_uniform_moments);
+    RUN(rng_below_unbiased);
+    RUN(site_counts_regression);
+    RUN(aggregate_r30_equilibrium);
+    RUN(aggregate_r30_touching);
+    RUN(aggregate_r40_both_spacings);
+    RUN(aggregate_small_and_dense_cases);
+    RUN(aggregate_reproducible_bitwise);
+    RUN(orientation_isotropic);
+    RUN(parameter_checks);
+    RUN(build_times);
+    return test_summary();
+}
