@@ -2,3 +2,5 @@
 # Each executable prints one "N passed, N failed" line; labels: physics plus
 # fast (seconds) or long (minutes).
 dust_add_test(physics_jkr test_jkr.c LABELS physics fast TIMEOUT 60)
+dust_add_test(physics_headon test_headon.c LABELS physics fast TIMEOUT 120)
+dust_add_test(physics_damped_threshold test_damped_threshold.c LABELS physics fast TIMEOUT 120)
