@@ -1,0 +1,153 @@
+/*
+ * test_early_stop.c -- the required test of physics.md §16: on small cases
+ * the early-stopped run ("decided") gives the same N_lar as the same scene
+ * run to max_time.
+ *
+ * Cases: head-on collisions of R_agg/r1 = 8 aggregates (N = 205 each) at
+ * 10 and 20 m/s, seeds 1 and 2, without damping and with {"viscous", zeta =
+ * 0.1}; a grazing collision (b_imp = 1.95 R_agg, 20 m/s) that ends as two
+ * receding fragments, both damping settings; and two-particle scenes that
+ * stick or bounce (undamped 5 and 8 m/s; viscous 0.1 at 10 and 15 m/s,
+ * threshold 12.24 m/s, §9).  Built with -DEARLY_STOP_LONG (label "long")
+ * it runs R_agg/r1 = 10 at 5 m/s and R_agg/r1 = 8 at 2 m/s instead.
+ * For every case both runs use the default stopping parameters (§16); the
+ * early run must stop "decided" before max_time in most cases (undamped
+ * remnants may keep ringing), and N_lar and the outcome class must agree.
+ * The runs are independent jobs and are spread over two threads.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "dust.h"
+#include "testlib.h"
+
+typedef struct es_case {
+    dust_setup_kind kind;
+    double radius;   /* R_agg / r1 (collisions) */
+    double v;        /* m/s */
+    double b_over_R; /* impact parameter / R_agg */
+    uint64_t seed;
+    double zeta;     /* viscous damping ratio, 0 = none */
+} es_case;
+
+typedef struct es_run {
+    dust_status st;
+    char err[256];
+    size_t n_largest, n_fragments, n_total;
+    dust_outcome outcome;
+    dust_stop_reason reason;
+    double time, max_time, t_r;
+    int64_t steps;
+} es_run;
+
+static const es_case cases[] = {
+#ifndef EARLY_STOP_LONG
+    {DUST_SETUP_COLLISION, 8, 10, 0, 1, 0},      {DUST_SETUP_COLLISION, 8, 10, 0, 2, 0},
+    {DUST_SETUP_COLLISION, 8, 10, 0, 1, 0.1},    {DUST_SETUP_COLLISION, 8, 10, 0, 2, 0.1},
+    {DUST_SETUP_COLLISION, 8, 20, 0, 1, 0},      {DUST_SETUP_COLLISION, 8, 20, 0, 2, 0},
+    {DUST_SETUP_COLLISION, 8, 20, 0, 1, 0.1},    {DUST_SETUP_COLLISION, 8, 20, 0, 2, 0.1},
+    {DUST_SETUP_COLLISION, 8, 20, 1.95, 1, 0},   {DUST_SETUP_COLLISION, 8, 20, 1.95, 1, 0.1},
+    {DUST_SETUP_PAIR, 0, 5, 0, 0, 0},            {DUST_SETUP_PAIR, 0, 8, 0, 0, 0},
+    {DUST_SETUP_PAIR, 0, 10, 0, 0, 0.1},         {DUST_SETUP_PAIR, 0, 15, 0, 0, 0.1},
+#else
+    {DUST_SETUP_COLLISION, 10, 5, 0, 1, 0},      {DUST_SETUP_COLLISION, 10, 5, 0, 2, 0},
+    {DUST_SETUP_COLLISION, 10, 5, 0, 1, 0.1},    {DUST_SETUP_COLLISION, 10, 5, 0, 2, 0.1},
+    {DUST_SETUP_COLLISION, 8, 2, 0, 1, 0},       {DUST_SETUP_COLLISION, 8, 2, 0, 1, 0.1},
+    {DUST_SETUP_COLLISION, 10, 10, 1.9, 2, 0},   {DUST_SETUP_COLLISION, 10, 10, 1.9, 2, 0.1},
+#endif
+};
+#define N_CASES (sizeof cases / sizeof cases[0])
+
+static dust_scene case_scene(const es_case *c)
+{
+    dust_scene sc = dust_scene_default();
+    sc.kind = c->kind;
+    if (c->kind == DUST_SETUP_COLLISION) {
+        sc.collision.relative_velocity = c->v;
+        sc.collision.seed = c->seed;
+        sc.collision.aggregate.radius_over_r1 = c->radius;
+        sc.collision.impact_parameter = c->b_over_R * c->radius * sc.material.radius;
+    } else {
+        sc.pair.relative_velocity = c->v;
+    }
+    if (c->zeta > 0.0) {
+        snprintf(sc.effects.name[DUST_KIND_DAMPING], DUST_EFFECT_NAME_MAX, "%s", "viscous");
+        sc.effects.damping_ratio = c->zeta;
+    }
+    return sc;
+}
+
+static void run_one(const es_case *c, bool when_decided, es_run *out)
+{
+    memset(out, 0, sizeof *out);
+    dust_scene sc = case_scene(c);
+    sc.stop.when_decided = when_decided;
+    dust_job *job = NULL;
+    out->st = dust_job_new(&job, &sc, 1, out->err, sizeof out->err);
+    if (out->st != DUST_OK)
+        return;
+    bool fin = false;
+    while (!fin && out->st == DUST_OK)
+        out->st = dust_job_advance(job, 50000, &fin, out->err, sizeof out->err);
+    if (out->st == DUST_OK) {
+        dust_result r;
+        out->st = dust_job_result(job, &r, out->err, sizeof out->err);
+        if (out->st == DUST_OK) {
+            out->n_largest = r.n_largest;
+            out->n_fragments = r.n_fragments;
+            out->n_total = r.n_total;
+            out->outcome = r.outcome;
+            out->reason = r.stopped_because;
+            out->time = r.time;
+            out->steps = r.steps;
+            dust_result_free(&r);
+        }
+        out->max_time = dust_job_scene(job)->stop.max_time;
+        out->t_r = dust_scene_crossing_time(dust_job_scene(job));
+    }
+    dust_job_destroy(&job);
+}
+
+TEST(early_stop_matches_max_time)
+{
+    static es_run runs[2 * N_CASES];
+    const int n_runs = (int)(2 * N_CASES);
+    /* longest first: the max_time runs (odd k) of the slow cases */
+#pragma omp parallel for schedule(dynamic, 1) num_threads(2)
+    for (int k = 0; k < n_runs; k++) {
+        int idx = n_runs - 1 - k;
+        run_one(&cases[idx / 2], idx % 2 == 0, &runs[idx]);
+    }
+    int decided = 0;
+    for (size_t c = 0; c < N_CASES; c++) {
+        const es_case *cs = &cases[c];
+        const es_run *e = &runs[2 * c], *f = &runs[2 * c + 1];
+        CHECK(e->st == DUST_OK && f->st == DUST_OK);
+        if (e->st != DUST_OK || f->st != DUST_OK) {
+            fprintf(stderr, "  case %zu failed: %s %s\n", c, e->err, f->err);
+            continue;
+        }
+        printf("%-9s R/r1 %4.0f v %4.1f b/R %.2f seed %llu zeta %.2f: early N_lar %5zu (%zu fragments, %s at "
+               "%.2f T_R) | full N_lar %5zu (%zu fragments, %s at %.2f T_R) %s\n",
+               cs->kind == DUST_SETUP_PAIR ? "pair" : "collision", cs->radius, cs->v, cs->b_over_R,
+               (unsigned long long)cs->seed, cs->zeta, e->n_largest, e->n_fragments, dust_stop_reason_name(e->reason),
+               e->time / e->t_r, f->n_largest, f->n_fragments, dust_stop_reason_name(f->reason), f->time / f->t_r,
+               dust_outcome_name(e->outcome));
+        CHECK(e->n_largest == f->n_largest);
+        CHECK(e->outcome == f->outcome);
+        CHECK(f->reason == DUST_STOP_MAX_TIME);
+        CHECK(e->reason != DUST_STOP_NONE);
+        if (e->reason == DUST_STOP_DECIDED) {
+            decided++;
+            CHECK(e->time < f->time);
+        }
+    }
+    printf("%d of %zu early runs stopped as decided\n", decided, N_CASES);
+    CHECK(2 * decided >= (int)N_CASES);
+}
+
+int main(void)
+{
+    RUN(early_stop_matches_max_time);
+    return test_summary();
+}
