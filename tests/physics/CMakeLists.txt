@@ -4,3 +4,4 @@
 dust_add_test(physics_jkr test_jkr.c LABELS physics fast TIMEOUT 60)
 dust_add_test(physics_headon test_headon.c LABELS physics fast TIMEOUT 120)
 dust_add_test(physics_damped_threshold test_damped_threshold.c LABELS physics fast TIMEOUT 120)
+dust_add_test(physics_oscillation test_oscillation.c LABELS physics fast TIMEOUT 60)
