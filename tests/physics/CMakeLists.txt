@@ -8,3 +8,4 @@ dust_add_test(physics_oscillation test_oscillation.c LABELS physics fast TIMEOUT
 dust_add_test(physics_rolling test_rolling.c LABELS physics fast TIMEOUT 60)
 dust_add_test(physics_sliding test_sliding.c LABELS physics fast TIMEOUT 60)
 dust_add_test(physics_twisting test_twisting.c LABELS physics fast TIMEOUT 60)
+dust_add_test(physics_correction test_correction.c LABELS physics fast TIMEOUT 60)
