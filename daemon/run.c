@@ -42,6 +42,7 @@
 #define RUN_PRINT_TTY_S 1.0     /* progress period on a terminal, s */
 #define RUN_PRINT_PIPE_S 2.0    /* progress period otherwise, s */
 #define RUN_MAX_THREADS 1024
+#define RUN_SMALL_SCENE 10000.0 /* particles below which the default is 1 thread */
 #define RUN_RESULT_NAME "result.json"
 
 typedef struct run_opts {
@@ -60,8 +61,9 @@ static const char usage_text[] =
     "\n"
     "options:\n"
     "  --out DIR      output directory, created if needed (required)\n"
-    "  --threads N    OpenMP threads, 1..1024 (default: the online CPUs); results\n"
-    "                 are bitwise identical for any N\n"
+    "  --threads N    OpenMP threads, 1..1024; results are bitwise identical for\n"
+    "                 any N (default: 1 below 10,000 particles, else the online\n"
+    "                 CPUs)\n"
     "  --quiet        no progress lines\n"
     "  --help         this text and the scene keys\n"
     "\n"
@@ -86,12 +88,24 @@ static void print_help(void)
     free(buf);
 }
 
-static int default_threads(void)
+/* Default thread count: one thread for small scenes, where the fork/join
+ * cost of OpenMP outweighs the work (measured: R_agg/r1 = 10, N = 800, is
+ * slower on 2 threads than on 1), else every online CPU (at most 64).
+ * Results do not depend on the choice. */
+static int default_threads(const dust_scene *sc)
 {
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    if (n < 1)
+    double n = 2.0;
+    if (sc->kind == DUST_SETUP_COLLISION) {
+        const dust_cpe_params *a = &sc->collision.aggregate;
+        const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
+        n = a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
+    }
+    if (n < RUN_SMALL_SCENE)
         return 1;
-    return n > 64 ? 64 : (int)n;
+    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    if (cpus < 1)
+        return 1;
+    return cpus > 64 ? 64 : (int)cpus;
 }
 
 /* Returns -1 when --help was printed, else an exit status (0: go on). */
@@ -162,8 +176,6 @@ static int parse_args(int argc, char **argv, run_opts *o)
                 usage_text);
         return DUSTDEMD_EXIT_USAGE;
     }
-    if (o->threads == 0)
-        o->threads = default_threads();
     return DUSTDEMD_EXIT_OK;
 }
 
@@ -326,6 +338,9 @@ int run_main(int argc, char **argv)
     rc = load_scene(o.scene_path, &scene);
     if (rc != DUSTDEMD_EXIT_OK)
         return rc;
+
+    if (o.threads == 0)
+        o.threads = default_threads(&scene);
 
     char err[1024] = "";
     dust_job *job = NULL;

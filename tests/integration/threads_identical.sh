@@ -5,7 +5,8 @@
 
 cat > "$TMP/tiny.json" <<'J'
 { "setup": { "kind": "collision", "relative_velocity": 8, "seed": 5,
-             "aggregate": { "radius_over_r1": 5, "filling_factor": 0.4 } } }
+             "aggregate": { "radius_over_r1": 5, "filling_factor": 0.4 } },
+  "time_step": 0.05, "stop": { "max_time": 2.5e-7 } }
 J
 for scene in "$TMP/tiny.json" "$SRC/examples/pair_8ms.json"; do
     for t in 1 2; do

@@ -1,3 +1,4 @@
 # tests/proto -- the scene and result formats (round trips, malformed input).
 dust_add_test(test_scene test_scene.c LABELS fast proto LIBS dustproto)
 target_compile_definitions(test_scene PRIVATE DUST_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+dust_add_test(test_result test_result.c LABELS fast proto LIBS dustproto)
