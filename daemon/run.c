@@ -88,10 +88,11 @@ static void print_help(void)
     free(buf);
 }
 
-/* Default thread count: one thread for small scenes, where the fork/join
- * cost of OpenMP outweighs the work (measured: R_agg/r1 = 10, N = 800, is
- * slower on 2 threads than on 1), else every online CPU (at most 64).
- * Results do not depend on the choice. */
+/* Default thread count: one thread for small scenes, where OpenMP gains
+ * little and loses much on shared CPUs (measured for examples/
+ * collision_small.json, N = 800, on 2 cores: 13.4 s on 1 thread, 12.3 s on
+ * 2 when idle, 75 s on 2 while another job used both cores), else every
+ * online CPU (at most 64).  Results do not depend on the choice. */
 static int default_threads(const dust_scene *sc)
 {
     double n = 2.0;
@@ -304,12 +305,10 @@ static void print_summary(const run_opts *o, const dust_result *r, const dust_sc
     progress_thousands(nlar, sizeof nlar, (int64_t)r->n_largest);
     progress_thousands(ntot, sizeof ntot, (int64_t)r->n_total);
     progress_thousands(rate, sizeof rate, wall > 0 ? (int64_t)llround((double)r->steps / wall) : 0);
+    printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", dust_outcome_name(r->outcome), nlar, ntot, r->f_gro);
     if (sc->kind == DUST_SETUP_PAIR)
-        printf("outcome       %s (relative velocity after %.6g m/s, restitution %.6g)\n",
+        printf("pair          %s (relative velocity after %.6g m/s, restitution %.6g)\n",
                r->stuck ? "stuck" : "separated", r->relative_velocity_after, r->restitution);
-    else
-        printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", dust_outcome_name(r->outcome), nlar, ntot,
-               r->f_gro);
     printf("stopped       %s at t = %.6g s after %s steps\n", dust_stop_reason_name(r->stopped_because), r->time,
            steps);
     printf("wall time     %.3f s (%s steps/s, %d thread%s)\n", wall, rate, o->threads, o->threads == 1 ? "" : "s");

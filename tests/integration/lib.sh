@@ -11,7 +11,7 @@
 set -u
 DUSTDEMD=${1:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
 SRC=${2:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/dustdemd-test.XXXXXX") || exit 1
+TMP=$(mktemp -d) || exit 1
 trap 'rm -rf "$TMP"' EXIT
 SCRIPT_NAME=$(basename "$0" .sh)
 
