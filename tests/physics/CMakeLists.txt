@@ -12,3 +12,4 @@ dust_add_test(physics_correction test_correction.c LABELS physics fast TIMEOUT 6
 dust_add_test(physics_frame test_frame.c LABELS physics fast TIMEOUT 60)
 dust_add_test(physics_lifecycle test_lifecycle.c LABELS physics fast TIMEOUT 60)
 dust_add_test(physics_hard_cases test_hard_cases.c LABELS physics fast TIMEOUT 60)
+dust_add_test(physics_conservation test_conservation.c LABELS physics fast TIMEOUT 120)
