@@ -27,6 +27,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "cluster_util.h"
 #include "testlib.h"
@@ -177,11 +178,17 @@ TEST(conservation_with_events)
     }
 }
 
-int main(void)
+/* Without arguments: every case but damped_balance_second_order, which runs
+ * as its own ctest entry (argument "damped_balance") so that its known
+ * failure (/work/core_bugs.md) does not hide the other cases. */
+int main(int argc, char **argv)
 {
+    if (argc > 1 && strcmp(argv[1], "damped_balance") == 0) {
+        RUN(damped_balance_second_order);
+        return test_summary();
+    }
     RUN(conservation_undamped);
     RUN(conservation_damped);
-    RUN(damped_balance_second_order);
     RUN(conservation_with_events);
     return test_summary();
 }
