@@ -19,7 +19,10 @@
  *     kinetic energy and E_tot deviates by less than 2e-3 E_kin(0) at
  *     h = 0.02 (the undamped velocity-Verlet oscillation alone is 6e-4);
  *   - with damping and no events halving dt still cuts the deviation about
- *     4x (at least 3x) -- see damped_balance_second_order;
+ *     4x (at least 3x): damped_balance_second_order, its own ctest entry
+ *     physics_damped_balance.  It fails at present (1.6x viscous, 1.4x
+ *     viscoelastic): the §9 booking E_damp += F_damp rate_half dt lags the
+ *     work of the force by half a step, see /work/core_bugs.md;
  *   - with contact events (two 26-particle CPE clusters meeting at 10 m/s:
  *     contacts created and deleted at the interface, thousands of sliding,
  *     rolling and twisting corrections) halving dt cuts the deviation about
