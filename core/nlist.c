@@ -176,7 +176,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     const double *x = s->x;
     int bad = 0;
 
-#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(| : bad)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : bad)
     for (size_t p = 0; p < n; p++) {
         int64_t c[3];
         for (int a = 0; a < 3; a++) {
@@ -235,7 +235,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     const int32_t *order = s->cell_order;
 
     /* pass 1: count the j > i within the cutoff */
-#pragma omp parallel for schedule(static) num_threads(s->threads)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
     for (size_t i = 0; i < n; i++) {
         int64_t c[3];
         cell_of(&x[3 * i], inv_edge, c);
@@ -286,7 +286,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     /* pass 2: fill and sort each particle's list; then move the history */
     int lost = 0;
     int64_t lost_i = -1, lost_j = -1;
-#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(| : lost)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : lost)
     for (size_t i = 0; i < n; i++) {
         int64_t c[3];
         cell_of(&x[3 * i], inv_edge, c);

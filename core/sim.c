@@ -207,7 +207,7 @@ static int gather(struct dust_sim *s, int kick)
     const int torque = (s->flags & EFFECT_TORQUE) != 0;
     const double hdt = 0.5 * s->dt;
     int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(| : bad)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : bad)
     for (size_t p = 0; p < n; p++) {
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
         for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
@@ -313,6 +313,7 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
     s->id_twisting = effect_find(DUST_KIND_TWISTING, p->effects.name[DUST_KIND_TWISTING])->id;
     s->contact_pass = kernels_select(s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
     s->threads = p->threads > 0 ? p->threads : 1;
+    s->parallel = s->threads > 1 && sys->n >= (p->parallel_min ? p->parallel_min : SIM_PARALLEL_MIN);
     s->n_materials = sys->n_materials;
     memcpy(s->materials, sys->materials, sizeof s->materials);
     double rmin = INFINITY;
@@ -492,7 +493,7 @@ static double kick_drift(struct dust_sim *s)
     const int torque = (s->flags & EFFECT_TORQUE) != 0;
     double maxd2 = 0.0;
     int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(s->threads) reduction(max : maxd2) reduction(| : bad)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(max : maxd2) reduction(| : bad)
     for (size_t p = 0; p < n; p++) {
         int mt = s->mat[p];
         double a = hdt * s->inv_mass[mt];
@@ -599,7 +600,7 @@ void dust_sim_energy(const dust_sim *s, dust_energy *e)
         e->total = NAN;
         return;
     }
-#pragma omp parallel for schedule(static) num_threads(s->threads)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
     for (size_t b = 0; b < nb; b++) {
         double *q = part[b];
         if (b < nbp) {

@@ -34,6 +34,12 @@
 
 #define SIM_BLOCK 1024
 
+/* Below this many particles the passes run on one thread even when more are
+ * configured: a step then takes tens of microseconds, less than the cost of
+ * waking the team, and a loaded machine makes waiting threads far slower.
+ * The result does not depend on it (blocks and gathers have a fixed order). */
+#define SIM_PARALLEL_MIN 4096
+
 /* Constants of one material pair as the kernels use them. */
 typedef struct pair_kernel {
     double ri, rj, sumr, R;
@@ -64,6 +70,7 @@ struct dust_sim {
     unsigned flags;           /* union of effect flags */
     int id_normal, id_damping, id_sliding, id_rolling, id_twisting;
     int threads;
+    int parallel;             /* threads > 1 and the system is large enough to gain */
     double h, dt, t_c, skin;
     int n_materials;
     dust_material materials[DUST_MAX_MATERIALS];

@@ -63,7 +63,7 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
     double *sf = s->sf, *sti = s->sti, *stj = s->stj;
     const pair_kernel *pkt = s->pk;
 
-#pragma omp parallel for schedule(static) num_threads(s->threads)
+#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
     for (size_t b = 0; b < nblocks; b++) {
         block_acc A;
         memset(&A, 0, sizeof A);
