@@ -179,27 +179,27 @@ dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cp
     const double r1 = sc->material.radius;
     if (!(cs->relative_velocity > 0.0 && isfinite(cs->relative_velocity))) {
         if (err)
-            snprintf(err, errlen, "collision.relative_velocity must be > 0 and finite, got %g",
+            snprintf(err, errlen, "setup.relative_velocity must be > 0 and finite, got %g",
                      cs->relative_velocity);
         return DUST_EINVAL;
     }
     if (!(cs->gap >= 0.0 && isfinite(cs->gap))) {
         if (err)
-            snprintf(err, errlen, "collision.gap must be >= 0 and finite (resolve the scene first), got %g",
+            snprintf(err, errlen, "setup.gap must be >= 0 and finite (resolve the scene first), got %g",
                      cs->gap);
         return DUST_EINVAL;
     }
     if (!isfinite(cs->impact_parameter)) {
         if (err)
-            snprintf(err, errlen, "collision.impact_parameter must be finite, got %g", cs->impact_parameter);
+            snprintf(err, errlen, "setup.impact_parameter must be finite, got %g", cs->impact_parameter);
         return DUST_EINVAL;
     }
     const dust_cpe_params *pa = &cs->aggregate;
     const dust_cpe_params *pb = cs->projectile_differs ? &cs->projectile : &cs->aggregate;
-    dust_status st = dust_cpe_params_check(pa, "collision.aggregate", err, errlen);
+    dust_status st = dust_cpe_params_check(pa, "setup.aggregate", err, errlen);
     if (st != DUST_OK)
         return st;
-    st = dust_cpe_params_check(pb, cs->projectile_differs ? "collision.projectile" : "collision.aggregate", err,
+    st = dust_cpe_params_check(pb, cs->projectile_differs ? "setup.projectile" : "setup.aggregate", err,
                                errlen);
     if (st != DUST_OK)
         return st;
@@ -242,7 +242,7 @@ dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cp
         st = DUST_EINVAL;
         if (err)
             snprintf(err, errlen,
-                     "collision.impact_parameter %g m is too large: no monomer of the projectile passes within "
+                     "setup.impact_parameter %g m is too large: no monomer of the projectile passes within "
                      "2 r1 + gap of the target",
                      b_imp);
         goto done;
@@ -314,23 +314,23 @@ dust_status dust_pair_build(const dust_scene *sc, dust_system *sys, char *err, s
     const double r1 = sc->material.radius;
     if (!(ps->relative_velocity > 0.0 && isfinite(ps->relative_velocity))) {
         if (err)
-            snprintf(err, errlen, "pair.relative_velocity must be > 0 and finite, got %g", ps->relative_velocity);
+            snprintf(err, errlen, "setup.relative_velocity must be > 0 and finite, got %g", ps->relative_velocity);
         return DUST_EINVAL;
     }
     if (!(ps->gap >= 0.0 && isfinite(ps->gap))) {
         if (err)
-            snprintf(err, errlen, "pair.gap must be >= 0 and finite (resolve the scene first), got %g", ps->gap);
+            snprintf(err, errlen, "setup.gap must be >= 0 and finite (resolve the scene first), got %g", ps->gap);
         return DUST_EINVAL;
     }
     if (!isfinite(ps->offset)) {
         if (err)
-            snprintf(err, errlen, "pair.offset must be finite, got %g", ps->offset);
+            snprintf(err, errlen, "setup.offset must be finite, got %g", ps->offset);
         return DUST_EINVAL;
     }
     for (int d = 0; d < 3; d++) {
         if (!isfinite(ps->spin_i[d]) || !isfinite(ps->spin_j[d])) {
             if (err)
-                snprintf(err, errlen, "pair.spin_%c must be finite", isfinite(ps->spin_i[d]) ? 'j' : 'i');
+                snprintf(err, errlen, "setup.spin_%c must be finite", isfinite(ps->spin_i[d]) ? 'j' : 'i');
             return DUST_EINVAL;
         }
     }

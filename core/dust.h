@@ -333,7 +333,9 @@ dust_scene dust_scene_default(void);
  * (ranges, stability).  Idempotent. */
 dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen);
 
-/* T_R = R_agg / v (collision) or r1 / v (pair), and t_touch = g / v, s. */
+/* T_R = R_agg / v (collision) or r1 / v (pair), at least 10 t_c (so that
+ * the stopping windows outlast a contact at extreme speeds), and
+ * t_touch = g / v, s. */
 double dust_scene_crossing_time(const dust_scene *sc);
 double dust_scene_touch_time(const dust_scene *sc);
 

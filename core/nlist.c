@@ -92,7 +92,7 @@ static int radix_sort(const int64_t *keys, int32_t *order, size_t n)
 typedef struct slot_arrays {
     int32_t *start, *si, *sj;
     uint8_t *in_contact;
-    double *sq, *ni, *nj, *phi, *ncp, *sf, *sti, *stj;
+    double *sq, *ni, *nj, *phi, *ncp, *fdp, *sf, *sti, *stj;
 } slot_arrays;
 
 static void slot_arrays_free(slot_arrays *a)
@@ -106,6 +106,7 @@ static void slot_arrays_free(slot_arrays *a)
     free(a->nj);
     free(a->phi);
     free(a->ncp);
+    free(a->fdp);
     free(a->sf);
     free(a->sti);
     free(a->stj);
@@ -128,6 +129,8 @@ static int slot_arrays_alloc(slot_arrays *a, size_t m, unsigned flags, int jkr)
         ok = ok && (a->ni = malloc(3 * mm * sizeof *a->ni)) && (a->nj = malloc(3 * mm * sizeof *a->nj));
     if (flags & EFFECT_NEEDS_TWIST)
         ok = ok && (a->phi = malloc(mm * sizeof *a->phi)) && (a->ncp = malloc(3 * mm * sizeof *a->ncp));
+    if (flags & EFFECT_NEEDS_FORCE_HISTORY)
+        ok = ok && (a->fdp = malloc(mm * sizeof *a->fdp)) != NULL;
     if (flags & EFFECT_TORQUE)
         ok = ok && (a->sti = malloc(3 * mm * sizeof *a->sti)) && (a->stj = malloc(3 * mm * sizeof *a->stj));
     if (!ok) {
@@ -151,6 +154,8 @@ static inline void move_history(const slot_arrays *o, size_t ko, slot_arrays *nw
         nw->phi[k] = o->phi[ko];
         memcpy(&nw->ncp[3 * k], &o->ncp[3 * ko], 3 * sizeof(double));
     }
+    if (o->fdp)
+        nw->fdp[k] = o->fdp[ko];
 }
 
 static inline void cell_of(const double *x, double inv_edge, int64_t c[3])
@@ -271,7 +276,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
         return DUST_ENOMEM;
     }
     slot_arrays nw, old = {s->slot_start, s->slot_i, s->slot_j, s->in_contact, s->sq, s->ni, s->nj,
-                           s->phi, s->ncp, s->sf, s->sti, s->stj};
+                           s->phi, s->ncp, s->fdp, s->sf, s->sti, s->stj};
     if (slot_arrays_alloc(&nw, m, s->flags, s->id_normal == NORMAL_JKR) ||
         !(nw.start = malloc((n + 1) * sizeof *nw.start))) {
         slot_arrays_free(&nw);
@@ -390,6 +395,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     s->nj = nw.nj;
     s->phi = nw.phi;
     s->ncp = nw.ncp;
+    s->fdp = nw.fdp;
     s->sf = nw.sf;
     s->sti = nw.sti;
     s->stj = nw.stj;

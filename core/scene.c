@@ -84,12 +84,19 @@ static double scene_gap(const dust_scene *sc)
     return sc->pair.relative_velocity * h * dust_time_unit(&sc->material) * 10.5;
 }
 
+/* T_R = R_agg / v (r1 / v for a pair), but at least SCENE_MIN_CROSSING t_c:
+ * at extreme speeds R/v is a few steps, shorter than one contact lasts
+ * (the normal period is 4.5 t_c), and the stopping windows derived from it
+ * would decide before the contact has played out. */
+#define SCENE_MIN_CROSSING 10.0
+
 double dust_scene_crossing_time(const dust_scene *sc)
 {
     double v = scene_velocity(sc);
-    if (sc->kind == DUST_SETUP_COLLISION)
-        return sc->collision.aggregate.radius_over_r1 * sc->material.radius / v;
-    return sc->material.radius / v;
+    double tr = (sc->kind == DUST_SETUP_COLLISION) ? sc->collision.aggregate.radius_over_r1 * sc->material.radius / v
+                                                   : sc->material.radius / v;
+    double floor_tr = SCENE_MIN_CROSSING * dust_time_unit(&sc->material);
+    return tr > floor_tr ? tr : floor_tr;
 }
 
 double dust_scene_touch_time(const dust_scene *sc)
@@ -160,7 +167,7 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         return st;
     if (sc->kind != DUST_SETUP_PAIR && sc->kind != DUST_SETUP_COLLISION) {
         if (err)
-            snprintf(err, errlen, "kind must be pair (0) or collision (1), got %d", (int)sc->kind);
+            snprintf(err, errlen, "setup.kind must be pair (0) or collision (1), got %d", (int)sc->kind);
         return DUST_EINVAL;
     }
     const bool coll = sc->kind == DUST_SETUP_COLLISION;
@@ -188,35 +195,35 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
     /* The set-up. */
     if (coll) {
         dust_collision_setup *cs = &sc->collision;
-        st = scene_positive(cs->relative_velocity, "collision.relative_velocity", err, errlen);
+        st = scene_positive(cs->relative_velocity, "setup.relative_velocity", err, errlen);
         if (st == DUST_OK)
-            st = scene_finite(cs->impact_parameter, "collision.impact_parameter", err, errlen);
+            st = scene_finite(cs->impact_parameter, "setup.impact_parameter", err, errlen);
         if (st != DUST_OK)
             return st;
         if (isnan(cs->gap))
             cs->gap = 0.5 * r1;
-        st = scene_nonnegative(cs->gap, "collision.gap", err, errlen);
+        st = scene_nonnegative(cs->gap, "setup.gap", err, errlen);
         if (st == DUST_OK)
-            st = scene_check_cpe(&cs->aggregate, &sc->material, "collision.aggregate", err, errlen);
+            st = scene_check_cpe(&cs->aggregate, &sc->material, "setup.aggregate", err, errlen);
         if (st == DUST_OK && cs->projectile_differs)
-            st = scene_check_cpe(&cs->projectile, &sc->material, "collision.projectile", err, errlen);
+            st = scene_check_cpe(&cs->projectile, &sc->material, "setup.projectile", err, errlen);
         if (st != DUST_OK)
             return st;
     } else {
         dust_pair_setup *ps = &sc->pair;
-        st = scene_positive(ps->relative_velocity, "pair.relative_velocity", err, errlen);
+        st = scene_positive(ps->relative_velocity, "setup.relative_velocity", err, errlen);
         if (st == DUST_OK)
-            st = scene_finite(ps->offset, "pair.offset", err, errlen);
+            st = scene_finite(ps->offset, "setup.offset", err, errlen);
         for (int d = 0; d < 3 && st == DUST_OK; d++) {
-            st = scene_finite(ps->spin_i[d], "pair.spin_i", err, errlen);
+            st = scene_finite(ps->spin_i[d], "setup.spin_i", err, errlen);
             if (st == DUST_OK)
-                st = scene_finite(ps->spin_j[d], "pair.spin_j", err, errlen);
+                st = scene_finite(ps->spin_j[d], "setup.spin_j", err, errlen);
         }
         if (st != DUST_OK)
             return st;
         if (isnan(ps->gap))
             ps->gap = ps->relative_velocity * dt * 10.5;
-        st = scene_nonnegative(ps->gap, "pair.gap", err, errlen);
+        st = scene_nonnegative(ps->gap, "setup.gap", err, errlen);
         if (st != DUST_OK)
             return st;
     }

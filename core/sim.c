@@ -418,6 +418,8 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
             s->phi[lo] = 0.0;
             memcpy(&s->ncp[3 * lo], nc, sizeof nc);
         }
+        if (s->fdp)
+            s->fdp[lo] = 0.0;
     }
 
     /* refuse coincident or deeply overlapping initial particles */
@@ -472,6 +474,7 @@ void dust_sim_destroy(dust_sim **sp)
     free(s->nj);
     free(s->phi);
     free(s->ncp);
+    free(s->fdp);
     free(s->sf);
     free(s->sti);
     free(s->stj);

@@ -99,6 +99,7 @@ struct dust_sim {
     double *sq;               /* JKR: sqrt(a/a0) of the last step (Newton start) */
     double *ni, *nj;          /* pointers: 3 per slot */
     double *phi, *ncp;        /* twist angle; previous normal (3 per slot) */
+    double *fdp;              /* damping force of the previous step (N) */
     double *sf, *sti, *stj;   /* outputs: force on i, torque on i, torque on j */
     int32_t *rev_start;       /* n + 1: slots in which particle p is j */
     int32_t *rev_slot;

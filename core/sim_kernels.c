@@ -14,9 +14,20 @@
  *      phi_t = 0), booking E_form += -U_N(delta)  (§3, §12)
  *   5. inelastic: twist clip and the exact sliding/rolling correction,
  *      booking the exact potential drop  (§8)
- *   6. forces: JKR F_N, damping (rate from the half-step velocities, booking
- *      E_damp += F_damp rate dt), sliding force, all torques; store n_c
- *      (§3, §5-7, §9)
+ *   6. forces: JKR F_N, damping (rate from the half-step velocities), sliding
+ *      force, all torques; store n_c (§3, §5-7, §9)
+ *
+ * Damping work.  physics.md §9 books E_damp += F_damp rate dt with the force
+ * of the new step.  That force acts over the closing half kick of this step
+ * and the opening one of the next, so the §9 rule lags by half a step and
+ * the balance closes only to first order in dt.  We book the trapezoid
+ *     E_damp += (F_damp(n) + F_damp(n+1))/2 * rate(n+1/2) * dt,
+ * the same quadrature velocity Verlet applies to the conservative forces
+ * (the work over the drift rate(n+1/2) dt under the mean of the forces at
+ * both ends), which makes the damped balance second order like the
+ * undamped one.  F_damp(n) is kept per contact (0 for a new contact; at
+ * deletion the half of F_damp(n) that acted in this step is booked).  The
+ * limit dt -> 0 is the §9 integral.
  *
  * contact_pass() is written once with the effect choices as parameters and
  * forced inline into one function per combination, so the compiler removes
@@ -43,8 +54,15 @@
 
 /* Centres closer than this fraction of r_i + r_j are treated as coincident:
  * the contact normal would be meaningless.  Physical overlaps stay far below
- * (0.14 (r_i + r_j) at 100 m/s head-on for ice). */
+ * (0.14 r1 = 0.07 (r_i + r_j) at 100 m/s head-on for ice). */
 #define COINCIDENT_FRACTION 1e-3
+
+/* ddelta/dt = -(v_i - v_j).n_c, m/s (positive when approaching). */
+static inline double approach_rate(const double *v, size_t i, size_t j, const double nc[3])
+{
+    return -((v[3 * i] - v[3 * j]) * nc[0] + (v[3 * i + 1] - v[3 * j + 1]) * nc[1] +
+             (v[3 * i + 2] - v[3 * j + 2]) * nc[2]);
+}
 
 static inline __attribute__((always_inline)) void
 contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMAL, const int DAMP, const int SLIDE,
@@ -59,7 +77,7 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
     const uint8_t *mat = s->mat;
     const int32_t *si = s->slot_i, *sj = s->slot_j;
     uint8_t *in_contact = s->in_contact;
-    double *sq = s->sq, *ni_a = s->ni, *nj_a = s->nj, *phi_a = s->phi, *ncp_a = s->ncp;
+    double *sq = s->sq, *ni_a = s->ni, *nj_a = s->nj, *phi_a = s->phi, *ncp_a = s->ncp, *fdp_a = s->fdp;
     double *sf = s->sf, *sti = s->sti, *stj = s->stj;
     const pair_kernel *pkt = s->pk;
 
@@ -99,6 +117,7 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
             double delta = pk->sumr - d;
             double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, phi = 0.0;
             double sqrt_q = 1.0;
+            double fd_prev = 0.0; /* damping force of the previous step (0 for a new contact) */
 
             if (state) {
                 /* 3. pointers and twist */
@@ -112,8 +131,12 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                     phi = phi_a[k] + twisting_wada_increment(dt_book, &w[3 * i], &w[3 * j], &ncp_a[3 * k], nc);
                 if (NORMAL)
                     sqrt_q = sq[k];
+                if (DAMP)
+                    fd_prev = fdp_a[k];
                 /* 4. break */
                 if (d > pk->break_d) {
+                    if (DAMP) /* the last damping force acted over the first half of this step */
+                        A.damp += 0.5 * fd_prev * approach_rate(v, i, j, nc) * dt_book;
                     double e = NORMAL ? pk->un_break : 0.0;
                     if (SLIDE) {
                         double sv[3], bb;
@@ -186,12 +209,12 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                 a = pk->a0 * sqrt_q * sqrt_q;
             }
             if (DAMP) {
-                double rate = -((v[3 * i] - v[3 * j]) * nc[0] + (v[3 * i + 1] - v[3 * j + 1]) * nc[1] +
-                                (v[3 * i + 2] - v[3 * j + 2]) * nc[2]);
+                double rate = approach_rate(v, i, j, nc);
                 double fd = (DAMP == DAMPING_VISCOUS) ? damping_viscous_force(pk->c_damp, rate)
                                                       : damping_viscoelastic_force(pk->c_damp, a, rate);
                 fn += fd;
-                A.damp += fd * rate * dt_book;
+                A.damp += 0.5 * (fd_prev + fd) * rate * dt_book;
+                fdp_a[k] = fd;
             }
             double fi[3] = {fn * nc[0], fn * nc[1], fn * nc[2]};
             double mi[3] = {0, 0, 0}, mj[3] = {0, 0, 0};

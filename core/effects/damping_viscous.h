@@ -7,8 +7,9 @@
  * also in tension.  zeta (dimensionless, >= 0) is the ratio to critical
  * damping of the linearised contact at equilibrium, k_n = 1.2 E* a0.  For ice
  * 2 sqrt(mu k_n) = 2.1548e-8 kg/s.  The rate ddelta/dt = -(v_i - v_j).n_c uses
- * the half-step velocities of the integrator.  Work booked per step:
- * E_damp += F_damp ddelta/dt dt (>= 0).  Whether the target study used a
+ * the half-step velocities of the integrator.  The work is booked per step
+ * with the trapezoid of sim_kernels.c (the §9 rule F_damp ddelta/dt dt made
+ * second order).  Whether the target study used a
  * damping force is unknown (physics.md §18.1); the default scene uses none.
  */
 #ifndef DUST_DAMPING_VISCOUS_H

@@ -9,6 +9,7 @@
  *   NEEDS_CONTACT_RADIUS  the current contact radius a (viscoelastic damping)
  *   PROVIDES_CONTACT_RADIUS  the normal model computes a (jkr)
  *   TORQUE                produces torques (so spins must be integrated)
+ *   NEEDS_FORCE_HISTORY   per-contact force of the previous step (damping work booking)
  * The simulation sizes its per-contact storage from these flags and refuses
  * combinations whose needs are not met, before the first step.  The id of
  * each chosen effect selects a kernel specialised at compile time
@@ -23,7 +24,8 @@ enum {
     EFFECT_NEEDS_TWIST = 1u << 1,
     EFFECT_NEEDS_CONTACT_RADIUS = 1u << 2,
     EFFECT_PROVIDES_CONTACT_RADIUS = 1u << 3,
-    EFFECT_TORQUE = 1u << 4
+    EFFECT_TORQUE = 1u << 4,
+    EFFECT_NEEDS_FORCE_HISTORY = 1u << 5
 };
 
 /* Ids of the implemented effects within their kind (index into the kernel table). */

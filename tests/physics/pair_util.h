@@ -89,6 +89,7 @@ static inline dust_status pu_sim_new(dust_sim **s, const dust_system *sys, const
     p.effects = *e;
     p.time_step = h;
     p.threads = threads;
+    p.parallel_min = 1; /* split even tiny systems across the threads: the tests exercise the parallel path */
     char err[256] = "";
     dust_status st = dust_sim_new(s, sys, &p, err, sizeof err);
     if (st != DUST_OK)

@@ -183,7 +183,7 @@ TEST(collision_refusals)
     sc.collision.impact_parameter = 0.0;
     sc.collision.gap = NAN; /* unresolved */
     CHECK(dust_collision_build(&sc, &s, NULL, NULL, err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "collision.gap") != NULL);
+    CHECK(strstr(err, "setup.gap") != NULL);
 }
 
 TEST(pair_setup)
@@ -273,18 +273,18 @@ TEST(scene_refusals)
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
     sc = collision_scene(10, 0.0, 1);
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "collision.relative_velocity") != NULL);
+    CHECK(strstr(err, "setup.relative_velocity") != NULL);
     sc = collision_scene(10, INFINITY, 1);
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
     sc = collision_scene(10, 2.0, 1);
     sc.collision.aggregate.filling_factor = 1.2;
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "collision.aggregate.filling_factor must be in (0, 0.74], got 1.2") != NULL);
+    CHECK(strstr(err, "setup.aggregate.filling_factor must be in (0, 0.74], got 1.2") != NULL);
     sc = collision_scene(10, 2.0, 1);
     sc.collision.projectile_differs = true;
     sc.collision.projectile.radius_over_r1 = 0.0;
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "collision.projectile.radius_over_r1") != NULL);
+    CHECK(strstr(err, "setup.projectile.radius_over_r1") != NULL);
     sc = collision_scene(10, 2.0, 1);
     sc.stop.max_time = -1.0;
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
@@ -294,7 +294,7 @@ TEST(scene_refusals)
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_EINVAL);
     dust_scene p = dust_scene_default(); /* velocity unset */
     CHECK(dust_scene_resolve(&p, err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "pair.relative_velocity") != NULL);
+    CHECK(strstr(err, "setup.relative_velocity") != NULL);
     p.pair.relative_velocity = 1.0;
     strcpy(p.effects.name[DUST_KIND_ROLLING], "nonsense");
     CHECK(dust_scene_resolve(&p, err, sizeof err) == DUST_EINVAL);
