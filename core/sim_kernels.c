@@ -124,8 +124,8 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                 if (PTR) {
                     m3_apply(&rot[9 * i], &ni_a[3 * k], ni);
                     m3_apply(&rot[9 * j], &nj_a[3 * k], nj);
-                    v3_normalise(ni);
-                    v3_normalise(nj);
+                    v3_renormalise_near_unit(ni); /* rotations keep |n| = 1 to round-off */
+                    v3_renormalise_near_unit(nj);
                 }
                 if (TWIST)
                     phi = phi_a[k] + twisting_wada_increment(dt_book, &w[3 * i], &w[3 * j], &ncp_a[3 * k], nc);

@@ -40,6 +40,15 @@ static inline void v3_normalise(double a[3])
     double inv = 1.0 / sqrt(v3_dot(a, a));
     v3_scale(a, inv);
 }
+/* Renormalises a vector that is unit up to round-off (|a|^2 = 1 + e, |e| <<
+ * 1e-8): one Newton step for 1/sqrt, a *= (3 - |a|^2)/2, leaves |a| - 1 at
+ * O(e^2), i.e. at round-off, without a square root or a division. */
+static inline void v3_renormalise_near_unit(double a[3])
+{
+    double f = 0.5 * (3.0 - v3_dot(a, a));
+    v3_scale(a, f);
+}
+
 /* out = M a for a row-major 3x3 matrix M */
 static inline void m3_apply(const double m[9], const double a[3], double out[3])
 {

@@ -15,7 +15,8 @@
  * right of it in one step.  A jump from the left that lands beyond the bound
  * root <= max(1, D^(1/4)) is clipped to that bound, so a start near s_min
  * (where g' -> 0) cannot fly off.  Stop when |dq| <= 1e-14 q (|ds| <= 5e-15 s),
- * at most 60 iterations (convergence is only linear right at D = D_min =
+ * or one step earlier when quadratic convergence guarantees the next step is
+ * below that (|ds| <= 1e-9 s with g' >= 1), at most 60 iterations (convergence is only linear right at D = D_min =
  * -delta_c/delta_0 where g' = 0 at the root).  Below D_min no root exists;
  * the solver returns s_min (the contact breaks there, §3 hysteresis).
  *
@@ -57,7 +58,9 @@ static inline double jkr_solve_s(double D, double s0)
         }
         double ds = sn - s;
         s = sn;
-        if (fabs(ds) <= 5e-15 * s)
+        /* Newton's next error is about (g''/2g') ds^2 <= 18 s^2 ds^2 / gp: below
+         * the tolerance already when |ds| <= 1e-9 s away from s_min (gp >= 1). */
+        if (fabs(ds) <= 5e-15 * s || (gp >= 1.0 && fabs(ds) <= 1e-9 * s))
             break;
     }
     return s;
