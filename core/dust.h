@@ -161,6 +161,14 @@ void dust_system_free(dust_system *s);
 
 typedef struct dust_sim dust_sim;
 
+/* How a contact created inside a step is treated (physics.md §10-11).
+ * BOUNDARY: detected at the step boundary and acting from there on (§11, the
+ * reference scheme); its first impulse misses the part of the step the pair
+ * already overlapped, a first-order error in dt.  SUBSTEP: the touching time
+ * inside the step is estimated from the approach rate, t* = t - delta/u, and
+ * the first impulse gets the missing (or surplus) part F_N (t - t* - dt/2). */
+typedef enum dust_creation { DUST_CREATION_BOUNDARY = 0, DUST_CREATION_SUBSTEP = 1 } dust_creation;
+
 typedef struct dust_sim_params {
     dust_effects effects;
     double time_step;   /* h = dt / t_c, t_c of materials[0] (§10) */
@@ -168,6 +176,7 @@ typedef struct dust_sim_params {
     double skin;        /* neighbour-list skin, m; <= 0 means 0.1 * smallest radius */
     size_t parallel_min; /* fewer particles than this run on one thread whatever
                             `threads` says (the result is the same); 0 means 4096 */
+    dust_creation creation; /* contact creation scheme (default BOUNDARY) */
 } dust_sim_params;
 
 /* Energy bookkeeping of physics.md §12, J.  total = sum of all other terms
@@ -322,6 +331,7 @@ typedef struct dust_scene {
     dust_pair_setup pair;
     dust_collision_setup collision;
     double time_step;       /* h = dt / t_c; NaN: default 0.02 */
+    dust_creation creation; /* contact creation scheme; default BOUNDARY */
     dust_stop stop;
 } dust_scene;
 

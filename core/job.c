@@ -159,6 +159,7 @@ dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char
     sp.time_step = j->scene.time_step;
     sp.threads = threads;
     sp.skin = 0.0;
+    sp.creation = j->scene.creation;
     st = dust_sim_new(&j->sim, &sys, &sp, err, errlen);
     dust_system_free(&sys);
     if (st != DUST_OK) {

@@ -301,6 +301,10 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
             }
     }
 
+    if (p->creation != DUST_CREATION_BOUNDARY && p->creation != DUST_CREATION_SUBSTEP) {
+        SET_ERR("creation must be boundary (0) or substep (1), got %d", (int)p->creation);
+        return DUST_EINVAL;
+    }
     struct dust_sim *s = calloc(1, sizeof *s);
     if (!s)
         return DUST_ENOMEM;
@@ -313,6 +317,7 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
     s->id_twisting = effect_find(DUST_KIND_TWISTING, p->effects.name[DUST_KIND_TWISTING])->id;
     s->contact_pass = kernels_select(s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
     s->threads = p->threads > 0 ? p->threads : 1;
+    s->creation = p->creation;
     s->parallel = s->threads > 1 && sys->n >= (p->parallel_min ? p->parallel_min : SIM_PARALLEL_MIN);
     s->n_materials = sys->n_materials;
     memcpy(s->materials, sys->materials, sizeof s->materials);

@@ -71,6 +71,7 @@ struct dust_sim {
     int id_normal, id_damping, id_sliding, id_rolling, id_twisting;
     int threads;
     int parallel;             /* threads > 1 and the system is large enough to gain */
+    dust_creation creation;   /* contact creation scheme */
     double h, dt, t_c, skin;
     int n_materials;
     dust_material materials[DUST_MAX_MATERIALS];

@@ -35,6 +35,17 @@
  * code with no rolling in it (style.md principle 1).  Bookings go into the
  * partial sums of fixed blocks of SIM_BLOCK slots (sim_internal.h).
  *
+ * Sub-step creation (dust_creation SUBSTEP, a per-event branch, not per
+ * contact): a contact detected with overlap delta at approach rate u > 0
+ * touched a fraction f = min(1, delta/(u dt)) of the step earlier.  Velocity
+ * Verlet gives the new force the impulse F_N dt centred on the detection
+ * time; the true impulse from the touch on is F_N (f + 1/2) dt, so the first
+ * force gets F_N (f - 1/2) extra (applied in this closing and the next
+ * opening half kick).  Its work, F_x u dt, is booked into E_form so the
+ * balance stays as closed as without the correction.  This removes the
+ * first-order, phase-dependent error of the sticking threshold (physics.md
+ * §10 table: +2.3 % at h = 0.05 for a touch right after a step boundary).
+ *
  * dt_book is dt in a normal step and 0 in the force evaluation at set-up
  * (no twist increment, no damping work booked for a step that did not
  * happen).
@@ -118,6 +129,7 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
             double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, phi = 0.0;
             double sqrt_q = 1.0;
             double fd_prev = 0.0; /* damping force of the previous step (0 for a new contact) */
+            double sub = 0.0;     /* sub-step creation: (fraction of the step in contact) - 1/2 */
 
             if (state) {
                 /* 3. pointers and twist */
@@ -198,6 +210,11 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                     sqrt_q = jkr_solve_s(delta * pk->inv_delta0, 1.0);
                     A.formed -= pk->fcdc * jkr_energy_over_fcdc(sqrt_q);
                 }
+                if (s->creation == DUST_CREATION_SUBSTEP && dt_book > 0.0) {
+                    double u = approach_rate(v, i, j, nc);
+                    double frac = (u > 0.0) ? delta / (u * dt_book) : 0.5;
+                    sub = (frac < 1.0 ? frac : 1.0) - 0.5;
+                }
             }
 
             /* 6. forces */
@@ -207,6 +224,12 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                 sq[k] = sqrt_q;
                 fn = pk->fc * jkr_force_over_fc(sqrt_q);
                 a = pk->a0 * sqrt_q * sqrt_q;
+                if (sub != 0.0) {
+                    /* the impulse of the part of the step spent in contact before detection */
+                    double fx = sub * fn;
+                    fn += fx;
+                    A.formed += fx * approach_rate(v, i, j, nc) * dt_book;
+                }
             }
             if (DAMP) {
                 double rate = approach_rate(v, i, j, nc);
