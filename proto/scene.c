@@ -76,7 +76,7 @@ enum {
 
 /* Choice lists (FT_CHOICE).  `store` says which typed member receives the
  * value, so that no enum is written through an int pointer. */
-typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_NONE } choice_store;
+typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_CREATION, CS_NONE } choice_store;
 
 typedef struct choice_list {
     choice_store store;
@@ -90,6 +90,8 @@ static const choice_list choice_kind = {CS_SETUP_KIND, 2, {"pair", "collision"},
 static const choice_list choice_spacing = {CS_SPACING, 2, {"equilibrium", "touching"},
                                            {DUST_SPACING_EQUILIBRIUM, DUST_SPACING_TOUCHING}};
 static const choice_list choice_method = {CS_NONE, 1, {"cpe"}, {0}};
+static const choice_list choice_creation = {CS_CREATION, 2, {"boundary", "substep"},
+                                            {DUST_CREATION_BOUNDARY, DUST_CREATION_SUBSTEP}};
 
 typedef struct field {
     const char *path;          /* full path below "scene", e.g. "setup.aggregate.filling_factor" */
@@ -169,6 +171,8 @@ static const field fields[] = {
 
     {"time_step", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "t_c", 0, 1, OFF(time_step), NULL, 0,
      "0.02 (h = dt / t_c, physics.md §10)"},
+    {"contact_creation", FT_CHOICE, W_ALWAYS, 0, "", 0, 0, OFF(creation), &choice_creation, 0,
+     "\"boundary\" (detected at step boundaries, physics.md §11)"},
 
     {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16"},
     {"stop.max_time", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.max_time), NULL, 0,
@@ -398,6 +402,9 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
             break;
         case CS_SPACING:
             *(dust_spacing *)(void *)((char *)&c->w + f->offset) = (dust_spacing)cl->values[i];
+            break;
+        case CS_CREATION:
+            c->w.creation = (dust_creation)cl->values[i];
             break;
         case CS_NONE:
             break;
@@ -738,6 +745,8 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
             value = (int)s->kind;
         else if (cl->store == CS_SPACING)
             value = (int)*(const dust_spacing *)(const void *)at;
+        else if (cl->store == CS_CREATION)
+            value = (int)s->creation;
         for (int i = 0; i < cl->n; i++)
             if (cl->values[i] == value)
                 return cJSON_AddStringToObject(obj, key, cl->names[i]) != NULL;

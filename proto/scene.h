@@ -20,6 +20,7 @@
  *                gap?, seed?, aggregate: {method?, radius_over_r1,
  *                filling_factor, spacing?}, projectile? (same as aggregate) }
  *   time_step  h = dt / t_c (optional)
+ *   contact_creation  "boundary" | "substep" (optional; dust.h dust_creation)
  *   stop       { max_time?, when_decided?, check_interval?, min_time?,
  *                quiet_window?, separation_gap? }
  *

@@ -14,7 +14,10 @@
  *   - the output scene is untouched on every error (checked byte for byte);
  *   - garbage, truncated, deeply nested and non-NUL-terminated input is
  *     refused cleanly;
- *   - encoding never writes NaN/Inf, null or cJSON-rounded numbers.
+ *   - encoding never writes NaN/Inf, null or cJSON-rounded numbers;
+ *   - contact_creation: both names decode to their dust_creation value and
+ *     round-trip (also resolved), absence leaves the engine default, and the
+ *     resolved scene echoes it by name.
  *
  * Layout: helpers (bitwise scene comparison, parse wrappers), the
  * round-trip tests, the table of error cases, garbage input, main.
@@ -70,7 +73,8 @@ static int scene_same(const dust_scene *a, const dust_scene *b)
          same_double(ca->impact_parameter, cb->impact_parameter) && same_double(ca->gap, cb->gap) &&
          ca->seed == cb->seed && same_cpe(&ca->aggregate, &cb->aggregate) &&
          ca->projectile_differs == cb->projectile_differs && same_cpe(&ca->projectile, &cb->projectile);
-    ok = ok && same_double(a->time_step, b->time_step) && same_double(a->stop.max_time, b->stop.max_time) &&
+    ok = ok && same_double(a->time_step, b->time_step) && a->creation == b->creation &&
+         same_double(a->stop.max_time, b->stop.max_time) &&
          a->stop.when_decided == b->stop.when_decided &&
          same_double(a->stop.check_interval, b->stop.check_interval) &&
          same_double(a->stop.min_time, b->stop.min_time) && same_double(a->stop.quiet_window, b->stop.quiet_window) &&
@@ -327,6 +331,14 @@ static const bad_case bad_cases[] = {
     {"{" COLL(", \"seed\": 1e300") "}", "scene.setup.seed must be an integer"},
     {"{" COLL(", \"seed\": \"1\"") "}", "scene.setup.seed must be an integer, got a string"},
     /* choices and effects */
+    {"{" PAIR ", \"contact_creation\": \"exact\"}",
+     "scene.contact_creation must be one of \"boundary\", \"substep\", got 'exact'"},
+    {"{" PAIR ", \"contact_creation\": 1}", "scene.contact_creation must be one of \"boundary\", \"substep\", got a number"},
+    {"{" PAIR ", \"contact_creation\": \"Substep\"}", "scene.contact_creation must be one of"},
+    {"{" PAIR ", \"contact_creation\": \"substep\", \"contact_creation\": \"boundary\"}",
+     "scene: duplicate key 'contact_creation'"},
+    {"{\"setup\": {\"kind\": \"pair\", \"relative_velocity\": 8, \"contact_creation\": \"substep\"}}",
+     "scene.setup: unknown key 'contact_creation'"},
     {"{\"setup\": {\"kind\": \"triple\", \"relative_velocity\": 8}}",
      "scene.setup.kind must be one of \"pair\", \"collision\", got 'triple'"},
     {"{\"setup\": {\"kind\": 1, \"relative_velocity\": 8}}", "scene.setup.kind must be one of"},
@@ -362,7 +374,8 @@ static const bad_case bad_cases[] = {
      " \"poisson_ratio\": 0.25, \"critical_rolling_displacement\": 8e-10}}",
      "scene.material.surface_energy is required"},
     /* unknown keys, keys that do not apply */
-    {"{" PAIR ", \"foo\": 1}", "scene: unknown key 'foo' (known: material, effects, setup, time_step, stop)"},
+    {"{" PAIR ", \"foo\": 1}",
+     "scene: unknown key 'foo' (known: material, effects, setup, time_step, contact_creation, stop)"},
     {"{" PAIR ", \"effects\": {\"gravity\": \"on\"}}", "scene.effects: unknown key 'gravity'"},
     {"{" PAIR ", \"stop\": {\"max_steps\": 10}}", "scene.stop: unknown key 'max_steps'"},
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"radius\": 10,"
@@ -537,6 +550,46 @@ TEST(many_keys_and_long_strings)
     free(s);
 }
 
+TEST(contact_creation_round_trip)
+{
+    char err[512];
+    dust_scene sc, def = dust_scene_default();
+    static const char *names[] = {"boundary", "substep"};
+    static const dust_creation values[] = {DUST_CREATION_BOUNDARY, DUST_CREATION_SUBSTEP};
+    for (int k = 0; k < 2; k++) {
+        char json[256];
+        snprintf(json, sizeof json, "{" PAIR ", \"contact_creation\": \"%s\"}", names[k]);
+        dust_status st = parse_str(json, &sc, err, sizeof err);
+        if (st != DUST_OK)
+            fprintf(stderr, "%s: %s\n", json, err);
+        CHECK(st == DUST_OK);
+        CHECK(sc.creation == values[k]);
+        CHECK(round_trips(&sc));
+        /* the encoding names the scheme */
+        cJSON *j = proto_scene_to_json(&sc);
+        const cJSON *c = cJSON_GetObjectItemCaseSensitive(j, "contact_creation");
+        CHECK(cJSON_IsString(c) && strcmp(c->valuestring, names[k]) == 0);
+        cJSON_Delete(j);
+        /* resolving keeps the choice and the resolved scene echoes it */
+        dust_scene res = sc;
+        CHECK(dust_scene_resolve(&res, err, sizeof err) == DUST_OK);
+        CHECK(res.creation == values[k]);
+        CHECK(round_trips(&res));
+        /* the same key in a collision scene */
+        snprintf(json, sizeof json, "{" COLL("") ", \"contact_creation\": \"%s\"}", names[k]);
+        CHECK(parse_str(json, &sc, err, sizeof err) == DUST_OK && sc.creation == values[k]);
+        CHECK(round_trips(&sc));
+    }
+    /* absent: the engine's default, and the encoding still names it */
+    CHECK(parse_str("{" PAIR "}", &sc, err, sizeof err) == DUST_OK);
+    CHECK(sc.creation == def.creation);
+    cJSON *j = proto_scene_to_json(&sc);
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(j, "contact_creation");
+    CHECK(cJSON_IsString(c) && strcmp(c->valuestring, def.creation == DUST_CREATION_SUBSTEP ? "substep"
+                                                                                          : "boundary") == 0);
+    cJSON_Delete(j);
+}
+
 TEST(describe_lists_every_path)
 {
     size_t need = proto_scene_describe(NULL, 0);
@@ -550,6 +603,7 @@ TEST(describe_lists_every_path)
     CHECK(strstr(buf, "setup.aggregate.filling_factor") != NULL);
     CHECK(strstr(buf, "effects.damping.t_vis") != NULL);
     CHECK(strstr(buf, "stop.separation_gap") != NULL);
+    CHECK(strstr(buf, "contact_creation") != NULL && strstr(buf, "\"boundary\", \"substep\"") != NULL);
     free(buf);
 }
 
@@ -567,6 +621,7 @@ int main(void)
     RUN(input_need_not_be_nul_terminated);
     RUN(deep_nesting);
     RUN(many_keys_and_long_strings);
+    RUN(contact_creation_round_trip);
     RUN(describe_lists_every_path);
     return test_summary();
 }
