@@ -7,6 +7,7 @@ add_library(dustcore STATIC
   nlist.c
   sim.c
   sim_kernels.c
+  state.c
   rng.c
   aggregate_cpe.c
   collision.c

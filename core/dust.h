@@ -263,6 +263,58 @@ typedef struct dust_contact_info {
 } dust_contact_info;
 dust_status dust_sim_contact_info(const dust_sim *s, size_t k, dust_contact_info *out);
 
+/* ------------------------------------------------------ state export */
+
+/* Everything needed to continue a simulation bit for bit, as plain arrays
+ * (for checkpoints; core/ has no file format).  Particle arrays hold 3
+ * doubles per particle; contacts are in canonical order (sorted by i, then
+ * j) with their history; a history array is NULL when the effect that
+ * needs it is off.  The engine draws no random numbers after set-up, so the
+ * random state of a run is its scene's seed.  Arrays are owned by the state
+ * (dust_state_free). */
+typedef struct dust_state {
+    /* configuration */
+    dust_effects effects;
+    int n_materials;
+    dust_material materials[DUST_MAX_MATERIALS];
+    double time_step;        /* h = dt / t_c */
+    double skin;             /* m */
+    dust_creation creation;
+    /* clock */
+    int64_t step;
+    double time;             /* s */
+    /* particles; the particle index is its id */
+    size_t n;
+    double *x, *v, *w;       /* m, m/s, rad/s */
+    double *f, *t;           /* force and torque of the last step, N and N m
+                                (the next step's opening half kick uses them) */
+    double *x_ref;           /* positions at the last neighbour-list build, m */
+    uint8_t *material;
+    /* contacts */
+    size_t n_contacts;
+    int32_t *pairs;          /* 2 per contact, (i, j), i < j */
+    double *sqrt_q;          /* JKR: sqrt(a/a0) of the last step (Newton start) */
+    double *ni, *nj;         /* sliding/rolling: pointers, 3 per contact */
+    double *phi, *nc_prev;   /* twisting: angle (rad), normal of the last step (3) */
+    double *f_damp;          /* damping: damping force of the last step, N */
+    /* bookkeeping */
+    double e_formed, e_broken, e_inel_sliding, e_inel_rolling, e_inel_twisting, e_damping; /* J */
+    dust_counters counters;
+} dust_state;
+
+/* Exports the state (allocates the arrays). */
+dust_status dust_sim_export(const dust_sim *s, dust_state *out);
+void dust_state_free(dust_state *st);
+
+/* A simulation that continues exactly where the exported one stopped, with
+ * any thread count.  Checks the state (sizes, finite values, canonical and
+ * reachable contacts) and refuses a bad one with a message. */
+dust_status dust_sim_import(dust_sim **out, const dust_state *st, int threads, char *err, size_t errlen);
+
+/* 64-bit content hash (FNV-1a over every field, in a fixed order), to check
+ * that a state read back equals the one written. */
+uint64_t dust_state_hash(const dust_state *st);
+
 /* ------------------------------------------------------------- analysis */
 
 /* Connected components of the contact graph (§16).  label[i] = component
@@ -451,6 +503,27 @@ dust_status dust_job_advance(dust_job *j, int64_t max_steps, bool *finished, cha
 const dust_scene *dust_job_scene(const dust_job *j); /* resolved */
 const dust_sim *dust_job_sim(const dust_job *j);
 void dust_job_progress(const dust_job *j, dust_progress *p);
+
+/* The whole job for a checkpoint: its resolved scene, set-up reports, the
+ * stopping rule's state and the simulation state.  Import continues the job
+ * exactly (any thread count). */
+typedef struct dust_job_state {
+    dust_scene scene;                 /* resolved */
+    size_t n_target, n_projectile;
+    dust_cpe_report cpe[2];
+    double coordination_initial;
+    dust_energy energy_initial;
+    int64_t max_steps, check_every, next_check, seen_events;
+    double t_last_event;              /* s; -inf before the first event */
+    size_t n_largest, n_fragments;    /* as of the last check */
+    bool finished;
+    dust_stop_reason reason;
+    dust_state sim;
+} dust_job_state;
+
+dust_status dust_job_export(const dust_job *j, dust_job_state *out);
+dust_status dust_job_import(dust_job **out, const dust_job_state *st, int threads, char *err, size_t errlen);
+void dust_job_state_free(dust_job_state *st);
 
 /* Result of the current state (final once finished). wall_seconds is the
  * caller's business. */

@@ -264,6 +264,88 @@ dust_status dust_job_advance(dust_job *j, int64_t max_steps, bool *finished, cha
     return DUST_OK;
 }
 
+dust_status dust_job_export(const dust_job *j, dust_job_state *out)
+{
+    memset(out, 0, sizeof *out);
+    if (j->failure != DUST_OK)
+        return j->failure;
+    out->scene = j->scene;
+    out->n_target = j->n_target;
+    out->n_projectile = j->n_projectile;
+    memcpy(out->cpe, j->cpe, sizeof out->cpe);
+    out->coordination_initial = j->coordination_initial;
+    out->energy_initial = j->energy_initial;
+    out->max_steps = j->max_steps;
+    out->check_every = j->check_every;
+    out->next_check = j->next_check;
+    out->seen_events = j->seen_events;
+    out->t_last_event = j->t_last_event;
+    out->n_largest = j->n_largest;
+    out->n_fragments = j->n_fragments;
+    out->finished = j->finished;
+    out->reason = j->reason;
+    return dust_sim_export(j->sim, &out->sim);
+}
+
+void dust_job_state_free(dust_job_state *st)
+{
+    if (st)
+        dust_state_free(&st->sim);
+}
+
+dust_status dust_job_import(dust_job **out, const dust_job_state *st, int threads, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    *out = NULL;
+    dust_scene sc = st->scene;
+    dust_status rc = dust_scene_resolve(&sc, err, errlen);
+    if (rc != DUST_OK)
+        return rc;
+    bool same_effects = sc.effects.damping_ratio == st->sim.effects.damping_ratio &&
+                        sc.effects.t_vis == st->sim.effects.t_vis;
+    for (int k = 0; k < DUST_KIND_COUNT; k++)
+        same_effects = same_effects && strncmp(sc.effects.name[k], st->sim.effects.name[k], DUST_EFFECT_NAME_MAX) == 0;
+    if (!same_effects || sc.time_step != st->sim.time_step || sc.creation != st->sim.creation) {
+        if (err)
+            snprintf(err, errlen, "job state: the simulation's effects, step or creation scheme differ from the scene");
+        return DUST_EINVAL;
+    }
+    if (st->check_every < 1 || st->max_steps < 1 || st->next_check < st->check_every ||
+        st->n_target + st->n_projectile != st->sim.n || (int)st->reason < DUST_STOP_NONE ||
+        (int)st->reason > DUST_STOP_MAX_TIME || st->sim.step > st->max_steps) {
+        if (err)
+            snprintf(err, errlen, "job state: inconsistent stopping-rule state");
+        return DUST_EINVAL;
+    }
+    dust_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return DUST_ENOMEM;
+    rc = dust_sim_import(&j->sim, &st->sim, threads, err, errlen);
+    if (rc != DUST_OK) {
+        free(j);
+        return rc;
+    }
+    j->scene = sc;
+    j->n_target = st->n_target;
+    j->n_projectile = st->n_projectile;
+    memcpy(j->cpe, st->cpe, sizeof j->cpe);
+    j->coordination_initial = st->coordination_initial;
+    j->energy_initial = st->energy_initial;
+    j->max_steps = st->max_steps;
+    j->check_every = st->check_every;
+    j->next_check = st->next_check;
+    j->seen_events = st->seen_events;
+    j->t_last_event = st->t_last_event;
+    j->n_largest = st->n_largest;
+    j->n_fragments = st->n_fragments;
+    j->finished = st->finished;
+    j->reason = st->reason;
+    j->failure = DUST_OK;
+    *out = j;
+    return DUST_OK;
+}
+
 const dust_scene *dust_job_scene(const dust_job *j)
 {
     return &j->scene;

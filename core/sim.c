@@ -255,7 +255,11 @@ static int gather(struct dust_sim *s, int kick)
     return bad;
 }
 
-dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err, size_t errlen)
+/* Checks the configuration of sys and p, allocates the simulation and copies
+ * the particle state (positions, velocities, spins, materials) of sys.  No
+ * neighbour list or contact yet.  Shared by dust_sim_new and dust_sim_import. */
+dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err,
+                       size_t errlen)
 {
     *out = NULL;
     dust_status st = dust_effects_check(&p->effects, err, errlen);
@@ -367,7 +371,18 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
             double zero[3] = {0, 0, 0};
             m3_rodrigues(zero, &s->rot[9 * i]);
         }
+    *out = s;
+    return DUST_OK;
+}
 
+dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err, size_t errlen)
+{
+    struct dust_sim *s;
+    dust_status st = sim_create(&s, sys, p, err, errlen);
+    *out = NULL;
+    if (st)
+        return st;
+    size_t n = s->n;
     if ((st = nlist_build(s, err, errlen))) {
         dust_sim_destroy(&s);
         return st;

@@ -116,6 +116,10 @@ struct dust_sim {
     int32_t *cell_order;      /* n */
 };
 
+/* sim.c */
+dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err,
+                       size_t errlen);
+
 /* nlist.c */
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen);
 

@@ -13,7 +13,10 @@ function(dust_add_test name src)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+  # Sleeping (not spinning) OpenMP waits: the test machine's cores are shared
+  # with other tests, and spinning teams then run many times slower.
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+                       ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()
 
 add_subdirectory(unit)
