@@ -169,6 +169,67 @@ static inline int64_t pack_key(int64_t cx, int64_t cy, int64_t cz)
     return ((cx + KEY_OFF) << (2 * KEY_BITS)) | ((cy + KEY_OFF) << KEY_BITS) | (cz + KEY_OFF);
 }
 
+/* What a neighbour query needs: positions, materials, cutoffs, the sorted
+ * particle order and the cell table. */
+typedef struct nlist_grid {
+    const double *x;
+    const uint8_t *mat;
+    const pair_kernel *pk;
+    int nm;
+    const int32_t *order;
+    const cell_entry *tab;
+    uint64_t mask;
+    double inv_edge;
+} nlist_grid;
+
+/* The j > i within the pair cutoff of i, from the 27 cells around it.
+ * Returns their count; with out, also writes them sorted by j. */
+static int32_t neighbours_of(const nlist_grid *g, size_t i, int32_t *out)
+{
+    const double *x = g->x;
+    int64_t c[3];
+    cell_of(&x[3 * i], g->inv_edge, c);
+    int32_t cnt = 0;
+    const pair_kernel *row = &g->pk[g->mat[i] * g->nm];
+    for (int dx = -1; dx <= 1; dx++)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dz = -1; dz <= 1; dz++) {
+                const cell_entry *e = cell_lookup(g->tab, g->mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
+                if (!e)
+                    continue;
+                for (int32_t q = e->first; q < e->first + e->count; q++) {
+                    size_t j = (size_t)g->order[q];
+                    if (j <= i)
+                        continue;
+                    double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
+                    if (!(d0 * d0 + d1 * d1 + d2 * d2 < row[g->mat[j]].cut2))
+                        continue;
+                    int32_t p = cnt++;
+                    if (!out)
+                        continue;
+                    while (p > 0 && out[p - 1] > (int32_t)j) { /* insertion keeps the list sorted by j */
+                        out[p] = out[p - 1];
+                        p--;
+                    }
+                    out[p] = (int32_t)j;
+                }
+            }
+    return cnt;
+}
+
+int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j)
+{
+    int32_t lo = s->slot_start[i], hi = s->slot_start[i + 1];
+    while (lo < hi) {
+        int32_t mid = lo + (hi - lo) / 2;
+        if (s->slot_j[mid] < j)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return (lo < s->slot_start[i + 1] && s->slot_j[lo] == j) ? lo : -1;
+}
+
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
 {
     size_t n = s->n;
@@ -240,30 +301,10 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     const int32_t *order = s->cell_order;
 
     /* pass 1: count the j > i within the cutoff */
+    nlist_grid g = {x, mat, pk, nm, order, tab, mask, inv_edge};
 #pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
-    for (size_t i = 0; i < n; i++) {
-        int64_t c[3];
-        cell_of(&x[3 * i], inv_edge, c);
-        int32_t cnt = 0;
-        const pair_kernel *row = &pk[mat[i] * nm];
-        for (int dx = -1; dx <= 1; dx++)
-            for (int dy = -1; dy <= 1; dy++)
-                for (int dz = -1; dz <= 1; dz++) {
-                    const cell_entry *e = cell_lookup(tab, mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
-                    if (!e)
-                        continue;
-                    for (int32_t q = e->first; q < e->first + e->count; q++) {
-                        size_t j = (size_t)order[q];
-                        if (j <= i)
-                            continue;
-                        double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
-                               d2 = x[3 * i + 2] - x[3 * j + 2];
-                        if (d0 * d0 + d1 * d1 + d2 * d2 < row[mat[j]].cut2)
-                            cnt++;
-                    }
-                }
-        count[i] = cnt;
-    }
+    for (size_t i = 0; i < n; i++)
+        count[i] = neighbours_of(&g, i, NULL);
 
     size_t m = 0;
     for (size_t i = 0; i < n; i++)
@@ -293,34 +334,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     int64_t lost_i = -1, lost_j = -1;
 #pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : lost)
     for (size_t i = 0; i < n; i++) {
-        int64_t c[3];
-        cell_of(&x[3 * i], inv_edge, c);
-        int32_t *out = &nw.sj[nw.start[i]];
-        int32_t cnt = 0;
-        const pair_kernel *row = &pk[mat[i] * nm];
-        for (int dx = -1; dx <= 1; dx++)
-            for (int dy = -1; dy <= 1; dy++)
-                for (int dz = -1; dz <= 1; dz++) {
-                    const cell_entry *e = cell_lookup(tab, mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
-                    if (!e)
-                        continue;
-                    for (int32_t q = e->first; q < e->first + e->count; q++) {
-                        size_t j = (size_t)order[q];
-                        if (j <= i)
-                            continue;
-                        double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
-                               d2 = x[3 * i + 2] - x[3 * j + 2];
-                        if (d0 * d0 + d1 * d1 + d2 * d2 < row[mat[j]].cut2) {
-                            /* insertion keeps the list sorted by j */
-                            int32_t p = cnt++;
-                            while (p > 0 && out[p - 1] > (int32_t)j) {
-                                out[p] = out[p - 1];
-                                p--;
-                            }
-                            out[p] = (int32_t)j;
-                        }
-                    }
-                }
+        neighbours_of(&g, i, &nw.sj[nw.start[i]]);
         for (int32_t k = nw.start[i]; k < nw.start[i + 1]; k++)
             nw.si[k] = (int32_t)i;
         if (old.start) {

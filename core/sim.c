@@ -402,19 +402,12 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
             dust_sim_destroy(&s);
             return DUST_EINVAL;
         }
-        int32_t lo = s->slot_start[i], hi = s->slot_start[i + 1];
-        while (lo < hi) {
-            int32_t mid = lo + (hi - lo) / 2;
-            if (s->slot_j[mid] < j)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
+        int64_t lo = nlist_find_slot(s, i, j);
         const pair_kernel *pk = &s->pk[s->mat[i] * s->n_materials + s->mat[j]];
         double dx[3] = {s->x[3 * i] - s->x[3 * j], s->x[3 * i + 1] - s->x[3 * j + 1],
                         s->x[3 * i + 2] - s->x[3 * j + 2]};
         double d = v3_norm(dx);
-        if (lo >= s->slot_start[i + 1] || s->slot_j[lo] != j || d > pk->break_d) {
+        if (lo < 0 || d > pk->break_d) {
             SET_ERR("initial contact (%d, %d) is stretched beyond breaking: d = %.6g m > %.6g m", i, j, d,
                     pk->break_d);
             dust_sim_destroy(&s);

@@ -122,6 +122,8 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
 
 /* nlist.c */
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen);
+/* The slot of the pair (i, j), i < j, or -1 if it is not in the list. */
+int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j);
 
 /* sim_kernels.c */
 contact_pass_fn kernels_select(int normal, int damping, int sliding, int rolling, int twisting);

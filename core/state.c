@@ -206,15 +206,8 @@ dust_status dust_sim_import(dust_sim **out, const dust_state *st, int threads, c
         }
         prev_i = i;
         prev_j = j;
-        int32_t lo = s->slot_start[i], hi = s->slot_start[i + 1];
-        while (lo < hi) {
-            int32_t mid = lo + (hi - lo) / 2;
-            if (s->slot_j[mid] < j)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
-        if (lo >= s->slot_start[i + 1] || s->slot_j[lo] != j) {
+        int64_t lo = nlist_find_slot(s, i, j);
+        if (lo < 0) {
             SET_ERR("state: contact (%d, %d) is beyond the neighbour reach of the saved reference positions", i, j);
             dust_sim_destroy(&s);
             return DUST_EINVAL;
