@@ -173,7 +173,7 @@ typedef struct dust_sim_params {
     dust_effects effects;
     double time_step;   /* h = dt / t_c, t_c of materials[0] (§10) */
     int threads;        /* OpenMP threads; <= 0 means 1 */
-    double skin;        /* neighbour-list skin, m; <= 0 means 0.1 * smallest radius */
+    double skin;        /* neighbour-list skin, m; <= 0 means 0.3 * smallest radius */
     size_t parallel_min; /* fewer particles than this run on one thread whatever
                             `threads` says (the result is the same); 0 means 4096 */
     dust_creation creation; /* contact creation scheme (default BOUNDARY) */

@@ -336,7 +336,7 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
         if (m->radius < rmin)
             rmin = m->radius;
     }
-    s->skin = p->skin > 0.0 ? p->skin : 0.1 * rmin;
+    s->skin = p->skin > 0.0 ? p->skin : 0.3 * rmin;
     for (int a = 0; a < s->n_materials; a++)
         for (int b = 0; b < s->n_materials; b++)
             pair_kernel_fill(s, a, b);
