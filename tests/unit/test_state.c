@@ -199,8 +199,50 @@ TEST(job_continuation_same_result)
     dust_job_destroy(&b);
 }
 
+/* The trajectory does not depend on the neighbour list's skin (hence not on
+ * when the list is rebuilt, which is what lets a resumed run rebuild on its
+ * own schedule): positions and velocities stay bitwise equal. */
+TEST(trajectory_independent_of_skin)
+{
+    dust_scene sc = dust_scene_default();
+    sc.kind = DUST_SETUP_COLLISION;
+    sc.collision.relative_velocity = 20.0;
+    sc.collision.seed = 2;
+    sc.collision.aggregate.radius_over_r1 = 6;
+    sc.collision.aggregate.filling_factor = 0.4;
+    sc.time_step = 0.05;
+    char err[256];
+    CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_OK);
+    dust_system sys;
+    dust_cpe_report ra, rb;
+    CHECK(dust_collision_build(&sc, &sys, &ra, &rb, err, sizeof err) == DUST_OK);
+    double skins[2] = {0.05e-7, 0.6e-7};
+    dust_sim *s[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++) {
+        dust_sim_params p = {.effects = sc.effects, .time_step = sc.time_step, .threads = 1, .skin = skins[k]};
+        CHECK(dust_sim_new(&s[k], &sys, &p, err, sizeof err) == DUST_OK);
+        if (s[k])
+            CHECK(dust_sim_step(s[k], 1500, err, sizeof err) == DUST_OK);
+    }
+    dust_system_free(&sys);
+    if (!s[0] || !s[1])
+        return;
+    dust_counters c0, c1;
+    dust_sim_counters(s[0], &c0);
+    dust_sim_counters(s[1], &c1);
+    CHECK(c0.nlist_builds > 2 * c1.nlist_builds); /* really different rebuild schedules */
+    CHECK(c0.created > 0 && c0.created == c1.created && c0.deleted == c1.deleted);
+    size_t n = dust_sim_n(s[0]);
+    CHECK(memcmp(dust_sim_positions(s[0]), dust_sim_positions(s[1]), 3 * n * sizeof(double)) == 0);
+    CHECK(memcmp(dust_sim_velocities(s[0]), dust_sim_velocities(s[1]), 3 * n * sizeof(double)) == 0);
+    CHECK(memcmp(dust_sim_spins(s[0]), dust_sim_spins(s[1]), 3 * n * sizeof(double)) == 0);
+    dust_sim_destroy(&s[0]);
+    dust_sim_destroy(&s[1]);
+}
+
 int main(void)
 {
+    RUN(trajectory_independent_of_skin);
     RUN(job_continuation_same_result);
     RUN(continuation_bitwise_undamped);
     RUN(continuation_bitwise_viscous);
