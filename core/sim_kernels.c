@@ -127,6 +127,7 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
             double nc[3] = {dx[0] * inv_d, dx[1] * inv_d, dx[2] * inv_d};
             double delta = pk->sumr - d;
             double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, phi = 0.0;
+            double sv[3] = {0, 0, 0}, b_num = pk->sumr; /* sliding displacement, b d (unstrained values) */
             double sqrt_q = 1.0;
             double fd_prev = 0.0; /* damping force of the previous step (0 for a new contact) */
             double sub = 0.0;     /* sub-step creation: (fraction of the step in contact) - 1/2 */
@@ -151,9 +152,9 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                         A.damp += 0.5 * fd_prev * approach_rate(v, i, j, nc) * dt_book;
                     double e = NORMAL ? pk->un_break : 0.0;
                     if (SLIDE) {
-                        double sv[3], bb;
-                        sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, sv, &bb);
-                        e += sliding_wada_energy(pk->ks, sv);
+                        double s_at_break[3], bb;
+                        sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, s_at_break, &bb);
+                        e += sliding_wada_energy(pk->ks, s_at_break);
                     }
                     if (ROLL)
                         e += rolling_wada_energy(pk->kr, pk->R, ni, nj);
@@ -178,17 +179,13 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                     }
                 }
                 if (PTR) {
-                    double nio[3] = {ni[0], ni[1], ni[2]}, njo[3] = {nj[0], nj[1], nj[2]};
-                    int mask = inelastic_wada_correct(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
-                                                      ROLL ? pk->xi_crit : INFINITY);
+                    double nio[3] = {ni[0], ni[1], ni[2]}, njo[3] = {nj[0], nj[1], nj[2]}, s_pre[3];
+                    int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
+                                                     ROLL ? pk->xi_crit : INFINITY, s_pre, sv, &b_num);
                     if (mask) {
                         /* exact drop, split into the sliding and rolling potentials */
-                        if (SLIDE) {
-                            double s0[3], s1[3], bb;
-                            sliding_wada_displacement(nio, njo, nc, pk->ri, pk->rj, d, s0, &bb);
-                            sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, s1, &bb);
-                            A.inel_s += sliding_wada_energy(pk->ks, s0) - sliding_wada_energy(pk->ks, s1);
-                        }
+                        if (SLIDE)
+                            A.inel_s += sliding_wada_energy(pk->ks, s_pre) - sliding_wada_energy(pk->ks, sv);
                         if (ROLL)
                             A.inel_r += rolling_wada_energy(pk->kr, pk->R, nio, njo) -
                                         rolling_wada_energy(pk->kr, pk->R, ni, nj);
@@ -241,11 +238,8 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
             }
             double fi[3] = {fn * nc[0], fn * nc[1], fn * nc[2]};
             double mi[3] = {0, 0, 0}, mj[3] = {0, 0, 0};
-            if (SLIDE) {
-                double sv[3], bb;
-                sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, sv, &bb);
-                sliding_wada_force(pk->ks, sv, bb, ni, nj, pk->ri, pk->rj, fi, mi, mj);
-            }
+            if (SLIDE) /* s and b from the correction step (s = 0, b = (r_i + r_j)/d for a new contact) */
+                sliding_wada_force(pk->ks, sv, b_num * inv_d, ni, nj, pk->ri, pk->rj, fi, mi, mj);
             if (ROLL)
                 rolling_wada_torque(pk->kr, pk->R, ni, nj, mi, mj);
             if (TWIST) {

@@ -29,16 +29,28 @@
 
 enum { INELASTIC_NONE = 0, INELASTIC_SLIDING = 1, INELASTIC_ROLLING = 2 };
 
-/* Applies the correction in place; returns a mask of the clipped modes. */
-static inline int inelastic_wada_correct(double ni[3], double nj[3], const double nc[3], double ri, double rj,
-                                         double s_crit, double xi_crit)
+/* Applies the correction in place and returns a mask of the clipped modes.
+ * Also hands back what the sliding force needs, so that it is computed once:
+ * s_pre, the sliding displacement before the correction; s, after it (the
+ * same vector when nothing was clipped); and b_num = r_j (n_j.n_c) -
+ * r_i (n_i.n_c) after it, the numerator of the factor b of §5 (b = b_num/d). */
+static inline int inelastic_wada_update(double ni[3], double nj[3], const double nc[3], double ri, double rj,
+                                        double s_crit, double xi_crit, double s_pre[3], double s[3],
+                                        double *b_num)
 {
     double ti[3], tj[3];
-    v3_tangential(ni, nc, ti);
-    v3_tangential(nj, nc, tj);
+    double cni = v3_dot(ni, nc), cnj = v3_dot(nj, nc);
+    for (int k = 0; k < 3; k++) {
+        ti[k] = ni[k] - cni * nc[k];
+        tj[k] = nj[k] - cnj * nc[k];
+    }
     double R = ri * rj / (ri + rj);
-    double s[3] = {ri * ti[0] - rj * tj[0], ri * ti[1] - rj * tj[1], ri * ti[2] - rj * tj[2]};
     double xi[3] = {R * (ti[0] + tj[0]), R * (ti[1] + tj[1]), R * (ti[2] + tj[2])};
+    for (int k = 0; k < 3; k++) {
+        s_pre[k] = ri * ti[k] - rj * tj[k];
+        s[k] = s_pre[k];
+    }
+    *b_num = rj * cnj - ri * cni;
     double s2 = v3_norm2(s), x2 = v3_norm2(xi);
     int mask = 0;
     if (s2 > s_crit * s_crit) {
@@ -61,6 +73,15 @@ static inline int inelastic_wada_correct(double ni[3], double nj[3], const doubl
         ni[k] = ti[k] - ci * nc[k];
         nj[k] = tj[k] + cj * nc[k];
     }
+    *b_num = rj * cj + ri * ci;
     return mask;
+}
+
+/* The correction alone (see inelastic_wada_update). */
+static inline int inelastic_wada_correct(double ni[3], double nj[3], const double nc[3], double ri, double rj,
+                                         double s_crit, double xi_crit)
+{
+    double s_pre[3], s[3], b_num;
+    return inelastic_wada_update(ni, nj, nc, ri, rj, s_crit, xi_crit, s_pre, s, &b_num);
 }
 #endif
