@@ -4,6 +4,7 @@ add_library(dustproto STATIC
   json.c
   scene.c
   result.c
+  messages.c
 )
 target_include_directories(dustproto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dustproto PUBLIC dustcore cjson)
