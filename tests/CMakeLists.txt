@@ -4,6 +4,7 @@
 #   regress   end-to-end runs with stated tolerances
 #   long      minutes; registered when DUST_LONG_TESTS is ON
 #   integration  the command-line programs, black box
+#   stability the hard-case suite (with fast or long)
 function(dust_add_test name src)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${src})
@@ -24,3 +25,4 @@ add_subdirectory(physics)
 add_subdirectory(regress)
 add_subdirectory(proto)
 add_subdirectory(integration)
+add_subdirectory(stability)
