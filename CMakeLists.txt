@@ -31,6 +31,8 @@ endif()
 
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(cJSON REQUIRED)
+# HDF5 (Debian libhdf5-dev 1.10.8, serial) for checkpoints: linked by daemon/ only.
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_subdirectory(core)
 add_subdirectory(proto)

@@ -3,7 +3,7 @@
  *
  * POSIX only (open/write/fsync/rename); writes retry on EINTR and short
  * writes.  Layout: error helper, files_read_all, files_mkdir_p,
- * files_write_atomic.
+ * files_write_atomic, the fsync helpers, files_lock_dir.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
@@ -205,4 +206,83 @@ out:
     free(tmp);
     free(final);
     return rc;
+}
+
+char *files_join(const char *dir, const char *name)
+{
+    size_t need = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(need);
+    if (p != NULL)
+        snprintf(p, need, "%s/%s", dir, name);
+    return p;
+}
+
+int files_fsync_path(const char *path, char *err, size_t errlen)
+{
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return fail_errno(err, errlen, "cannot open", path);
+    if (fsync(fd) != 0) {
+        fail_errno(err, errlen, "cannot fsync", path);
+        close(fd);
+        return -1;
+    }
+    close(fd);
+    return 0;
+}
+
+int files_fsync_dir(const char *dir, char *err, size_t errlen)
+{
+    int dfd = open(dir, O_RDONLY | O_CLOEXEC);
+    if (dfd < 0)
+        return fail_errno(err, errlen, "cannot open directory", dir);
+    if (fsync(dfd) != 0 && errno != EINVAL) {
+        fail_errno(err, errlen, "cannot fsync directory", dir);
+        close(dfd);
+        return -1;
+    }
+    close(dfd);
+    return 0;
+}
+
+int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen)
+{
+    *fd = -1;
+    size_t need = strlen(dir) + 32;
+    char *path = malloc(need);
+    if (path == NULL) {
+        errno = ENOMEM;
+        return fail_errno(err, errlen, "cannot lock", dir);
+    }
+    snprintf(path, need, "%s/.dustdemd.lock", dir);
+    int lfd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lfd < 0) {
+        fail_errno(err, errlen, "cannot open lock file", path);
+        free(path);
+        return -1;
+    }
+    if (flock(lfd, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EWOULDBLOCK) {
+            char pid[32] = "";
+            ssize_t r = pread(lfd, pid, sizeof pid - 1, 0);
+            pid[r > 0 ? r : 0] = '\0';
+            pid[strcspn(pid, "\n")] = '\0';
+            if (err != NULL && errlen > 0)
+                snprintf(err, errlen, "%s is in use by another dustdemd (pid %s holds %s)", dir,
+                         pid[0] ? pid : "unknown", path);
+        } else {
+            fail_errno(err, errlen, "cannot lock", path);
+        }
+        close(lfd);
+        free(path);
+        return -1;
+    }
+    char pid[32];
+    int len = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(lfd, 0) != 0 || pwrite(lfd, pid, (size_t)len, 0) != (ssize_t)len) {
+        /* the pid is for people; the lock itself holds */
+    }
+    free(path);
+    *fd = lfd;
+    return 0;
 }

@@ -9,6 +9,8 @@
  * the complete new one, never a torn one.  On failure the temporary file is
  * removed and the old file is left as it was.
  *
+ * A run directory is locked (files_lock_dir) by the process that writes it.
+ *
  * All functions return 0 on success, or -1 with a message (naming the path
  * and strerror(errno)) in err.
  */
@@ -27,5 +29,23 @@ int files_mkdir_p(const char *dir, char *err, size_t errlen);
 
 /* Writes len bytes to dir/name atomically (see above). */
 int files_write_atomic(const char *dir, const char *name, const void *data, size_t len, char *err, size_t errlen);
+
+/* "dir/name" in a malloc'd string (NULL when out of memory). */
+char *files_join(const char *dir, const char *name);
+
+/* fsync of a file by path (opened read-only: enough on Linux for a file
+ * another handle wrote, e.g. HDF5's). */
+int files_fsync_path(const char *path, char *err, size_t errlen);
+
+/* fsync of a directory, so that a rename or unlink in it survives a crash;
+ * file systems that cannot fsync a directory (EINVAL) are accepted. */
+int files_fsync_dir(const char *dir, char *err, size_t errlen);
+
+/* Takes an exclusive advisory lock on dir/.dustdemd.lock (flock, created if
+ * needed, the pid written into it for people) so that two runs never write
+ * one directory.  *fd receives the lock's descriptor; the lock lasts until
+ * it is closed or the process ends (a crash leaves no stale lock).  A lock
+ * held by another process is refused with a message saying so. */
+int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen);
 
 #endif /* DAEMON_FILES_H */

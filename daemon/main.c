@@ -1,7 +1,9 @@
 /*
  * main.c -- dustdemd: the command-line entry point, a table of verbs.
  *
- *   dustdemd run SCENE.json --out DIR [--threads N] [--quiet]
+ *   dustdemd run SCENE.json --out DIR [options]   (run_args.h)
+ *   dustdemd run --resume DIR [options]
+ *   dustdemd inspect FILE [--dump]                 (inspect.h)
  *   dustdemd --version | --help
  *   dustdemd VERB --help
  *
@@ -9,13 +11,14 @@
  * only finds the row and hands over argv from the verb on, so adding a verb
  * is adding a row and its file.  Exit statuses are shared by all verbs
  * (run.h): 0 ok, 1 system error, 2 usage error or bad input, 3 simulation
- * error.  Only this file and the verbs' *_main functions decide exit codes;
+ * error, 4 checkpointed and stopped (continue with run --resume).  Only this file and the verbs' *_main functions decide exit codes;
  * the libraries return statuses.
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "dust.h"
+#include "inspect.h"
 #include "run.h"
 
 typedef struct verb {
@@ -25,7 +28,8 @@ typedef struct verb {
 } verb;
 
 static const verb verbs[] = {
-    {"run", run_main, "run one scene in the foreground, write DIR/result.json"},
+    {"run", run_main, "run one scene in the foreground (checkpoints, resume), write DIR/result.json"},
+    {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])
@@ -36,7 +40,8 @@ static void print_usage(FILE *f)
                "       dustdemd --version | --help\n\nverbs:\n");
     for (size_t i = 0; i < N_VERBS; i++)
         fprintf(f, "  %-10s %s\n", verbs[i].name, verbs[i].summary);
-    fprintf(f, "\nexit status: 0 ok, 1 system error, 2 usage error or bad input, 3 simulation error\n");
+    fprintf(f, "\nexit status: 0 ok, 1 system error, 2 usage error or bad input, 3 simulation error,\n"
+               "4 checkpointed and stopped (continue with: dustdemd run --resume DIR)\n");
 }
 
 int main(int argc, char **argv)

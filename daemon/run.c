@@ -1,22 +1,42 @@
 /*
- * run.c -- `dustdemd run`: one scene in the foreground (usage: run.h).
+ * run.c -- `dustdemd run`: one scene in the foreground, with checkpoints,
+ * snapshots and resume (usage: run_args.c; exit statuses: run.h).
  *
  * run_main reads as the design:
- *   prolog  parse the arguments; read and validate the scene (proto/scene.c)
- *           and build the job (dust_job_new, which resolves the defaults and
- *           checks the physics).  A scene that is refused costs nothing and
- *           writes nothing: exit 2.  Only then is DIR created.
+ *   prolog  parse the arguments; then either
+ *           start: read and validate the scene and its run options
+ *             (proto/scene.c) and build the job (dust_job_new); a refused
+ *             scene costs nothing and writes nothing (exit 2); only then is
+ *             DIR created and locked (files.h), and the first checkpoint
+ *             (step 0) written, so that every run can be resumed; or
+ *           resume: lock DIR and take its newest checkpoint that passes
+ *             every check of ckpt_read and the engine's import
+ *             (dust_job_import); each file that fails is reported on stderr
+ *             and skipped, never deleted.
  *   loop    dust_job_advance in chunks sized to take about RUN_CHUNK_S of
- *           wall time, so the progress line stays live whatever the cost of
- *           a step; the engine's trajectory does not depend on the slicing
- *           (core/job.c).  Progress goes to stderr: in place ('\r') about
- *           every second on a terminal, otherwise one line about every two
- *           seconds (ecosystem.md §7).  A simulation error: exit 3, no result.
- *   epilog  dust_job_result -> proto_result_to_json -> DIR/result.json,
- *           written atomically (daemon/files.c), and a short summary on
- *           stdout.
+ *           wall time and to end exactly on the steps of step-based
+ *           checkpoints and snapshots; the engine's trajectory does not
+ *           depend on the slicing (core/job.c).  Between chunks: a snapshot
+ *           when due, then a checkpoint when due (every N steps and/or every
+ *           T wall seconds), and the stop conditions -- SIGTERM, SIGINT or
+ *           SIGUSR1 (the handler only sets a flag), --max-wall-seconds,
+ *           --stop-at-step -- which write a checkpoint and exit 4.
+ *   epilog  the last snapshot and checkpoint, then dust_job_result ->
+ *           proto_result_to_json -> DIR/result.json (atomic) and a summary.
  *
- * wall_seconds in the result covers set-up and stepping (CLOCK_MONOTONIC).
+ * Checkpoint rotation: the runner keeps the steps of the checkpoints it
+ * knows to be good (the one it resumed from and the ones it wrote); after a
+ * successful write, files older than the keep-th newest good one are
+ * removed.  A file of the same step that failed its checks at resume is
+ * renamed aside (*.rejected) before a new checkpoint takes its name; nothing
+ * is removed before the new checkpoint is in place.  A failed write is
+ * reported and the run goes on (the earlier checkpoints are intact), or
+ * stops with exit 1 under --stop-on-checkpoint-error.
+ *
+ * wall_seconds in the result covers set-up and stepping of every process
+ * of the run: the wall time stored in the checkpoint resumed from, plus
+ * this process's (CLOCK_MONOTONIC).  It is the only field of result.json
+ * that differs between an interrupted and an uninterrupted run.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -24,68 +44,132 @@
 
 #include <errno.h>
 #include <inttypes.h>
-#include <limits.h>
 #include <math.h>
+#include <signal.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+
+#include "checkpoint.h"
 #include "dust.h"
+#include "fault.h"
 #include "files.h"
 #include "progress.h"
 #include "result.h"
+#include "run_args.h"
 #include "scene.h"
+#include "snapshot.h"
 
 #define RUN_CHUNK_S 0.2         /* wall time aimed at per dust_job_advance call, s */
 #define RUN_PRINT_TTY_S 1.0     /* progress period on a terminal, s */
 #define RUN_PRINT_PIPE_S 2.0    /* progress period otherwise, s */
-#define RUN_MAX_THREADS 1024
 #define RUN_SMALL_SCENE 10000.0 /* particles below which the default is 1 thread */
 #define RUN_RESULT_NAME "result.json"
+#define RUN_PREVIOUS_DIR "previous"
+#define RUN_DEFAULT_EVERY_SECONDS 900.0
+#define RUN_DEFAULT_KEEP 2
 
-typedef struct run_opts {
-    const char *scene_path;
-    const char *out_dir;
-    int threads;
-    bool quiet;
-} run_opts;
+#if defined(__GNUC__)
+#define RUN_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define RUN_PRINTF(a, b)
+#endif
 
-static const char usage_text[] =
-    "usage: dustdemd run SCENE.json --out DIR [--threads N] [--quiet]\n"
-    "\n"
-    "Runs one scene in the foreground and writes DIR/result.json (atomically;\n"
-    "an existing result.json is replaced).  Progress goes to stderr, a summary\n"
-    "to stdout.\n"
-    "\n"
-    "options:\n"
-    "  --out DIR      output directory, created if needed (required)\n"
-    "  --threads N    OpenMP threads, 1..1024; results are bitwise identical for\n"
-    "                 any N (default: 1 below 10,000 particles, else the online\n"
-    "                 CPUs)\n"
-    "  --quiet        no progress lines\n"
-    "  --help         this text and the scene keys\n"
-    "\n"
-    "exit status: 0 done, 1 system error, 2 usage error or scene refused\n"
-    "(nothing written), 3 simulation error (no result.json)\n";
+/* ------------------------------------------------------------ signals */
 
-const char *run_usage(void)
+static volatile sig_atomic_t g_stop_signal; /* the signal that asked to stop, or 0 */
+
+static void on_stop_signal(int sig)
 {
-    return usage_text;
+    g_stop_signal = sig;
 }
 
-static void print_help(void)
+static int install_signals(void)
 {
-    fputs(usage_text, stdout);
-    size_t need = proto_scene_describe(NULL, 0);
-    char *buf = malloc(need + 1);
-    if (buf == NULL)
-        return;
-    proto_scene_describe(buf, need + 1);
-    fputs("\nscene keys (SI units; time_step in units of t_c):\n", stdout);
-    fputs(buf, stdout);
-    free(buf);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    const int sigs[3] = {SIGTERM, SIGINT, SIGUSR1};
+    for (int i = 0; i < 3; i++)
+        if (sigaction(sigs[i], &sa, NULL) != 0)
+            return -1;
+    return 0;
+}
+
+static const char *signal_name(int sig)
+{
+    switch (sig) {
+    case SIGTERM:
+        return "SIGTERM";
+    case SIGINT:
+        return "SIGINT";
+    case SIGUSR1:
+        return "SIGUSR1";
+    default:
+        return "a signal";
+    }
+}
+
+/* -------------------------------------------------------- the runner */
+
+/* Progress output on stderr: in place on a terminal, lines otherwise. */
+typedef struct run_meter {
+    bool enabled, tty, dirty; /* dirty: an in-place line is on screen */
+    double period, last;
+    size_t last_len;
+    progress_rate rate;
+} run_meter;
+
+typedef struct runner {
+    run_args a;
+    const char *dir;            /* the run directory */
+    const char *label;          /* scene file or directory, for messages */
+    proto_run_options opts;     /* run options in force (stored in checkpoints) */
+    int64_t every_steps;        /* 0: off */
+    double every_seconds;       /* 0: off */
+    int64_t keep;
+    int64_t snap_every;         /* 0: off */
+    int threads;
+    dust_job *job;
+    snap_series *snaps;
+    int64_t *good;              /* steps of the checkpoints known good, ascending */
+    size_t n_good, cap_good;
+    int64_t last_ckpt_step;     /* -1: none yet */
+    double t_start;             /* process start, s */
+    double wall_before;         /* wall time of the run before this process, s */
+    double last_ckpt_t;         /* when the last checkpoint was written (or tried), s */
+    double last_write_s;        /* duration of the last checkpoint write, s */
+    int lock_fd;
+    run_meter meter;
+} runner;
+
+/* A line on stderr that does not collide with an in-place progress line. */
+static void say(runner *r, const char *fmt, ...) RUN_PRINTF(2, 3);
+static void say(runner *r, const char *fmt, ...)
+{
+    if (r->meter.dirty) {
+        fputc('\n', stderr);
+        r->meter.dirty = false;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("dustdemd run: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    fflush(stderr);
+}
+
+static int64_t job_step(const runner *r)
+{
+    return dust_sim_steps(dust_job_sim(r->job));
 }
 
 /* Default thread count: one thread for small scenes, where OpenMP gains
@@ -109,79 +193,29 @@ static int default_threads(const dust_scene *sc)
     return cpus > 64 ? 64 : (int)cpus;
 }
 
-/* Returns -1 when --help was printed, else an exit status (0: go on). */
-static int parse_args(int argc, char **argv, run_opts *o)
+/* Command-line run options override those of the scene or checkpoint. */
+static void merge_options(runner *r)
 {
-    memset(o, 0, sizeof *o);
-    o->threads = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *val = NULL;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            print_help();
-            return -1;
-        }
-        if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
-            o->quiet = true;
-            continue;
-        }
-        if (strncmp(a, "--out", 5) == 0 || strncmp(a, "--threads", 9) == 0) {
-            const char *eq = strchr(a, '=');
-            size_t nlen = eq ? (size_t)(eq - a) : strlen(a);
-            bool is_out = nlen == 5 && strncmp(a, "--out", 5) == 0;
-            bool is_thr = nlen == 9 && strncmp(a, "--threads", 9) == 0;
-            if (!is_out && !is_thr) {
-                fprintf(stderr, "dustdemd run: unknown option '%s' (see dustdemd run --help)\n", a);
-                return DUSTDEMD_EXIT_USAGE;
-            }
-            if (eq)
-                val = eq + 1;
-            else if (i + 1 < argc)
-                val = argv[++i];
-            else {
-                fprintf(stderr, "dustdemd run: %s needs a value\n", a);
-                return DUSTDEMD_EXIT_USAGE;
-            }
-            if (is_out) {
-                if (val[0] == '\0') {
-                    fprintf(stderr, "dustdemd run: --out needs a directory\n");
-                    return DUSTDEMD_EXIT_USAGE;
-                }
-                o->out_dir = val;
-            } else {
-                char *end = NULL;
-                errno = 0;
-                long t = strtol(val, &end, 10);
-                if (errno != 0 || end == val || *end != '\0' || t < 1 || t > RUN_MAX_THREADS) {
-                    fprintf(stderr, "dustdemd run: --threads must be an integer in [1, %d], got '%s'\n",
-                            RUN_MAX_THREADS, val);
-                    return DUSTDEMD_EXIT_USAGE;
-                }
-                o->threads = (int)t;
-            }
-            continue;
-        }
-        if (a[0] == '-' && a[1] != '\0') {
-            fprintf(stderr, "dustdemd run: unknown option '%s' (see dustdemd run --help)\n", a);
-            return DUSTDEMD_EXIT_USAGE;
-        }
-        if (o->scene_path != NULL) {
-            fprintf(stderr, "dustdemd run: one scene file only (got '%s' and '%s')\n", o->scene_path, a);
-            return DUSTDEMD_EXIT_USAGE;
-        }
-        o->scene_path = a;
-    }
-    if (o->scene_path == NULL || o->out_dir == NULL) {
-        fprintf(stderr, "dustdemd run: %s\n%s", o->scene_path == NULL ? "a scene file is required"
-                                                                      : "--out DIR is required",
-                usage_text);
-        return DUSTDEMD_EXIT_USAGE;
-    }
-    return DUSTDEMD_EXIT_OK;
+    const run_args *a = &r->a;
+    proto_run_options *o = &r->opts;
+    if (a->every_steps >= 0)
+        o->checkpoint_every_steps = (uint64_t)a->every_steps;
+    if (!isnan(a->every_seconds))
+        o->checkpoint_every_seconds = a->every_seconds;
+    if (a->keep >= 0)
+        o->checkpoint_keep = (uint64_t)a->keep;
+    if (a->stop_on_error)
+        o->checkpoint_stop_on_error = true;
+    if (a->snapshot_every >= 0)
+        o->snapshot_every_steps = (uint64_t)a->snapshot_every;
+    r->every_steps = (int64_t)o->checkpoint_every_steps;
+    r->every_seconds = isnan(o->checkpoint_every_seconds) ? RUN_DEFAULT_EVERY_SECONDS : o->checkpoint_every_seconds;
+    r->keep = o->checkpoint_keep ? (int64_t)o->checkpoint_keep : RUN_DEFAULT_KEEP;
+    r->snap_every = (int64_t)o->snapshot_every_steps;
 }
 
-/* Reads and decodes the scene file; messages name the file and the field. */
-static int load_scene(const char *path, dust_scene *sc)
+/* Reads and decodes the scene file and its run options. */
+static int load_scene(const char *path, dust_scene *sc, proto_run_options *opts)
 {
     char err[1024];
     char *text = NULL;
@@ -190,7 +224,7 @@ static int load_scene(const char *path, dust_scene *sc)
         fprintf(stderr, "dustdemd run: %s\n", err);
         return DUSTDEMD_EXIT_USAGE;
     }
-    dust_status st = proto_scene_parse(text, len, sc, err, sizeof err);
+    dust_status st = proto_scene_parse_run(text, len, sc, opts, err, sizeof err);
     free(text);
     if (st != DUST_OK) {
         fprintf(stderr, "dustdemd run: %s: %s\n", path, err);
@@ -216,30 +250,115 @@ static int job_new_status(dust_status st)
     }
 }
 
-static void announce(const run_opts *o, const dust_job *job)
+/* ------------------------------------------------------- checkpoints */
+
+static int remember_good(runner *r, int64_t step)
 {
-    const dust_scene *sc = dust_job_scene(job);
-    const dust_sim *sim = dust_job_sim(job);
-    dust_progress p;
-    dust_job_progress(job, &p);
-    char steps[32], n[32];
-    progress_thousands(steps, sizeof steps, p.max_steps);
-    progress_thousands(n, sizeof n, (int64_t)dust_sim_n(sim));
-    fprintf(stderr,
-            "dustdemd run: %s: %s, N = %s, dt = %.4g s (h = %g t_c), at most %s steps (t_max %.4g s), "
-            "%d thread%s -> %s/%s\n",
-            o->scene_path, sc->kind == DUST_SETUP_COLLISION ? "collision" : "pair", n, dust_sim_dt(sim),
-            sc->time_step, steps, sc->stop.max_time, o->threads, o->threads == 1 ? "" : "s", o->out_dir,
-            RUN_RESULT_NAME);
+    if (r->n_good == r->cap_good) {
+        size_t nc = r->cap_good ? 2 * r->cap_good : 8;
+        int64_t *ng = realloc(r->good, nc * sizeof *ng);
+        if (ng == NULL)
+            return -1;
+        r->good = ng;
+        r->cap_good = nc;
+    }
+    r->good[r->n_good++] = step;
+    return 0;
 }
 
-/* Progress output on stderr: in place on a terminal, lines otherwise. */
-typedef struct run_meter {
-    bool enabled, tty;
-    double period, last;
-    size_t last_len;
-    progress_rate rate;
-} run_meter;
+/* Keeps the newest `keep` good checkpoints (and anything newer). */
+static void prune(runner *r)
+{
+    if ((int64_t)r->n_good <= r->keep)
+        return;
+    size_t first = r->n_good - (size_t)r->keep;
+    int64_t below = r->good[first];
+    int removed = 0;
+    char err[1024];
+    if (ckpt_prune(r->dir, below, &removed, err, sizeof err) != 0)
+        say(r, "warning: pruning old checkpoints: %s", err);
+    memmove(r->good, r->good + first, (size_t)r->keep * sizeof *r->good);
+    r->n_good = (size_t)r->keep;
+}
+
+/* Writes a checkpoint of the current state unless one of this step exists
+ * already.  Returns 0, or -1 after reporting the failure (the earlier
+ * checkpoints are intact). */
+static int write_checkpoint(runner *r, const char *why)
+{
+    int64_t step = job_step(r);
+    if (step == r->last_ckpt_step)
+        return 0;
+    double t0 = progress_now();
+    r->last_ckpt_t = t0;
+    char name[CKPT_NAME_MAX], path[4096], err[2048], aside[4096];
+    ckpt_file_name(name, sizeof name, step);
+    char *existing = files_join(r->dir, name);
+    struct stat sb;
+    bool taken = existing != NULL && lstat(existing, &sb) == 0;
+    free(existing);
+    if (taken) {
+        /* not one of ours: it failed its checks when this run resumed */
+        if (ckpt_set_aside(r->dir, name, aside, sizeof aside, err, sizeof err) != 0) {
+            say(r, "checkpoint at step %" PRId64 " not written: %s", step, err);
+            return -1;
+        }
+        say(r, "%s/%s had failed its checks; kept as %s", r->dir, name, aside);
+    }
+    dust_job_state js;
+    dust_status st = dust_job_export(r->job, &js);
+    if (st != DUST_OK) {
+        say(r, "checkpoint at step %" PRId64 " not written: cannot export the state (%s)", step, dust_strerror(st));
+        return -1;
+    }
+    ckpt_meta meta;
+    meta.run = r->opts;
+    meta.wall_seconds = r->wall_before + (t0 - r->t_start);
+    meta.threads = r->threads;
+    ckpt_stats stats;
+    memset(&stats, 0, sizeof stats);
+    ckpt_status cs = ckpt_write(r->dir, &js, &meta, path, sizeof path, &stats, err, sizeof err);
+    dust_job_state_free(&js);
+    r->last_write_s = progress_now() - t0;
+    if (cs != CKPT_OK) {
+        const char *prev = r->n_good ? "" : " (there is no earlier checkpoint)";
+        say(r, "%s; the earlier checkpoints are kept%s", err, prev);
+        return -1;
+    }
+    r->last_ckpt_step = step;
+    if (remember_good(r, step) != 0) {
+        say(r, "out of memory");
+        return -1;
+    }
+    if (!r->a.quiet)
+        say(r, "checkpoint step %" PRId64 " (%s) -> %s, %.2f MB in %.3f s", step, why, path,
+            (double)stats.bytes / 1e6, r->last_write_s);
+    prune(r);
+    return 0;
+}
+
+/* A checkpoint that must succeed before the run stops (signal, limits). */
+static int checkpoint_and_stop(runner *r, const char *why)
+{
+    if (write_checkpoint(r, why) != 0) {
+        say(r, "stopping without a checkpoint of step %" PRId64 " (%s)", job_step(r), why);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    say(r, "stopped at step %" PRId64 " (%s); continue with: dustdemd run --resume %s", job_step(r), why, r->dir);
+    return DUSTDEMD_EXIT_STOPPED;
+}
+
+static void write_snapshot(runner *r)
+{
+    if (r->snaps == NULL || snap_last_step(r->snaps) == job_step(r))
+        return;
+    char err[2048];
+    uint64_t bytes = 0;
+    if (snap_write(r->snaps, dust_job_sim(r->job), &bytes, err, sizeof err) != 0)
+        say(r, "%s", err);
+}
+
+/* --------------------------------------------------------- progress */
 
 static void meter_print(run_meter *m, const dust_job *job, bool final)
 {
@@ -252,149 +371,482 @@ static void meter_print(run_meter *m, const dust_job *job, bool final)
         int pad = m->last_len > len ? (int)(m->last_len - len) : 0;
         fprintf(stderr, "\r%s%*s%s", line, pad, "", final ? "\n" : "");
         m->last_len = len;
+        m->dirty = !final;
     } else {
         fprintf(stderr, "%s\n", line);
     }
     fflush(stderr);
 }
 
-/* Advances the job to its end.  Returns DUST_OK or the engine's error. */
-static dust_status advance_all(dust_job *job, run_meter *m, char *err, size_t errlen)
+static void announce(runner *r)
 {
-    int64_t chunk = 16;
-    bool finished = false;
+    const dust_scene *sc = dust_job_scene(r->job);
+    const dust_sim *sim = dust_job_sim(r->job);
     dust_progress p;
-    dust_job_progress(job, &p);
-    progress_rate_init(&m->rate, progress_now(), p.step);
-    m->last = progress_now();
-    bool printed = false;
-    while (!finished) {
-        double t0 = progress_now();
-        dust_status st = dust_job_advance(job, chunk, &finished, err, errlen);
-        double t1 = progress_now();
-        if (st != DUST_OK) {
-            if (m->enabled && m->tty && printed)
-                fputc('\n', stderr);
-            return st;
-        }
-        dust_job_progress(job, &p);
-        progress_rate_sample(&m->rate, t1, p.step);
-
-        /* Aim the next call at RUN_CHUNK_S, changing by at most 4x per call. */
-        double took = t1 - t0;
-        double scale = took > 0 ? RUN_CHUNK_S / took : 4.0;
-        scale = scale > 4.0 ? 4.0 : (scale < 0.25 ? 0.25 : scale);
-        double next = (double)chunk * scale;
-        chunk = next < 1.0 ? 1 : (next > 1e9 ? 1000000000 : (int64_t)next);
-
-        if (m->enabled && t1 - m->last >= m->period && !finished) {
-            meter_print(m, job, false);
-            m->last = t1;
-            printed = true;
-        }
-    }
-    if (m->enabled && printed)
-        meter_print(m, job, true);
-    return DUST_OK;
+    dust_job_progress(r->job, &p);
+    char steps[32], n[32], every[96] = "";
+    progress_thousands(steps, sizeof steps, p.max_steps);
+    progress_thousands(n, sizeof n, (int64_t)dust_sim_n(sim));
+    size_t k = 0;
+    if (r->every_steps > 0)
+        k += (size_t)snprintf(every + k, sizeof every - k, "every %" PRId64 " steps", r->every_steps);
+    if (r->every_seconds > 0)
+        k += (size_t)snprintf(every + k, sizeof every - k, "%severy %g s", k ? ", " : "", r->every_seconds);
+    if (k == 0)
+        snprintf(every, sizeof every, "at start and end only");
+    say(r,
+        "%s: %s, N = %s, dt = %.4g s (h = %g t_c), at most %s steps (t_max %.4g s), %d thread%s -> %s/%s; "
+        "checkpoints %s, keep %" PRId64,
+        r->label, sc->kind == DUST_SETUP_COLLISION ? "collision" : "pair", n, dust_sim_dt(sim), sc->time_step, steps,
+        sc->stop.max_time, r->threads, r->threads == 1 ? "" : "s", r->dir, RUN_RESULT_NAME, every, r->keep);
 }
 
-static void print_summary(const run_opts *o, const dust_result *r, const dust_scene *sc, double wall)
+static void print_summary(const runner *r, const dust_result *res, const dust_scene *sc, double wall)
 {
-    char steps[32], nlar[32], ntot[32], rate[32];
-    progress_thousands(steps, sizeof steps, r->steps);
-    progress_thousands(nlar, sizeof nlar, (int64_t)r->n_largest);
-    progress_thousands(ntot, sizeof ntot, (int64_t)r->n_total);
-    progress_thousands(rate, sizeof rate, wall > 0 ? (int64_t)llround((double)r->steps / wall) : 0);
-    printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", dust_outcome_name(r->outcome), nlar, ntot, r->f_gro);
+    char steps[32], nlar[32], ntot[32];
+    progress_thousands(steps, sizeof steps, res->steps);
+    progress_thousands(nlar, sizeof nlar, (int64_t)res->n_largest);
+    progress_thousands(ntot, sizeof ntot, (int64_t)res->n_total);
+    printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", dust_outcome_name(res->outcome), nlar, ntot,
+           res->f_gro);
     if (sc->kind == DUST_SETUP_PAIR)
         printf("pair          %s (relative velocity after %.6g m/s, restitution %.6g)\n",
-               r->stuck ? "stuck" : "separated", r->relative_velocity_after, r->restitution);
-    printf("stopped       %s at t = %.6g s after %s steps\n", dust_stop_reason_name(r->stopped_because), r->time,
+               res->stuck ? "stuck" : "separated", res->relative_velocity_after, res->restitution);
+    printf("stopped       %s at t = %.6g s after %s steps\n", dust_stop_reason_name(res->stopped_because), res->time,
            steps);
-    printf("wall time     %.3f s (%s steps/s, %d thread%s)\n", wall, rate, o->threads, o->threads == 1 ? "" : "s");
-    double drift = r->energy_final.total - r->energy_initial.total;
-    double ekin = r->energy_initial.kin_trans + r->energy_initial.kin_rot;
+    printf("wall time     %.3f s (%d thread%s%s)\n", wall, r->threads, r->threads == 1 ? "" : "s",
+           r->wall_before > 0 ? ", all processes of the run" : "");
+    double drift = res->energy_final.total - res->energy_initial.total;
+    double ekin = res->energy_initial.kin_trans + res->energy_initial.kin_rot;
     if (ekin > 0)
         printf("energy drift  %.4g J (%.3g of the initial kinetic energy)\n", drift, drift / ekin);
     else
         printf("energy drift  %.4g J\n", drift);
-    printf("result        %s/%s\n", o->out_dir, RUN_RESULT_NAME);
+    printf("result        %s/%s\n", r->dir, RUN_RESULT_NAME);
     fflush(stdout);
+}
+
+/* ----------------------------------------------------------- starting */
+
+/* The resolved scene as compact JSON (for comparing scenes); malloc'd. */
+static char *scene_json(const dust_scene *sc)
+{
+    cJSON *j = proto_scene_to_json(sc);
+    char *t = j ? cJSON_PrintUnformatted(j) : NULL;
+    cJSON_Delete(j);
+    return t;
+}
+
+/* Reads the checkpoints of dir, newest first, until one passes every check
+ * and imports.  *found tells whether dir holds checkpoint files at all.
+ * Returns an exit status; on success *job, *meta and *name are set. */
+static int pick_checkpoint(runner *r, const char *dir, int threads, bool report, dust_job **job, ckpt_meta *meta,
+                           dust_job_state *keep_js, char *name, size_t namecap, bool *found)
+{
+    char err[2048], why[1024];
+    ckpt_entry *list = NULL;
+    size_t n = 0;
+    *job = NULL;
+    *found = false;
+    if (ckpt_list(dir, &list, &n, err, sizeof err) != 0) {
+        say(r, "%s", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    *found = n > 0;
+    int rc = DUSTDEMD_EXIT_USAGE;
+    size_t refused = 0;
+    for (size_t i = 0; i < n; i++) {
+        char *path = files_join(dir, list[i].name);
+        if (path == NULL) {
+            rc = DUSTDEMD_EXIT_SYSTEM;
+            break;
+        }
+        dust_job_state js;
+        ckpt_status cs = ckpt_read(path, &js, meta, NULL, err, sizeof err);
+        if (cs != CKPT_OK) {
+            refused++;
+            if (report)
+                say(r, "skipping %s", err);
+            free(path);
+            continue;
+        }
+        int t = threads > 0 ? threads : default_threads(&js.scene);
+        dust_status st = dust_job_import(job, &js, t, why, sizeof why);
+        if (st != DUST_OK) {
+            refused++;
+            if (report)
+                say(r, "skipping %s: the engine refuses its state (%s): %s", path, dust_strerror(st), why);
+            dust_job_state_free(&js);
+            free(path);
+            continue;
+        }
+        free(path);
+        snprintf(name, namecap, "%s", list[i].name);
+        if (keep_js != NULL)
+            *keep_js = js;
+        else
+            dust_job_state_free(&js);
+        rc = DUSTDEMD_EXIT_OK;
+        break;
+    }
+    if (rc != DUSTDEMD_EXIT_OK && report) {
+        if (n == 0)
+            say(r, "%s holds no checkpoint (checkpoint-<step>.h5) to resume", dir);
+        else
+            say(r, "%s holds no valid checkpoint: all %zu refused (see above); nothing was changed", dir, refused);
+    }
+    free(list);
+    return rc;
+}
+
+/* Moves the checkpoint files of dir into dir/previous (a finished earlier
+ * run being replaced by a new one; nothing is deleted). */
+static int move_previous(runner *r)
+{
+    char err[2048];
+    char *sub = files_join(r->dir, RUN_PREVIOUS_DIR);
+    if (sub == NULL || files_mkdir_p(sub, err, sizeof err) != 0) {
+        say(r, "%s", sub ? err : "out of memory");
+        free(sub);
+        return -1;
+    }
+    ckpt_entry *list = NULL;
+    size_t n = 0;
+    if (ckpt_list(r->dir, &list, &n, err, sizeof err) != 0) {
+        say(r, "%s", err);
+        free(sub);
+        return -1;
+    }
+    int rc = 0;
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        char *from = files_join(r->dir, list[i].name), *to = files_join(sub, list[i].name);
+        if (from == NULL || to == NULL || rename(from, to) != 0) {
+            say(r, "cannot move %s/%s to %s: %s", r->dir, list[i].name, sub, from && to ? strerror(errno) : "no memory");
+            rc = -1;
+        }
+        free(from);
+        free(to);
+    }
+    free(list);
+    if (rc == 0 && (files_fsync_dir(sub, err, sizeof err) != 0 || files_fsync_dir(r->dir, err, sizeof err) != 0)) {
+        say(r, "%s", err);
+        rc = -1;
+    }
+    if (rc == 0 && n > 0)
+        say(r, "%s held the checkpoints of a finished earlier run: moved to %s", r->dir, sub);
+    free(sub);
+    return rc;
+}
+
+/* A new run in a directory that already holds checkpoints: replaces a
+ * finished run (its checkpoints moved aside), refuses otherwise. */
+static int check_existing(runner *r)
+{
+    dust_job *old = NULL;
+    ckpt_meta meta;
+    char name[CKPT_NAME_MAX];
+    bool found = false;
+    int rc = pick_checkpoint(r, r->dir, 1, false, &old, &meta, NULL, name, sizeof name, &found);
+    if (!found)
+        return DUSTDEMD_EXIT_OK;
+    if (rc != DUSTDEMD_EXIT_OK) {
+        say(r, "%s holds checkpoint files that fail their checks (dustdemd inspect tells why); remove them or "
+               "choose another --out",
+            r->dir);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    dust_progress p;
+    dust_job_progress(old, &p);
+    dust_job_destroy(&old);
+    if (!p.finished) {
+        say(r, "%s holds the checkpoints of an unfinished run (newest: %s, step %" PRId64
+               "); continue it with: dustdemd run --resume %s (or remove them, or choose another --out)",
+            r->dir, name, p.step, r->dir);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    return move_previous(r) == 0 ? DUSTDEMD_EXIT_OK : DUSTDEMD_EXIT_SYSTEM;
+}
+
+static int lock_dir(runner *r)
+{
+    char err[2048];
+    if (files_lock_dir(r->dir, &r->lock_fd, err, sizeof err) != 0) {
+        say(r, "%s", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    return DUSTDEMD_EXIT_OK;
+}
+
+static int open_snapshots(runner *r, int64_t up_to_step)
+{
+    if (r->snap_every <= 0)
+        return DUSTDEMD_EXIT_OK;
+    char err[2048], note[1024];
+    int skipped = 0;
+    if (snap_series_open(&r->snaps, r->dir, up_to_step, &skipped, note, sizeof note, err, sizeof err) != 0) {
+        say(r, "%s", err);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if (skipped > 0)
+        say(r, "%d earlier snapshot file%s left out of the series (%s)", skipped, skipped == 1 ? "" : "s", note);
+    return DUSTDEMD_EXIT_OK;
+}
+
+static int start_fresh(runner *r)
+{
+    dust_scene scene;
+    r->opts = proto_run_options_default();
+    int rc = load_scene(r->a.scene_path, &scene, &r->opts);
+    if (rc != DUSTDEMD_EXIT_OK)
+        return rc;
+    merge_options(r);
+    r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&scene);
+    char err[1024] = "";
+    dust_status st = dust_job_new(&r->job, &scene, r->threads, err, sizeof err);
+    if (st != DUST_OK) {
+        say(r, "%s: scene refused (%s): %s", r->a.scene_path, dust_strerror(st), err);
+        return job_new_status(st);
+    }
+    if (files_mkdir_p(r->dir, err, sizeof err) != 0) {
+        say(r, "%s", err);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if ((rc = lock_dir(r)) != DUSTDEMD_EXIT_OK || (rc = check_existing(r)) != DUSTDEMD_EXIT_OK ||
+        (rc = open_snapshots(r, -1)) != DUSTDEMD_EXIT_OK)
+        return rc;
+    if (!r->a.quiet)
+        announce(r);
+    write_snapshot(r);
+    if (write_checkpoint(r, "start") != 0 && r->opts.checkpoint_stop_on_error)
+        return DUSTDEMD_EXIT_SYSTEM;
+    return DUSTDEMD_EXIT_OK;
+}
+
+static int start_resumed(runner *r, const char *dir)
+{
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+        say(r, "%s is not a directory", dir);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    int rc = lock_dir(r);
+    if (rc != DUSTDEMD_EXIT_OK)
+        return rc;
+    dust_scene file_scene;
+    proto_run_options file_opts = proto_run_options_default();
+    if (r->a.scene_path != NULL && (rc = load_scene(r->a.scene_path, &file_scene, &file_opts)) != DUSTDEMD_EXIT_OK)
+        return rc;
+    ckpt_meta meta;
+    dust_job_state js;
+    char name[CKPT_NAME_MAX];
+    bool found;
+    rc = pick_checkpoint(r, dir, r->a.threads, true, &r->job, &meta, &js, name, sizeof name, &found);
+    if (rc != DUSTDEMD_EXIT_OK)
+        return rc;
+    if (r->a.scene_path != NULL) {
+        /* --resume-or-start: the checkpoint must be of this scene */
+        char err[1024];
+        dust_status st = dust_scene_resolve(&file_scene, err, sizeof err);
+        char *a = st == DUST_OK ? scene_json(&file_scene) : NULL;
+        char *b = scene_json(&js.scene);
+        bool same = a != NULL && b != NULL && strcmp(a, b) == 0;
+        free(a);
+        free(b);
+        if (!same) {
+            dust_job_state_free(&js);
+            say(r, "%s holds checkpoints of another scene than %s%s%s; refusing to mix them", dir, r->a.scene_path,
+                st != DUST_OK ? ": " : "", st != DUST_OK ? err : "");
+            return DUSTDEMD_EXIT_USAGE;
+        }
+        r->opts = file_opts; /* a scene file given now says how to run */
+    } else {
+        r->opts = meta.run;
+    }
+    merge_options(r);
+    r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&js.scene);
+    r->wall_before = meta.wall_seconds;
+    int64_t step = js.sim.step;
+    double t = js.sim.time;
+    dust_job_state_free(&js);
+    r->last_ckpt_step = step;
+    r->last_ckpt_t = progress_now();
+    if (remember_good(r, step) != 0)
+        return DUSTDEMD_EXIT_SYSTEM;
+    if ((rc = open_snapshots(r, step)) != DUSTDEMD_EXIT_OK)
+        return rc;
+    say(r, "resuming %s from %s (step %" PRId64 ", t = %.6g s)", dir, name, step, t);
+    if (!r->a.quiet)
+        announce(r);
+    return DUSTDEMD_EXIT_OK;
+}
+
+/* -------------------------------------------------------------- loop */
+
+#define LOOP_FINISHED (-1)
+
+/* Steps until the next multiple of every (every > 0), at least 1. */
+static int64_t steps_to_multiple(int64_t step, int64_t every)
+{
+    return every - step % every;
+}
+
+static int run_loop(runner *r)
+{
+    int64_t chunk = 16;
+    bool finished = false;
+    dust_progress p;
+    dust_job_progress(r->job, &p);
+    finished = p.finished;
+    progress_rate_init(&r->meter.rate, progress_now(), p.step);
+    r->meter.last = progress_now();
+    bool printed = false;
+    double last_chunk_s = 0.0;
+    char err[1024];
+    while (!finished) {
+        int64_t step = job_step(r);
+        if (g_stop_signal != 0)
+            return checkpoint_and_stop(r, signal_name(g_stop_signal));
+        if (r->a.stop_at >= 0 && step >= r->a.stop_at)
+            return checkpoint_and_stop(r, "--stop-at-step");
+        if (!isnan(r->a.max_wall)) {
+            double used = progress_now() - r->t_start;
+            if (used + last_chunk_s + 2.0 * r->last_write_s >= r->a.max_wall)
+                return checkpoint_and_stop(r, "--max-wall-seconds");
+        }
+
+        /* the chunk: about RUN_CHUNK_S, ending on the steps due */
+        int64_t n = chunk;
+        if (r->every_steps > 0 && steps_to_multiple(step, r->every_steps) < n)
+            n = steps_to_multiple(step, r->every_steps);
+        if (r->snap_every > 0 && steps_to_multiple(step, r->snap_every) < n)
+            n = steps_to_multiple(step, r->snap_every);
+        if (r->a.stop_at >= 0 && r->a.stop_at - step < n)
+            n = r->a.stop_at - step;
+        double t0 = progress_now();
+        dust_status st = dust_job_advance(r->job, n, &finished, err, sizeof err);
+        double t1 = progress_now();
+        if (st != DUST_OK) {
+            dust_job_progress(r->job, &p);
+            say(r, "simulation failed at step %" PRId64 " (%s): %s", p.step, dust_strerror(st), err);
+            return st == DUST_ENOMEM ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_SIMULATION;
+        }
+        step = job_step(r);
+        progress_rate_sample(&r->meter.rate, t1, step);
+        last_chunk_s = t1 - t0;
+        /* aim the next call at RUN_CHUNK_S, changing by at most 4x per call */
+        if (n == chunk) {
+            double scale = last_chunk_s > 0 ? RUN_CHUNK_S / last_chunk_s : 4.0;
+            scale = scale > 4.0 ? 4.0 : (scale < 0.25 ? 0.25 : scale);
+            double next = (double)chunk * scale;
+            chunk = next < 1.0 ? 1 : (next > 1e9 ? 1000000000 : (int64_t)next);
+        }
+        if (finished)
+            break;
+
+        if (r->snap_every > 0 && step % r->snap_every == 0)
+            write_snapshot(r);
+        bool due = (r->every_steps > 0 && step % r->every_steps == 0) ||
+                   (r->every_seconds > 0 && t1 - r->last_ckpt_t >= r->every_seconds);
+        if (due && write_checkpoint(r, r->every_steps > 0 && step % r->every_steps == 0 ? "every_steps"
+                                                                                        : "every_seconds") != 0 &&
+            r->opts.checkpoint_stop_on_error) {
+            say(r, "stopping (--stop-on-checkpoint-error); continue with: dustdemd run --resume %s", r->dir);
+            return DUSTDEMD_EXIT_SYSTEM;
+        }
+
+        if (r->meter.enabled && t1 - r->meter.last >= r->meter.period) {
+            meter_print(&r->meter, r->job, false);
+            r->meter.last = t1;
+            printed = true;
+        }
+    }
+    if (r->meter.enabled && printed)
+        meter_print(&r->meter, r->job, true);
+    return LOOP_FINISHED;
+}
+
+/* ------------------------------------------------------------ epilog */
+
+static int finish(runner *r)
+{
+    char err[1024] = "";
+    write_snapshot(r);
+    int ck = write_checkpoint(r, "end");
+    dust_result res;
+    memset(&res, 0, sizeof res);
+    dust_status st = dust_job_result(r->job, &res, err, sizeof err);
+    if (st != DUST_OK) {
+        say(r, "cannot compute the result (%s): %s", dust_strerror(st), err);
+        return st == DUST_ENOMEM ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_SIMULATION;
+    }
+    double wall = r->wall_before + (progress_now() - r->t_start);
+    char *text = proto_result_to_json(&res, dust_job_scene(r->job), wall);
+    int rc;
+    if (text == NULL) {
+        say(r, "out of memory encoding the result");
+        rc = DUSTDEMD_EXIT_SYSTEM;
+    } else if (files_write_atomic(r->dir, RUN_RESULT_NAME, text, strlen(text), err, sizeof err) != 0) {
+        say(r, "%s", err);
+        rc = DUSTDEMD_EXIT_SYSTEM;
+    } else {
+        print_summary(r, &res, dust_job_scene(r->job), wall);
+        rc = ck != 0 && r->opts.checkpoint_stop_on_error ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_OK;
+    }
+    free(text);
+    dust_result_free(&res);
+    return rc;
 }
 
 int run_main(int argc, char **argv)
 {
-    /* ---- prolog: arguments, scene, job */
-    run_opts o;
-    int rc = parse_args(argc, argv, &o);
+    /* ---- prolog */
+    runner r;
+    memset(&r, 0, sizeof r);
+    r.lock_fd = -1;
+    r.last_ckpt_step = -1;
+    r.t_start = progress_now();
+    int rc = run_args_parse(argc, argv, &r.a);
     if (rc < 0)
         return DUSTDEMD_EXIT_OK;
     if (rc != DUSTDEMD_EXIT_OK)
         return rc;
-
-    double t_start = progress_now();
-    dust_scene scene;
-    rc = load_scene(o.scene_path, &scene);
-    if (rc != DUSTDEMD_EXIT_OK)
-        return rc;
-
-    if (o.threads == 0)
-        o.threads = default_threads(&scene);
-
-    char err[1024] = "";
-    dust_job *job = NULL;
-    dust_status st = dust_job_new(&job, &scene, o.threads, err, sizeof err);
-    if (st != DUST_OK) {
-        fprintf(stderr, "dustdemd run: %s: scene refused (%s): %s\n", o.scene_path, dust_strerror(st), err);
-        return job_new_status(st);
-    }
-    if (files_mkdir_p(o.out_dir, err, sizeof err) != 0) {
+    char err[512];
+    if (fault_check(err, sizeof err) != 0) {
         fprintf(stderr, "dustdemd run: %s\n", err);
-        dust_job_destroy(&job);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    if (install_signals() != 0) {
+        fprintf(stderr, "dustdemd run: cannot install signal handlers: %s\n", strerror(errno));
         return DUSTDEMD_EXIT_SYSTEM;
     }
+    r.meter.enabled = !r.a.quiet;
+    r.meter.tty = isatty(STDERR_FILENO) != 0;
+    r.meter.period = r.meter.tty ? RUN_PRINT_TTY_S : RUN_PRINT_PIPE_S;
+    r.last_ckpt_t = r.t_start;
 
-    /* ---- loop */
-    run_meter meter;
-    memset(&meter, 0, sizeof meter);
-    meter.enabled = !o.quiet;
-    meter.tty = isatty(STDERR_FILENO) != 0;
-    meter.period = meter.tty ? RUN_PRINT_TTY_S : RUN_PRINT_PIPE_S;
-    if (meter.enabled)
-        announce(&o, job);
-    st = advance_all(job, &meter, err, sizeof err);
-    if (st != DUST_OK) {
-        dust_progress p;
-        dust_job_progress(job, &p);
-        fprintf(stderr, "dustdemd run: simulation failed at step %" PRId64 " (%s): %s\n", p.step,
-                dust_strerror(st), err);
-        dust_job_destroy(&job);
-        return st == DUST_ENOMEM ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_SIMULATION;
+    bool resume = r.a.resume_dir != NULL;
+    r.dir = resume ? r.a.resume_dir : r.a.out_dir;
+    r.label = resume ? r.a.resume_dir : r.a.scene_path;
+    if (!resume && r.a.resume_or_start) {
+        ckpt_entry *list = NULL;
+        size_t n = 0;
+        struct stat sb;
+        if (stat(r.dir, &sb) == 0 && ckpt_list(r.dir, &list, &n, err, sizeof err) == 0 && n > 0)
+            resume = true;
+        free(list);
     }
+    rc = resume ? start_resumed(&r, r.dir) : start_fresh(&r);
 
-    /* ---- epilog: result */
-    dust_result res;
-    memset(&res, 0, sizeof res);
-    st = dust_job_result(job, &res, err, sizeof err);
-    if (st != DUST_OK) {
-        fprintf(stderr, "dustdemd run: cannot compute the result (%s): %s\n", dust_strerror(st), err);
-        dust_job_destroy(&job);
-        return st == DUST_ENOMEM ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_SIMULATION;
+    /* ---- loop and epilog */
+    if (rc == DUSTDEMD_EXIT_OK) {
+        rc = run_loop(&r);
+        if (rc == LOOP_FINISHED)
+            rc = finish(&r);
     }
-    double wall = progress_now() - t_start;
-    char *text = proto_result_to_json(&res, dust_job_scene(job), wall);
-    if (text == NULL) {
-        fprintf(stderr, "dustdemd run: out of memory encoding the result\n");
-        rc = DUSTDEMD_EXIT_SYSTEM;
-    } else if (files_write_atomic(o.out_dir, RUN_RESULT_NAME, text, strlen(text), err, sizeof err) != 0) {
-        fprintf(stderr, "dustdemd run: %s\n", err);
-        rc = DUSTDEMD_EXIT_SYSTEM;
-    } else {
-        print_summary(&o, &res, dust_job_scene(job), wall);
-        rc = DUSTDEMD_EXIT_OK;
-    }
-    free(text);
-    dust_result_free(&res);
-    dust_job_destroy(&job);
+    snap_series_destroy(&r.snaps);
+    dust_job_destroy(&r.job);
+    free(r.good);
+    if (r.lock_fd >= 0)
+        close(r.lock_fd);
     return rc;
 }

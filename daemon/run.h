@@ -1,13 +1,20 @@
 /*
- * run.h -- `dustdemd run`: one scene in the foreground.
+ * run.h -- `dustdemd run`: one scene in the foreground, with checkpoints
+ * (command line: run_args.h; checkpoints: checkpoint.h, docs/checkpoint.md).
  *
- *   dustdemd run SCENE.json --out DIR [--threads N] [--quiet]
+ *   dustdemd run SCENE.json --out DIR [options]
+ *   dustdemd run --resume DIR [options]
  *
  * Exit status (shared by every verb of dustdemd, see main.c):
  *   0  finished; DIR/result.json written
- *   1  system error (out of memory, cannot create DIR or write the result)
- *   2  usage error, or the scene was refused (nothing written)
+ *   1  system error (out of memory, cannot create DIR or write the result;
+ *      a checkpoint that could not be written with --stop-on-checkpoint-error
+ *      or when stopping): the checkpoints already in DIR are intact
+ *   2  usage error, the scene was refused, or DIR holds no valid checkpoint
+ *      to resume (nothing written)
  *   3  the simulation failed (e.g. a non-finite value); no result.json
+ *   4  checkpointed and stopped (SIGTERM, SIGINT, SIGUSR1, --max-wall-seconds,
+ *      --stop-at-step): continue with `dustdemd run --resume DIR`
  */
 #ifndef DAEMON_RUN_H
 #define DAEMON_RUN_H
@@ -16,13 +23,11 @@ enum {
     DUSTDEMD_EXIT_OK = 0,
     DUSTDEMD_EXIT_SYSTEM = 1,
     DUSTDEMD_EXIT_USAGE = 2,
-    DUSTDEMD_EXIT_SIMULATION = 3
+    DUSTDEMD_EXIT_SIMULATION = 3,
+    DUSTDEMD_EXIT_STOPPED = 4
 };
 
 /* argv[0] is "run".  Returns the exit status above. */
 int run_main(int argc, char **argv);
-
-/* The usage text of `run` (for dustdemd --help). */
-const char *run_usage(void);
 
 #endif /* DAEMON_RUN_H */

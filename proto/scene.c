@@ -25,6 +25,10 @@
  * out).  Doubles are written with 17 significant digits (json.h), so a
  * decode of the encoding is bitwise the same scene.
  *
+ * Run options ("checkpoint", "snapshots"; rows flagged F_RUN) are decoded
+ * the same way but stored in a proto_run_options working copy; the encoder
+ * skips them, since they are not part of the scene.
+ *
  * Polymorphic keys: "material" is the string "ice" or an object of the
  * material.* rows; "effects.damping" is a string naming a model that takes
  * no coefficient, or an object with "model" and the coefficient rows of that
@@ -71,7 +75,8 @@ enum {
     F_SELECTOR = 1 << 1,   /* decoded before its siblings (they depend on it) */
     F_LO_OPEN = 1 << 2,    /* range excludes min */
     F_HI_OPEN = 1 << 3,    /* range excludes max */
-    F_PROJECTILE = 1 << 4  /* presence sets collision.projectile_differs */
+    F_PROJECTILE = 1 << 4, /* presence sets collision.projectile_differs */
+    F_RUN = 1 << 5         /* a run option: stored in proto_run_options, never encoded */
 };
 
 /* Choice lists (FT_CHOICE).  `store` says which typed member receives the
@@ -107,6 +112,7 @@ typedef struct field {
 } field;
 
 #define OFF(member) offsetof(dust_scene, member)
+#define ROFF(member) offsetof(proto_run_options, member)
 #define MAX_SAFE_INTEGER 9007199254740991.0 /* 2^53 - 1 */
 
 /* The two CPE aggregates share their rows. */
@@ -185,6 +191,19 @@ static const field fields[] = {
     {"stop.quiet_window", FT_NUMBER, W_ALWAYS, 0, "s", 0, 1, OFF(stop.quiet_window), NULL, 0, "0.5 T_R"},
     {"stop.separation_gap", FT_NUMBER, W_ALWAYS, 0, "m", 0, 1e-3, OFF(stop.separation_gap), NULL, 0,
      "0.5 r1"},
+
+    /* Run options (scene.h: proto_run_options): how the run is driven, not what it simulates. */
+    {"checkpoint", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0, "every 900 s of wall time, keep 2"},
+    {"checkpoint.every_steps", FT_INTEGER, W_ALWAYS, F_RUN, "", 0, MAX_SAFE_INTEGER, ROFF(checkpoint_every_steps),
+     NULL, 0, "0 (off)"},
+    {"checkpoint.every_seconds", FT_NUMBER, W_ALWAYS, F_RUN, "s", 0, 1e9, ROFF(checkpoint_every_seconds), NULL, 0,
+     "900 (wall time; 0: off)"},
+    {"checkpoint.keep", FT_INTEGER, W_ALWAYS, F_RUN, "", 1, 1000, ROFF(checkpoint_keep), NULL, 0, "2"},
+    {"checkpoint.stop_on_error", FT_BOOL, W_ALWAYS, F_RUN, "", 0, 0, ROFF(checkpoint_stop_on_error), NULL, 0,
+     "false (report a failed checkpoint and keep running)"},
+    {"snapshots", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0, "none"},
+    {"snapshots.every_steps", FT_INTEGER, W_ALWAYS, F_RUN, "", 0, MAX_SAFE_INTEGER, ROFF(snapshot_every_steps), NULL,
+     0, "0 (off)"},
 };
 
 #define N_FIELDS (sizeof fields / sizeof fields[0])
@@ -204,6 +223,7 @@ static field_when damping_when(const char *model)
 
 typedef struct ctx {
     dust_scene w;  /* working copy; given to the caller only on success */
+    proto_run_options r; /* run options (rows flagged F_RUN), likewise */
     bool kind_set; /* setup.kind decoded (or, when encoding, always) */
     char *err;
     size_t errlen;
@@ -347,9 +367,15 @@ static bool effect_known(dust_effect_kind k, const char *name)
 
 static dust_status walk_object(ctx *c, const cJSON *obj, const char *path);
 
-static double *num_at(dust_scene *s, const field *f)
+/* Where a row's value is stored: the scene, or the run options (F_RUN). */
+static char *field_at(ctx *c, const field *f)
 {
-    return (double *)(void *)((char *)s + f->offset);
+    return ((f->flags & F_RUN) ? (char *)&c->r : (char *)&c->w) + f->offset;
+}
+
+static double *num_at(ctx *c, const field *f)
+{
+    return (double *)(void *)field_at(c, f);
 }
 
 static dust_status check_number(ctx *c, const field *f, const char *where, const cJSON *v, double *out)
@@ -444,7 +470,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
         return walk_object(c, v, f->path);
 
     case FT_NUMBER:
-        return check_number(c, f, where, v, num_at(&c->w, f));
+        return check_number(c, f, where, v, num_at(c, f));
 
     case FT_INTEGER: {
         char val[40], rng[100];
@@ -454,14 +480,14 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
         if (!isfinite(d) || d != floor(d) || !in_range(f, d))
             return fail(c, "%s must be an integer in %s, got %s", where, range_text(rng, sizeof rng, f),
                         proto_json_format_double(val, sizeof val, d));
-        *(uint64_t *)(void *)((char *)&c->w + f->offset) = (uint64_t)d;
+        *(uint64_t *)(void *)field_at(c, f) = (uint64_t)d;
         return DUST_OK;
     }
 
     case FT_BOOL:
         if (!cJSON_IsBool(v))
             return fail(c, "%s must be true or false, got %s", where, json_type_name(v));
-        *(bool *)(void *)((char *)&c->w + f->offset) = cJSON_IsTrue(v) != 0;
+        *(bool *)(void *)field_at(c, f) = cJSON_IsTrue(v) != 0;
         return DUST_OK;
 
     case FT_VEC3: {
@@ -478,7 +504,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
             if (st != DUST_OK)
                 return st;
         }
-        memcpy(num_at(&c->w, f), tmp, sizeof tmp);
+        memcpy(num_at(c, f), tmp, sizeof tmp);
         return DUST_OK;
     }
 
@@ -615,11 +641,26 @@ static dust_status walk_object(ctx *c, const cJSON *obj, const char *path)
     return DUST_OK;
 }
 
+proto_run_options proto_run_options_default(void)
+{
+    proto_run_options r;
+    memset(&r, 0, sizeof r);
+    r.checkpoint_every_seconds = NAN;
+    return r;
+}
+
 dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, char *err, size_t errlen)
+{
+    return proto_scene_parse_run(json, len, out, NULL, err, errlen);
+}
+
+dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out, proto_run_options *run, char *err,
+                                  size_t errlen)
 {
     ctx c;
     memset(&c, 0, sizeof c);
     c.w = dust_scene_default();
+    c.r = proto_run_options_default();
     c.err = err;
     c.errlen = errlen;
     if (err != NULL && errlen > 0)
@@ -664,6 +705,8 @@ dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, cha
         return fail(&c, "scene%s%s", strncmp(msg, "effects", 7) == 0 ? "." : ".effects: ", msg);
 
     *out = c.w;
+    if (run != NULL)
+        *run = c.r;
     return DUST_OK;
 }
 
@@ -777,7 +820,7 @@ static bool emit_object(const ctx *c, cJSON *obj, const char *path)
 {
     for (size_t i = 0; i < N_FIELDS; i++) {
         const field *f = &fields[i];
-        if (!row_under(f, path) || !when_holds(c, f->when))
+        if (!row_under(f, path) || !when_holds(c, f->when) || (f->flags & F_RUN))
             continue;
         if (!emit_field(c, obj, f))
             return false;
@@ -868,8 +911,8 @@ size_t proto_scene_describe(char *buf, size_t cap)
             w = snprintf(tmp, sizeof tmp, "  %-40s %s%s, required%s\n", f->path, type_text(f), extra,
                          when_text(f->when));
         else
-            w = snprintf(tmp, sizeof tmp, "  %-40s %s%s%s%s%s\n", f->path, type_text(f), extra, when_text(f->when),
-                         f->dflt[0] ? "; default " : "", f->dflt);
+            w = snprintf(tmp, sizeof tmp, "  %-40s %s%s%s%s%s%s\n", f->path, type_text(f), extra, when_text(f->when),
+                         (f->flags & F_RUN) ? " (run option)" : "", f->dflt[0] ? "; default " : "", f->dflt);
         if (w < 0)
             continue;
         if (n < cap)

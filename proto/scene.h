@@ -23,6 +23,13 @@
  *   contact_creation  "boundary" | "substep" (optional; dust.h dust_creation)
  *   stop       { max_time?, when_decided?, check_interval?, min_time?,
  *                quiet_window?, separation_gap? }
+ *   checkpoint { every_steps?, every_seconds?, keep?, stop_on_error? }  (run option)
+ *   snapshots  { every_steps? }                                         (run option)
+ *
+ * Run options say how a run is driven (checkpoints, snapshots), not what it
+ * simulates: they are decoded into proto_run_options, never into dust_scene,
+ * are not part of the resolved scene (proto_scene_to_json leaves them out)
+ * and change no result.
  *
  * Optional numbers that are absent stay NaN ("use the default"), and
  * dust_scene_resolve fills them; see dust.h.
@@ -34,7 +41,9 @@
 #ifndef PROTO_SCENE_H
 #define PROTO_SCENE_H
 
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include <cjson/cJSON.h>
 
@@ -60,6 +69,25 @@ extern "C" {
  * (DUST_ENOMEM if cJSON ran out of memory), writes a message into err and
  * leaves *out unchanged. */
 dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, char *err, size_t errlen);
+
+/* The run options of a scene file (keys "checkpoint" and "snapshots"; ranges
+ * in the field table of scene.c).  Unset values keep the defaults of
+ * proto_run_options_default, which the runner (daemon/run.c) interprets. */
+typedef struct proto_run_options {
+    uint64_t checkpoint_every_steps;  /* checkpoint.every_steps; 0: off (default) */
+    double checkpoint_every_seconds;  /* checkpoint.every_seconds, wall s; 0: off; NaN: unset */
+    uint64_t checkpoint_keep;         /* checkpoint.keep, >= 1; 0: unset */
+    bool checkpoint_stop_on_error;    /* checkpoint.stop_on_error (default false) */
+    uint64_t snapshot_every_steps;    /* snapshots.every_steps; 0: off (default) */
+} proto_run_options;
+
+/* Every run option unset. */
+proto_run_options proto_run_options_default(void);
+
+/* proto_scene_parse that also returns the run options (run may be NULL: they
+ * are then validated and dropped).  On failure *run is unchanged too. */
+dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out, proto_run_options *run, char *err,
+                                  size_t errlen);
 
 /* The scene as a JSON object with the same keys: every field that is set is
  * written (a resolved scene has them all), fields still NaN are left out, so
