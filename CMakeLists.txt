@@ -33,10 +33,16 @@ find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(cJSON REQUIRED)
 # HDF5 (Debian libhdf5-dev 1.10.8, serial) for checkpoints: linked by daemon/ only.
 find_package(HDF5 REQUIRED COMPONENTS C)
+# ZeroMQ (Debian libzmq3-dev 4.3.4; pkg-config only, no CMake config) for the
+# job server and the client; threads for the server's workers.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(proto)
 add_subdirectory(daemon)
+add_subdirectory(client)
 add_subdirectory(bench)
 
 include(CTest)

@@ -26,3 +26,9 @@ add_executable(dustdemd
   inspect.c
 )
 target_link_libraries(dustdemd PRIVATE dustdaemon)
+
+# `serve` (serve.c): the job server -- event loop, job table (jobs.c),
+# workers (workers.c), disk writer (store.c), mailbox (events.c), log
+# (log.c), CURVE keys and ZAP handler (curve.c).  Adds ZeroMQ and threads.
+target_sources(dustdemd PRIVATE serve.c jobs.c workers.c store.c events.c log.c curve.c)
+target_link_libraries(dustdemd PRIVATE PkgConfig::ZMQ Threads::Threads)

@@ -4,6 +4,7 @@
  *   dustdemd run SCENE.json --out DIR [options]   (run_args.h)
  *   dustdemd run --resume DIR [options]
  *   dustdemd inspect FILE [--dump]                 (inspect.h)
+ *   dustdemd serve [--state DIR] [--bind ENDPOINT]  (serve.h)
  *   dustdemd --version | --help
  *   dustdemd VERB --help
  *
@@ -20,6 +21,7 @@
 #include "dust.h"
 #include "inspect.h"
 #include "run.h"
+#include "serve.h"
 
 typedef struct verb {
     const char *name;
@@ -30,6 +32,7 @@ typedef struct verb {
 static const verb verbs[] = {
     {"run", run_main, "run one scene in the foreground (checkpoints, resume), write DIR/result.json"},
     {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
+    {"serve", serve_main, "the job server: clients submit, watch and fetch jobs over ZeroMQ (serve.h)"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])

@@ -1,0 +1,265 @@
+/*
+ * jobs.c -- the job table and its recovery from disk (jobs.h).
+ *
+ * Layout: table operations (find, add, remove, next, count), the status
+ * file (encode here; decode in load_one), recovery.  Look-ups are linear:
+ * a daemon holds thousands of jobs, not millions, and a scan of 10,000 ids
+ * costs tens of microseconds.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "jobs.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "files.h"
+#include "log.h"
+
+int jobs_init(jobs *js, const char *state_dir, char *err, size_t errlen)
+{
+    memset(js, 0, sizeof *js);
+    if ((size_t)snprintf(js->root, sizeof js->root, "%s/jobs", state_dir) >= sizeof js->root) {
+        snprintf(err, errlen, "state directory path too long: %s", state_dir);
+        return -1;
+    }
+    return files_mkdir_p(js->root, err, errlen);
+}
+
+static void job_free(job *j)
+{
+    if (j == NULL)
+        return;
+    free(j->scene_json);
+    free(j);
+}
+
+void jobs_free(jobs *js)
+{
+    for (size_t i = 0; i < js->n; i++)
+        job_free(js->v[i]);
+    free(js->v);
+    js->v = NULL;
+    js->n = js->cap = 0;
+}
+
+job *jobs_find(const jobs *js, const char *id)
+{
+    for (size_t i = 0; i < js->n; i++)
+        if (strcmp(js->v[i]->st.job, id) == 0)
+            return js->v[i];
+    return NULL;
+}
+
+job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_json, const proto_run_options *run)
+{
+    if (js->n == js->cap) {
+        size_t cap = js->cap ? 2 * js->cap : 64;
+        job **nv = realloc(js->v, cap * sizeof *nv);
+        if (nv == NULL)
+            return NULL;
+        js->v = nv;
+        js->cap = cap;
+    }
+    job *j = calloc(1, sizeof *j);
+    if (j == NULL)
+        return NULL;
+    proto_job_status_init(&j->st);
+    snprintf(j->st.job, sizeof j->st.job, "%s", id);
+    j->scene = *scene;
+    j->scene_json = scene_json;
+    j->run = run != NULL ? *run : proto_run_options_default();
+    snprintf(j->dir, sizeof j->dir, "%s/%s", js->root, id);
+    j->slot = -1;
+    js->v[js->n++] = j;
+    return j;
+}
+
+void jobs_remove(jobs *js, job *j)
+{
+    for (size_t i = 0; i < js->n; i++)
+        if (js->v[i] == j) {
+            memmove(&js->v[i], &js->v[i + 1], (js->n - i - 1) * sizeof *js->v);
+            js->n--;
+            job_free(j);
+            return;
+        }
+}
+
+job *jobs_next(const jobs *js)
+{
+    job *best = NULL;
+    for (size_t i = 0; i < js->n; i++) {
+        job *j = js->v[i];
+        if (j->st.state != PROTO_STATE_QUEUED || !j->persisted || j->slot >= 0)
+            continue;
+        if (best == NULL || j->st.priority > best->st.priority ||
+            (j->st.priority == best->st.priority && j->st.submitted < best->st.submitted))
+            best = j;
+    }
+    return best;
+}
+
+size_t jobs_count(const jobs *js, proto_job_state state)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < js->n; i++)
+        n += js->v[i]->st.state == state;
+    return n;
+}
+
+char *jobs_status_json(const job *j, char *err, size_t errlen)
+{
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_STATUS, true);
+    m.jobs = (proto_job_status *)&j->st;
+    m.n_jobs = 1;
+    size_t len;
+    char *text = proto_encode(&m, &len, err, errlen);
+    return text;
+}
+
+double jobs_estimate_particles(const dust_scene *sc)
+{
+    if (sc->kind != DUST_SETUP_COLLISION)
+        return 2.0;
+    const dust_cpe_params *a = &sc->collision.aggregate;
+    const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
+    return a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
+}
+
+/* ------------------------------------------------------------ recovery */
+
+static bool file_exists(const char *dir, const char *name)
+{
+    char path[STORE_PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0;
+}
+
+/* Loads one folder; false (with the reason logged) when it is not a job. */
+static bool load_one(jobs *js, const char *id)
+{
+    char dir[STORE_PATH_MAX], path[STORE_PATH_MAX + 32], err[1024];
+    snprintf(dir, sizeof dir, "%s/%s", js->root, id);
+
+    snprintf(path, sizeof path, "%s/scene.json", dir);
+    char *scene_text = NULL;
+    size_t len = 0;
+    if (files_read_all(path, PROTO_MAX_REQUEST, &scene_text, &len, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_WARNING, "job=%s skipped at start: %s", id, err);
+        return false;
+    }
+    dust_scene scene;
+    proto_run_options run = proto_run_options_default();
+    if (proto_scene_parse_run(scene_text, len, &scene, &run, err, sizeof err) != DUST_OK) {
+        log_msg(LOG_LEVEL_WARNING, "job=%s skipped at start: %s: %s", id, path, err);
+        free(scene_text);
+        return false;
+    }
+
+    job *j = jobs_add(js, id, &scene, scene_text, &run);
+    if (j == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "job=%s skipped at start: out of memory", id);
+        free(scene_text);
+        return false;
+    }
+    j->persisted = true;
+    dust_scene resolved = scene;
+    if (dust_scene_resolve(&resolved, err, sizeof err) == DUST_OK)
+        j->st.max_time = resolved.stop.max_time;
+
+    snprintf(path, sizeof path, "%s/status.json", dir);
+    char *status_text = NULL;
+    bool have_status = false;
+    if (files_read_all(path, PROTO_MAX_REQUEST, &status_text, &len, err, sizeof err) == 0) {
+        proto_msg m;
+        proto_status ps = proto_decode(status_text, len, true, &m, err, sizeof err);
+        if (ps == PROTO_OK && m.op == PROTO_OP_STATUS && m.n_jobs == 1 && strcmp(m.jobs[0].job, id) == 0) {
+            j->st = m.jobs[0];
+            have_status = true;
+        } else if (ps == PROTO_OK) {
+            snprintf(err, sizeof err, "%.900s is not the status of job %s", path, id);
+        }
+        proto_msg_free(&m);
+        free(status_text);
+    }
+    if (!have_status) {
+        log_msg(LOG_LEVEL_WARNING, "job=%s has no readable status (%s); queued again", id, err);
+        struct stat stt;
+        j->st.submitted = stat(dir, &stt) == 0 ? (double)stt.st_mtime : 0.0;
+        j->st.state = PROTO_STATE_QUEUED;
+    }
+
+    bool result = file_exists(dir, "result.json");
+    switch (j->st.state) {
+    case PROTO_STATE_DONE:
+        if (!result) {
+            log_msg(LOG_LEVEL_WARNING, "job=%s is done but result.json is missing; run again", id);
+            j->st.state = PROTO_STATE_QUEUED;
+            j->resume = true;
+        }
+        break;
+    case PROTO_STATE_QUEUED:
+    case PROTO_STATE_RUNNING:
+        if (result) {
+            log_msg(LOG_LEVEL_NOTICE, "job=%s finished just before the daemon stopped; done", id);
+            j->st.state = PROTO_STATE_DONE;
+        } else {
+            if (j->st.state == PROTO_STATE_RUNNING)
+                snprintf(j->st.message, sizeof j->st.message, "interrupted at step %lld; resumes from its newest "
+                                                              "checkpoint", (long long)j->st.step);
+            j->st.state = PROTO_STATE_QUEUED;
+            j->resume = true;
+        }
+        break;
+    case PROTO_STATE_FAILED:
+    case PROTO_STATE_CANCELLED:
+    case PROTO_STATE_COUNT:
+        break;
+    }
+    j->st.steps_per_s = NAN;
+    j->st.eta_s = NAN;
+    return true;
+}
+
+static int by_submitted(const void *a, const void *b)
+{
+    const job *x = *(job *const *)a, *y = *(job *const *)b;
+    if (x->st.submitted != y->st.submitted)
+        return x->st.submitted < y->st.submitted ? -1 : 1;
+    return strcmp(x->st.job, y->st.job);
+}
+
+size_t jobs_load(jobs *js)
+{
+    DIR *d = opendir(js->root);
+    if (d == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "cannot read %s: %s", js->root, strerror(errno));
+        return 0;
+    }
+    size_t loaded = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (e->d_name[0] == '.')
+            continue;
+        char why[256];
+        if (!proto_job_id_valid(e->d_name, why, sizeof why)) {
+            log_msg(LOG_LEVEL_WARNING, "ignoring %s/%s at start: %s", js->root, e->d_name, why);
+            continue;
+        }
+        if (jobs_find(js, e->d_name) != NULL)
+            continue;
+        loaded += load_one(js, e->d_name);
+    }
+    closedir(d);
+    if (js->n > 1)
+        qsort(js->v, js->n, sizeof *js->v, by_submitted);
+    return loaded;
+}

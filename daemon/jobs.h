@@ -1,0 +1,84 @@
+/*
+ * jobs.h -- the job table of `dustdemd serve`: every job the daemon knows,
+ * owned by the event loop alone, and its recovery from the state directory.
+ *
+ * State directory layout (STATE = --state):
+ *   STATE/.dustdemd.lock      the single-instance lock (files_lock_dir)
+ *   STATE/endpoint            the endpoint the daemon bound, one line
+ *   STATE/jobs/<id>/          one folder per job (store.h lists its files)
+ *
+ * A job's life: submit creates it queued (in memory first, then its folder
+ * through the store; it is scheduled only once the folder is on disk);
+ * the scheduler hands the queued job with the highest priority, then the
+ * earliest submission, to an idle worker (running); the worker's end event
+ * makes it done, failed, cancelled, or queued again (a shutdown).  Each
+ * change of state is written to status.json.
+ *
+ * Recovery (jobs_load, at start, before the socket is bound): every folder
+ * of STATE/jobs whose name is a valid id and holds a readable scene.json is
+ * a job.  status.json gives its state (a missing or unreadable one counts
+ * as queued).  done, failed and cancelled stay as they were (a done job
+ * whose result.json is gone is run again); queued and running jobs are
+ * queued with resume set (the worker continues from the newest valid
+ * checkpoint); a queued or running job whose result.json exists finished
+ * just before a crash and is done.
+ */
+#ifndef DAEMON_JOBS_H
+#define DAEMON_JOBS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "dust.h"
+#include "messages.h"
+#include "scene.h"
+#include "store.h"
+
+typedef struct job {
+    proto_job_status st;        /* what status reports (the loop's copy) */
+    dust_scene scene;           /* as submitted */
+    char *scene_json;           /* exact text, as in scene.json */
+    proto_run_options run;      /* the scene's run options */
+    char dir[STORE_PATH_MAX];   /* STATE/jobs/<id> */
+    int slot;                   /* worker running it, -1 none */
+    bool persisted;             /* its folder is on disk */
+    bool resume;                /* look for checkpoints when it starts */
+    store_task *creating;       /* the create task in flight, NULL once done */
+} job;
+
+typedef struct jobs {
+    job **v;                    /* in submission order */
+    size_t n, cap;
+    char root[STORE_PATH_MAX - PROTO_JOB_ID_MAX - 2]; /* STATE/jobs (so that root/<id> fits) */
+} jobs;
+
+/* Creates STATE/jobs if needed.  0 or -1 with err. */
+int jobs_init(jobs *js, const char *state_dir, char *err, size_t errlen);
+void jobs_free(jobs *js);
+
+job *jobs_find(const jobs *js, const char *id);
+
+/* A new queued job with this id (not yet persisted), appended; NULL when
+ * out of memory.  Takes ownership of scene_json. */
+job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_json, const proto_run_options *run);
+
+void jobs_remove(jobs *js, job *j);
+
+/* The job to run next, or NULL. */
+job *jobs_next(const jobs *js);
+
+size_t jobs_count(const jobs *js, proto_job_state state);
+
+/* status.json text for j (a status reply holding this one job); NULL with
+ * err on failure. */
+char *jobs_status_json(const job *j, char *err, size_t errlen);
+
+/* Loads every job of the state directory (see above); problems with one
+ * folder are logged and the folder skipped.  Returns the number loaded. */
+size_t jobs_load(jobs *js);
+
+/* Particles of a scene, estimated before building it (N = phi (R/r1)^3 per
+ * aggregate, physics.md §14; 2 for a pair). */
+double jobs_estimate_particles(const dust_scene *sc);
+
+#endif /* DAEMON_JOBS_H */

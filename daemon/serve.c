@@ -1,0 +1,1371 @@
+/*
+ * serve.c -- `dustdemd serve`: options, start-up, the event loop and the
+ * request handlers (overview: serve.h; protocol: proto/PROTOCOL.md).
+ *
+ * serve_main reads as the design:
+ *   prolog  options (table `opts`: command line over config file over
+ *           defaults); signals blocked in every thread and read through a
+ *           signalfd; the state directory locked (before any bind: a second
+ *           daemon on an ipc:// path would steal the first one's socket);
+ *           a non-loopback endpoint refused without CURVE; jobs recovered
+ *           (jobs.h); the ZAP handler, the ROUTER socket (ZMQ_MAXMSGSIZE),
+ *           the mailbox, the store and the workers; READY=1 to systemd.
+ *   loop    zmq_poll on the socket, the signalfd and the mailbox's eventfd,
+ *           with a 250 ms tick (cron: periodic status files, the stop
+ *           deadline).  Requests are answered at once from the loop's own
+ *           state, except those that must reach the disk first (submit,
+ *           cancel) or read it (result): they wait as "waiters" on a store
+ *           task and are answered when its EV_STORE event arrives.
+ *   stop    SIGTERM/SIGINT: no new jobs; every running job checkpoints and
+ *           stops at its next chunk; requests are still served; once the
+ *           workers and the store are idle the daemon exits 0, or 1 at the
+ *           --stop-timeout deadline (jobs then resume from their previous
+ *           checkpoint).  A second signal exits at once.
+ *
+ * Every request message gets exactly one reply: a request of several body
+ * frames, an empty one, or one that fails to decode gets an error reply
+ * (proto_decode names the field), and a reply that cannot be encoded is
+ * replaced by an internal error.  Only a peer that exceeds ZMQ_MAXMSGSIZE
+ * gets no reply: libzmq disconnects it before the daemon sees anything.
+ */
+#define _GNU_SOURCE
+
+#include "serve.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+#include <sys/signalfd.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <zmq.h>
+
+#include "curve.h"
+#include "dust.h"
+#include "events.h"
+#include "files.h"
+#include "jobs.h"
+#include "log.h"
+#include "messages.h"
+#include "progress.h"
+#include "run.h"
+#include "scene.h"
+#include "store.h"
+#include "workers.h"
+
+#define SERVE_TICK_MS 250
+#define SERVE_MAX_SOCKET_MSG (4 << 20) /* ZMQ_MAXMSGSIZE: larger peers are disconnected */
+#define SERVE_BATCH 64                 /* requests handled per poll before looking at events */
+#define ROUTE_MAX 8                    /* envelope frames kept for a reply */
+#define ROUTE_FRAME_MAX 255
+#define FRAMES_KEPT 12
+
+/* ------------------------------------------------------------- options */
+
+typedef struct serve_config {
+    char state[STORE_PATH_MAX];
+    char bind[1024];
+    int workers;
+    int threads_per_job;
+    int max_queued;
+    int max_particles;
+    double checkpoint_every;
+    int checkpoint_keep;
+    double stop_timeout;
+    double status_every;
+    char curve_secret[STORE_PATH_MAX];
+    char curve_clients[STORE_PATH_MAX];
+    char log_level[16];
+} serve_config;
+
+typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_LEVEL } opt_type;
+
+typedef struct opt_def {
+    const char *name;
+    opt_type type;
+    double min, max;
+    size_t off, size;
+    const char *dflt;
+    const char *help;
+} opt_def;
+
+#define C(m) offsetof(serve_config, m), sizeof(((serve_config *)0)->m)
+
+static const opt_def opts[] = {
+    {"state", OT_PATH, 0, 0, C(state), "",
+     "state directory (default $STATE_DIRECTORY, else $XDG_STATE_HOME/dustdemd or ~/.local/state/dustdemd)"},
+    {"bind", OT_TEXT, 0, 0, C(bind), "tcp://127.0.0.1:5601",
+     "endpoint: tcp://HOST:PORT (PORT * picks a free one) or ipc://PATH; beyond loopback CURVE is required"},
+    {"workers", OT_INT, 1, 256, C(workers), "1", "jobs that run at once"},
+    {"threads-per-job", OT_INT, 0, 1024, C(threads_per_job), "0",
+     "OpenMP threads per job; 0: 1 below 10,000 particles, else every CPU (results do not depend on it)"},
+    {"max-queued", OT_INT, 1, 1000000, C(max_queued), "1000", "queued jobs beyond which submit is refused"},
+    {"max-particles", OT_INT, 2, 100000000, C(max_particles), "400000", "largest job accepted, particles"},
+    {"checkpoint-every", OT_SECONDS, 0, 1e7, C(checkpoint_every), "900",
+     "wall seconds between checkpoints of a running job (0: none) unless its scene sets a cadence"},
+    {"checkpoint-keep", OT_INT, 1, 1000, C(checkpoint_keep), "2", "checkpoints kept per job unless its scene says"},
+    {"stop-timeout", OT_SECONDS, 1, 86400, C(stop_timeout), "60",
+     "seconds a SIGTERM waits for running jobs to checkpoint before exiting anyway"},
+    {"status-every", OT_SECONDS, 0.1, 3600, C(status_every), "10",
+     "wall seconds between status.json updates of a running job"},
+    {"curve-secret", OT_PATH, 0, 0, C(curve_secret), "", "server secret key file (dustdem keygen): turns CURVE on"},
+    {"curve-clients", OT_PATH, 0, 0, C(curve_clients), "", "directory of allowed client public keys (*.pub)"},
+    {"log-level", OT_LEVEL, 0, 0, C(log_level), "info", "error, warning, notice, info or debug"},
+};
+
+#define N_OPTS (sizeof opts / sizeof opts[0])
+
+static const opt_def *find_opt(const char *name, size_t len)
+{
+    for (size_t i = 0; i < N_OPTS; i++)
+        if (strlen(opts[i].name) == len && strncmp(opts[i].name, name, len) == 0)
+            return &opts[i];
+    return NULL;
+}
+
+/* Sets one option from text; -1 with err when the value is bad. */
+static int set_opt(serve_config *cfg, const opt_def *o, const char *val, char *err, size_t errlen)
+{
+    char *at = (char *)cfg + o->off;
+    switch (o->type) {
+    case OT_PATH:
+    case OT_TEXT:
+        if (strlen(val) >= o->size) {
+            snprintf(err, errlen, "%s is too long (at most %zu bytes)", o->name, o->size - 1);
+            return -1;
+        }
+        memcpy(at, val, strlen(val) + 1);
+        return 0;
+    case OT_LEVEL: {
+        log_level l;
+        if (!log_level_parse(val, &l)) {
+            snprintf(err, errlen, "log-level must be error, warning, notice, info or debug, got '%s'", val);
+            return -1;
+        }
+        snprintf(at, o->size, "%s", val);
+        return 0;
+    }
+    case OT_INT:
+    case OT_SECONDS: {
+        char *end = NULL;
+        errno = 0;
+        double v = strtod(val, &end);
+        bool whole = o->type == OT_SECONDS || v == floor(v);
+        if (errno != 0 || end == val || *end != '\0' || !isfinite(v) || !whole || v < o->min || v > o->max) {
+            snprintf(err, errlen, "%s must be %s in [%g, %g], got '%s'", o->name,
+                     o->type == OT_INT ? "an integer" : "a number of seconds", o->min, o->max, val);
+            return -1;
+        }
+        if (o->type == OT_INT) {
+            int iv = (int)v;
+            memcpy(at, &iv, sizeof iv);
+        } else {
+            memcpy(at, &v, sizeof v);
+        }
+        return 0;
+    }
+    }
+    return -1;
+}
+
+static void print_help(FILE *f)
+{
+    fprintf(f, "usage: dustdemd serve [--state DIR] [--bind ENDPOINT] [--config FILE] [--OPTION VALUE ...]\n\n"
+               "Runs the job server: clients (dustdem) submit scenes, watch them and fetch results\n"
+               "over ZeroMQ (protocol: proto/PROTOCOL.md).  Jobs survive restarts: each lives in\n"
+               "DIR/jobs/<id>/ with its scene, status, checkpoints, result and log.\n\noptions (also as\n"
+               "`name = value` lines in the --config file; the command line wins):\n");
+    for (size_t i = 0; i < N_OPTS; i++)
+        fprintf(f, "  --%-17s %s%s%s%s\n", opts[i].name, opts[i].help, opts[i].dflt[0] ? " [" : "", opts[i].dflt,
+                opts[i].dflt[0] ? "]" : "");
+    fprintf(f, "\nsignals: TERM/INT checkpoint running jobs and stop; USR1 checkpoint now\n"
+               "exit status: 0 clean stop, 1 system error, 2 usage error\n");
+}
+
+/* Reads `name = value` lines ('#' comments). */
+static int read_config_file(serve_config *cfg, const char *path, char *err, size_t errlen)
+{
+    char *text = NULL;
+    size_t len = 0;
+    if (files_read_all(path, 1 << 20, &text, &len, err, errlen) != 0)
+        return -1;
+    int rc = 0, lineno = 0;
+    for (char *line = text; line != NULL && rc == 0;) {
+        char *next = strchr(line, '\n');
+        if (next != NULL)
+            *next++ = '\0';
+        lineno++;
+        char *hash = strchr(line, '#');
+        if (hash != NULL)
+            *hash = '\0';
+        char *eq = strchr(line, '=');
+        char *a = line;
+        while (*a == ' ' || *a == '\t')
+            a++;
+        if (*a == '\0' || *a == '\r') {
+            line = next;
+            continue;
+        }
+        if (eq == NULL) {
+            snprintf(err, errlen, "%s:%d: expected `name = value`", path, lineno);
+            rc = -1;
+            break;
+        }
+        char *ke = eq;
+        while (ke > a && (ke[-1] == ' ' || ke[-1] == '\t'))
+            ke--;
+        char *v = eq + 1;
+        while (*v == ' ' || *v == '\t')
+            v++;
+        char *ve = v + strlen(v);
+        while (ve > v && (ve[-1] == ' ' || ve[-1] == '\t' || ve[-1] == '\r'))
+            *--ve = '\0';
+        const opt_def *o = find_opt(a, (size_t)(ke - a));
+        char msg[512];
+        if (o == NULL) {
+            snprintf(err, errlen, "%s:%d: unknown option '%.*s'", path, lineno, (int)(ke - a), a);
+            rc = -1;
+        } else if (set_opt(cfg, o, v, msg, sizeof msg) != 0) {
+            snprintf(err, errlen, "%s:%d: %s", path, lineno, msg);
+            rc = -1;
+        }
+        line = next;
+    }
+    free(text);
+    return rc;
+}
+
+/* Returns -1 after --help, else an exit status (0: go on). */
+static int parse_args(int argc, char **argv, serve_config *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    char err[1024];
+    for (size_t i = 0; i < N_OPTS; i++)
+        if (opts[i].dflt[0] != '\0' || opts[i].type == OT_PATH)
+            set_opt(cfg, &opts[i], opts[i].dflt, err, sizeof err);
+    /* the config file first, so that the command line wins */
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            print_help(stdout);
+            return -1;
+        }
+        const char *path = NULL;
+        if (strncmp(a, "--config=", 9) == 0)
+            path = a + 9;
+        else if (strcmp(a, "--config") == 0 && i + 1 < argc)
+            path = argv[i + 1];
+        if (path != NULL && read_config_file(cfg, path, err, sizeof err) != 0) {
+            fprintf(stderr, "dustdemd serve: %s\n", err);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+    }
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strncmp(a, "--", 2) != 0) {
+            fprintf(stderr, "dustdemd serve: unexpected argument '%s' (see dustdemd serve --help)\n", a);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+        const char *name = a + 2, *eq = strchr(name, '=');
+        size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
+        const char *val;
+        if (eq != NULL)
+            val = eq + 1;
+        else if (i + 1 < argc)
+            val = argv[++i];
+        else {
+            fprintf(stderr, "dustdemd serve: %s needs a value\n", a);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+        if (nlen == 6 && strncmp(name, "config", 6) == 0)
+            continue;
+        const opt_def *o = find_opt(name, nlen);
+        if (o == NULL) {
+            fprintf(stderr, "dustdemd serve: unknown option '--%.*s' (see dustdemd serve --help)\n", (int)nlen, name);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+        if (set_opt(cfg, o, val, err, sizeof err) != 0) {
+            fprintf(stderr, "dustdemd serve: %s\n", err);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+    }
+    if (cfg->state[0] == '\0') {
+        const char *sd = getenv("STATE_DIRECTORY"), *xdg = getenv("XDG_STATE_HOME"), *home = getenv("HOME");
+        if (sd != NULL && sd[0] != '\0')
+            snprintf(cfg->state, sizeof cfg->state, "%.*s", (int)strcspn(sd, ":"), sd);
+        else if (xdg != NULL && xdg[0] != '\0')
+            snprintf(cfg->state, sizeof cfg->state, "%s/dustdemd", xdg);
+        else if (home != NULL && home[0] != '\0')
+            snprintf(cfg->state, sizeof cfg->state, "%s/.local/state/dustdemd", home);
+        else {
+            fprintf(stderr, "dustdemd serve: --state DIR is required (no STATE_DIRECTORY or HOME)\n");
+            return DUSTDEMD_EXIT_USAGE;
+        }
+    }
+    if ((cfg->curve_secret[0] != '\0') != (cfg->curve_clients[0] != '\0')) {
+        fprintf(stderr, "dustdemd serve: --curve-secret and --curve-clients go together\n");
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    if (strncmp(cfg->bind, "ipc://", 6) == 0 && strlen(cfg->bind + 6) >= sizeof(((struct sockaddr_un *)0)->sun_path)) {
+        fprintf(stderr, "dustdemd serve: the ipc path of %s is longer than %zu bytes\n", cfg->bind,
+                sizeof(((struct sockaddr_un *)0)->sun_path) - 1);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    return DUSTDEMD_EXIT_OK;
+}
+
+/* ----------------------------------------------------- server and routes */
+
+/* The envelope of a request (frames up to its body), kept to reply later. */
+typedef struct route {
+    int n;
+    size_t len[ROUTE_MAX];
+    unsigned char data[ROUTE_MAX][ROUTE_FRAME_MAX];
+    char req[PROTO_REQ_ID_MAX + 1];
+} route;
+
+typedef struct waiter {
+    route r;
+    proto_op op;
+    bool existing; /* submit: the job existed before this request */
+    struct waiter *next;
+} waiter;
+
+typedef struct server {
+    serve_config cfg;
+    void *ctx, *router;
+    curve_zap *zap;
+    events *ev;
+    store *st;
+    workers *wk;
+    jobs jobs;
+    job **slot_job;
+    int sigfd, lock_fd;
+    bool stopping, done;
+    int exit_code;
+    double t_start, stop_deadline, next_status, next_extend;
+    size_t store_inflight;
+    uint64_t requests, bad_requests;
+} server;
+
+static double unix_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* sd_notify(3) without libsystemd: one datagram to $NOTIFY_SOCKET (a no-op
+ * when it is unset, as in tests and under Slurm). */
+static void notify_systemd(const char *state)
+{
+    const char *path = getenv("NOTIFY_SOCKET");
+    if (path == NULL || (path[0] != '/' && path[0] != '@') || strlen(path) >= sizeof(((struct sockaddr_un *)0)->sun_path))
+        return;
+    int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd < 0)
+        return;
+    struct sockaddr_un sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sun_family = AF_UNIX;
+    size_t n = strlen(path);
+    memcpy(sa.sun_path, path, n);
+    if (sa.sun_path[0] == '@')
+        sa.sun_path[0] = '\0';
+    sendto(fd, state, strlen(state), MSG_NOSIGNAL, (struct sockaddr *)&sa,
+           (socklen_t)(offsetof(struct sockaddr_un, sun_path) + n));
+    close(fd);
+}
+
+static void send_reply(server *s, const route *r, proto_msg *reply)
+{
+    memcpy(reply->req, r->req, sizeof reply->req);
+    char err[512];
+    size_t len = 0;
+    char *text = proto_encode(reply, &len, err, sizeof err);
+    if (text == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "cannot encode a %s reply: %s", proto_op_name(reply->op), err);
+        proto_msg_error(reply, PROTO_E_INTERNAL, "the daemon could not encode its reply: %s", err);
+        text = proto_encode(reply, &len, err, sizeof err);
+    }
+    static const char last_resort[] =
+        "{\"v\":1,\"op\":\"error\",\"ok\":false,\"error\":{\"code\":\"internal\",\"message\":\"out of memory\"}}";
+    const char *body = text != NULL ? text : last_resort;
+    if (text == NULL)
+        len = sizeof last_resort - 1;
+    bool sent = true;
+    for (int i = 0; i < r->n && sent; i++)
+        sent = zmq_send(s->router, r->data[i], r->len[i], ZMQ_SNDMORE | ZMQ_DONTWAIT) >= 0;
+    if (sent)
+        sent = zmq_send(s->router, body, len, ZMQ_DONTWAIT) >= 0;
+    if (!sent)
+        log_msg(LOG_LEVEL_DEBUG, "a %s reply was dropped: %s", proto_op_name(reply->op), zmq_strerror(zmq_errno()));
+    free(text);
+}
+
+static void reply_error(server *s, const route *r, proto_error_code code, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static void reply_error(server *s, const route *r, proto_error_code code, const char *fmt, ...)
+{
+    char msg[PROTO_TEXT_MAX + 1];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_ERROR, true);
+    proto_msg_error(&m, code, "%s", msg);
+    send_reply(s, r, &m);
+    proto_msg_free(&m);
+}
+
+static waiter *waiter_new(const route *r, proto_op op, bool existing)
+{
+    waiter *w = calloc(1, sizeof *w);
+    if (w != NULL) {
+        w->r = *r;
+        w->op = op;
+        w->existing = existing;
+    }
+    return w;
+}
+
+static void waiters_free(waiter *w)
+{
+    while (w != NULL) {
+        waiter *next = w->next;
+        free(w);
+        w = next;
+    }
+}
+
+/* --------------------------------------------------------- job helpers */
+
+/* Copies a worker's snapshot into the job's status. */
+static void apply_progress(job *j, const job_progress *p)
+{
+    if (!p->built)
+        return;
+    proto_job_status *st = &j->st;
+    st->n_particles = p->n_particles;
+    st->step = p->step;
+    st->max_steps = p->max_steps;
+    st->time = p->time;
+    if (p->max_time > 0)
+        st->max_time = p->max_time;
+    double f = st->max_time > 0 ? st->time / st->max_time : 0.0;
+    st->fraction = f < 0 ? 0 : (f > 1 ? 1 : f);
+    st->steps_per_s = p->steps_per_s;
+    st->eta_s = p->eta_s;
+    st->contacts = p->contacts;
+    st->n_largest = p->n_largest;
+    if (p->checkpoint_step != PROTO_NONE) {
+        st->checkpoint_step = p->checkpoint_step;
+        st->checkpoint_time = p->checkpoint_time;
+    }
+    st->resumed_step = p->resumed_step;
+    st->wall_seconds = p->wall_seconds;
+}
+
+static void refresh(server *s, job *j)
+{
+    job_progress p;
+    if (j->slot >= 0 && workers_progress(s->wk, j->slot, &p))
+        apply_progress(j, &p);
+}
+
+/* Queues a status.json write (with an optional waiter and log line). */
+static void write_status(server *s, job *j, waiter *w, const char *log_line)
+{
+    char err[512];
+    char *text = jobs_status_json(j, err, sizeof err);
+    store_task *t = text != NULL ? store_task_new(STORE_WRITE_STATUS, j->dir, j->st.job) : NULL;
+    if (t == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "job=%s cannot write its status: %s", j->st.job, text == NULL ? err : "out of memory");
+        free(text);
+        if (w != NULL)
+            reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not save the job's status");
+        waiters_free(w);
+        return;
+    }
+    t->status_json = text;
+    t->log_line = log_line != NULL ? strdup(log_line) : NULL;
+    t->waiters = w;
+    store_push(s->st, t);
+    s->store_inflight++;
+}
+
+static void start_job(server *s, int slot, job *j)
+{
+    worker_job wj;
+    memset(&wj, 0, sizeof wj);
+    snprintf(wj.job, sizeof wj.job, "%s", j->st.job);
+    snprintf(wj.dir, sizeof wj.dir, "%s", j->dir);
+    wj.scene = j->scene;
+    wj.run = j->run;
+    wj.threads = s->cfg.threads_per_job;
+    wj.resume = j->resume;
+    wj.checkpoint_every_s = s->cfg.checkpoint_every;
+    wj.checkpoint_keep = s->cfg.checkpoint_keep;
+    wj.wall_before = j->st.wall_seconds;
+    char err[256];
+    if (workers_start(s->wk, slot, &wj, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "job=%s cannot start: %s", j->st.job, err);
+        return;
+    }
+    j->slot = slot;
+    s->slot_job[slot] = j;
+    j->resume = true; /* from now on a restart looks for checkpoints */
+    j->st.state = PROTO_STATE_RUNNING;
+    if (isnan(j->st.started))
+        j->st.started = unix_now();
+    j->st.message[0] = '\0';
+    char line[128];
+    snprintf(line, sizeof line, "job=%s running on worker %d", j->st.job, slot);
+    log_msg(LOG_LEVEL_INFO, "%s", line);
+    write_status(s, j, NULL, line);
+}
+
+static void schedule(server *s)
+{
+    if (s->stopping)
+        return;
+    for (int i = 0; i < workers_count(s->wk); i++) {
+        if (s->slot_job[i] != NULL)
+            continue;
+        job *j = jobs_next(&s->jobs);
+        if (j == NULL)
+            return;
+        start_job(s, i, j);
+        if (j->slot < 0)
+            return; /* could not start: try again at the next tick */
+    }
+}
+
+/* ------------------------------------------------------------ handlers */
+
+static void on_ping(server *s, const route *r)
+{
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_PING, true);
+    snprintf(m.version, sizeof m.version, "%s", DUST_VERSION);
+    m.uptime = progress_now() - s->t_start;
+    m.workers = workers_count(s->wk);
+    m.threads_per_job = s->cfg.threads_per_job;
+    m.running = (int64_t)jobs_count(&s->jobs, PROTO_STATE_RUNNING);
+    m.queued = (int64_t)jobs_count(&s->jobs, PROTO_STATE_QUEUED);
+    m.jobs_total = (int64_t)s->jobs.n;
+    m.max_queued = s->cfg.max_queued;
+    m.max_particles = s->cfg.max_particles;
+    send_reply(s, r, &m);
+}
+
+static void reply_submit(server *s, const route *r, const job *j, bool existing)
+{
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_SUBMIT, true);
+    snprintf(m.job, sizeof m.job, "%s", j->st.job);
+    m.existing = existing;
+    m.state = j->st.state;
+    send_reply(s, r, &m);
+}
+
+/* 12 characters of [a-z0-9] from the kernel's random source. */
+static void new_job_id(const jobs *js, char *id, size_t cap)
+{
+    static const char chars[] = "abcdefghijklmnopqrstuvwxyz0123456789";
+    do {
+        unsigned char rnd[12];
+        size_t got = 0;
+        while (got < sizeof rnd) {
+            ssize_t n = getrandom(rnd + got, sizeof rnd - got, 0);
+            if (n > 0)
+                got += (size_t)n;
+            else if (errno != EINTR) {
+                /* no entropy source: time and a counter are unique enough here */
+                static unsigned counter;
+                unsigned long long v = (unsigned long long)(unix_now() * 1e6) ^ (unsigned long long)++counter << 40;
+                for (size_t k = 0; k < sizeof rnd; k++, v = v * 6364136223846793005ULL + 1442695040888963407ULL)
+                    rnd[k] = (unsigned char)(v >> 56);
+                got = sizeof rnd;
+            }
+        }
+        size_t k = 0;
+        for (; k < sizeof rnd && k + 1 < cap; k++)
+            id[k] = chars[rnd[k] % (sizeof chars - 1)];
+        id[k] = '\0';
+    } while (jobs_find(js, id) != NULL);
+}
+
+static void on_submit(server *s, const route *r, proto_msg *req)
+{
+    if (s->stopping) {
+        reply_error(s, r, PROTO_E_SHUTTING_DOWN, "the daemon is stopping and takes no new jobs; submit again later");
+        return;
+    }
+    char id[PROTO_JOB_ID_MAX + 1];
+    if (req->job[0] != '\0')
+        snprintf(id, sizeof id, "%s", req->job);
+    else
+        new_job_id(&s->jobs, id, sizeof id);
+
+    job *j = jobs_find(&s->jobs, id);
+    if (j != NULL) {
+        if (j->scene_json == NULL || req->scene_json == NULL || strcmp(j->scene_json, req->scene_json) != 0) {
+            reply_error(s, r, PROTO_E_CONFLICT, "job id '%s' is taken by another scene", id);
+            return;
+        }
+        if (j->creating != NULL) {
+            waiter *w = waiter_new(r, PROTO_OP_SUBMIT, true);
+            if (w == NULL) {
+                reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+                return;
+            }
+            w->next = j->creating->waiters;
+            j->creating->waiters = w;
+            return;
+        }
+        reply_submit(s, r, j, true);
+        return;
+    }
+    size_t queued = jobs_count(&s->jobs, PROTO_STATE_QUEUED);
+    if (queued >= (size_t)s->cfg.max_queued) {
+        reply_error(s, r, PROTO_E_LIMIT, "the queue is full: %zu jobs are queued (max-queued %d)", queued,
+                    s->cfg.max_queued);
+        return;
+    }
+    double est = jobs_estimate_particles(&req->scene);
+    if (est > (double)s->cfg.max_particles) {
+        reply_error(s, r, PROTO_E_LIMIT, "the scene has about %.0f particles, more than this daemon's limit of %d "
+                                         "(max-particles)", est, s->cfg.max_particles);
+        return;
+    }
+    dust_scene resolved = req->scene;
+    char err[PROTO_TEXT_MAX];
+    dust_status ds = dust_scene_resolve(&resolved, err, sizeof err);
+    if (ds != DUST_OK) {
+        reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
+        return;
+    }
+    proto_run_options run = proto_run_options_default();
+    dust_scene check;
+    if (req->scene_json == NULL ||
+        proto_scene_parse_run(req->scene_json, strlen(req->scene_json), &check, &run, err, sizeof err) != DUST_OK) {
+        reply_error(s, r, PROTO_E_INTERNAL, "the daemon could not re-read the scene");
+        return;
+    }
+    char *scene_copy = strdup(req->scene_json);
+    store_task *t = store_task_new(STORE_CREATE_JOB, "", id);
+    waiter *w = waiter_new(r, PROTO_OP_SUBMIT, false);
+    if (scene_copy == NULL || t == NULL || w == NULL) {
+        free(scene_copy);
+        store_task_free(t);
+        free(w);
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    j = jobs_add(&s->jobs, id, &req->scene, req->scene_json, &run);
+    if (j == NULL) {
+        free(scene_copy);
+        store_task_free(t);
+        free(w);
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    req->scene_json = NULL; /* the job owns it now */
+    snprintf(j->st.name, sizeof j->st.name, "%s", req->name);
+    j->st.priority = req->priority;
+    j->st.submitted = unix_now();
+    j->st.max_time = resolved.stop.max_time;
+    j->st.state = PROTO_STATE_QUEUED;
+    j->st.n_particles = PROTO_NONE;
+    t->status_json = jobs_status_json(j, err, sizeof err);
+    if (t->status_json == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "job=%s cannot encode its status: %s", id, err);
+        store_task_free(t);
+        free(w);
+        jobs_remove(&s->jobs, j);
+        free(scene_copy);
+        reply_error(s, r, PROTO_E_INTERNAL, "the daemon could not encode the job's status");
+        return;
+    }
+    snprintf(t->dir, sizeof t->dir, "%s", j->dir);
+    t->scene_json = scene_copy;
+    char line[PROTO_NAME_MAX + 128];
+    snprintf(line, sizeof line, "job=%s submitted (name '%s', priority %" PRId64 ", about %.0f particles)", id,
+             j->st.name, j->st.priority, est);
+    t->log_line = strdup(line);
+    t->waiters = w;
+    j->creating = t;
+    store_push(s->st, t);
+    s->store_inflight++;
+}
+
+static void on_status(server *s, const route *r, const proto_msg *req)
+{
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_STATUS, true);
+    if (req->job[0] != '\0') {
+        job *j = jobs_find(&s->jobs, req->job);
+        if (j == NULL) {
+            reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
+            return;
+        }
+        refresh(s, j);
+        m.jobs = &j->st;
+        m.n_jobs = 1;
+        send_reply(s, r, &m);
+        return;
+    }
+    size_t n = s->jobs.n < PROTO_MAX_JOBS ? s->jobs.n : PROTO_MAX_JOBS;
+    proto_job_status *all = calloc(n + 1, sizeof *all);
+    if (all == NULL) {
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    for (size_t k = 0; k < n; k++) {
+        job *j = s->jobs.v[s->jobs.n - 1 - k];
+        refresh(s, j);
+        all[k] = j->st;
+    }
+    m.jobs = all;
+    m.n_jobs = n;
+    m.more = (int64_t)(s->jobs.n - n);
+    send_reply(s, r, &m);
+    free(all);
+}
+
+static void on_list(server *s, const route *r, const proto_msg *req)
+{
+    size_t cap = (size_t)req->limit;
+    proto_job_status *sel = calloc(cap + 1, sizeof *sel);
+    if (sel == NULL) {
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    size_t n = 0, matched = 0, plen = strlen(req->name_prefix);
+    for (size_t k = 0; k < s->jobs.n; k++) {
+        job *j = s->jobs.v[s->jobs.n - 1 - k];
+        if (req->states != 0 && !(req->states & (1u << j->st.state)))
+            continue;
+        if (plen > 0 && strncmp(j->st.name, req->name_prefix, plen) != 0)
+            continue;
+        matched++;
+        if (n < cap) {
+            refresh(s, j);
+            sel[n++] = j->st;
+        }
+    }
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_LIST, true);
+    m.jobs = sel;
+    m.n_jobs = n;
+    m.more = (int64_t)(matched - n);
+    send_reply(s, r, &m);
+    free(sel);
+}
+
+static void on_result(server *s, const route *r, const proto_msg *req)
+{
+    job *j = jobs_find(&s->jobs, req->job);
+    if (j == NULL) {
+        reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
+        return;
+    }
+    refresh(s, j);
+    switch (j->st.state) {
+    case PROTO_STATE_QUEUED:
+    case PROTO_STATE_RUNNING:
+        reply_error(s, r, PROTO_E_NOT_FINISHED, "job '%s' is %s (step %" PRId64 ", %.1f%% of the maximum time)",
+                    j->st.job, proto_state_name(j->st.state), j->st.step, 100.0 * j->st.fraction);
+        return;
+    case PROTO_STATE_FAILED:
+        reply_error(s, r, PROTO_E_CONFLICT, "job '%s' failed: %s", j->st.job, j->st.message);
+        return;
+    case PROTO_STATE_CANCELLED:
+        reply_error(s, r, PROTO_E_CONFLICT, "job '%s' was cancelled", j->st.job);
+        return;
+    case PROTO_STATE_DONE:
+    case PROTO_STATE_COUNT:
+        break;
+    }
+    store_task *t = store_task_new(STORE_READ_RESULT, j->dir, j->st.job);
+    waiter *w = waiter_new(r, PROTO_OP_RESULT, false);
+    if (t == NULL || w == NULL) {
+        store_task_free(t);
+        free(w);
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    t->waiters = w;
+    store_push(s->st, t);
+    s->store_inflight++;
+}
+
+static void on_cancel(server *s, const route *r, const proto_msg *req)
+{
+    job *j = jobs_find(&s->jobs, req->job);
+    if (j == NULL) {
+        reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
+        return;
+    }
+    proto_msg m;
+    switch (j->st.state) {
+    case PROTO_STATE_CANCELLED:
+        proto_msg_init(&m, PROTO_OP_CANCEL, true);
+        snprintf(m.job, sizeof m.job, "%s", j->st.job);
+        m.state = j->st.state;
+        send_reply(s, r, &m);
+        return;
+    case PROTO_STATE_DONE:
+    case PROTO_STATE_FAILED:
+        reply_error(s, r, PROTO_E_CONFLICT, "job '%s' has already ended (%s)", j->st.job,
+                    proto_state_name(j->st.state));
+        return;
+    case PROTO_STATE_QUEUED:
+    case PROTO_STATE_RUNNING:
+    case PROTO_STATE_COUNT:
+        break;
+    }
+    waiter *w = waiter_new(r, PROTO_OP_CANCEL, false);
+    if (w == NULL) {
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    refresh(s, j);
+    if (j->slot >= 0)
+        workers_cancel(s->wk, j->slot);
+    j->st.state = PROTO_STATE_CANCELLED;
+    j->st.finished = unix_now();
+    j->st.steps_per_s = NAN;
+    j->st.eta_s = NAN;
+    snprintf(j->st.message, sizeof j->st.message, "cancelled at step %" PRId64, j->st.step);
+    char line[128];
+    snprintf(line, sizeof line, "job=%s cancelled at step %" PRId64, j->st.job, j->st.step);
+    log_msg(LOG_LEVEL_INFO, "%s", line);
+    write_status(s, j, w, line);
+}
+
+/* ----------------------------------------------------- receiving */
+
+/* Reads one message (all its frames) from the router and answers it. */
+static bool handle_one(server *s)
+{
+    zmq_msg_t frames[FRAMES_KEPT];
+    int kept = 0, total = 0;
+    bool more = true;
+    while (more) {
+        zmq_msg_t m;
+        zmq_msg_init(&m);
+        if (zmq_msg_recv(&m, s->router, ZMQ_DONTWAIT) < 0) {
+            zmq_msg_close(&m);
+            if (total == 0)
+                return false; /* nothing waiting */
+            break;            /* cannot happen: the frames of a message arrive together */
+        }
+        more = zmq_msg_more(&m) != 0;
+        total++;
+        if (kept < FRAMES_KEPT)
+            frames[kept++] = m;
+        else
+            zmq_msg_close(&m);
+    }
+
+    /* The envelope: the identity, and up to the first empty frame if any. */
+    route r;
+    memset(&r, 0, sizeof r);
+    int body_at = 1;
+    for (int i = 1; i < kept; i++)
+        if (zmq_msg_size(&frames[i]) == 0) {
+            body_at = i + 1;
+            break;
+        }
+    if (body_at > ROUTE_MAX)
+        body_at = 1;
+    for (int i = 0; i < body_at; i++)
+        if (zmq_msg_size(&frames[i]) > ROUTE_FRAME_MAX)
+            body_at = 1;
+    for (int i = 0; i < body_at && i < kept; i++) {
+        r.len[i] = zmq_msg_size(&frames[i]);
+        memcpy(r.data[i], zmq_msg_data(&frames[i]), r.len[i]);
+        r.n++;
+    }
+    int bodies = total - body_at;
+    s->requests++;
+
+    if (bodies != 1) {
+        s->bad_requests++;
+        if (bodies == 0)
+            reply_error(s, &r, PROTO_E_BAD_REQUEST, "empty request: a request is one frame holding a JSON object");
+        else
+            reply_error(s, &r, PROTO_E_BAD_REQUEST, "a request is one frame, got %d frames after the envelope",
+                        bodies);
+    } else {
+        const zmq_msg_t *body = &frames[body_at];
+        proto_msg req;
+        char err[PROTO_TEXT_MAX];
+        proto_status ps = proto_decode(zmq_msg_data((zmq_msg_t *)body), zmq_msg_size((zmq_msg_t *)body), false,
+                                       &req, err, sizeof err);
+        memcpy(r.req, req.req, sizeof r.req);
+        if (ps != PROTO_OK) {
+            s->bad_requests++;
+            log_msg(LOG_LEVEL_DEBUG, "bad request (%zu bytes): %s", zmq_msg_size((zmq_msg_t *)body), err);
+            reply_error(s, &r, proto_status_code(ps), "%s", err);
+        } else {
+            switch (req.op) {
+            case PROTO_OP_PING:
+                on_ping(s, &r);
+                break;
+            case PROTO_OP_SUBMIT:
+                on_submit(s, &r, &req);
+                break;
+            case PROTO_OP_STATUS:
+                on_status(s, &r, &req);
+                break;
+            case PROTO_OP_RESULT:
+                on_result(s, &r, &req);
+                break;
+            case PROTO_OP_CANCEL:
+                on_cancel(s, &r, &req);
+                break;
+            case PROTO_OP_LIST:
+                on_list(s, &r, &req);
+                break;
+            case PROTO_OP_ERROR:
+            case PROTO_OP_COUNT:
+                reply_error(s, &r, PROTO_E_UNKNOWN_OP, "not a request");
+                break;
+            }
+        }
+        proto_msg_free(&req);
+    }
+    for (int i = 0; i < kept; i++)
+        zmq_msg_close(&frames[i]);
+    return true;
+}
+
+/* --------------------------------------------------------- events */
+
+static void on_store_done(server *s, store_task *t)
+{
+    s->store_inflight--;
+    waiter *ws = t->waiters;
+    t->waiters = NULL;
+    job *j = jobs_find(&s->jobs, t->job);
+    switch (t->op) {
+    case STORE_CREATE_JOB:
+        if (j != NULL)
+            j->creating = NULL;
+        if (t->rc == 0 && j != NULL) {
+            j->persisted = true;
+            log_msg(LOG_LEVEL_INFO, "%s", t->log_line != NULL ? t->log_line : "job submitted");
+            for (waiter *w = ws; w != NULL; w = w->next)
+                reply_submit(s, &w->r, j, w->existing);
+            schedule(s);
+        } else {
+            for (waiter *w = ws; w != NULL; w = w->next)
+                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store the job: %s", t->err);
+            if (j != NULL && j->slot < 0)
+                jobs_remove(&s->jobs, j);
+        }
+        break;
+    case STORE_WRITE_STATUS:
+        for (waiter *w = ws; w != NULL; w = w->next) {
+            if (t->rc != 0) {
+                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not save the job's status: %s", t->err);
+            } else if (j == NULL) {
+                reply_error(s, &w->r, PROTO_E_NOT_FOUND, "no job '%s'", t->job);
+            } else {
+                proto_msg m;
+                proto_msg_init(&m, w->op, true);
+                snprintf(m.job, sizeof m.job, "%s", j->st.job);
+                m.state = j->st.state;
+                send_reply(s, &w->r, &m);
+            }
+        }
+        break;
+    case STORE_READ_RESULT:
+        for (waiter *w = ws; w != NULL; w = w->next) {
+            if (t->rc != 0) {
+                reply_error(s, &w->r, PROTO_E_INTERNAL, "cannot read the result of job '%s': %s", t->job, t->err);
+                continue;
+            }
+            proto_msg m;
+            proto_msg_init(&m, PROTO_OP_RESULT, true);
+            snprintf(m.job, sizeof m.job, "%s", t->job);
+            m.result_json = t->result_json;
+            send_reply(s, &w->r, &m);
+            m.result_json = NULL;
+        }
+        break;
+    }
+    waiters_free(ws);
+    store_task_free(t);
+}
+
+static void on_worker_end(server *s, const event *ev)
+{
+    job *j = NULL;
+    if (ev->slot >= 0 && ev->slot < workers_count(s->wk)) {
+        j = s->slot_job[ev->slot];
+        s->slot_job[ev->slot] = NULL;
+    }
+    if (j == NULL || strcmp(j->st.job, ev->job) != 0)
+        j = jobs_find(&s->jobs, ev->job);
+    if (j == NULL)
+        return;
+    j->slot = -1;
+    apply_progress(j, &ev->progress);
+    j->st.steps_per_s = NAN;
+    j->st.eta_s = NAN;
+    bool cancelled = j->st.state == PROTO_STATE_CANCELLED;
+    char line[PROTO_TEXT_MAX + PROTO_JOB_ID_MAX + 32];
+    switch (ev->end) {
+    case WORKER_DONE:
+        if (!cancelled) {
+            j->st.state = PROTO_STATE_DONE;
+            j->st.finished = unix_now();
+            snprintf(j->st.message, sizeof j->st.message, "%s", ev->message);
+        }
+        snprintf(line, sizeof line, "job=%s done: %s", j->st.job, ev->message);
+        break;
+    case WORKER_FAILED:
+        if (!cancelled) {
+            j->st.state = PROTO_STATE_FAILED;
+            j->st.finished = unix_now();
+            snprintf(j->st.message, sizeof j->st.message, "%s", ev->message);
+        }
+        snprintf(line, sizeof line, "job=%s failed: %s", j->st.job, ev->message);
+        break;
+    case WORKER_CANCELLED:
+        snprintf(line, sizeof line, "job=%s stopped: %s", j->st.job, ev->message);
+        break;
+    case WORKER_STOPPED:
+        if (!cancelled) {
+            j->st.state = PROTO_STATE_QUEUED;
+            snprintf(j->st.message, sizeof j->st.message, "%s", ev->message);
+        }
+        j->resume = true;
+        snprintf(line, sizeof line, "job=%s %s", j->st.job, ev->message);
+        break;
+    }
+    log_msg(LOG_LEVEL_DEBUG, "%s", line); /* the worker has logged it (daemon log and job.log) */
+    write_status(s, j, NULL, NULL);
+    schedule(s);
+}
+
+static void on_events(server *s)
+{
+    event *list = events_pop_all(s->ev);
+    while (list != NULL) {
+        event *ev = list;
+        list = ev->next;
+        switch (ev->kind) {
+        case EV_STORE:
+            on_store_done(s, ev->task);
+            break;
+        case EV_CHECKPOINT: {
+            job *j = jobs_find(&s->jobs, ev->job);
+            if (j != NULL) {
+                apply_progress(j, &ev->progress);
+                write_status(s, j, NULL, NULL);
+            }
+            break;
+        }
+        case EV_WORKER_END:
+            on_worker_end(s, ev);
+            break;
+        }
+        events_free(ev);
+    }
+}
+
+/* --------------------------------------------------------- signals, cron */
+
+static size_t running_count(const server *s)
+{
+    size_t n = 0;
+    for (int i = 0; i < workers_count(s->wk); i++)
+        n += s->slot_job[i] != NULL;
+    return n;
+}
+
+static void begin_stop(server *s, const char *why)
+{
+    s->stopping = true;
+    s->stop_deadline = progress_now() + s->cfg.stop_timeout;
+    size_t n = running_count(s);
+    for (int i = 0; i < workers_count(s->wk); i++)
+        if (s->slot_job[i] != NULL)
+            workers_stop(s->wk, i);
+    log_msg(LOG_LEVEL_NOTICE, "%s: stopping; %zu running job%s checkpoint and stop (at most %g s)", why, n,
+            n == 1 ? "" : "s", s->cfg.stop_timeout);
+    notify_systemd("STOPPING=1\nSTATUS=checkpointing running jobs");
+}
+
+static void on_signal(server *s)
+{
+    struct signalfd_siginfo si;
+    while (read(s->sigfd, &si, sizeof si) == (ssize_t)sizeof si) {
+        int sig = (int)si.ssi_signo;
+        if (sig == SIGTERM || sig == SIGINT) {
+            if (!s->stopping) {
+                begin_stop(s, sig == SIGTERM ? "SIGTERM" : "SIGINT");
+            } else {
+                log_msg(LOG_LEVEL_WARNING, "second %s while stopping: exiting now; running jobs resume from "
+                                           "their previous checkpoint", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+                s->done = true;
+                s->exit_code = DUSTDEMD_EXIT_SYSTEM;
+            }
+        } else if (sig == SIGUSR1) {
+            log_msg(LOG_LEVEL_NOTICE, "SIGUSR1: checkpointing %zu running job(s)", running_count(s));
+            for (int i = 0; i < workers_count(s->wk); i++)
+                if (s->slot_job[i] != NULL)
+                    workers_checkpoint(s->wk, i);
+        } else if (sig == SIGHUP) {
+            log_msg(LOG_LEVEL_NOTICE, "SIGHUP: nothing to reload (allowed CURVE keys are read at each connection)");
+        }
+    }
+}
+
+static void cron(server *s)
+{
+    double now = progress_now();
+    if (now >= s->next_status) {
+        s->next_status = now + s->cfg.status_every;
+        for (int i = 0; i < workers_count(s->wk); i++) {
+            job *j = s->slot_job[i];
+            if (j != NULL && j->st.state == PROTO_STATE_RUNNING) {
+                refresh(s, j);
+                write_status(s, j, NULL, NULL);
+            }
+        }
+        schedule(s);
+    }
+    if (!s->stopping)
+        return;
+    if (running_count(s) == 0 && s->store_inflight == 0) {
+        log_msg(LOG_LEVEL_NOTICE, "stopped cleanly (%" PRIu64 " requests served, %" PRIu64 " refused)", s->requests,
+                s->bad_requests);
+        s->done = true;
+        s->exit_code = DUSTDEMD_EXIT_OK;
+    } else if (now >= s->stop_deadline) {
+        log_msg(LOG_LEVEL_ERROR, "stop timeout (%g s): exiting with %zu job(s) still running; they resume from "
+                                 "their previous checkpoint", s->cfg.stop_timeout, running_count(s));
+        s->done = true;
+        s->exit_code = DUSTDEMD_EXIT_SYSTEM;
+    } else if (now >= s->next_extend) {
+        s->next_extend = now + 5.0;
+        char msg[96];
+        snprintf(msg, sizeof msg, "EXTEND_TIMEOUT_USEC=%.0f", 1e6 * (s->stop_deadline - now + 10.0));
+        notify_systemd(msg);
+    }
+}
+
+/* --------------------------------------------------------- start-up */
+
+static int setup_signals(server *s)
+{
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    sigaddset(&set, SIGUSR1);
+    /* Blocked here, before any thread exists, so every thread inherits it
+     * and the signals only ever arrive through the signalfd. */
+    if (pthread_sigmask(SIG_BLOCK, &set, NULL) != 0)
+        return -1;
+    signal(SIGPIPE, SIG_IGN);
+    s->sigfd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
+    return s->sigfd < 0 ? -1 : 0;
+}
+
+static int open_socket(server *s, char *err, size_t errlen)
+{
+    s->router = zmq_socket(s->ctx, ZMQ_ROUTER);
+    if (s->router == NULL) {
+        snprintf(err, errlen, "cannot create the socket: %s", zmq_strerror(zmq_errno()));
+        return -1;
+    }
+    int linger = 1000;
+    int64_t maxmsg = SERVE_MAX_SOCKET_MSG;
+    zmq_setsockopt(s->router, ZMQ_LINGER, &linger, sizeof linger);
+    zmq_setsockopt(s->router, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    if (s->cfg.curve_secret[0] != '\0') {
+        char secret[CURVE_KEY_LEN + 1];
+        if (curve_read_key(s->cfg.curve_secret, secret, err, errlen) != 0)
+            return -1;
+        int rc = curve_server_setup(s->router, secret, err, errlen);
+        memset(secret, 0, sizeof secret);
+        if (rc != 0)
+            return -1;
+    }
+    if (zmq_bind(s->router, s->cfg.bind) != 0) {
+        snprintf(err, errlen, "cannot bind %.900s: %s", s->cfg.bind, zmq_strerror(zmq_errno()));
+        return -1;
+    }
+    char ep[1024];
+    size_t eplen = sizeof ep;
+    if (zmq_getsockopt(s->router, ZMQ_LAST_ENDPOINT, ep, &eplen) != 0)
+        snprintf(ep, sizeof ep, "%s", s->cfg.bind);
+    char line[1100];
+    int n = snprintf(line, sizeof line, "%s\n", ep);
+    char werr[512];
+    if (files_write_atomic(s->cfg.state, "endpoint", line, (size_t)n, werr, sizeof werr) != 0)
+        log_msg(LOG_LEVEL_WARNING, "cannot record the endpoint: %s", werr);
+    log_msg(LOG_LEVEL_NOTICE, "listening on %s%s", ep, s->cfg.curve_secret[0] ? " (CURVE)" : "");
+    return 0;
+}
+
+static void log_recovery(server *s, size_t loaded)
+{
+    log_msg(LOG_LEVEL_NOTICE, "state %s: %zu job(s): %zu queued, %zu done, %zu failed, %zu cancelled", s->cfg.state,
+            loaded, jobs_count(&s->jobs, PROTO_STATE_QUEUED), jobs_count(&s->jobs, PROTO_STATE_DONE),
+            jobs_count(&s->jobs, PROTO_STATE_FAILED), jobs_count(&s->jobs, PROTO_STATE_CANCELLED));
+}
+
+static void teardown(server *s, bool join_workers)
+{
+    if (s->router != NULL)
+        zmq_close(s->router);
+    curve_zap_stop(&s->zap);
+    if (join_workers) {
+        workers_destroy(&s->wk);
+        store_destroy(&s->st);
+        if (s->ev != NULL) {
+            event *list = events_pop_all(s->ev);
+            while (list != NULL) {
+                event *next = list->next;
+                if (list->kind == EV_STORE) {
+                    waiters_free(list->task->waiters);
+                    store_task_free(list->task);
+                }
+                events_free(list);
+                list = next;
+            }
+            events_destroy(&s->ev);
+        }
+        if (s->ctx != NULL)
+            zmq_ctx_term(s->ctx);
+        jobs_free(&s->jobs);
+        free(s->slot_job);
+    }
+    if (s->sigfd >= 0)
+        close(s->sigfd);
+    if (s->lock_fd >= 0)
+        close(s->lock_fd);
+}
+
+int serve_main(int argc, char **argv)
+{
+    /* ---- prolog */
+    server sv;
+    memset(&sv, 0, sizeof sv);
+    server *s = &sv;
+    s->sigfd = s->lock_fd = -1;
+    int rc = parse_args(argc, argv, &s->cfg);
+    if (rc < 0)
+        return DUSTDEMD_EXIT_OK;
+    if (rc != DUSTDEMD_EXIT_OK)
+        return rc;
+    log_level level = LOG_LEVEL_INFO;
+    log_level_parse(s->cfg.log_level, &level);
+    log_init("dustdemd", level);
+    s->t_start = progress_now();
+
+    char err[1024];
+    if (!curve_endpoint_is_local(s->cfg.bind) && s->cfg.curve_secret[0] == '\0') {
+        log_msg(LOG_LEVEL_ERROR, "refusing to listen on %s without CURVE: give --curve-secret FILE and "
+                                 "--curve-clients DIR (see the README), or bind to 127.0.0.1 or ipc://",
+                s->cfg.bind);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    if (setup_signals(s) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "cannot set up signal handling: %s", strerror(errno));
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if (files_mkdir_p(s->cfg.state, err, sizeof err) != 0 || files_lock_dir(s->cfg.state, &s->lock_fd, err,
+                                                                             sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if (jobs_init(&s->jobs, s->cfg.state, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    size_t loaded = jobs_load(&s->jobs);
+    log_recovery(s, loaded);
+
+    s->ctx = zmq_ctx_new();
+    s->slot_job = calloc((size_t)s->cfg.workers, sizeof *s->slot_job);
+    if (s->ctx == NULL || s->slot_job == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "cannot create the ZeroMQ context");
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if (s->cfg.curve_secret[0] != '\0' && (s->zap = curve_zap_start(s->ctx, s->cfg.curve_clients, err, sizeof err)) ==
+                                              NULL) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if (open_socket(s, err, sizeof err) != 0 || (s->ev = events_new(err, sizeof err)) == NULL ||
+        (s->st = store_new(s->ev, err, sizeof err)) == NULL ||
+        (s->wk = workers_new(s->cfg.workers, s->ev, err, sizeof err)) == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    log_msg(LOG_LEVEL_NOTICE, "dustdemd %s serving: %d worker%s, threads per job %s, max-queued %d, "
+                              "max-particles %d, checkpoint every %g s",
+            DUST_VERSION, s->cfg.workers, s->cfg.workers == 1 ? "" : "s",
+            s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued, s->cfg.max_particles,
+            s->cfg.checkpoint_every);
+    schedule(s);
+    notify_systemd("READY=1\nSTATUS=serving");
+
+    /* ---- loop */
+    s->next_status = progress_now() + s->cfg.status_every;
+    while (!s->done) {
+        zmq_pollitem_t items[3] = {
+            {s->router, 0, ZMQ_POLLIN, 0},
+            {NULL, s->sigfd, ZMQ_POLLIN, 0},
+            {NULL, events_fd(s->ev), ZMQ_POLLIN, 0},
+        };
+        int p = zmq_poll(items, 3, SERVE_TICK_MS);
+        if (p < 0 && zmq_errno() != EINTR) {
+            log_msg(LOG_LEVEL_ERROR, "zmq_poll: %s", zmq_strerror(zmq_errno()));
+            s->exit_code = DUSTDEMD_EXIT_SYSTEM;
+            break;
+        }
+        if (items[1].revents & ZMQ_POLLIN)
+            on_signal(s);
+        if (items[2].revents & ZMQ_POLLIN)
+            on_events(s);
+        if (items[0].revents & ZMQ_POLLIN)
+            for (int k = 0; k < SERVE_BATCH && handle_one(s); k++)
+                ;
+        cron(s);
+    }
+
+    /* ---- epilog */
+    bool clean = running_count(s) == 0 && s->store_inflight == 0;
+    rc = s->exit_code;
+    teardown(s, clean);
+    return rc;
+}
