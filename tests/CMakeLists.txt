@@ -5,6 +5,7 @@
 #   long      minutes; registered when DUST_LONG_TESTS is ON
 #   integration  the command-line programs, black box
 #   stability the hard-case suite (with fast or long)
+#   daemon    the job server and client, black box (with fast or long)
 function(dust_add_test name src)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${src})
@@ -26,3 +27,4 @@ add_subdirectory(regress)
 add_subdirectory(proto)
 add_subdirectory(integration)
 add_subdirectory(stability)
+add_subdirectory(daemon)

@@ -1,0 +1,33 @@
+# tests/daemon -- dustdemd serve and dustdem as black boxes: real daemon
+# processes on ipc:// sockets (and 127.0.0.1 with a free port for CURVE) in
+# temporary state directories.  Each test is a POSIX shell script run as
+# `sh SCRIPT DUSTDEMD DUSTDEM SOURCE_DIR [HELPER]` (helpers: lib.sh).
+#   roundtrip  submit -> status -> watch -> result, bitwise equal to dustdemd run
+#   jobs       idempotent submit, conflicts, queueing and priority, cancel, list
+#   lock       one daemon per state directory; unreachable daemon; config file
+#   curve      CURVE + ZAP: listed key in, unknown key and plain client out
+#   hostile    thousands of bad messages (hostile.c): all answered, nothing changed
+#   latency    status round-trip times while a job runs (latency.c), printed
+#   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
+add_executable(daemon_hostile hostile.c)
+target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
+add_executable(daemon_latency latency.c)
+target_link_libraries(daemon_latency PRIVATE dustclient)
+
+function(dust_daemon_test name labels timeout)
+  add_test(NAME daemon_${name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdemd> $<TARGET_FILE:dustdem>
+                   ${PROJECT_SOURCE_DIR} ${ARGN})
+  set_tests_properties(daemon_${name} PROPERTIES LABELS "daemon;${labels}" TIMEOUT ${timeout}
+                       ENVIRONMENT "OMP_WAIT_POLICY=passive")
+endfunction()
+
+dust_daemon_test(roundtrip fast 120)
+dust_daemon_test(jobs fast 180)
+dust_daemon_test(lock fast 60)
+dust_daemon_test(curve fast 60)
+dust_daemon_test(hostile fast 180 $<TARGET_FILE:daemon_hostile>)
+dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
+if(DUST_LONG_TESTS)
+  dust_daemon_test(restart long 300)
+endif()
