@@ -23,6 +23,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
 #include <limits.h>
 #include <math.h>
@@ -249,7 +250,6 @@ static const array_row array_rows[] = {
     {GRP "/contacts/damping_force", H5IO_F64, 0, true, ST(f_damp), true, false, "kg m s-2"},
 };
 #define N_ARRAYS (sizeof array_rows / sizeof array_rows[0])
-#define N_PARTICLE_ARRAYS 6 /* the /particles/all rows; the mid-datasets fault point follows them */
 
 static void *array_get(const dust_state *st, const array_row *r)
 {
@@ -432,8 +432,7 @@ static void utc_now(char *buf, size_t cap)
 }
 
 static const char *const stage_text[FAULT_N_STAGES] = {
-    "after creating the file", "between the datasets", "before fsync", "before the rename",
-    "before the directory fsync"};
+    "after creating the file", "half-way through", "before fsync", "before the rename", "before the directory fsync"};
 
 /* An injected failure at a fault point: a message like a real one. */
 static int injected(fault_stage s, const char *tmp, char *err, size_t errlen)
@@ -444,9 +443,9 @@ static int injected(fault_stage s, const char *tmp, char *err, size_t errlen)
     return -1;
 }
 
-/* Writes the whole file (open handle) except the fault points' bookkeeping. */
+/* Writes the whole file into the open (in-memory) handle. */
 static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta *meta, const char *scene,
-                          uint64_t state_hash, uint64_t job_hash, const char *tmp, char *err, size_t errlen)
+                          uint64_t state_hash, uint64_t job_hash, char *err, size_t errlen)
 {
     const dust_state *st = &js->sim;
     size_t n = st->n, m = st->n_contacts;
@@ -468,8 +467,6 @@ static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta 
 
     for (size_t a = 0; a < N_ARRAYS; a++) {
         const array_row *r = &array_rows[a];
-        if (a == N_PARTICLE_ARRAYS && injected(FAULT_MID_DATASETS, tmp, err, errlen) != 0)
-            return -1;
         const void *data = array_get(st, r);
         if (data == NULL && r->optional)
             continue;
@@ -544,6 +541,72 @@ static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta 
     return 0;
 }
 
+/* Bytes of the bulk arrays, plus room for the metadata: the in-memory
+ * file's size hint. */
+static size_t expected_bytes(const dust_state *st)
+{
+    size_t total = (size_t)1 << 20;
+    for (size_t a = 0; a < N_ARRAYS; a++) {
+        const array_row *r = &array_rows[a];
+        size_t rows = r->per_contact ? st->n_contacts : st->n;
+        total += rows * (r->cols ? r->cols : 1) * elem_size(r->type);
+    }
+    return total + st->n * sizeof(int32_t);
+}
+
+/* The image to disk: tmp, fsync, rename to final, fsync of dir, with the
+ * fault points between the stages.  *in_place tells whether final exists
+ * (from then on it is never removed). */
+static int write_image(const char *dir, const char *tmp, const char *final, const void *image, size_t len,
+                       double *t_sync, bool *created, bool *in_place, char *msg, size_t cap)
+{
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        snprintf(msg, cap, "cannot create %s: %s", tmp, strerror(errno));
+        return -1;
+    }
+    *created = true;
+    size_t half = len / 2;
+    const char *bytes = image;
+    int rc = -1;
+    if (injected(FAULT_CREATE, tmp, msg, cap) != 0)
+        goto close_fd;
+    if (files_write_all(fd, bytes, half) != 0) {
+        snprintf(msg, cap, "cannot write %s: %s", tmp, strerror(errno));
+        goto close_fd;
+    }
+    if (injected(FAULT_MID_WRITE, tmp, msg, cap) != 0)
+        goto close_fd;
+    if (files_write_all(fd, bytes + half, len - half) != 0) {
+        snprintf(msg, cap, "cannot write %s: %s", tmp, strerror(errno));
+        goto close_fd;
+    }
+    *t_sync = now_s();
+    if (injected(FAULT_BEFORE_FSYNC, tmp, msg, cap) != 0)
+        goto close_fd;
+    if (fsync(fd) != 0) {
+        snprintf(msg, cap, "cannot fsync %s: %s", tmp, strerror(errno));
+        goto close_fd;
+    }
+    rc = 0;
+close_fd:
+    if (close(fd) != 0 && rc == 0) {
+        snprintf(msg, cap, "cannot close %s: %s", tmp, strerror(errno));
+        rc = -1;
+    }
+    if (rc != 0 || injected(FAULT_BEFORE_RENAME, tmp, msg, cap) != 0)
+        return -1;
+    if (rename(tmp, final) != 0) {
+        snprintf(msg, cap, "cannot rename %s to %s: %s", tmp, final, strerror(errno));
+        return -1;
+    }
+    *created = false;
+    *in_place = true;
+    if (injected(FAULT_BEFORE_DIR_FSYNC, final, msg, cap) != 0 || files_fsync_dir(dir, msg, cap) != 0)
+        return -1;
+    return 0;
+}
+
 ckpt_status ckpt_write(const char *dir, const dust_job_state *js, const ckpt_meta *meta, char *path, size_t pathcap,
                        ckpt_stats *stats, char *err, size_t errlen)
 {
@@ -562,9 +625,11 @@ ckpt_status ckpt_write(const char *dir, const dust_job_state *js, const ckpt_met
     }
     char *tmp = files_join(dir, CKPT_TMP_NAME), *final = files_join(dir, name);
     char *scene = NULL;
+    void *image = NULL;
+    size_t len = 0;
     ckpt_status rc = CKPT_ESYS;
-    hid_t fapl = -1, file = -1;
-    bool created = false;
+    bool created = false, in_place = false;
+    double t_sync = t0;
     if (tmp == NULL || final == NULL) {
         snprintf(msg, sizeof msg, "out of memory");
         goto fail;
@@ -582,62 +647,40 @@ ckpt_status ckpt_write(const char *dir, const dust_job_state *js, const ckpt_met
     uint64_t state_hash = dust_state_hash(st);
     uint64_t job_hash = ckpt_job_hash(js, scene, strlen(scene), &meta->run);
 
-    fapl = h5io_fapl();
-    file = fapl >= 0 ? H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : -1;
-    if (file < 0) {
-        char h5[300];
-        h5io_error_text(h5, sizeof h5);
-        snprintf(msg, sizeof msg, "cannot create %s: %s", tmp, h5);
+    /* the file, in memory */
+    hid_t file = h5io_create_in_memory(final, expected_bytes(st), msg, sizeof msg);
+    if (file < 0)
+        goto fail;
+    if (write_contents(file, js, meta, scene, state_hash, job_hash, msg, sizeof msg) != 0) {
+        H5Fclose(file);
+        H5Eclear2(H5E_DEFAULT);
         goto fail;
     }
-    created = true;
-    if (injected(FAULT_CREATE, tmp, msg, sizeof msg) != 0 ||
-        write_contents(file, js, meta, scene, state_hash, job_hash, tmp, msg, sizeof msg) != 0)
+    if (h5io_close_to_image(file, &image, &len, msg, sizeof msg) != 0)
         goto fail;
-    herr_t closed = H5Fclose(file);
-    file = -1;
-    if (closed < 0) {
-        char h5[300];
-        h5io_error_text(h5, sizeof h5);
-        snprintf(msg, sizeof msg, "cannot close %s: %s", tmp, h5);
+
+    /* the image, to disk */
+    if (write_image(dir, tmp, final, image, len, &t_sync, &created, &in_place, msg, sizeof msg) != 0) {
+        if (in_place) {
+            snprintf(err, errlen, "checkpoint at step %" PRId64 ": %s is complete, but %s", st->step, final, msg);
+            goto out;
+        }
         goto fail;
-    }
-    double t_sync = now_s();
-    if (injected(FAULT_BEFORE_FSYNC, tmp, msg, sizeof msg) != 0 || files_fsync_path(tmp, msg, sizeof msg) != 0 ||
-        injected(FAULT_BEFORE_RENAME, tmp, msg, sizeof msg) != 0)
-        goto fail;
-    if (stat(tmp, &sb) != 0) {
-        snprintf(msg, sizeof msg, "cannot stat %s: %s", tmp, strerror(errno));
-        goto fail;
-    }
-    if (rename(tmp, final) != 0) {
-        snprintf(msg, sizeof msg, "cannot rename %s to %s: %s", tmp, final, strerror(errno));
-        goto fail;
-    }
-    created = false; /* the file is in place: from here on it is never removed */
-    if (injected(FAULT_BEFORE_DIR_FSYNC, final, msg, sizeof msg) != 0 || files_fsync_dir(dir, msg, sizeof msg) != 0) {
-        snprintf(err, errlen, "checkpoint at step %" PRId64 ": %s is complete, but %s", st->step, final, msg);
-        rc = CKPT_ESYS;
-        goto out;
     }
     if (stats != NULL) {
         double t1 = now_s();
         stats->seconds = t1 - t0;
         stats->seconds_sync = t1 - t_sync;
-        stats->bytes = (uint64_t)sb.st_size;
+        stats->bytes = (uint64_t)len;
     }
     rc = CKPT_OK;
     goto out;
 fail:
-    if (file >= 0)
-        H5Fclose(file);
-    H5Eclear2(H5E_DEFAULT);
     if (created)
         unlink(tmp); /* frees the space (disk full); the earlier checkpoints are untouched */
     snprintf(err, errlen, "checkpoint at step %" PRId64 " not written: %s", st->step, msg);
 out:
-    if (fapl >= 0)
-        H5Pclose(fapl);
+    free(image);
     free(scene);
     free(tmp);
     free(final);
@@ -946,13 +989,13 @@ ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckp
 
     hid_t fapl = h5io_fapl();
     hid_t file = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
+    char h5[400] = "";
+    if (file < 0)
+        h5io_error_text(h5, sizeof h5); /* before any other call clears the error stack */
     if (fapl >= 0)
         H5Pclose(fapl);
-    if (file < 0) {
-        char h5[400];
-        h5io_error_text(h5, sizeof h5);
+    if (file < 0)
         return bad(err, errlen, CKPT_EBAD, "%s does not open as HDF5 (truncated, torn or damaged): %s", path, h5);
-    }
     ckpt_status rc = read_open(file, path, js, meta, info, err, errlen);
     if (H5Fclose(file) < 0 && rc == CKPT_OK)
         rc = bad(err, errlen, CKPT_EBAD, "%s: cannot close the file", path);

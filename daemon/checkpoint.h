@@ -54,13 +54,15 @@
  * hash and job hash recomputed from what was read equal the stored ones.
  * The engine's own import (dust_job_import) is the caller's last check.
  *
- * Crash safety of ckpt_write (ecosystem.md §1.5): the file is written as
- * DIR/.checkpoint.h5.tmp, closed, fsynced (HDF5 itself never fsyncs),
- * renamed to DIR/checkpoint-<step, 12 digits>.h5 and the directory is
- * fsynced.  A crash at any point leaves every earlier checkpoint intact;
- * the temporary file is never read.  ckpt_write refuses to replace an
- * existing checkpoint (see ckpt_set_aside).  Fault points for tests:
- * fault.h.
+ * Crash safety of ckpt_write (ecosystem.md §1.5): HDF5 builds the file in
+ * memory (h5io_create_in_memory), so no HDF5 state depends on the disk;
+ * the image is then written to DIR/.checkpoint.h5.tmp, fsynced (HDF5
+ * itself never fsyncs), renamed to DIR/checkpoint-<step, 12 digits>.h5,
+ * and the directory is fsynced.  A crash at any point leaves every earlier
+ * checkpoint intact; the temporary file is never read.  A write error
+ * (disk full) removes the temporary file and leaves the rest as it was.
+ * ckpt_write refuses to replace an existing checkpoint (see
+ * ckpt_set_aside).  Fault points for tests: fault.h.
  */
 #ifndef DAEMON_CHECKPOINT_H
 #define DAEMON_CHECKPOINT_H

@@ -18,7 +18,7 @@
 
 typedef enum fault_action { FA_NONE, FA_KILL, FA_ENOSPC } fault_action;
 
-static const char *const stage_names[FAULT_N_STAGES] = {"create", "mid-datasets", "before-fsync", "before-rename",
+static const char *const stage_names[FAULT_N_STAGES] = {"create", "mid-write", "before-fsync", "before-rename",
                                                         "before-dir-fsync"};
 
 static struct {
@@ -55,7 +55,7 @@ static int parse(const char *spec, char *err, size_t errlen)
             found = i;
     if (found < 0) {
         snprintf(err, errlen,
-                 "DUSTDEM_FAULT='%s': unknown stage (create, mid-datasets, before-fsync, before-rename, "
+                 "DUSTDEM_FAULT='%s': unknown stage (create, mid-write, before-fsync, before-rename, "
                  "before-dir-fsync)",
                  spec);
         return -1;

@@ -11,8 +11,7 @@
  *             enospc-at   the writer fails at STAGE as if the disk were full
  *                         (errno ENOSPC) and takes its error path
  *     STAGE   create            the temporary file has just been created
- *             mid-datasets      the particle datasets are written, the
- *                               contacts and the restart group are not
+ *             mid-write         half of the file's bytes are written
  *             before-fsync      the file is closed, not yet fsynced
  *             before-rename     fsynced, not yet renamed into place
  *             before-dir-fsync  renamed, the directory not yet fsynced
@@ -29,7 +28,7 @@
 
 typedef enum fault_stage {
     FAULT_CREATE = 0,
-    FAULT_MID_DATASETS,
+    FAULT_MID_WRITE,
     FAULT_BEFORE_FSYNC,
     FAULT_BEFORE_RENAME,
     FAULT_BEFORE_DIR_FSYNC,

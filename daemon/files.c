@@ -135,8 +135,9 @@ int files_mkdir_p(const char *dir, char *err, size_t errlen)
     return 0;
 }
 
-static int write_all(int fd, const char *data, size_t len)
+int files_write_all(int fd, const void *buf, size_t len)
 {
+    const char *data = buf;
     while (len > 0) {
         ssize_t w = write(fd, data, len);
         if (w < 0 && errno == EINTR)
@@ -168,7 +169,7 @@ int files_write_atomic(const char *dir, const char *name, const void *data, size
         fail_errno(err, errlen, "cannot create", tmp);
         goto out;
     }
-    if (write_all(fd, data, len) != 0) {
+    if (files_write_all(fd, data, len) != 0) {
         fail_errno(err, errlen, "cannot write", tmp);
         close(fd);
         unlink(tmp);

@@ -30,6 +30,10 @@ int files_mkdir_p(const char *dir, char *err, size_t errlen);
 /* Writes len bytes to dir/name atomically (see above). */
 int files_write_atomic(const char *dir, const char *name, const void *data, size_t len, char *err, size_t errlen);
 
+/* Writes len bytes to fd, retrying on EINTR and short writes; 0 or -1 with
+ * errno set. */
+int files_write_all(int fd, const void *data, size_t len);
+
 /* "dir/name" in a malloc'd string (NULL when out of memory). */
 char *files_join(const char *dir, const char *name);
 

@@ -112,6 +112,99 @@ hid_t h5io_fapl(void)
     return fapl;
 }
 
+hid_t h5io_create_in_memory(const char *name, size_t size_hint, char *err, size_t errlen)
+{
+    hid_t fapl = h5io_fapl();
+    size_t increment = size_hint < ((size_t)1 << 20) ? ((size_t)1 << 20) : size_hint;
+    hid_t f = -1;
+    if (fapl >= 0 && H5Pset_fapl_core(fapl, increment, 0) >= 0)
+        f = H5Fcreate(name, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    if (f < 0) {
+        fail_h5(err, errlen, "cannot create %s in memory", name);
+    }
+    if (fapl >= 0)
+        H5Pclose(fapl);
+    return f;
+}
+
+/* Bob Jenkins' lookup3 hashlittle (public domain), the checksum of HDF5's
+ * version-2 metadata (HDF5 file format specification, "Checksum"). */
+#define ROT32(x, k) (((x) << (k)) | ((x) >> (32 - (k))))
+static uint32_t lookup3(const uint8_t *k, size_t length, uint32_t initval)
+{
+    uint32_t a, b, c;
+    a = b = c = 0xdeadbeefu + (uint32_t)length + initval;
+    while (length > 12) {
+        a += k[0] + ((uint32_t)k[1] << 8) + ((uint32_t)k[2] << 16) + ((uint32_t)k[3] << 24);
+        b += k[4] + ((uint32_t)k[5] << 8) + ((uint32_t)k[6] << 16) + ((uint32_t)k[7] << 24);
+        c += k[8] + ((uint32_t)k[9] << 8) + ((uint32_t)k[10] << 16) + ((uint32_t)k[11] << 24);
+        a -= c, a ^= ROT32(c, 4), c += b;
+        b -= a, b ^= ROT32(a, 6), a += c;
+        c -= b, c ^= ROT32(b, 8), b += a;
+        a -= c, a ^= ROT32(c, 16), c += b;
+        b -= a, b ^= ROT32(a, 19), a += c;
+        c -= b, c ^= ROT32(b, 4), b += a;
+        length -= 12;
+        k += 12;
+    }
+    if (length == 0)
+        return c;
+    uint8_t t[12] = {0};
+    memcpy(t, k, length);
+    a += t[0] + ((uint32_t)t[1] << 8) + ((uint32_t)t[2] << 16) + ((uint32_t)t[3] << 24);
+    b += t[4] + ((uint32_t)t[5] << 8) + ((uint32_t)t[6] << 16) + ((uint32_t)t[7] << 24);
+    c += t[8] + ((uint32_t)t[9] << 8) + ((uint32_t)t[10] << 16) + ((uint32_t)t[11] << 24);
+    c ^= b, c -= ROT32(b, 14);
+    a ^= c, a -= ROT32(c, 11);
+    b ^= a, b -= ROT32(a, 25);
+    c ^= b, c -= ROT32(b, 16);
+    a ^= c, a -= ROT32(c, 4);
+    b ^= a, b -= ROT32(a, 14);
+    c ^= b, c -= ROT32(b, 24);
+    return c;
+}
+
+/* HDF5 1.10.8's H5Fget_file_image clears the superblock's file-consistency
+ * flags (set while the file is open for writing) in the copy but leaves the
+ * checksum computed with them, so a version-2 superblock fails its checksum
+ * when the image is opened.  This recomputes it: superblock v2/v3 with
+ * 8-byte offsets is 12 bytes of signature, versions, sizes and flags, four
+ * 8-byte addresses, then the checksum over the 44 bytes before it. */
+static void fix_superblock_checksum(uint8_t *img, size_t len)
+{
+    static const uint8_t sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    if (len < 48 || memcmp(img, sig, 8) != 0 || (img[8] != 2 && img[8] != 3) || img[9] != 8)
+        return;
+    uint32_t c = lookup3(img, 44, 0);
+    for (int i = 0; i < 4; i++)
+        img[44 + i] = (uint8_t)(c >> (8 * i));
+}
+
+int h5io_close_to_image(hid_t file, void **image, size_t *len, char *err, size_t errlen)
+{
+    *image = NULL;
+    *len = 0;
+    int rc = 0;
+    ssize_t size = H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0 ? H5Fget_file_image(file, NULL, 0) : -1;
+    void *buf = NULL;
+    if (size <= 0)
+        rc = fail_h5(err, errlen, "cannot get the file image");
+    else if ((buf = malloc((size_t)size)) == NULL)
+        rc = fail_msg(err, errlen, "out of memory for a file image of %lld bytes", (long long)size);
+    else if (H5Fget_file_image(file, buf, (size_t)size) != size)
+        rc = fail_h5(err, errlen, "cannot copy the file image");
+    if (H5Fclose(file) < 0 && rc == 0)
+        rc = fail_h5(err, errlen, "cannot close the in-memory file");
+    if (rc != 0) {
+        free(buf);
+        return -1;
+    }
+    fix_superblock_checksum(buf, (size_t)size);
+    *image = buf;
+    *len = (size_t)size;
+    return 0;
+}
+
 /* ------------------------------------------------------------- types */
 
 static hid_t file_type(h5io_type t)
@@ -249,9 +342,11 @@ int h5io_make_groups(hid_t file, const char *path, char *err, size_t errlen)
     return 0;
 }
 
-/* Creates a chunked, checksummed dataset; returns the dataset or -1. */
+/* Creates a chunked, checksummed dataset; returns the dataset, or -1 with
+ * the HDF5 error text in h5err (rendered before the clean-up calls, which
+ * would clear the error stack). */
 static hid_t create_dataset(hid_t file, const char *path, hid_t ftype, size_t rows, size_t cols, size_t elem_bytes,
-                            bool compress)
+                            bool compress, char *h5err, size_t cap)
 {
     int rank = cols ? 2 : 1;
     hsize_t dims[2] = {rows, cols};
@@ -264,6 +359,8 @@ static hid_t create_dataset(hid_t file, const char *path, hid_t ftype, size_t ro
         (!compress || (H5Pset_shuffle(dcpl) >= 0 && H5Pset_deflate(dcpl, 1) >= 0)) &&
         H5Pset_fletcher32(dcpl) >= 0 && H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER) >= 0)
         ds = H5Dcreate2(file, path, ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (ds < 0)
+        h5io_error_text(h5err, cap);
     if (dcpl >= 0)
         H5Pclose(dcpl);
     if (space >= 0)
@@ -274,9 +371,10 @@ static hid_t create_dataset(hid_t file, const char *path, hid_t ftype, size_t ro
 int h5io_write_array(hid_t file, const char *path, h5io_type t, size_t rows, size_t cols, const void *data,
                      bool compress, const char *unit, char *err, size_t errlen)
 {
-    hid_t ds = create_dataset(file, path, file_type(t), rows, cols, type_size(t), compress);
+    char h5[400];
+    hid_t ds = create_dataset(file, path, file_type(t), rows, cols, type_size(t), compress, h5, sizeof h5);
     if (ds < 0)
-        return fail_h5(err, errlen, "cannot create dataset %s", path);
+        return fail_msg(err, errlen, "cannot create dataset %s: %s", path, h5);
     if (rows > 0 && H5Dwrite(ds, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
         int rc = fail_h5(err, errlen, "cannot write dataset %s", path);
         H5Dclose(ds);
@@ -304,11 +402,12 @@ int h5io_write_strings(hid_t file, const char *path, const char *const *strs, si
         }
         memcpy(buf + i * width, strs[i], len);
     }
+    char h5[400] = "HDF5 error";
     hid_t st = string_type(width);
-    hid_t ds = st >= 0 ? create_dataset(file, path, st, n, 0, width, false) : -1;
+    hid_t ds = st >= 0 ? create_dataset(file, path, st, n, 0, width, false, h5, sizeof h5) : -1;
     int rc = 0;
     if (ds < 0)
-        rc = fail_h5(err, errlen, "cannot create dataset %s", path);
+        rc = fail_msg(err, errlen, "cannot create dataset %s: %s", path, h5);
     else if (n > 0 && H5Dwrite(ds, st, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
         rc = fail_h5(err, errlen, "cannot write dataset %s", path);
     if (ds >= 0 && H5Dclose(ds) < 0 && rc == 0)

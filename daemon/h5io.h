@@ -4,6 +4,9 @@
  * shapes the checkpoint and snapshot files use (ecosystem.md §1).
  *
  * Conventions of every file written through here:
+ *   - built in memory and handed to the caller as one image to write
+ *     (h5io_create_in_memory): the disk I/O, its errors and its fsync are
+ *     the caller's (checkpoint.c, snapshot.c), never HDF5's;
  *   - file format bounds 1.8 (H5F_LIBVER_V18 .. V18): superblock v2 and
  *     version-2 object headers, which carry checksums over the metadata
  *     (attributes included); readable by HDF5 1.8 and later tools;
@@ -48,6 +51,18 @@ void h5io_error_text(char *buf, size_t cap);
 /* A file access property list: format bounds 1.8, strong close degree (a
  * close releases every object of the file).  Caller closes it. */
 hid_t h5io_fapl(void);
+
+/* A new file built in memory (the core driver without backing store, same
+ * format bounds as h5io_fapl): HDF5 never touches the disk while writing,
+ * so a full disk or a crash can never leave HDF5 with a half-written file
+ * it cannot close (HDF5 1.10 crashes at exit after a failed flush).  The
+ * caller writes the image itself (h5io_close_to_image).  size_hint: the
+ * expected file size, bytes (the buffer grows by that much at a time). */
+hid_t h5io_create_in_memory(const char *name, size_t size_hint, char *err, size_t errlen);
+
+/* Closes a file of h5io_create_in_memory and returns its complete image in
+ * a malloc'd buffer (free it).  The file is closed on every path. */
+int h5io_close_to_image(hid_t file, void **image, size_t *len, char *err, size_t errlen);
 
 /* Creates the groups of path ("/a/b/c") that do not exist. */
 int h5io_make_groups(hid_t file, const char *path, char *err, size_t errlen);

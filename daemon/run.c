@@ -24,12 +24,13 @@
  *   epilog  the last snapshot and checkpoint, then dust_job_result ->
  *           proto_result_to_json -> DIR/result.json (atomic) and a summary.
  *
- * Checkpoint rotation: the runner keeps the steps of the checkpoints it
- * knows to be good (the one it resumed from and the ones it wrote); after a
- * successful write, files older than the keep-th newest good one are
- * removed.  A file of the same step that failed its checks at resume is
- * renamed aside (*.rejected) before a new checkpoint takes its name; nothing
- * is removed before the new checkpoint is in place.  A failed write is
+ * Checkpoint rotation: after a successful write, the newest `keep`
+ * checkpoints of a step up to the current one are kept (the new one and
+ * the one resumed from are the newest) and older ones are removed; nothing
+ * is removed before the new checkpoint is in place.  Files of later steps
+ * are the ones that failed their checks at resume: they are never removed,
+ * and one whose step the run reaches is renamed aside (*.rejected) before
+ * the new checkpoint takes its name.  A failed write is
  * reported and the run goes on (the earlier checkpoints are intact), or
  * stops with exit 1 under --stop-on-checkpoint-error.
  *
@@ -139,8 +140,7 @@ typedef struct runner {
     int threads;
     dust_job *job;
     snap_series *snaps;
-    int64_t *good;              /* steps of the checkpoints known good, ascending */
-    size_t n_good, cap_good;
+    bool have_good;             /* a checkpoint of this run is known good */
     int64_t last_ckpt_step;     /* -1: none yet */
     double t_start;             /* process start, s */
     double wall_before;         /* wall time of the run before this process, s */
@@ -252,33 +252,29 @@ static int job_new_status(dust_status st)
 
 /* ------------------------------------------------------- checkpoints */
 
-static int remember_good(runner *r, int64_t step)
-{
-    if (r->n_good == r->cap_good) {
-        size_t nc = r->cap_good ? 2 * r->cap_good : 8;
-        int64_t *ng = realloc(r->good, nc * sizeof *ng);
-        if (ng == NULL)
-            return -1;
-        r->good = ng;
-        r->cap_good = nc;
-    }
-    r->good[r->n_good++] = step;
-    return 0;
-}
-
-/* Keeps the newest `keep` good checkpoints (and anything newer). */
+/* Keeps the newest `keep` checkpoints of a step up to the current one (the
+ * one just written among them); files of later steps -- ones that failed
+ * their checks at resume -- are left alone. */
 static void prune(runner *r)
 {
-    if ((int64_t)r->n_good <= r->keep)
-        return;
-    size_t first = r->n_good - (size_t)r->keep;
-    int64_t below = r->good[first];
-    int removed = 0;
     char err[1024];
-    if (ckpt_prune(r->dir, below, &removed, err, sizeof err) != 0)
+    ckpt_entry *list = NULL;
+    size_t n = 0;
+    if (ckpt_list(r->dir, &list, &n, err, sizeof err) != 0) {
         say(r, "warning: pruning old checkpoints: %s", err);
-    memmove(r->good, r->good + first, (size_t)r->keep * sizeof *r->good);
-    r->n_good = (size_t)r->keep;
+        return;
+    }
+    int64_t now = job_step(r), kept = 0, below = -1;
+    for (size_t i = 0; i < n; i++) {
+        if (list[i].step > now)
+            continue;
+        if (++kept == r->keep)
+            below = list[i].step;
+    }
+    free(list);
+    int removed = 0;
+    if (below >= 0 && ckpt_prune(r->dir, below, &removed, err, sizeof err) != 0)
+        say(r, "warning: pruning old checkpoints: %s", err);
 }
 
 /* Writes a checkpoint of the current state unless one of this step exists
@@ -321,15 +317,12 @@ static int write_checkpoint(runner *r, const char *why)
     dust_job_state_free(&js);
     r->last_write_s = progress_now() - t0;
     if (cs != CKPT_OK) {
-        const char *prev = r->n_good ? "" : " (there is no earlier checkpoint)";
+        const char *prev = r->have_good ? "" : " (there is no earlier checkpoint)";
         say(r, "%s; the earlier checkpoints are kept%s", err, prev);
         return -1;
     }
     r->last_ckpt_step = step;
-    if (remember_good(r, step) != 0) {
-        say(r, "out of memory");
-        return -1;
-    }
+    r->have_good = true;
     if (!r->a.quiet)
         say(r, "checkpoint step %" PRId64 " (%s) -> %s, %.2f MB in %.3f s", step, why, path,
             (double)stats.bytes / 1e6, r->last_write_s);
@@ -670,8 +663,7 @@ static int start_resumed(runner *r, const char *dir)
     dust_job_state_free(&js);
     r->last_ckpt_step = step;
     r->last_ckpt_t = progress_now();
-    if (remember_good(r, step) != 0)
-        return DUSTDEMD_EXIT_SYSTEM;
+    r->have_good = true;
     if ((rc = open_snapshots(r, step)) != DUSTDEMD_EXIT_OK)
         return rc;
     say(r, "resuming %s from %s (step %" PRId64 ", t = %.6g s)", dir, name, step, t);
@@ -845,7 +837,6 @@ int run_main(int argc, char **argv)
     }
     snap_series_destroy(&r.snaps);
     dust_job_destroy(&r.job);
-    free(r.good);
     if (r.lock_fd >= 0)
         close(r.lock_fd);
     return rc;

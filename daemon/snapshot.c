@@ -30,7 +30,6 @@
 #define SNAP_PREFIX "snapshot-"
 #define SNAP_SUFFIX ".h5"
 #define SNAP_DIGITS 12
-#define SNAP_TMP ".snapshot.h5.tmp"
 #define SNAP_GRP "/dustdem/snapshot"
 
 typedef struct snap_entry {
@@ -97,11 +96,12 @@ static int read_entry(const char *path, snap_entry *e, char *err, size_t errlen)
 {
     hid_t fapl = h5io_fapl();
     hid_t f = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
+    char h5[300] = "";
+    if (f < 0)
+        h5io_error_text(h5, sizeof h5); /* before any other call clears the error stack */
     if (fapl >= 0)
         H5Pclose(fapl);
     if (f < 0) {
-        char h5[300];
-        h5io_error_text(h5, sizeof h5);
         snprintf(err, errlen, "%s does not open: %s", path, h5);
         return -1;
     }
@@ -356,60 +356,38 @@ int snap_write(snap_series *s, const dust_sim *sim, uint64_t *bytes, char *err, 
 {
     h5io_init();
     int64_t step = dust_sim_steps(sim);
+    size_t n = dust_sim_n(sim);
     char name[64], msg[1024] = "";
     snap_name(name, sizeof name, step);
-    char *tmp = files_join(s->subdir, SNAP_TMP), *final = files_join(s->subdir, name);
     dust_fragments fr;
-    dust_status fst = tmp && final ? dust_sim_fragments(sim, &fr) : DUST_ENOMEM;
+    dust_status fst = dust_sim_fragments(sim, &fr);
     if (fst != DUST_OK) {
         snprintf(err, errlen, "snapshot at step %" PRId64 ": cannot compute fragments (%s)", step,
                  dust_strerror(fst));
-        free(tmp);
-        free(final);
         return -1;
     }
-    hid_t fapl = h5io_fapl();
-    hid_t f = fapl >= 0 ? H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : -1;
-    if (fapl >= 0)
-        H5Pclose(fapl);
-    int rc = -1;
-    if (f < 0) {
-        char h5[300];
-        h5io_error_text(h5, sizeof h5);
-        snprintf(msg, sizeof msg, "cannot create %s: %s", tmp, h5);
-    } else {
-        rc = write_file(f, sim, &fr, msg, sizeof msg);
-        if (H5Fclose(f) < 0 && rc == 0) {
-            char h5[300];
-            h5io_error_text(h5, sizeof h5);
-            snprintf(msg, sizeof msg, "cannot close %s: %s", tmp, h5);
-            rc = -1;
-        }
+    void *image = NULL;
+    size_t len = 0;
+    hid_t f = h5io_create_in_memory(name, n * 96 + ((size_t)1 << 20), msg, sizeof msg);
+    int rc = f < 0 ? -1 : 0;
+    if (rc == 0 && write_file(f, sim, &fr, msg, sizeof msg) != 0) {
+        H5Fclose(f);
+        H5Eclear2(H5E_DEFAULT);
+        rc = -1;
+    } else if (rc == 0) {
+        rc = h5io_close_to_image(f, &image, &len, msg, sizeof msg);
     }
     dust_fragments_free(&fr);
-    struct stat sb;
-    if (rc == 0 && (files_fsync_path(tmp, msg, sizeof msg) != 0 || stat(tmp, &sb) != 0))
-        rc = -1;
-    if (rc == 0 && rename(tmp, final) != 0) {
-        snprintf(msg, sizeof msg, "cannot rename %s to %s: %s", tmp, final, strerror(errno));
-        rc = -1;
-    }
-    if (rc != 0)
-        unlink(tmp);
-    free(tmp);
-    free(final);
+    if (rc == 0)
+        rc = files_write_atomic(s->subdir, name, image, len, msg, sizeof msg);
+    free(image);
     if (rc != 0) {
-        H5Eclear2(H5E_DEFAULT);
         snprintf(err, errlen, "snapshot at step %" PRId64 " not written: %s", step, msg);
         return -1;
     }
-    if (files_fsync_dir(s->subdir, msg, sizeof msg) != 0) {
-        snprintf(err, errlen, "snapshot at step %" PRId64 ": %s", step, msg);
-        return -1;
-    }
     if (bytes != NULL)
-        *bytes = (uint64_t)sb.st_size;
-    snap_entry e = {step, dust_sim_time(sim), (uint64_t)dust_sim_n(sim)};
+        *bytes = (uint64_t)len;
+    snap_entry e = {step, dust_sim_time(sim), (uint64_t)n};
     if (series_put(s, e) != 0) {
         snprintf(err, errlen, "snapshot at step %" PRId64 ": out of memory", step);
         return -1;

@@ -1,0 +1,54 @@
+# signals.sh -- SIGTERM, SIGINT and SIGUSR1 (what Slurm sends before the time
+# limit) make the run write a checkpoint at once and exit 4; so does
+# --max-wall-seconds.  Each resumes to the result of a run that never
+# stopped.  A second process on the same directory is refused while the
+# first holds it.
+. "$(dirname "$0")/lib.sh"
+
+write_scene "$TMP/s.json" 3e-7
+run_ref "$TMP/ref" "$TMP/s.json"
+
+for sig in TERM INT USR1; do
+    d="$TMP/sig-$sig"
+    # periodic checkpoints off: the only ones are step 0 and the signal's
+    "$DUSTDEMD" run "$TMP/s.json" --out "$d" --checkpoint-every-seconds 0 > /dev/null 2> "$TMP/sig-$sig.stderr" &
+    pid=$!
+    sleep 0.4
+    kill -"$sig" "$pid"
+    rc=0
+    wait "$pid" || rc=$?
+    [ "$rc" -eq 4 ] || fail "SIG$sig: exit $rc, expected 4"
+    grep -q "stopped at step [0-9]* (SIG$sig); continue with: dustdemd run --resume" "$TMP/sig-$sig.stderr" ||
+        fail "SIG$sig: no stop message"
+    step=$(sed -n "s/.*stopped at step \([0-9]*\) (SIG$sig).*/\1/p" "$TMP/sig-$sig.stderr")
+    [ -f "$d/checkpoint-$(printf %012d "$step").h5" ] || fail "SIG$sig: no checkpoint of step $step"
+    [ ! -e "$d/result.json" ] || fail "SIG$sig: a result was written"
+    expect_rc 0 "SIG$sig: resume" "$DUSTDEMD" run --resume "$d" --quiet
+    same_result "$TMP/ref" "$d"
+    note "SIG$sig: checkpointed at step $step, exit 4, resumed to the same result"
+done
+
+d="$TMP/wall"
+expect_rc 4 "--max-wall-seconds" "$DUSTDEMD" run "$TMP/s.json" --out "$d" --max-wall-seconds 0.3
+grep -q "stopped at step [0-9]* (--max-wall-seconds)" "$LAST_ERR" || fail "--max-wall-seconds: $(cat "$LAST_ERR")"
+expect_rc 0 "--max-wall-seconds: resume" "$DUSTDEMD" run --resume "$d" --quiet
+same_result "$TMP/ref" "$d"
+
+# one process per directory
+d="$TMP/lock"
+"$DUSTDEMD" run "$TMP/s.json" --out "$d" --quiet > /dev/null 2> "$TMP/lock-first.stderr" &
+pid=$!
+i=0
+while [ ! -f "$d/checkpoint-000000000000.h5" ] && [ $i -lt 100 ]; do
+    sleep 0.05
+    i=$((i + 1))
+done
+expect_rc 2 "second process" "$DUSTDEMD" run --resume "$d" --quiet
+grep -q "in use by another dustdemd (pid $pid" "$LAST_ERR" || fail "second process: $(cat "$LAST_ERR")"
+kill -TERM "$pid"
+rc=0
+wait "$pid" || rc=$?
+[ "$rc" -eq 4 ] || [ "$rc" -eq 0 ] || fail "first process: exit $rc"
+expect_rc 0 "after the first process" "$DUSTDEMD" run --resume "$d" --quiet
+same_result "$TMP/ref" "$d"
+note ok
