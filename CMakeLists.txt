@@ -18,6 +18,7 @@ set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 option(DUST_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(DUST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUST_LONG_TESTS "Register tests labelled 'long' as well" ON)
+option(DUST_FUZZ "Build the libFuzzer target of the protocol decoder (clang only, tests/fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes
                     -Wvla -Wformat=2 -ffp-contract=off)
@@ -26,6 +27,14 @@ if(DUST_WERROR)
 endif()
 if(DUST_SANITIZE)
   add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(DUST_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DUST_FUZZ needs clang (libFuzzer): CC=clang cmake -DDUST_FUZZ=ON ...")
+  endif()
+  # Coverage feedback and sanitizers in every library the fuzz target links.
+  add_compile_options(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
