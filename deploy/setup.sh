@@ -12,7 +12,7 @@
 set -euo pipefail
 
 packages=(build-essential cmake pkg-config libcjson-dev libhdf5-dev hdf5-tools libzmq3-dev
-          python3 gnuplot-nox)
+          python3 gnuplot-nox clang libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # deploy/test.sh -- install what is missing, build with warnings as errors and
-# run the test suite; then the same suite under AddressSanitizer and
-# UndefinedBehaviorSanitizer.
+# run the test suite; fuzz the protocol decoder for a bounded time (clang);
+# then the suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 #
 #   bash deploy/test.sh            # everything (what CI runs)
-#   DUST_SKIP_SANITIZE=1 bash deploy/test.sh   # the Release suite only
+#   DUST_SKIP_SANITIZE=1 DUST_SKIP_FUZZ=1 bash deploy/test.sh   # the Release suite only
+#   DUST_FUZZ_SECONDS=600 bash deploy/test.sh                   # fuzz longer
 #   DUST_CTEST_ARGS="-L fast" bash deploy/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +18,19 @@ cmake -S . -B build-ci -DCMAKE_BUILD_TYPE=Release -DDUST_WERROR=ON >/dev/null
 cmake --build build-ci -j"$jobs"
 # shellcheck disable=SC2086
 ctest --test-dir build-ci --output-on-failure -j"$jobs" $args
+
+# libFuzzer on the protocol decoder (clang only; the corpus is also replayed
+# by ctest above).  New inputs go to build-fuzz/corpus; a crash input is
+# written to the current directory and fails this script.
+if [ -z "${DUST_SKIP_FUZZ:-}" ] && command -v clang >/dev/null; then
+  secs=${DUST_FUZZ_SECONDS:-30}
+  echo "== libFuzzer: the protocol decoder for ${secs} s =="
+  CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDUST_FUZZ=ON >/dev/null
+  cmake --build build-fuzz -j"$jobs" --target fuzz_messages
+  mkdir -p build-fuzz/corpus
+  ./build-fuzz/tests/fuzz/fuzz_messages -max_total_time="$secs" -max_len=65536 -timeout=5 -rss_limit_mb=2048 \
+    -print_final_stats=1 build-fuzz/corpus tests/fuzz/corpus 2>&1 | tail -n 12
+fi
 
 if [ -z "${DUST_SKIP_SANITIZE:-}" ]; then
   echo "== ASan/UBSan build =="

@@ -2,8 +2,8 @@
 # directory refuses to start (exit 1, naming the holder) and leaves the
 # first serving.  A client of a daemon that is not there gives a clear
 # message and exit 1 within its timeout, never a hang.  A configuration
-# file is read, and the command line wins over it; a bad option is refused
-# (exit 2).
+# file is read, and the command line wins over it; deploy/dustdemd.conf.example
+# is valid; a bad option is refused (exit 2).
 . "$(dirname "$0")/lib.sh"
 
 start_daemon s
@@ -33,6 +33,11 @@ client ping --json >"$TMP/ping.json" || fail "ping failed"
 [ "$(json "$TMP/ping.json" 'r["load"]["workers"], r["load"]["max_queued"]')" = "(2, 7)" ] ||
     fail "config not applied: $(cat "$TMP/ping.json")"
 stop_daemon c
+# the shipped example configuration is valid (its bind is overridden here)
+start_daemon e --config "$SRC/deploy/dustdemd.conf.example" --bind "ipc://$TMP/e.sock"
+client ping --json >"$TMP/e.json" || fail "ping of the example-configured daemon failed"
+[ "$(json "$TMP/e.json" 'r["load"]["max_particles"]')" = 400000 ] || fail "the example configuration was not read"
+stop_daemon e
 "$DUSTDEMD" serve --state "$TMP/x" --workers 0 >/dev/null 2>"$TMP/bad.err"
 rc=$?
 [ $rc -eq 2 ] || fail "--workers 0 exited $rc, not 2"
