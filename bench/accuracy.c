@@ -11,7 +11,7 @@
  *       runs one task and writes its raw rows to DIR/<words joined by _>.csv
  *       (written to a temporary name and renamed, so a file that exists is
  *       complete and an interrupted table can be resumed)
- *   bench_accuracy table --raw DIR --out DIR [--quick] [--command TEXT] [--machine TEXT]
+ *   bench_accuracy table --raw DIR --out DIR [--quick] [--command TEXT] [--machine TEXT] [--revision TEXT]
  *       reads every .csv file of DIR, writes OUT/accuracy.csv and OUT/accuracy.md
  *
  * Tasks (physics.md section numbers; S = boundary | substep, H = h):
@@ -657,7 +657,8 @@ static int rule_pick(const row *rows, int *first_fail, char *why, size_t cap)
  * literal at every use, so it is checked). */
 #define FMT(buf, f, x) (isfinite(x) ? (snprintf((buf), sizeof(buf), (f), (x)), (const char *)(buf)) : "n/a")
 
-static int cmd_table(const plan *pl, const char *raw, const char *outdir, const char *command, const char *machine)
+static int cmd_table(const plan *pl, const char *raw, const char *outdir, const char *command, const char *machine,
+                     const char *revision)
 {
     DIR *dir = opendir(raw);
     if (!dir) {
@@ -760,7 +761,8 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
     strftime(date, sizeof date, "%Y-%m-%d", gmtime(&now));
     char b[12][40];
     fprintf(md, "# Accuracy against cost%s\n\n", pl->quick ? " (quick check, not the committed table)" : "");
-    fprintf(md, "Generated on %s%s%s by\n\n    %s\n\n", date, machine[0] ? " on " : "", machine, command);
+    fprintf(md, "Generated on %s%s%s%s%s by\n\n    %s\n\n", date, machine[0] ? " on " : "", machine,
+            revision[0] ? ", source at commit " : "", revision, command);
     fprintf(md,
             "(`bench/accuracy.c` measures, `bench/accuracy.sh` runs the tasks in parallel, writes this page, "
             "`accuracy.csv` and the plot `accuracy.png`.) Every number below is measured by that command; "
@@ -884,7 +886,7 @@ static void usage(void)
     fprintf(stderr, "usage: bench_accuracy list [--quick]\n"
                     "       bench_accuracy task --raw DIR [--quick] pair|cluster|agg WORDS...\n"
                     "       bench_accuracy table --raw DIR --out DIR [--quick] [--command TEXT] "
-                    "[--machine TEXT]\n");
+                    "[--machine TEXT] [--revision TEXT]\n");
 }
 
 int main(int argc, char **argv)
@@ -893,7 +895,7 @@ int main(int argc, char **argv)
         usage();
         return 2;
     }
-    const char *verb = argv[1], *raw = NULL, *outdir = NULL, *command = "bash bench/accuracy.sh", *machine = "";
+    const char *verb = argv[1], *raw = NULL, *outdir = NULL, *command = "bash bench/accuracy.sh", *machine = "", *revision = "";
     int quick = 0, nw = 0;
     char *words[16];
     for (int a = 2; a < argc; a++) {
@@ -907,6 +909,8 @@ int main(int argc, char **argv)
             command = argv[++a];
         else if (!strcmp(argv[a], "--machine") && a + 1 < argc)
             machine = argv[++a];
+        else if (!strcmp(argv[a], "--revision") && a + 1 < argc)
+            revision = argv[++a];
         else if (nw < 16)
             words[nw++] = argv[a];
     }
@@ -916,7 +920,7 @@ int main(int argc, char **argv)
     if (!strcmp(verb, "task") && raw)
         return cmd_task(&pl, raw, nw, words) ? 1 : 0;
     if (!strcmp(verb, "table") && raw && outdir && nw == 0)
-        return cmd_table(&pl, raw, outdir, command, machine) ? 1 : 0;
+        return cmd_table(&pl, raw, outdir, command, machine, revision) ? 1 : 0;
     usage();
     return 2;
 }

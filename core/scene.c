@@ -4,12 +4,13 @@
  *
  * dust_scene_default: ice (§2), the full Wada model without damping, a pair
  * scene; every "NaN = default" field unset, when_decided true, collision seed
- * 1, aggregate radius_over_r1 = 10, filling factor 0.4, equilibrium spacing.
+ * 1, aggregate radius_over_r1 = 10, filling factor 0.4, equilibrium spacing,
+ * sub-step contact creation (DUST_CREATION_SUBSTEP).
  * The caller fills in at least the setup's relative velocity.
  *
  * dust_scene_resolve fills the defaults, with r1 the material radius,
  * t_c = dust_time_unit(material) (§10) and v the relative velocity:
- *     time_step h       0.02                      (dt = h t_c)
+ *     time_step h       0.05                      (dt = h t_c)
  *     pair.gap          v dt (10 + 1/2)           (touching at mid-step, §13.3)
  *     collision.gap     0.5 r1                    (§15)
  *     T_R               R_agg / v (collision, R_agg = radius_over_r1 r1 of the
@@ -33,7 +34,14 @@
 
 #include "job_internal.h"
 
-#define SCENE_DEFAULT_H 0.02
+/* The default step and creation scheme are chosen from the measured
+ * accuracy-cost table (docs/accuracy.md, bench/accuracy.sh): the largest h
+ * at which the worst-phase sticking-threshold error stays under 1 %
+ * (undamped and damped) and aggregate outcome classes agree with h = 0.005
+ * in at least 95 % of the runs.  With sub-step creation that is h = 0.05
+ * (boundary creation: 0.02, at 1.8 times the cost). */
+#define SCENE_DEFAULT_H 0.05
+#define SCENE_DEFAULT_CREATION DUST_CREATION_SUBSTEP
 
 dust_scene dust_scene_default(void)
 {
@@ -59,6 +67,7 @@ dust_scene dust_scene_default(void)
     sc.collision.projectile = sc.collision.aggregate;
 
     sc.time_step = NAN;
+    sc.creation = SCENE_DEFAULT_CREATION;
     sc.stop.max_time = NAN;
     sc.stop.when_decided = true;
     sc.stop.check_interval = NAN;

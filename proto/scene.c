@@ -176,9 +176,10 @@ static const field fields[] = {
     CPE_ROWS("setup.projectile", projectile, F_PROJECTILE, "same as setup.aggregate"),
 
     {"time_step", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "t_c", 0, 1, OFF(time_step), NULL, 0,
-     "0.02 (h = dt / t_c, physics.md §10)"},
+     "0.05 (h = dt / t_c, physics.md §10; chosen in docs/accuracy.md)"},
     {"contact_creation", FT_CHOICE, W_ALWAYS, 0, "", 0, 0, OFF(creation), &choice_creation, 0,
-     "\"boundary\" (detected at step boundaries, physics.md §11)"},
+     "\"substep\" (the first impulse corrected for the part of the step before detection; \"boundary\": "
+     "physics.md §11 as written)"},
 
     {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16"},
     {"stop.max_time", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.max_time), NULL, 0,

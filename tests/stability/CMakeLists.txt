@@ -14,6 +14,7 @@ dust_stability_test(stability_unequal_radii test_unequal_radii.c LABELS stabilit
 dust_stability_test(stability_step_limit test_step_limit.c LABELS stability fast TIMEOUT 120)
 dust_stability_test(stability_materials test_materials.c LABELS stability fast TIMEOUT 120)
 dust_stability_test(stability_overlap test_overlap.c LABELS stability fast TIMEOUT 60)
+dust_stability_test(stability_creation test_creation.c LABELS stability fast TIMEOUT 60)
 if(DUST_LONG_TESTS)
   dust_stability_test(stability_resting test_resting.c LABELS stability long TIMEOUT 900)
 endif()

@@ -29,6 +29,8 @@
  *                           sqrt(2 E_kin,bound / m_i) (checked on its own: it
  *                           is the per-particle form of the same statement);
  *                       and records E_tot (§12) at the start and the end.
+ *   su_pair_bounces     one head-on pair of a material, touching at phase p
+ *                       of a step (gap v dt (10 + p), §13.3): bounced or stuck
  *
  * Ice material of physics.md §2 unless stated; SI units.
  */
@@ -144,5 +146,78 @@ static inline su_watch_result su_watch(const dust_scene *sc, dust_creation cr, i
         fprintf(stderr, "dust_job_result: %s\n", err);
     dust_job_destroy(&j);
     return w;
+}
+/* Head-on pair of material m at relative speed v, touching at phase p of the
+ * step after 10 free steps, full model, creation scheme cr: 1 bounced (the
+ * contact was deleted), 0 stuck (turned back while in contact, or still in
+ * contact after 400 t_c), -1 engine error. */
+static inline int su_pair_bounces(const dust_material *m, double v, double h, double p, dust_creation cr)
+{
+    double dt = h * dust_time_unit(m), d = 2.0 * m->radius + v * dt * (10.0 + p);
+    dust_system sys;
+    if (dust_system_alloc(&sys, 2, 0) != DUST_OK)
+        return -1;
+    sys.n_materials = 1;
+    sys.materials[0] = *m;
+    sys.x[0] = -0.5 * d;
+    sys.x[3] = 0.5 * d;
+    sys.v[0] = 0.5 * v;
+    sys.v[3] = -0.5 * v;
+    dust_sim_params sp;
+    memset(&sp, 0, sizeof sp);
+    sp.effects = dust_effects_default();
+    sp.time_step = h;
+    sp.threads = 1;
+    sp.creation = cr;
+    dust_sim *s = NULL;
+    char err[256] = "";
+    dust_status st = dust_sim_new(&s, &sys, &sp, err, sizeof err);
+    dust_system_free(&sys);
+    if (st != DUST_OK) {
+        fprintf(stderr, "dust_sim_new: %s\n", err);
+        return -1;
+    }
+    int r = 0, receded = 0;
+    for (int64_t n = 0; n < 12 + (int64_t)(400.0 / h); n++) {
+        if (dust_sim_step(s, 1, err, sizeof err) != DUST_OK) {
+            r = -1;
+            break;
+        }
+        dust_counters c;
+        dust_sim_counters(s, &c);
+        double vr = dust_sim_velocities(s)[3] - dust_sim_velocities(s)[0];
+        if (c.deleted > 0) {
+            r = 1;
+            break;
+        }
+        if (c.contacts > 0) {
+            if (vr > 0.0)
+                receded = 1;
+            else if (receded && vr < 0.0)
+                break;
+        }
+    }
+    dust_sim_destroy(&s);
+    return r;
+}
+
+/* Sticking threshold of su_pair_bounces by bisection in [lo, hi] (lo must
+ * stick, hi bounce), 22 halvings; NAN when the bracket does not hold. */
+static inline double su_pair_threshold(const dust_material *m, double lo, double hi, double h, double p,
+                                       dust_creation cr)
+{
+    if (su_pair_bounces(m, lo, h, p, cr) != 0 || su_pair_bounces(m, hi, h, p, cr) != 1)
+        return NAN;
+    for (int it = 0; it < 22; it++) {
+        double mid = 0.5 * (lo + hi);
+        int r = su_pair_bounces(m, mid, h, p, cr);
+        if (r < 0)
+            return NAN;
+        if (r)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return 0.5 * (lo + hi);
 }
 #endif

@@ -58,77 +58,13 @@ static double v_stick(const dust_material *m)
     return sqrt(4.0 * 0.935503 * pc.fc * pc.deltac / pc.mi);
 }
 
-/* Head-on pair of material m touching at phase p of the step after 10 free
- * steps: 1 bounced, 0 stuck (turned back while in contact, or still in
- * contact after 400 t_c), -1 engine error. */
-static int pair_bounces(const dust_material *m, double v, double h, double p)
-{
-    double dt = h * dust_time_unit(m), d = 2.0 * m->radius + v * dt * (10.0 + p);
-    dust_system sys;
-    if (dust_system_alloc(&sys, 2, 0) != DUST_OK)
-        return -1;
-    sys.n_materials = 1;
-    sys.materials[0] = *m;
-    sys.x[0] = -0.5 * d;
-    sys.x[3] = 0.5 * d;
-    sys.v[0] = 0.5 * v;
-    sys.v[3] = -0.5 * v;
-    dust_sim_params sp;
-    memset(&sp, 0, sizeof sp);
-    sp.effects = dust_effects_default();
-    sp.time_step = h;
-    sp.threads = 1;
-    dust_sim *s = NULL;
-    char err[256] = "";
-    dust_status st = dust_sim_new(&s, &sys, &sp, err, sizeof err);
-    dust_system_free(&sys);
-    if (st != DUST_OK) {
-        fprintf(stderr, "dust_sim_new: %s\n", err);
-        return -1;
-    }
-    int r = 0, receded = 0;
-    for (int64_t n = 0; n < 12 + (int64_t)(400.0 / h); n++) {
-        if (dust_sim_step(s, 1, err, sizeof err) != DUST_OK) {
-            r = -1;
-            break;
-        }
-        dust_counters c;
-        dust_sim_counters(s, &c);
-        double vr = dust_sim_velocities(s)[3] - dust_sim_velocities(s)[0];
-        if (c.deleted > 0) {
-            r = 1;
-            break;
-        }
-        if (c.contacts > 0) {
-            if (vr > 0.0)
-                receded = 1;
-            else if (receded && vr < 0.0)
-                break;
-        }
-    }
-    dust_sim_destroy(&s);
-    return r;
-}
-
 TEST(threshold_scales_with_the_material)
 {
     for (size_t k = 0; k < sizeof mats / sizeof mats[0]; k++) {
         dust_material m = make_material(&mats[k]);
-        double vs = v_stick(&m), lo = 0.9 * vs, hi = 1.1 * vs;
-        int ok = pair_bounces(&m, lo, 0.02, 0.5) == 0 && pair_bounces(&m, hi, 0.02, 0.5) == 1;
-        CHECK(ok);
-        if (!ok)
-            continue;
-        for (int it = 0; it < 22; it++) {
-            double mid = 0.5 * (lo + hi);
-            int r = pair_bounces(&m, mid, 0.02, 0.5);
-            CHECK(r >= 0);
-            if (r > 0)
-                hi = mid;
-            else
-                lo = mid;
-        }
-        double got = 0.5 * (lo + hi);
+        double vs = v_stick(&m);
+        double got = su_pair_threshold(&m, 0.9 * vs, 1.1 * vs, 0.02, 0.5, DUST_CREATION_BOUNDARY);
+        CHECK(isfinite(got));
         printf("%-30s t_c = %.4e s, threshold %.6f m/s (expected %.6f, %+.4f %%)\n", mats[k].name,
                dust_time_unit(&m), got, vs, 100.0 * (got / vs - 1.0));
         CHECK_CLOSE(got, vs, 5e-4);
