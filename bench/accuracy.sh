@@ -66,8 +66,8 @@ fi
 echo "accuracy: tasks done in $(( $(date +%s) - start )) s (status $status)" >&2
 
 revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || true)
-if [ -n "$revision" ] && ! git -C "$root" diff --quiet HEAD -- core bench 2>/dev/null; then
-    revision="$revision + local changes in core/ or bench/"
+if [ -n "$revision" ] && ! git -C "$root" diff --quiet HEAD -- core bench/accuracy.c bench/accuracy.sh 2>/dev/null; then
+    revision="$revision + local changes in core/ or bench/accuracy.*"
 fi
 machine="$(getconf _NPROCESSORS_ONLN) CPUs of $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(uname -s)"
 "$bin" table --raw "$raw" --out "$out" $quick --machine "$machine" \
