@@ -27,6 +27,7 @@
 #include <inttypes.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -443,9 +444,10 @@ static int injected(fault_stage s, const char *tmp, char *err, size_t errlen)
     return -1;
 }
 
-/* Writes the whole file into the open (in-memory) handle. */
+/* Writes the whole file into the open (in-memory) handle, but the state
+ * hash attribute. */
 static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta *meta, const char *scene,
-                          uint64_t state_hash, uint64_t job_hash, char *err, size_t errlen)
+                          uint64_t job_hash, char *err, size_t errlen)
 {
     const dust_state *st = &js->sim;
     size_t n = st->n, m = st->n_contacts;
@@ -533,12 +535,41 @@ static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta 
         h5io_attr_string(file, GRP, "written_at", when, err, errlen) ||
         h5io_attr_numbers(file, GRP, "step", H5IO_I64, &st->step, 0, err, errlen) ||
         h5io_attr_numbers(file, GRP, "time", H5IO_F64, &st->time, 0, err, errlen) ||
-        h5io_attr_numbers(file, GRP, "state_hash", H5IO_U64, &state_hash, 0, err, errlen) ||
         h5io_attr_numbers(file, GRP, "job_hash", H5IO_U64, &job_hash, 0, err, errlen) ||
         h5io_attr_numbers(file, GRP, "wall_seconds", H5IO_F64, &meta->wall_seconds, 0, err, errlen) ||
         h5io_attr_numbers(file, GRP, "threads", H5IO_I32, &threads, 0, err, errlen))
         return -1;
     return 0;
+}
+
+/* dust_state_hash on a thread of its own while HDF5 builds the file (the
+ * state is not modified meanwhile: both only read it).  Without a thread,
+ * the hash is computed by hash_finish. */
+typedef struct hash_task {
+    const dust_state *st;
+    uint64_t hash;
+    pthread_t thread;
+} hash_task;
+
+static void *hash_main(void *arg)
+{
+    hash_task *t = arg;
+    t->hash = dust_state_hash(t->st);
+    return NULL;
+}
+
+static bool hash_start(hash_task *t, const dust_state *st)
+{
+    t->st = st;
+    t->hash = 0;
+    return pthread_create(&t->thread, NULL, hash_main, t) == 0;
+}
+
+static uint64_t hash_finish(hash_task *t, bool threaded)
+{
+    if (!threaded || pthread_join(t->thread, NULL) != 0)
+        return dust_state_hash(t->st);
+    return t->hash;
 }
 
 /* Bytes of the bulk arrays, plus room for the metadata: the in-memory
@@ -644,15 +675,20 @@ ckpt_status ckpt_write(const char *dir, const dust_job_state *js, const ckpt_met
         rc = CKPT_EBAD;
         goto fail;
     }
-    uint64_t state_hash = dust_state_hash(st);
     uint64_t job_hash = ckpt_job_hash(js, scene, strlen(scene), &meta->run);
 
-    /* the file, in memory */
+    /* the file, in memory; the state hash (a pass over every byte of the
+       state) is computed meanwhile on a second thread */
+    hash_task ht;
+    bool threaded = hash_start(&ht, st);
     hid_t file = h5io_create_in_memory(final, expected_bytes(st), msg, sizeof msg);
-    if (file < 0)
-        goto fail;
-    if (write_contents(file, js, meta, scene, state_hash, job_hash, msg, sizeof msg) != 0) {
-        H5Fclose(file);
+    int wrc = file < 0 ? -1 : write_contents(file, js, meta, scene, job_hash, msg, sizeof msg);
+    uint64_t state_hash = hash_finish(&ht, threaded);
+    if (wrc == 0)
+        wrc = h5io_attr_numbers(file, GRP, "state_hash", H5IO_U64, &state_hash, 0, msg, sizeof msg);
+    if (wrc != 0) {
+        if (file >= 0)
+            H5Fclose(file);
         H5Eclear2(H5E_DEFAULT);
         goto fail;
     }
@@ -1096,7 +1132,7 @@ int ckpt_list(const char *dir, ckpt_entry **out, size_t *n, char *err, size_t er
             cap = nc;
         }
         list[cnt].step = step;
-        snprintf(list[cnt].name, sizeof list[cnt].name, "%s", e->d_name);
+        memcpy(list[cnt].name, e->d_name, strlen(e->d_name) + 1); /* fits: ckpt_parse_name checked the length */
         cnt++;
     }
     closedir(d);

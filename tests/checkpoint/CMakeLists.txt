@@ -4,6 +4,9 @@
 # processes, run as `sh SCRIPT DUSTDEMD SOURCE_DIR CKPT_TOOL` (lib.sh);
 # ckpt_tool damages files in precise ways and checks XDMF sidecars.
 dust_add_test(test_checkpoint test_checkpoint.c LABELS "checkpoint;fast" LIBS dustdaemon)
+# HDF5's own leak on a corrupt-file error path (lsan.supp says which)
+set(DUST_CKPT_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+set_property(TEST test_checkpoint APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
 
 add_executable(ckpt_tool ckpt_tool.c)
 target_link_libraries(ckpt_tool PRIVATE hdf5::hdf5)
@@ -37,5 +40,5 @@ foreach(entry ${DUST_CHECKPOINT_SCRIPTS})
                    $<TARGET_FILE:ckpt_tool>)
   # 77: skipped (a tool the test needs, e.g. pvpython, is not installed)
   set_tests_properties(checkpoint_${t} PROPERTIES LABELS "${labels}" TIMEOUT 300 SKIP_RETURN_CODE 77
-                       ENVIRONMENT "OMP_WAIT_POLICY=passive")
+                       ENVIRONMENT "OMP_WAIT_POLICY=passive;${DUST_CKPT_LSAN}")
 endforeach()

@@ -7,7 +7,8 @@
 # build of the model, a file that is not HDF5, an empty file; then random
 # byte flips anywhere (each refused, or -- bytes HDF5 does not use --
 # accepted with the identical state, never a crash); an empty directory, a
-# directory of only bad files.
+# directory of only bad files.  The random offsets are printed with their seed
+# (replay: CKPT_FLIP_SEED=...).
 . "$(dirname "$0")/lib.sh"
 
 write_scene "$TMP/s.json"
@@ -77,7 +78,7 @@ damage empty-file "is empty" empty_file
 # state (a byte HDF5 does not use); never a crash
 f="$TMP/base/checkpoint-000000000900.h5"
 size=$(wc -c < "$f")
-seed=$(od -An -N2 -tu2 /dev/urandom | tr -d ' ')
+seed=${CKPT_FLIP_SEED:-$(od -An -N2 -tu2 /dev/urandom | tr -d " ")}
 offsets=$(awk -v s="$seed" -v n="$size" 'BEGIN { srand(s); for (i = 0; i < 40; i++) printf "%d ", int(rand() * n) }')
 refused=0
 accepted=0
