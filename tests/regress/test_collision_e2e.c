@@ -33,6 +33,10 @@ static dust_scene coll_scene(double radius, double v, uint64_t seed)
     sc.collision.relative_velocity = v;
     sc.collision.seed = seed;
     sc.collision.aggregate.radius_over_r1 = radius;
+    /* h = 0.02, not the default 0.05: the energy tolerances below are stated
+     * for it (the balance error of saturated sliding/rolling is first order in
+     * dt, docs/model.md) */
+    sc.time_step = 0.02;
     return sc;
 }
 

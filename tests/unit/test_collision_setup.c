@@ -194,7 +194,7 @@ TEST(pair_setup)
     char err[256];
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_OK);
     const double r1 = sc.material.radius, tc = dust_time_unit(&sc.material);
-    CHECK_CLOSE(sc.pair.gap, 6.5 * 0.02 * tc * 10.5, 1e-15);
+    CHECK_CLOSE(sc.pair.gap, 6.5 * sc.time_step * tc * 10.5, 1e-15); /* touching at mid-step */
     dust_system s;
     CHECK(dust_pair_build(&sc, &s, err, sizeof err) == DUST_OK);
     CHECK(s.n == 2 && s.n_contacts == 0 && s.n_target == 1 && s.n_projectile == 1);
@@ -232,7 +232,8 @@ TEST(scene_defaults_and_resolve)
     dust_scene c = collision_scene(30, 2.0, 1);
     CHECK(dust_scene_resolve(&c, err, sizeof err) == DUST_OK);
     const double r1 = c.material.radius, tr = 30.0 * r1 / 2.0, tt = 0.5 * r1 / 2.0;
-    CHECK(c.time_step == 0.02);
+    CHECK(c.time_step == 0.05); /* the default chosen from docs/accuracy.md */
+    CHECK(c.creation == DUST_CREATION_SUBSTEP);
     CHECK_CLOSE(c.collision.gap, 0.5 * r1, 1e-15);
     CHECK_CLOSE(dust_scene_crossing_time(&c), tr, 1e-15);
     CHECK_CLOSE(dust_scene_touch_time(&c), tt, 1e-15);
