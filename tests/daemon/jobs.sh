@@ -1,5 +1,6 @@
 # jobs.sh -- the job store: a retried submit with the same id creates one
-# job (existing: true), the same id with another scene is refused; queueing
+# job (existing: true), also when the client retried against a stalled
+# daemon (Lazy Pirate); the same id with another scene is refused; queueing
 # of more jobs than workers (one worker: one running, the rest queued, run
 # by priority then submission order); cancel of a queued and of a running
 # job (and again: still cancelled); list with state and name filters and a
@@ -22,6 +23,19 @@ client list --json >"$TMP/l1.json" || fail "list failed"
 [ "$(json "$TMP/l1.json" 'len([j for j in r["jobs"] if j["job"] == "same-1"])')" = 1 ] || fail "same-1 is not one job"
 wait_for same-1 'j["state"] == "done"' 60
 
+# Lazy Pirate against a stalled daemon: the first try times out (the daemon
+# is stopped), the client reopens its socket and resends; once the daemon
+# continues it sees the submit twice and still makes one job.
+kill -STOP "$PID_s"
+( sleep 1.5; kill -CONT "$PID_s" ) &
+waker=$!
+DD_TIMEOUT=0.6 DD_RETRIES=5 client submit "$TMP/a.json" --id retried >/dev/null 2>"$TMP/retried.err" ||
+    fail "the retried submit failed: $(cat "$TMP/retried.err")"
+wait "$waker"
+client list --json >"$TMP/l2.json" || fail "list failed"
+[ "$(json "$TMP/l2.json" 'len([j for j in r["jobs"] if j["job"] == "retried"])')" = 1 ] || fail "retried is not one job"
+wait_for retried 'j["state"] == "done"' 60
+
 # queueing: one worker, one long job running, others queued
 client submit "$TMP/long.json" --id long-1 --name sweep-long >/dev/null 2>&1 || fail "submit long-1"
 wait_for long-1 'j["state"] == "running"' 20
@@ -36,7 +50,7 @@ client list --state running --json >"$TMP/running.json" || fail "list --state ru
 client list --name sweep- --json >"$TMP/named.json" || fail "list --name"
 [ "$(json "$TMP/named.json" 'len(r["jobs"])')" = 3 ] || fail "name filter"
 client list --limit 2 --json >"$TMP/limited.json" || fail "list --limit"
-[ "$(json "$TMP/limited.json" 'len(r["jobs"]) == 2 and r["more"] == 3')" = True ] || fail "limit/more"
+[ "$(json "$TMP/limited.json" 'len(r["jobs"]) == 2 and r["more"] == 4')" = True ] || fail "limit/more"
 
 # cancel a queued job, twice; then the running one
 client cancel q-cancel >"$TMP/c1.out" || fail "cancel q-cancel"
@@ -61,10 +75,10 @@ lo=$(json "$TMP/lo.json" 'r["jobs"][0]["started"]')
 [ "$(json "$TMP/h.json" 'r["jobs"][0]["state"]')" = done ] || fail "q-high not done"
 client status q-cancel --json >"$TMP/qc.json"
 [ "$(json "$TMP/qc.json" 'r["jobs"][0]["started"] is None')" = True ] || fail "a cancelled queued job ran"
-for j in same-1 q-high q-low; do
+for j in same-1 retried q-high q-low; do
     [ -s "$TMP/s/jobs/$j/result.json" ] || fail "$j has no result.json"
 done
 client list --state done,cancelled --json >"$TMP/end.json" || fail "list done,cancelled"
-[ "$(json "$TMP/end.json" 'len(r["jobs"])')" = 5 ] || fail "expected 5 ended jobs"
+[ "$(json "$TMP/end.json" 'len(r["jobs"])')" = 6 ] || fail "expected 6 ended jobs"
 stop_daemon s
 note ok
