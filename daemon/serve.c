@@ -185,8 +185,8 @@ static void print_help(FILE *f)
     fprintf(f, "usage: dustdemd serve [--state DIR] [--bind ENDPOINT] [--config FILE] [--OPTION VALUE ...]\n\n"
                "Runs the job server: clients (dustdem) submit scenes, watch them and fetch results\n"
                "over ZeroMQ (protocol: proto/PROTOCOL.md).  Jobs survive restarts: each lives in\n"
-               "DIR/jobs/<id>/ with its scene, status, checkpoints, result and log.\n\noptions (also as\n"
-               "`name = value` lines in the --config file; the command line wins):\n");
+               "DIR/jobs/<id>/ with its scene, status, checkpoints, result and log.\n\n"
+               "options (also `name = value` lines of the --config file; the command line wins):\n");
     for (size_t i = 0; i < N_OPTS; i++)
         fprintf(f, "  --%-17s %s%s%s%s\n", opts[i].name, opts[i].help, opts[i].dflt[0] ? " [" : "", opts[i].dflt,
                 opts[i].dflt[0] ? "]" : "");
