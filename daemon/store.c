@@ -1,7 +1,8 @@
 /*
  * store.c -- the disk-writer thread (store.h).
  *
- * Layout: task helpers, the three operations, the thread (a FIFO under a
+ * Layout: task helpers, the three operations (a result is checked to be one
+ * JSON object before it is handed to the loop), the thread (a FIFO under a
  * mutex and a condition variable), new/destroy/push.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -16,6 +17,8 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <cjson/cJSON.h>
 
 #include "files.h"
 #include "log.h"
@@ -85,12 +88,30 @@ static int write_status(store_task *t)
     return files_write_atomic(t->dir, "status.json", status, strlen(status), t->err, sizeof t->err);
 }
 
+/* Reads result.json and checks that it is one JSON object, since the reply
+ * carries it verbatim: a damaged file must become an error reply, not a
+ * malformed one. */
 static int read_result(store_task *t)
 {
     char path[STORE_PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/result.json", t->dir);
     size_t len;
-    return files_read_all(path, STORE_RESULT_MAX, &t->result_json, &len, t->err, sizeof t->err);
+    if (files_read_all(path, STORE_RESULT_MAX, &t->result_json, &len, t->err, sizeof t->err) != 0)
+        return -1;
+    const char *end = NULL;
+    cJSON *doc = cJSON_ParseWithLengthOpts(t->result_json, len, &end, 0);
+    bool ok = cJSON_IsObject(doc);
+    for (size_t at = end != NULL ? (size_t)(end - t->result_json) : len; ok && at < len; at++)
+        ok = t->result_json[at] == ' ' || t->result_json[at] == '\n' || t->result_json[at] == '\r' ||
+             t->result_json[at] == '\t';
+    cJSON_Delete(doc);
+    if (!ok) {
+        snprintf(t->err, sizeof t->err, "result.json of job %s is damaged (not one JSON object)", t->job);
+        free(t->result_json);
+        t->result_json = NULL;
+        return -1;
+    }
+    return 0;
 }
 
 static void run_task(store_task *t)

@@ -28,6 +28,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -256,8 +257,9 @@ static dust_job *resume(run_ctx *c)
             dust_job_state_free(&js);
         }
         if (job != NULL) {
+            struct stat stt;
             c->ckpt_step = list[i].step;
-            c->ckpt_time = unix_now();
+            c->ckpt_time = stat(path, &stt) == 0 ? (double)stt.st_mtime : NAN; /* when it was written */
             c->resumed_step = list[i].step;
             log_job(LOG_LEVEL_NOTICE, wj->dir, "job=%s resumed from %s (step %" PRId64 ")", wj->job, list[i].name,
                     list[i].step);
