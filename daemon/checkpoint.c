@@ -72,11 +72,10 @@ static uint64_t fnv(uint64_t h, const void *data, size_t len)
 
 #define FNV_BASIS 0xcbf29ce484222325ull
 
-const char *ckpt_model_id(void)
+static char g_model_id[24];
+
+static void make_model_id(void)
 {
-    static char id[24];
-    if (id[0] != '\0')
-        return id;
     uint64_t h = fnv(FNV_BASIS, "dustdem model", 13);
     for (int k = 0; k < DUST_KIND_COUNT; k++) {
         const char *kind = dust_effect_kind_name((dust_effect_kind)k);
@@ -88,8 +87,14 @@ const char *ckpt_model_id(void)
     }
     const uint64_t sizes[4] = {CKPT_SCHEMA_MAJOR, sizeof(dust_state), sizeof(dust_job_state), sizeof(dust_scene)};
     h = fnv(h, sizes, sizeof sizes);
-    snprintf(id, sizeof id, "m%016" PRIx64, h);
-    return id;
+    snprintf(g_model_id, sizeof g_model_id, "m%016" PRIx64, h);
+}
+
+const char *ckpt_model_id(void)
+{
+    static pthread_once_t once = PTHREAD_ONCE_INIT; /* the job server writes from worker threads */
+    pthread_once(&once, make_model_id);
+    return g_model_id;
 }
 
 void ckpt_file_name(char *buf, size_t cap, int64_t step)

@@ -18,6 +18,8 @@
  *     N       only the N-th checkpoint write of the process (1 = the
  *             first); without @N every write
  *
+ * The write counter is process-wide and not synchronised: a test injects
+ * into one writing thread (dustdemd run, or a server with one worker).
  * An invalid value is reported by fault_check (the runner refuses to start)
  * rather than ignored, so a mistyped test cannot pass by injecting nothing.
  */

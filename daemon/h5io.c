@@ -46,9 +46,13 @@ static herr_t walk_cb(unsigned n, const H5E_error2_t *e, void *data)
         return 0;
     if (a->len + 4 >= a->cap)
         return 0;
+    size_t start = a->len;
     int w = snprintf(a->buf + a->len, a->cap - a->len, "%s%s", a->count ? "; " : "", e->desc);
     if (w > 0)
         a->len += (size_t)w < a->cap - a->len ? (size_t)w : a->cap - a->len - 1;
+    for (size_t i = start; i < a->len; i++) /* one line per message (the I/O errors hold newlines) */
+        if (a->buf[i] == '\n' || a->buf[i] == '\r')
+            a->buf[i] = ' ';
     a->count++;
     return 0;
 }

@@ -41,7 +41,9 @@
 /* Element types of datasets and attributes. */
 typedef enum h5io_type { H5IO_F64, H5IO_I64, H5IO_I32, H5IO_U8, H5IO_U64 } h5io_type;
 
-/* Once per process: silences HDF5's error printing.  Idempotent. */
+/* Silences HDF5's error printing for the calling thread (HDF5's error
+ * stacks are per thread); idempotent.  The checkpoint and snapshot writers
+ * and readers call it on entry. */
 void h5io_init(void);
 
 /* The innermost descriptions of the current HDF5 error stack ("Checksum

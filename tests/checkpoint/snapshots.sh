@@ -2,7 +2,7 @@
 # snapshots.every_steps) are H5MD files that h5dump reads, and the XDMF
 # sidecar lists them as a time series whose every DataItem names a dataset
 # that exists with the stated shape (ckpt_tool xdmf-check; and the .xmf is
-# well-formed XML).  A run stopped and resumed produces the same series:
+# well-formed XML); h5py, where installed, reads the H5MD skeleton.  A run stopped and resumed produces the same series:
 # the same .xmf, byte for byte, and the same data in the snapshot files.
 . "$(dirname "$0")/lib.sh"
 
@@ -38,6 +38,29 @@ for ds in velocity angular_velocity radius id fragment; do
 done
 h5dump -H "$(final_ckpt "$d")" > /dev/null 2>&1 || fail "h5dump cannot read the checkpoint"
 grep -q 'GROUP "h5md"' "$TMP/h.out" || fail "h5dump: no /h5md in the snapshot"
+
+# generic tools: h5py (when some python3 has it) reads the H5MD skeleton of
+# a checkpoint and a snapshot, units and the contacts' particles_group
+for py in python3 /usr/bin/python3; do
+    command -v "$py" > /dev/null 2>&1 && "$py" -c 'import h5py' 2> /dev/null || continue
+    "$py" - "$(final_ckpt "$d")" "$snap" <<'PY' > "$TMP/h5py.out" 2>&1 || fail "h5py: $(tail -3 "$TMP/h5py.out")"
+import sys, h5py
+with h5py.File(sys.argv[1], "r") as f:
+    assert list(f["h5md"].attrs["version"]) == [1, 1]
+    assert f["h5md/creator"].attrs["name"] == b"dustdemd"
+    assert [b for b in f["particles/all/box"].attrs["boundary"]] == [b"none"] * 3
+    assert f["particles/all/position"].shape == (274, 3) and f["particles/all/position"].attrs["unit"] == b"m"
+    c = f["connectivity/contacts"]
+    assert c.shape[1] == 2 and f[c.attrs["particles_group"]].name == "/particles/all"
+    assert (c[:, 0] < c[:, 1]).all()
+with h5py.File(sys.argv[2], "r") as s:
+    frag = s["particles/all/fragment"][:]
+    assert frag.shape == (274,) and frag.min() == 0
+print("h5py ok")
+PY
+    note "h5py ($py) reads the checkpoint and the snapshot"
+    break
+done
 
 # stopped and resumed: the same series
 expect_rc 4 "stop at 600" "$DUSTDEMD" run "$TMP/s.json" --out "$TMP/b" --snapshot-every-steps 250 --stop-at-step 600 \
