@@ -143,6 +143,7 @@ typedef struct runner {
     bool have_good;             /* a checkpoint of this run is known good */
     int64_t last_ckpt_step;     /* -1: none yet */
     double t_start;             /* process start, s */
+    int64_t start_step;         /* step this process started from */
     double wall_before;         /* wall time of the run before this process, s */
     double last_ckpt_t;         /* when the last checkpoint was written (or tried), s */
     double last_write_s;        /* duration of the last checkpoint write, s */
@@ -319,6 +320,10 @@ static int write_checkpoint(runner *r, const char *why)
     if (cs != CKPT_OK) {
         const char *prev = r->have_good ? "" : " (there is no earlier checkpoint)";
         say(r, "%s; the earlier checkpoints are kept%s", err, prev);
+        char *final = files_join(r->dir, name);
+        if (final != NULL && lstat(final, &sb) == 0)
+            r->last_ckpt_step = step; /* in place (only its directory entry may not be durable): never set aside */
+        free(final);
         return -1;
     }
     r->last_ckpt_step = step;
@@ -407,8 +412,11 @@ static void print_summary(const runner *r, const dust_result *res, const dust_sc
                res->stuck ? "stuck" : "separated", res->relative_velocity_after, res->restitution);
     printf("stopped       %s at t = %.6g s after %s steps\n", dust_stop_reason_name(res->stopped_because), res->time,
            steps);
-    printf("wall time     %.3f s (%d thread%s%s)\n", wall, r->threads, r->threads == 1 ? "" : "s",
-           r->wall_before > 0 ? ", all processes of the run" : "");
+    double here = progress_now() - r->t_start;
+    char rate[32];
+    progress_thousands(rate, sizeof rate, here > 0 ? (int64_t)llround((double)(res->steps - r->start_step) / here) : 0);
+    printf("wall time     %.3f s%s (%s steps/s%s, %d thread%s)\n", wall, r->wall_before > 0 ? " over all processes" : "",
+           rate, r->wall_before > 0 ? " in this one" : "", r->threads, r->threads == 1 ? "" : "s");
     double drift = res->energy_final.total - res->energy_initial.total;
     double ekin = res->energy_initial.kin_trans + res->energy_initial.kin_rot;
     if (ekin > 0)
@@ -662,6 +670,7 @@ static int start_resumed(runner *r, const char *dir)
     double t = js.sim.time;
     dust_job_state_free(&js);
     r->last_ckpt_step = step;
+    r->start_step = step;
     r->last_ckpt_t = progress_now();
     r->have_good = true;
     if ((rc = open_snapshots(r, step)) != DUSTDEMD_EXIT_OK)
