@@ -11,8 +11,10 @@
  * through the same table, checking each value's range.  The bulk arrays
  * are one more table (array_rows): HDF5 path, element type, shape, and the
  * pointer member of dust_state.  So the file layout and the code cannot
- * drift apart, and adding a field is adding a row (and a schema minor
- * version; a major one when old files cannot be read).
+ * drift apart, and adding a field is adding a row.  A new column changes
+ * the shape of its dataset, so older files no longer read: that is a new
+ * schema major version (CKPT_SCHEMA_MAJOR); a new optional dataset that
+ * older readers may ignore is a minor one.
  *
  * Layout: identity and names; the tables; packing and hashes; the writer;
  * the reader; the directory functions.
