@@ -775,7 +775,8 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                 "v_stick(measured)/v_stick(exact) - 1, by bisection to 3e-8, at %d phases: 0.001 (touch just "
                 "after a step boundary), 0.999, and %d uniform phases (k + 1/2)/%d. *worst* = the largest "
                 "|error| with its sign; *mean* = the average over the uniform phases (the bias); *mean abs* = "
-                "the average |error| (the scatter a random touching phase gives). Undamped: against 5.9545 m/s; "
+                "the average |error| (the scatter a random touching phase gives). Undamped: against 5.9545 m/s "
+                "(rounded to 5 digits: differences below about 0.001 %% are not resolved); "
                 "damped (viscous, zeta = %.2f): against %.3f m/s (§9 table, itself converged to about 0.05 %%, "
                 "so smaller differences there are not errors of this engine). Restitution: the largest "
                 "|e - sqrt(1 - (5.9545/v)^2)| over the phases.\n\n",
@@ -837,6 +838,95 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                 "even this small one, changes individual fragments, so per-run differences at or below this "
                 "floor are not a convergence error.\n\n",
             floor_changed, floor_n, floor_n ? floor_df / floor_n : NAN, floor_dfmax);
+
+    /* What the table shows, in numbers. */
+    {
+        int ks = def_k >= 0 ? def_k : 3; /* the default step, else 0.05 */
+        const row *bd = &rows[0][ks], *sd = &rows[1][ks];
+        /* cost per simulated us = a / h + b, least squares over the steps, per scheme */
+        double fa[N_SCHEMES], fb[N_SCHEMES];
+        for (int s = 0; s < N_SCHEMES; s++) {
+            double sx = 0, sy = 0, sxx = 0, sxy = 0;
+            int n = 0;
+            for (int k = 0; k < N_H; k++) {
+                double xk = 1.0 / h_list[k], yk = rows[s][k].cpu_per_us;
+                if (!isfinite(yk))
+                    continue;
+                sx += xk;
+                sy += yk;
+                sxx += xk * xk;
+                sxy += xk * yk;
+                n++;
+            }
+            double den = n * sxx - sx * sx;
+            fa[s] = n > 1 && den != 0.0 ? (n * sxy - sx * sy) / den : NAN;
+            fb[s] = n > 1 ? (sy - fa[s] * sx) / n : NAN;
+        }
+        double dfmin = INFINITY, dfmax = 0.0;
+        for (int s = 0; s < N_SCHEMES; s++)
+            for (int k = 1; k < N_H; k++)
+                if (isfinite(rows[s][k].dfgro_mean)) {
+                    dfmin = fmin(dfmin, rows[s][k].dfgro_mean);
+                    dfmax = fmax(dfmax, rows[s][k].dfgro_mean);
+                }
+        char changed[N_SCHEMES][80];
+        for (int s = 0; s < N_SCHEMES; s++) {
+            size_t n = 0;
+            changed[s][0] = '\0';
+            for (int k = 1; k < N_H && n < sizeof changed[s]; k++)
+                n += (size_t)snprintf(changed[s] + n, sizeof changed[s] - n, "%s%d", k > 1 ? ", " : "",
+                                      rows[s][k].agg_changed);
+        }
+        int damp_limit = -1; /* first h where the damped substep threshold reaches 1 % */
+        for (int k = 0; k < N_H && damp_limit < 0; k++)
+            if (!(fabs(rows[1][k].thr_worst[1]) < 1.0))
+                damp_limit = k;
+        fprintf(md, "## What the table shows\n\n");
+        fprintf(md, "- **Contact creation.** At h = %g the worst-phase threshold error is %s %% with `substep` "
+                    "creation against %s %% with `boundary`, at the same cost (%s against %s CPU s per simulated "
+                    "us). The boundary error is first order in h and odd in the touching phase (mean over phases "
+                    "about zero, mean |error| %s %%), as physics.md §10 predicts; with the sub-step correction "
+                    "the worst phase is off by %s %% at h = 0.1 and %s %% at h = 0.2.\n",
+                h_list[ks], FMT(b[0], "%+.3f", sd->thr_worst[0]), FMT(b[1], "%+.3f", bd->thr_worst[0]),
+                FMT(b[2], "%.3g", sd->cpu_per_us), FMT(b[3], "%.3g", bd->cpu_per_us),
+                FMT(b[4], "%.2f", bd->thr_mabs[0]), FMT(b[5], "%+.3f", rows[1][N_H - 2].thr_worst[0]),
+                FMT(b[6], "%+.3f", rows[1][N_H - 1].thr_worst[0]));
+        fprintf(md, "- **Damping.** The damped threshold error grows linearly with h for both schemes (mean over "
+                    "phases %s %% at h = %g, %s %% at h = 0.2): the damping force is evaluated with the half-step "
+                    "velocities (physics.md §9), a first-order error the creation scheme does not touch.",
+                FMT(b[0], "%+.3f", sd->thr_mean[1]), h_list[ks], FMT(b[1], "%+.3f", rows[1][N_H - 1].thr_mean[1]));
+        if (damp_limit >= 0)
+            fprintf(md, " With `substep` its worst phase reaches 1 %% first, at h = %g (%+.3f %%).",
+                    h_list[damp_limit], rows[1][damp_limit].thr_worst[1]);
+        fprintf(md, "\n");
+        fprintf(md, "- **Aggregate outcomes.** The mean |df_gro| against the h = 0.005 reference lies between "
+                    "%.3f and %.3f at every step and for both schemes, the size of the floor (%.3f): per-run "
+                    "outcomes of these collisions are set by their chaos, not by the step. The outcome class "
+                    "changed in %s runs (`boundary`) and %s runs (`substep`) at h = 0.01, 0.02, 0.05, 0.1, "
+                    "0.2: isolated runs near a class boundary.\n",
+                dfmin, dfmax, floor_n ? floor_df / floor_n : NAN, changed[0], changed[1]);
+        fprintf(md, "- **Energy balance.** Without contact events the §12 balance is second order (cluster: %s at "
+                    "h = 0.01, %s at 0.02). In collisions it drifts upward in proportion to h (%s E_kin(0) at "
+                    "h = %g, %s at 0.2): the §8 booking of the exact potential drop includes the excess "
+                    "displacement the step's drift put into a spring at its limit, (1/2) k |ds|^2 per "
+                    "correction, which the motion never paid (a property of the §8 booking rule). It is "
+                    "bookkeeping, not motion, but it makes the balance useless as a convergence check of "
+                    "collisions at the default step: check outcomes at h/2 instead (physics.md §10).\n",
+                FMT(b[0], "%.2e", rows[1][1].clus[0]), FMT(b[1], "%.2e", rows[1][2].clus[0]),
+                FMT(b[2], "%.3f", sd->edrift), h_list[ks], FMT(b[3], "%.2f", rows[1][N_H - 1].edrift));
+        fprintf(md, "- **Cost.** A fit cost = a/h + b gives a = %s and b = %s CPU s per simulated us (`substep`): "
+                    "b is the part that does not shrink with a larger step, the neighbour-list rebuilds and the "
+                    "§16 outcome checks (both per simulated time) and the set-up. For these small, fast "
+                    "collisions it is %s of the cost at h = %g, which is why going from h = 0.02 to 0.05 saves "
+                    "a factor %s and not 2.5. For the study's large aggregates T_R = R_agg/v is hundreds of "
+                    "times longer, the outcome checks are rare, b is mostly the neighbour rebuilds (a few per "
+                    "cent of a step, docs/performance.md), and the saving comes close to 2.5.\n\n",
+                FMT(b[0], "%.3g", fa[1]), FMT(b[1], "%.3g", fb[1]),
+                isfinite(fb[1]) && isfinite(sd->cpu_per_us)
+                    ? (snprintf(b[7], sizeof b[7], "%.0f %%", 100.0 * fb[1] / sd->cpu_per_us), b[7])
+                    : "n/a",
+                h_list[ks], FMT(b[8], "%.2f", rows[1][2].cpu_per_us / rows[1][3].cpu_per_us));
+    }
 
     fprintf(md, "## The default step\n\n"
                 "Rule (issue 5): the largest h at which the worst-phase sticking-threshold error stays under "

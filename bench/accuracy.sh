@@ -54,6 +54,18 @@ if [ "$resume" = 0 ]; then
     rm -f "$raw"/*.csv "$raw"/.*.tmp
 fi
 
+# the source the numbers come from: taken before the tasks run and kept with
+# the raw rows, so that a resumed table names the source of its first tasks
+if [ "$resume" = 1 ] && [ -s "$raw/REVISION" ]; then
+    revision=$(cat "$raw/REVISION")
+else
+    revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || true)
+    if [ -n "$revision" ] && ! git -C "$root" diff --quiet HEAD -- core bench/accuracy.c bench/accuracy.sh 2>/dev/null; then
+        revision="$revision + local changes in core/ or bench/accuracy.*"
+    fi
+    printf '%s\n' "$revision" > "$raw/REVISION"
+fi
+
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 todo=$("$bin" list $quick | while read -r t; do [ -e "$raw/${t// /_}.csv" ] || echo "$t"; done)
 n=$(printf '%s\n' "$todo" | grep -c . || true)
@@ -65,10 +77,6 @@ if [ "$n" -gt 0 ]; then
 fi
 echo "accuracy: tasks done in $(( $(date +%s) - start )) s (status $status)" >&2
 
-revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || true)
-if [ -n "$revision" ] && ! git -C "$root" diff --quiet HEAD -- core bench/accuracy.c bench/accuracy.sh 2>/dev/null; then
-    revision="$revision + local changes in core/ or bench/accuracy.*"
-fi
 machine="$(getconf _NPROCESSORS_ONLN) CPUs of $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(uname -s)"
 "$bin" table --raw "$raw" --out "$out" $quick --machine "$machine" \
     --revision "$revision" --command "bash bench/accuracy.sh${args[*]:+ ${args[*]}}"
@@ -82,19 +90,21 @@ set key autotitle columnhead
 set logscale xy
 set grid
 set format y "10^{%L}"
-set xlabel "cost: CPU seconds per simulated microsecond (R_{agg}/r_1 collisions, one thread)"
+set xlabel "cost: CPU seconds per simulated microsecond (R_{agg}/r_1 = 10-12 collisions, one thread)"
 B(c) = (strcol(1) eq "boundary") ? column(c) : NaN
 S(c) = (strcol(1) eq "substep") ? column(c) : NaN
 set multiplot layout 1,2
 set title "two-particle sticking threshold, worst touching phase"
+set key bottom left
 set ylabel "|threshold error| (%)"
 plot "$out/accuracy.csv" using (B(21)):(abs(B(3))) with linespoints lw 2 pt 7 lc 1 title "boundary, undamped", \
      "" using (B(21)):(abs(B(6))) with linespoints lw 1 dt 2 pt 6 lc 1 title "boundary, viscous 0.05", \
      "" using (S(21)):(abs(S(3))) with linespoints lw 2 pt 5 lc 2 title "substep, undamped", \
      "" using (S(21)):(abs(S(6))) with linespoints lw 1 dt 2 pt 4 lc 2 title "substep, viscous 0.05", \
      "" using (B(21)):(abs(B(3))):(sprintf("h=%g", column(2))) with labels offset 0,1 notitle, \
-     1 with lines lc rgb "gray" dt 3 title "1 % (default-step rule)"
+     1 with lines lw 2 lc rgb "black" dt 2 title "1 % (default-step rule)"
 set title "energy balance and aggregate outcomes"
+set key top right
 set ylabel "relative error"
 plot "$out/accuracy.csv" using (B(21)):(B(13)) with linespoints lw 2 pt 7 lc 1 title "boundary: cluster E_{tot} drift, events", \
      "" using (S(21)):(S(13)) with linespoints lw 2 pt 5 lc 2 title "substep: cluster E_{tot} drift, events", \

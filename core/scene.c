@@ -39,7 +39,7 @@
  * at which the worst-phase sticking-threshold error stays under 1 %
  * (undamped and damped) and aggregate outcome classes agree with h = 0.005
  * in at least 95 % of the runs.  With sub-step creation that is h = 0.05
- * (boundary creation: 0.02, at 1.8 times the cost). */
+ * (boundary creation: 0.02, at 2.2 times the cost). */
 #define SCENE_DEFAULT_H 0.05
 #define SCENE_DEFAULT_CREATION DUST_CREATION_SUBSTEP
 
