@@ -35,6 +35,23 @@
  * code with no rolling in it (style.md principle 1).  Bookings go into the
  * partial sums of fixed blocks of SIM_BLOCK slots (sim_internal.h).
  *
+ * Work of the inelastic corrections.  physics.md §8 books the exact drop
+ * W_before - W_after.  That drop includes the elastic energy of the step's
+ * overshoot, (1/2) k |s_u - s_c|^2 in steady sliding, which the particles
+ * never paid: velocity Verlet moves them with the (clipped) force at both
+ * ends of the step, doing the trapezoid work (1/2) k (s_n + s_c).(s_u - s_n)
+ * on the spring.  Booking the exact drop therefore makes the balance drift
+ * by O(dt) wherever a mode is saturated (16 % of E_kin(0) in a collision at
+ * h = 0.05).  We book the trapezoid-consistent work instead,
+ *     E_inel += (W_before - W_after) - (1/2) k (x_u - x_c).(x_u - x_n)
+ * for x = s (sliding), xi (rolling, full vector) and phi_t (twisting), with
+ * u = this step before the correction, c = after it, n = the previous step
+ * (corrected).  In steady sliding it is exactly F_crit u dt; when nothing is
+ * clipped it is zero; the dt -> 0 limit is the §8 drop.  For sliding, x_n
+ * is recovered from the stored pointers and the previous normal, itself
+ * recovered from the positions before the drift (x - dt v_half): no
+ * storage, and only on the rare steps that clip.
+ *
  * Sub-step creation (dust_creation SUBSTEP, a per-event branch, not per
  * contact): a contact detected with overlap delta at approach rate u > 0
  * touched a fraction f = min(1, delta/(u dt)) of the step earlier.  Velocity
@@ -172,9 +189,11 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                 }
                 /* 5. inelastic corrections */
                 if (TWIST) {
+                    double phi_u = phi;
                     double drop = twisting_wada_clip(pk->kt, pk->phit_crit, &phi);
                     if (drop > 0.0) {
-                        A.inel_t += drop;
+                        /* phi_a[k] still holds the previous step's angle */
+                        A.inel_t += drop - 0.5 * pk->kt * (phi_u - phi) * (phi_u - phi_a[k]);
                         A.n_inel_t++;
                     }
                 }
@@ -183,12 +202,33 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                     int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
                                                      ROLL ? pk->xi_crit : INFINITY, s_pre, sv, &b_num);
                     if (mask) {
-                        /* exact drop, split into the sliding and rolling potentials */
-                        if (SLIDE)
-                            A.inel_s += sliding_wada_energy(pk->ks, s_pre) - sliding_wada_energy(pk->ks, sv);
-                        if (ROLL)
+                        /* the work of the step's trapezoid (see the header): exact drop
+                         * minus the overshoot term, split by potential; ni_a, nj_a still
+                         * hold the previous step's (corrected) pointers */
+                        const double *pi_ = &ni_a[3 * k], *pj_ = &nj_a[3 * k];
+                        if (SLIDE) {
+                            /* the previous normal, from the positions before this drift */
+                            double no[3];
+                            for (int c = 0; c < 3; c++)
+                                no[c] = dx[c] - dt_book * (v[3 * i + c] - v[3 * j + c]);
+                            v3_normalise(no);
+                            double ci = v3_dot(pi_, no), cj = v3_dot(pj_, no), ov = 0.0;
+                            for (int c = 0; c < 3; c++) {
+                                double sn = pk->ri * (pi_[c] - ci * no[c]) - pk->rj * (pj_[c] - cj * no[c]);
+                                ov += (s_pre[c] - sv[c]) * (s_pre[c] - sn);
+                            }
+                            A.inel_s += sliding_wada_energy(pk->ks, s_pre) - sliding_wada_energy(pk->ks, sv) -
+                                        0.5 * pk->ks * ov;
+                        }
+                        if (ROLL) {
+                            double ov = 0.0;
+                            for (int c = 0; c < 3; c++) {
+                                double xu = nio[c] + njo[c], xc = ni[c] + nj[c], xn = pi_[c] + pj_[c];
+                                ov += (xu - xc) * (xu - xn);
+                            }
                             A.inel_r += rolling_wada_energy(pk->kr, pk->R, nio, njo) -
-                                        rolling_wada_energy(pk->kr, pk->R, ni, nj);
+                                        rolling_wada_energy(pk->kr, pk->R, ni, nj) - 0.5 * pk->kr * pk->R * pk->R * ov;
+                        }
                         if (mask & INELASTIC_SLIDING)
                             A.n_inel_s++;
                         if (mask & INELASTIC_ROLLING)

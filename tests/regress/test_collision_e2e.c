@@ -10,9 +10,12 @@
  *   - the result record is consistent (fragment sizes sum to N, largest[0]
  *     is N_lar, f_gro and the class follow §16, dt = h t_c);
  *   - momentum stays zero to round-off and the energy balance of §12
- *     closes: |E_tot(end) - E_tot(0)| < 5% of the initial kinetic energy.
- *     The residual comes from contact creation detected at step boundaries
- *     (§10) and is first order in dt: halving h at least 1.6x smaller;
+ *     closes: |E_tot(end) - E_tot(0)| < 0.5% of the initial kinetic energy
+ *     at h = 0.02 (with the §8 exact-drop booking of the inelastic
+ *     corrections it was 5%; the trapezoid booking of sim_kernels.c brings
+ *     it to ~1e-3).  The residual comes from contact creation and breaking
+ *     at step boundaries (§10) and is first order in dt: halving h at least
+ *     1.6x smaller;
  * for pair scenes (h = 0.01): bouncing at 10 m/s with restitution
  * e = 0.8034 within 0.01 (§13.3), sticking at 5 m/s (below 5.9545 m/s);
  * and that slicing dust_job_advance into small calls changes nothing
@@ -34,8 +37,7 @@ static dust_scene coll_scene(double radius, double v, uint64_t seed)
     sc.collision.seed = seed;
     sc.collision.aggregate.radius_over_r1 = radius;
     /* h = 0.02, not the default 0.05: the energy tolerances below are stated
-     * for it (the balance error of saturated sliding/rolling is first order in
-     * dt, docs/model.md) */
+     * for it (the balance error of contact events is first order in dt) */
     sc.time_step = 0.02;
     return sc;
 }
@@ -149,7 +151,7 @@ TEST(collisions_small_aggregates)
                dust_stop_reason_name(r.stopped_because), (long long)r.steps,
                r.time / dust_scene_crossing_time(dust_job_scene(job)), de, (long long)r.counters.created,
                (long long)r.counters.deleted);
-        CHECK(fabs(de) < 0.05);
+        CHECK(fabs(de) < 0.005);
         CHECK(r.stopped_because == DUST_STOP_DECIDED);
         if (vs[k] <= 5.0) {
             CHECK(r.outcome == DUST_OUTCOME_STICKING);
