@@ -906,12 +906,12 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                     "0.2: isolated runs near a class boundary.\n",
                 dfmin, dfmax, floor_n ? floor_df / floor_n : NAN, changed[0], changed[1]);
         fprintf(md, "- **Energy balance.** Without contact events the §12 balance is second order (cluster: %s at "
-                    "h = 0.01, %s at 0.02). In collisions it drifts upward in proportion to h (%s E_kin(0) at "
-                    "h = %g, %s at 0.2): the §8 booking of the exact potential drop includes the excess "
-                    "displacement the step's drift put into a spring at its limit, (1/2) k |ds|^2 per "
-                    "correction, which the motion never paid (a property of the §8 booking rule). It is "
-                    "bookkeeping, not motion, but it makes the balance useless as a convergence check of "
-                    "collisions at the default step: check outcomes at h/2 instead (physics.md §10).\n",
+                    "h = 0.01, %s at 0.02). In collisions it drifts by %s E_kin(0) at h = %g (%s at 0.2), "
+                    "first order in h: contacts are created and broken at step boundaries (physics.md §10). "
+                    "The inelastic corrections are booked with the work of the step's trapezoid, the exact "
+                    "drop of §8 minus the step's overshoot (core/sim_kernels.c); the §8 drop itself includes "
+                    "(1/2) k |ds|^2 per correction that the motion never paid and made these collisions drift "
+                    "by about 16 %% of E_kin(0) at h = 0.05 (measured before the change, source 0079d6b).\n",
                 FMT(b[0], "%.2e", rows[1][1].clus[0]), FMT(b[1], "%.2e", rows[1][2].clus[0]),
                 FMT(b[2], "%.3f", sd->edrift), h_list[ks], FMT(b[3], "%.2f", rows[1][N_H - 1].edrift));
         fprintf(md, "- **Cost.** A fit cost = a/h + b gives a = %s and b = %s CPU s per simulated us (`substep`): "

@@ -186,9 +186,10 @@ typedef struct dust_energy {
     double u_normal, u_sliding, u_rolling, u_twisting;
     double formed;        /* E_form: sum of -U_N(delta_form) over created contacts */
     double broken;        /* E_break: U_N(-delta_c) + U_s + U_r + U_t at deletion */
-    double inel_sliding;  /* exact potential drops of the sliding correction */
-    double inel_rolling;  /* ... of the rolling correction */
-    double inel_twisting; /* ... of the twist clip */
+    double inel_sliding;  /* work dissipated by the sliding correction (§8; booked as the
+                             step's trapezoid work, sim_kernels.c) */
+    double inel_rolling;  /* ... by the rolling correction */
+    double inel_twisting; /* ... by the twist clip */
     double damping;       /* E_damp, work of the normal damping */
     double total;
 } dust_energy;
@@ -382,8 +383,8 @@ typedef struct dust_scene {
     dust_setup_kind kind;
     dust_pair_setup pair;
     dust_collision_setup collision;
-    double time_step;       /* h = dt / t_c; NaN: default 0.02 */
-    dust_creation creation; /* contact creation scheme; default BOUNDARY */
+    double time_step;       /* h = dt / t_c; NaN: default 0.05 (docs/accuracy.md) */
+    dust_creation creation; /* contact creation scheme; dust_scene_default: SUBSTEP */
     dust_stop stop;
 } dust_scene;
 
