@@ -129,3 +129,33 @@ char *proto_json_format_double(char *buf, size_t cap, double v)
     }
     return buf;
 }
+
+const char *proto_json_type_name(const cJSON *v)
+{
+    if (cJSON_IsObject(v))
+        return "an object";
+    if (cJSON_IsArray(v))
+        return "an array";
+    if (cJSON_IsString(v))
+        return "a string";
+    if (cJSON_IsNumber(v))
+        return "a number";
+    if (cJSON_IsBool(v))
+        return "a boolean";
+    if (cJSON_IsNull(v))
+        return "null";
+    return "an invalid value";
+}
+
+const char *proto_json_quote(char *buf, size_t cap, const char *s)
+{
+    size_t n = 0;
+    for (; s[n] != '\0' && n + 4 < cap && n < 40; n++)
+        buf[n] = ((unsigned char)s[n] < 0x20 || (unsigned char)s[n] >= 0x7f) ? '?' : s[n];
+    if (s[n] != '\0' && n + 4 <= cap) {
+        memcpy(buf + n, "...", 3);
+        n += 3;
+    }
+    buf[n] = '\0';
+    return buf;
+}

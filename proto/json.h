@@ -49,4 +49,11 @@ cJSON *proto_json_size_array(const size_t *v, size_t n);
  * always enough) and returns buf. */
 char *proto_json_format_double(char *buf, size_t cap, double v);
 
+/* "an object", "a string", ... for error messages. */
+const char *proto_json_type_name(const cJSON *v);
+
+/* A user-supplied string for quoting in a message: at most 40 characters
+ * (then "..."), everything but printable ASCII replaced by '?'. */
+const char *proto_json_quote(char *buf, size_t cap, const char *s);
+
 #endif /* PROTO_JSON_H */

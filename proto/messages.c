@@ -505,37 +505,6 @@ static proto_status fail(const ctx *c, proto_status st, const char *fmt, ...)
     return st;
 }
 
-/* A user string shortened, with everything but printable ASCII replaced. */
-static const char *quote(char *buf, size_t cap, const char *s)
-{
-    size_t n = 0;
-    for (; s[n] != '\0' && n + 4 < cap && n < 40; n++)
-        buf[n] = ((unsigned char)s[n] < 0x20 || (unsigned char)s[n] >= 0x7f) ? '?' : s[n];
-    if (s[n] != '\0' && n + 4 <= cap) {
-        memcpy(buf + n, "...", 3);
-        n += 3;
-    }
-    buf[n] = '\0';
-    return buf;
-}
-
-static const char *json_type_name(const cJSON *v)
-{
-    if (cJSON_IsObject(v))
-        return "an object";
-    if (cJSON_IsArray(v))
-        return "an array";
-    if (cJSON_IsString(v))
-        return "a string";
-    if (cJSON_IsNumber(v))
-        return "a number";
-    if (cJSON_IsBool(v))
-        return "a boolean";
-    if (cJSON_IsNull(v))
-        return "null";
-    return "an invalid value";
-}
-
 static const char *num_text(char *buf, size_t cap, double v)
 {
     if (v >= BIG)
@@ -621,7 +590,7 @@ bool proto_job_id_valid(const char *s, char *err, size_t errlen)
         why = class_problem(SC_ID, s);
     if (why != NULL && err != NULL && errlen > 0) {
         char q[48];
-        snprintf(err, errlen, "job id '%s' %s", quote(q, sizeof q, s), why);
+        snprintf(err, errlen, "job id '%s' %s", proto_json_quote(q, sizeof q, s), why);
     }
     return why == NULL;
 }
@@ -634,7 +603,7 @@ static proto_status check_string(const ctx *c, const mrow *f, const char *where,
         return fail(c, PROTO_EBADMSG, "%s must be %.0f to %.0f bytes long, got %zu", where, f->min, f->max, n);
     const char *why = class_problem((sclass)f->kind, s);
     if (why != NULL)
-        return fail(c, PROTO_EBADMSG, "%s %s, got '%s'", where, why, quote(q, sizeof q, s));
+        return fail(c, PROTO_EBADMSG, "%s %s, got '%s'", where, why, proto_json_quote(q, sizeof q, s));
     return PROTO_OK;
 }
 
@@ -732,7 +701,7 @@ static proto_status parse_scene_text(const ctx *c, const char *where, const char
 static proto_status decode_scene(const ctx *c, const mrow *f, const char *where, const cJSON *v, void *base)
 {
     if (!cJSON_IsObject(v))
-        return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", where, json_type_name(v));
+        return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", where, proto_json_type_name(v));
     char *text = exact_text(v, false);
     if (text == NULL)
         return fail(c, PROTO_ENOMEM, "out of memory reading %s", where);
@@ -754,12 +723,12 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
     switch (f->type) {
     case MT_OBJECT:
         if (!cJSON_IsObject(v))
-            return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", dpath, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", dpath, proto_json_type_name(v));
         return walk(c, v, f->path, dpath, base);
 
     case MT_STRING: {
         if (!cJSON_IsString(v) || v->valuestring == NULL)
-            return fail(c, PROTO_EBADMSG, "%s must be a string, got %s", dpath, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be a string, got %s", dpath, proto_json_type_name(v));
         proto_status st = check_string(c, f, dpath, v->valuestring);
         if (st != PROTO_OK)
             return st;
@@ -776,32 +745,32 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
             n += w > 0 ? (size_t)w : 0;
         }
         if (!cJSON_IsString(v) || v->valuestring == NULL)
-            return fail(c, PROTO_EBADMSG, "%s must be one of %s, got %s", dpath, list, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be one of %s, got %s", dpath, list, proto_json_type_name(v));
         for (int i = 0; i < choice_count(id); i++)
             if (strcmp(v->valuestring, choice_name(id, i)) == 0) {
                 choice_store(id, at, i);
                 return PROTO_OK;
             }
         return fail(c, PROTO_EBADMSG, "%s must be one of %s, got '%s'", dpath, list,
-                    quote(q, sizeof q, v->valuestring));
+                    proto_json_quote(q, sizeof q, v->valuestring));
     }
 
     case MT_STATES: {
         int n = cJSON_IsArray(v) ? cJSON_GetArraySize(v) : -1;
         if (n < (int)f->min || n > (int)f->max)
             return fail(c, PROTO_EBADMSG, "%s must be an array of 1 to %d state names, got %s", dpath,
-                        (int)f->max, cJSON_IsArray(v) ? "an array of another length" : json_type_name(v));
+                        (int)f->max, cJSON_IsArray(v) ? "an array of another length" : proto_json_type_name(v));
         unsigned mask = 0;
         int i = 0;
         for (const cJSON *e = v->child; e != NULL; e = e->next, i++) {
             proto_job_state s;
             char q[48];
             if (!cJSON_IsString(e) || e->valuestring == NULL)
-                return fail(c, PROTO_EBADMSG, "%s[%d] must be a state name, got %s", dpath, i, json_type_name(e));
+                return fail(c, PROTO_EBADMSG, "%s[%d] must be a state name, got %s", dpath, i, proto_json_type_name(e));
             if (!proto_state_parse(e->valuestring, &s))
                 return fail(c, PROTO_EBADMSG,
                             "%s[%d] must be one of queued, running, done, failed, cancelled, got '%s'", dpath, i,
-                            quote(q, sizeof q, e->valuestring));
+                            proto_json_quote(q, sizeof q, e->valuestring));
             mask |= 1u << s;
         }
         memcpy(at, &mask, sizeof mask);
@@ -816,7 +785,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         }
         if (!cJSON_IsNumber(v))
             return fail(c, PROTO_EBADMSG, "%s must be an integer%s, got %s", dpath,
-                        (f->flags & M_NULLABLE) ? " or null" : "", json_type_name(v));
+                        (f->flags & M_NULLABLE) ? " or null" : "", proto_json_type_name(v));
         proto_status st = check_int(c, f, dpath, v->valuedouble); /* never valueint: it saturates */
         if (st != PROTO_OK)
             return st;
@@ -833,7 +802,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         }
         if (!cJSON_IsNumber(v))
             return fail(c, PROTO_EBADMSG, "%s must be a number%s%s%s, got %s", dpath, f->unit[0] ? " in " : "",
-                        f->unit, (f->flags & M_NULLABLE) ? " or null" : "", json_type_name(v));
+                        f->unit, (f->flags & M_NULLABLE) ? " or null" : "", proto_json_type_name(v));
         proto_status st = check_number(c, f, dpath, v->valuedouble);
         if (st != PROTO_OK)
             return st;
@@ -844,7 +813,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
 
     case MT_BOOL: {
         if (!cJSON_IsBool(v))
-            return fail(c, PROTO_EBADMSG, "%s must be true or false, got %s", dpath, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be true or false, got %s", dpath, proto_json_type_name(v));
         bool b = cJSON_IsTrue(v) != 0;
         memcpy(at, &b, sizeof b);
         return PROTO_OK;
@@ -852,7 +821,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
 
     case MT_INTS: {
         if (!cJSON_IsArray(v))
-            return fail(c, PROTO_EBADMSG, "%s must be an array of integers, got %s", dpath, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be an array of integers, got %s", dpath, proto_json_type_name(v));
         int n = cJSON_GetArraySize(v);
         if ((double)n > f->max)
             return fail(c, PROTO_EBADMSG, "%s has %d entries, more than %.0f", dpath, n, f->max);
@@ -868,7 +837,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
             snprintf(w, sizeof w, "%s[%d]", dpath, i);
             proto_status st = cJSON_IsNumber(e) ? check_int(c, &elem, w, e->valuedouble)
                                                 : fail(c, PROTO_EBADMSG, "%s must be an integer, got %s", w,
-                                                       json_type_name(e));
+                                                       proto_json_type_name(e));
             if (st != PROTO_OK) {
                 free(arr);
                 return st;
@@ -886,7 +855,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
 
     case MT_JOBS: {
         if (!cJSON_IsArray(v))
-            return fail(c, PROTO_EBADMSG, "%s must be an array of job objects, got %s", dpath, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be an array of job objects, got %s", dpath, proto_json_type_name(v));
         int n = cJSON_GetArraySize(v);
         if ((double)n > f->max)
             return fail(c, PROTO_EBADMSG, "%s has %d entries, more than %.0f", dpath, n, f->max);
@@ -902,7 +871,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
             proto_job_status_init(&arr[i]);
             proto_status st = cJSON_IsObject(e) ? walk(c, e, tpath, w, &arr[i])
                                                 : fail(c, PROTO_EBADMSG, "%s must be an object, got %s", w,
-                                                       json_type_name(e));
+                                                       proto_json_type_name(e));
             if (st != PROTO_OK) {
                 free(arr);
                 return st;
@@ -922,7 +891,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
 
     case MT_RESULT: {
         if (!cJSON_IsObject(v))
-            return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", dpath, json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", dpath, proto_json_type_name(v));
         proto_status st = walk(c, v, f->path, dpath, base);
         if (st != PROTO_OK)
             return st;
@@ -950,7 +919,7 @@ static proto_status unknown_key(const ctx *c, const char *tpath, const char *dpa
         n += w > 0 ? (size_t)w : 0;
     }
     return fail(c, PROTO_EBADMSG, "%s%sunknown key '%s' (known: %s)", dpath, dpath[0] ? ": " : "",
-                quote(q, sizeof q, key), known[0] ? known : "none");
+                proto_json_quote(q, sizeof q, key), known[0] ? known : "none");
 }
 
 static proto_status walk(const ctx *c, const cJSON *obj, const char *tpath, const char *dpath, void *base)
@@ -1014,7 +983,7 @@ proto_status proto_decode(const void *buf, size_t len, bool reply, proto_msg *ou
         if (text[at] != ' ' && text[at] != '\t' && text[at] != '\n' && text[at] != '\r')
             st = fail(&c, PROTO_EBADMSG, "trailing content after the JSON object (at byte %zu)", at);
     if (st == PROTO_OK && !cJSON_IsObject(root))
-        st = fail(&c, PROTO_EBADMSG, "a message must be a JSON object, got %s", json_type_name(root));
+        st = fail(&c, PROTO_EBADMSG, "a message must be a JSON object, got %s", proto_json_type_name(root));
     if (st != PROTO_OK) {
         cJSON_Delete(root);
         return st;
@@ -1034,11 +1003,11 @@ proto_status proto_decode(const void *buf, size_t len, bool reply, proto_msg *ou
     else if (!cJSON_IsNumber(v) || v->valuedouble != (double)PROTO_VERSION)
         st = fail(&c, PROTO_EVERSION, "v must be %d (this side speaks protocol version %d), got %s", PROTO_VERSION,
                   PROTO_VERSION,
-                  cJSON_IsNumber(v) ? num_text(q, sizeof q, v->valuedouble) : json_type_name(v));
+                  cJSON_IsNumber(v) ? num_text(q, sizeof q, v->valuedouble) : proto_json_type_name(v));
     else if (op == NULL)
         st = fail(&c, PROTO_EUNKNOWN_OP, "op is required");
     else if (!cJSON_IsString(op) || op->valuestring == NULL)
-        st = fail(&c, PROTO_EUNKNOWN_OP, "op must be a string, got %s", json_type_name(op));
+        st = fail(&c, PROTO_EUNKNOWN_OP, "op must be a string, got %s", proto_json_type_name(op));
     if (st != PROTO_OK) {
         cJSON_Delete(root);
         return st;
@@ -1049,7 +1018,7 @@ proto_status proto_decode(const void *buf, size_t len, bool reply, proto_msg *ou
             opi = i;
     if (opi < 0 || (!reply && opi == PROTO_OP_ERROR)) {
         st = fail(&c, PROTO_EUNKNOWN_OP, "op '%s' is not a %s (known: ping, submit, status, result, cancel, list%s)",
-                  quote(q, sizeof q, op->valuestring), reply ? "reply" : "request", reply ? ", error" : "");
+                  proto_json_quote(q, sizeof q, op->valuestring), reply ? "reply" : "request", reply ? ", error" : "");
         cJSON_Delete(root);
         return st;
     }

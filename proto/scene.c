@@ -293,38 +293,6 @@ static const char *full_path(char *buf, size_t cap, const char *path)
     return buf;
 }
 
-/* A user-supplied string, shortened and with control characters replaced,
- * for quoting in a message. */
-static const char *quote(char *buf, size_t cap, const char *s)
-{
-    size_t n = 0;
-    for (; s[n] != '\0' && n + 4 < cap && n < 40; n++)
-        buf[n] = ((unsigned char)s[n] < 0x20 || s[n] == 0x7f) ? '?' : s[n];
-    if (s[n] != '\0' && n + 4 <= cap) {
-        memcpy(buf + n, "...", 3);
-        n += 3;
-    }
-    buf[n] = '\0';
-    return buf;
-}
-
-static const char *json_type_name(const cJSON *v)
-{
-    if (cJSON_IsObject(v))
-        return "an object";
-    if (cJSON_IsArray(v))
-        return "an array";
-    if (cJSON_IsString(v))
-        return "a string";
-    if (cJSON_IsNumber(v))
-        return "a number";
-    if (cJSON_IsBool(v))
-        return "a boolean";
-    if (cJSON_IsNull(v))
-        return "null";
-    return "an invalid value";
-}
-
 /* "(0, 0.74]" */
 static const char *range_text(char *buf, size_t cap, const field *f)
 {
@@ -384,7 +352,7 @@ static dust_status check_number(ctx *c, const field *f, const char *where, const
     char val[40], rng[100];
     if (!cJSON_IsNumber(v))
         return fail(c, "%s must be a number%s%s%s, got %s", where, f->unit[0] ? " (" : "", f->unit,
-                    f->unit[0] ? ")" : "", json_type_name(v));
+                    f->unit[0] ? ")" : "", proto_json_type_name(v));
     if (!isfinite(v->valuedouble))
         return fail(c, "%s must be finite, got %s", where, proto_json_format_double(val, sizeof val, v->valuedouble));
     if (!in_range(f, v->valuedouble))
@@ -400,9 +368,9 @@ static dust_status set_effect(ctx *c, const field *f, const char *where, const c
     char list[200], q[48];
     if (!cJSON_IsString(v))
         return fail(c, "%s must be a string naming an effect (known: %s), got %s", where,
-                    effect_list(list, sizeof list, f->kind), json_type_name(v));
+                    effect_list(list, sizeof list, f->kind), proto_json_type_name(v));
     if (!effect_known(f->kind, v->valuestring))
-        return fail(c, "%s: unknown effect '%s' (known: %s)", where, quote(q, sizeof q, v->valuestring),
+        return fail(c, "%s: unknown effect '%s' (known: %s)", where, proto_json_quote(q, sizeof q, v->valuestring),
                     effect_list(list, sizeof list, f->kind));
     /* Registered names fit (dust.h: DUST_EFFECT_NAME_MAX). */
     snprintf(c->w.effects.name[f->kind], DUST_EFFECT_NAME_MAX, "%s", v->valuestring);
@@ -418,7 +386,7 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
     for (int i = 0; i < cl->n; i++)
         n += (size_t)snprintf(list + n, sizeof list - n, "%s\"%s\"", i ? ", " : "", cl->names[i]);
     if (!cJSON_IsString(v))
-        return fail(c, "%s must be one of %s, got %s", where, list, json_type_name(v));
+        return fail(c, "%s must be one of %s, got %s", where, list, proto_json_type_name(v));
     for (int i = 0; i < cl->n; i++) {
         if (strcmp(v->valuestring, cl->names[i]) != 0)
             continue;
@@ -438,7 +406,7 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
         }
         return DUST_OK;
     }
-    return fail(c, "%s must be one of %s, got '%s'", where, list, quote(q, sizeof q, v->valuestring));
+    return fail(c, "%s must be one of %s, got '%s'", where, list, proto_json_quote(q, sizeof q, v->valuestring));
 }
 
 /* A damping given as a bare string must name a model without coefficients;
@@ -465,7 +433,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
     switch (f->type) {
     case FT_OBJECT:
         if (!cJSON_IsObject(v))
-            return fail(c, "%s must be an object, got %s", where, json_type_name(v));
+            return fail(c, "%s must be an object, got %s", where, proto_json_type_name(v));
         if (f->flags & F_PROJECTILE)
             c->w.collision.projectile_differs = true;
         return walk_object(c, v, f->path);
@@ -476,7 +444,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
     case FT_INTEGER: {
         char val[40], rng[100];
         if (!cJSON_IsNumber(v))
-            return fail(c, "%s must be an integer, got %s", where, json_type_name(v));
+            return fail(c, "%s must be an integer, got %s", where, proto_json_type_name(v));
         double d = v->valuedouble; /* never valueint: it saturates (ecosystem.md §3) */
         if (!isfinite(d) || d != floor(d) || !in_range(f, d))
             return fail(c, "%s must be an integer in %s, got %s", where, range_text(rng, sizeof rng, f),
@@ -487,7 +455,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
 
     case FT_BOOL:
         if (!cJSON_IsBool(v))
-            return fail(c, "%s must be true or false, got %s", where, json_type_name(v));
+            return fail(c, "%s must be true or false, got %s", where, proto_json_type_name(v));
         *(bool *)(void *)field_at(c, f) = cJSON_IsTrue(v) != 0;
         return DUST_OK;
 
@@ -496,7 +464,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
         if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 3)
             return fail(c, "%s must be an array of 3 numbers%s%s%s, got %s", where, f->unit[0] ? " (" : "", f->unit,
                         f->unit[0] ? ")" : "",
-                        cJSON_IsArray(v) ? "an array of another length" : json_type_name(v));
+                        cJSON_IsArray(v) ? "an array of another length" : proto_json_type_name(v));
         int i = 0;
         for (const cJSON *e = v->child; e != NULL; e = e->next, i++) {
             char wi[140];
@@ -521,13 +489,13 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
             if (strcmp(v->valuestring, "ice") != 0)
                 return fail(c, "%s: unknown material '%s' (known: ice; or give an object with radius, density, "
                                "youngs_modulus, poisson_ratio, surface_energy, critical_rolling_displacement)",
-                            where, quote(q, sizeof q, v->valuestring));
+                            where, proto_json_quote(q, sizeof q, v->valuestring));
             c->w.material = dust_material_ice();
             snprintf(c->w.material_name, sizeof c->w.material_name, "ice");
             return DUST_OK;
         }
         if (!cJSON_IsObject(v))
-            return fail(c, "%s must be \"ice\" or an object, got %s", where, json_type_name(v));
+            return fail(c, "%s must be \"ice\" or an object, got %s", where, proto_json_type_name(v));
         snprintf(c->w.material_name, sizeof c->w.material_name, "custom");
         return walk_object(c, v, f->path);
 
@@ -538,7 +506,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
         }
         if (!cJSON_IsObject(v))
             return fail(c, "%s must be \"none\" or an object {\"model\": ..., <coefficient>: ...}, got %s", where,
-                        json_type_name(v));
+                        proto_json_type_name(v));
         return walk_object(c, v, f->path);
     }
     return DUST_EINTERNAL;
@@ -574,7 +542,7 @@ static dust_status unknown_key(ctx *c, const char *path, const char *key, bool e
     char where[128], q[48], known[400], cond[80];
     full_path(where, sizeof where, path);
     if (exists)
-        return fail(c, "%s.%s does not apply to %s", where, quote(q, sizeof q, key),
+        return fail(c, "%s.%s does not apply to %s", where, proto_json_quote(q, sizeof q, key),
                     condition_text(cond, sizeof cond, c, path));
     size_t n = 0;
     known[0] = '\0';
@@ -586,7 +554,7 @@ static dust_status unknown_key(ctx *c, const char *path, const char *key, bool e
             break;
         n += (size_t)w;
     }
-    return fail(c, "%s: unknown key '%s' (known: %s)", where, quote(q, sizeof q, key), known);
+    return fail(c, "%s: unknown key '%s' (known: %s)", where, proto_json_quote(q, sizeof q, key), known);
 }
 
 static dust_status walk_object(ctx *c, const cJSON *obj, const char *path)
@@ -621,7 +589,7 @@ static dust_status walk_object(ctx *c, const cJSON *obj, const char *path)
         size_t idx = (size_t)(f - fields);
         if (seen[idx]) {
             char where[128], q[48];
-            return fail(c, "%s: duplicate key '%s'", full_path(where, sizeof where, path), quote(q, sizeof q, key));
+            return fail(c, "%s: duplicate key '%s'", full_path(where, sizeof where, path), proto_json_quote(q, sizeof q, key));
         }
         seen[idx] = true;
         if (f->flags & F_SELECTOR)
@@ -686,7 +654,7 @@ dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out,
         }
     }
     if (!cJSON_IsObject(root)) {
-        dust_status st = fail(&c, "scene must be a JSON object, got %s", json_type_name(root));
+        dust_status st = fail(&c, "scene must be a JSON object, got %s", proto_json_type_name(root));
         cJSON_Delete(root);
         return st;
     }
