@@ -43,6 +43,7 @@
 
 #include "client.h"
 #include "dust.h"
+#include "json.h"
 #include "messages.h"
 #include "scene.h"
 
@@ -99,22 +100,6 @@ static char *thousands(char *buf, size_t cap, int64_t v)
     return buf;
 }
 
-static char *duration(char *buf, size_t cap, double s)
-{
-    if (!isfinite(s) || s < 0)
-        snprintf(buf, cap, "--");
-    else if (s < 10)
-        snprintf(buf, cap, "%.1fs", s);
-    else if (s < 60)
-        snprintf(buf, cap, "%.0fs", s);
-    else if (s < 3600)
-        snprintf(buf, cap, "%dm%02ds", (int)(s / 60), (int)fmod(s, 60));
-    else if (s < 86400)
-        snprintf(buf, cap, "%dh%02dm", (int)(s / 3600), (int)fmod(s / 60, 60));
-    else
-        snprintf(buf, cap, "%.0fd%02dh", floor(s / 86400), (int)fmod(s / 3600, 24));
-    return buf;
-}
 
 static char *when(char *buf, size_t cap, double unix_s)
 {
@@ -146,7 +131,7 @@ static void progress_text(char *buf, size_t cap, const proto_job_status *j)
     count_or_dash(maxs, sizeof maxs, j->max_steps);
     if (!isnan(j->steps_per_s))
         thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
-    duration(eta, sizeof eta, j->eta_s);
+    proto_format_duration(eta, sizeof eta, j->eta_s);
     count_or_dash(nlar, sizeof nlar, j->n_largest);
     snprintf(buf, cap, "%-9s %5.1f%%  step %s/%s  %s steps/s  ETA %s  N_lar %s", proto_state_name(j->state),
              100.0 * j->fraction, step, maxs, rate, eta, nlar);
@@ -162,7 +147,7 @@ static void print_job_table(const proto_msg *m)
         thousands(step, sizeof step, j->step);
         if (!isnan(j->steps_per_s))
             thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
-        duration(eta, sizeof eta, j->eta_s);
+        proto_format_duration(eta, sizeof eta, j->eta_s);
         count_or_dash(nlar, sizeof nlar, j->n_largest);
         printf("%-24s %-9s %5.1f%% %14s %10s %8s %8s  %s\n", j->job, proto_state_name(j->state), 100.0 * j->fraction,
                step, rate, eta, nlar, j->name);
@@ -189,7 +174,7 @@ static void print_job_detail(const proto_job_status *j)
         printf("resumed      from step %s after a daemon restart\n", thousands(a, sizeof a, j->resumed_step));
     printf("submitted    %s   started %s   finished %s\n", when(a, sizeof a, j->submitted),
            when(b, sizeof b, j->started), when(c, sizeof c, j->finished));
-    printf("wall time    %s\n", duration(a, sizeof a, j->wall_seconds));
+    printf("wall time    %s\n", proto_format_duration(a, sizeof a, j->wall_seconds));
     if (j->message[0])
         printf("note         %s\n", j->message);
 }
@@ -330,7 +315,7 @@ static void print_result_summary(const proto_msg *m)
     printf("%s\n", r->n_fragment_sizes == 0 ? "" : (r->n_fragment_sizes > 5 ? ", ...)" : ")"));
     printf("stopped       at t = %.6g s after %s steps\n", r->time, steps);
     printf("energy drift  %.4g J\n", r->energy_drift);
-    printf("wall time     %s\n", duration(wall, sizeof wall, r->wall_seconds));
+    printf("wall time     %s\n", proto_format_duration(wall, sizeof wall, r->wall_seconds));
 }
 
 static int verb_result(int argc, char **argv)
@@ -648,7 +633,7 @@ static int verb_ping(int argc, char **argv)
     } else {
         char up[32];
         printf("dustdemd %s at %s (protocol %" PRId64 "), up %s, %.2f ms\n", rep.version, dustclient_endpoint(c),
-               rep.protocol, duration(up, sizeof up, rep.uptime), ms);
+               rep.protocol, proto_format_duration(up, sizeof up, rep.uptime), ms);
         printf("load: %" PRId64 " running, %" PRId64 " queued, %" PRId64 " jobs known; %" PRId64
                " worker(s), threads per job %s\n",
                rep.running, rep.queued, rep.jobs_total, rep.workers, rep.threads_per_job > 0 ? "fixed" : "auto");

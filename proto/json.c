@@ -159,3 +159,20 @@ const char *proto_json_quote(char *buf, size_t cap, const char *s)
     buf[n] = '\0';
     return buf;
 }
+
+char *proto_format_duration(char *buf, size_t cap, double s)
+{
+    if (!isfinite(s) || s < 0)
+        snprintf(buf, cap, "--");
+    else if (s < 10)
+        snprintf(buf, cap, "%.1fs", s);
+    else if (s < 60)
+        snprintf(buf, cap, "%.0fs", s);
+    else if (s < 3600)
+        snprintf(buf, cap, "%dm%02ds", (int)(s / 60), (int)fmod(s, 60));
+    else if (s < 86400)
+        snprintf(buf, cap, "%dh%02dm", (int)(s / 3600), (int)fmod(s / 60, 60));
+    else
+        snprintf(buf, cap, "%.0fd%02dh", floor(s / 86400), (int)fmod(s / 3600, 24));
+    return buf;
+}

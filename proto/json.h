@@ -49,6 +49,10 @@ cJSON *proto_json_size_array(const size_t *v, size_t n);
  * always enough) and returns buf. */
 char *proto_json_format_double(char *buf, size_t cap, double v);
 
+/* A duration for people: "4.2s", "37s", "12m05s", "3h07m", "2d04h"; "--" when
+ * unknown (negative or non-finite).  Shared by the daemon and the client. */
+char *proto_format_duration(char *buf, size_t cap, double seconds);
+
 /* "an object", "a string", ... for error messages. */
 const char *proto_json_type_name(const cJSON *v);
 
