@@ -26,8 +26,16 @@
  * request; 4 the job has not finished (result); 5 the job ended failed or
  * cancelled (watch, submit --wait, result).
  *
- * Layout: exit codes and shared state; formatting helpers; one function per
- * verb; the verb table; main (global options, then the verb).
+ * The command line is two tables: `options` (every option of every verb:
+ * its name, kind, range and where its value goes in `args`) and `verbs`
+ * (name, entry point, operands, the options it takes, a summary).  One
+ * parser walks them, so every verb checks its arguments the same way and
+ * its usage line is generated from the same rows; a verb function receives
+ * parsed, range-checked arguments.  The global options are a third table
+ * of the same shape, each with its environment variable.
+ *
+ * Layout: exit codes and shared state; formatting helpers; watch; one
+ * function per verb; the tables and the parser; main.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -35,6 +43,7 @@
 #include <inttypes.h>
 #include <math.h>
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,14 +51,28 @@
 #include <unistd.h>
 
 #include "client.h"
-#include "dust.h"
 #include "json.h"
 #include "messages.h"
-#include "scene.h"
+#include "result.h"
 
 enum { EXIT_OKAY = 0, EXIT_UNREACHABLE = 1, EXIT_USAGE = 2, EXIT_REFUSED = 3, EXIT_UNFINISHED = 4, EXIT_ENDED = 5 };
 
 #define SCENE_MAX_BYTES (1u << 20)
+#define MAX_OPERANDS 2
+
+/* The parsed arguments of one verb (unset: NULL, false, 0 or NaN). */
+typedef struct args {
+    const char *verb;             /* the verb's name, for messages */
+    const char *operand[MAX_OPERANDS];
+    int n_operands;
+    bool json, wait;
+    const char *name;             /* submit: label; list: name prefix */
+    const char *id;               /* submit --id */
+    long priority;
+    long limit;                   /* 0: the protocol's default */
+    double interval;              /* watch, s; NaN: 1 */
+    unsigned states;              /* list --state: bit per state */
+} args;
 
 static dustclient_options g_opts;
 
@@ -99,7 +122,6 @@ static char *thousands(char *buf, size_t cap, int64_t v)
     snprintf(buf, cap, "%s", tmp);
     return buf;
 }
-
 
 static char *when(char *buf, size_t cap, double unix_s)
 {
@@ -179,12 +201,12 @@ static void print_job_detail(const proto_job_status *j)
         printf("note         %s\n", j->message);
 }
 
-/* Reads a whole file (bounded). */
-static char *read_file(const char *path, size_t *len)
+/* Reads a whole file (bounded, 1 MiB); NULL after printing why. */
+static char *read_file(const char *verb, const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
     if (f == NULL) {
-        fprintf(stderr, "dustdem submit: cannot open %s: %s\n", path, strerror(errno));
+        fprintf(stderr, "dustdem %s: cannot open %s: %s\n", verb, path, strerror(errno));
         return NULL;
     }
     char *buf = malloc(SCENE_MAX_BYTES + 1);
@@ -192,7 +214,7 @@ static char *read_file(const char *path, size_t *len)
     bool bad = ferror(f) != 0;
     fclose(f);
     if (buf == NULL || bad || n > SCENE_MAX_BYTES) {
-        fprintf(stderr, "dustdem submit: cannot read %s%s\n", path, n > SCENE_MAX_BYTES ? " (larger than 1 MiB)" : "");
+        fprintf(stderr, "dustdem %s: cannot read %s%s\n", verb, path, n > SCENE_MAX_BYTES ? " (larger than 1 MiB)" : "");
         free(buf);
         return NULL;
     }
@@ -201,34 +223,17 @@ static char *read_file(const char *path, size_t *len)
     return buf;
 }
 
-/* Value of "--opt V" / "--opt=V" at argv[*i], advancing *i; NULL if argv[*i]
- * is not that option.  *missing is set when the value is absent. */
-static const char *opt_value(int argc, char **argv, int *i, const char *opt, bool *missing)
+/* Prints a reply as the daemon sent it (--json). */
+static void print_json(const proto_msg *m)
 {
-    size_t n = strlen(opt);
-    const char *a = argv[*i];
-    if (strncmp(a, opt, n) != 0)
-        return NULL;
-    if (a[n] == '=')
-        return a + n + 1;
-    if (a[n] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        *missing = true;
-        return NULL;
-    }
-    return argv[++*i];
-}
-
-static bool parse_int(const char *s, long lo, long hi, long *out)
-{
-    char *end = NULL;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi)
-        return false;
-    *out = v;
-    return true;
+    char err[512];
+    size_t len;
+    char *t = proto_encode(m, &len, err, sizeof err);
+    if (t != NULL)
+        printf("%s\n", t);
+    else
+        fprintf(stderr, "dustdem: cannot encode the reply: %s\n", err);
+    free(t);
 }
 
 /* ------------------------------------------------------------- watch */
@@ -308,49 +313,36 @@ static void print_result_summary(const proto_msg *m)
     thousands(ntot, sizeof ntot, r->n_total);
     thousands(steps, sizeof steps, r->steps);
     printf("job           %s\n", m->job);
-    printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", dust_outcome_name(r->outcome), nlar, ntot, r->f_gro);
+    printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", proto_outcome_name(r->outcome), nlar, ntot, r->f_gro);
     printf("fragments     %" PRId64 "", r->n_fragments);
     for (size_t i = 0; i < r->n_fragment_sizes && i < 5; i++)
         printf("%s%" PRId64, i == 0 ? " (sizes " : ", ", r->fragments[i]);
     printf("%s\n", r->n_fragment_sizes == 0 ? "" : (r->n_fragment_sizes > 5 ? ", ...)" : ")"));
     printf("stopped       at t = %.6g s after %s steps\n", r->time, steps);
-    printf("energy drift  %.4g J\n", r->energy_drift);
+    double scale = proto_energy_scale(&r->energy_initial, &r->energy_final);
+    if (scale > 0)
+        printf("energy drift  %.4g J (%.3g of the run's largest energy scale, %.4g J)\n", r->energy_drift,
+               r->energy_drift / scale, scale);
+    else
+        printf("energy drift  %.4g J\n", r->energy_drift);
     printf("wall time     %s\n", proto_format_duration(wall, sizeof wall, r->wall_seconds));
 }
 
-static int verb_result(int argc, char **argv)
+static int verb_result(const args *a)
 {
-    const char *id = NULL;
-    bool json = false;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0)
-            json = true;
-        else if (argv[i][0] == '-') {
-            fprintf(stderr, "dustdem result: unknown option '%s'\n", argv[i]);
-            return EXIT_USAGE;
-        } else if (id == NULL)
-            id = argv[i];
-        else {
-            fprintf(stderr, "dustdem result: one job id only\n");
-            return EXIT_USAGE;
-        }
-    }
-    if (id == NULL) {
-        fprintf(stderr, "usage: dustdem result ID [--json]\n");
-        return EXIT_USAGE;
-    }
+    const char *id = a->operand[0];
     dustclient *c;
-    int rc = connect_client("result", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[1024];
     dustclient_status st = dustclient_result(c, id, &rep, err, sizeof err);
     if (st != DUSTCLIENT_OK) {
-        rc = report("result", st, &rep, err);
+        rc = report(a->verb, st, &rep, err);
         if (st == DUSTCLIENT_ESERVER && rep.code == PROTO_E_CONFLICT)
             rc = EXIT_ENDED;
-    } else if (json) {
+    } else if (a->json) {
         fputs(rep.result_json, stdout);
         fputc('\n', stdout);
     } else {
@@ -361,60 +353,27 @@ static int verb_result(int argc, char **argv)
     return rc;
 }
 
-static int verb_submit(int argc, char **argv)
+static int verb_submit(const args *a)
 {
-    const char *path = NULL, *name = NULL, *id = NULL;
-    long priority = 0;
-    bool wait = false;
-    for (int i = 1; i < argc; i++) {
-        bool missing = false;
-        const char *v;
-        if (strcmp(argv[i], "--wait") == 0)
-            wait = true;
-        else if ((v = opt_value(argc, argv, &i, "--name", &missing)) != NULL)
-            name = v;
-        else if ((v = opt_value(argc, argv, &i, "--id", &missing)) != NULL)
-            id = v;
-        else if ((v = opt_value(argc, argv, &i, "--priority", &missing)) != NULL) {
-            if (!parse_int(v, PROTO_PRIORITY_MIN, PROTO_PRIORITY_MAX, &priority)) {
-                fprintf(stderr, "dustdem submit: --priority must be an integer in [-100, 100], got '%s'\n", v);
-                return EXIT_USAGE;
-            }
-        } else if (missing) {
-            fprintf(stderr, "dustdem submit: %s needs a value\n", argv[i]);
-            return EXIT_USAGE;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            fprintf(stderr, "dustdem submit: unknown option '%s'\n", argv[i]);
-            return EXIT_USAGE;
-        } else if (path == NULL)
-            path = argv[i];
-        else {
-            fprintf(stderr, "dustdem submit: one scene file only\n");
-            return EXIT_USAGE;
-        }
-    }
-    if (path == NULL) {
-        fprintf(stderr, "usage: dustdem submit SCENE.json [--name N] [--priority P] [--id ID] [--wait]\n");
-        return EXIT_USAGE;
-    }
+    const char *path = a->operand[0];
     size_t len = 0;
-    char *text = read_file(path, &len);
+    char *text = read_file(a->verb, path, &len);
     if (text == NULL)
         return EXIT_USAGE;
     dustclient *c;
-    int rc = connect_client("submit", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY) {
         free(text);
         return rc;
     }
     proto_msg rep;
     char err[1024];
-    dustclient_status st = dustclient_submit(c, text, len, id, name, (int)priority, &rep, err, sizeof err);
+    dustclient_status st = dustclient_submit(c, text, len, a->id, a->name, (int)a->priority, &rep, err, sizeof err);
     free(text);
     if (st != DUSTCLIENT_OK) {
         if (st == DUSTCLIENT_EINVAL)
-            fprintf(stderr, "dustdem submit: %s: %s\n", path, err);
-        rc = st == DUSTCLIENT_EINVAL ? EXIT_USAGE : report("submit", st, &rep, err);
+            fprintf(stderr, "dustdem %s: %s: %s\n", a->verb, path, err);
+        rc = st == DUSTCLIENT_EINVAL ? EXIT_USAGE : report(a->verb, st, &rep, err);
         proto_msg_free(&rep);
         dustclient_destroy(&c);
         return rc;
@@ -426,14 +385,14 @@ static int verb_submit(int argc, char **argv)
     char job[PROTO_JOB_ID_MAX + 1];
     snprintf(job, sizeof job, "%s", rep.job);
     proto_msg_free(&rep);
-    if (wait) {
+    if (a->wait) {
         rc = watch_job(c, job, 1.0, false);
         if (rc == EXIT_OKAY) {
             st = dustclient_result(c, job, &rep, err, sizeof err);
             if (st == DUSTCLIENT_OK)
                 print_result_summary(&rep);
             else
-                rc = report("submit", st, &rep, err);
+                rc = report(a->verb, st, &rep, err);
             proto_msg_free(&rep);
         }
     }
@@ -441,101 +400,51 @@ static int verb_submit(int argc, char **argv)
     return rc;
 }
 
-static int verb_status(int argc, char **argv)
+static int verb_status(const args *a)
 {
-    const char *id = NULL;
-    bool json = false;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0)
-            json = true;
-        else if (argv[i][0] == '-') {
-            fprintf(stderr, "dustdem status: unknown option '%s'\n", argv[i]);
-            return EXIT_USAGE;
-        } else if (id == NULL)
-            id = argv[i];
-        else {
-            fprintf(stderr, "dustdem status: one job id at most\n");
-            return EXIT_USAGE;
-        }
-    }
+    const char *id = a->n_operands > 0 ? a->operand[0] : NULL;
     dustclient *c;
-    int rc = connect_client("status", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[1024];
     dustclient_status st = dustclient_status_of(c, id, &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK) {
-        rc = report("status", st, &rep, err);
-    } else if (json) {
-        size_t len;
-        char *t = proto_encode(&rep, &len, err, sizeof err);
-        if (t != NULL)
-            printf("%s\n", t);
-        free(t);
-    } else if (id != NULL && rep.n_jobs == 1) {
+    if (st != DUSTCLIENT_OK)
+        rc = report(a->verb, st, &rep, err);
+    else if (a->json)
+        print_json(&rep);
+    else if (id != NULL && rep.n_jobs == 1)
         print_job_detail(&rep.jobs[0]);
-    } else {
+    else
         print_job_table(&rep);
-    }
     proto_msg_free(&rep);
     dustclient_destroy(&c);
     return rc;
 }
 
-static int verb_watch(int argc, char **argv)
+static int verb_watch(const args *a)
 {
-    const char *id = NULL;
-    double interval = 1.0;
-    for (int i = 1; i < argc; i++) {
-        bool missing = false;
-        const char *v = opt_value(argc, argv, &i, "--interval", &missing);
-        if (v != NULL) {
-            char *end = NULL;
-            interval = strtod(v, &end);
-            if (end == v || *end != '\0' || !(interval >= 0.05 && interval <= 3600)) {
-                fprintf(stderr, "dustdem watch: --interval must be seconds in [0.05, 3600], got '%s'\n", v);
-                return EXIT_USAGE;
-            }
-        } else if (missing || argv[i][0] == '-') {
-            fprintf(stderr, "dustdem watch: %s '%s'\n", missing ? "a value is needed after" : "unknown option",
-                    argv[i]);
-            return EXIT_USAGE;
-        } else if (id == NULL)
-            id = argv[i];
-        else {
-            fprintf(stderr, "dustdem watch: one job id only\n");
-            return EXIT_USAGE;
-        }
-    }
-    if (id == NULL) {
-        fprintf(stderr, "usage: dustdem watch ID [--interval S]\n");
-        return EXIT_USAGE;
-    }
     dustclient *c;
-    int rc = connect_client("watch", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
-    rc = watch_job(c, id, interval, false);
+    rc = watch_job(c, a->operand[0], isnan(a->interval) ? 1.0 : a->interval, false);
     dustclient_destroy(&c);
     return rc;
 }
 
-static int verb_cancel(int argc, char **argv)
+static int verb_cancel(const args *a)
 {
-    if (argc != 2 || argv[1][0] == '-') {
-        fprintf(stderr, "usage: dustdem cancel ID\n");
-        return EXIT_USAGE;
-    }
     dustclient *c;
-    int rc = connect_client("cancel", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[1024];
-    dustclient_status st = dustclient_cancel(c, argv[1], &rep, err, sizeof err);
+    dustclient_status st = dustclient_cancel(c, a->operand[0], &rep, err, sizeof err);
     if (st != DUSTCLIENT_OK)
-        rc = report("cancel", st, &rep, err);
+        rc = report(a->verb, st, &rep, err);
     else
         printf("%s %s\n", rep.job, proto_state_name(rep.state));
     proto_msg_free(&rep);
@@ -543,76 +452,38 @@ static int verb_cancel(int argc, char **argv)
     return rc;
 }
 
-static int verb_list(int argc, char **argv)
+static int verb_list(const args *a)
 {
     proto_msg req;
     proto_msg_init(&req, PROTO_OP_LIST, false);
-    bool json = false;
-    for (int i = 1; i < argc; i++) {
-        bool missing = false;
-        const char *v;
-        long lim;
-        if (strcmp(argv[i], "--json") == 0) {
-            json = true;
-        } else if ((v = opt_value(argc, argv, &i, "--state", &missing)) != NULL) {
-            char buf[128];
-            snprintf(buf, sizeof buf, "%s", v);
-            for (char *tok = strtok(buf, ","); tok != NULL; tok = strtok(NULL, ",")) {
-                proto_job_state s;
-                if (!proto_state_parse(tok, &s)) {
-                    fprintf(stderr, "dustdem list: unknown state '%s' (queued, running, done, failed, cancelled)\n",
-                            tok);
-                    return EXIT_USAGE;
-                }
-                req.states |= 1u << s;
-            }
-        } else if ((v = opt_value(argc, argv, &i, "--name", &missing)) != NULL) {
-            snprintf(req.name_prefix, sizeof req.name_prefix, "%s", v);
-        } else if ((v = opt_value(argc, argv, &i, "--limit", &missing)) != NULL) {
-            if (!parse_int(v, 1, PROTO_MAX_JOBS, &lim)) {
-                fprintf(stderr, "dustdem list: --limit must be an integer in [1, %d], got '%s'\n", PROTO_MAX_JOBS, v);
-                return EXIT_USAGE;
-            }
-            req.limit = lim;
-        } else {
-            fprintf(stderr, "dustdem list: %s '%s'\n", missing ? "a value is needed after" : "unknown argument",
-                    argv[i]);
-            return EXIT_USAGE;
-        }
-    }
+    req.states = a->states;
+    if (a->name != NULL)
+        snprintf(req.name_prefix, sizeof req.name_prefix, "%s", a->name);
+    if (a->limit > 0)
+        req.limit = a->limit;
     dustclient *c;
-    int rc = connect_client("list", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[1024];
     dustclient_status st = dustclient_call(c, &req, &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK) {
-        rc = report("list", st, &rep, err);
-    } else if (json) {
-        size_t len;
-        char *t = proto_encode(&rep, &len, err, sizeof err);
-        if (t != NULL)
-            printf("%s\n", t);
-        free(t);
-    } else {
+    if (st != DUSTCLIENT_OK)
+        rc = report(a->verb, st, &rep, err);
+    else if (a->json)
+        print_json(&rep);
+    else
         print_job_table(&rep);
-    }
     proto_msg_free(&rep);
     proto_msg_free(&req);
     dustclient_destroy(&c);
     return rc;
 }
 
-static int verb_ping(int argc, char **argv)
+static int verb_ping(const args *a)
 {
-    bool json = argc == 2 && strcmp(argv[1], "--json") == 0;
-    if (argc > 2 || (argc == 2 && !json)) {
-        fprintf(stderr, "usage: dustdem ping [--json]\n");
-        return EXIT_USAGE;
-    }
     dustclient *c;
-    int rc = connect_client("ping", &c);
+    int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
@@ -623,13 +494,9 @@ static int verb_ping(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (st != DUSTCLIENT_OK) {
-        rc = report("ping", st, &rep, err);
-    } else if (json) {
-        size_t len;
-        char *t = proto_encode(&rep, &len, err, sizeof err);
-        if (t != NULL)
-            printf("%s\n", t);
-        free(t);
+        rc = report(a->verb, st, &rep, err);
+    } else if (a->json) {
+        print_json(&rep);
     } else {
         char up[32];
         printf("dustdemd %s at %s (protocol %" PRId64 "), up %s, %.2f ms\n", rep.version, dustclient_endpoint(c),
@@ -643,49 +510,257 @@ static int verb_ping(int argc, char **argv)
     return rc;
 }
 
-static int verb_keygen(int argc, char **argv)
+static int verb_keygen(const args *a)
 {
-    if (argc != 2 || argv[1][0] == '-') {
-        fprintf(stderr, "usage: dustdem keygen NAME   (writes NAME.key, secret, and NAME.pub)\n");
-        return EXIT_USAGE;
-    }
+    const char *base = a->operand[0];
     char pub[64], err[1024];
-    dustclient_status st = dustclient_keygen(argv[1], pub, sizeof pub, err, sizeof err);
+    dustclient_status st = dustclient_keygen(base, pub, sizeof pub, err, sizeof err);
     if (st != DUSTCLIENT_OK) {
         fprintf(stderr, "dustdem keygen: %s\n", err);
         return EXIT_UNREACHABLE;
     }
-    printf("%s.key (secret, keep it private) and %s.pub written; public key %s\n", argv[1], argv[1], pub);
+    printf("%s.key (secret, keep it private) and %s.pub written; public key %s\n", base, base, pub);
     return EXIT_OKAY;
 }
 
-/* ---------------------------------------------------------------- main */
+/* --------------------------------------------------- the command line */
+
+typedef enum opt_kind {
+    OPT_FLAG,    /* no value: sets a bool */
+    OPT_TEXT,    /* a string (kept as the argv pointer) */
+    OPT_INT,     /* an integer in [min, max], long */
+    OPT_SECONDS, /* a number of seconds in [min, max], double */
+    OPT_STATES   /* a comma-separated list of job states, a bit set */
+} opt_kind;
+
+typedef struct opt {
+    const char *name; /* "--priority" */
+    opt_kind kind;
+    double min, max;
+    size_t off;       /* member of args (verb options) or globals (global options) */
+    const char *meta; /* the value's placeholder in usage lines */
+    const char *env;  /* global options: the environment variable; NULL none */
+} opt;
+
+#define A(m) offsetof(args, m)
+
+static const opt verb_options[] = {
+    {"--json", OPT_FLAG, 0, 0, A(json), "", NULL},
+    {"--wait", OPT_FLAG, 0, 0, A(wait), "", NULL},
+    {"--name", OPT_TEXT, 0, 0, A(name), "N", NULL},
+    {"--id", OPT_TEXT, 0, 0, A(id), "ID", NULL},
+    {"--priority", OPT_INT, PROTO_PRIORITY_MIN, PROTO_PRIORITY_MAX, A(priority), "P", NULL},
+    {"--interval", OPT_SECONDS, 0.05, 3600, A(interval), "S", NULL},
+    {"--state", OPT_STATES, 0, 0, A(states), "S,...", NULL},
+    {"--limit", OPT_INT, 1, PROTO_MAX_JOBS, A(limit), "N", NULL},
+};
+
+/* The global options, parsed into these (then copied into g_opts). */
+typedef struct globals {
+    const char *endpoint, *server_key, *key;
+    double timeout;  /* NaN: the library's default */
+    long retries;    /* -1: the library's default */
+} globals;
+
+#define G(m) offsetof(globals, m)
+
+static const opt global_options[] = {
+    {"--endpoint", OPT_TEXT, 0, 0, G(endpoint), "E", "DUSTDEM_ENDPOINT"},
+    {"--timeout", OPT_SECONDS, 0.01, 3600, G(timeout), "S", "DUSTDEM_TIMEOUT"},
+    {"--retries", OPT_INT, 0, 100, G(retries), "N", "DUSTDEM_RETRIES"},
+    {"--server-key", OPT_TEXT, 0, 0, G(server_key), "F", "DUSTDEM_SERVER_KEY"},
+    {"--key", OPT_TEXT, 0, 0, G(key), "F", "DUSTDEM_KEY"},
+};
+
+#define N_VERB_OPTIONS (sizeof verb_options / sizeof verb_options[0])
+#define N_GLOBAL_OPTIONS (sizeof global_options / sizeof global_options[0])
 
 typedef struct verb {
     const char *name;
-    int (*run)(int argc, char **argv);
+    int (*run)(const args *a);
+    const char *operands;  /* usage text of the operands, e.g. "SCENE.json" or "[ID]" */
+    int min_operands, max_operands;
+    const char *options;   /* the options it takes, space-separated */
     const char *summary;
 } verb;
 
 static const verb verbs[] = {
-    {"submit", verb_submit, "SCENE.json [--name N] [--priority P] [--id ID] [--wait]: queue a job, print its id"},
-    {"status", verb_status, "[ID] [--json]: one job in detail, or a table of all"},
-    {"watch", verb_watch, "ID [--interval S]: a live progress bar until the job ends"},
-    {"result", verb_result, "ID [--json]: the result (--json: the job's result.json)"},
-    {"cancel", verb_cancel, "ID: cancel a queued or running job"},
-    {"list", verb_list, "[--state S,...] [--name PREFIX] [--limit N] [--json]: jobs, newest first"},
-    {"ping", verb_ping, "[--json]: is the daemon there, and how loaded"},
-    {"keygen", verb_keygen, "NAME: a CURVE key pair, NAME.key and NAME.pub"},
+    {"submit", verb_submit, "SCENE.json", 1, 1, "--name --priority --id --wait", "queue a job, print its id"},
+    {"status", verb_status, "[ID]", 0, 1, "--json", "one job in detail, or a table of all"},
+    {"watch", verb_watch, "ID", 1, 1, "--interval", "a live progress bar until the job ends"},
+    {"result", verb_result, "ID", 1, 1, "--json", "the result (--json: the job's result.json)"},
+    {"cancel", verb_cancel, "ID", 1, 1, "", "cancel a queued or running job"},
+    {"list", verb_list, "", 0, 0, "--state --name --limit --json", "jobs, newest first (--name: a name prefix)"},
+    {"ping", verb_ping, "", 0, 0, "--json", "is the daemon there, and how loaded"},
+    {"keygen", verb_keygen, "NAME", 1, 1, "", "a CURVE key pair, NAME.key and NAME.pub"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])
 
+static bool verb_takes(const verb *v, const char *name)
+{
+    size_t n = strlen(name);
+    for (const char *p = v->options; (p = strstr(p, name)) != NULL; p += n)
+        if ((p == v->options || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
+            return true;
+    return false;
+}
+
+/* "[--name N] [--priority P]" for a verb. */
+static void option_usage(char *buf, size_t cap, const verb *v)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < N_VERB_OPTIONS && n < cap; i++) {
+        if (!verb_takes(v, verb_options[i].name))
+            continue;
+        int w = snprintf(buf + n, cap - n, " [%s%s%s]", verb_options[i].name, verb_options[i].meta[0] ? " " : "",
+                         verb_options[i].meta);
+        n += w > 0 ? (size_t)w : 0;
+    }
+}
+
+static void verb_usage(FILE *f, const verb *v)
+{
+    char o[256];
+    option_usage(o, sizeof o, v);
+    fprintf(f, "usage: dustdem %s%s%s%s\n", v->name, v->operands[0] ? " " : "", v->operands, o);
+}
+
+/* Stores one option's value; false (message printed) when it is bad.
+ * `who` prefixes the message ("dustdem submit", or the variable name). */
+static bool set_option(const opt *o, void *base, const char *val, const char *who)
+{
+    char *at = (char *)base + o->off;
+    switch (o->kind) {
+    case OPT_FLAG:
+        *(bool *)(void *)at = true;
+        return true;
+    case OPT_TEXT:
+        memcpy(at, &val, sizeof val);
+        return true;
+    case OPT_INT:
+    case OPT_SECONDS: {
+        char *end = NULL;
+        errno = 0;
+        double v = strtod(val, &end);
+        bool whole = o->kind == OPT_SECONDS || v == floor(v);
+        if (errno != 0 || end == val || *end != '\0' || !isfinite(v) || !whole || v < o->min || v > o->max) {
+            fprintf(stderr, "%s: %s must be %s in [%g, %g], got '%s'\n", who, o->name,
+                    o->kind == OPT_INT ? "an integer" : "a number of seconds", o->min, o->max, val);
+            return false;
+        }
+        if (o->kind == OPT_INT) {
+            long iv = (long)v;
+            memcpy(at, &iv, sizeof iv);
+        } else {
+            memcpy(at, &v, sizeof v);
+        }
+        return true;
+    }
+    case OPT_STATES: {
+        unsigned mask = 0;
+        char buf[128];
+        snprintf(buf, sizeof buf, "%s", val);
+        for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok != NULL; tok = strtok_r(NULL, ",", &save)) {
+            proto_job_state s;
+            if (!proto_state_parse(tok, &s)) {
+                fprintf(stderr, "%s: unknown state '%s' (queued, running, done, failed, cancelled)\n", who, tok);
+                return false;
+            }
+            mask |= 1u << s;
+        }
+        memcpy(at, &mask, sizeof mask);
+        return true;
+    }
+    }
+    return false;
+}
+
+/* The option row of table for argv[*i] ("--name V" or "--name=V"); sets
+ * *val (advancing *i for a separate value).  NULL when no row matches;
+ * *bad when a row matched but its value is missing (message printed). */
+static const opt *match_option(const opt *table, size_t n, int argc, char **argv, int *i, const char **val, bool *bad,
+                               const char *who)
+{
+    const char *a = argv[*i];
+    for (size_t k = 0; k < n; k++) {
+        size_t len = strlen(table[k].name);
+        if (strncmp(a, table[k].name, len) != 0 || (a[len] != '\0' && a[len] != '='))
+            continue;
+        if (table[k].kind == OPT_FLAG) {
+            if (a[len] == '=') {
+                fprintf(stderr, "%s: %s takes no value\n", who, table[k].name);
+                *bad = true;
+                return &table[k];
+            }
+            *val = "";
+        } else if (a[len] == '=') {
+            *val = a + len + 1;
+        } else if (*i + 1 < argc) {
+            *val = argv[++*i];
+        } else {
+            fprintf(stderr, "%s: %s needs a value\n", who, table[k].name);
+            *bad = true;
+        }
+        return &table[k];
+    }
+    return NULL;
+}
+
+/* Parses a verb's arguments (argv[0] is the verb's last word); returns
+ * EXIT_OKAY, EXIT_USAGE, or -1 after --help. */
+static int parse_verb(const verb *v, int argc, char **argv, args *a)
+{
+    memset(a, 0, sizeof *a);
+    a->verb = v->name;
+    a->interval = NAN;
+    char who[64];
+    snprintf(who, sizeof who, "dustdem %s", v->name);
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) {
+            verb_usage(stdout, v);
+            printf("%s\n", v->summary);
+            return -1;
+        }
+        if (s[0] == '-' && s[1] != '\0') {
+            const char *val = NULL;
+            bool bad = false;
+            const opt *o = match_option(verb_options, N_VERB_OPTIONS, argc, argv, &i, &val, &bad, who);
+            if (o == NULL || !verb_takes(v, o->name)) {
+                fprintf(stderr, "%s: unknown option '%s'\n", who, s);
+                verb_usage(stderr, v);
+                return EXIT_USAGE;
+            }
+            if (bad || !set_option(o, a, val, who))
+                return EXIT_USAGE;
+            continue;
+        }
+        if (a->n_operands >= v->max_operands) {
+            fprintf(stderr, "%s: unexpected argument '%s'\n", who, s);
+            verb_usage(stderr, v);
+            return EXIT_USAGE;
+        }
+        a->operand[a->n_operands++] = s;
+    }
+    if (a->n_operands < v->min_operands) {
+        verb_usage(stderr, v);
+        return EXIT_USAGE;
+    }
+    return EXIT_OKAY;
+}
+
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: dustdem [--endpoint E] [--timeout S] [--retries N] [--server-key F --key F] VERB [ARGS]\n\n"
-               "verbs:\n");
-    for (size_t i = 0; i < N_VERBS; i++)
-        fprintf(f, "  %-7s %s\n", verbs[i].name, verbs[i].summary);
+    fprintf(f, "usage: dustdem [--endpoint E] [--timeout S] [--retries N] [--server-key F --key F] VERB [ARGS]\n"
+               "       dustdem VERB --help\n\nverbs:\n");
+    for (size_t i = 0; i < N_VERBS; i++) {
+        char o[256], head[320];
+        option_usage(o, sizeof o, &verbs[i]);
+        snprintf(head, sizeof head, "%s%s%s%s", verbs[i].name, verbs[i].operands[0] ? " " : "", verbs[i].operands, o);
+        fprintf(f, "  %s\n      %s\n", head, verbs[i].summary);
+    }
     fprintf(f, "\nenvironment: DUSTDEM_ENDPOINT (default %s), DUSTDEM_TIMEOUT (s per try, default 3),\n"
                "DUSTDEM_RETRIES (default 2), DUSTDEM_SERVER_KEY, DUSTDEM_KEY (CURVE key files)\n"
                "exit status: 0 ok, 1 unreachable or system error, 2 usage or bad scene, 3 refused by the daemon,\n"
@@ -693,65 +768,72 @@ static void usage(FILE *f)
             DUSTCLIENT_DEFAULT_ENDPOINT);
 }
 
-int main(int argc, char **argv)
+/* The global options: environment first, then the command line up to the
+ * verb.  Returns the index of the verb, -1 after --help/--version, or -2
+ * on a usage error. */
+static int parse_globals(int argc, char **argv, globals *g)
 {
-    g_opts = dustclient_options_default();
-    g_opts.endpoint = getenv("DUSTDEM_ENDPOINT");
-    g_opts.server_key = getenv("DUSTDEM_SERVER_KEY");
-    g_opts.client_key = getenv("DUSTDEM_KEY");
-    const char *timeout = getenv("DUSTDEM_TIMEOUT"), *retries = getenv("DUSTDEM_RETRIES");
+    memset(g, 0, sizeof *g);
+    g->timeout = NAN;
+    g->retries = -1;
+    for (size_t k = 0; k < N_GLOBAL_OPTIONS; k++) {
+        const char *e = getenv(global_options[k].env);
+        if (e != NULL && e[0] != '\0' && !set_option(&global_options[k], g, e, global_options[k].env))
+            return -2;
+    }
     int i = 1;
     for (; i < argc && argv[i][0] == '-'; i++) {
-        bool missing = false;
-        const char *v;
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage(stdout);
-            return EXIT_OKAY;
+            return -1;
         }
         if (strcmp(argv[i], "--version") == 0) {
-            printf("dustdem %s (protocol %d)\n", DUST_VERSION, PROTO_VERSION);
-            return EXIT_OKAY;
+            printf("dustdem %s (protocol %d)\n", proto_program_version(), PROTO_VERSION);
+            return -1;
         }
-        if ((v = opt_value(argc, argv, &i, "--endpoint", &missing)) != NULL)
-            g_opts.endpoint = v;
-        else if ((v = opt_value(argc, argv, &i, "--timeout", &missing)) != NULL)
-            timeout = v;
-        else if ((v = opt_value(argc, argv, &i, "--retries", &missing)) != NULL)
-            retries = v;
-        else if ((v = opt_value(argc, argv, &i, "--server-key", &missing)) != NULL)
-            g_opts.server_key = v;
-        else if ((v = opt_value(argc, argv, &i, "--key", &missing)) != NULL)
-            g_opts.client_key = v;
-        else {
-            fprintf(stderr, "dustdem: %s '%s'\n", missing ? "a value is needed after" : "unknown option", argv[i]);
+        const char *val = NULL;
+        bool bad = false;
+        const opt *o = match_option(global_options, N_GLOBAL_OPTIONS, argc, argv, &i, &val, &bad, "dustdem");
+        if (o == NULL) {
+            fprintf(stderr, "dustdem: unknown option '%s'\n", argv[i]);
             usage(stderr);
-            return EXIT_USAGE;
+            return -2;
         }
+        if (bad || !set_option(o, g, val, "dustdem"))
+            return -2;
     }
-    if (timeout != NULL && timeout[0] != '\0') {
-        char *end = NULL;
-        double t = strtod(timeout, &end);
-        if (end == timeout || *end != '\0' || !(t >= 0.01 && t <= 3600)) {
-            fprintf(stderr, "dustdem: the timeout must be seconds in [0.01, 3600], got '%s'\n", timeout);
-            return EXIT_USAGE;
-        }
-        g_opts.timeout_ms = (int)ceil(t * 1000.0);
-    }
-    if (retries != NULL && retries[0] != '\0') {
-        long r;
-        if (!parse_int(retries, 0, 100, &r)) {
-            fprintf(stderr, "dustdem: the retries must be an integer in [0, 100], got '%s'\n", retries);
-            return EXIT_USAGE;
-        }
-        g_opts.retries = (int)r;
-    }
+    return i;
+}
+
+int main(int argc, char **argv)
+{
+    globals g;
+    int i = parse_globals(argc, argv, &g);
+    if (i == -1)
+        return EXIT_OKAY;
+    if (i < 0)
+        return EXIT_USAGE;
+    g_opts = dustclient_options_default();
+    g_opts.endpoint = g.endpoint;
+    g_opts.server_key = g.server_key;
+    g_opts.client_key = g.key;
+    if (!isnan(g.timeout))
+        g_opts.timeout_ms = (int)ceil(g.timeout * 1000.0);
+    if (g.retries >= 0)
+        g_opts.retries = (int)g.retries;
     if (i >= argc) {
         usage(stderr);
         return EXIT_USAGE;
     }
-    for (size_t k = 0; k < N_VERBS; k++)
-        if (strcmp(argv[i], verbs[k].name) == 0)
-            return verbs[k].run(argc - i, argv + i);
+    for (size_t k = 0; k < N_VERBS; k++) {
+        if (strcmp(argv[i], verbs[k].name) != 0)
+            continue;
+        args a;
+        int rc = parse_verb(&verbs[k], argc - i, argv + i, &a);
+        if (rc < 0)
+            return EXIT_OKAY;
+        return rc != EXIT_OKAY ? rc : verbs[k].run(&a);
+    }
     fprintf(stderr, "dustdem: unknown verb '%s'\n", argv[i]);
     usage(stderr);
     return EXIT_USAGE;

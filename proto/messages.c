@@ -42,6 +42,7 @@
 #include <cjson/cJSON.h>
 
 #include "json.h"
+#include "result.h"
 #include "scene.h"
 
 /* ------------------------------------------------------------ the table */
@@ -57,7 +58,8 @@ typedef enum mtype {
     MT_INTS,    /* an array of at most max integers >= 1 (fragment sizes) */
     MT_JOBS,    /* an array of at most max job objects (rows under "jobs[]") */
     MT_SCENE,   /* a scene object (proto/scene.h), numbers exact */
-    MT_RESULT   /* the result document (open object), kept verbatim */
+    MT_RESULT,  /* the result document (open object), kept verbatim */
+    MT_ENERGY   /* an energy book of the result document (proto/result.h), stored as dust_energy */
 } mtype;
 
 enum {
@@ -182,6 +184,9 @@ static const mrow rows[] = {
     {RP(PROTO_OP_RESULT), "result.energy", MT_OBJECT, M_REQUIRED | M_OPEN, "", 0, 0, 0, 0, 0, 0},
     {RP(PROTO_OP_RESULT), "result.energy.drift", MT_NUMBER, M_REQUIRED, "J", -BIG, BIG, 0, M(result.energy_drift), 0,
      0},
+    {RP(PROTO_OP_RESULT), "result.energy.initial", MT_ENERGY, 0, "J", 0, 0, 0, M(result.energy_initial), 0,
+     0},
+    {RP(PROTO_OP_RESULT), "result.energy.final", MT_ENERGY, 0, "J", 0, 0, 0, M(result.energy_final), 0, 0},
     {RP(PROTO_OP_RESULT), "result.scene", MT_SCENE, M_REQUIRED, "", 0, 0, 0, M(result.scene), 0, 0},
 
     /* error reply */
@@ -205,6 +210,16 @@ static const char *const outcome_names[3] = {"sticking", "bouncing", "fragmentat
 const char *proto_op_name(proto_op op)
 {
     return (unsigned)op < PROTO_OP_COUNT ? op_names[op] : "unknown";
+}
+
+const char *proto_program_version(void)
+{
+    return DUST_VERSION;
+}
+
+const char *proto_outcome_name(dust_outcome o)
+{
+    return (unsigned)o < sizeof outcome_names / sizeof outcome_names[0] ? outcome_names[o] : "unknown";
 }
 
 const char *proto_state_name(proto_job_state s)
@@ -889,6 +904,15 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
     case MT_SCENE:
         return decode_scene(c, f, dpath, v, base);
 
+    case MT_ENERGY: {
+        char why[200];
+        dust_energy e;
+        if (!proto_energy_from_cjson(v, &e, why, sizeof why))
+            return fail(c, PROTO_EBADMSG, "%s: %s", dpath, why);
+        memcpy(at, &e, sizeof e);
+        return PROTO_OK;
+    }
+
     case MT_RESULT: {
         if (!cJSON_IsObject(v))
             return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", dpath, proto_json_type_name(v));
@@ -1174,6 +1198,11 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
         dust_scene check;
         proto_status st = parse_scene_text(c, where, text, &check);
         return st != PROTO_OK ? st : add(c, obj, key, cJSON_CreateRaw(text), where);
+    }
+    case MT_ENERGY: {
+        dust_energy e;
+        memcpy(&e, at, sizeof e);
+        return add(c, obj, key, proto_energy_to_cjson(&e), where);
     }
     case MT_RESULT: {
         const char *text;

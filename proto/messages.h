@@ -115,6 +115,13 @@ typedef enum proto_status {
 
 const char *proto_strerror(proto_status st);
 const char *proto_op_name(proto_op op);
+/* The program version this build speaks for (DUST_VERSION of the engine it
+ * was built with), for `--version` and the ping reply: programs that only
+ * talk the protocol (the client) need nothing else of core/. */
+const char *proto_program_version(void);
+/* The name of an outcome class as results and replies spell it
+ * ("sticking", "bouncing", "fragmentation"; "unknown" out of range). */
+const char *proto_outcome_name(dust_outcome o);
 const char *proto_state_name(proto_job_state s);
 const char *proto_error_name(proto_error_code c);
 /* The error code an error reply carries for a failed decode. */
@@ -160,6 +167,7 @@ typedef struct proto_result_summary {
     size_t n_fragment_sizes;
     double time, wall_seconds; /* s */
     double energy_drift;      /* J */
+    dust_energy energy_initial, energy_final; /* the books of physics.md §12, J */
     dust_scene scene;         /* the resolved scene */
 } proto_result_summary;
 

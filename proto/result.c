@@ -10,7 +10,10 @@
  */
 #include "result.h"
 
+#include <math.h>
 #include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -59,25 +62,93 @@ static cJSON *cpe_json(const dust_cpe_report *c)
     return o;
 }
 
-static cJSON *energy_json(const dust_energy *e)
+/* The terms of an energy book (physics.md §12) by their result.json keys,
+ * in the order they are written; the encoder and the decoder both walk it. */
+static const struct energy_term {
+    const char *key;
+    size_t off;
+} energy_terms[] = {
+    {"kinetic_translational", offsetof(dust_energy, kin_trans)},
+    {"kinetic_rotational", offsetof(dust_energy, kin_rot)},
+    {"u_normal", offsetof(dust_energy, u_normal)},
+    {"u_sliding", offsetof(dust_energy, u_sliding)},
+    {"u_rolling", offsetof(dust_energy, u_rolling)},
+    {"u_twisting", offsetof(dust_energy, u_twisting)},
+    {"formed", offsetof(dust_energy, formed)},
+    {"broken", offsetof(dust_energy, broken)},
+    {"inelastic_sliding", offsetof(dust_energy, inel_sliding)},
+    {"inelastic_rolling", offsetof(dust_energy, inel_rolling)},
+    {"inelastic_twisting", offsetof(dust_energy, inel_twisting)},
+    {"damping", offsetof(dust_energy, damping)},
+    {"total", offsetof(dust_energy, total)},
+};
+
+#define N_ENERGY_TERMS (sizeof energy_terms / sizeof energy_terms[0])
+
+static double energy_term(const dust_energy *e, size_t k)
+{
+    double v;
+    memcpy(&v, (const char *)e + energy_terms[k].off, sizeof v);
+    return v;
+}
+
+cJSON *proto_energy_to_cjson(const dust_energy *e)
 {
     cJSON *o = cJSON_CreateObject();
-    bool ok = o != NULL && proto_json_add_number(o, "kinetic_translational", e->kin_trans) &&
-              proto_json_add_number(o, "kinetic_rotational", e->kin_rot) &&
-              proto_json_add_number(o, "u_normal", e->u_normal) &&
-              proto_json_add_number(o, "u_sliding", e->u_sliding) &&
-              proto_json_add_number(o, "u_rolling", e->u_rolling) &&
-              proto_json_add_number(o, "u_twisting", e->u_twisting) &&
-              proto_json_add_number(o, "formed", e->formed) && proto_json_add_number(o, "broken", e->broken) &&
-              proto_json_add_number(o, "inelastic_sliding", e->inel_sliding) &&
-              proto_json_add_number(o, "inelastic_rolling", e->inel_rolling) &&
-              proto_json_add_number(o, "inelastic_twisting", e->inel_twisting) &&
-              proto_json_add_number(o, "damping", e->damping) && proto_json_add_number(o, "total", e->total);
-    if (!ok) {
-        cJSON_Delete(o);
-        return NULL;
-    }
+    for (size_t k = 0; o != NULL && k < N_ENERGY_TERMS; k++)
+        if (proto_json_add_number(o, energy_terms[k].key, energy_term(e, k)) == NULL) {
+            cJSON_Delete(o);
+            o = NULL;
+        }
     return o;
+}
+
+bool proto_energy_from_cjson(const cJSON *o, dust_energy *out, char *err, size_t errlen)
+{
+    dust_energy e;
+    memset(&e, 0, sizeof e);
+    if (!cJSON_IsObject(o)) {
+        snprintf(err, errlen, "must be an object of energy terms, got %s", proto_json_type_name(o));
+        return false;
+    }
+    for (const cJSON *m = o->child; m != NULL; m = m->next) {
+        size_t k = 0;
+        while (k < N_ENERGY_TERMS && (m->string == NULL || strcmp(m->string, energy_terms[k].key) != 0))
+            k++;
+        char q[48];
+        if (k == N_ENERGY_TERMS) {
+            snprintf(err, errlen, "unknown energy term '%s'", proto_json_quote(q, sizeof q, m->string ? m->string : ""));
+            return false;
+        }
+    }
+    for (size_t k = 0; k < N_ENERGY_TERMS; k++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, energy_terms[k].key);
+        if (v == NULL) {
+            snprintf(err, errlen, "%s is required", energy_terms[k].key);
+            return false;
+        }
+        if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) {
+            snprintf(err, errlen, "%s must be a finite number in J, got %s", energy_terms[k].key,
+                     proto_json_type_name(v));
+            return false;
+        }
+        memcpy((char *)&e + energy_terms[k].off, &v->valuedouble, sizeof(double));
+    }
+    *out = e;
+    return true;
+}
+
+double proto_energy_scale(const dust_energy *a, const dust_energy *b)
+{
+    double scale = 0.0;
+    for (size_t k = 0; k < N_ENERGY_TERMS; k++) {
+        if (strcmp(energy_terms[k].key, "total") == 0)
+            continue;
+        double x = fabs(energy_term(a, k)), y = fabs(energy_term(b, k));
+        scale = x > scale ? x : scale;
+        scale = y > scale ? y : scale;
+    }
+    return scale;
 }
 
 static cJSON *counters_json(const dust_counters *c)
@@ -143,8 +214,8 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
     }
     if (ok) {
         cJSON *en = proto_json_add(o, "energy", cJSON_CreateObject());
-        ok = en != NULL && proto_json_add(en, "initial", energy_json(&r->energy_initial)) &&
-             proto_json_add(en, "final", energy_json(&r->energy_final)) &&
+        ok = en != NULL && proto_json_add(en, "initial", proto_energy_to_cjson(&r->energy_initial)) &&
+             proto_json_add(en, "final", proto_energy_to_cjson(&r->energy_final)) &&
              proto_json_add_number(en, "drift", r->energy_final.total - r->energy_initial.total);
     }
     ok = ok && proto_json_add(o, "counters", counters_json(&r->counters));

@@ -22,6 +22,9 @@
 #ifndef PROTO_RESULT_H
 #define PROTO_RESULT_H
 
+#include <stdbool.h>
+#include <stddef.h>
+
 #include <cjson/cJSON.h>
 
 #include "dust.h"
@@ -37,6 +40,21 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
 /* The same, printed with indentation and a final newline; malloc'd, free
  * with free().  NULL when out of memory. */
 char *proto_result_to_json(const dust_result *r, const dust_scene *resolved, double wall_seconds);
+
+/* An energy book (the "initial" and "final" objects of "energy") as JSON,
+ * and back: every term of physics.md §12 by its key (kinetic_translational,
+ * kinetic_rotational, u_normal, u_sliding, u_rolling, u_twisting, formed,
+ * broken, inelastic_sliding, inelastic_rolling, inelastic_twisting,
+ * damping, total), J.  The decoder refuses unknown and missing terms and
+ * non-finite values, with the term named in err. */
+cJSON *proto_energy_to_cjson(const dust_energy *e);
+bool proto_energy_from_cjson(const cJSON *o, dust_energy *out, char *err, size_t errlen);
+
+/* The largest energy scale of a run: the largest magnitude of any term but
+ * the total in its initial and final books (the kinetic energy of the
+ * impact, the binding energy of the aggregates' contacts, or what was
+ * dissipated), J.  The energy drift is judged relative to it. */
+double proto_energy_scale(const dust_energy *initial, const dust_energy *final);
 
 #ifdef __cplusplus
 }

@@ -24,6 +24,18 @@ grep -q "done" "$TMP/watch.err" || fail "watch did not report done"
 client result "$id" --json >"$TMP/result.json" || fail "result --json failed"
 client result "$id" >"$TMP/result.txt" || fail "result failed"
 grep -q "^outcome " "$TMP/result.txt" || fail "result summary lacks the outcome"
+# The drift relative to the run's largest energy scale, recomputed here from
+# result.json: the largest |term| (all but the totals) of the two books.
+python3 -c 'import json, re, sys
+r = json.load(open(sys.argv[1]))
+e = r["energy"]
+scale = max(abs(v) for b in ("initial", "final") for k, v in e[b].items() if k != "total")
+m = re.search(r"^energy drift +(\S+) J \((\S+) of the run.s largest energy scale, (\S+) J\)$", open(sys.argv[2]).read(), re.M)
+assert m, "no relative energy drift line"
+# printed with 4 and 3 significant digits: compare to that precision
+assert abs(float(m.group(3)) - scale) <= 1e-3 * scale, (m.group(3), scale)
+assert abs(float(m.group(2)) - e["drift"] / scale) <= 1e-2 * abs(e["drift"] / scale), (m.group(2), e["drift"] / scale)
+' "$TMP/result.json" "$TMP/result.txt" || fail "the relative energy drift of the result view is wrong: $(grep drift "$TMP/result.txt")"
 
 "$DUSTDEMD" run "$TMP/tiny.json" --out "$TMP/ref" --quiet >/dev/null 2>&1 || fail "dustdemd run failed"
 same_result "$TMP/result.json" "$TMP/ref/result.json"

@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "messages.h"
+#include "result.h"
 #include "scene.h"
 #include "testlib.h"
 
@@ -253,7 +254,10 @@ TEST(result_verbatim)
                       "\t\"f_gro\":\t1,\n\t\"outcome\":\t\"sticking\",\n\t\"n_fragments\":\t1,\n"
                       "\t\"fragments\":\t[52],\n\t\"steps\":\t38430,\n\t\"time\":\t2.1030213906585459e-07,\n"
                       "\t\"wall_seconds\":\t0.86199999999999999,\n"
-                      "\t\"energy\":\t{\n\t\t\"initial\":\t{\n\t\t\t\"total\":\t1.0000000000000002\n\t\t},\n"
+                      "\t\"energy\":\t{\n\t\t\"initial\":\t{\n"
+                      "\t\t\t\"kinetic_translational\":\t0.25,\n\t\t\t\"kinetic_rotational\":\t0,\n\t\t\t\"u_normal\":\t-1.25,\n\t\t\t\"u_sliding\":\t0,\n\t\t\t\"u_rolling\":\t0,\n\t\t\t\"u_twisting\":\t0,\n\t\t\t\"formed\":\t0,\n\t\t\t\"broken\":\t0,\n\t\t\t\"inelastic_sliding\":\t0,\n\t\t\t\"inelastic_rolling\":\t0,\n\t\t\t\"inelastic_twisting\":\t0,\n\t\t\t\"damping\":\t0,\n\t\t\t\"total\":\t1.0000000000000002\n\t\t},\n"
+                      "\t\t\"final\":\t{\n"
+                      "\t\t\t\"kinetic_translational\":\t0.125,\n\t\t\t\"kinetic_rotational\":\t0,\n\t\t\t\"u_normal\":\t-3,\n\t\t\t\"u_sliding\":\t0,\n\t\t\t\"u_rolling\":\t0,\n\t\t\t\"u_twisting\":\t0,\n\t\t\t\"formed\":\t0,\n\t\t\t\"broken\":\t0,\n\t\t\t\"inelastic_sliding\":\t0,\n\t\t\t\"inelastic_rolling\":\t0,\n\t\t\t\"inelastic_twisting\":\t0,\n\t\t\t\"damping\":\t0,\n\t\t\t\"total\":\t0.99999999999999978\n\t\t},\n"
                       "\t\t\"drift\":\t-1.998e-17\n\t},\n"
                       "\t\"scene\":\t{\n\t\t\"setup\":\t{\n\t\t\t\"kind\":\t\"pair\",\n"
                       "\t\t\t\"relative_velocity\":\t8\n\t\t}\n\t},\n\t\"extra\":\t[1, 2]\n}";
@@ -265,6 +269,9 @@ TEST(result_verbatim)
     CHECK(d.result_json != NULL && d.result.n_largest == 52 && d.result.outcome == DUST_OUTCOME_STICKING);
     CHECK(d.result.n_fragment_sizes == 1 && d.result.fragments != NULL && d.result.fragments[0] == 52);
     CHECK(d.result.energy_drift == -1.998e-17 && d.result.steps == 38430);
+    CHECK(d.result.energy_initial.kin_trans == 0.25 && d.result.energy_final.u_normal == -3);
+    /* the largest energy scale is the largest |term| but the totals: |U_N| at the end */
+    CHECK(proto_energy_scale(&d.result.energy_initial, &d.result.energy_final) == 3);
     CHECK(d.result.scene.kind == DUST_SETUP_PAIR && d.result.scene.pair.relative_velocity == 8);
     if (d.result_json != NULL) {
         if (strcmp(d.result_json, doc) != 0)
