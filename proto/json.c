@@ -14,6 +14,7 @@
 
 #include <inttypes.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -175,4 +176,94 @@ char *proto_format_duration(char *buf, size_t cap, double s)
     else
         snprintf(buf, cap, "%.0fd%02dh", floor(s / 86400), (int)fmod(s / 3600, 24));
     return buf;
+}
+
+/* Replaces every number below item by raw "%.17g" text (in place). */
+static bool exact_numbers(cJSON *item)
+{
+    for (cJSON *ch = item->child; ch != NULL;) {
+        cJSON *next = ch->next;
+        if (cJSON_IsNumber(ch)) {
+            char buf[40];
+            double v = ch->valuedouble;
+            if (isfinite(v))
+                snprintf(buf, sizeof buf, "%.17g", v);
+            else /* "1e999" in the input: keep it out of range, for the field's own message */
+                snprintf(buf, sizeof buf, "%s", v > 0 ? "1e999" : "-1e999");
+            cJSON *raw = cJSON_CreateRaw(buf);
+            if (raw == NULL)
+                return false;
+            /* ReplaceItemViaPointer keeps the links, not the key: move it. */
+            raw->string = ch->string;
+            raw->type |= ch->type & cJSON_StringIsConst;
+            ch->string = NULL;
+            cJSON_ReplaceItemViaPointer(item, ch, raw); /* cannot fail: item has children */
+        } else if ((cJSON_IsObject(ch) || cJSON_IsArray(ch)) && !exact_numbers(ch)) {
+            return false;
+        }
+        ch = next;
+    }
+    return true;
+}
+
+char *proto_json_exact_text(const cJSON *item, bool formatted)
+{
+    if (cJSON_IsNumber(item)) {
+        char buf[40];
+        double v = item->valuedouble;
+        if (isfinite(v))
+            snprintf(buf, sizeof buf, "%.17g", v);
+        else
+            snprintf(buf, sizeof buf, "%s", v > 0 ? "1e999" : "-1e999");
+        size_t n = strlen(buf);
+        char *out = malloc(n + 1);
+        if (out != NULL)
+            memcpy(out, buf, n + 1);
+        return out;
+    }
+    cJSON *copy = cJSON_Duplicate(item, 1);
+    if (copy == NULL)
+        return NULL;
+    char *out = NULL;
+    if (exact_numbers(copy)) {
+        char *t = formatted ? cJSON_Print(copy) : cJSON_PrintUnformatted(copy);
+        if (t != NULL) {
+            size_t n = strlen(t);
+            out = malloc(n + 1);
+            if (out != NULL)
+                memcpy(out, t, n + 1);
+            cJSON_free(t);
+        }
+    }
+    cJSON_Delete(copy);
+    return out;
+}
+
+cJSON *proto_json_parse_document(const char *text, size_t len, const char *what, char *err, size_t errlen)
+{
+    if (text == NULL || len == 0) {
+        snprintf(err, errlen, "%s is empty", what);
+        return NULL;
+    }
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (root == NULL) {
+        size_t at = end != NULL && end >= text ? (size_t)(end - text) : 0;
+        snprintf(err, errlen, "%s is not valid JSON (error at byte %zu)", what, at);
+        return NULL;
+    }
+    for (size_t at = (size_t)(end - text); at < len; at++) {
+        char ch = text[at];
+        if (ch != ' ' && ch != '\t' && ch != '\n' && ch != '\r') {
+            cJSON_Delete(root);
+            snprintf(err, errlen, "%s has trailing content after the JSON value (at byte %zu)", what, at);
+            return NULL;
+        }
+    }
+    if (!cJSON_IsObject(root)) {
+        snprintf(err, errlen, "%s must be a JSON object, got %s", what, proto_json_type_name(root));
+        cJSON_Delete(root);
+        return NULL;
+    }
+    return root;
 }

@@ -14,6 +14,7 @@
 #ifndef PROTO_JSON_H
 #define PROTO_JSON_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -52,6 +53,19 @@ char *proto_json_format_double(char *buf, size_t cap, double v);
 /* A duration for people: "4.2s", "37s", "12m05s", "3h07m", "2d04h"; "--" when
  * unknown (negative or non-finite).  Shared by the daemon and the client. */
 char *proto_format_duration(char *buf, size_t cap, double seconds);
+
+/* The exact text of a value (a subtree or a bare number): every number
+ * rewritten as "%.17g", so that the text re-reads to the same doubles
+ * (cJSON's own printer keeps 15 digits when they re-read "close enough").
+ * Formatted as cJSON_Print does, or compact.  malloc'd; NULL when out of
+ * memory. */
+char *proto_json_exact_text(const cJSON *item, bool formatted);
+
+/* Parses a whole document that must be one JSON object (len bytes, need not
+ * be NUL-terminated; only whitespace may follow it).  NULL with err ("WHAT
+ * is not valid JSON (error at byte 12)", "... must be a JSON object") on
+ * failure; cJSON_Delete the result. */
+cJSON *proto_json_parse_document(const char *text, size_t len, const char *what, char *err, size_t errlen);
 
 /* "an object", "a string", ... for error messages. */
 const char *proto_json_type_name(const cJSON *v);

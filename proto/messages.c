@@ -23,7 +23,7 @@
  * Exact numbers: cJSON stores each number as the double strtod gives for
  * its text, but prints it with 15 digits when that re-reads "close enough".
  * Subtrees that are passed on (the scene, the result document) are
- * therefore re-printed with every number as "%.17g" raw text (exact_copy),
+ * therefore re-printed with every number as "%.17g" raw text (proto_json_exact_text, json.h),
  * which re-reads to the same double: a scene submitted to the daemon is the
  * same scene, bit for bit, as the file it came from.
  *
@@ -642,57 +642,6 @@ static proto_status check_number(const ctx *c, const mrow *f, const char *where,
     return PROTO_OK;
 }
 
-/* ------------------------------------------------------- exact subtrees */
-
-/* Replaces every number below item by raw "%.17g" text (in place). */
-static bool exact_numbers(cJSON *item)
-{
-    for (cJSON *ch = item->child; ch != NULL;) {
-        cJSON *next = ch->next;
-        if (cJSON_IsNumber(ch)) {
-            char buf[40];
-            double v = ch->valuedouble;
-            if (isfinite(v))
-                snprintf(buf, sizeof buf, "%.17g", v);
-            else /* "1e999" in the input: keep it out of range, for the field's own message */
-                snprintf(buf, sizeof buf, "%s", v > 0 ? "1e999" : "-1e999");
-            cJSON *raw = cJSON_CreateRaw(buf);
-            if (raw == NULL)
-                return false;
-            /* ReplaceItemViaPointer keeps the links, not the key: move it. */
-            raw->string = ch->string;
-            raw->type |= ch->type & cJSON_StringIsConst;
-            ch->string = NULL;
-            cJSON_ReplaceItemViaPointer(item, ch, raw); /* cannot fail: item has children */
-        } else if ((cJSON_IsObject(ch) || cJSON_IsArray(ch)) && !exact_numbers(ch)) {
-            return false;
-        }
-        ch = next;
-    }
-    return true;
-}
-
-/* The exact text of a subtree (formatted as cJSON_Print does, or compact). */
-static char *exact_text(const cJSON *item, bool formatted)
-{
-    cJSON *copy = cJSON_Duplicate(item, 1);
-    if (copy == NULL)
-        return NULL;
-    char *out = NULL;
-    if (exact_numbers(copy)) {
-        char *t = formatted ? cJSON_Print(copy) : cJSON_PrintUnformatted(copy);
-        if (t != NULL) {
-            size_t n = strlen(t);
-            out = malloc(n + 1);
-            if (out != NULL)
-                memcpy(out, t, n + 1);
-            cJSON_free(t);
-        }
-    }
-    cJSON_Delete(copy);
-    return out;
-}
-
 /* ---------------------------------------------------------------- decode */
 
 static proto_status walk(const ctx *c, const cJSON *obj, const char *tpath, const char *dpath, void *base);
@@ -717,7 +666,7 @@ static proto_status decode_scene(const ctx *c, const mrow *f, const char *where,
 {
     if (!cJSON_IsObject(v))
         return fail(c, PROTO_EBADMSG, "%s must be an object, got %s", where, proto_json_type_name(v));
-    char *text = exact_text(v, false);
+    char *text = proto_json_exact_text(v, false);
     if (text == NULL)
         return fail(c, PROTO_ENOMEM, "out of memory reading %s", where);
     proto_status st = parse_scene_text(c, where, text, (dust_scene *)(void *)((char *)base + f->off));
@@ -919,7 +868,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         proto_status st = walk(c, v, f->path, dpath, base);
         if (st != PROTO_OK)
             return st;
-        char *text = exact_text(v, true);
+        char *text = proto_json_exact_text(v, true);
         if (text == NULL)
             return fail(c, PROTO_ENOMEM, "out of memory reading %s", dpath);
         char *old;

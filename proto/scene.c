@@ -639,25 +639,10 @@ dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out,
         return fail(&c, "scene is empty");
     if (len > PROTO_SCENE_MAX_BYTES)
         return fail(&c, "scene is %zu bytes, more than the limit of %u", len, (unsigned)PROTO_SCENE_MAX_BYTES);
-
-    const char *end = NULL;
-    cJSON *root = cJSON_ParseWithLengthOpts(json, len, &end, 0);
-    if (root == NULL) {
-        size_t at = end != NULL && end >= json ? (size_t)(end - json) : 0;
-        return fail(&c, "scene is not valid JSON (error at byte %zu)", at);
-    }
-    for (size_t at = (size_t)(end - json); at < len; at++) {
-        char ch = json[at];
-        if (ch != ' ' && ch != '\t' && ch != '\n' && ch != '\r') {
-            cJSON_Delete(root);
-            return fail(&c, "scene has trailing content after the JSON value (at byte %zu)", at);
-        }
-    }
-    if (!cJSON_IsObject(root)) {
-        dust_status st = fail(&c, "scene must be a JSON object, got %s", proto_json_type_name(root));
-        cJSON_Delete(root);
-        return st;
-    }
+    char perr[200];
+    cJSON *root = proto_json_parse_document(json, len, "scene", perr, sizeof perr);
+    if (root == NULL)
+        return fail(&c, "%s", perr);
 
     dust_status st = walk_object(&c, root, "");
     cJSON_Delete(root);
@@ -809,6 +794,74 @@ cJSON *proto_scene_to_json(const dust_scene *sc)
         return NULL;
     }
     return root;
+}
+
+/* ------------------------------------------------------------ key lookup */
+
+bool proto_scene_key_find(const char *path, proto_scene_key *out)
+{
+    for (size_t i = 0; i < N_FIELDS; i++) {
+        const field *f = &fields[i];
+        if (strcmp(f->path, path) != 0)
+            continue;
+        proto_scene_key k;
+        memset(&k, 0, sizeof k);
+        switch (f->type) {
+        case FT_OBJECT:
+            k.type = PROTO_KEY_OBJECT;
+            break;
+        case FT_NUMBER:
+            k.type = PROTO_KEY_NUMBER;
+            break;
+        case FT_INTEGER:
+            k.type = PROTO_KEY_INTEGER;
+            break;
+        case FT_BOOL:
+            k.type = PROTO_KEY_BOOL;
+            break;
+        case FT_VEC3:
+            k.type = PROTO_KEY_VEC3;
+            break;
+        case FT_CHOICE:
+        case FT_EFFECT:
+            k.type = PROTO_KEY_STRING;
+            break;
+        case FT_MATERIAL:
+        case FT_DAMPING:
+            k.type = PROTO_KEY_MIXED;
+            break;
+        }
+        k.run_option = (f->flags & F_RUN) != 0;
+        k.unit = f->unit;
+        k.min = f->min;
+        k.max = f->max;
+        if (out != NULL)
+            *out = k;
+        return true;
+    }
+    return false;
+}
+
+const char *proto_scene_keys_under(const char *parent, char *buf, size_t cap)
+{
+    size_t n = 0;
+    if (cap > 0)
+        buf[0] = '\0';
+    for (size_t i = 0; i < N_FIELDS && n < cap; i++) {
+        if (!row_under(&fields[i], parent))
+            continue;
+        const char *key = row_key(&fields[i]);
+        bool seen = false; /* rows of one path under several conditions */
+        for (size_t j = 0; j < i && !seen; j++)
+            seen = row_under(&fields[j], parent) && strcmp(row_key(&fields[j]), key) == 0;
+        if (seen)
+            continue;
+        int w = snprintf(buf + n, cap - n, "%s%s", n ? ", " : "", key);
+        if (w < 0)
+            break;
+        n += (size_t)w;
+    }
+    return buf;
 }
 
 /* ------------------------------------------------------------------ help */

@@ -96,6 +96,36 @@ dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out,
  * Returns NULL when out of memory.  Free with cJSON_Delete. */
 cJSON *proto_scene_to_json(const dust_scene *sc);
 
+/* What a dotted scene path is, read from the field table (campaign files
+ * vary scene keys by path and must know which ones exist). */
+typedef enum proto_scene_key_type {
+    PROTO_KEY_OBJECT = 1, /* an object of further keys ("setup", "stop") */
+    PROTO_KEY_NUMBER,     /* a finite number within [min, max] */
+    PROTO_KEY_INTEGER,    /* a whole number within [min, max] */
+    PROTO_KEY_BOOL,
+    PROTO_KEY_VEC3,       /* an array of 3 numbers */
+    PROTO_KEY_STRING,     /* a name from a fixed list (setup.kind, an effect, ...) */
+    PROTO_KEY_MIXED       /* a string or an object (material, effects.damping) */
+} proto_scene_key_type;
+
+typedef struct proto_scene_key {
+    proto_scene_key_type type;
+    bool run_option;      /* checkpoint.*, snapshots.*: how a run is driven, not what it simulates */
+    const char *unit;     /* SI unit of numbers; "" dimensionless or not a number */
+    double min, max;      /* range of numbers and integers */
+} proto_scene_key;
+
+/* Looks up a dotted path below "scene" (e.g. "setup.aggregate.radius_over_r1");
+ * false when no row of the table has that path.  A path that exists under
+ * several conditions (setup.relative_velocity for pairs and collisions)
+ * reports its first row. */
+bool proto_scene_key_find(const char *path, proto_scene_key *out);
+
+/* The keys directly below a parent path ("" for the top level), as
+ * "kind, relative_velocity, ..." into buf (truncated to cap); for messages
+ * that list what exists.  Returns buf. */
+const char *proto_scene_keys_under(const char *parent, char *buf, size_t cap);
+
 /* Writes a plain-text description of every scene field (path, type, unit,
  * range, default) into buf, NUL-terminated and truncated to cap bytes.
  * Returns the length the full text needs (like snprintf). */
