@@ -50,6 +50,7 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(proto)
+add_subdirectory(report)
 add_subdirectory(daemon)
 add_subdirectory(client)
 add_subdirectory(bench)

@@ -1,6 +1,6 @@
 # dustdemd: the daemon / runner executable, in three rooms whose
-# dependencies point one way (serve/ and run/ use state/, never the reverse;
-# serve/ and run/ never use each other):
+# dependencies point one way (serve/, run/ and campaign/ use state/, never the reverse;
+# serve/, run/ and campaign/ never use each other):
 #
 #   state/  the files of a job folder: atomic writes and locks (files.c),
 #           injected faults for tests (fault.c), HDF5 checkpoints
@@ -13,13 +13,17 @@
 #           (jobs.c), workers (workers.c), disk writer (store.c), mailbox
 #           (events.c), log (log.c), CURVE keys and ZAP handler (curve.c).
 #           Adds ZeroMQ and threads.
+#   campaign/  campaigns without a daemon: `dustdemd campaign expand`
+#           (one scene per run) and `dustdemd campaign report` (the report
+#           of libdustreport from the runs' result.json files).
 #
 # main.c is the table of verbs; exit_status.h the exit statuses every verb
 # shares.
 add_subdirectory(state)
 add_subdirectory(run)
 add_subdirectory(serve)
+add_subdirectory(campaign)
 
 add_executable(dustdemd main.c)
 target_include_directories(dustdemd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dustdemd PRIVATE dustrun dustserve)
+target_link_libraries(dustdemd PRIVATE dustrun dustserve dustcampaigncmd)

@@ -5,6 +5,8 @@
  *   dustdemd run --resume DIR [options]
  *   dustdemd inspect FILE [--dump]                 (inspect.h)
  *   dustdemd serve [--state DIR] [--bind ENDPOINT]  (serve.h)
+ *   dustdemd campaign expand FILE --out DIR         (campaign_cmd.h)
+ *   dustdemd campaign report DIR --out REPORT
  *   dustdemd --version | --help
  *   dustdemd VERB --help
  *
@@ -18,6 +20,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "campaign_cmd.h"
 #include "dust.h"
 #include "exit_status.h"
 #include "inspect.h"
@@ -34,6 +37,7 @@ static const verb verbs[] = {
     {"run", run_main, "run one scene in the foreground (checkpoints, resume), write DIR/result.json"},
     {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
     {"serve", serve_main, "the job server: clients submit, watch and fetch jobs over ZeroMQ (serve.h)"},
+    {"campaign", campaign_main, "campaigns without a daemon: expand FILE --out DIR (a scene per run), report DIR"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])

@@ -1,0 +1,7 @@
+# libdustreport: the report of a campaign (report.h) -- runs.csv, summary.csv,
+# report.md and two gnuplot figures -- for the client and for dustdemd.
+# Dependencies: proto/ (and through it cJSON) and libc; gnuplot is run as a
+# child process when the figures are drawn, never linked.
+add_library(dustreport STATIC report.c)
+target_include_directories(dustreport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dustreport PUBLIC dustproto m)

@@ -1,0 +1,992 @@
+/*
+ * report.c -- the campaign report (files and statistics: report.h).
+ *
+ * report_write reads as the pipeline:
+ *   read     every finished run's result.json: the numbers of runs.csv, and
+ *            a check that its scene is the run's resolved scene (a result
+ *            copied into the wrong folder must not enter the statistics);
+ *   group    the points by the value of the group key (campaign.report);
+ *   tables   runs.csv, summary.csv, then the figures' data and script;
+ *   figures  gnuplot as a child process (argument vector, no shell);
+ *   report   report.md, which says whether the figures were made.
+ * Text is built in a growing buffer and every file is written to a
+ * temporary name and renamed, so a reader never sees half a table.
+ */
+#define _GNU_SOURCE /* realpath, posix_spawn */
+
+#include "report.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <spawn.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+
+#include "json.h"
+#include "scene.h"
+
+extern char **environ;
+
+#define Z95 1.959963984540054 /* the 97.5 % quantile of the standard normal */
+
+#if defined(__GNUC__)
+#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF_LIKE(a, b)
+#endif
+
+const char *report_strerror(report_status st)
+{
+    switch (st) {
+    case REPORT_OK:
+        return "ok";
+    case REPORT_EINVAL:
+        return "a result does not belong to its run";
+    case REPORT_ENOMEM:
+        return "out of memory";
+    case REPORT_EIO:
+        return "cannot write the report";
+    case REPORT_ENOPLOT:
+        return "the figures could not be drawn";
+    }
+    return "unknown status";
+}
+
+report_options report_options_default(void)
+{
+    report_options o;
+    o.figures = true;
+    o.gnuplot = "gnuplot";
+    return o;
+}
+
+/* ---------------------------------------------------------- statistics */
+
+void report_wilson(size_t k, size_t n, double z, double *lo, double *hi)
+{
+    double nn = (double)n, p = (double)k / nn, z2 = z * z;
+    double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
+    double half = z / (1 + z2 / nn) * sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
+    *lo = centre - half < 0 ? 0 : centre - half;
+    *hi = centre + half > 1 ? 1 : centre + half;
+}
+
+void report_stats_compute(const double *f_gro, const bool *sticking, size_t n, report_stats *out)
+{
+    memset(out, 0, sizeof *out);
+    double sum = 0;
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++) {
+        out->sticking += sticking[i];
+        if (!isnan(f_gro[i])) {
+            sum += f_gro[i];
+            m++;
+        }
+    }
+    out->n = n;
+    out->mean = m > 0 ? sum / (double)m : NAN;
+    out->se = NAN;
+    if (m >= 2) {
+        double ss = 0;
+        for (size_t i = 0; i < n; i++)
+            if (!isnan(f_gro[i]))
+                ss += (f_gro[i] - out->mean) * (f_gro[i] - out->mean);
+        out->se = sqrt(ss / (double)(m - 1)) / sqrt((double)m);
+    }
+    out->fraction = n > 0 ? (double)out->sticking / (double)n : NAN;
+    out->wilson_lo = out->wilson_hi = NAN;
+    if (n > 0)
+        report_wilson(out->sticking, n, Z95, &out->wilson_lo, &out->wilson_hi);
+}
+
+/* ------------------------------------------------------------- labels */
+
+static const struct {
+    const char *path, *label;
+} known_labels[] = {
+    {"setup.aggregate.radius_over_r1", "R_agg/r1"},
+    {"setup.relative_velocity", "v"},
+    {"setup.impact_parameter", "b"},
+    {"setup.aggregate.filling_factor", "phi"},
+    {"setup.gap", "g"},
+    {"time_step", "h"},
+    {"effects.damping", "damping"},
+};
+
+const char *report_key_label(const proto_campaign_key *k, bool with_unit, char *buf, size_t cap)
+{
+    const char *label = NULL;
+    for (size_t i = 0; i < sizeof known_labels / sizeof known_labels[0]; i++)
+        if (strcmp(k->path, known_labels[i].path) == 0)
+            label = known_labels[i].label;
+    if (label == NULL) {
+        const char *dot = strrchr(k->path, '.');
+        label = dot != NULL ? dot + 1 : k->path;
+    }
+    const char *unit = k->info.unit != NULL ? k->info.unit : "";
+    if (with_unit && unit[0] != '\0')
+        snprintf(buf, cap, "%s (%s)", label, unit);
+    else
+        snprintf(buf, cap, "%s", label);
+    return buf;
+}
+
+/* --------------------------------------------------------------- text */
+
+typedef struct sbuf {
+    char *s;
+    size_t n, cap;
+    bool failed;
+} sbuf;
+
+static void sb_printf(sbuf *b, const char *fmt, ...) PRINTF_LIKE(2, 3);
+static void sb_printf(sbuf *b, const char *fmt, ...)
+{
+    if (b->failed)
+        return;
+    for (;;) {
+        size_t room = b->cap - b->n;
+        va_list ap;
+        va_start(ap, fmt);
+        int w = b->s != NULL ? vsnprintf(b->s + b->n, room, fmt, ap) : -2;
+        va_end(ap);
+        if (w >= 0 && (size_t)w < room) {
+            b->n += (size_t)w;
+            return;
+        }
+        if (w == -1) {
+            b->failed = true;
+            return;
+        }
+        size_t need = b->n + (w > 0 ? (size_t)w : 0) + 1;
+        size_t cap = b->cap ? 2 * b->cap : 4096;
+        while (cap < need)
+            cap *= 2;
+        char *ns = realloc(b->s, cap);
+        if (ns == NULL) {
+            b->failed = true;
+            return;
+        }
+        b->s = ns;
+        b->cap = cap;
+    }
+}
+
+/* A double as the shortest text that reads back the same; "" for NaN. */
+static const char *num(char *buf, size_t cap, double v)
+{
+    if (isnan(v)) {
+        snprintf(buf, cap, "%s", "");
+        return buf;
+    }
+    return proto_json_format_double(buf, cap, v);
+}
+
+/* A CSV field: as is, or quoted (doubling quotes) when it holds , " or a newline. */
+static void csv_field(sbuf *b, const char *s, bool last)
+{
+    if (strpbrk(s, ",\"\n\r") == NULL) {
+        sb_printf(b, "%s%s", s, last ? "\n" : ",");
+        return;
+    }
+    sb_printf(b, "\"");
+    for (const char *p = s; *p; p++)
+        sb_printf(b, "%s", *p == '"' ? "\"\"" : (char[2]){*p, '\0'});
+    sb_printf(b, "\"%s", last ? "\n" : ",");
+}
+
+/* The value of key k at point p for a table: a number as the shortest
+ * round-trip text, a JSON string without its quotes, anything else as JSON. */
+static const char *value_text(const proto_campaign *c, size_t p, size_t k, char *buf, size_t cap)
+{
+    double d = proto_campaign_number(c, p, k);
+    if (!isnan(d))
+        return proto_json_format_double(buf, cap, d);
+    const char *t = proto_campaign_value(c, p, k);
+    size_t n = strlen(t);
+    if (n >= 2 && t[0] == '"' && t[n - 1] == '"' && strchr(t + 1, '"') == t + n - 1 && strchr(t, '\\') == NULL)
+        snprintf(buf, cap, "%.*s", (int)(n - 2), t + 1);
+    else
+        snprintf(buf, cap, "%s", t);
+    return buf;
+}
+
+/* --------------------------------------------------------------- files */
+
+static report_status fail(char *err, size_t errlen, report_status st, const char *fmt, ...) PRINTF_LIKE(4, 5);
+static report_status fail(char *err, size_t errlen, report_status st, const char *fmt, ...)
+{
+    if (err != NULL && errlen > 0) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return st;
+}
+
+static int mkdir_p(const char *dir)
+{
+    char buf[PATH_MAX];
+    if (snprintf(buf, sizeof buf, "%s", dir) >= (int)sizeof buf) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    for (char *p = buf + 1; *p; p++) {
+        if (*p != '/')
+            continue;
+        *p = '\0';
+        if (mkdir(buf, 0755) != 0 && errno != EEXIST)
+            return -1;
+        *p = '/';
+    }
+    if (mkdir(buf, 0755) != 0 && errno != EEXIST)
+        return -1;
+    struct stat st;
+    if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        errno = ENOTDIR;
+        return -1;
+    }
+    return 0;
+}
+
+/* dir/name written whole: a temporary file, then a rename. */
+static report_status write_file(const char *dir, const char *name, const sbuf *b, char *err, size_t errlen)
+{
+    if (b->failed)
+        return fail(err, errlen, REPORT_ENOMEM, "out of memory building %s", name);
+    char tmp[PATH_MAX], path[PATH_MAX];
+    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmp", dir, name) >= (int)sizeof tmp ||
+        snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
+        return fail(err, errlen, REPORT_EIO, "the path of %s/%s is too long", dir, name);
+    FILE *f = fopen(tmp, "wb");
+    if (f == NULL)
+        return fail(err, errlen, REPORT_EIO, "cannot create %s: %s", tmp, strerror(errno));
+    bool ok = (b->n == 0 || fwrite(b->s, 1, b->n, f) == b->n);
+    ok = (fclose(f) == 0) && ok;
+    if (!ok || rename(tmp, path) != 0) {
+        int e = errno;
+        unlink(tmp);
+        return fail(err, errlen, REPORT_EIO, "cannot write %s: %s", path, strerror(e));
+    }
+    return REPORT_OK;
+}
+
+/* ---------------------------------------------------------------- runs */
+
+typedef struct run_data {
+    bool finished;
+    int64_t n_total, n_target, n_projectile, n_largest, steps;
+    double f_gro, time, wall;
+    char outcome[16];
+} run_data;
+
+static bool get_int(const cJSON *o, const char *key, int64_t *out)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || v->valuedouble != floor(v->valuedouble) ||
+        fabs(v->valuedouble) > 9007199254740991.0)
+        return false;
+    *out = (int64_t)v->valuedouble;
+    return true;
+}
+
+static bool get_num(const cJSON *o, const char *key, double *out, bool nullable)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (nullable && cJSON_IsNull(v)) {
+        *out = NAN;
+        return true;
+    }
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble))
+        return false;
+    *out = v->valuedouble;
+    return true;
+}
+
+/* Reads the numbers of one run's result and checks that it is the result of
+ * that run's scene. */
+static report_status read_run(const proto_campaign_run *r, const report_run *in, run_data *d, char *err, size_t errlen)
+{
+    memset(d, 0, sizeof *d);
+    d->f_gro = d->time = d->wall = NAN;
+    if (in->result_json == NULL)
+        return REPORT_OK;
+    char perr[200];
+    cJSON *doc = proto_json_parse_document(in->result_json, in->result_len, "result", perr, sizeof perr);
+    if (doc == NULL)
+        return fail(err, errlen, REPORT_EINVAL, "run %s: %s", r->id, perr);
+    report_status st = REPORT_OK;
+    const cJSON *oc = cJSON_GetObjectItemCaseSensitive(doc, "outcome");
+    if (!get_int(doc, "n_total", &d->n_total) || !get_int(doc, "n_target", &d->n_target) ||
+        !get_int(doc, "n_projectile", &d->n_projectile) || !get_int(doc, "n_largest", &d->n_largest) ||
+        !get_int(doc, "steps", &d->steps) || !get_num(doc, "f_gro", &d->f_gro, true) ||
+        !get_num(doc, "time", &d->time, false) || !get_num(doc, "wall_seconds", &d->wall, false) ||
+        !cJSON_IsString(oc) || strlen(oc->valuestring) >= sizeof d->outcome) {
+        st = fail(err, errlen, REPORT_EINVAL, "run %s: its result.json lacks a field of a result (n_total, n_target, "
+                                              "n_projectile, n_largest, steps, f_gro, time, wall_seconds, outcome)",
+                  r->id);
+    } else {
+        snprintf(d->outcome, sizeof d->outcome, "%s", oc->valuestring);
+        /* the result's scene must be this run's, resolved: both are written by proto_scene_to_json */
+        char *got = proto_json_exact_text(cJSON_GetObjectItemCaseSensitive(doc, "scene"), false);
+        cJSON *w = proto_scene_to_json(&r->resolved);
+        char *want = w != NULL ? proto_json_exact_text(w, false) : NULL;
+        cJSON_Delete(w);
+        if (got == NULL || want == NULL)
+            st = fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
+        else if (strcmp(got, want) != 0)
+            st = fail(err, errlen, REPORT_EINVAL,
+                      "run %s: its result.json is the result of another scene than the run's (seed or point "
+                      "differ); it was not written for this campaign",
+                      r->id);
+        free(got);
+        free(want);
+        d->finished = st == REPORT_OK;
+    }
+    cJSON_Delete(doc);
+    return st;
+}
+
+/* -------------------------------------------------------------- groups */
+
+typedef struct group {
+    size_t value;    /* index of the group key's value (0 without a group key) */
+    size_t *points;  /* its points, in campaign order */
+    size_t n_points;
+    report_stats stats;
+} group;
+
+typedef struct model {
+    const proto_campaign *c;
+    const report_run *in;
+    run_data *runs;
+    group *groups;
+    size_t n_groups;
+    report_stats *point_stats; /* per point */
+    size_t finished;
+} model;
+
+static void stats_of(const model *m, const size_t *points, size_t n_points, report_stats *out)
+{
+    size_t cap = n_points * m->c->runs_per_point + 1, n = 0;
+    double *f = malloc(cap * sizeof *f);
+    bool *s = malloc(cap * sizeof *s);
+    if (f == NULL || s == NULL) {
+        free(f);
+        free(s);
+        memset(out, 0, sizeof *out);
+        out->mean = out->se = out->fraction = out->wilson_lo = out->wilson_hi = NAN;
+        return;
+    }
+    for (size_t i = 0; i < n_points; i++)
+        for (size_t k = 0; k < m->c->runs_per_point; k++) {
+            const run_data *d = &m->runs[points[i] * m->c->runs_per_point + k];
+            if (!d->finished)
+                continue;
+            f[n] = d->f_gro;
+            s[n] = strcmp(d->outcome, "sticking") == 0;
+            n++;
+        }
+    report_stats_compute(f, s, n, out);
+    free(f);
+    free(s);
+}
+
+static report_status build_model(model *m, char *err, size_t errlen)
+{
+    const proto_campaign *c = m->c;
+    m->runs = calloc(c->n_runs + 1, sizeof *m->runs);
+    m->point_stats = calloc(c->n_points + 1, sizeof *m->point_stats);
+    size_t n_groups = c->group_key >= 0 ? c->keys[c->group_key].n_values : 1;
+    m->groups = calloc(n_groups, sizeof *m->groups);
+    if (m->runs == NULL || m->point_stats == NULL || m->groups == NULL)
+        return fail(err, errlen, REPORT_ENOMEM, "out of memory");
+    for (size_t i = 0; i < c->n_runs; i++) {
+        report_status st = read_run(&c->runs[i], &m->in[i], &m->runs[i], err, errlen);
+        if (st != REPORT_OK)
+            return st;
+        m->finished += m->runs[i].finished;
+    }
+    m->n_groups = n_groups;
+    for (size_t g = 0; g < n_groups; g++) {
+        m->groups[g].value = g;
+        m->groups[g].points = calloc(c->n_points + 1, sizeof(size_t));
+        if (m->groups[g].points == NULL)
+            return fail(err, errlen, REPORT_ENOMEM, "out of memory");
+    }
+    for (size_t p = 0; p < c->n_points; p++) {
+        size_t g = c->group_key >= 0 ? c->point_values[p * c->n_keys + (size_t)c->group_key] : 0;
+        m->groups[g].points[m->groups[g].n_points++] = p;
+        stats_of(m, &p, 1, &m->point_stats[p]);
+    }
+    for (size_t g = 0; g < n_groups; g++)
+        stats_of(m, m->groups[g].points, m->groups[g].n_points, &m->groups[g].stats);
+    return REPORT_OK;
+}
+
+static void free_model(model *m)
+{
+    for (size_t g = 0; m->groups != NULL && g < m->n_groups; g++)
+        free(m->groups[g].points);
+    free(m->groups);
+    free(m->runs);
+    free(m->point_stats);
+}
+
+/* "R_agg/r1 = 30" (or "all runs" without a group key). */
+static const char *group_title(const model *m, const group *g, char *buf, size_t cap)
+{
+    const proto_campaign *c = m->c;
+    if (c->group_key < 0 || g->n_points == 0) {
+        snprintf(buf, cap, "all runs");
+        return buf;
+    }
+    char label[80], val[64];
+    report_key_label(&c->keys[c->group_key], false, label, sizeof label);
+    snprintf(buf, cap, "%s = %s", label, value_text(c, g->points[0], (size_t)c->group_key, val, sizeof val));
+    return buf;
+}
+
+/* ---------------------------------------------------------------- csv */
+
+static void write_runs_csv(const model *m, sbuf *b)
+{
+    const proto_campaign *c = m->c;
+    char t[128];
+    sb_printf(b, "job,point,");
+    for (size_t k = 0; k < c->n_keys; k++)
+        csv_field(b, c->keys[k].path, false);
+    sb_printf(b, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,steps,time,wall_seconds\n");
+    for (size_t i = 0; i < c->n_runs; i++) {
+        const proto_campaign_run *r = &c->runs[i];
+        const run_data *d = &m->runs[i];
+        sb_printf(b, "%s,%zu,", r->id, r->point);
+        for (size_t k = 0; k < c->n_keys; k++)
+            csv_field(b, value_text(c, r->point, k, t, sizeof t), false);
+        sb_printf(b, "%u,%" PRIu64 ",", r->run, r->seed);
+        csv_field(b, m->in[i].state != NULL ? m->in[i].state : "", false);
+        if (d->finished) {
+            char a1[40], a2[40], a3[40];
+            sb_printf(b, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%" PRId64 ",%s,%s\n", d->n_total, d->n_target,
+                      d->n_largest, num(a1, sizeof a1, d->f_gro), d->outcome, d->steps, num(a2, sizeof a2, d->time),
+                      num(a3, sizeof a3, d->wall));
+        } else {
+            sb_printf(b, ",,,,,,,\n");
+        }
+    }
+}
+
+static void stats_csv(sbuf *b, const report_stats *s)
+{
+    char a[40], e[40], f[40], lo[40], hi[40];
+    sb_printf(b, "%s,%s,%zu,%s,%s,%s\n", num(a, sizeof a, s->mean), num(e, sizeof e, s->se), s->sticking,
+              num(f, sizeof f, s->fraction), num(lo, sizeof lo, s->wilson_lo), num(hi, sizeof hi, s->wilson_hi));
+}
+
+static void write_summary_csv(const model *m, sbuf *b)
+{
+    const proto_campaign *c = m->c;
+    char t[128];
+    sb_printf(b, "level,");
+    for (size_t k = 0; k < c->n_keys; k++)
+        csv_field(b, c->keys[k].path, false);
+    sb_printf(b, "n_runs,n_finished,");
+    for (size_t k = 1; k <= c->runs_per_point; k++)
+        sb_printf(b, "n_largest_run%zu,", k);
+    sb_printf(b, "f_gro_mean,f_gro_se,sticking,sticking_fraction,wilson_low,wilson_high\n");
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        for (size_t i = 0; i < gr->n_points; i++) {
+            size_t p = gr->points[i];
+            sb_printf(b, "point,");
+            for (size_t k = 0; k < c->n_keys; k++)
+                csv_field(b, value_text(c, p, k, t, sizeof t), false);
+            sb_printf(b, "%zu,%zu,", c->runs_per_point, m->point_stats[p].n);
+            for (size_t k = 0; k < c->runs_per_point; k++) {
+                const run_data *d = &m->runs[p * c->runs_per_point + k];
+                if (d->finished)
+                    sb_printf(b, "%" PRId64 ",", d->n_largest);
+                else
+                    sb_printf(b, ",");
+            }
+            stats_csv(b, &m->point_stats[p]);
+        }
+        sb_printf(b, "%s,", c->group_key >= 0 ? "group" : "all");
+        for (size_t k = 0; k < c->n_keys; k++)
+            csv_field(b, (int)k == c->group_key && gr->n_points > 0 ? value_text(c, gr->points[0], k, t, sizeof t) : "",
+                      false);
+        sb_printf(b, "%zu,%zu,", gr->n_points * c->runs_per_point, gr->stats.n);
+        for (size_t k = 0; k < c->runs_per_point; k++)
+            sb_printf(b, ",");
+        stats_csv(b, &gr->stats);
+    }
+}
+
+/* ------------------------------------------------------------- figures */
+
+/* Whether the x key is numeric everywhere, and positive over a factor >= 3. */
+static void x_axis(const model *m, bool *numeric, bool *logx)
+{
+    const proto_campaign *c = m->c;
+    *numeric = c->x_key >= 0;
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t p = 0; *numeric && p < c->n_points; p++) {
+        double x = proto_campaign_number(c, p, (size_t)c->x_key);
+        if (isnan(x))
+            *numeric = false;
+        lo = x < lo ? x : lo;
+        hi = x > hi ? x : hi;
+    }
+    *logx = *numeric && lo > 0 && hi >= 3 * lo;
+}
+
+/* A gnuplot single-quoted string: '' stands for '. */
+static void gp_quote(sbuf *b, const char *s)
+{
+    sb_printf(b, "'");
+    for (const char *p = s; *p; p++)
+        sb_printf(b, "%s", *p == '\'' ? "''" : (char[2]){*p, '\0'});
+    sb_printf(b, "'");
+}
+
+static void write_figure_data(const model *m, sbuf *v, sbuf *r)
+{
+    const proto_campaign *c = m->c;
+    bool numeric, logx;
+    x_axis(m, &numeric, &logx);
+    char a[40], t[128];
+    /* f_gro_vs_v.dat: one block per group (gnuplot `index g`): x, mean, each run, label */
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        sb_printf(v, "# %s\n", group_title(m, gr, t, sizeof t));
+        for (size_t i = 0; i < gr->n_points; i++) {
+            size_t p = gr->points[i];
+            if (numeric)
+                sb_printf(v, "%s", num(a, sizeof a, proto_campaign_number(c, p, (size_t)c->x_key)));
+            else
+                sb_printf(v, "%zu", i);
+            sb_printf(v, " %s", isnan(m->point_stats[p].mean) ? "NaN" : num(a, sizeof a, m->point_stats[p].mean));
+            for (size_t k = 0; k < c->runs_per_point; k++) {
+                const run_data *d = &m->runs[p * c->runs_per_point + k];
+                sb_printf(v, " %s", d->finished && !isnan(d->f_gro) ? num(a, sizeof a, d->f_gro) : "NaN");
+            }
+            sb_printf(v, "\n");
+        }
+        sb_printf(v, "\n\n");
+    }
+    /* f_gro_mean_vs_R.dat: x, mean, se, fraction, wilson lo, hi */
+    bool gnum = c->group_key >= 0;
+    for (size_t g = 0; gnum && g < m->n_groups; g++)
+        gnum = m->groups[g].n_points > 0 && !isnan(proto_campaign_number(c, m->groups[g].points[0], (size_t)c->group_key));
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        const report_stats *s = &gr->stats;
+        if (gnum)
+            sb_printf(r, "%s", num(a, sizeof a, proto_campaign_number(c, gr->points[0], (size_t)c->group_key)));
+        else
+            sb_printf(r, "%zu", g);
+        char e[40], f[40], lo[40], hi[40];
+        sb_printf(r, " %s %s %s %s %s\n", isnan(s->mean) ? "NaN" : num(a, sizeof a, s->mean),
+                  isnan(s->se) ? "0" : num(e, sizeof e, s->se), isnan(s->fraction) ? "NaN" : num(f, sizeof f, s->fraction),
+                  isnan(s->wilson_lo) ? "NaN" : num(lo, sizeof lo, s->wilson_lo),
+                  isnan(s->wilson_hi) ? "NaN" : num(hi, sizeof hi, s->wilson_hi));
+    }
+}
+
+static void write_figure_script(const model *m, const char *absdir, sbuf *b)
+{
+    const proto_campaign *c = m->c;
+    bool numeric, logx;
+    x_axis(m, &numeric, &logx);
+    char xl[96] = "point", gl[96] = "group", path[PATH_MAX + 64], t[160], a[40];
+    if (c->x_key >= 0)
+        report_key_label(&c->keys[c->x_key], true, xl, sizeof xl);
+    if (c->group_key >= 0)
+        report_key_label(&c->keys[c->group_key], true, gl, sizeof gl);
+    if (c->group_key >= 0 && c->keys[c->group_key].info.unit[0] == '\0' &&
+        strcmp(c->keys[c->group_key].path, "setup.aggregate.radius_over_r1") == 0)
+        snprintf(gl, sizeof gl, "R_agg/r1 (aggregate radius in monomer radii)");
+    sb_printf(b, "# figures of campaign %s (written by libdustreport; run: gnuplot figures.gp)\n", c->name);
+    sb_printf(b, "set terminal pngcairo size 1100,720 noenhanced font 'sans,11'\n");
+    sb_printf(b, "set datafile missing 'NaN'\nset grid\nset key outside right top\n");
+    sb_printf(b, "set yrange [-1.05:1.05]\nset offsets graph 0.04, graph 0.04, 0, 0\n");
+
+    /* 1: f_gro against x */
+    snprintf(path, sizeof path, "%s/f_gro_vs_v.png", absdir);
+    sb_printf(b, "set output ");
+    gp_quote(b, path);
+    snprintf(t, sizeof t, "Campaign %s: growth efficiency against %s", c->name, xl);
+    sb_printf(b, "\nset title ");
+    gp_quote(b, t);
+    sb_printf(b, "\nset xlabel ");
+    gp_quote(b, xl);
+    sb_printf(b, "\nset ylabel 'f_gro = (N_lar - N_tar) / N_pro'\n");
+    sb_printf(b, logx ? "set logscale x\n" : "unset logscale x\n");
+    snprintf(path, sizeof path, "%s/f_gro_vs_v.dat", absdir);
+    sb_printf(b, "plot ");
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        int lc = (int)g + 1;
+        if (g > 0)
+            sb_printf(b, ", \\\n     ");
+        gp_quote(b, path);
+        sb_printf(b, " index %zu using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc %d title ", g, lc);
+        gp_quote(b, group_title(m, gr, t, sizeof t));
+        for (size_t k = 0; k < c->runs_per_point; k++) {
+            sb_printf(b, ", \\\n     ");
+            gp_quote(b, path);
+            sb_printf(b, " index %zu using 1:%zu with points pt 2 ps 0.9 lc %d %s", g, k + 3, lc,
+                      g == 0 && k == 0 ? "title 'single runs'" : "notitle");
+        }
+        if (!isnan(gr->stats.mean)) {
+            snprintf(t, sizeof t, "f_gro,mean = %.3f", gr->stats.mean);
+            sb_printf(b, ", \\\n     %s with lines dt 2 lw 1.5 lc %d title ", num(a, sizeof a, gr->stats.mean), lc);
+            gp_quote(b, t);
+        }
+    }
+    sb_printf(b, "\n");
+
+    /* 2: f_gro,mean against the group key */
+    snprintf(path, sizeof path, "%s/f_gro_mean_vs_R.png", absdir);
+    sb_printf(b, "unset logscale x\nset offsets 0, 0, 0, 0\nset key inside left bottom box opaque\nset output ");
+    gp_quote(b, path);
+    snprintf(t, sizeof t, "Campaign %s: sticking probability against %s", c->name, gl);
+    sb_printf(b, "\nset title ");
+    gp_quote(b, t);
+    sb_printf(b, "\nset xlabel ");
+    gp_quote(b, gl);
+    sb_printf(b, "\nset ylabel 'f_gro,mean +- SE; sticking fraction (95 %% Wilson)'\n");
+    bool gnum = c->group_key >= 0;
+    for (size_t g = 0; gnum && g < m->n_groups; g++)
+        gnum = m->groups[g].n_points > 0 && !isnan(proto_campaign_number(c, m->groups[g].points[0], (size_t)c->group_key));
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t g = 0; g < m->n_groups; g++) {
+        double x = gnum ? proto_campaign_number(c, m->groups[g].points[0], (size_t)c->group_key) : (double)g;
+        lo = x < lo ? x : lo;
+        hi = x > hi ? x : hi;
+    }
+    double pad = hi > lo ? 0.08 * (hi - lo) : 1.0, dx = hi > lo ? 0.01 * (hi - lo) : 0.05;
+    char l1[40], l2[40], d1[40];
+    sb_printf(b, "set xrange [%s:%s]\n", num(l1, sizeof l1, lo - pad), num(l2, sizeof l2, hi + pad));
+    if (!gnum) {
+        sb_printf(b, "set xtics (");
+        for (size_t g = 0; g < m->n_groups; g++) {
+            if (g > 0)
+                sb_printf(b, ", ");
+            gp_quote(b, group_title(m, &m->groups[g], t, sizeof t));
+            sb_printf(b, " %zu", g);
+        }
+        sb_printf(b, ")\n");
+    }
+    snprintf(path, sizeof path, "%s/f_gro_mean_vs_R.dat", absdir);
+    sb_printf(b, "plot ");
+    gp_quote(b, path);
+    sb_printf(b, " using 1:2:3 with yerrorlines lw 2 pt 7 ps 1.4 lc 1 title 'f_gro,mean +- SE', \\\n     ");
+    gp_quote(b, path);
+    sb_printf(b, " using ($1+%s):4:5:6 with yerrorbars pt 6 ps 1.2 lc 2 title 'sticking fraction, 95 %% Wilson interval'\n",
+              num(d1, sizeof d1, dx));
+}
+
+/* Runs gnuplot on the script; REPORT_ENOPLOT with the reason on failure. */
+static report_status run_gnuplot(const char *program, const char *absdir, char *err, size_t errlen)
+{
+    char script[PATH_MAX + 16], log[PATH_MAX + 16];
+    snprintf(script, sizeof script, "%s/figures.gp", absdir);
+    snprintf(log, sizeof log, "%s/gnuplot.log", absdir);
+    posix_spawn_file_actions_t fa;
+    if (posix_spawn_file_actions_init(&fa) != 0)
+        return fail(err, errlen, REPORT_ENOMEM, "out of memory starting gnuplot");
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    char *argv[] = {(char *)program, script, NULL};
+    pid_t pid;
+    int rc = posix_spawnp(&pid, program, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0)
+        return fail(err, errlen, REPORT_ENOPLOT,
+                    "cannot run %s (%s): install gnuplot (Debian: gnuplot-nox) for the figures; the tables were "
+                    "written",
+                    program, strerror(rc));
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR)
+            return fail(err, errlen, REPORT_ENOPLOT, "waiting for gnuplot: %s", strerror(errno));
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+        return fail(err, errlen, REPORT_ENOPLOT,
+                    "%s was not found: install gnuplot (Debian: gnuplot-nox) for the figures; the tables were written",
+                    program);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        char line[300] = "";
+        FILE *f = fopen(log, "r");
+        if (f != NULL) {
+            char buf[300];
+            while (fgets(buf, sizeof buf, f) != NULL)
+                if (strspn(buf, " \t\r\n") < strlen(buf))
+                    snprintf(line, sizeof line, "%s", buf);
+            fclose(f);
+        }
+        line[strcspn(line, "\r\n")] = '\0';
+        return fail(err, errlen, REPORT_ENOPLOT, "gnuplot failed (%s): %s (see %s)",
+                    WIFEXITED(status) ? "exit status" : "killed", line, log);
+    }
+    const char *pngs[2] = {"f_gro_vs_v.png", "f_gro_mean_vs_R.png"};
+    for (int i = 0; i < 2; i++) {
+        char p[PATH_MAX + 32];
+        struct stat st;
+        snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);
+        if (stat(p, &st) != 0 || st.st_size == 0)
+            return fail(err, errlen, REPORT_ENOPLOT, "gnuplot wrote no %s (see %s)", p, log);
+    }
+    unlink(log);
+    return REPORT_OK;
+}
+
+/* ------------------------------------------------------------ report.md */
+
+static void md_stats_row(sbuf *b, const char *title, const report_stats *s, size_t n_runs)
+{
+    char lo[40], hi[40];
+    sb_printf(b, "| %s | %zu of %zu | ", title, s->n, n_runs);
+    if (isnan(s->mean))
+        sb_printf(b, "— | ");
+    else if (isnan(s->se))
+        sb_printf(b, "%.3f (SE needs 2 runs) | ", s->mean);
+    else
+        sb_printf(b, "%.3f ± %.3f | ", s->mean, s->se);
+    if (s->n == 0)
+        sb_printf(b, "— | — |\n");
+    else
+        sb_printf(b, "%zu/%zu = %.3f | %s – %s |\n", s->sticking, s->n, s->fraction,
+                  (snprintf(lo, sizeof lo, "%.3f", s->wilson_lo), lo), (snprintf(hi, sizeof hi, "%.3f", s->wilson_hi), hi));
+}
+
+static void write_report_md(const model *m, sbuf *b, const char *figures_note)
+{
+    const proto_campaign *c = m->c;
+    char t[200], t2[200];
+    sb_printf(b, "# Campaign %s\n\n", c->name);
+    if (c->description[0])
+        sb_printf(b, "%s\n\n", c->description);
+    sb_printf(b, "%zu runs: %zu point%s", c->n_runs, c->n_points, c->n_points == 1 ? "" : "s");
+    if (c->n_keys > 0) {
+        sb_printf(b, " (");
+        for (size_t k = 0; k < c->n_keys; k++)
+            sb_printf(b, "%s%s: %zu value%s", k ? " × " : "", report_key_label(&c->keys[k], false, t, sizeof t),
+                      c->keys[k].n_values, c->keys[k].n_values == 1 ? "" : "s");
+        sb_printf(b, ")");
+    }
+    sb_printf(b, " × %zu run%s with their own aggregates. ", c->runs_per_point, c->runs_per_point == 1 ? "" : "s");
+    size_t unfinished = c->n_runs - m->finished;
+    sb_printf(b, "%zu finished", m->finished);
+    if (unfinished > 0) {
+        /* counts by state, in the order they first appear */
+        sb_printf(b, "; %zu not finished and left out of the statistics (", unfinished);
+        bool first = true;
+        for (size_t i = 0; i < c->n_runs; i++) {
+            if (m->runs[i].finished)
+                continue;
+            const char *s = m->in[i].state != NULL ? m->in[i].state : "unknown";
+            bool seen = false;
+            for (size_t j = 0; j < i && !seen; j++)
+                seen = !m->runs[j].finished && strcmp(m->in[j].state != NULL ? m->in[j].state : "unknown", s) == 0;
+            if (seen)
+                continue;
+            size_t n = 0;
+            for (size_t j = i; j < c->n_runs; j++)
+                n += !m->runs[j].finished && strcmp(m->in[j].state != NULL ? m->in[j].state : "unknown", s) == 0;
+            sb_printf(b, "%s%zu %s", first ? "" : ", ", n, s);
+            first = false;
+        }
+        sb_printf(b, ")");
+    }
+    sb_printf(b, ".\n\n");
+    sb_printf(b, "Each run's growth efficiency is f_gro = (N_lar − N_tar)/N_pro, with N_lar the particles in the "
+                 "largest remnant. f_gro,mean is the mean over the finished runs of a group, ± its standard error "
+                 "s/√n (s the sample standard deviation). A run sticks when its outcome is `sticking` "
+                 "(f_gro > 0.5); the sticking fraction has a 95 %% Wilson score interval.\n\n");
+
+    /* statistics per group */
+    char ghb[96];
+    const char *gh = c->group_key >= 0 ? report_key_label(&c->keys[c->group_key], false, ghb, sizeof ghb) : "runs";
+    sb_printf(b, "## f_gro,mean per %s\n\n| %s | finished | f_gro,mean ± SE | sticking | 95 %% Wilson interval |\n"
+                 "|---|---:|---:|---:|---:|\n",
+              gh, gh);
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        char v[64] = "all";
+        if (c->group_key >= 0 && gr->n_points > 0)
+            value_text(c, gr->points[0], (size_t)c->group_key, v, sizeof v);
+        md_stats_row(b, v, &gr->stats, gr->n_points * c->runs_per_point);
+    }
+    sb_printf(b, "\n");
+
+    /* the appendix tables */
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        sb_printf(b, "## %s\n\n", group_title(m, gr, t, sizeof t));
+        /* N_tar and N_pro, when one value holds for the group */
+        int64_t ntar = -1, npro = -1;
+        bool one = true;
+        for (size_t i = 0; i < gr->n_points; i++)
+            for (size_t k = 0; k < c->runs_per_point; k++) {
+                const run_data *d = &m->runs[gr->points[i] * c->runs_per_point + k];
+                if (!d->finished)
+                    continue;
+                if (ntar < 0) {
+                    ntar = d->n_target;
+                    npro = d->n_projectile;
+                } else if (d->n_target != ntar || d->n_projectile != npro) {
+                    one = false;
+                }
+            }
+        if (ntar >= 0 && one)
+            sb_printf(b, "N_tar = %" PRId64 ", N_pro = %" PRId64 "; sticking collisions have N_lar = %" PRId64
+                         ".\n\n",
+                      ntar, npro, ntar + npro);
+        /* row labels: the keys other than the group key */
+        sb_printf(b, "|");
+        size_t cols = 0;
+        for (size_t k = 0; k < c->n_keys; k++)
+            if ((int)k != c->group_key) {
+                sb_printf(b, " %s |", report_key_label(&c->keys[k], true, t2, sizeof t2));
+                cols++;
+            }
+        if (cols == 0) {
+            sb_printf(b, " point |");
+            cols = 1;
+        }
+        for (size_t k = 1; k <= c->runs_per_point; k++)
+            sb_printf(b, " N_lar run %zu |", k);
+        sb_printf(b, " mean f_gro |\n|");
+        for (size_t k = 0; k < cols + c->runs_per_point + 1; k++)
+            sb_printf(b, "---:|");
+        sb_printf(b, "\n");
+        for (size_t i = 0; i < gr->n_points; i++) {
+            size_t p = gr->points[i];
+            sb_printf(b, "|");
+            bool any = false;
+            for (size_t k = 0; k < c->n_keys; k++)
+                if ((int)k != c->group_key) {
+                    char v[64];
+                    double d = proto_campaign_number(c, p, k);
+                    if (!isnan(d))
+                        snprintf(v, sizeof v, "%.4g", d);
+                    else
+                        value_text(c, p, k, v, sizeof v);
+                    sb_printf(b, " %s |", v);
+                    any = true;
+                }
+            if (!any)
+                sb_printf(b, " %zu |", p);
+            for (size_t k = 0; k < c->runs_per_point; k++) {
+                size_t ri = p * c->runs_per_point + k;
+                const run_data *d = &m->runs[ri];
+                if (d->finished)
+                    sb_printf(b, " %" PRId64 " |", d->n_largest);
+                else
+                    sb_printf(b, " (%s) |", m->in[ri].state != NULL ? m->in[ri].state : "unknown");
+            }
+            const report_stats *s = &m->point_stats[p];
+            if (isnan(s->mean))
+                sb_printf(b, " — |\n");
+            else if (s->n < c->runs_per_point)
+                sb_printf(b, " %.3f (%zu of %zu) |\n", s->mean, s->n, c->runs_per_point);
+            else
+                sb_printf(b, " %.3f |\n", s->mean);
+        }
+        sb_printf(b, "\n");
+    }
+
+    /* figures */
+    sb_printf(b, "## Figures\n\n");
+    if (figures_note != NULL) {
+        sb_printf(b, "Not drawn: %s\n", figures_note);
+    } else {
+        sb_printf(b, "![f_gro against %s](f_gro_vs_v.png)\n\n",
+                  c->x_key >= 0 ? report_key_label(&c->keys[c->x_key], false, t, sizeof t) : "the point");
+        sb_printf(b, "![f_gro,mean against %s](f_gro_mean_vs_R.png)\n", gh);
+    }
+    double wall = 0;
+    for (size_t i = 0; i < c->n_runs; i++)
+        wall += m->runs[i].finished ? m->runs[i].wall : 0.0;
+    char w[32];
+    sb_printf(b, "\nWall time of the finished runs, summed: %s. Every run's numbers are in runs.csv, these tables "
+                 "in summary.csv.\n",
+              proto_format_duration(w, sizeof w, wall));
+}
+
+/* ---------------------------------------------------------------- main */
+
+report_status report_write(const proto_campaign *c, const report_run *runs, const char *out_dir,
+                           const report_options *o, char *err, size_t errlen)
+{
+    report_options def = report_options_default();
+    if (o == NULL)
+        o = &def;
+    if (err != NULL && errlen > 0)
+        err[0] = '\0';
+    model m;
+    memset(&m, 0, sizeof m);
+    m.c = c;
+    m.in = runs;
+    report_status st = build_model(&m, err, errlen);
+    if (st != REPORT_OK) {
+        free_model(&m);
+        return st;
+    }
+    if (mkdir_p(out_dir) != 0) {
+        free_model(&m);
+        return fail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
+    }
+    char absdir[PATH_MAX];
+    if (realpath(out_dir, absdir) == NULL) {
+        free_model(&m);
+        return fail(err, errlen, REPORT_EIO, "cannot resolve %s: %s", out_dir, strerror(errno));
+    }
+    sbuf runs_csv = {0}, summary = {0}, vdat = {0}, rdat = {0}, gp = {0}, md = {0};
+    write_runs_csv(&m, &runs_csv);
+    write_summary_csv(&m, &summary);
+    write_figure_data(&m, &vdat, &rdat);
+    write_figure_script(&m, absdir, &gp);
+    if ((st = write_file(absdir, "runs.csv", &runs_csv, err, errlen)) == REPORT_OK &&
+        (st = write_file(absdir, "summary.csv", &summary, err, errlen)) == REPORT_OK &&
+        (st = write_file(absdir, "f_gro_vs_v.dat", &vdat, err, errlen)) == REPORT_OK &&
+        (st = write_file(absdir, "f_gro_mean_vs_R.dat", &rdat, err, errlen)) == REPORT_OK &&
+        (st = write_file(absdir, "figures.gp", &gp, err, errlen)) == REPORT_OK) {
+        report_status fig = REPORT_OK;
+        char note[600] = "";
+        bool drawn = false;
+        if (!o->figures)
+            snprintf(note, sizeof note, "figures were not asked for.");
+        else if (m.finished == 0)
+            snprintf(note, sizeof note, "no run has finished yet.");
+        else if ((fig = run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, note, sizeof note)) ==
+                 REPORT_OK)
+            drawn = true;
+        write_report_md(&m, &md, drawn ? NULL : note);
+        st = write_file(absdir, "report.md", &md, err, errlen);
+        if (st == REPORT_OK && fig != REPORT_OK)
+            st = fail(err, errlen, fig, "%s", note);
+    }
+    free(runs_csv.s);
+    free(summary.s);
+    free(vdat.s);
+    free(rdat.s);
+    free(gp.s);
+    free(md.s);
+    free_model(&m);
+    return st;
+}
