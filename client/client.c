@@ -27,6 +27,7 @@
 
 #include <zmq.h>
 
+#include "campaign.h"
 #include "scene.h"
 
 #define KEY_LEN 40
@@ -417,6 +418,60 @@ dustclient_status dustclient_cancel(dustclient *c, const char *job, proto_msg *r
 dustclient_status dustclient_ping(dustclient *c, proto_msg *reply, char *err, size_t errlen)
 {
     return job_call(c, PROTO_OP_PING, NULL, reply, err, errlen);
+}
+
+dustclient_status dustclient_campaign_submit(dustclient *c, const char *json, size_t len, int priority,
+                                             proto_msg *reply, char *err, size_t errlen)
+{
+    proto_msg req;
+    proto_msg_init(&req, PROTO_OP_CAMPAIGN_SUBMIT, false);
+    proto_msg_init(reply, PROTO_OP_CAMPAIGN_SUBMIT, true);
+    char msg[PROTO_TEXT_MAX];
+    dust_status ds = proto_campaign_parse(json, len, &req.definition, msg, sizeof msg);
+    if (ds != DUST_OK) {
+        snprintf(err, errlen, "%s", msg);
+        return ds == DUST_ENOMEM ? DUSTCLIENT_ENOMEM : DUSTCLIENT_EINVAL;
+    }
+    req.priority = priority;
+    dustclient_status st = dustclient_call(c, &req, reply, err, errlen);
+    proto_msg_free(&req);
+    return st;
+}
+
+static dustclient_status campaign_call(dustclient *c, proto_op op, const char *id, proto_msg *reply, char *err,
+                                       size_t errlen)
+{
+    proto_msg req;
+    proto_msg_init(&req, op, false);
+    if (id != NULL) {
+        if (!proto_job_id_valid(id, err, errlen) || strlen(id) > PROTO_CAMPAIGN_NAME_MAX) {
+            if (strlen(id) > PROTO_CAMPAIGN_NAME_MAX)
+                snprintf(err, errlen, "campaign id '%.60s' is longer than %d characters", id, PROTO_CAMPAIGN_NAME_MAX);
+            proto_msg_init(reply, op, true);
+            return DUSTCLIENT_EINVAL;
+        }
+        snprintf(req.campaign, sizeof req.campaign, "%s", id);
+    }
+    dustclient_status st = dustclient_call(c, &req, reply, err, errlen);
+    proto_msg_free(&req);
+    return st;
+}
+
+dustclient_status dustclient_campaign_status(dustclient *c, const char *id, proto_msg *reply, char *err,
+                                             size_t errlen)
+{
+    return campaign_call(c, PROTO_OP_CAMPAIGN_STATUS, id, reply, err, errlen);
+}
+
+dustclient_status dustclient_campaign_cancel(dustclient *c, const char *id, proto_msg *reply, char *err,
+                                             size_t errlen)
+{
+    return campaign_call(c, PROTO_OP_CAMPAIGN_CANCEL, id, reply, err, errlen);
+}
+
+dustclient_status dustclient_campaign_list(dustclient *c, proto_msg *reply, char *err, size_t errlen)
+{
+    return campaign_call(c, PROTO_OP_CAMPAIGN_LIST, NULL, reply, err, errlen);
 }
 
 /* ---------------------------------------------------------------- keygen */

@@ -89,6 +89,20 @@ dustclient_status dustclient_result(dustclient *c, const char *job, proto_msg *r
 dustclient_status dustclient_cancel(dustclient *c, const char *job, proto_msg *reply, char *err, size_t errlen);
 dustclient_status dustclient_ping(dustclient *c, proto_msg *reply, char *err, size_t errlen);
 
+/* Submits a campaign document (its JSON text; checked here with
+ * proto_campaign_parse first -- every point -- so a bad file fails before
+ * anything is sent).  The campaign's id is its name, so a retry or a
+ * repeated submit is answered with the same campaign. */
+dustclient_status dustclient_campaign_submit(dustclient *c, const char *json, size_t len, int priority,
+                                             proto_msg *reply, char *err, size_t errlen);
+
+/* campaign_status, campaign_cancel of one campaign; campaign_list of all. */
+dustclient_status dustclient_campaign_status(dustclient *c, const char *id, proto_msg *reply, char *err,
+                                             size_t errlen);
+dustclient_status dustclient_campaign_cancel(dustclient *c, const char *id, proto_msg *reply, char *err,
+                                             size_t errlen);
+dustclient_status dustclient_campaign_list(dustclient *c, proto_msg *reply, char *err, size_t errlen);
+
 /* A random job id: 12 characters of [a-z0-9]. */
 void dustclient_new_job_id(char *buf, size_t cap);
 

@@ -8,6 +8,9 @@
  *     result ID [--json]          cancel ID
  *     list [--state S,...] [--name PREFIX] [--limit N] [--json]
  *     ping [--json]               keygen NAME
+ *     campaign submit FILE.json [--priority P]
+ *     campaign status ID [--json]  campaign report ID --out DIR [--no-figures]
+ *     campaign list [--json]       campaign cancel ID
  *   global options (before the verb), each also an environment variable:
  *     --endpoint E     DUSTDEM_ENDPOINT    (default tcp://127.0.0.1:5601)
  *     --timeout S      DUSTDEM_TIMEOUT     seconds per try (default 3)
@@ -17,7 +20,8 @@
  *
  * Output: results and tables on stdout; progress (watch, --wait) on stderr,
  * in place on a terminal, a line every two seconds otherwise.  `submit`
- * prints the job id alone on the first line.  `--json` prints what the
+ * prints the job id alone on the first line, `campaign submit` the
+ * campaign id.  `--json` prints what the
  * daemon sent: for `result` exactly the job's result.json (the same keys
  * and bytes as `dustdemd run` writes, wall_seconds aside).
  *
@@ -50,9 +54,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "campaign.h"
 #include "client.h"
 #include "json.h"
 #include "messages.h"
+#include "report.h"
 #include "result.h"
 
 enum { EXIT_OKAY = 0, EXIT_UNREACHABLE = 1, EXIT_USAGE = 2, EXIT_REFUSED = 3, EXIT_UNFINISHED = 4, EXIT_ENDED = 5 };
@@ -65,7 +71,8 @@ typedef struct args {
     const char *verb;             /* the verb's name, for messages */
     const char *operand[MAX_OPERANDS];
     int n_operands;
-    bool json, wait;
+    bool json, wait, no_figures;
+    const char *out;              /* campaign report --out */
     const char *name;             /* submit: label; list: name prefix */
     const char *id;               /* submit --id */
     long priority;
@@ -523,6 +530,261 @@ static int verb_keygen(const args *a)
     return EXIT_OKAY;
 }
 
+/* ------------------------------------------------------------ campaigns */
+
+static int verb_campaign_submit(const args *a)
+{
+    const char *path = a->operand[0];
+    size_t len = 0;
+    char *text = read_file(a->verb, path, &len);
+    if (text == NULL)
+        return EXIT_USAGE;
+    dustclient *c;
+    int rc = connect_client(a->verb, &c);
+    if (rc != EXIT_OKAY) {
+        free(text);
+        return rc;
+    }
+    proto_msg rep;
+    char err[2048];
+    dustclient_status st = dustclient_campaign_submit(c, text, len, (int)a->priority, &rep, err, sizeof err);
+    free(text);
+    if (st == DUSTCLIENT_EINVAL) {
+        fprintf(stderr, "dustdem %s: %s: %s\n", a->verb, path, err);
+        rc = EXIT_USAGE;
+    } else if (st != DUSTCLIENT_OK) {
+        rc = report(a->verb, st, &rep, err);
+    } else {
+        printf("%s\n", rep.campaign);
+        fflush(stdout);
+        fprintf(stderr, "dustdem campaign submit: campaign %s %s: %" PRId64 " runs (%s)\n", rep.campaign,
+                rep.existing ? "already known, nothing new created" : "submitted", rep.n_campaign_runs,
+                proto_state_name(rep.state));
+    }
+    proto_msg_free(&rep);
+    dustclient_destroy(&c);
+    return rc;
+}
+
+/* The reply's runs must be the campaign's, in its order. */
+static bool runs_match(const proto_msg *m)
+{
+    const proto_campaign *d = m->definition;
+    if (d == NULL || m->n_runs != d->n_runs)
+        return false;
+    for (size_t i = 0; i < m->n_runs; i++)
+        if (strcmp(m->runs[i].job, d->runs[i].id) != 0)
+            return false;
+    return true;
+}
+
+static void print_campaign_status(const proto_msg *m)
+{
+    const proto_campaign *d = m->definition;
+    int64_t n[PROTO_STATE_COUNT] = {0};
+    for (size_t i = 0; i < m->n_runs; i++)
+        n[m->runs[i].state]++;
+    char when_s[48], label[96];
+    printf("campaign %s  %s  submitted %s\n", m->campaign, proto_state_name(m->state),
+           when(when_s, sizeof when_s, m->submitted));
+    printf("%zu runs: %" PRId64 " done, %" PRId64 " running, %" PRId64 " queued, %" PRId64 " failed, %" PRId64
+           " cancelled\n\n",
+           m->n_runs, n[PROTO_STATE_DONE], n[PROTO_STATE_RUNNING], n[PROTO_STATE_QUEUED], n[PROTO_STATE_FAILED],
+           n[PROTO_STATE_CANCELLED]);
+    if (d->group_key >= 0)
+        report_key_label(&d->keys[d->group_key], false, label, sizeof label);
+    else
+        snprintf(label, sizeof label, "runs");
+    printf("%-12s %5s %5s %8s %7s %7s %10s   %s\n", label, "runs", "done", "running", "queued", "failed",
+           "cancelled", "f_gro,mean so far (finished runs)");
+    size_t groups = d->group_key >= 0 ? d->keys[d->group_key].n_values : 1;
+    double *f = malloc((m->n_runs + 1) * sizeof *f);
+    bool *stuck = malloc((m->n_runs + 1) * sizeof *stuck);
+    for (size_t g = 0; f != NULL && stuck != NULL && g < groups; g++) {
+        int64_t c[PROTO_STATE_COUNT] = {0}, total = 0;
+        size_t k = 0;
+        for (size_t i = 0; i < m->n_runs; i++) {
+            size_t p = d->runs[i].point;
+            if (d->group_key >= 0 && d->point_values[p * d->n_keys + (size_t)d->group_key] != g)
+                continue;
+            const proto_run_status *r = &m->runs[i];
+            total++;
+            c[r->state]++;
+            if (r->state == PROTO_STATE_DONE && !isnan(r->f_gro)) {
+                f[k] = r->f_gro;
+                stuck[k++] = strcmp(r->outcome, "sticking") == 0;
+            }
+        }
+        report_stats st;
+        report_stats_compute(f, stuck, k, &st);
+        char v[64] = "all", fg[96] = "--";
+        if (d->group_key >= 0) {
+            double x = d->keys[d->group_key].numbers[g];
+            if (!isnan(x))
+                proto_json_format_double(v, sizeof v, x);
+            else
+                snprintf(v, sizeof v, "%s", d->keys[d->group_key].values[g]);
+        }
+        if (k >= 2)
+            snprintf(fg, sizeof fg, "%.3f +- %.3f (%zu)", st.mean, st.se, k);
+        else if (k == 1)
+            snprintf(fg, sizeof fg, "%.3f (1)", st.mean);
+        printf("%-12s %5" PRId64 " %5" PRId64 " %8" PRId64 " %7" PRId64 " %7" PRId64 " %10" PRId64 "   %s\n", v,
+               total, c[PROTO_STATE_DONE], c[PROTO_STATE_RUNNING], c[PROTO_STATE_QUEUED], c[PROTO_STATE_FAILED],
+               c[PROTO_STATE_CANCELLED], fg);
+    }
+    free(f);
+    free(stuck);
+    char eta[32], left[32];
+    if (isnan(m->cost_per_particle_step))
+        printf("\nETA          -- (no job has finished on this server yet: the cost model is not calibrated)\n");
+    else
+        printf("\nETA          %s: %s of work left over %" PRId64 " worker%s (cost model: %.3g s per particle-step, "
+               "from %" PRId64 " job%s done on this server)\n",
+               proto_format_duration(eta, sizeof eta, m->eta_s), proto_format_duration(left, sizeof left, m->remaining_s),
+               m->workers, m->workers == 1 ? "" : "s", m->cost_per_particle_step, m->calibrated_on,
+               m->calibrated_on == 1 ? "" : "s");
+}
+
+static int verb_campaign_status(const args *a)
+{
+    dustclient *c;
+    int rc = connect_client(a->verb, &c);
+    if (rc != EXIT_OKAY)
+        return rc;
+    proto_msg rep;
+    char err[2048];
+    dustclient_status st = dustclient_campaign_status(c, a->operand[0], &rep, err, sizeof err);
+    if (st != DUSTCLIENT_OK) {
+        rc = report(a->verb, st, &rep, err);
+    } else if (!runs_match(&rep)) {
+        fprintf(stderr, "dustdem %s: the daemon's runs are not those of the campaign's definition\n", a->verb);
+        rc = EXIT_UNREACHABLE;
+    } else if (a->json) {
+        print_json(&rep);
+    } else {
+        print_campaign_status(&rep);
+    }
+    proto_msg_free(&rep);
+    dustclient_destroy(&c);
+    return rc;
+}
+
+static int verb_campaign_report(const args *a)
+{
+    if (a->out == NULL) {
+        fprintf(stderr, "dustdem %s: --out DIR is required\n", a->verb);
+        return EXIT_USAGE;
+    }
+    dustclient *c;
+    int rc = connect_client(a->verb, &c);
+    if (rc != EXIT_OKAY)
+        return rc;
+    proto_msg rep;
+    char err[2048];
+    dustclient_status st = dustclient_campaign_status(c, a->operand[0], &rep, err, sizeof err);
+    if (st != DUSTCLIENT_OK || !runs_match(&rep)) {
+        rc = st != DUSTCLIENT_OK ? report(a->verb, st, &rep, err) : EXIT_UNREACHABLE;
+        if (st == DUSTCLIENT_OK)
+            fprintf(stderr, "dustdem %s: the daemon's runs are not those of the campaign's definition\n", a->verb);
+        proto_msg_free(&rep);
+        dustclient_destroy(&c);
+        return rc;
+    }
+    size_t n = rep.n_runs, done = 0;
+    report_run *runs = calloc(n + 1, sizeof *runs);
+    char **texts = calloc(n + 1, sizeof *texts);
+    if (runs == NULL || texts == NULL) {
+        fprintf(stderr, "dustdem %s: out of memory\n", a->verb);
+        rc = EXIT_UNREACHABLE;
+    }
+    for (size_t i = 0; rc == EXIT_OKAY && i < n; i++) {
+        runs[i].state = proto_state_name(rep.runs[i].state);
+        if (rep.runs[i].state != PROTO_STATE_DONE)
+            continue;
+        proto_msg res;
+        st = dustclient_result(c, rep.runs[i].job, &res, err, sizeof err);
+        if (st != DUSTCLIENT_OK) {
+            rc = report(a->verb, st, &res, err);
+        } else {
+            texts[i] = res.result_json; /* taken from the reply */
+            res.result_json = NULL;
+            runs[i].result_json = texts[i];
+            runs[i].result_len = strlen(texts[i]);
+            done++;
+        }
+        proto_msg_free(&res);
+    }
+    if (rc == EXIT_OKAY) {
+        report_options o = report_options_default();
+        o.figures = !a->no_figures;
+        report_status rs = report_write(rep.definition, runs, a->out, &o, err, sizeof err);
+        if (rs == REPORT_OK || rs == REPORT_ENOPLOT)
+            printf("campaign %s: %zu of %zu runs finished; report in %s (report.md, runs.csv, summary.csv%s)\n",
+                   rep.campaign, done, n, a->out,
+                   rs == REPORT_OK && o.figures ? ", f_gro_vs_v.png, f_gro_mean_vs_R.png" : "");
+        if (rs != REPORT_OK) {
+            fprintf(stderr, "dustdem %s: %s\n", a->verb, err);
+            rc = EXIT_UNREACHABLE;
+        }
+    }
+    for (size_t i = 0; texts != NULL && i < n; i++)
+        free(texts[i]);
+    free(texts);
+    free(runs);
+    proto_msg_free(&rep);
+    dustclient_destroy(&c);
+    return rc;
+}
+
+static int verb_campaign_list(const args *a)
+{
+    dustclient *c;
+    int rc = connect_client(a->verb, &c);
+    if (rc != EXIT_OKAY)
+        return rc;
+    proto_msg rep;
+    char err[1024];
+    dustclient_status st = dustclient_campaign_list(c, &rep, err, sizeof err);
+    if (st != DUSTCLIENT_OK) {
+        rc = report(a->verb, st, &rep, err);
+    } else if (a->json) {
+        print_json(&rep);
+    } else {
+        printf("%-24s %-9s %6s %6s %8s %7s %7s %10s  %s\n", "CAMPAIGN", "STATE", "RUNS", "DONE", "RUNNING", "QUEUED",
+               "FAILED", "CANCELLED", "SUBMITTED");
+        for (size_t i = 0; i < rep.n_campaigns; i++) {
+            const proto_campaign_summary *x = &rep.campaigns[i];
+            char w[48];
+            printf("%-24s %-9s %6" PRId64 " %6" PRId64 " %8" PRId64 " %7" PRId64 " %7" PRId64 " %10" PRId64 "  %s\n",
+                   x->campaign, proto_state_name(x->state), x->runs, x->done, x->running, x->queued, x->failed,
+                   x->cancelled, when(w, sizeof w, x->submitted));
+        }
+    }
+    proto_msg_free(&rep);
+    dustclient_destroy(&c);
+    return rc;
+}
+
+static int verb_campaign_cancel(const args *a)
+{
+    dustclient *c;
+    int rc = connect_client(a->verb, &c);
+    if (rc != EXIT_OKAY)
+        return rc;
+    proto_msg rep;
+    char err[1024];
+    dustclient_status st = dustclient_campaign_cancel(c, a->operand[0], &rep, err, sizeof err);
+    if (st != DUSTCLIENT_OK)
+        rc = report(a->verb, st, &rep, err);
+    else
+        printf("%s %s (%" PRId64 " job%s cancelled now)\n", rep.campaign, proto_state_name(rep.state), rep.cancelled,
+               rep.cancelled == 1 ? "" : "s");
+    proto_msg_free(&rep);
+    dustclient_destroy(&c);
+    return rc;
+}
+
 /* --------------------------------------------------- the command line */
 
 typedef enum opt_kind {
@@ -553,6 +815,8 @@ static const opt verb_options[] = {
     {"--interval", OPT_SECONDS, 0.05, 3600, A(interval), "S", NULL},
     {"--state", OPT_STATES, 0, 0, A(states), "S,...", NULL},
     {"--limit", OPT_INT, 1, PROTO_MAX_JOBS, A(limit), "N", NULL},
+    {"--out", OPT_TEXT, 0, 0, A(out), "DIR", NULL},
+    {"--no-figures", OPT_FLAG, 0, 0, A(no_figures), "", NULL},
 };
 
 /* The global options, parsed into these (then copied into g_opts). */
@@ -593,6 +857,14 @@ static const verb verbs[] = {
     {"list", verb_list, "", 0, 0, "--state --name --limit --json", "jobs, newest first (--name: a name prefix)"},
     {"ping", verb_ping, "", 0, 0, "--json", "is the daemon there, and how loaded"},
     {"keygen", verb_keygen, "NAME", 1, 1, "", "a CURVE key pair, NAME.key and NAME.pub"},
+    {"campaign submit", verb_campaign_submit, "FILE.json", 1, 1, "--priority",
+     "queue a campaign (one job per run), print its id; the same file again changes nothing"},
+    {"campaign status", verb_campaign_status, "ID", 1, 1, "--json",
+     "runs done, running, queued and failed per group, f_gro,mean so far, ETA"},
+    {"campaign report", verb_campaign_report, "ID", 1, 1, "--out --no-figures",
+     "runs.csv, summary.csv, report.md and the figures into DIR (required)"},
+    {"campaign list", verb_campaign_list, "", 0, 0, "--json", "every campaign, newest first"},
+    {"campaign cancel", verb_campaign_cancel, "ID", 1, 1, "", "cancel every queued or running job of a campaign"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])
@@ -826,13 +1098,27 @@ int main(int argc, char **argv)
         return EXIT_USAGE;
     }
     for (size_t k = 0; k < N_VERBS; k++) {
-        if (strcmp(argv[i], verbs[k].name) != 0)
+        /* "campaign submit": two words, argv from the second on */
+        const char *name = verbs[k].name, *sp = strchr(name, ' ');
+        int at = i;
+        if (sp == NULL ? strcmp(argv[i], name) != 0
+                       : (strncmp(argv[i], name, (size_t)(sp - name)) != 0 || argv[i][sp - name] != '\0' ||
+                          i + 1 >= argc || strcmp(argv[i + 1], sp + 1) != 0))
             continue;
+        at += sp != NULL;
         args a;
-        int rc = parse_verb(&verbs[k], argc - i, argv + i, &a);
+        int rc = parse_verb(&verbs[k], argc - at, argv + at, &a);
         if (rc < 0)
             return EXIT_OKAY;
         return rc != EXIT_OKAY ? rc : verbs[k].run(&a);
+    }
+    if (strcmp(argv[i], "campaign") == 0) {
+        if (i + 1 < argc)
+            fprintf(stderr, "dustdem campaign: unknown sub-verb '%s'\n", argv[i + 1]);
+        for (size_t k = 0; k < N_VERBS; k++)
+            if (strncmp(verbs[k].name, "campaign ", 9) == 0)
+                verb_usage(stderr, &verbs[k]);
+        return EXIT_USAGE;
     }
     fprintf(stderr, "dustdem: unknown verb '%s'\n", argv[i]);
     usage(stderr);

@@ -41,6 +41,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "campaign.h"
 #include "json.h"
 #include "result.h"
 #include "scene.h"
@@ -56,10 +57,11 @@ typedef enum mtype {
     MT_NUMBER,  /* a finite number in [min, max], double */
     MT_BOOL,
     MT_INTS,    /* an array of at most max integers >= 1 (fragment sizes) */
-    MT_JOBS,    /* an array of at most max job objects (rows under "jobs[]") */
+    MT_OBJECTS, /* an array of at most max objects of element kind `kind` (rows under "<path>[]") */
     MT_SCENE,   /* a scene object (proto/scene.h), numbers exact */
     MT_RESULT,  /* the result document (open object), kept verbatim */
-    MT_ENERGY   /* an energy book of the result document (proto/result.h), stored as dust_energy */
+    MT_ENERGY,  /* an energy book of the result document (proto/result.h), stored as dust_energy */
+    MT_CAMPAIGN /* a campaign document (proto/campaign.h): parsed (proto_campaign * at off), exact text at aux */
 } mtype;
 
 enum {
@@ -81,22 +83,31 @@ typedef struct mrow {
     double min, max;   /* range, length in bytes, or element count */
     double dflt;       /* MT_INT / MT_NUMBER when absent */
     size_t off;        /* proto_msg member (proto_job_status under "jobs[]") */
-    size_t aux;        /* MT_INTS, MT_JOBS: the count member; MT_RESULT: result_json */
-    int kind;          /* sclass (MT_STRING) or choice_id (MT_CHOICE) */
+    size_t aux;        /* MT_INTS, MT_OBJECTS: the count member; MT_RESULT, MT_CAMPAIGN: the text */
+    int kind;          /* sclass (MT_STRING), choice_id (MT_CHOICE) or elem_id (MT_OBJECTS) */
 } mrow;
+
+/* The element kinds of MT_OBJECTS arrays: their struct and the path of their rows. */
+typedef enum elem_id { EL_JOB, EL_RUN, EL_CAMPAIGN } elem_id;
 
 #define RQ(op) (1u << (2 * (op)))
 #define RP(op) (1u << (2 * (op) + 1))
+#define CS PROTO_OP_CAMPAIGN_SUBMIT
+#define CST PROTO_OP_CAMPAIGN_STATUS
+#define CL PROTO_OP_CAMPAIGN_LIST
+#define CC PROTO_OP_CAMPAIGN_CANCEL
 #define ALL_RQ                                                                                             \
     (RQ(PROTO_OP_PING) | RQ(PROTO_OP_SUBMIT) | RQ(PROTO_OP_STATUS) | RQ(PROTO_OP_RESULT) | RQ(PROTO_OP_CANCEL) | \
-     RQ(PROTO_OP_LIST))
+     RQ(PROTO_OP_LIST) | RQ(CS) | RQ(CST) | RQ(CL) | RQ(CC))
 #define ALL_RP                                                                                             \
     (RP(PROTO_OP_PING) | RP(PROTO_OP_SUBMIT) | RP(PROTO_OP_STATUS) | RP(PROTO_OP_RESULT) | RP(PROTO_OP_CANCEL) | \
-     RP(PROTO_OP_LIST) | RP(PROTO_OP_ERROR))
+     RP(PROTO_OP_LIST) | RP(CS) | RP(CST) | RP(CL) | RP(CC) | RP(PROTO_OP_ERROR))
 #define JOBS_RP (RP(PROTO_OP_STATUS) | RP(PROTO_OP_LIST))
 
 #define M(member) offsetof(proto_msg, member)
 #define J(member) offsetof(proto_job_status, member)
+#define R(member) offsetof(proto_run_status, member)
+#define S(member) offsetof(proto_campaign_summary, member)
 #define BIG DBL_MAX
 #define UINT_MAX_JSON PROTO_MAX_INT
 
@@ -111,11 +122,13 @@ static const mrow rows[] = {
     {RQ(PROTO_OP_SUBMIT), "scene", MT_SCENE, M_REQUIRED | M_TEXT, "", 0, 0, 0, M(scene), M(scene_json), 0},
     {RQ(PROTO_OP_SUBMIT) | RQ(PROTO_OP_STATUS), "job", MT_STRING, 0, "", 1, PROTO_JOB_ID_MAX, 0, M(job), 0, SC_ID},
     {RQ(PROTO_OP_SUBMIT), "name", MT_STRING, 0, "", 0, PROTO_NAME_MAX, 0, M(name), 0, SC_TEXT},
-    {RQ(PROTO_OP_SUBMIT), "priority", MT_INT, 0, "", PROTO_PRIORITY_MIN, PROTO_PRIORITY_MAX, 0, M(priority), 0, 0},
+    {RQ(PROTO_OP_SUBMIT) | RQ(CS), "priority", MT_INT, 0, "", PROTO_PRIORITY_MIN, PROTO_PRIORITY_MAX, 0, M(priority),
+     0, 0},
     {RQ(PROTO_OP_RESULT) | RQ(PROTO_OP_CANCEL) | RP(PROTO_OP_SUBMIT) | RP(PROTO_OP_RESULT) | RP(PROTO_OP_CANCEL),
      "job", MT_STRING, M_REQUIRED, "", 1, PROTO_JOB_ID_MAX, 0, M(job), 0, SC_ID},
-    {RP(PROTO_OP_SUBMIT), "existing", MT_BOOL, M_REQUIRED, "", 0, 0, 0, M(existing), 0, 0},
-    {RP(PROTO_OP_SUBMIT) | RP(PROTO_OP_CANCEL), "state", MT_CHOICE, M_REQUIRED, "", 0, 0, 0, M(state), 0, CH_STATE},
+    {RP(PROTO_OP_SUBMIT) | RP(CS), "existing", MT_BOOL, M_REQUIRED, "", 0, 0, 0, M(existing), 0, 0},
+    {RP(PROTO_OP_SUBMIT) | RP(PROTO_OP_CANCEL) | RP(CS) | RP(CST) | RP(CC), "state", MT_CHOICE, M_REQUIRED, "", 0, 0,
+     0, M(state), 0, CH_STATE},
 
     /* list request */
     {RQ(PROTO_OP_LIST), "states", MT_STATES, 0, "", 1, PROTO_STATE_COUNT, 0, M(states), 0, 0},
@@ -137,7 +150,7 @@ static const mrow rows[] = {
     {RP(PROTO_OP_PING), "load.max_particles", MT_INT, M_REQUIRED, "", 0, UINT_MAX_JSON, 0, M(max_particles), 0, 0},
 
     /* status and list replies: one object per job */
-    {JOBS_RP, "jobs", MT_JOBS, M_REQUIRED, "", 0, PROTO_MAX_JOBS, 0, M(jobs), M(n_jobs), 0},
+    {JOBS_RP, "jobs", MT_OBJECTS, M_REQUIRED, "", 0, PROTO_MAX_JOBS, 0, M(jobs), M(n_jobs), EL_JOB},
     {JOBS_RP, "jobs[].job", MT_STRING, M_REQUIRED, "", 1, PROTO_JOB_ID_MAX, 0, J(job), 0, SC_ID},
     {JOBS_RP, "jobs[].name", MT_STRING, 0, "", 0, PROTO_NAME_MAX, 0, J(name), 0, SC_TEXT},
     {JOBS_RP, "jobs[].state", MT_CHOICE, M_REQUIRED, "", 0, 0, 0, J(state), 0, CH_STATE},
@@ -189,6 +202,49 @@ static const mrow rows[] = {
     {RP(PROTO_OP_RESULT), "result.energy.final", MT_ENERGY, 0, "J", 0, 0, 0, M(result.energy_final), 0, 0},
     {RP(PROTO_OP_RESULT), "result.scene", MT_SCENE, M_REQUIRED, "", 0, 0, 0, M(result.scene), 0, 0},
 
+    /* campaigns: submit */
+    {RQ(CS) | RP(CST), "definition", MT_CAMPAIGN, M_REQUIRED, "", 0, 0, 0, M(definition), M(definition_json), 0},
+    {RP(CS) | RQ(CST) | RP(CST) | RQ(CC) | RP(CC), "campaign", MT_STRING, M_REQUIRED, "", 1,
+     PROTO_CAMPAIGN_NAME_MAX, 0, M(campaign), 0, SC_ID},
+    {RP(CS), "runs", MT_INT, M_REQUIRED, "", 1, PROTO_MAX_CAMPAIGN_RUNS, 0, M(n_campaign_runs), 0, 0},
+
+    /* campaigns: status reply */
+    {RP(CST), "submitted", MT_NUMBER, M_REQUIRED, "s", 0, BIG, 0, M(submitted), 0, 0},
+    {RP(CST), "workers", MT_INT, M_REQUIRED, "", 0, UINT_MAX_JSON, 0, M(workers), 0, 0},
+    {RP(CST), "eta_s", MT_NUMBER, M_REQUIRED | M_NULLABLE, "s", 0, BIG, 0, M(eta_s), 0, 0},
+    {RP(CST), "remaining_s", MT_NUMBER, M_REQUIRED | M_NULLABLE, "s", 0, BIG, 0, M(remaining_s), 0, 0},
+    {RP(CST), "cost_per_particle_step", MT_NUMBER, M_REQUIRED | M_NULLABLE, "s", 0, BIG, 0,
+     M(cost_per_particle_step), 0, 0},
+    {RP(CST), "calibrated_on", MT_INT, M_REQUIRED, "", 0, UINT_MAX_JSON, 0, M(calibrated_on), 0, 0},
+    {RP(CST), "runs", MT_OBJECTS, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, M(runs), M(n_runs), EL_RUN},
+    {RP(CST), "runs[].job", MT_STRING, M_REQUIRED, "", 1, PROTO_JOB_ID_MAX, 0, R(job), 0, SC_ID},
+    {RP(CST), "runs[].point", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, R(point), 0, 0},
+    {RP(CST), "runs[].run", MT_INT, M_REQUIRED, "", 1, PROTO_MAX_CAMPAIGN_RUNS, 0, R(run), 0, 0},
+    {RP(CST), "runs[].state", MT_CHOICE, M_REQUIRED, "", 0, 0, 0, R(state), 0, CH_STATE},
+    {RP(CST), "runs[].n_particles", MT_INT, M_REQUIRED | M_NULLABLE, "", 0, UINT_MAX_JSON, 0, R(n_particles), 0, 0},
+    {RP(CST), "runs[].step", MT_INT, M_REQUIRED, "", 0, UINT_MAX_JSON, 0, R(step), 0, 0},
+    {RP(CST), "runs[].max_steps", MT_INT, M_REQUIRED | M_NULLABLE, "", 0, UINT_MAX_JSON, 0, R(max_steps), 0, 0},
+    {RP(CST), "runs[].n_largest", MT_INT, M_REQUIRED | M_NULLABLE, "", 0, UINT_MAX_JSON, 0, R(n_largest), 0, 0},
+    {RP(CST), "runs[].f_gro", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", -BIG, BIG, 0, R(f_gro), 0, 0},
+    {RP(CST), "runs[].outcome", MT_STRING, 0, "", 0, PROTO_OUTCOME_MAX, 0, R(outcome), 0, SC_ASCII},
+    {RP(CST), "runs[].wall_seconds", MT_NUMBER, M_REQUIRED, "s", 0, BIG, 0, R(wall_seconds), 0, 0},
+    {RP(CST), "runs[].predicted_s", MT_NUMBER, M_REQUIRED | M_NULLABLE, "s", 0, BIG, 0, R(predicted_s), 0, 0},
+
+    /* campaigns: list reply */
+    {RP(CL), "campaigns", MT_OBJECTS, M_REQUIRED, "", 0, PROTO_MAX_JOBS, 0, M(campaigns), M(n_campaigns), EL_CAMPAIGN},
+    {RP(CL), "campaigns[].campaign", MT_STRING, M_REQUIRED, "", 1, PROTO_CAMPAIGN_NAME_MAX, 0, S(campaign), 0, SC_ID},
+    {RP(CL), "campaigns[].state", MT_CHOICE, M_REQUIRED, "", 0, 0, 0, S(state), 0, CH_STATE},
+    {RP(CL), "campaigns[].submitted", MT_NUMBER, M_REQUIRED, "s", 0, BIG, 0, S(submitted), 0, 0},
+    {RP(CL), "campaigns[].runs", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, S(runs), 0, 0},
+    {RP(CL), "campaigns[].queued", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, S(queued), 0, 0},
+    {RP(CL), "campaigns[].running", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, S(running), 0, 0},
+    {RP(CL), "campaigns[].done", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, S(done), 0, 0},
+    {RP(CL), "campaigns[].failed", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, S(failed), 0, 0},
+    {RP(CL), "campaigns[].cancelled", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, S(cancelled), 0, 0},
+
+    /* campaigns: cancel reply */
+    {RP(CC), "cancelled", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, M(cancelled), 0, 0},
+
     /* error reply */
     {RP(PROTO_OP_ERROR), "error", MT_OBJECT, M_REQUIRED, "", 0, 0, 0, 0, 0, 0},
     {RP(PROTO_OP_ERROR), "error.code", MT_CHOICE, M_REQUIRED, "", 0, 0, 0, M(code), 0, CH_CODE},
@@ -200,7 +256,8 @@ static const mrow rows[] = {
 /* ---------------------------------------------------------------- names */
 
 static const char *const op_names[PROTO_OP_COUNT] = {"ping", "submit", "status", "result", "cancel", "list",
-                                                     "error"};
+                                                     "campaign_submit", "campaign_status", "campaign_list",
+                                                     "campaign_cancel", "error"};
 static const char *const state_names[PROTO_STATE_COUNT] = {"queued", "running", "done", "failed", "cancelled"};
 static const char *const code_names[PROTO_E_COUNT] = {
     "bad_request", "unsupported_version", "unknown_op",    "not_found",     "conflict",
@@ -439,6 +496,48 @@ void proto_job_status_init(proto_job_status *s)
     s->state = PROTO_STATE_QUEUED;
 }
 
+void proto_run_status_init(proto_run_status *r)
+{
+    memset(r, 0, sizeof *r);
+    init_rows(RP(CST), "runs[]", r);
+    r->state = PROTO_STATE_QUEUED;
+}
+
+void proto_campaign_summary_init(proto_campaign_summary *s)
+{
+    memset(s, 0, sizeof *s);
+    init_rows(RP(CL), "campaigns[]", s);
+    s->state = PROTO_STATE_QUEUED;
+}
+
+static size_t elem_size(elem_id id)
+{
+    switch (id) {
+    case EL_JOB:
+        return sizeof(proto_job_status);
+    case EL_RUN:
+        return sizeof(proto_run_status);
+    case EL_CAMPAIGN:
+        return sizeof(proto_campaign_summary);
+    }
+    return 1;
+}
+
+static void elem_init(elem_id id, void *el)
+{
+    switch (id) {
+    case EL_JOB:
+        proto_job_status_init(el);
+        break;
+    case EL_RUN:
+        proto_run_status_init(el);
+        break;
+    case EL_CAMPAIGN:
+        proto_campaign_summary_init(el);
+        break;
+    }
+}
+
 void proto_msg_init(proto_msg *m, proto_op op, bool reply)
 {
     memset(m, 0, sizeof *m);
@@ -461,6 +560,15 @@ void proto_msg_free(proto_msg *m)
     m->n_jobs = 0;
     free(m->result_json);
     m->result_json = NULL;
+    free(m->definition_json);
+    m->definition_json = NULL;
+    proto_campaign_destroy(&m->definition);
+    free(m->runs);
+    m->runs = NULL;
+    m->n_runs = 0;
+    free(m->campaigns);
+    m->campaigns = NULL;
+    m->n_campaigns = 0;
     free(m->result.fragments);
     m->result.fragments = NULL;
     m->result.n_fragment_sizes = 0;
@@ -681,6 +789,42 @@ static proto_status decode_scene(const ctx *c, const mrow *f, const char *where,
     return PROTO_OK;
 }
 
+/* Parses campaign text; its messages name fields from "campaign". */
+static proto_status parse_campaign_text(const ctx *c, const char *where, const char *text, proto_campaign **out)
+{
+    char msg[PROTO_TEXT_MAX];
+    dust_status st = proto_campaign_parse(text, strlen(text), out, msg, sizeof msg);
+    if (st == DUST_ENOMEM)
+        return fail(c, PROTO_ENOMEM, "out of memory reading %s", where);
+    if (st != DUST_OK)
+        return fail(c, PROTO_EBADMSG, "%s: %s", where, msg);
+    return PROTO_OK;
+}
+
+static proto_status decode_campaign(const ctx *c, const mrow *f, const char *where, const cJSON *v, void *base)
+{
+    if (!cJSON_IsObject(v))
+        return fail(c, PROTO_EBADMSG, "%s must be an object (a campaign file), got %s", where, proto_json_type_name(v));
+    char *text = proto_json_exact_text(v, false);
+    if (text == NULL)
+        return fail(c, PROTO_ENOMEM, "out of memory reading %s", where);
+    proto_campaign *def = NULL;
+    proto_status st = parse_campaign_text(c, where, text, &def);
+    if (st != PROTO_OK) {
+        free(text);
+        return st;
+    }
+    char *old_text;
+    proto_campaign *old;
+    memcpy(&old_text, (char *)base + f->aux, sizeof old_text);
+    memcpy(&old, (char *)base + f->off, sizeof old);
+    free(old_text);
+    proto_campaign_destroy(&old);
+    memcpy((char *)base + f->aux, &text, sizeof text);
+    memcpy((char *)base + f->off, &def, sizeof def);
+    return PROTO_OK;
+}
+
 static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const char *dpath, void *base)
 {
     char *at = (char *)base + f->off;
@@ -817,13 +961,14 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         return PROTO_OK;
     }
 
-    case MT_JOBS: {
+    case MT_OBJECTS: {
         if (!cJSON_IsArray(v))
-            return fail(c, PROTO_EBADMSG, "%s must be an array of job objects, got %s", dpath, proto_json_type_name(v));
+            return fail(c, PROTO_EBADMSG, "%s must be an array of objects, got %s", dpath, proto_json_type_name(v));
         int n = cJSON_GetArraySize(v);
         if ((double)n > f->max)
             return fail(c, PROTO_EBADMSG, "%s has %d entries, more than %.0f", dpath, n, f->max);
-        proto_job_status *arr = calloc((size_t)n + 1, sizeof *arr);
+        size_t size = elem_size((elem_id)f->kind);
+        char *arr = calloc((size_t)n + 1, size);
         if (arr == NULL)
             return fail(c, PROTO_ENOMEM, "out of memory reading %s", dpath);
         int i = 0;
@@ -832,8 +977,9 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         for (const cJSON *e = v->child; e != NULL; e = e->next, i++) {
             char w[200];
             snprintf(w, sizeof w, "%s[%d]", dpath, i);
-            proto_job_status_init(&arr[i]);
-            proto_status st = cJSON_IsObject(e) ? walk(c, e, tpath, w, &arr[i])
+            void *el = arr + (size_t)i * size;
+            elem_init((elem_id)f->kind, el);
+            proto_status st = cJSON_IsObject(e) ? walk(c, e, tpath, w, el)
                                                 : fail(c, PROTO_EBADMSG, "%s must be an object, got %s", w,
                                                        proto_json_type_name(e));
             if (st != PROTO_OK) {
@@ -841,7 +987,7 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
                 return st;
             }
         }
-        proto_job_status *old;
+        void *old;
         memcpy(&old, at, sizeof old);
         free(old);
         memcpy(at, &arr, sizeof arr);
@@ -849,6 +995,9 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         memcpy((char *)base + f->aux, &count, sizeof count);
         return PROTO_OK;
     }
+
+    case MT_CAMPAIGN:
+        return decode_campaign(c, f, dpath, v, base);
 
     case MT_SCENE:
         return decode_scene(c, f, dpath, v, base);
@@ -990,8 +1139,15 @@ proto_status proto_decode(const void *buf, size_t len, bool reply, proto_msg *ou
         if (strcmp(op->valuestring, op_names[i]) == 0)
             opi = i;
     if (opi < 0 || (!reply && opi == PROTO_OP_ERROR)) {
-        st = fail(&c, PROTO_EUNKNOWN_OP, "op '%s' is not a %s (known: ping, submit, status, result, cancel, list%s)",
-                  proto_json_quote(q, sizeof q, op->valuestring), reply ? "reply" : "request", reply ? ", error" : "");
+        char known[300] = "";
+        size_t kn = 0;
+        for (int i = 0; i < PROTO_OP_COUNT; i++)
+            if (reply || i != PROTO_OP_ERROR) {
+                int w = snprintf(known + kn, sizeof known - kn, "%s%s", kn ? ", " : "", op_names[i]);
+                kn += w > 0 && (size_t)w < sizeof known - kn ? (size_t)w : 0;
+            }
+        st = fail(&c, PROTO_EUNKNOWN_OP, "op '%s' is not a %s (known: %s)", proto_json_quote(q, sizeof q, op->valuestring),
+                  reply ? "reply" : "request", known);
         cJSON_Delete(root);
         return st;
     }
@@ -1111,9 +1267,9 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
             }
         return add(c, obj, key, arr, where);
     }
-    case MT_JOBS: {
-        const proto_job_status *v;
-        size_t n;
+    case MT_OBJECTS: {
+        const char *v;
+        size_t n, size = elem_size((elem_id)f->kind);
         memcpy(&v, at, sizeof v);
         memcpy(&n, (const char *)base + f->aux, sizeof n);
         if ((double)n > f->max)
@@ -1130,13 +1286,31 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
             snprintf(w, sizeof w, "%s[%zu]", where, i);
             cJSON *el = proto_json_append(arr, cJSON_CreateObject());
             proto_status st = el == NULL ? fail(c, PROTO_ENOMEM, "out of memory writing %s", w)
-                                         : emit(c, el, tpath, w, &v[i]);
+                                         : emit(c, el, tpath, w, v + i * size);
             if (st != PROTO_OK) {
                 cJSON_Delete(arr);
                 return st;
             }
         }
         return add(c, obj, key, arr, where);
+    }
+    case MT_CAMPAIGN: {
+        const char *text = NULL;
+        const proto_campaign *def = NULL;
+        memcpy(&text, (const char *)base + f->aux, sizeof text);
+        memcpy(&def, at, sizeof def);
+        if (text == NULL && def != NULL)
+            text = def->text;
+        if (text == NULL)
+            return fail(c, PROTO_EBADMSG, "%s is required", where);
+        if (text != (def != NULL ? def->text : NULL)) {
+            proto_campaign *check = NULL;
+            proto_status st = parse_campaign_text(c, where, text, &check);
+            proto_campaign_destroy(&check);
+            if (st != PROTO_OK)
+                return st;
+        }
+        return add(c, obj, key, cJSON_CreateRaw(text), where);
     }
     case MT_SCENE: {
         const char *text = NULL;

@@ -5,8 +5,9 @@
  * A message is one ZeroMQ frame holding one JSON object.  Every message has
  * the envelope keys
  *     "v"   protocol version (PROTO_VERSION), an integer
- *     "op"  ping | submit | status | result | cancel | list  (requests),
- *           the same names or "error" (replies)
+ *     "op"  ping | submit | status | result | cancel | list |
+ *           campaign_submit | campaign_status | campaign_list |
+ *           campaign_cancel (requests), the same names or "error" (replies)
  *     "req" optional request id chosen by the client, echoed in the reply
  *     "ok"  replies only: true, or false for op "error"
  * and then the fields of its op.  Which fields exist, their JSON type, unit,
@@ -56,6 +57,7 @@ extern "C" {
 #define PROTO_VERSION_TEXT_MAX 32
 #define PROTO_OUTCOME_MAX 16
 #define PROTO_MAX_JOBS 10000  /* entries in one status or list reply */
+#define PROTO_MAX_CAMPAIGN_RUNS 10000 /* runs in one campaign (proto/campaign.h PROTO_CAMPAIGN_MAX_RUNS) */
 #define PROTO_LIST_DEFAULT 100
 #define PROTO_PRIORITY_MIN (-100)
 #define PROTO_PRIORITY_MAX 100
@@ -72,6 +74,10 @@ typedef enum proto_op {
     PROTO_OP_RESULT,
     PROTO_OP_CANCEL,
     PROTO_OP_LIST,
+    PROTO_OP_CAMPAIGN_SUBMIT,
+    PROTO_OP_CAMPAIGN_STATUS,
+    PROTO_OP_CAMPAIGN_LIST,
+    PROTO_OP_CAMPAIGN_CANCEL,
     PROTO_OP_ERROR, /* replies only */
     PROTO_OP_COUNT
 } proto_op;
@@ -93,8 +99,9 @@ typedef enum proto_error_code {
     PROTO_E_BAD_REQUEST = 0, /* not a valid message; the message names the field */
     PROTO_E_VERSION,         /* "v" is not PROTO_VERSION */
     PROTO_E_UNKNOWN_OP,      /* "op" names no request */
-    PROTO_E_NOT_FOUND,       /* no job with that id */
-    PROTO_E_CONFLICT,        /* the job id is taken by another scene; cancel of a finished job */
+    PROTO_E_NOT_FOUND,       /* no job (or campaign) with that id */
+    PROTO_E_CONFLICT,        /* the job id is taken by another scene, the campaign name by another
+                                definition; cancel of a finished job */
     PROTO_E_NOT_FINISHED,    /* result of a job that has not finished */
     PROTO_E_LIMIT,           /* too many queued jobs, too many particles, too large */
     PROTO_E_INVALID_SCENE,   /* the scene parsed but its physics was refused (stability, ...) */
@@ -171,6 +178,32 @@ typedef struct proto_result_summary {
     dust_scene scene;         /* the resolved scene */
 } proto_result_summary;
 
+/* One run of a campaign in a campaign_status reply (runs in the campaign's
+ * order, proto/campaign.h). */
+typedef struct proto_run_status {
+    char job[PROTO_JOB_ID_MAX + 1];  /* the run's id, also its job id */
+    int64_t point, run;              /* its point (0-based) and run index k (1-based) */
+    proto_job_state state;
+    int64_t n_particles;             /* PROTO_NONE until known (built, or estimated from the scene) */
+    int64_t step;
+    int64_t max_steps;               /* PROTO_NONE until known */
+    int64_t n_largest;               /* N_lar: the result's once done, else as of the last check; PROTO_NONE */
+    double f_gro;                    /* the result's, once done; NaN before */
+    char outcome[PROTO_OUTCOME_MAX + 1]; /* the result's, once done; "" before */
+    double wall_seconds;             /* s, so far */
+    double predicted_s;              /* the cost model's wall time of the whole run, s; NaN uncalibrated */
+} proto_run_status;
+
+/* One campaign in a campaign_list reply. */
+typedef struct proto_campaign_summary {
+    char campaign[PROTO_JOB_ID_MAX + 1];
+    proto_job_state state;
+    double submitted;                /* Unix s */
+    int64_t runs, queued, running, done, failed, cancelled;
+} proto_campaign_summary;
+
+struct proto_campaign; /* proto/campaign.h */
+
 /* Every field of every message; which ones a message uses is given by the
  * table (op, request or reply).  Owned memory: jobs, scene_json,
  * result_json, result.fragments (proto_msg_free). */
@@ -213,6 +246,24 @@ typedef struct proto_msg {
     char *result_json;               /* the result.json document, exact */
     proto_result_summary result;
 
+    /* campaigns */
+    char campaign[PROTO_JOB_ID_MAX + 1];   /* the campaign's id (its name) */
+    char *definition_json;                 /* campaign_submit request, campaign_status reply: the campaign
+                                              document, exact; encode sends it (checked) when set, else
+                                              definition->text */
+    struct proto_campaign *definition;     /* the same, parsed and expanded (decode sets it; owned) */
+    int64_t n_campaign_runs;               /* campaign_submit reply: runs */
+    proto_run_status *runs;                /* campaign_status reply */
+    size_t n_runs;
+    proto_campaign_summary *campaigns;     /* campaign_list reply */
+    size_t n_campaigns;
+    double submitted;                      /* campaign_status reply: Unix s */
+    double eta_s;                          /* wall seconds until every run has ended; NaN unknown */
+    double remaining_s;                    /* predicted wall seconds of the work left, summed over runs; NaN */
+    double cost_per_particle_step;         /* the cost model's calibration, s; NaN before any job finished */
+    int64_t calibrated_on;                 /* finished jobs it was calibrated on */
+    int64_t cancelled;                     /* campaign_cancel reply: jobs this request cancelled */
+
     /* error reply */
     proto_error_code code;
     char message[PROTO_TEXT_MAX + 1];
@@ -246,6 +297,10 @@ char *proto_encode(const proto_msg *m, size_t *len, char *err, size_t errlen);
 
 /* A job status with every field at its default (unknowns null). */
 void proto_job_status_init(proto_job_status *s);
+
+/* A campaign run status / summary with every field at its default. */
+void proto_run_status_init(proto_run_status *r);
+void proto_campaign_summary_init(proto_campaign_summary *s);
 
 /* Walks the table: calls fn for each row with the messages it belongs to
  * (e.g. "submit request, status request") and its path ("jobs[].step"). */

@@ -61,6 +61,8 @@
 #include "dust.h"
 #include "fault.h"
 #include "files.h"
+#include "final.h"
+#include "json.h"
 #include "progress.h"
 #include "result.h"
 #include "run_args.h"
@@ -768,10 +770,32 @@ static int run_loop(runner *r)
 
 /* ------------------------------------------------------------ epilog */
 
+/* --keep-finished (final.h): the final snapshot before the result, the
+ * checkpoints the policy does not keep removed after it. */
+static void final_state(runner *r)
+{
+    if (r->a.keep_finished < 0 || !final_wants_snapshot((final_policy)r->a.keep_finished) || r->snaps != NULL)
+        return; /* a snapshot series already holds the final state (write_snapshot) */
+    char err[2048];
+    if (final_snapshot(r->dir, dust_job_sim(r->job), NULL, err, sizeof err) != 0)
+        say(r, "final snapshot not written: %s", err);
+}
+
+static void drop_checkpoints(runner *r)
+{
+    if (r->a.keep_finished < 0)
+        return;
+    char err[2048];
+    int removed = 0;
+    if (final_prune(r->dir, (final_policy)r->a.keep_finished, &removed, err, sizeof err) != 0)
+        say(r, "warning: removing checkpoints (--keep-finished): %s", err);
+}
+
 static int finish(runner *r)
 {
     char err[1024] = "";
     write_snapshot(r);
+    final_state(r);
     int ck = write_checkpoint(r, "end");
     dust_result res;
     memset(&res, 0, sizeof res);
@@ -792,10 +816,46 @@ static int finish(runner *r)
     } else {
         print_summary(r, &res, dust_job_scene(r->job), wall);
         rc = ck != 0 && r->opts.checkpoint_stop_on_error ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_OK;
+        drop_checkpoints(r);
     }
     free(text);
     dust_result_free(&res);
     return rc;
+}
+
+/* --resume-or-start in a directory without checkpoints whose result.json
+ * is that of this scene (its checkpoints removed by --keep-finished): the
+ * run is done, nothing to repeat. */
+static bool already_finished(runner *r)
+{
+    char err[1024], *text = NULL, *path = files_join(r->dir, RUN_RESULT_NAME);
+    size_t len = 0;
+    struct stat sb;
+    bool done = false;
+    if (path != NULL && stat(path, &sb) == 0 && files_read_all(path, 64u << 20, &text, &len, err, sizeof err) == 0) {
+        dust_scene sc;
+        proto_run_options o = proto_run_options_default();
+        cJSON *doc = cJSON_ParseWithLength(text, len);
+        cJSON *got = cJSON_GetObjectItemCaseSensitive(doc, "scene");
+        if (cJSON_IsObject(got) && load_scene(r->a.scene_path, &sc, &o) == DUSTDEMD_EXIT_OK &&
+            dust_scene_resolve(&sc, err, sizeof err) == DUST_OK) {
+            /* both sides as the canonical text of the resolved scene */
+            char *want = scene_json(&sc), *g = proto_json_exact_text(got, false), *have = NULL;
+            dust_scene gs;
+            if (g != NULL && proto_scene_parse(g, strlen(g), &gs, err, sizeof err) == DUST_OK)
+                have = scene_json(&gs);
+            done = want != NULL && have != NULL && strcmp(want, have) == 0;
+            free(want);
+            free(have);
+            free(g);
+        }
+        cJSON_Delete(doc);
+    }
+    free(text);
+    free(path);
+    if (done && !r->a.quiet)
+        say(r, "%s/%s holds the result of this scene already; nothing to do", r->dir, RUN_RESULT_NAME);
+    return done;
 }
 
 int run_main(int argc, char **argv)
@@ -835,6 +895,8 @@ int run_main(int argc, char **argv)
         if (stat(r.dir, &sb) == 0 && ckpt_list(r.dir, &list, &n, err, sizeof err) == 0 && n > 0)
             resume = true;
         free(list);
+        if (!resume && already_finished(&r))
+            return DUSTDEMD_EXIT_OK;
     }
     rc = resume ? start_resumed(&r, r.dir) : start_fresh(&r);
 

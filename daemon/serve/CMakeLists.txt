@@ -2,6 +2,7 @@
 add_library(dustserve STATIC
   serve.c
   jobs.c
+  campaigns.c
   workers.c
   store.c
   events.c

@@ -91,6 +91,17 @@ void jobs_remove(jobs *js, job *j)
         }
 }
 
+bool jobs_before(const job *a, const job *b)
+{
+    if (a->st.priority != b->st.priority)
+        return a->st.priority > b->st.priority;
+    if (a->st.submitted != b->st.submitted)
+        return a->st.submitted < b->st.submitted;
+    if (a->round != b->round)
+        return a->round < b->round;
+    return a->cost < b->cost;
+}
+
 job *jobs_next(const jobs *js)
 {
     job *best = NULL;
@@ -98,8 +109,7 @@ job *jobs_next(const jobs *js)
         job *j = js->v[i];
         if (j->st.state != PROTO_STATE_QUEUED || !j->persisted || j->slot >= 0)
             continue;
-        if (best == NULL || j->st.priority > best->st.priority ||
-            (j->st.priority == best->st.priority && j->st.submitted < best->st.submitted))
+        if (best == NULL || jobs_before(j, best))
             best = j;
     }
     return best;

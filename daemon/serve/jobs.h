@@ -10,7 +10,9 @@
  * A job's life: submit creates it queued (in memory first, then its folder
  * through the store; it is scheduled only once the folder is on disk);
  * the scheduler hands the queued job with the highest priority, then the
- * earliest submission, to an idle worker (running); the worker's end event
+ * earliest submission, to an idle worker (running) -- the runs of one
+ * campaign, submitted together, go round by round (run 1 of every point
+ * before run 2 of any), the cheapest point first within a round; the worker's end event
  * makes it done, failed, cancelled, or queued again (a shutdown).  Each
  * change of state is written to status.json.
  *
@@ -44,6 +46,11 @@ typedef struct job {
     bool persisted;             /* its folder is on disk */
     bool resume;                /* look for checkpoints when it starts */
     store_task *creating;       /* the create task in flight, NULL once done */
+    /* campaign jobs (campaigns.h); a plain job has campaign NULL and the rest 0 */
+    struct campaign *campaign;  /* the campaign it is a run of */
+    size_t run_index;           /* index of that run in the campaign */
+    unsigned round;             /* the run's index k: round k of a campaign runs before round k + 1 */
+    double cost;                /* predicted work, particles x steps: cheapest first within a round */
 } job;
 
 typedef struct jobs {
@@ -64,7 +71,11 @@ job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_jso
 
 void jobs_remove(jobs *js, job *j);
 
-/* The job to run next, or NULL. */
+/* Whether a runs before b: higher priority, then earlier submission, then
+ * the lower round, then the lower cost (ties: the table's order). */
+bool jobs_before(const job *a, const job *b);
+
+/* The job to run next, or NULL: the order above. */
 job *jobs_next(const jobs *js);
 
 size_t jobs_count(const jobs *js, proto_job_state state);

@@ -52,11 +52,15 @@
 
 #include <zmq.h>
 
+#include "campaign.h"
+#include "campaigns.h"
 #include "curve.h"
 #include "dust.h"
 #include "events.h"
 #include "files.h"
+#include "final.h"
 #include "jobs.h"
+#include "json.h"
 #include "log.h"
 #include "messages.h"
 #include "progress.h"
@@ -88,9 +92,10 @@ typedef struct serve_config {
     char curve_secret[STORE_PATH_MAX];
     char curve_clients[STORE_PATH_MAX];
     char log_level[16];
+    char keep_finished[16];
 } serve_config;
 
-typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_LEVEL } opt_type;
+typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_LEVEL, OT_KEEP } opt_type;
 
 typedef struct opt_def {
     const char *name;
@@ -123,6 +128,9 @@ static const opt_def opts[] = {
     {"curve-secret", OT_PATH, 0, 0, C(curve_secret), "", "server secret key file (dustdem keygen): turns CURVE on"},
     {"curve-clients", OT_PATH, 0, 0, C(curve_clients), "", "directory of allowed client public keys (*.pub)"},
     {"log-level", OT_LEVEL, 0, 0, C(log_level), "info", "error, warning, notice, info or debug"},
+    {"keep-finished", OT_KEEP, 0, 0, C(keep_finished), "snapshot",
+     "what a finished job keeps: snapshot (its final state for ParaView; checkpoints removed), checkpoint (the "
+     "final one only) or all (the final checkpoint and snapshot, and the intermediate checkpoints)"},
 };
 
 #define N_OPTS (sizeof opts / sizeof opts[0])
@@ -148,6 +156,15 @@ static int set_opt(serve_config *cfg, const opt_def *o, const char *val, char *e
         }
         memcpy(at, val, strlen(val) + 1);
         return 0;
+    case OT_KEEP: {
+        final_policy p;
+        if (!final_policy_parse(val, &p)) {
+            snprintf(err, errlen, "keep-finished must be snapshot, checkpoint or all, got '%s'", val);
+            return -1;
+        }
+        snprintf(at, o->size, "%s", val);
+        return 0;
+    }
     case OT_LEVEL: {
         log_level l;
         if (!log_level_parse(val, &l)) {
@@ -339,7 +356,8 @@ typedef struct route {
 typedef struct waiter {
     route r;
     proto_op op;
-    bool existing; /* submit: the job existed before this request */
+    bool existing; /* submit, campaign_submit: it existed before this request */
+    int64_t count; /* campaign_cancel: the jobs this request cancelled */
     struct waiter *next;
 } waiter;
 
@@ -351,6 +369,7 @@ typedef struct server {
     store *st;
     workers *wk;
     jobs jobs;
+    campaigns camps;
     job **slot_job;
     int sigfd, lock_fd;
     bool stopping, done;
@@ -520,6 +539,7 @@ static void start_job(server *s, int slot, job *j)
     wj.checkpoint_every_s = s->cfg.checkpoint_every;
     wj.checkpoint_keep = s->cfg.checkpoint_keep;
     wj.wall_before = j->st.wall_seconds;
+    final_policy_parse(s->cfg.keep_finished, &wj.keep_finished);
     char err[256];
     if (workers_start(s->wk, slot, &wj, err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "job=%s cannot start: %s", j->st.job, err);
@@ -609,6 +629,79 @@ static void new_job_id(const jobs *js, char *id, size_t cap)
     } while (jobs_find(js, id) != NULL);
 }
 
+/* Creates a queued job: in the table at once, its folder through the store
+ * (it is scheduled once that is on disk).  Takes scene_json (freed on
+ * failure); w (may be NULL) is answered when the folder is written; a
+ * campaign job names its campaign, so that the campaign learns of it too.
+ * NULL with err on failure. */
+static job *create_job(server *s, const char *id, const dust_scene *scene, char *scene_json, const char *name,
+                       int64_t priority, double submitted, waiter *w, const char *campaign_id, const char *note,
+                       char *err, size_t errlen)
+{
+    proto_run_options run = proto_run_options_default();
+    dust_scene check, resolved = *scene;
+    if (proto_scene_parse_run(scene_json, strlen(scene_json), &check, &run, err, errlen) != DUST_OK ||
+        dust_scene_resolve(&resolved, err, errlen) != DUST_OK) {
+        free(scene_json);
+        return NULL;
+    }
+    char *scene_copy = strdup(scene_json);
+    store_task *t = scene_copy != NULL ? store_task_new(STORE_CREATE_JOB, "", id) : NULL;
+    job *j = t != NULL ? jobs_add(&s->jobs, id, scene, scene_json, &run) : NULL;
+    if (j == NULL) {
+        free(scene_copy);
+        store_task_free(t);
+        free(scene_json);
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(j->st.name, sizeof j->st.name, "%s", name);
+    j->st.priority = priority;
+    j->st.submitted = submitted;
+    j->st.max_time = resolved.stop.max_time;
+    j->st.state = PROTO_STATE_QUEUED;
+    j->st.n_particles = PROTO_NONE;
+    t->status_json = jobs_status_json(j, err, errlen);
+    if (t->status_json == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "job=%s cannot encode its status: %s", id, err);
+        store_task_free(t);
+        jobs_remove(&s->jobs, j);
+        free(scene_copy);
+        snprintf(err, errlen, "the daemon could not encode the job's status");
+        return NULL;
+    }
+    snprintf(t->dir, sizeof t->dir, "%s", j->dir);
+    snprintf(t->campaign, sizeof t->campaign, "%s", campaign_id);
+    t->scene_json = scene_copy;
+    char line[PROTO_NAME_MAX + 256];
+    snprintf(line, sizeof line, "job=%s submitted (name '%s', priority %" PRId64 ", %s)", id, j->st.name,
+             j->st.priority, note);
+    t->log_line = strdup(line);
+    t->waiters = w;
+    j->creating = t;
+    store_push(s->st, t);
+    s->store_inflight++;
+    return j;
+}
+
+/* Cancels a queued or running job; w (may be NULL) is answered once its
+ * status is written. */
+static void cancel_job(server *s, job *j, waiter *w)
+{
+    refresh(s, j);
+    if (j->slot >= 0)
+        workers_cancel(s->wk, j->slot);
+    j->st.state = PROTO_STATE_CANCELLED;
+    j->st.finished = unix_now();
+    j->st.steps_per_s = NAN;
+    j->st.eta_s = NAN;
+    snprintf(j->st.message, sizeof j->st.message, "cancelled at step %" PRId64, j->st.step);
+    char line[128];
+    snprintf(line, sizeof line, "job=%s cancelled at step %" PRId64, j->st.job, j->st.step);
+    log_msg(LOG_LEVEL_INFO, "%s", line);
+    write_status(s, j, w, line);
+}
+
 static void on_submit(server *s, const route *r, proto_msg *req)
 {
     if (s->stopping) {
@@ -659,58 +752,24 @@ static void on_submit(server *s, const route *r, proto_msg *req)
         reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
         return;
     }
-    proto_run_options run = proto_run_options_default();
-    dust_scene check;
-    if (req->scene_json == NULL ||
-        proto_scene_parse_run(req->scene_json, strlen(req->scene_json), &check, &run, err, sizeof err) != DUST_OK) {
+    if (req->scene_json == NULL) {
         reply_error(s, r, PROTO_E_INTERNAL, "the daemon could not re-read the scene");
         return;
     }
-    char *scene_copy = strdup(req->scene_json);
-    store_task *t = store_task_new(STORE_CREATE_JOB, "", id);
     waiter *w = waiter_new(r, PROTO_OP_SUBMIT, false);
-    if (scene_copy == NULL || t == NULL || w == NULL) {
-        free(scene_copy);
-        store_task_free(t);
-        free(w);
+    if (w == NULL) {
         reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
-    j = jobs_add(&s->jobs, id, &req->scene, req->scene_json, &run);
-    if (j == NULL) {
-        free(scene_copy);
-        store_task_free(t);
-        free(w);
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
-        return;
-    }
+    char *scene_json = req->scene_json;
     req->scene_json = NULL; /* the job owns it now */
-    snprintf(j->st.name, sizeof j->st.name, "%s", req->name);
-    j->st.priority = req->priority;
-    j->st.submitted = unix_now();
-    j->st.max_time = resolved.stop.max_time;
-    j->st.state = PROTO_STATE_QUEUED;
-    j->st.n_particles = PROTO_NONE;
-    t->status_json = jobs_status_json(j, err, sizeof err);
-    if (t->status_json == NULL) {
-        log_msg(LOG_LEVEL_ERROR, "job=%s cannot encode its status: %s", id, err);
-        store_task_free(t);
+    char extra[64];
+    snprintf(extra, sizeof extra, "about %.0f particles", est);
+    if (create_job(s, id, &req->scene, scene_json, req->name, req->priority, unix_now(), w, "", extra, err,
+                   sizeof err) == NULL) {
         free(w);
-        jobs_remove(&s->jobs, j);
-        free(scene_copy);
-        reply_error(s, r, PROTO_E_INTERNAL, "the daemon could not encode the job's status");
-        return;
+        reply_error(s, r, PROTO_E_INTERNAL, "%s", err);
     }
-    snprintf(t->dir, sizeof t->dir, "%s", j->dir);
-    t->scene_json = scene_copy;
-    char line[PROTO_NAME_MAX + 128];
-    snprintf(line, sizeof line, "job=%s submitted (name '%s', priority %" PRId64 ", about %.0f particles)", id,
-             j->st.name, j->st.priority, est);
-    t->log_line = strdup(line);
-    t->waiters = w;
-    j->creating = t;
-    store_push(s->st, t);
-    s->store_inflight++;
 }
 
 static void on_status(server *s, const route *r, const proto_msg *req)
@@ -844,18 +903,341 @@ static void on_cancel(server *s, const route *r, const proto_msg *req)
         reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
-    refresh(s, j);
-    if (j->slot >= 0)
-        workers_cancel(s->wk, j->slot);
-    j->st.state = PROTO_STATE_CANCELLED;
-    j->st.finished = unix_now();
-    j->st.steps_per_s = NAN;
-    j->st.eta_s = NAN;
-    snprintf(j->st.message, sizeof j->st.message, "cancelled at step %" PRId64, j->st.step);
-    char line[128];
-    snprintf(line, sizeof line, "job=%s cancelled at step %" PRId64, j->st.job, j->st.step);
-    log_msg(LOG_LEVEL_INFO, "%s", line);
-    write_status(s, j, w, line);
+    cancel_job(s, j, w);
+}
+
+/* ----------------------------------------------------------- campaigns */
+
+/* Answers the requests that waited for a campaign's store tasks. */
+static void campaign_reply(server *s, campaign *c)
+{
+    waiter *ws = c->waiters;
+    c->waiters = NULL;
+    for (waiter *w = ws; w != NULL; w = w->next) {
+        if (c->error[0] != '\0') {
+            reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store campaign '%s': %s (submit it again "
+                                                    "to finish)",
+                        c->def->name, c->error);
+            continue;
+        }
+        proto_msg m;
+        proto_msg_init(&m, w->op, true);
+        snprintf(m.campaign, sizeof m.campaign, "%s", c->def->name);
+        m.state = campaigns_state(c);
+        m.existing = w->existing;
+        m.n_campaign_runs = (int64_t)c->def->n_runs;
+        m.cancelled = w->count;
+        send_reply(s, &w->r, &m);
+    }
+    waiters_free(ws);
+}
+
+/* A campaign file (campaign.json, state.json) through the store. */
+static void write_campaign_file(server *s, campaign *c, const char *name, char *data)
+{
+    store_task *t = data != NULL ? store_task_new(STORE_WRITE_FILE, c->dir, c->def->name) : NULL;
+    if (t == NULL) {
+        free(data);
+        if (c->error[0] == '\0')
+            snprintf(c->error, sizeof c->error, "out of memory writing %s", name);
+        return;
+    }
+    snprintf(t->file_name, sizeof t->file_name, "%s", name);
+    snprintf(t->campaign, sizeof t->campaign, "%s", c->def->name);
+    t->data = data;
+    c->pending++;
+    store_push(s->st, t);
+    s->store_inflight++;
+}
+
+/* campaign.json and state.json of a new campaign (again after a failure). */
+static void store_campaign(server *s, campaign *c)
+{
+    size_t tl = strlen(c->def->text);
+    char *text = malloc(tl + 2);
+    if (text != NULL) {
+        memcpy(text, c->def->text, tl);
+        memcpy(text + tl, "\n", 2);
+    }
+    write_campaign_file(s, c, "campaign.json", text);
+    write_campaign_file(s, c, "state.json", campaigns_state_json(c));
+    c->stored = c->error[0] == '\0'; /* confirmed, or undone, when the writes end */
+}
+
+/* "size-study p07 r2: radius_over_r1=30 relative_velocity=1.2589" (a label). */
+static void run_name(const campaign *c, size_t i, char *buf, size_t cap)
+{
+    const proto_campaign_run *r = &c->def->runs[i];
+    size_t n = (size_t)snprintf(buf, cap, "%s p%zu r%u:", c->def->name, r->point, r->run);
+    for (size_t k = 0; k < c->def->n_keys && n < cap; k++) {
+        const char *path = c->def->keys[k].path, *dot = strrchr(path, '.');
+        double v = proto_campaign_number(c->def, r->point, k);
+        char num[40];
+        const char *text = isnan(v) ? proto_campaign_value(c->def, r->point, k)
+                                    : proto_json_format_double(num, sizeof num, v);
+        int w = snprintf(buf + n, cap - n, " %s=%s", dot ? dot + 1 : path, text);
+        n += w > 0 ? (size_t)w : 0;
+    }
+}
+
+/* Ties or creates the job of every run that has none (all at submission;
+ * only the missing ones on a repeated submit or after a restart).  The
+ * reply to a submit does not wait for the job folders: once campaign.json
+ * is on disk the campaign is safe, since a restart creates the jobs still
+ * missing from it (recover_campaigns); a job folder that cannot be written
+ * is logged and its run waits for that. */
+static void ensure_jobs(server *s, campaign *c)
+{
+    /* in the order the runs are to run (round, then cost): each job is
+     * scheduled as soon as its folder is written, so the first written must
+     * be the first due */
+    size_t *order = campaigns_order(c);
+    if (order == NULL) {
+        if (c->error[0] == '\0')
+            snprintf(c->error, sizeof c->error, "out of memory");
+        return;
+    }
+    size_t made = 0;
+    for (size_t oi = 0; oi < c->def->n_runs; oi++) {
+        size_t i = order[oi];
+        if (c->jobs[i] != NULL)
+            continue;
+        const proto_campaign_run *r = &c->def->runs[i];
+        job *j = jobs_find(&s->jobs, r->id);
+        if (j != NULL) {
+            if (j->scene_json != NULL && strcmp(j->scene_json, r->scene_json) == 0)
+                campaigns_tie(c, i, j);
+            else
+                log_msg(LOG_LEVEL_WARNING, "campaign=%s: job %s holds another scene; the run has no job",
+                        c->def->name, r->id);
+            continue;
+        }
+        char name[PROTO_NAME_MAX + 1], err[PROTO_TEXT_MAX], note[96];
+        run_name(c, i, name, sizeof name);
+        snprintf(note, sizeof note, "campaign %s, run %zu of %zu", c->def->name, i + 1, c->def->n_runs);
+        char *text = strdup(r->scene_json);
+        j = text != NULL ? create_job(s, r->id, &r->scene, text, name, c->priority, c->submitted, NULL, c->def->name,
+                                      note, err, sizeof err)
+                         : NULL;
+        if (j == NULL) {
+            if (c->error[0] == '\0')
+                snprintf(c->error, sizeof c->error, "job %s: %.400s", r->id, text != NULL ? err : "out of memory");
+            continue;
+        }
+        campaigns_tie(c, i, j);
+        made++;
+    }
+    free(order);
+    if (made > 0)
+        log_msg(LOG_LEVEL_INFO, "campaign=%s: %zu job%s created", c->def->name, made, made == 1 ? "" : "s");
+}
+
+/* Asks the store for the numbers of a done campaign job's result. */
+static void read_summary(server *s, const job *j)
+{
+    store_task *t = store_task_new(STORE_READ_RESULT, j->dir, j->st.job);
+    if (t == NULL)
+        return;
+    snprintf(t->campaign, sizeof t->campaign, "%s", j->campaign->def->name);
+    store_push(s->st, t);
+    s->store_inflight++;
+}
+
+static void on_campaign_submit(server *s, const route *r, proto_msg *req)
+{
+    if (s->stopping) {
+        reply_error(s, r, PROTO_E_SHUTTING_DOWN, "the daemon is stopping and takes no new campaigns; submit again later");
+        return;
+    }
+    proto_campaign *def = req->definition;
+    campaign *c = campaigns_find(&s->camps, def->name);
+    if (c != NULL) {
+        if (strcmp(c->def->text, def->text) != 0) {
+            reply_error(s, r, PROTO_E_CONFLICT, "campaign '%s' exists with another definition; submit this one "
+                                                "under another name",
+                        def->name);
+            return;
+        }
+        waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, true);
+        if (w == NULL) {
+            reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+            return;
+        }
+        w->next = c->waiters;
+        c->waiters = w;
+        if (c->pending == 0) {
+            c->error[0] = '\0';
+            if (!c->stored)
+                store_campaign(s, c);
+            if (!c->cancelled)
+                ensure_jobs(s, c);
+            if (c->pending == 0)
+                campaign_reply(s, c);
+        }
+        return;
+    }
+    /* every check before anything is created */
+    size_t fresh = 0;
+    for (size_t i = 0; i < def->n_runs; i++) {
+        const proto_campaign_run *run = &def->runs[i];
+        job *j = jobs_find(&s->jobs, run->id);
+        if (j != NULL && (j->scene_json == NULL || strcmp(j->scene_json, run->scene_json) != 0)) {
+            reply_error(s, r, PROTO_E_CONFLICT, "job id '%s' (run %zu of the campaign) is taken by another scene",
+                        run->id, i);
+            return;
+        }
+        fresh += j == NULL;
+        double est = jobs_estimate_particles(&run->scene);
+        if (est > (double)s->cfg.max_particles) {
+            reply_error(s, r, PROTO_E_LIMIT, "run %s has about %.0f particles, more than this daemon's limit of %d "
+                                             "(max-particles)",
+                        run->id, est, s->cfg.max_particles);
+            return;
+        }
+    }
+    size_t queued = jobs_count(&s->jobs, PROTO_STATE_QUEUED);
+    if (queued + fresh > (size_t)s->cfg.max_queued) {
+        reply_error(s, r, PROTO_E_LIMIT, "the campaign's %zu new jobs would make %zu queued, more than max-queued %d",
+                    fresh, queued + fresh, s->cfg.max_queued);
+        return;
+    }
+    waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, false);
+    req->definition = NULL; /* the campaign owns it now (or campaigns_add destroyed it) */
+    c = w != NULL ? campaigns_add(&s->camps, def, unix_now(), req->priority) : NULL;
+    if (c == NULL) {
+        if (w == NULL)
+            proto_campaign_destroy(&def);
+        free(w);
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    c->waiters = w;
+    store_campaign(s, c);
+    ensure_jobs(s, c);
+    log_msg(LOG_LEVEL_NOTICE, "campaign=%s submitted: %zu runs (%zu points x %zu), priority %" PRId64, c->def->name,
+            c->def->n_runs, c->def->n_points, c->def->runs_per_point, c->priority);
+    if (c->pending == 0)
+        campaign_reply(s, c);
+}
+
+static void on_campaign_status(server *s, const route *r, const proto_msg *req)
+{
+    campaign *c = campaigns_find(&s->camps, req->campaign);
+    if (c == NULL) {
+        reply_error(s, r, PROTO_E_NOT_FOUND, "no campaign '%s'", req->campaign);
+        return;
+    }
+    for (size_t i = 0; i < c->def->n_runs; i++)
+        if (c->jobs[i] != NULL)
+            refresh(s, c->jobs[i]);
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_CAMPAIGN_STATUS, true);
+    if (campaigns_status(c, &s->jobs, workers_count(s->wk), &m) != 0) {
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    snprintf(m.campaign, sizeof m.campaign, "%s", c->def->name);
+    m.state = campaigns_state(c);
+    m.submitted = c->submitted;
+    m.definition = c->def; /* lent: sent as its canonical text */
+    send_reply(s, r, &m);
+    m.definition = NULL;
+    proto_msg_free(&m);
+}
+
+static void on_campaign_list(server *s, const route *r)
+{
+    proto_campaign_summary *all = calloc(s->camps.n + 1, sizeof *all);
+    if (all == NULL) {
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    size_t n = s->camps.n < PROTO_MAX_JOBS ? s->camps.n : PROTO_MAX_JOBS;
+    for (size_t k = 0; k < n; k++)
+        campaigns_summary(s->camps.v[s->camps.n - 1 - k], &all[k]);
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_CAMPAIGN_LIST, true);
+    m.campaigns = all;
+    m.n_campaigns = n;
+    send_reply(s, r, &m);
+    proto_msg_free(&m);
+}
+
+static void on_campaign_cancel(server *s, const route *r, const proto_msg *req)
+{
+    campaign *c = campaigns_find(&s->camps, req->campaign);
+    if (c == NULL) {
+        reply_error(s, r, PROTO_E_NOT_FOUND, "no campaign '%s'", req->campaign);
+        return;
+    }
+    if (!c->cancelled && campaigns_state(c) == PROTO_STATE_DONE) {
+        reply_error(s, r, PROTO_E_CONFLICT, "campaign '%s' has already ended (every run done, failed or cancelled)",
+                    c->def->name);
+        return;
+    }
+    waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_CANCEL, false);
+    if (w == NULL) {
+        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        return;
+    }
+    for (size_t i = 0; i < c->def->n_runs; i++) {
+        job *j = c->jobs[i];
+        if (j != NULL && (j->st.state == PROTO_STATE_QUEUED || j->st.state == PROTO_STATE_RUNNING)) {
+            cancel_job(s, j, NULL);
+            w->count++;
+        }
+    }
+    w->next = c->waiters;
+    c->waiters = w;
+    if (!c->cancelled || w->count > 0) {
+        c->cancelled = true;
+        log_msg(LOG_LEVEL_NOTICE, "campaign=%s cancelled: %" PRId64 " job(s) stopped or dequeued", c->def->name,
+                w->count);
+        write_campaign_file(s, c, "state.json", campaigns_state_json(c));
+    }
+    if (c->pending == 0)
+        campaign_reply(s, c);
+}
+
+/* What a finished store task means for its campaign. */
+static void campaign_task_done(server *s, const store_task *t)
+{
+    campaign *c = campaigns_find(&s->camps, t->campaign);
+    if (c == NULL)
+        return;
+    if (t->op == STORE_READ_RESULT) {
+        job *j = jobs_find(&s->jobs, t->job);
+        if (t->rc == 0 && j != NULL && j->campaign == c) {
+            campaign_result *res = &c->results[j->run_index];
+            res->known = true;
+            res->n_largest = t->summary.n_largest;
+            res->f_gro = t->summary.f_gro;
+            snprintf(res->outcome, sizeof res->outcome, "%s", t->summary.outcome);
+        } else if (t->rc != 0) {
+            log_msg(LOG_LEVEL_WARNING, "campaign=%s: the result of %s cannot be read: %s", c->def->name, t->job,
+                    t->err);
+        }
+        return;
+    }
+    if (t->op == STORE_CREATE_JOB) {
+        job *j = jobs_find(&s->jobs, t->job);
+        if (t->rc != 0 && j != NULL) {
+            campaigns_untie(j);
+            log_msg(LOG_LEVEL_ERROR, "campaign=%s: job %s not created (%s); submit the campaign again, or restart "
+                                     "the daemon, to create it",
+                    c->def->name, t->job, t->err);
+        }
+        return;
+    }
+    if (t->op != STORE_WRITE_FILE && t->op != STORE_WRITE_STATUS)
+        return;
+    if (t->rc != 0) {
+        c->stored = false;
+        if (c->error[0] == '\0')
+            snprintf(c->error, sizeof c->error, "%s", t->err);
+    }
+    if (c->pending > 0 && --c->pending == 0)
+        campaign_reply(s, c);
 }
 
 /* ----------------------------------------------------- receiving */
@@ -943,6 +1325,18 @@ static bool handle_one(server *s)
             case PROTO_OP_LIST:
                 on_list(s, &r, &req);
                 break;
+            case PROTO_OP_CAMPAIGN_SUBMIT:
+                on_campaign_submit(s, &r, &req);
+                break;
+            case PROTO_OP_CAMPAIGN_STATUS:
+                on_campaign_status(s, &r, &req);
+                break;
+            case PROTO_OP_CAMPAIGN_LIST:
+                on_campaign_list(s, &r);
+                break;
+            case PROTO_OP_CAMPAIGN_CANCEL:
+                on_campaign_cancel(s, &r, &req);
+                break;
             case PROTO_OP_ERROR:
             case PROTO_OP_COUNT:
                 reply_error(s, &r, PROTO_E_UNKNOWN_OP, "not a request");
@@ -961,10 +1355,16 @@ static bool handle_one(server *s)
 static void on_store_done(server *s, store_task *t)
 {
     s->store_inflight--;
+    if (t->campaign[0] != '\0')
+        campaign_task_done(s, t);
     waiter *ws = t->waiters;
     t->waiters = NULL;
     job *j = jobs_find(&s->jobs, t->job);
     switch (t->op) {
+    case STORE_WRITE_FILE:
+        if (t->rc != 0)
+            log_msg(LOG_LEVEL_ERROR, "%s/%s: %s", t->dir, t->file_name, t->err);
+        break;
     case STORE_CREATE_JOB:
         if (j != NULL)
             j->creating = NULL;
@@ -977,8 +1377,10 @@ static void on_store_done(server *s, store_task *t)
         } else {
             for (waiter *w = ws; w != NULL; w = w->next)
                 reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store the job: %s", t->err);
-            if (j != NULL && j->slot < 0)
+            if (j != NULL && j->slot < 0) {
+                campaigns_untie(j);
                 jobs_remove(&s->jobs, j);
+            }
         }
         break;
     case STORE_WRITE_STATUS:
@@ -1063,6 +1465,8 @@ static void on_worker_end(server *s, const event *ev)
     }
     log_msg(LOG_LEVEL_DEBUG, "%s", line); /* the worker has logged it (daemon log and job.log) */
     write_status(s, j, NULL, NULL);
+    if (j->campaign != NULL && j->st.state == PROTO_STATE_DONE)
+        read_summary(s, j);
     schedule(s);
 }
 
@@ -1260,6 +1664,7 @@ static void teardown(server *s, bool join_workers)
         }
         if (s->ctx != NULL)
             zmq_ctx_term(s->ctx);
+        campaigns_free(&s->camps);
         jobs_free(&s->jobs);
         free(s->slot_job);
     }
@@ -1267,6 +1672,38 @@ static void teardown(server *s, bool join_workers)
         close(s->sigfd);
     if (s->lock_fd >= 0)
         close(s->lock_fd);
+}
+
+/* A done job still holding checkpoints its policy drops (a crash between its
+ * result and their removal) loses them now (final.h). */
+static void apply_keep_finished(server *s)
+{
+    final_policy p = FINAL_SNAPSHOT;
+    final_policy_parse(s->cfg.keep_finished, &p);
+    for (size_t i = 0; i < s->jobs.n; i++) {
+        job *j = s->jobs.v[i];
+        char err[512];
+        int removed = 0;
+        if (j->st.state == PROTO_STATE_DONE && final_prune(j->dir, p, &removed, err, sizeof err) != 0)
+            log_msg(LOG_LEVEL_WARNING, "job=%s: %s", j->st.job, err);
+        else if (removed > 0)
+            log_msg(LOG_LEVEL_INFO, "job=%s: %d checkpoint(s) of the finished job removed (keep-finished %s)",
+                    j->st.job, removed, final_policy_name(p));
+    }
+}
+
+/* After a restart: the jobs campaigns still lack are created, and the
+ * results of their done jobs read for the status. */
+static void recover_campaigns(server *s)
+{
+    for (size_t i = 0; i < s->camps.n; i++) {
+        campaign *c = s->camps.v[i];
+        if (!c->cancelled)
+            ensure_jobs(s, c);
+        for (size_t k = 0; k < c->def->n_runs; k++)
+            if (c->jobs[k] != NULL && c->jobs[k]->st.state == PROTO_STATE_DONE)
+                read_summary(s, c->jobs[k]);
+    }
 }
 
 int serve_main(int argc, char **argv)
@@ -1310,6 +1747,15 @@ int serve_main(int argc, char **argv)
     }
     size_t loaded = jobs_load(&s->jobs);
     log_recovery(s, loaded);
+    apply_keep_finished(s);
+    if (campaigns_init(&s->camps, s->cfg.state, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    size_t camps = campaigns_load(&s->camps, &s->jobs);
+    if (camps > 0)
+        log_msg(LOG_LEVEL_NOTICE, "state %s: %zu campaign(s)", s->cfg.state, camps);
 
     s->ctx = zmq_ctx_new();
     s->slot_job = calloc((size_t)s->cfg.workers, sizeof *s->slot_job);
@@ -1336,6 +1782,7 @@ int serve_main(int argc, char **argv)
             DUST_VERSION, s->cfg.workers, s->cfg.workers == 1 ? "" : "s",
             s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued, s->cfg.max_particles,
             s->cfg.checkpoint_every);
+    recover_campaigns(s);
     schedule(s);
     notify_systemd("READY=1\nSTATUS=serving");
 

@@ -10,6 +10,7 @@
 #include "store.h"
 
 #include <errno.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -52,6 +53,7 @@ void store_task_free(store_task *t)
     free(t->status_json);
     free(t->log_line);
     free(t->result_json);
+    free(t->data);
     free(t);
 }
 
@@ -104,14 +106,35 @@ static int read_result(store_task *t)
     for (size_t at = end != NULL ? (size_t)(end - t->result_json) : len; ok && at < len; at++)
         ok = t->result_json[at] == ' ' || t->result_json[at] == '\n' || t->result_json[at] == '\r' ||
              t->result_json[at] == '\t';
+    if (ok) {
+        const cJSON *nl = cJSON_GetObjectItemCaseSensitive(doc, "n_largest");
+        const cJSON *fg = cJSON_GetObjectItemCaseSensitive(doc, "f_gro");
+        const cJSON *oc = cJSON_GetObjectItemCaseSensitive(doc, "outcome");
+        ok = cJSON_IsNumber(nl) && nl->valuedouble >= 0 && nl->valuedouble <= 9007199254740991.0 &&
+             (cJSON_IsNumber(fg) || cJSON_IsNull(fg)) && cJSON_IsString(oc) &&
+             strlen(oc->valuestring) < sizeof t->summary.outcome;
+        if (ok) {
+            t->summary.n_largest = (int64_t)nl->valuedouble;
+            t->summary.f_gro = cJSON_IsNumber(fg) ? fg->valuedouble : NAN;
+            snprintf(t->summary.outcome, sizeof t->summary.outcome, "%s", oc->valuestring);
+        }
+    }
     cJSON_Delete(doc);
     if (!ok) {
-        snprintf(t->err, sizeof t->err, "result.json of job %s is damaged (not one JSON object)", t->job);
+        snprintf(t->err, sizeof t->err, "result.json of job %s is damaged (not one JSON object with n_largest, f_gro and outcome)", t->job);
         free(t->result_json);
         t->result_json = NULL;
         return -1;
     }
     return 0;
+}
+
+static int write_file(store_task *t)
+{
+    const char *data = t->data != NULL ? t->data : "";
+    if (files_mkdir_p(t->dir, t->err, sizeof t->err) != 0)
+        return -1;
+    return files_write_atomic(t->dir, t->file_name, data, strlen(data), t->err, sizeof t->err);
 }
 
 static void run_task(store_task *t)
@@ -126,8 +149,11 @@ static void run_task(store_task *t)
     case STORE_READ_RESULT:
         t->rc = read_result(t);
         break;
+    case STORE_WRITE_FILE:
+        t->rc = write_file(t);
+        break;
     }
-    if (t->rc == 0 && t->log_line != NULL)
+    if (t->rc == 0 && t->log_line != NULL && t->op != STORE_WRITE_FILE)
         log_job_only(t->dir, "%s", t->log_line);
     if (t->rc != 0 && t->op != STORE_READ_RESULT)
         log_msg(LOG_LEVEL_ERROR, "job=%s store: %s", t->job, t->err);

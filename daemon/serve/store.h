@@ -10,6 +10,9 @@
  * for it.  Files are written with files_write_atomic (temporary file,
  * fsync, rename, fsync of the folder).
  *
+ * Campaign folder (STATE/campaigns/<id>/, campaigns.h): campaign.json and
+ * state.json, written with STORE_WRITE_FILE.
+ *
  * Job folder (STATE/jobs/<id>/): scene.json (the scene as submitted, exact),
  * status.json (a status reply holding this one job), result.json (written
  * by the worker), checkpoint-*.h5 (the worker), job.log (log lines).
@@ -18,6 +21,7 @@
 #define DAEMON_STORE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "events.h"
 
@@ -27,7 +31,8 @@
 typedef enum store_op {
     STORE_CREATE_JOB = 0, /* mkdir dir; write scene.json, then status.json; on failure remove them */
     STORE_WRITE_STATUS,   /* replace status.json */
-    STORE_READ_RESULT     /* read result.json into result_json */
+    STORE_READ_RESULT,    /* read result.json into result_json, and its summary (n_largest, f_gro, outcome) */
+    STORE_WRITE_FILE      /* mkdir -p dir; replace dir/file_name with data (campaign files) */
 } store_op;
 
 typedef struct store_task {
@@ -38,6 +43,14 @@ typedef struct store_task {
     char *status_json; /* CREATE, WRITE_STATUS: owned by the task */
     char *log_line;    /* optional line for job.log, owned by the task */
     char *result_json; /* READ_RESULT: filled by the store thread, owned by the task */
+    struct {           /* READ_RESULT: the numbers a campaign's status shows, when rc == 0 */
+        int64_t n_largest;
+        double f_gro;  /* NaN for pair scenes */
+        char outcome[PROTO_OUTCOME_MAX + 1];
+    } summary;
+    char campaign[PROTO_JOB_ID_MAX + 1]; /* the campaign the task works for, "" none */
+    char file_name[64];                  /* WRITE_FILE */
+    char *data;                          /* WRITE_FILE: owned by the task */
     int rc;            /* 0 ok, -1 failed (err says why) */
     char err[512];
     void *waiters;     /* the loop's replies waiting for this task (opaque here) */

@@ -12,8 +12,9 @@
  *   loop     advance one chunk; publish progress; obey cancel / stop /
  *            checkpoint-now; write periodic checkpoints (every_steps of the
  *            scene, or every_seconds of the scene or the daemon)
- *   end      finished: result.json (atomic) and WORKER_DONE; or the reason
- *            it stopped.
+ *   end      finished: the final state the disk policy keeps (final.h), then
+ *            result.json (atomic), then the checkpoints it does not keep
+ *            removed, and WORKER_DONE; or the reason it stopped.
  * wall_seconds in result.json is the job's wall time over every session.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -277,6 +278,37 @@ static dust_job *resume(run_ctx *c)
     return job;
 }
 
+/* The final state the disk policy keeps, before result.json (final.h).  A
+ * failure is logged and the run still ends with its result: the
+ * checkpoints then stay (final_prune keeps them without a snapshot). */
+static void keep_final_state(run_ctx *c, const dust_job *job)
+{
+    final_policy p = c->wj->keep_finished;
+    if (final_wants_checkpoint(p))
+        checkpoint(c, job, "end");
+    if (final_wants_snapshot(p)) {
+        char err[1024];
+        uint64_t bytes = 0;
+        if (final_snapshot(c->wj->dir, dust_job_sim(job), &bytes, err, sizeof err) != 0)
+            log_job(LOG_LEVEL_ERROR, c->wj->dir, "job=%s final snapshot failed: %s", c->wj->job, err);
+        else
+            log_job(LOG_LEVEL_INFO, c->wj->dir, "job=%s final snapshot %.1f MB (snapshots.xmf)", c->wj->job,
+                    (double)bytes / 1e6);
+    }
+}
+
+/* After result.json: the checkpoints the policy does not keep. */
+static void drop_checkpoints(const run_ctx *c)
+{
+    char err[1024];
+    int removed = 0;
+    if (final_prune(c->wj->dir, c->wj->keep_finished, &removed, err, sizeof err) != 0)
+        log_job(LOG_LEVEL_WARNING, c->wj->dir, "job=%s removing its checkpoints: %s", c->wj->job, err);
+    else if (removed > 0)
+        log_job(LOG_LEVEL_INFO, c->wj->dir, "job=%s finished: %d checkpoint%s removed (keep-finished %s)", c->wj->job,
+                removed, removed == 1 ? "" : "s", final_policy_name(c->wj->keep_finished));
+}
+
 /* Writes result.json; false with err on failure. */
 static bool write_result(run_ctx *c, const dust_job *job, char *msg, size_t msglen)
 {
@@ -395,10 +427,13 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     }
 
     if (end == WORKER_DONE) {
-        if (write_result(&c, job, msg, msglen))
+        keep_final_state(&c, job);
+        if (write_result(&c, job, msg, msglen)) {
             log_job(LOG_LEVEL_INFO, wj->dir, "job=%s done: %s (%.3f s wall)", wj->job, msg, wall_total(&c));
-        else
+            drop_checkpoints(&c);
+        } else {
             end = WORKER_FAILED;
+        }
     }
     publish(&c, job);
     pthread_mutex_lock(&s->lock);

@@ -18,6 +18,10 @@
  *
  * Checkpoint cadence: the scene's own `checkpoint` options when it sets
  * them (every_steps, every_seconds, keep), otherwise the daemon's defaults.
+ * End: the final state as the disk policy says (final.h: a snapshot, a
+ * checkpoint, or both), then result.json, then the checkpoints the policy
+ * does not keep are removed.
+ *
  * Resume: the checkpoints of the folder, newest first; the first that
  * passes every check of ckpt_read, belongs to this job's scene and imports
  * into the engine is continued (bit for bit the run that would have
@@ -33,6 +37,7 @@
 
 #include "dust.h"
 #include "events.h"
+#include "final.h"
 #include "scene.h"
 #include "store.h"
 
@@ -48,6 +53,7 @@ typedef struct worker_job {
     double checkpoint_every_s;    /* default cadence, wall s (0: none) */
     int checkpoint_keep;          /* default number of checkpoints kept */
     double wall_before;           /* wall seconds of earlier sessions */
+    final_policy keep_finished;   /* what a finished job keeps (final.h) */
 } worker_job;
 
 typedef struct workers workers;

@@ -6,6 +6,7 @@ add_library(duststate STATIC
   h5io.c
   checkpoint.c
   snapshot.c
+  final.c
   progress.c
 )
 target_include_directories(duststate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)

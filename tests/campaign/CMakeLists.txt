@@ -1,11 +1,16 @@
 # tests/campaign -- campaigns as black boxes.  Each test is a POSIX shell
 # script run as `sh SCRIPT DUSTDEMD DUSTDEM SOURCE_DIR` (helpers: lib.sh, on
 # top of tests/daemon/lib.sh); check_report.py recomputes every number of a
-# report from the result.json files; tiny.json is the test campaign (8 runs
-# of well under a second each).
+# report from the result.json files.  Test campaigns: tiny.json (8 runs of
+# well under a second each), small.json (8 runs of about a second, so that
+# the daemon can be killed mid-campaign).
 #   expand_report  dustdemd campaign expand / report without a daemon: bad
 #                  files refused, idempotent expand, partial and full reports
 #                  checked number by number, no gnuplot, a misplaced result
+#   daemon         through a real daemon: idempotent submit, conflicts, limits,
+#                  order, SIGKILL mid-campaign and restart, runs.csv equal to
+#                  expand_report's path but for wall times, status, disk policy,
+#                  cancel
 function(dust_campaign_test name labels timeout)
   add_test(NAME campaign_${name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdemd> $<TARGET_FILE:dustdem>
@@ -15,3 +20,4 @@ function(dust_campaign_test name labels timeout)
 endfunction()
 
 dust_campaign_test(expand_report "integration;fast" 180)
+dust_campaign_test(daemon "daemon;fast" 300)

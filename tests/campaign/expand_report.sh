@@ -67,6 +67,22 @@ python3 "$HERE/check_report.py" "$TMP/rep" "$TMP/exp" || fail "report"
 "$DUSTDEMD" campaign report "$TMP/exp" --out "$TMP/rep-again" >/dev/null 2>&1 || fail "second report"
 cmp -s "$TMP/rep/runs.csv" "$TMP/rep-again/runs.csv" || fail "two reports of the same runs differ"
 
+# ---- dustdemd run --keep-finished snapshot: the final state, no checkpoint;
+#      --resume-or-start of a finished run (no checkpoints left) does nothing
+cp -r "$TMP/exp/tiny-p0-r1" "$TMP/keep"
+rm -f "$TMP/keep"/checkpoint-*.h5 "$TMP/keep/result.json"
+"$DUSTDEMD" run "$TMP/keep/scene.json" --out "$TMP/keep" --keep-finished snapshot --quiet >/dev/null 2>&1 ||
+    fail "run --keep-finished snapshot"
+! ls "$TMP/keep"/checkpoint-*.h5 >/dev/null 2>&1 || fail "--keep-finished snapshot kept checkpoints"
+[ -s "$TMP/keep/snapshots.xmf" ] || fail "--keep-finished snapshot: no snapshots.xmf"
+same_result "$TMP/keep/result.json" "$TMP/exp/tiny-p0-r1/result.json"
+cp "$TMP/keep/result.json" "$TMP/keep-result.json"
+"$DUSTDEMD" run "$TMP/keep/scene.json" --out "$TMP/keep" --resume-or-start >"$TMP/again.out" 2>&1 || fail "rerun"
+grep -q "holds the result of this scene already" "$TMP/again.out" || fail "rerun: $(cat "$TMP/again.out")"
+cmp -s "$TMP/keep/result.json" "$TMP/keep-result.json" || fail "a rerun of a finished run rewrote its result"
+expect_refused "--keep-finished x" "--keep-finished must be snapshot, checkpoint or all" \
+    "$DUSTDEMD" run "$TMP/keep/scene.json" --out "$TMP/keep2" --keep-finished x
+
 # ---- without gnuplot: the tables, exit 1, the reason
 rc=0
 PATH=/nonexistent "$DUSTDEMD" campaign report "$TMP/exp" --out "$TMP/rep-noplot" >"$TMP/np.out" 2>"$TMP/np.err" || rc=$?

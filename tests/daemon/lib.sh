@@ -43,6 +43,7 @@ fail() {
 }
 
 note() {
+    [ -n "${DD_TRACE:-}" ] && date +%T.%N >&2
     echo "$SCRIPT_NAME: $*" >&2
 }
 

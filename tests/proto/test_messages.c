@@ -24,6 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "campaign.h"
 #include "messages.h"
 #include "result.h"
 #include "scene.h"
@@ -247,6 +248,109 @@ TEST(round_trip_replies)
     proto_msg_free(&d);
 }
 
+/* The campaign messages: every field round-trips; the definition arrives
+ * parsed and expanded, its numbers exact. */
+TEST(campaign_messages)
+{
+    const char *def = "{\"name\":\"v-scan\",\"scene\":{\"setup\":{\"kind\":\"collision\",\"aggregate\":"
+                      "{\"radius_over_r1\":4,\"filling_factor\":0.4}}},\"vary\":{\"setup.relative_velocity\":"
+                      "[5,10.000000000000002],\"runs\":2}}";
+    proto_msg m, d;
+    char err[512], *t;
+    proto_msg_init(&m, PROTO_OP_CAMPAIGN_SUBMIT, false);
+    CHECK(proto_campaign_parse(def, strlen(def), &m.definition, err, sizeof err) == DUST_OK);
+    m.priority = -7;
+    t = round_trip(&m, &d);
+    CHECK(d.definition != NULL && d.definition->n_runs == 4 && d.priority == -7);
+    CHECK(d.definition != NULL && d.definition->runs[3].scene.collision.relative_velocity == 10.000000000000002);
+    CHECK(d.definition_json != NULL && m.definition != NULL && strcmp(d.definition_json, m.definition->text) == 0);
+    check_same_text(t, &d);
+    free(t);
+    proto_msg_free(&d);
+
+    /* a status reply with the definition passed as text, and every run field */
+    proto_msg r;
+    proto_msg_init(&r, PROTO_OP_CAMPAIGN_STATUS, true);
+    snprintf(r.campaign, sizeof r.campaign, "v-scan");
+    r.state = PROTO_STATE_RUNNING;
+    r.submitted = 1.7e9 + 0.5;
+    proto_campaign *pc = NULL;
+    CHECK(proto_campaign_parse(def, strlen(def), &pc, err, sizeof err) == DUST_OK);
+    const char *canon = pc != NULL ? pc->text : def; /* exact: numbers as "%.17g", as a decode keeps them */
+    r.definition_json = malloc(strlen(canon) + 1);
+    if (r.definition_json != NULL)
+        memcpy(r.definition_json, canon, strlen(canon) + 1);
+    proto_campaign_destroy(&pc);
+    r.workers = 2;
+    r.eta_s = 12.5;
+    r.remaining_s = 25;
+    r.cost_per_particle_step = 2.5e-7;
+    r.calibrated_on = 3;
+    proto_run_status runs[2];
+    proto_run_status_init(&runs[0]);
+    proto_run_status_init(&runs[1]);
+    snprintf(runs[0].job, sizeof runs[0].job, "v-scan-p0-r1");
+    runs[0].state = PROTO_STATE_DONE;
+    runs[0].point = 0;
+    runs[0].run = 1;
+    runs[0].n_largest = 52;
+    runs[0].f_gro = 1;
+    snprintf(runs[0].outcome, sizeof runs[0].outcome, "sticking");
+    runs[0].predicted_s = 3.25;
+    snprintf(runs[1].job, sizeof runs[1].job, "v-scan-p0-r2");
+    runs[1].run = 2;
+    r.runs = runs;
+    r.n_runs = 2;
+    t = round_trip(&r, &d);
+    CHECK(d.n_runs == 2 && d.runs != NULL && strcmp(d.runs[0].job, "v-scan-p0-r1") == 0 && d.runs[0].f_gro == 1);
+    CHECK(d.runs != NULL && strcmp(d.runs[0].outcome, "sticking") == 0 && d.runs[0].predicted_s == 3.25);
+    CHECK(d.runs != NULL && isnan(d.runs[1].f_gro) && d.runs[1].n_largest == PROTO_NONE && d.runs[1].outcome[0] == 0);
+    CHECK(d.cost_per_particle_step == 2.5e-7 && d.calibrated_on == 3 && d.eta_s == 12.5 && d.workers == 2);
+    CHECK(d.definition != NULL && strcmp(d.definition->name, "v-scan") == 0 && d.state == PROTO_STATE_RUNNING);
+    check_same_text(t, &d);
+    free(t);
+    proto_msg_free(&d);
+    r.runs = NULL;
+    r.n_runs = 0;
+    proto_msg_free(&r);
+
+    proto_msg_init(&r, PROTO_OP_CAMPAIGN_LIST, true);
+    proto_campaign_summary sum;
+    proto_campaign_summary_init(&sum);
+    snprintf(sum.campaign, sizeof sum.campaign, "v-scan");
+    sum.runs = 4;
+    sum.done = 1;
+    sum.queued = 3;
+    r.campaigns = &sum;
+    r.n_campaigns = 1;
+    t = round_trip(&r, &d);
+    CHECK(d.n_campaigns == 1 && d.campaigns != NULL && d.campaigns[0].runs == 4 && d.campaigns[0].queued == 3);
+    check_same_text(t, &d);
+    free(t);
+    proto_msg_free(&d);
+
+    proto_msg_init(&r, PROTO_OP_CAMPAIGN_CANCEL, true);
+    snprintf(r.campaign, sizeof r.campaign, "v-scan");
+    r.state = PROTO_STATE_CANCELLED;
+    r.cancelled = 3;
+    t = round_trip(&r, &d);
+    CHECK(d.cancelled == 3 && d.state == PROTO_STATE_CANCELLED && strcmp(d.campaign, "v-scan") == 0);
+    free(t);
+    proto_msg_free(&d);
+
+    /* the encoder refuses a definition the decoder would refuse */
+    proto_msg_init(&r, PROTO_OP_CAMPAIGN_STATUS, true);
+    snprintf(r.campaign, sizeof r.campaign, "x");
+    r.definition_json = malloc(64);
+    if (r.definition_json != NULL)
+        snprintf(r.definition_json, 64, "{\"name\":\"x\"}");
+    size_t len;
+    t = proto_encode(&r, &len, err, sizeof err);
+    CHECK(t == NULL && strstr(err, "definition: campaign.vary is required") != NULL);
+    free(t);
+    proto_msg_free(&r);
+}
+
 /* A result document as dustdemd run writes it, carried verbatim. */
 TEST(result_verbatim)
 {
@@ -371,6 +475,20 @@ static const bad_case bad_requests[] = {
     {"{\"v\":1,\"op\":\"list\",\"states\":[\"sleeping\"]}", PROTO_EBADMSG, "list: states[0] must be one of"},
     {"{\"v\":1,\"op\":\"list\",\"states\":\"done\"}", PROTO_EBADMSG, "states must be an array"},
     {"{\"v\":1,\"op\":\"ping\",\"req\":\"\\u0001\"}", PROTO_EBADMSG, "req may hold only printable ASCII"},
+    {"{\"v\":1,\"op\":\"campaign_submit\"}", PROTO_EBADMSG, "campaign_submit: definition is required"},
+    {"{\"v\":1,\"op\":\"campaign_submit\",\"definition\":[1]}", PROTO_EBADMSG,
+     "campaign_submit: definition must be an object (a campaign file), got an array"},
+    {"{\"v\":1,\"op\":\"campaign_submit\",\"definition\":{\"name\":\"c\",\"scene\":{\"setup\":{\"kind\":\"pair\"}},"
+     "\"vary\":{\"setup.relative_velocity\":[]}}}",
+     PROTO_EBADMSG, "campaign_submit: definition: campaign.vary.setup.relative_velocity is an empty list"},
+    {"{\"v\":1,\"op\":\"campaign_submit\",\"definition\":{\"name\":\"c\",\"scene\":{\"setup\":{\"kind\":\"pair\"}},"
+     "\"vary\":{\"setup.relative_velocity\":[-3]}}}",
+     PROTO_EBADMSG, "definition: campaign point 0 (setup.relative_velocity = -3): scene.setup.relative_velocity must be in"},
+    {"{\"v\":1,\"op\":\"campaign_status\"}", PROTO_EBADMSG, "campaign_status: campaign is required"},
+    {"{\"v\":1,\"op\":\"campaign_status\",\"campaign\":\"../x\"}", PROTO_EBADMSG, "campaign must start with"},
+    {"{\"v\":1,\"op\":\"campaign_cancel\",\"campaign\":\"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa\"}", PROTO_EBADMSG,
+     "campaign_cancel: campaign must be 1 to 40 bytes"},
+    {"{\"v\":1,\"op\":\"campaign_list\",\"campaign\":\"x\"}", PROTO_EBADMSG, "unknown key 'campaign'"},
 };
 
 TEST(malformed_requests)
@@ -583,6 +701,7 @@ int main(void)
     RUN(round_trip_requests);
     RUN(round_trip_replies);
     RUN(result_verbatim);
+    RUN(campaign_messages);
     RUN(scene_numbers_exact);
     RUN(malformed_requests);
     RUN(request_id_echoed_on_error);
