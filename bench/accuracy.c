@@ -14,7 +14,7 @@
  *   bench_accuracy table --raw DIR --out DIR [--quick] [--command TEXT] [--machine TEXT] [--revision TEXT]
  *       reads every .csv file of DIR, writes OUT/accuracy.csv and OUT/accuracy.md
  *
- * Tasks (physics.md section numbers; S = boundary | substep, H = h):
+ * Tasks (docs/model.md section numbers; S = boundary | substep, H = h):
  *   pair S H D        head-on ice pair (§13.3), damping D = none or viscous
  *                     with zeta = 0.05.  The sticking threshold by bisection
  *                     at each touching phase p (initial gap v dt (10 + p),
@@ -766,11 +766,11 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
     fprintf(md,
             "(`bench/accuracy.c` measures, `bench/accuracy.sh` runs the tasks in parallel, writes this page, "
             "`accuracy.csv` and the plot `accuracy.png`.) Every number below is measured by that command; "
-            "h = dt/t_c with t_c = 2.736e-10 s for ice (physics.md §10). Two contact-creation schemes: "
-            "`boundary` (the reference scheme of physics.md §11: a contact exists from the step boundary at "
+            "h = dt/t_c with t_c = 2.736e-10 s for ice (model.md §10). Two contact-creation schemes: "
+            "`boundary` (the reference scheme of model.md §11: a contact exists from the step boundary at "
             "which it is detected) and `substep` (the first impulse of a new contact is corrected for the part "
             "of the step it already existed, `contact_creation` in the scene, dust.h `dust_creation`).\n\n");
-    fprintf(md, "## Two-particle errors (physics.md §13.3, §9)\n\n"
+    fprintf(md, "## Two-particle errors (model.md §13.3, §9)\n\n"
                 "Head-on ice pair, touching phase p fixed by the initial gap v dt (10 + p). Threshold error = "
                 "v_stick(measured)/v_stick(exact) - 1, by bisection to 3e-8, at %d phases: 0.001 (touch just "
                 "after a step boundary), 0.999, and %d uniform phases (k + 1/2)/%d. *worst* = the largest "
@@ -885,7 +885,7 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
         fprintf(md, "- **Contact creation.** At h = %g the worst-phase threshold error is %s %% with `substep` "
                     "creation against %s %% with `boundary`, at the same cost (%s against %s CPU s per simulated "
                     "us). The boundary error is first order in h and odd in the touching phase (mean over phases "
-                    "about zero, mean |error| %s %%), as physics.md §10 predicts; with the sub-step correction "
+                    "about zero, mean |error| %s %%), as model.md §10 predicts; with the sub-step correction "
                     "the worst phase is off by %s %% at h = 0.1 and %s %% at h = 0.2.\n",
                 h_list[ks], FMT(b[0], "%+.3f", sd->thr_worst[0]), FMT(b[1], "%+.3f", bd->thr_worst[0]),
                 FMT(b[2], "%.3g", sd->cpu_per_us), FMT(b[3], "%.3g", bd->cpu_per_us),
@@ -893,7 +893,7 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                 FMT(b[6], "%+.3f", rows[1][N_H - 1].thr_worst[0]));
         fprintf(md, "- **Damping.** The damped threshold error grows linearly with h for both schemes (mean over "
                     "phases %s %% at h = %g, %s %% at h = 0.2): the damping force is evaluated with the half-step "
-                    "velocities (physics.md §9), a first-order error the creation scheme does not touch.",
+                    "velocities (model.md §9), a first-order error the creation scheme does not touch.",
                 FMT(b[0], "%+.3f", sd->thr_mean[1]), h_list[ks], FMT(b[1], "%+.3f", rows[1][N_H - 1].thr_mean[1]));
         if (damp_limit >= 0)
             fprintf(md, " With `substep` its worst phase reaches 1 %% first, at h = %g (%+.3f %%).",
@@ -907,7 +907,7 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                 dfmin, dfmax, floor_n ? floor_df / floor_n : NAN, changed[0], changed[1]);
         fprintf(md, "- **Energy balance.** Without contact events the §12 balance is second order (cluster: %s at "
                     "h = 0.01, %s at 0.02). In collisions it drifts by %s E_kin(0) at h = %g (%s at 0.2), "
-                    "first order in h: contacts are created and broken at step boundaries (physics.md §10). "
+                    "first order in h: contacts are created and broken at step boundaries (model.md §10). "
                     "The inelastic corrections are booked with the work of the step's trapezoid, the exact "
                     "drop of §8 minus the step's overshoot (core/sim_kernels.c); the §8 drop itself includes "
                     "(1/2) k |ds|^2 per correction that the motion never paid and made these collisions drift "

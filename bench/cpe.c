@@ -1,5 +1,5 @@
 /*
- * cpe.c -- CPE aggregate statistics and build time (physics.md §14): for each
+ * cpe.c -- CPE aggregate statistics and build time (docs/model.md §14): for each
  * R_agg/r1 and seed, the particle and contact counts, the coordination
  * number (overall and interior), connected components and the build time.
  *

@@ -407,27 +407,45 @@ static int verb_submit(const args *a)
     return rc;
 }
 
-static int verb_status(const args *a)
+/* A verb of one request: connect, send it, print the reply (show, which
+ * also handles --json) or report the failure, clean up. */
+typedef dustclient_status (*request_fn)(dustclient *c, const args *a, proto_msg *rep, char *err, size_t errlen);
+typedef int (*show_fn)(const args *a, const proto_msg *rep);
+
+static int one_request(const args *a, request_fn send, show_fn show)
 {
-    const char *id = a->n_operands > 0 ? a->operand[0] : NULL;
     dustclient *c;
     int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
-    char err[1024];
-    dustclient_status st = dustclient_status_of(c, id, &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK)
-        rc = report(a->verb, st, &rep, err);
-    else if (a->json)
-        print_json(&rep);
-    else if (id != NULL && rep.n_jobs == 1)
-        print_job_detail(&rep.jobs[0]);
-    else
-        print_job_table(&rep);
+    char err[2048];
+    dustclient_status st = send(c, a, &rep, err, sizeof err);
+    rc = st != DUSTCLIENT_OK ? report(a->verb, st, &rep, err) : show(a, &rep);
     proto_msg_free(&rep);
     dustclient_destroy(&c);
     return rc;
+}
+
+static dustclient_status send_status(dustclient *c, const args *a, proto_msg *rep, char *err, size_t errlen)
+{
+    return dustclient_status_of(c, a->n_operands > 0 ? a->operand[0] : NULL, rep, err, errlen);
+}
+
+static int show_status(const args *a, const proto_msg *rep)
+{
+    if (a->json)
+        print_json(rep);
+    else if (a->n_operands > 0 && rep->n_jobs == 1)
+        print_job_detail(&rep->jobs[0]);
+    else
+        print_job_table(rep);
+    return EXIT_OKAY;
+}
+
+static int verb_status(const args *a)
+{
+    return one_request(a, send_status, show_status);
 }
 
 static int verb_watch(const args *a)
@@ -441,25 +459,24 @@ static int verb_watch(const args *a)
     return rc;
 }
 
-static int verb_cancel(const args *a)
+static dustclient_status send_cancel(dustclient *c, const args *a, proto_msg *rep, char *err, size_t errlen)
 {
-    dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY)
-        return rc;
-    proto_msg rep;
-    char err[1024];
-    dustclient_status st = dustclient_cancel(c, a->operand[0], &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK)
-        rc = report(a->verb, st, &rep, err);
-    else
-        printf("%s %s\n", rep.job, proto_state_name(rep.state));
-    proto_msg_free(&rep);
-    dustclient_destroy(&c);
-    return rc;
+    return dustclient_cancel(c, a->operand[0], rep, err, errlen);
 }
 
-static int verb_list(const args *a)
+static int show_cancel(const args *a, const proto_msg *rep)
+{
+    (void)a;
+    printf("%s %s\n", rep->job, proto_state_name(rep->state));
+    return EXIT_OKAY;
+}
+
+static int verb_cancel(const args *a)
+{
+    return one_request(a, send_cancel, show_cancel);
+}
+
+static dustclient_status send_list(dustclient *c, const args *a, proto_msg *rep, char *err, size_t errlen)
 {
     proto_msg req;
     proto_msg_init(&req, PROTO_OP_LIST, false);
@@ -468,23 +485,23 @@ static int verb_list(const args *a)
         snprintf(req.name_prefix, sizeof req.name_prefix, "%s", a->name);
     if (a->limit > 0)
         req.limit = a->limit;
-    dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY)
-        return rc;
-    proto_msg rep;
-    char err[1024];
-    dustclient_status st = dustclient_call(c, &req, &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK)
-        rc = report(a->verb, st, &rep, err);
-    else if (a->json)
-        print_json(&rep);
-    else
-        print_job_table(&rep);
-    proto_msg_free(&rep);
+    dustclient_status st = dustclient_call(c, &req, rep, err, errlen);
     proto_msg_free(&req);
-    dustclient_destroy(&c);
-    return rc;
+    return st;
+}
+
+static int show_list(const args *a, const proto_msg *rep)
+{
+    if (a->json)
+        print_json(rep);
+    else
+        print_job_table(rep);
+    return EXIT_OKAY;
+}
+
+static int verb_list(const args *a)
+{
+    return one_request(a, send_list, show_list);
 }
 
 static int verb_ping(const args *a)
@@ -646,47 +663,42 @@ static void print_campaign_status(const proto_msg *m)
                m->calibrated_on == 1 ? "" : "s");
 }
 
+static dustclient_status send_campaign_status(dustclient *c, const args *a, proto_msg *rep, char *err,
+                                              size_t errlen)
+{
+    dustclient_status st = dustclient_campaign_status(c, a->operand[0], rep, err, errlen);
+    if (st == DUSTCLIENT_OK && !runs_match(rep)) {
+        snprintf(err, errlen, "the daemon's runs are not those of the campaign's definition");
+        return DUSTCLIENT_EPROTO;
+    }
+    return st;
+}
+
+static int show_campaign_status(const args *a, const proto_msg *rep)
+{
+    if (a->json)
+        print_json(rep);
+    else
+        print_campaign_status(rep);
+    return EXIT_OKAY;
+}
+
 static int verb_campaign_status(const args *a)
 {
-    dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY)
-        return rc;
-    proto_msg rep;
-    char err[2048];
-    dustclient_status st = dustclient_campaign_status(c, a->operand[0], &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
-    } else if (!runs_match(&rep)) {
-        fprintf(stderr, "dustdem %s: the daemon's runs are not those of the campaign's definition\n", a->verb);
-        rc = EXIT_UNREACHABLE;
-    } else if (a->json) {
-        print_json(&rep);
-    } else {
-        print_campaign_status(&rep);
-    }
-    proto_msg_free(&rep);
-    dustclient_destroy(&c);
-    return rc;
+    return one_request(a, send_campaign_status, show_campaign_status);
 }
 
 static int verb_campaign_report(const args *a)
 {
-    if (a->out == NULL) {
-        fprintf(stderr, "dustdem %s: --out DIR is required\n", a->verb);
-        return EXIT_USAGE;
-    }
     dustclient *c;
     int rc = connect_client(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[2048];
-    dustclient_status st = dustclient_campaign_status(c, a->operand[0], &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK || !runs_match(&rep)) {
-        rc = st != DUSTCLIENT_OK ? report(a->verb, st, &rep, err) : EXIT_UNREACHABLE;
-        if (st == DUSTCLIENT_OK)
-            fprintf(stderr, "dustdem %s: the daemon's runs are not those of the campaign's definition\n", a->verb);
+    dustclient_status st = send_campaign_status(c, a, &rep, err, sizeof err);
+    if (st != DUSTCLIENT_OK) {
+        rc = report(a->verb, st, &rep, err);
         proto_msg_free(&rep);
         dustclient_destroy(&c);
         return rc;
@@ -737,52 +749,52 @@ static int verb_campaign_report(const args *a)
     return rc;
 }
 
+static dustclient_status send_campaign_list(dustclient *c, const args *a, proto_msg *rep, char *err, size_t errlen)
+{
+    (void)a;
+    return dustclient_campaign_list(c, rep, err, errlen);
+}
+
+static int show_campaign_list(const args *a, const proto_msg *rep)
+{
+    if (a->json) {
+        print_json(rep);
+        return EXIT_OKAY;
+    }
+    printf("%-24s %-9s %6s %6s %8s %7s %7s %10s  %s\n", "CAMPAIGN", "STATE", "RUNS", "DONE", "RUNNING", "QUEUED",
+           "FAILED", "CANCELLED", "SUBMITTED");
+    for (size_t i = 0; i < rep->n_campaigns; i++) {
+        const proto_campaign_summary *x = &rep->campaigns[i];
+        char w[48];
+        printf("%-24s %-9s %6" PRId64 " %6" PRId64 " %8" PRId64 " %7" PRId64 " %7" PRId64 " %10" PRId64 "  %s\n",
+               x->campaign, proto_state_name(x->state), x->runs, x->done, x->running, x->queued, x->failed,
+               x->cancelled, when(w, sizeof w, x->submitted));
+    }
+    return EXIT_OKAY;
+}
+
 static int verb_campaign_list(const args *a)
 {
-    dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY)
-        return rc;
-    proto_msg rep;
-    char err[1024];
-    dustclient_status st = dustclient_campaign_list(c, &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
-    } else if (a->json) {
-        print_json(&rep);
-    } else {
-        printf("%-24s %-9s %6s %6s %8s %7s %7s %10s  %s\n", "CAMPAIGN", "STATE", "RUNS", "DONE", "RUNNING", "QUEUED",
-               "FAILED", "CANCELLED", "SUBMITTED");
-        for (size_t i = 0; i < rep.n_campaigns; i++) {
-            const proto_campaign_summary *x = &rep.campaigns[i];
-            char w[48];
-            printf("%-24s %-9s %6" PRId64 " %6" PRId64 " %8" PRId64 " %7" PRId64 " %7" PRId64 " %10" PRId64 "  %s\n",
-                   x->campaign, proto_state_name(x->state), x->runs, x->done, x->running, x->queued, x->failed,
-                   x->cancelled, when(w, sizeof w, x->submitted));
-        }
-    }
-    proto_msg_free(&rep);
-    dustclient_destroy(&c);
-    return rc;
+    return one_request(a, send_campaign_list, show_campaign_list);
+}
+
+static dustclient_status send_campaign_cancel(dustclient *c, const args *a, proto_msg *rep, char *err,
+                                              size_t errlen)
+{
+    return dustclient_campaign_cancel(c, a->operand[0], rep, err, errlen);
+}
+
+static int show_campaign_cancel(const args *a, const proto_msg *rep)
+{
+    (void)a;
+    printf("%s %s (%" PRId64 " of %" PRId64 " runs cancelled)\n", rep->campaign, proto_state_name(rep->state),
+           rep->cancelled, rep->n_campaign_runs);
+    return EXIT_OKAY;
 }
 
 static int verb_campaign_cancel(const args *a)
 {
-    dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY)
-        return rc;
-    proto_msg rep;
-    char err[1024];
-    dustclient_status st = dustclient_campaign_cancel(c, a->operand[0], &rep, err, sizeof err);
-    if (st != DUSTCLIENT_OK)
-        rc = report(a->verb, st, &rep, err);
-    else
-        printf("%s %s (%" PRId64 " job%s cancelled now)\n", rep.campaign, proto_state_name(rep.state), rep.cancelled,
-               rep.cancelled == 1 ? "" : "s");
-    proto_msg_free(&rep);
-    dustclient_destroy(&c);
-    return rc;
+    return one_request(a, send_campaign_cancel, show_campaign_cancel);
 }
 
 /* --------------------------------------------------- the command line */
@@ -844,7 +856,7 @@ typedef struct verb {
     int (*run)(const args *a);
     const char *operands;  /* usage text of the operands, e.g. "SCENE.json" or "[ID]" */
     int min_operands, max_operands;
-    const char *options;   /* the options it takes, space-separated */
+    const char *options;   /* the options it takes, space-separated; "!--out": a required one */
     const char *summary;
 } verb;
 
@@ -861,21 +873,33 @@ static const verb verbs[] = {
      "queue a campaign (one job per run), print its id; the same file again changes nothing"},
     {"campaign status", verb_campaign_status, "ID", 1, 1, "--json",
      "runs done, running, queued and failed per group, f_gro,mean so far, ETA"},
-    {"campaign report", verb_campaign_report, "ID", 1, 1, "--out --no-figures",
-     "runs.csv, summary.csv, report.md and the figures into DIR (required)"},
+    {"campaign report", verb_campaign_report, "ID", 1, 1, "!--out --no-figures",
+     "runs.csv, summary.csv, report.md and the figures into DIR (finished runs so far)"},
     {"campaign list", verb_campaign_list, "", 0, 0, "--json", "every campaign, newest first"},
     {"campaign cancel", verb_campaign_cancel, "ID", 1, 1, "", "cancel every queued or running job of a campaign"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])
 
-static bool verb_takes(const verb *v, const char *name)
+/* Whether v takes option `name`; *required (may be NULL) whether it must be given. */
+static bool verb_option(const verb *v, const char *name, bool *required)
 {
     size_t n = strlen(name);
-    for (const char *p = v->options; (p = strstr(p, name)) != NULL; p += n)
-        if ((p == v->options || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
+    for (const char *p = v->options; (p = strstr(p, name)) != NULL; p += n) {
+        bool bang = p > v->options && p[-1] == '!';
+        const char *start = bang ? p - 1 : p;
+        if ((start == v->options || start[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) {
+            if (required != NULL)
+                *required = bang;
             return true;
+        }
+    }
     return false;
+}
+
+static bool verb_takes(const verb *v, const char *name)
+{
+    return verb_option(v, name, NULL);
 }
 
 /* "[--name N] [--priority P]" for a verb. */
@@ -884,10 +908,11 @@ static void option_usage(char *buf, size_t cap, const verb *v)
     size_t n = 0;
     buf[0] = '\0';
     for (size_t i = 0; i < N_VERB_OPTIONS && n < cap; i++) {
-        if (!verb_takes(v, verb_options[i].name))
+        bool required = false;
+        if (!verb_option(v, verb_options[i].name, &required))
             continue;
-        int w = snprintf(buf + n, cap - n, " [%s%s%s]", verb_options[i].name, verb_options[i].meta[0] ? " " : "",
-                         verb_options[i].meta);
+        int w = snprintf(buf + n, cap - n, required ? " %s%s%s" : " [%s%s%s]", verb_options[i].name,
+                         verb_options[i].meta[0] ? " " : "", verb_options[i].meta);
         n += w > 0 ? (size_t)w : 0;
     }
 }
@@ -1019,6 +1044,18 @@ static int parse_verb(const verb *v, int argc, char **argv, args *a)
     if (a->n_operands < v->min_operands) {
         verb_usage(stderr, v);
         return EXIT_USAGE;
+    }
+    for (size_t i = 0; i < N_VERB_OPTIONS; i++) {
+        bool required = false;
+        const char *val = NULL;
+        if (verb_options[i].kind != OPT_TEXT || !verb_option(v, verb_options[i].name, &required) || !required)
+            continue;
+        memcpy(&val, (const char *)a + verb_options[i].off, sizeof val);
+        if (val == NULL) {
+            fprintf(stderr, "%s: %s %s is required\n", who, verb_options[i].name, verb_options[i].meta);
+            verb_usage(stderr, v);
+            return EXIT_USAGE;
+        }
     }
     return EXIT_OKAY;
 }

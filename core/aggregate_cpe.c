@@ -1,6 +1,6 @@
 /*
  * aggregate_cpe.c -- CPE aggregates: close packing and particle extraction
- * (physics.md §14; the recipe follows Wada et al. 2011, ApJ 737, 36, with the
+ * (docs/model.md §14; the recipe follows Wada et al. 2011, ApJ 737, 36, with the
  * project decisions of §14).
  *
  * 1. Lattice (§14.1).  fcc with a site at the centre: the sites are the

@@ -1,6 +1,6 @@
 /*
  * analysis.c -- fragments (connected components of the contact graph) and
- * the coordination number (physics.md §14.6, §16).
+ * the coordination number (docs/model.md §14.6, §16).
  *
  * Fragments: union-find with path halving over the contact pairs (each
  * contact is an edge, §16), O((N + contacts) alpha(N)).  Components are then

@@ -1,5 +1,5 @@
 /*
- * collision.c -- the two-aggregate collision set-up of physics.md §15 and the
+ * collision.c -- the two-aggregate collision set-up of docs/model.md §15 and the
  * two-particle scene used by the validation cases of §13.3-4.
  *
  * Collision.  A (target) is built with rng stream (seed, 0) from

@@ -6,11 +6,11 @@
  * Wada et al. (2007, ApJ 661, 320): JKR normal force with create/break
  * hysteresis, optional normal damping, and sliding, rolling and twisting
  * springs that turn inelastic past critical displacements.  The full model is
- * specified in shared/design/physics.md; section numbers (§n) below refer to
+ * specified in docs/model.md; section numbers (§n) below refer to
  * it.
  *
  * Units: SI at every interface of this header (m, kg, s, N, J, rad).  The only
- * exception is the time step, given as h = dt / t_c (physics.md §10), because
+ * exception is the time step, given as h = dt / t_c (docs/model.md §10), because
  * that is how the literature states it; the resolved dt in seconds is reported.
  *
  * Layers, from low to high:
@@ -60,7 +60,7 @@ const char *dust_strerror(dust_status st);
 
 /* ---------------------------------------------------------------- material */
 
-/* One kind of monomer: its radius and material constants (physics.md §2). */
+/* One kind of monomer: its radius and material constants (docs/model.md §2). */
 typedef struct dust_material {
     double radius;                        /* m */
     double density;                       /* kg m^-3 */
@@ -70,16 +70,16 @@ typedef struct dust_material {
     double critical_rolling_displacement; /* m (xi_crit) */
 } dust_material;
 
-/* The ice monomer of physics.md §2: r1 = 0.1 um, rho = 1000, E = 7 GPa,
+/* The ice monomer of docs/model.md §2: r1 = 0.1 um, rho = 1000, E = 7 GPa,
  * nu = 0.25, gamma = 0.1 J/m^2, xi_crit = 0.8 nm. */
 dust_material dust_material_ice(void);
 
 /* Checks every field; names the bad one in err (prefix: field path). */
 dust_status dust_material_check(const dust_material *m, const char *path, char *err, size_t errlen);
 
-/* Derived constants of one species pair (physics.md §2).  Mixing rules for
+/* Derived constants of one species pair (docs/model.md §2).  Mixing rules for
  * unlike materials: E*, G*, G_tw and s_crit as in §2; gamma_ij =
- * sqrt(gamma_i gamma_j) (Berthelot; a project decision, physics.md is silent);
+ * sqrt(gamma_i gamma_j) (Berthelot; a project decision, docs/model.md is silent);
  * xi_crit,ij = (xi_i + xi_j)/2 (project decision). */
 typedef struct dust_pair_constants {
     double ri, rj;        /* radii, m */
@@ -161,7 +161,7 @@ void dust_system_free(dust_system *s);
 
 typedef struct dust_sim dust_sim;
 
-/* How a contact created inside a step is treated (physics.md §10-11).
+/* How a contact created inside a step is treated (docs/model.md §10-11).
  * BOUNDARY: detected at the step boundary and acting from there on (§11, the
  * reference scheme); its first impulse misses the part of the step the pair
  * already overlapped, a first-order error in dt.  SUBSTEP: the touching time
@@ -179,7 +179,7 @@ typedef struct dust_sim_params {
     dust_creation creation; /* contact creation scheme (default BOUNDARY) */
 } dust_sim_params;
 
-/* Energy bookkeeping of physics.md §12, J.  total = sum of all other terms
+/* Energy bookkeeping of docs/model.md §12, J.  total = sum of all other terms
  * and is conserved up to integration error. */
 typedef struct dust_energy {
     double kin_trans, kin_rot;

@@ -1,6 +1,6 @@
 /*
  * job.c -- one whole run: set-up, time stepping with the stopping rule, and
- * the result record (physics.md §15, §16; result fields in dust.h).
+ * the result record (docs/model.md §15, §16; result fields in dust.h).
  *
  * Life of a job:
  *   new      copy and resolve the scene (dust_scene_resolve), build the

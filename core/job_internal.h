@@ -15,7 +15,7 @@
 
 /* ------------------------------------------------------ aggregate_cpe.c */
 
-/* Checks the ranges of a CPE parameter set (physics.md §14): radius_over_r1
+/* Checks the ranges of a CPE parameter set (docs/model.md §14): radius_over_r1
  * in [1, 500], filling_factor in (0, 0.74], a known spacing, and
  * N = round(phi (R_agg/r1)^3) >= 1.  Messages name the field as
  * "<path>.<field>". */

@@ -1,6 +1,6 @@
 /*
  * material.c -- material constants and the derived pair constants of
- * physics.md §2 (Wada et al. 2007, ApJ 661, 320; Johnson, Kendall & Roberts
+ * docs/model.md §2 (Wada et al. 2007, ApJ 661, 320; Johnson, Kendall & Roberts
  * 1971).  All SI.
  *
  *   R      = r_i r_j/(r_i + r_j)                      reduced radius, m
@@ -12,7 +12,7 @@
  *   k_n    = 1.2 E* a0;  k_s = 8 G* a0;  k_r = 4 F_c/R;  k_t = (16/3) G_tw a0^3
  *   s_crit = (2 - nu) a0/(16 pi) with nu -> (nu_i + nu_j)/2;  phi_t,crit = 1/(16 pi)
  *
- * Mixing of unlike surfaces (project decisions, physics.md does not fix them):
+ * Mixing of unlike surfaces (project decisions, docs/model.md does not fix them):
  * gamma_ij = sqrt(gamma_i gamma_j) (Berthelot), xi_crit,ij = (xi_i + xi_j)/2.
  */
 #include "dust.h"

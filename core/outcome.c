@@ -1,6 +1,6 @@
 /*
  * outcome.c -- classification of a run and the "outcome decided" stopping
- * rule (physics.md §16).
+ * rule (docs/model.md §16).
  *
  * Classification, with f_gro = (N_lar - N_tar) / N_pro:
  *     sticking       f_gro > 0.5   (N_lar > N_tar + N_pro / 2)

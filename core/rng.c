@@ -1,5 +1,5 @@
 /*
- * rng.c -- deterministic random numbers for the set-up builders (physics.md
+ * rng.c -- deterministic random numbers for the set-up builders (docs/model.md
  * §14.3, §14.5, §15: extraction order and orientation of each aggregate).
  *
  * Generator: xoshiro256** (Blackman & Vigna 2018, "Scrambled linear

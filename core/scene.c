@@ -1,5 +1,5 @@
 /*
- * scene.c -- scene defaults, resolution and physics checks (physics.md §10,
+ * scene.c -- scene defaults, resolution and physics checks (docs/model.md §10,
  * §14-16; the field meanings are documented in dust.h).
  *
  * dust_scene_default: ice (§2), the full Wada model without damping, a pair

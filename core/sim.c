@@ -2,7 +2,7 @@
  * sim.c -- a simulation: set-up, the time step, energies and views.
  *
  * The time step is velocity Verlet (kick-drift-kick) for translation and
- * rotation, in the order of physics.md §11:
+ * rotation, in the order of docs/model.md §11:
  *
  *   pass A (particles)  1. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
  *                       2. x += dt v                             (drift)
@@ -26,7 +26,7 @@
  *   rolling  k_r R^2 (1/I_i + 1/I_j);   twisting  k_t (1/I_i + 1/I_j)
  * The largest eigenvalue lambda of a pair times 4 bounds a fully
  * coordinated site (a 12-neighbour fcc cluster is about 2x faster than a
- * pair, physics.md §10), and Verlet is stable for dt < 2/sqrt(lambda), i.e.
+ * pair, docs/model.md §10), and Verlet is stable for dt < 2/sqrt(lambda), i.e.
  * dt < T_min/pi.  For ice with the full model this gives h < 0.318.
  */
 #include <math.h>

@@ -1,6 +1,6 @@
 /*
  * sim_kernels.c -- the contact pass: steps 3-6 of the time step
- * (physics.md §11) for every neighbour slot, specialised at compile time
+ * (docs/model.md §11) for every neighbour slot, specialised at compile time
  * for each combination of effects.
  *
  * For a slot (i, j), with positions already drifted to step n+1 and the
@@ -17,7 +17,7 @@
  *   6. forces: JKR F_N, damping (rate from the half-step velocities), sliding
  *      force, all torques; store n_c (§3, §5-7, §9)
  *
- * Damping work.  physics.md §9 books E_damp += F_damp rate dt with the force
+ * Damping work.  docs/model.md §9 books E_damp += F_damp rate dt with the force
  * of the new step.  That force acts over the closing half kick of this step
  * and the opening one of the next, so the §9 rule lags by half a step and
  * the balance closes only to first order in dt.  We book the trapezoid
@@ -32,10 +32,10 @@
  * contact_pass() is written once with the effect choices as parameters and
  * forced inline into one function per combination, so the compiler removes
  * every branch on an effect that is off: a scene that turns rolling off runs
- * code with no rolling in it (style.md principle 1).  Bookings go into the
+ * code with no rolling in it.  Bookings go into the
  * partial sums of fixed blocks of SIM_BLOCK slots (sim_internal.h).
  *
- * Work of the inelastic corrections.  physics.md §8 books the exact drop
+ * Work of the inelastic corrections.  docs/model.md §8 books the exact drop
  * W_before - W_after.  That drop includes the elastic energy of the step's
  * overshoot, (1/2) k |s_u - s_c|^2 in steady sliding, which the particles
  * never paid: velocity Verlet moves them with the (clipped) force at both
@@ -60,7 +60,7 @@
  * force gets F_N (f - 1/2) extra (applied in this closing and the next
  * opening half kick).  Its work, F_x u dt, is booked into E_form so the
  * balance stays as closed as without the correction.  This removes the
- * first-order, phase-dependent error of the sticking threshold (physics.md
+ * first-order, phase-dependent error of the sticking threshold (docs/model.md
  * §10 table: +2.3 % at h = 0.05 for a touch right after a step boundary).
  *
  * dt_book is dt in a normal step and 0 in the force evaluation at set-up

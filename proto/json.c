@@ -239,6 +239,22 @@ char *proto_json_exact_text(const cJSON *item, bool formatted)
     return out;
 }
 
+char *proto_json_file_text(const cJSON *o)
+{
+    char *t = proto_json_exact_text(o, true);
+    if (t == NULL)
+        return NULL;
+    size_t n = strlen(t);
+    char *out = realloc(t, n + 2);
+    if (out == NULL) {
+        free(t);
+        return NULL;
+    }
+    out[n] = '\n';
+    out[n + 1] = '\0';
+    return out;
+}
+
 cJSON *proto_json_parse_document(const char *text, size_t len, const char *what, char *err, size_t errlen)
 {
     if (text == NULL || len == 0) {

@@ -2,7 +2,7 @@
  * json.h -- small cJSON helpers shared by the encoders of proto/ (internal).
  *
  * cJSON prints numbers with "%1.15g" when that re-reads within DBL_EPSILON,
- * which loses the last bits (ecosystem.md §3), and prints NaN/Inf as null.
+ * which loses the last bits, and prints NaN/Inf as null.
  * Everything proto/ writes must re-read bit for bit, so numbers are
  * formatted here ("%.17g" for doubles, exact decimal for integers) and
  * inserted as raw JSON text.  Non-finite doubles become JSON null, which no
@@ -60,6 +60,10 @@ char *proto_format_duration(char *buf, size_t cap, double seconds);
  * Formatted as cJSON_Print does, or compact.  malloc'd; NULL when out of
  * memory. */
 char *proto_json_exact_text(const cJSON *item, bool formatted);
+
+/* The text of a file: the exact text of o (above), indented as cJSON_Print
+ * does, with a final newline; malloc'd, NULL when out of memory. */
+char *proto_json_file_text(const cJSON *o);
 
 /* Parses a whole document that must be one JSON object (len bytes, need not
  * be NUL-terminated; only whitespace may follow it).  NULL with err ("WHAT

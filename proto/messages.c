@@ -206,7 +206,7 @@ static const mrow rows[] = {
     {RQ(CS) | RP(CST), "definition", MT_CAMPAIGN, M_REQUIRED, "", 0, 0, 0, M(definition), M(definition_json), 0},
     {RP(CS) | RQ(CST) | RP(CST) | RQ(CC) | RP(CC), "campaign", MT_STRING, M_REQUIRED, "", 1,
      PROTO_CAMPAIGN_NAME_MAX, 0, M(campaign), 0, SC_ID},
-    {RP(CS), "runs", MT_INT, M_REQUIRED, "", 1, PROTO_MAX_CAMPAIGN_RUNS, 0, M(n_campaign_runs), 0, 0},
+    {RP(CS) | RP(CC), "runs", MT_INT, M_REQUIRED, "", 1, PROTO_MAX_CAMPAIGN_RUNS, 0, M(n_campaign_runs), 0, 0},
 
     /* campaigns: status reply */
     {RP(CST), "submitted", MT_NUMBER, M_REQUIRED, "s", 0, BIG, 0, M(submitted), 0, 0},

@@ -174,7 +174,7 @@ typedef struct proto_result_summary {
     size_t n_fragment_sizes;
     double time, wall_seconds; /* s */
     double energy_drift;      /* J */
-    dust_energy energy_initial, energy_final; /* the books of physics.md §12, J */
+    dust_energy energy_initial, energy_final; /* the books of docs/model.md §12, J */
     dust_scene scene;         /* the resolved scene */
 } proto_result_summary;
 
@@ -252,7 +252,7 @@ typedef struct proto_msg {
                                               document, exact; encode sends it (checked) when set, else
                                               definition->text */
     struct proto_campaign *definition;     /* the same, parsed and expanded (decode sets it; owned) */
-    int64_t n_campaign_runs;               /* campaign_submit reply: runs */
+    int64_t n_campaign_runs;               /* campaign_submit, campaign_cancel reply: runs */
     proto_run_status *runs;                /* campaign_status reply */
     size_t n_runs;
     proto_campaign_summary *campaigns;     /* campaign_list reply */
@@ -262,7 +262,7 @@ typedef struct proto_msg {
     double remaining_s;                    /* predicted wall seconds of the work left, summed over runs; NaN */
     double cost_per_particle_step;         /* the cost model's calibration, s; NaN before any job finished */
     int64_t calibrated_on;                 /* finished jobs it was calibrated on */
-    int64_t cancelled;                     /* campaign_cancel reply: jobs this request cancelled */
+    int64_t cancelled;                     /* campaign_cancel reply: runs cancelled (by it or before) */
 
     /* error reply */
     proto_error_code code;

@@ -21,7 +21,7 @@
 #include "scene.h"
 
 /* The effects that ran, by name, with the coefficient of the damping model
- * in use (physics.md §9).  Only the active model's coefficient is written. */
+ * in use (docs/model.md §9).  Only the active model's coefficient is written. */
 static cJSON *effects_json(const dust_effects *e)
 {
     cJSON *o = cJSON_CreateObject();
@@ -62,7 +62,7 @@ static cJSON *cpe_json(const dust_cpe_report *c)
     return o;
 }
 
-/* The terms of an energy book (physics.md §12) by their result.json keys,
+/* The terms of an energy book (docs/model.md §12) by their result.json keys,
  * in the order they are written; the encoder and the decoder both walk it. */
 static const struct energy_term {
     const char *key;
@@ -238,19 +238,7 @@ char *proto_result_to_json(const dust_result *r, const dust_scene *resolved, dou
     cJSON *o = proto_result_to_cjson(r, resolved, wall_seconds);
     if (o == NULL)
         return NULL;
-    char *text = cJSON_Print(o);
+    char *out = proto_json_file_text(o); /* every number is raw already: the text cJSON_Print gives */
     cJSON_Delete(o);
-    if (text == NULL)
-        return NULL;
-    /* Copy into plain malloc memory (cJSON may use other hooks) with a
-     * final newline, as text files should end. */
-    size_t n = strlen(text);
-    char *out = malloc(n + 2);
-    if (out != NULL) {
-        memcpy(out, text, n);
-        out[n] = '\n';
-        out[n + 1] = '\0';
-    }
-    cJSON_free(text);
     return out;
 }

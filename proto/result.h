@@ -42,7 +42,7 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
 char *proto_result_to_json(const dust_result *r, const dust_scene *resolved, double wall_seconds);
 
 /* An energy book (the "initial" and "final" objects of "energy") as JSON,
- * and back: every term of physics.md §12 by its key (kinetic_translational,
+ * and back: every term of docs/model.md §12 by its key (kinetic_translational,
  * kinetic_rotational, u_normal, u_sliding, u_rolling, u_twisting, formed,
  * broken, inelastic_sliding, inelastic_rolling, inelastic_twisting,
  * damping, total), J.  The decoder refuses unknown and missing terms and

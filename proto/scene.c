@@ -127,7 +127,7 @@ typedef struct field {
      &choice_spacing, 0, "\"equilibrium\" (d_nn = 2 r1 - delta_0)"}
 
 static const field fields[] = {
-    {"material", FT_MATERIAL, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "\"ice\" (physics.md §2)"},
+    {"material", FT_MATERIAL, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "\"ice\" (docs/model.md §2)"},
     {"material.radius", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-2, OFF(material.radius), NULL,
      0, ""},
     {"material.density", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "kg m^-3", 0, 1e5, OFF(material.density),
@@ -147,9 +147,9 @@ static const field fields[] = {
     {"effects.damping.model", FT_EFFECT, W_ALWAYS, F_REQUIRED | F_SELECTOR, "", 0, 0, 0, NULL, DUST_KIND_DAMPING,
      ""},
     {"effects.damping.ratio", FT_NUMBER, W_VISCOUS, F_REQUIRED, "", 0, 100,
-     OFF(effects.damping_ratio), NULL, 0, "zeta, ratio to critical damping (physics.md §9)"},
+     OFF(effects.damping_ratio), NULL, 0, "zeta, ratio to critical damping (docs/model.md §9)"},
     {"effects.damping.t_vis", FT_NUMBER, W_VISCOELASTIC, F_REQUIRED, "s", 0, 1e-6,
-     OFF(effects.t_vis), NULL, 0, "viscoelastic relaxation time (physics.md §9)"},
+     OFF(effects.t_vis), NULL, 0, "viscoelastic relaxation time (docs/model.md §9)"},
     {"effects.sliding", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_SLIDING, "\"wada\""},
     {"effects.rolling", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_ROLLING, "\"wada\""},
     {"effects.twisting", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_TWISTING, "\"wada\""},
@@ -176,12 +176,12 @@ static const field fields[] = {
     CPE_ROWS("setup.projectile", projectile, F_PROJECTILE, "same as setup.aggregate"),
 
     {"time_step", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "t_c", 0, 1, OFF(time_step), NULL, 0,
-     "0.05 (h = dt / t_c, physics.md §10; chosen in docs/accuracy.md)"},
+     "0.05 (h = dt / t_c, docs/model.md §10; chosen in docs/accuracy.md)"},
     {"contact_creation", FT_CHOICE, W_ALWAYS, 0, "", 0, 0, OFF(creation), &choice_creation, 0,
      "\"substep\" (the first impulse corrected for the part of the step before detection; \"boundary\": "
-     "physics.md §11 as written)"},
+     "docs/model.md §11 as written)"},
 
-    {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16"},
+    {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of docs/model.md §16"},
     {"stop.max_time", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.max_time), NULL, 0,
      "t_touch + 10 T_R"},
     {"stop.when_decided", FT_BOOL, W_ALWAYS, 0, "", 0, 0, OFF(stop.when_decided), NULL, 0,
@@ -445,7 +445,7 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
         char val[40], rng[100];
         if (!cJSON_IsNumber(v))
             return fail(c, "%s must be an integer, got %s", where, proto_json_type_name(v));
-        double d = v->valuedouble; /* never valueint: it saturates (ecosystem.md §3) */
+        double d = v->valuedouble; /* never valueint: it saturates at INT_MAX */
         if (!isfinite(d) || d != floor(d) || !in_range(f, d))
             return fail(c, "%s must be an integer in %s, got %s", where, range_text(rng, sizeof rng, f),
                         proto_json_format_double(val, sizeof val, d));

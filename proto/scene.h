@@ -5,7 +5,7 @@
  * daemon, the client and every stored result; they are defined once, in the
  * field table of scene.c, which lists for every key its full path, JSON type,
  * unit, allowed range and whether it is required.  Summary (units SI, the time
- * step in units of t_c, physics.md §10):
+ * step in units of t_c, docs/model.md §10):
  *
  *   material   "ice" | { radius, density, youngs_modulus, poisson_ratio,
  *                        surface_energy, critical_rolling_displacement }

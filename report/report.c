@@ -561,6 +561,18 @@ static void gp_quote(sbuf *b, const char *s)
     sb_printf(b, "'");
 }
 
+/* The output file, title and axis labels of one figure. */
+static void gp_figure(sbuf *b, const char *png, const char *title, const char *xlabel, const char *ylabel)
+{
+    const char *keys[4] = {"set output ", "\nset title ", "\nset xlabel ", "\nset ylabel "};
+    const char *vals[4] = {png, title, xlabel, ylabel};
+    for (int i = 0; i < 4; i++) {
+        sb_printf(b, "%s", keys[i]);
+        gp_quote(b, vals[i]);
+    }
+    sb_printf(b, "\n");
+}
+
 static void write_figure_data(const model *m, sbuf *v, sbuf *r)
 {
     const proto_campaign *c = m->c;
@@ -605,7 +617,8 @@ static void write_figure_data(const model *m, sbuf *v, sbuf *r)
     }
 }
 
-static void write_figure_script(const model *m, const char *absdir, sbuf *b)
+/* figures.gp: file names relative to the report folder, where gnuplot runs. */
+static void write_figure_script(const model *m, sbuf *b)
 {
     const proto_campaign *c = m->c;
     bool numeric, logx;
@@ -624,17 +637,18 @@ static void write_figure_script(const model *m, const char *absdir, sbuf *b)
     sb_printf(b, "set yrange [-1.05:1.05]\nset offsets graph 0.04, graph 0.04, 0, 0\n");
 
     /* 1: f_gro against x */
-    snprintf(path, sizeof path, "%s/f_gro_vs_v.png", absdir);
-    sb_printf(b, "set output ");
-    gp_quote(b, path);
     snprintf(t, sizeof t, "Campaign %s: growth efficiency against %s", c->name, xl);
-    sb_printf(b, "\nset title ");
-    gp_quote(b, t);
-    sb_printf(b, "\nset xlabel ");
-    gp_quote(b, xl);
-    sb_printf(b, "\nset ylabel 'f_gro = (N_lar - N_tar) / N_pro'\n");
-    sb_printf(b, logx ? "set logscale x\n" : "unset logscale x\n");
-    snprintf(path, sizeof path, "%s/f_gro_vs_v.dat", absdir);
+    gp_figure(b, "f_gro_vs_v.png", t, xl, "f_gro = (N_lar - N_tar) / N_pro");
+    sb_printf(b, logx ? "set logscale x\nset autoscale xfix\n" : "unset logscale x\n");
+    if (logx && c->keys[c->x_key].n_values <= 15) {
+        /* a log axis over less than a few decades has too few tics of its own: one per value */
+        const proto_campaign_key *xk = &c->keys[c->x_key];
+        sb_printf(b, "set xtics (");
+        for (size_t i = 0; i < xk->n_values; i++)
+            sb_printf(b, "%s'%.3g' %s", i ? ", " : "", xk->numbers[i], num(a, sizeof a, xk->numbers[i]));
+        sb_printf(b, ")\n");
+    }
+    snprintf(path, sizeof path, "f_gro_vs_v.dat");
     sb_printf(b, "plot ");
     for (size_t g = 0; g < m->n_groups; g++) {
         const group *gr = &m->groups[g];
@@ -659,15 +673,10 @@ static void write_figure_script(const model *m, const char *absdir, sbuf *b)
     sb_printf(b, "\n");
 
     /* 2: f_gro,mean against the group key */
-    snprintf(path, sizeof path, "%s/f_gro_mean_vs_R.png", absdir);
-    sb_printf(b, "unset logscale x\nset offsets 0, 0, 0, 0\nset key inside left bottom box opaque\nset output ");
-    gp_quote(b, path);
+    sb_printf(b, "unset logscale x\nset autoscale x\nset xtics autofreq\nset offsets 0, 0, 0, 0\n"
+                 "set key inside left bottom box opaque\n");
     snprintf(t, sizeof t, "Campaign %s: sticking probability against %s", c->name, gl);
-    sb_printf(b, "\nset title ");
-    gp_quote(b, t);
-    sb_printf(b, "\nset xlabel ");
-    gp_quote(b, gl);
-    sb_printf(b, "\nset ylabel 'f_gro,mean +- SE; sticking fraction (95 %% Wilson)'\n");
+    gp_figure(b, "f_gro_mean_vs_R.png", t, gl, "f_gro,mean +- SE; sticking fraction (95 % Wilson)");
     bool gnum = c->group_key >= 0;
     for (size_t g = 0; gnum && g < m->n_groups; g++)
         gnum = m->groups[g].n_points > 0 && !isnan(proto_campaign_number(c, m->groups[g].points[0], (size_t)c->group_key));
@@ -690,7 +699,7 @@ static void write_figure_script(const model *m, const char *absdir, sbuf *b)
         }
         sb_printf(b, ")\n");
     }
-    snprintf(path, sizeof path, "%s/f_gro_mean_vs_R.dat", absdir);
+    snprintf(path, sizeof path, "f_gro_mean_vs_R.dat");
     sb_printf(b, "plot ");
     gp_quote(b, path);
     sb_printf(b, " using 1:2:3 with yerrorlines lw 2 pt 7 ps 1.4 lc 1 title 'f_gro,mean +- SE', \\\n     ");
@@ -703,11 +712,12 @@ static void write_figure_script(const model *m, const char *absdir, sbuf *b)
 static report_status run_gnuplot(const char *program, const char *absdir, char *err, size_t errlen)
 {
     char script[PATH_MAX + 16], log[PATH_MAX + 16];
-    snprintf(script, sizeof script, "%s/figures.gp", absdir);
+    snprintf(script, sizeof script, "figures.gp");
     snprintf(log, sizeof log, "%s/gnuplot.log", absdir);
     posix_spawn_file_actions_t fa;
     if (posix_spawn_file_actions_init(&fa) != 0)
         return fail(err, errlen, REPORT_ENOMEM, "out of memory starting gnuplot");
+    posix_spawn_file_actions_addchdir_np(&fa, absdir); /* the script names its files relative to the folder */
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, 1, 2);
@@ -960,7 +970,7 @@ report_status report_write(const proto_campaign *c, const report_run *runs, cons
     write_runs_csv(&m, &runs_csv);
     write_summary_csv(&m, &summary);
     write_figure_data(&m, &vdat, &rdat);
-    write_figure_script(&m, absdir, &gp);
+    write_figure_script(&m, &gp);
     if ((st = write_file(absdir, "runs.csv", &runs_csv, err, errlen)) == REPORT_OK &&
         (st = write_file(absdir, "summary.csv", &summary, err, errlen)) == REPORT_OK &&
         (st = write_file(absdir, "f_gro_vs_v.dat", &vdat, err, errlen)) == REPORT_OK &&

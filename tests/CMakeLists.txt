@@ -1,6 +1,6 @@
-# Tests in layers (style.md principle 13).  Labels:
+# Tests in layers, named for what they prove.  Labels:
 #   fast      unit and physics checks, seconds
-#   physics   validation cases of physics.md §13
+#   physics   validation cases of docs/model.md §13
 #   regress   end-to-end runs with stated tolerances
 #   long      minutes; registered when DUST_LONG_TESTS is ON
 #   integration  the command-line programs, black box

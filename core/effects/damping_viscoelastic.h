@@ -1,6 +1,6 @@
 /*
  * damping_viscoelastic.h -- viscoelastic normal damping of Krijt et al.
- * (2013, J. Phys. D: Appl. Phys. 46, 435303), physics.md §9.
+ * (2013, J. Phys. D: Appl. Phys. 46, 435303), docs/model.md §9.
  *
  *     F_damp = (2 T_vis / nu^2) E* a ddelta/dt            (N)
  *

@@ -1,5 +1,5 @@
 /*
- * damping_viscous.h -- linear viscous normal damping (physics.md §9).
+ * damping_viscous.h -- linear viscous normal damping (docs/model.md §9).
  *
  *     F_damp = c ddelta/dt,   c = 2 zeta sqrt(mu k_n)     (N; kg/s)
  *
@@ -10,7 +10,7 @@
  * the half-step velocities of the integrator.  The work is booked per step
  * with the trapezoid of sim_kernels.c (the §9 rule F_damp ddelta/dt dt made
  * second order).  Whether the target study used a
- * damping force is unknown (physics.md §18.1); the default scene uses none.
+ * damping force is unknown (docs/model.md §18.1); the default scene uses none.
  */
 #ifndef DUST_DAMPING_VISCOUS_H
 #define DUST_DAMPING_VISCOUS_H

@@ -1,6 +1,6 @@
 /*
  * effect.h -- the effect registry: one descriptor per named effect
- * (style.md principles 1-2, after LAMMPS GRANULAR's sub-model tables).
+ * (after LAMMPS GRANULAR's sub-model tables).
  *
  * Each kind (normal, damping, sliding, rolling, twisting) has a "none" entry.
  * A descriptor declares what the effect needs and provides:

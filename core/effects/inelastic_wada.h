@@ -1,6 +1,6 @@
 /*
  * inelastic_wada.h -- the exact inelastic correction of the contact pointers
- * for sliding and rolling, valid for any pair of radii (physics.md §8).
+ * for sliding and rolling, valid for any pair of radii (docs/model.md §8).
  *
  * The tangential parts of the pointers map one-to-one onto the sliding and
  * the tangential rolling displacement:

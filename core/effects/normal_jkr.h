@@ -1,7 +1,7 @@
 /*
  * normal_jkr.h -- JKR adhesive normal force (Johnson, Kendall & Roberts 1971,
  * Proc. R. Soc. A 324, 301), in the form of Wada et al. (2007, ApJ 661, 320)
- * and physics.md §3.
+ * and docs/model.md §3.
  *
  * Geometry: overlap delta = r_i + r_j - d (m, positive = compressed).  With
  * the equilibrium contact radius a0 = (9 pi gamma R^2 / E*)^(1/3) and overlap

@@ -15,7 +15,7 @@ static const effect_desc registry[] = {
     {DUST_KIND_NORMAL, "none", NORMAL_NONE, 0, NULL, "no normal force (contacts still form and break)"},
     {DUST_KIND_DAMPING, "none", DAMPING_NONE, 0, NULL, "no normal damping"},
     {DUST_KIND_DAMPING, "viscous", DAMPING_VISCOUS, EFFECT_NEEDS_FORCE_HISTORY, "ratio",
-     "linear viscous damping 2 zeta sqrt(mu k_n) ddelta/dt (physics.md §9)"},
+     "linear viscous damping 2 zeta sqrt(mu k_n) ddelta/dt (docs/model.md §9)"},
     {DUST_KIND_DAMPING, "viscoelastic", DAMPING_VISCOELASTIC,
      EFFECT_NEEDS_CONTACT_RADIUS | EFFECT_NEEDS_FORCE_HISTORY, "t_vis",
      "viscoelastic damping (2 T_vis/nu^2) E* a ddelta/dt (Krijt et al. 2013)"},

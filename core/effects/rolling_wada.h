@@ -1,6 +1,6 @@
 /*
  * rolling_wada.h -- rolling spring of Wada et al. (2007, ApJ 661, 320),
- * physics.md §6.
+ * docs/model.md §6.
  *
  *     xi  = R (n_i + n_j)                    rolling displacement, m
  *     U_r = (1/2) k_r |xi|^2                 J

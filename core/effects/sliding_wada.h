@@ -1,6 +1,6 @@
 /*
  * sliding_wada.h -- sliding spring of Wada et al. (2007, ApJ 661, 320),
- * physics.md §5.
+ * docs/model.md §5.
  *
  * Each contact carries unit pointers n_i, n_j fixed in the bodies of i and j
  * (§4).  With the contact normal n_c = (x_i - x_j)/d:

@@ -1,6 +1,6 @@
 /*
  * twisting_wada.h -- twisting spring of Wada et al. (2007, ApJ 661, 320),
- * physics.md §7.
+ * docs/model.md §7.
  *
  *     dphi_t/dt = (omega_i - omega_j).n_c
  *     U_t = (1/2) k_t phi_t^2,  M_i = -k_t phi_t n_c,  M_j = +k_t phi_t n_c

@@ -66,19 +66,9 @@ static char *scene_file_text(const proto_campaign_run *r)
 {
     char err[200];
     cJSON *o = proto_json_parse_document(r->scene_json, strlen(r->scene_json), "scene", err, sizeof err);
-    char *t = o != NULL ? proto_json_exact_text(o, true) : NULL;
+    char *t = o != NULL ? proto_json_file_text(o) : NULL;
     cJSON_Delete(o);
-    if (t == NULL)
-        return NULL;
-    size_t n = strlen(t);
-    char *out = malloc(n + 2);
-    if (out != NULL) {
-        memcpy(out, t, n);
-        out[n] = '\n';
-        out[n + 1] = '\0';
-    }
-    free(t);
-    return out;
+    return t;
 }
 
 /* 1: the file exists with other content; 0: absent or the same; -1: error. */

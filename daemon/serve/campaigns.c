@@ -173,19 +173,9 @@ char *campaigns_state_json(const campaign *c)
     bool ok = o != NULL && proto_json_add_number(o, "submitted", c->submitted) != NULL &&
               proto_json_add_int(o, "priority", c->priority) != NULL &&
               cJSON_AddBoolToObject(o, "cancelled", c->cancelled) != NULL;
-    char *text = ok ? cJSON_Print(o) : NULL;
+    char *text = ok ? proto_json_file_text(o) : NULL;
     cJSON_Delete(o);
-    if (text == NULL)
-        return NULL;
-    size_t n = strlen(text);
-    char *out = malloc(n + 2);
-    if (out != NULL) {
-        memcpy(out, text, n);
-        out[n] = '\n';
-        out[n + 1] = '\0';
-    }
-    cJSON_free(text);
-    return out;
+    return text;
 }
 
 /* Reads state.json; false (with err) when it is missing or damaged. */

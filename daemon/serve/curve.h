@@ -1,6 +1,6 @@
 /*
  * curve.h -- CURVE security for `dustdemd serve`: key files and the ZAP
- * handler that admits only listed client keys (ecosystem.md §2).
+ * handler that admits only listed client keys.
  *
  * Without a ZAP handler libzmq's CURVE server admits every client that
  * knows the server's public key (encryption without authentication).  So a

@@ -1,6 +1,6 @@
 /*
  * events.h -- what the worker threads and the store thread report to the
- * event loop, and the mailbox that carries it (style.md principle 10: one
+ * event loop, and the mailbox that carries it (one
  * thread owns the daemon's state; the others report through a queue).
  *
  * The mailbox is a mutex-protected FIFO of heap-allocated events plus an

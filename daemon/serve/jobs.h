@@ -89,7 +89,7 @@ char *jobs_status_json(const job *j, char *err, size_t errlen);
 size_t jobs_load(jobs *js);
 
 /* Particles of a scene, estimated before building it (N = phi (R/r1)^3 per
- * aggregate, physics.md §14; 2 for a pair). */
+ * aggregate, docs/model.md §14; 2 for a pair). */
 double jobs_estimate_particles(const dust_scene *sc);
 
 #endif /* DAEMON_JOBS_H */

@@ -1,6 +1,6 @@
 /*
  * log.h -- the daemon's log: one line per event on stderr, with a level
- * and, outside systemd, a timestamp (ecosystem.md §4).
+ * and, outside systemd, a timestamp.
  *
  *   2025-06-01T10:00:00.123Z dustdemd[4711] <info> job=k3Qx9a submitted (priority 0)
  *

@@ -357,7 +357,6 @@ typedef struct waiter {
     route r;
     proto_op op;
     bool existing; /* submit, campaign_submit: it existed before this request */
-    int64_t count; /* campaign_cancel: the jobs this request cancelled */
     struct waiter *next;
 } waiter;
 
@@ -926,7 +925,8 @@ static void campaign_reply(server *s, campaign *c)
         m.state = campaigns_state(c);
         m.existing = w->existing;
         m.n_campaign_runs = (int64_t)c->def->n_runs;
-        m.cancelled = w->count;
+        for (size_t i = 0; i < c->def->n_runs; i++)
+            m.cancelled += campaigns_run_state(c, i) == PROTO_STATE_CANCELLED;
         send_reply(s, &w->r, &m);
     }
     waiters_free(ws);
@@ -1180,21 +1180,24 @@ static void on_campaign_cancel(server *s, const route *r, const proto_msg *req)
         reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
+    w->next = c->waiters;
+    c->waiters = w;
+    /* state.json first: the reply waits for it alone, and a restart cancels again whatever job of a
+     * cancelled campaign is still queued (recover_campaigns), so the jobs' own status files may follow */
+    bool first = !c->cancelled;
+    c->cancelled = true;
+    if (first)
+        write_campaign_file(s, c, "state.json", campaigns_state_json(c));
+    size_t n = 0;
     for (size_t i = 0; i < c->def->n_runs; i++) {
         job *j = c->jobs[i];
         if (j != NULL && (j->st.state == PROTO_STATE_QUEUED || j->st.state == PROTO_STATE_RUNNING)) {
             cancel_job(s, j, NULL);
-            w->count++;
+            n++;
         }
     }
-    w->next = c->waiters;
-    c->waiters = w;
-    if (!c->cancelled || w->count > 0) {
-        c->cancelled = true;
-        log_msg(LOG_LEVEL_NOTICE, "campaign=%s cancelled: %" PRId64 " job(s) stopped or dequeued", c->def->name,
-                w->count);
-        write_campaign_file(s, c, "state.json", campaigns_state_json(c));
-    }
+    if (first || n > 0)
+        log_msg(LOG_LEVEL_NOTICE, "campaign=%s cancelled: %zu job(s) stopped or dequeued", c->def->name, n);
     if (c->pending == 0)
         campaign_reply(s, c);
 }
@@ -1692,14 +1695,18 @@ static void apply_keep_finished(server *s)
     }
 }
 
-/* After a restart: the jobs campaigns still lack are created, and the
- * results of their done jobs read for the status. */
+/* After a restart: the jobs campaigns still lack are created, those of
+ * cancelled campaigns still queued are cancelled, and the results of done
+ * jobs read for the status. */
 static void recover_campaigns(server *s)
 {
     for (size_t i = 0; i < s->camps.n; i++) {
         campaign *c = s->camps.v[i];
         if (!c->cancelled)
             ensure_jobs(s, c);
+        for (size_t k = 0; c->cancelled && k < c->def->n_runs; k++)
+            if (c->jobs[k] != NULL && c->jobs[k]->st.state == PROTO_STATE_QUEUED)
+                cancel_job(s, c->jobs[k], NULL); /* cancelled before its status file was written */
         for (size_t k = 0; k < c->def->n_runs; k++)
             if (c->jobs[k] != NULL && c->jobs[k]->st.state == PROTO_STATE_DONE)
                 read_summary(s, c->jobs[k]);

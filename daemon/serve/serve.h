@@ -3,7 +3,8 @@
  *
  *   dustdemd serve [--state DIR] [--bind ENDPOINT] [--config FILE] [OPTION VALUE ...]
  *
- * One event-loop thread owns a ROUTER socket and the job table; worker
+ * One event-loop thread owns a ROUTER socket, the job table and the
+ * campaigns (campaigns.h: a study whose runs are ordinary jobs); worker
  * threads run the simulations (workers.h), a store thread writes the job
  * folders (store.h), and with CURVE a ZAP thread admits clients (curve.h).
  * The protocol is proto/PROTOCOL.md; the options are the table in serve.c

@@ -121,7 +121,8 @@ static int read_result(store_task *t)
     }
     cJSON_Delete(doc);
     if (!ok) {
-        snprintf(t->err, sizeof t->err, "result.json of job %s is damaged (not one JSON object with n_largest, f_gro and outcome)", t->job);
+        snprintf(t->err, sizeof t->err,
+                 "result.json of job %s is damaged (not one JSON object with n_largest, f_gro and outcome)", t->job);
         free(t->result_json);
         t->result_json = NULL;
         return -1;

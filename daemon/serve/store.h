@@ -1,7 +1,7 @@
 /*
  * store.h -- the daemon's disk writer: one background thread that creates
  * job folders, replaces status files and reads results, so that the event
- * loop never waits on the disk (style.md principle 10).
+ * loop never waits on the disk.
  *
  * The loop fills a store_task, pushes it, and goes on serving; the store
  * thread runs tasks strictly in order (so two status writes of one job land

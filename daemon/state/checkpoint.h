@@ -3,7 +3,7 @@
  * file, written crash-safely, and the directory of a run's checkpoints.
  *
  * File layout (schema 1.0; H5MD 1.1 at the skeleton so generic tools read
- * the particles, private and versioned below /dustdem; ecosystem.md §1.2).
+ * the particles, private and versioned below /dustdem).
  * N particles, M contacts; every dataset chunked with fletcher32; the
  * integer datasets also shuffle + deflate(1).  Units SI (H5MD units module).
  *
@@ -54,7 +54,7 @@
  * hash and job hash recomputed from what was read equal the stored ones.
  * The engine's own import (dust_job_import) is the caller's last check.
  *
- * Crash safety of ckpt_write (ecosystem.md §1.5): HDF5 builds the file in
+ * Crash safety of ckpt_write (HDF5 1.10 has no metadata journal): HDF5 builds the file in
  * memory (h5io_create_in_memory), so no HDF5 state depends on the disk;
  * the image is then written to DIR/.checkpoint.h5.tmp, fsynced (HDF5
  * itself never fsyncs), renamed to DIR/checkpoint-<step, 12 digits>.h5,

@@ -1,6 +1,6 @@
 /*
  * files.h -- the daemon's file helpers: bounded reads, mkdir -p, and atomic
- * replacement of a file (style.md principle 11).
+ * replacement of a file.
  *
  * Atomic write protocol (files_write_atomic): the data go to a temporary
  * file ".<name>.tmp" in the same directory, which is flushed to disk

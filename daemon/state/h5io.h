@@ -1,7 +1,7 @@
 /*
  * h5io.h -- the daemon's thin layer over HDF5 (Debian libhdf5 1.10.8): quiet
  * errors turned into messages, and checked reads and writes of the few
- * shapes the checkpoint and snapshot files use (ecosystem.md §1).
+ * shapes the checkpoint and snapshot files use.
  *
  * Conventions of every file written through here:
  *   - built in memory and handed to the caller as one image to write
@@ -15,7 +15,7 @@
  *   - every dataset chunked (about H5IO_CHUNK_BYTES per chunk, rows split
  *     evenly so the last chunk is not mostly empty) with the fletcher32
  *     checksum; integer datasets may add shuffle + deflate level 1 (floats
- *     from dynamics barely compress, ecosystem.md §1.4);
+ *     from dynamics barely compress);
  *   - zero-length datasets are still written (one-row chunks, dimension 0
  *     extendible), so a reader never has to guess whether one is missing;
  *   - strings are fixed-length, NUL-terminated, ASCII.

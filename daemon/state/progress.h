@@ -1,6 +1,6 @@
 /*
  * progress.h -- progress of a running job: step rate, ETA and the one-line
- * report (ecosystem.md §7).
+ * report.
  *
  * The rate is an exponential moving average over wall-clock windows of at
  * least PROGRESS_WINDOW_S seconds of CLOCK_MONOTONIC time, not a cumulative

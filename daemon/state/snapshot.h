@@ -1,6 +1,6 @@
 /*
  * snapshot.h -- periodic snapshot files for looking at a run, with an XDMF
- * sidecar that opens the series in ParaView or VisIt (ecosystem.md §1.3).
+ * sidecar that opens the series in ParaView or VisIt.
  *
  * A snapshot is not a checkpoint: it holds what a viewer needs, not what a
  * continuation needs.  Files, in the run directory DIR:

@@ -13,7 +13,8 @@
 #     restart on the same state directory: the campaign completes, and the
 #     report through the client has runs.csv equal to the reference but for
 #     wall times; check_report.py recomputes its numbers; campaign status
-#     per group agrees with the results, with a calibrated cost model;
+#     per group agrees with the results; its cost model, ETA and predicted
+#     run times are recomputed from the status's own runs;
 #   - disk: every finished job keeps its final state and no checkpoint
 #     (default --keep-finished snapshot); `checkpoint` keeps only the final
 #     checkpoint, `all` both and the intermediate ones;
@@ -77,6 +78,24 @@ want = [x["job"] for x in sorted(r["runs"], key=lambda x: (x["run"], x["n_partic
 got = re.findall(r"job=(small-p\d+-r\d+) running on worker", open(sys.argv[1]).read())
 if got != want[:len(got)] or len(got) < 3:
     sys.exit("started %s, expected the order %s" % (got, want))
+PY
+# the cost model of that status, recomputed: k = sum(wall) / sum(N x steps) over the done jobs (the
+# only ones on this server), steps of the others predicted as max_steps x the mean steps/max_steps of
+# the done ones, ETA = max(work left / workers, the longest run left)
+python3 - "$TMP/cs.json" <<'PY' || fail "the cost model of campaign status is not the documented one"
+import json, sys
+r = json.load(open(sys.argv[1]))
+done = [x for x in r["runs"] if x["state"] == "done"]
+k = sum(x["wall_seconds"] for x in done) / sum(x["n_particles"] * x["step"] for x in done)
+f = sum(x["step"] / x["max_steps"] for x in done) / len(done)
+close = lambda a, b: abs(a - b) <= 1e-9 * abs(b)
+assert r["calibrated_on"] == len(done) and close(r["cost_per_particle_step"], k), (r["cost_per_particle_step"], k)
+left = [k * x["n_particles"] * max(f * x["max_steps"] - x["step"], 0) for x in r["runs"]
+        if x["state"] in ("queued", "running")]
+assert close(r["remaining_s"], sum(left)), (r["remaining_s"], sum(left))
+assert close(r["eta_s"], max(sum(left) / r["workers"], max(left))), (r["eta_s"], left)
+for x in r["runs"]:
+    assert close(x["predicted_s"], k * x["n_particles"] * f * x["max_steps"]), x
 PY
 start_daemon s --workers 2 --checkpoint-every 0.2
 t0=$(date +%s)

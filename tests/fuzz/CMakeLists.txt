@@ -1,4 +1,4 @@
-# tests/fuzz -- the protocol decoder under fuzzing (ecosystem.md §6).
+# tests/fuzz -- the protocol decoder under fuzzing.
 # fuzz_messages.c is a libFuzzer target.  Always built with replay.c's main
 # as fuzz_messages_replay, which runs the committed corpus (corpus/: seeds
 # and every crash input found) once, as a normal test.  With clang and

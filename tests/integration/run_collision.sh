@@ -11,7 +11,7 @@ out="$TMP/out"
 check_result "$out/result.json" collision
 grep -q '^outcome' "$TMP/run.out" || fail "no summary on stdout"
 if have_python; then
-    # N = round(0.4 * 4^3) = 26 per aggregate (physics.md §14)
+    # N = round(0.4 * 4^3) = 26 per aggregate (docs/model.md §14)
     [ "$(json_get "$out/result.json" 'r["n_total"]')" = 52 ] || fail "n_total is not 52"
     [ "$(json_get "$out/result.json" 'r["aggregates"][0]["n"]')" = 26 ] || fail "aggregate n is not 26"
     [ "$(json_get "$out/result.json" 'r["aggregates"][0]["components"]')" = 1 ] || fail "aggregate not connected"

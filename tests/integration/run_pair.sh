@@ -1,6 +1,6 @@
 # run_pair.sh -- `dustdemd run examples/pair_8ms.json` writes a complete
 # result.json; at 8 m/s (above the 5.95 m/s sticking threshold of
-# physics.md §9) the pair separates, so stuck is false.
+# docs/model.md §9) the pair separates, so stuck is false.
 . "$(dirname "$0")/lib.sh"
 
 out="$TMP/out/nested"

@@ -1,4 +1,4 @@
-# tests/physics -- the validation cases of shared/design/physics.md §13.
+# tests/physics -- the validation cases of docs/model.md §13.
 # Each executable prints one "N passed, N failed" line; labels: physics plus
 # fast (seconds) or long (minutes).
 dust_add_test(physics_jkr test_jkr.c LABELS physics fast TIMEOUT 60)

@@ -1,6 +1,6 @@
 /*
  * cluster_util.h -- small CPE clusters for the run-invariant tests
- * (shared/design/physics.md §13.10, §14).  Header-only, static inline.
+ * (docs/model.md §13.10, §14).  Header-only, static inline.
  *
  *   pu_cluster        a CPE aggregate (dust_cpe_build: fcc at d_nn = 2 r1 -
  *                     delta_0, every initial contact at JKR equilibrium),

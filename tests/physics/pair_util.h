@@ -1,6 +1,6 @@
 /*
  * pair_util.h -- helpers shared by the physics validation tests
- * (shared/design/physics.md §13).  Header-only, every function static inline.
+ * (docs/model.md §13).  Header-only, every function static inline.
  *
  *   pu_effects        the full Wada model with a chosen normal damping (§9)
  *   pu_pair_system    two ice spheres on the x axis, hand-built: particle 0 at

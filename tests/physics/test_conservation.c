@@ -1,6 +1,6 @@
 /*
  * test_conservation.c -- run invariants of a CPE cluster
- * (shared/design/physics.md §11, §12, §13.10).
+ * (docs/model.md §11, §12, §13.10).
  *
  * An 86-particle CPE cluster (R_agg = 6 r1, phi = 0.4, every initial contact
  * at JKR equilibrium) with random velocities and spins, 1e4 steps at

@@ -1,6 +1,6 @@
 /*
  * test_correction.c -- the exact inelastic correction of the contact
- * pointers in decoupled coordinates (shared/design/physics.md §8, §13.9).
+ * pointers in decoupled coordinates (docs/model.md §8, §13.9).
  *
  * Random trials: random n_c, pointers perturbed from -n_c and +n_c by
  * rotations of 0.01-0.05 rad about random axes, random radii in [0.5, 2]

@@ -1,6 +1,6 @@
 /*
  * test_damped_threshold.c -- head-on sticking thresholds with normal damping
- * (shared/design/physics.md §9, §13.4).
+ * (docs/model.md §9, §13.4).
  *
  * Proves, through the engine at h = 0.01 with the touch at mid-step
  * (p = 0.5), by bisection on the relative velocity:

@@ -1,6 +1,6 @@
 /*
  * test_determinism.c -- bitwise reproducibility (dust.h "Determinism";
- * shared/design/physics.md §11, §13 run invariants).
+ * docs/model.md §11, §13 run invariants).
  *
  * Two 400-particle CPE clusters (R_agg = 10 r1) with random velocities
  * (~1 m/s) and spins (~1e7 rad/s) meet at 10 m/s: in 1500 steps at h = 0.05

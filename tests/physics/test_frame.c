@@ -1,5 +1,5 @@
 /*
- * test_frame.c -- frame invariance (shared/design/physics.md §5-§8, §13.11).
+ * test_frame.c -- frame invariance (docs/model.md §5-§8, §13.11).
  *
  * The rotation Q is 0.7 rad about (1, 2, 2)/3; the translation is a few radii.
  * Proves:

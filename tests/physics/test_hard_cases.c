@@ -1,6 +1,6 @@
 /*
  * test_hard_cases.c -- hard cases and refusals of the engine
- * (shared/design/physics.md §3, §10, §12, §13.3; dust.h error contract).
+ * (docs/model.md §3, §10, §12, §13.3; dust.h error contract).
  *
  * Proves:
  *   - deep compression: a head-on pair at 100 m/s (overlap ~0.14 r1, a ~2 a0)

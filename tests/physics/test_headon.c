@@ -1,5 +1,5 @@
 /*
- * test_headon.c -- the undamped head-on pair (shared/design/physics.md §3,
+ * test_headon.c -- the undamped head-on pair (docs/model.md §3,
  * §10, §13.3).
  *
  * Proves, through the engine, with the touching phase p fixed by the initial

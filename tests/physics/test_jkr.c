@@ -1,5 +1,5 @@
 /*
- * test_jkr.c -- the JKR normal force (shared/design/physics.md §2, §3, §13.1,
+ * test_jkr.c -- the JKR normal force (docs/model.md §2, §3, §13.1,
  * §13.2, §13.13).
  *
  * Proves:
@@ -16,7 +16,7 @@
  *     granular JKR model (E = E*, cohesion = gamma), with the contact radius
  *     from a closed-form (Ferrari) solution of the quartic derived here, down
  *     to that model's break point -0.48075 delta_c.
- * Expected values are the numbers and closed forms of physics.md; the
+ * Expected values are the numbers and closed forms of docs/model.md; the
  * reference root is an independent bisection (pair_util.h).
  */
 #include <math.h>

@@ -1,6 +1,6 @@
 /*
  * test_lifecycle.c -- contact creation, breaking and recreation
- * (shared/design/physics.md §3 hysteresis, §4, §12, §13.12).
+ * (docs/model.md §3 hysteresis, §4, §12, §13.12).
  *
  * Proves, through the engine:
  *   - an approaching pair feels no force (and stores no energy) before

@@ -1,6 +1,6 @@
 /*
  * test_oscillation.c -- small oscillations of a bound pair in the dynamic
- * engine (shared/design/physics.md §10, §13.5, §13.6a, §13.8).
+ * engine (docs/model.md §10, §13.5, §13.6a, §13.8).
  *
  * The pair starts at equilibrium, d = 2 r1 - delta_0, with an initial
  * contact, and a tiny velocity or spin excites one mode.  Proves:

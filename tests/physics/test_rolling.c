@@ -1,6 +1,6 @@
 /*
  * test_rolling.c -- rolling past the critical displacement under a
- * kinematic drive (shared/design/physics.md §6, §8, §13.6b).
+ * kinematic drive (docs/model.md §6, §8, §13.6b).
  *
  * Positions fixed, the two spheres counter-rotate (gear mode) about an axis
  * perpendicular to n_c, so the relative rotation theta grows in small steps

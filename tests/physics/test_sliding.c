@@ -1,7 +1,7 @@
 /*
  * test_sliding.c -- sliding past the critical displacement: sphere i orbits
  * sphere j at fixed d = 2 r1 - delta_0 by an angle alpha, without spin
- * (shared/design/physics.md §5, §8, §13.7).
+ * (docs/model.md §5, §8, §13.7).
  *
  * Proves, first with the pure kernels (sliding_wada_*, inelastic_wada_correct)
  * in small steps of alpha, then through the engine with the orbit imposed as

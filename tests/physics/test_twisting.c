@@ -1,6 +1,6 @@
 /*
  * test_twisting.c -- twisting past the critical angle under a kinematic
- * drive (shared/design/physics.md §7, §8, §13.8).
+ * drive (docs/model.md §7, §8, §13.8).
  *
  * Opposite rotations +-psi of the two spheres about n_c, positions fixed, so
  * phi_t = 2 psi.  Proves, with the pure kernels (twisting_wada_*) and then

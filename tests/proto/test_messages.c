@@ -333,8 +333,9 @@ TEST(campaign_messages)
     snprintf(r.campaign, sizeof r.campaign, "v-scan");
     r.state = PROTO_STATE_CANCELLED;
     r.cancelled = 3;
+    r.n_campaign_runs = 4;
     t = round_trip(&r, &d);
-    CHECK(d.cancelled == 3 && d.state == PROTO_STATE_CANCELLED && strcmp(d.campaign, "v-scan") == 0);
+    CHECK(d.cancelled == 3 && d.n_campaign_runs == 4 && d.state == PROTO_STATE_CANCELLED && strcmp(d.campaign, "v-scan") == 0);
     free(t);
     proto_msg_free(&d);
 

@@ -1,5 +1,5 @@
 /*
- * test_collision_e2e.c -- whole runs through the job API (physics.md §12,
+ * test_collision_e2e.c -- whole runs through the job API (docs/model.md §12,
  * §15, §16) on small aggregates and on two-particle scenes.
  *
  * Proves, for head-on collisions of R_agg/r1 = 6 aggregates (N = 86 each)

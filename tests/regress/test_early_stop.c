@@ -1,5 +1,5 @@
 /*
- * test_early_stop.c -- the required test of physics.md §16: on small cases
+ * test_early_stop.c -- the required test of docs/model.md §16: on small cases
  * the early-stopped run ("decided") gives the same N_lar as the same scene
  * run to max_time.
  *

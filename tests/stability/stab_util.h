@@ -16,7 +16,7 @@
  *                           released, E_kin(t) <= E_kin(0) + n_created *
  *                           (U_N(0) - U_N(delta_0)), with U_N(0) - U_N(delta_0)
  *                           = (1.453696 - 0.846614) F_c delta_c = 0.607082
- *                           F_c delta_c (physics.md §3 table).  Initial
+ *                           F_c delta_c (docs/model.md §3 table).  Initial
  *                           contacts start at the minimum of U_N (delta_0) and
  *                           the tangential springs at zero, so they can only
  *                           take energy; a contact created at overlap
@@ -32,13 +32,13 @@
  *   su_pair_bounces     one head-on pair of a material, touching at phase p
  *                       of a step (gap v dt (10 + p), §13.3): bounced or stuck
  *
- * Ice material of physics.md §2 unless stated; SI units.
+ * Ice material of docs/model.md §2 unless stated; SI units.
  */
 #ifndef DUST_TESTS_STAB_UTIL_H
 #define DUST_TESTS_STAB_UTIL_H
 #include "cluster_util.h"
 
-/* U_N(0) - U_N(delta_0) in units of F_c delta_c (physics.md §3 special points). */
+/* U_N(0) - U_N(delta_0) in units of F_c delta_c (docs/model.md §3 special points). */
 #define SU_RELEASE_PER_CONTACT (1.453696 - 0.846614)
 
 static inline dust_scene su_collision_scene(double radius_over_r1, double v, double b_over_r1, uint64_t seed, double h)

@@ -1,6 +1,6 @@
 /*
  * test_chatter.c -- a contact created and broken over and over (issue 5
- * item 4; physics.md §3 hysteresis, §8, §12, §13.12).
+ * item 4; docs/model.md §3 hysteresis, §8, §12, §13.12).
  *
  * Two ice spheres, kinematically driven (pair_util.h pu_drive: particle 0
  * held, particle 1 moved so that the overlap follows

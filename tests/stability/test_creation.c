@@ -1,6 +1,6 @@
 /*
  * test_creation.c -- the sub-step contact-creation correction removes the
- * first-order error of contact creation (issue 5 item 3; physics.md §10,
+ * first-order error of contact creation (issue 5 item 3; docs/model.md §10,
  * §13.3; dust.h dust_creation).
  *
  * Head-on ice pair, full model, no damping; the touching phase p is fixed by

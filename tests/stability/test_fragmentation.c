@@ -1,6 +1,6 @@
 /*
  * test_fragmentation.c -- aggregate collisions at 30-100 m/s, into the
- * fragmentation regime (issue 5 item 4; physics.md §3, §8, §10, §12, §15).
+ * fragmentation regime (issue 5 item 4; docs/model.md §3, §8, §10, §12, §15).
  *
  * Two CPE aggregates R_agg/r1 = 5 (50 particles each, phi = 0.4), head-on,
  * full model, no damping, to the end of the §16 stopping rule, at 30, 60 and

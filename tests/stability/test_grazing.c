@@ -1,6 +1,6 @@
 /*
  * test_grazing.c -- grazing collisions at large impact parameter (issue 5
- * item 4; physics.md §5-8, §12, §15).
+ * item 4; docs/model.md §5-8, §12, §15).
  *
  * Two CPE aggregates R_agg/r1 = 5, full model, no damping, offset by
  * b = 9 r1 and 9.6 r1 (0.9 and 0.96 of the touching distance 2 R_agg): a few

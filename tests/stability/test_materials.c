@@ -1,6 +1,6 @@
 /*
  * test_materials.c -- very soft, very stiff and weakly adhesive materials
- * (issue 5 item 4; physics.md §2, §3, §10, §13.3).
+ * (issue 5 item 4; docs/model.md §2, §3, §10, §13.3).
  *
  * Ice (§2) with Young's modulus times 0.01 (a0 = 0.57 r1, delta_0 =
  * 0.22 r1: huge flat contacts) and times 100 (a0 = 0.027 r1, delta_c =

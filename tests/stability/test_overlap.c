@@ -1,6 +1,6 @@
 /*
  * test_overlap.c -- badly overlapping initial configurations (issue 5 item 4;
- * physics.md §3, §12, §14, §15; dust.h error contract).
+ * docs/model.md §3, §12, §14, §15; dust.h error contract).
  *
  * The engine refuses initial overlaps beyond 3 delta_0 (DUST_EOVERLAP) and
  * (nearly) coincident centres (DUST_ECOINCIDENT) before the first step, and

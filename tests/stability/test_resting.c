@@ -1,6 +1,6 @@
 /*
  * test_resting.c -- a resting aggregate for 1e6 steps (issue 5 item 4;
- * physics.md §3, §11, §12, §14).  Label long.
+ * docs/model.md §3, §11, §12, §14).  Label long.
  *
  * An 86-particle CPE aggregate (R_agg = 6 r1, phi = 0.4, every bond at JKR
  * equilibrium) with small random velocities (0.2 m/s scale) and spins

@@ -1,6 +1,6 @@
 /*
  * test_unequal_radii.c -- a 2:1 pair through the exact inelastic correction
- * (issue 5 item 4; physics.md §2 mixing, §5, §6, §8, §13.6b, §13.7).
+ * (issue 5 item 4; docs/model.md §2 mixing, §5, §6, §8, §13.6b, §13.7).
  *
  * A dust_system with two materials: ice spheres of radius 2 r1 (particle 0)
  * and r1 (particle 1), r1 = 0.1 um, at the JKR equilibrium distance of the

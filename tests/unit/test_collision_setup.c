@@ -1,5 +1,5 @@
 /*
- * test_collision_setup.c -- the collision and pair set-ups (physics.md §15)
+ * test_collision_setup.c -- the collision and pair set-ups (docs/model.md §15)
  * and scene resolution (defaults, ranges, stability; dust.h).
  *
  * Proves: the smallest surface gap between target and projectile equals g

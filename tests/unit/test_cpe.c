@@ -1,6 +1,6 @@
 /*
  * test_cpe.c -- the random-number generator and the CPE aggregate builder
- * (physics.md §14).
+ * (docs/model.md §14).
  *
  * Proves: lattice site counts equal the regression values of §14.2 (both
  * spacings); N = round(phi (R_agg/r1)^3) exactly; one connected component;

@@ -1,6 +1,6 @@
 /*
  * test_fragments.c -- connected components of hand-made contact graphs
- * (physics.md §16), the coordination number (§14.6) and the outcome
+ * (docs/model.md §16), the coordination number (§14.6) and the outcome
  * classification of §16.
  *
  * Proves: labels are numbered by decreasing size with ties broken by the
