@@ -664,13 +664,14 @@ static dust_status expand(ctx *x, const cJSON *scene)
                 return fail(x, "campaign.vary.%s: %s", c->keys[k].path, err);
             }
         }
+        /* a pair draws no random numbers: no seed, one run; any other kind gets its seed and the
+         * scene's own rules judge it (an unknown kind is refused there, naming setup.kind) */
         const cJSON *kind = path_get(ps, "setup.kind");
-        bool collision = cJSON_IsString(kind) && strcmp(kind->valuestring, "collision") == 0;
+        bool collision = !(cJSON_IsString(kind) && strcmp(kind->valuestring, "pair") == 0);
         if (!collision && c->runs_per_point > 1) {
             cJSON_Delete(ps);
-            return fail(x, "campaign.vary.runs must be 1 for scenes that are not collisions (a %s draws no random "
-                           "numbers, so its runs would be identical)",
-                        cJSON_IsString(kind) ? kind->valuestring : "scene without setup.kind");
+            return fail(x, "campaign.vary.runs must be 1 for pair scenes (they draw no random numbers, so their "
+                           "runs would be identical)");
         }
         char *identity = point_identity(c, p);
         if (identity == NULL) {

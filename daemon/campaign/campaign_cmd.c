@@ -38,7 +38,7 @@ static void usage(FILE *f)
                "        run each with: dustdemd run DIR/<id>/scene.json --out DIR/<id> --resume-or-start\n"
                "report: runs.csv, summary.csv, report.md and the figures f_gro_vs_v.png and\n"
                "        f_gro_mean_vs_R.png (gnuplot) from DIR/<id>/result.json, into REPORT\n\n"
-               "Campaign files: examples/campaigns/, README \"Campaigns\".\n"
+               "Campaign files: examples/campaigns/; the format and the report: docs/campaigns.md.\n"
                "exit status: 0 done, 1 system error or no figures (gnuplot missing; the tables are written),\n"
                "2 usage error, campaign refused, or a result that is not its run's\n");
 }

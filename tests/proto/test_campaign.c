@@ -315,7 +315,11 @@ TEST(bad_files_are_refused)
     /* runs of a pair scene would be identical */
     refused("{\"name\":\"x\",\"scene\":{\"setup\":{\"kind\":\"pair\"}},\"vary\":{\"setup.relative_velocity\":[8],"
             "\"runs\":2}}",
-            "campaign.vary.runs must be 1 for scenes that are not collisions", NULL);
+            "campaign.vary.runs must be 1 for pair scenes", NULL);
+    /* an unknown kind: the scene's rule names it (the fuzzer's find: the kind was read after its free) */
+    refused("{\"name\":\"x\",\"scene\":{\"setup\":{\"kind\":\"colyision\",\"aggregate\":{\"filling_factor\":0.4}}},"
+            "\"vary\":{\"setup.aggregate.radius_over_r1\":[5],\"setup.relative_velocity\":[40],\"runs\":2}}",
+            "campaign point 0", "scene.setup.kind must be one of");
     /* report keys */
     refused(study_with(big, sizeof big, "[10]", "\"report\":{\"group_by\":\"time_step\"},"),
             "campaign.report.group_by: 'time_step' is not a key of campaign.vary", NULL);
