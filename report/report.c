@@ -623,7 +623,7 @@ static void write_figure_script(const model *m, sbuf *b)
     const proto_campaign *c = m->c;
     bool numeric, logx;
     x_axis(m, &numeric, &logx);
-    char xl[96] = "point", gl[96] = "group", path[PATH_MAX + 64], t[160], a[40];
+    char xl[96] = "point", gl[96] = "group", path[PATH_MAX + 64], t[256], a[40];
     if (c->x_key >= 0)
         report_key_label(&c->keys[c->x_key], true, xl, sizeof xl);
     if (c->group_key >= 0)

@@ -267,6 +267,7 @@ TEST(campaign_messages)
     check_same_text(t, &d);
     free(t);
     proto_msg_free(&d);
+    proto_msg_free(&m);
 
     /* a status reply with the definition passed as text, and every run field */
     proto_msg r;
