@@ -360,19 +360,29 @@ static int verb_result(const args *a)
     return rc;
 }
 
+/* The file named by a verb's operand, and a client; an exit status. */
+static int file_and_client(const args *a, char **text, size_t *len, dustclient **c)
+{
+    *text = read_file(a->verb, a->operand[0], len);
+    if (*text == NULL)
+        return EXIT_USAGE;
+    int rc = connect_client(a->verb, c);
+    if (rc != EXIT_OKAY) {
+        free(*text);
+        *text = NULL;
+    }
+    return rc;
+}
+
 static int verb_submit(const args *a)
 {
     const char *path = a->operand[0];
     size_t len = 0;
-    char *text = read_file(a->verb, path, &len);
-    if (text == NULL)
-        return EXIT_USAGE;
+    char *text;
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY) {
-        free(text);
+    int rc = file_and_client(a, &text, &len, &c);
+    if (rc != EXIT_OKAY)
         return rc;
-    }
     proto_msg rep;
     char err[1024];
     dustclient_status st = dustclient_submit(c, text, len, a->id, a->name, (int)a->priority, &rep, err, sizeof err);
@@ -553,15 +563,11 @@ static int verb_campaign_submit(const args *a)
 {
     const char *path = a->operand[0];
     size_t len = 0;
-    char *text = read_file(a->verb, path, &len);
-    if (text == NULL)
-        return EXIT_USAGE;
+    char *text;
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
-    if (rc != EXIT_OKAY) {
-        free(text);
+    int rc = file_and_client(a, &text, &len, &c);
+    if (rc != EXIT_OKAY)
         return rc;
-    }
     proto_msg rep;
     char err[2048];
     dustclient_status st = dustclient_campaign_submit(c, text, len, (int)a->priority, &rep, err, sizeof err);
