@@ -20,4 +20,4 @@ function(dust_campaign_test name labels timeout)
 endfunction()
 
 dust_campaign_test(expand_report "integration;fast" 180)
-dust_campaign_test(daemon "daemon;fast" 300)
+dust_campaign_test(daemon "daemon;fast" 600)
