@@ -34,6 +34,20 @@
  * reported and the run goes on (the earlier checkpoints are intact), or
  * stops with exit 1 under --stop-on-checkpoint-error.
  *
+ * One writer per directory: DIR/.dustdemd.lock (files_lock_dir) is taken
+ * before anything in DIR is read or written -- with --resume-or-start on an
+ * existing DIR before even deciding whether to resume, so that a second
+ * copy (a Slurm job requeued while the old copy still runs on a node Slurm
+ * believes dead) waits (--wait-lock) and then resumes from what the first
+ * one left, or gives up with exit 5 having done nothing.
+ *
+ * DIR/progress.json (progress_file.h) is the run's report on itself for
+ * watchers of the folder (the Slurm executor): written while the lock is
+ * held, at the start, every --progress-every seconds, after each checkpoint
+ * and at the end with the exit status and the last message said (also for
+ * a run that was refused, under --resume-or-start: a batch job's watcher
+ * wants to know why).
+ *
  * wall_seconds in the result covers set-up and stepping of every process
  * of the run: the wall time stored in the checkpoint resumed from, plus
  * this process's (CLOCK_MONOTONIC).  It is the only field of result.json
@@ -53,6 +67,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -62,6 +77,7 @@
 #include "fault.h"
 #include "files.h"
 #include "progress.h"
+#include "progress_file.h"
 #include "result.h"
 #include "run_args.h"
 #include "scene.h"
@@ -75,6 +91,7 @@
 #define RUN_PREVIOUS_DIR "previous"
 #define RUN_DEFAULT_EVERY_SECONDS 900.0
 #define RUN_DEFAULT_KEEP 2
+#define RUN_DEFAULT_PROGRESS_S 10.0 /* progress.json period, s */
 
 #if defined(__GNUC__)
 #define RUN_PRINTF(a, b) __attribute__((format(printf, a, b)))
@@ -149,6 +166,13 @@ typedef struct runner {
     double last_write_s;        /* duration of the last checkpoint write, s */
     int lock_fd;
     run_meter meter;
+    bool resumed;               /* this process continues a checkpoint */
+    double progress_every;      /* progress.json period, s (0: events only) */
+    double next_progress;       /* when it is due next, monotonic s */
+    double last_ckpt_unix;      /* Unix time of the newest checkpoint; NaN none */
+    bool progress_warned;       /* a failed progress.json write was reported */
+    bool progress_written;      /* this process has written progress.json */
+    char last_msg[PROGRESS_MESSAGE_MAX + 1]; /* the last line said (for progress.json) */
 } runner;
 
 /* A line on stderr that does not collide with an in-place progress line. */
@@ -161,10 +185,9 @@ static void say(runner *r, const char *fmt, ...)
     }
     va_list ap;
     va_start(ap, fmt);
-    fputs("dustdemd run: ", stderr);
-    vfprintf(stderr, fmt, ap);
+    vsnprintf(r->last_msg, sizeof r->last_msg, fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
+    fprintf(stderr, "dustdemd run: %s\n", r->last_msg);
     fflush(stderr);
 }
 
@@ -216,19 +239,19 @@ static void merge_options(runner *r)
 }
 
 /* Reads and decodes the scene file and its run options. */
-static int load_scene(const char *path, dust_scene *sc, proto_run_options *opts)
+static int load_scene(runner *r, const char *path, dust_scene *sc, proto_run_options *opts)
 {
     char err[1024];
     char *text = NULL;
     size_t len = 0;
     if (files_read_all(path, PROTO_SCENE_MAX_BYTES, &text, &len, err, sizeof err) != 0) {
-        fprintf(stderr, "dustdemd run: %s\n", err);
+        say(r, "%s", err);
         return DUSTDEMD_EXIT_USAGE;
     }
     dust_status st = proto_scene_parse_run(text, len, sc, opts, err, sizeof err);
     free(text);
     if (st != DUST_OK) {
-        fprintf(stderr, "dustdemd run: %s: %s\n", path, err);
+        say(r, "%s: %s", path, err);
         return st == DUST_ENOMEM ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_USAGE;
     }
     return DUSTDEMD_EXIT_OK;
@@ -249,6 +272,58 @@ static int job_new_status(dust_status st)
     default:
         return DUSTDEMD_EXIT_SIMULATION;
     }
+}
+
+/* ----------------------------------------------------- progress.json */
+
+/* Writes DIR/progress.json (only while DIR is locked: one writer).  exit_rc
+ * is -1 while running.  A failed write is reported once; the run goes on. */
+static void write_progress(runner *r, progress_state state, int exit_rc)
+{
+    if (r->lock_fd < 0)
+        return;
+    progress_record pr;
+    progress_record_init(&pr);
+    pr.state = state;
+    pr.exit_status = exit_rc;
+    if (state != PROGRESS_RUNNING)
+        snprintf(pr.message, sizeof pr.message, "%s", r->last_msg);
+    if (r->job != NULL) {
+        dust_progress p;
+        dust_job_progress(r->job, &p);
+        pr.n_particles = (int64_t)dust_sim_n(dust_job_sim(r->job));
+        pr.step = p.step;
+        pr.max_steps = p.max_steps;
+        pr.time = p.time;
+        pr.max_time = p.max_time;
+        pr.contacts = p.contacts;
+        pr.n_largest = (int64_t)p.n_largest;
+        if (state == PROGRESS_RUNNING) {
+            pr.steps_per_s = r->meter.rate.ema;
+            pr.eta_s = progress_eta(&r->meter.rate, &p);
+        }
+    }
+    pr.checkpoint_step = r->last_ckpt_step;
+    pr.checkpoint_time = r->last_ckpt_step >= 0 ? r->last_ckpt_unix : NAN;
+    pr.resumed_step = r->resumed ? r->start_step : -1;
+    pr.wall_seconds = r->wall_before + (progress_now() - r->t_start);
+    char err[1024];
+    r->progress_written = true;
+    if (progress_file_write(r->dir, &pr, err, sizeof err) != 0 && !r->progress_warned) {
+        r->progress_warned = true;
+        char keep[sizeof r->last_msg];
+        memcpy(keep, r->last_msg, sizeof keep); /* a warning is not why the run ends */
+        say(r, "warning: %s (the run goes on)", err);
+        memcpy(r->last_msg, keep, sizeof keep);
+    }
+    r->next_progress = progress_now() + r->progress_every;
+}
+
+static double unix_time(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ------------------------------------------------------- checkpoints */
@@ -327,7 +402,9 @@ static int write_checkpoint(runner *r, const char *why)
         return -1;
     }
     r->last_ckpt_step = step;
+    r->last_ckpt_unix = unix_time();
     r->have_good = true;
+    write_progress(r, PROGRESS_RUNNING, -1);
     if (!r->a.quiet)
         say(r, "checkpoint step %" PRId64 " (%s) -> %s, %.2f MB in %.3f s", step, why, path,
             (double)stats.bytes / 1e6, r->last_write_s);
@@ -568,12 +645,23 @@ static int check_existing(runner *r)
     return move_previous(r) == 0 ? DUSTDEMD_EXIT_OK : DUSTDEMD_EXIT_SYSTEM;
 }
 
+/* Takes DIR's lock (once per process), waiting up to --wait-lock seconds
+ * for another holder; a stop signal ends the wait. */
 static int lock_dir(runner *r)
 {
+    if (r->lock_fd >= 0)
+        return DUSTDEMD_EXIT_OK;
     char err[2048];
-    if (files_lock_dir(r->dir, &r->lock_fd, err, sizeof err) != 0) {
+    double wait = isnan(r->a.wait_lock) ? 0.0 : r->a.wait_lock;
+    int rc = files_lock_dir_wait(r->dir, wait, &g_stop_signal, &r->lock_fd, err, sizeof err);
+    if (rc == 1) {
+        say(r, "%s%s; nothing done (exit 5: try again once it has ended)", err,
+            wait > 0 ? (g_stop_signal ? ", stopped while waiting" : ", waited --wait-lock seconds") : "");
+        return DUSTDEMD_EXIT_BUSY;
+    }
+    if (rc != 0) {
         say(r, "%s", err);
-        return DUSTDEMD_EXIT_USAGE;
+        return DUSTDEMD_EXIT_SYSTEM;
     }
     return DUSTDEMD_EXIT_OK;
 }
@@ -597,7 +685,7 @@ static int start_fresh(runner *r)
 {
     dust_scene scene;
     r->opts = proto_run_options_default();
-    int rc = load_scene(r->a.scene_path, &scene, &r->opts);
+    int rc = load_scene(r, r->a.scene_path, &scene, &r->opts);
     if (rc != DUSTDEMD_EXIT_OK)
         return rc;
     merge_options(r);
@@ -620,6 +708,8 @@ static int start_fresh(runner *r)
     write_snapshot(r);
     if (write_checkpoint(r, "start") != 0 && r->opts.checkpoint_stop_on_error)
         return DUSTDEMD_EXIT_SYSTEM;
+    if (r->last_ckpt_step < 0)
+        write_progress(r, PROGRESS_RUNNING, -1);
     return DUSTDEMD_EXIT_OK;
 }
 
@@ -635,7 +725,7 @@ static int start_resumed(runner *r, const char *dir)
         return rc;
     dust_scene file_scene;
     proto_run_options file_opts = proto_run_options_default();
-    if (r->a.scene_path != NULL && (rc = load_scene(r->a.scene_path, &file_scene, &file_opts)) != DUSTDEMD_EXIT_OK)
+    if (r->a.scene_path != NULL && (rc = load_scene(r, r->a.scene_path, &file_scene, &file_opts)) != DUSTDEMD_EXIT_OK)
         return rc;
     ckpt_meta meta;
     dust_job_state js;
@@ -671,13 +761,21 @@ static int start_resumed(runner *r, const char *dir)
     dust_job_state_free(&js);
     r->last_ckpt_step = step;
     r->start_step = step;
+    r->resumed = true;
     r->last_ckpt_t = progress_now();
     r->have_good = true;
+    {
+        char *path = files_join(dir, name);
+        struct stat cs;
+        r->last_ckpt_unix = path != NULL && stat(path, &cs) == 0 ? (double)cs.st_mtime : NAN;
+        free(path);
+    }
     if ((rc = open_snapshots(r, step)) != DUSTDEMD_EXIT_OK)
         return rc;
     say(r, "resuming %s from %s (step %" PRId64 ", t = %.6g s)", dir, name, step, t);
     if (!r->a.quiet)
         announce(r);
+    write_progress(r, PROGRESS_RUNNING, -1);
     return DUSTDEMD_EXIT_OK;
 }
 
@@ -755,6 +853,8 @@ static int run_loop(runner *r)
             return DUSTDEMD_EXIT_SYSTEM;
         }
 
+        if (r->progress_every > 0 && t1 >= r->next_progress)
+            write_progress(r, PROGRESS_RUNNING, -1);
         if (r->meter.enabled && t1 - r->meter.last >= r->meter.period) {
             meter_print(&r->meter, r->job, false);
             r->meter.last = t1;
@@ -791,6 +891,9 @@ static int finish(runner *r)
         rc = DUSTDEMD_EXIT_SYSTEM;
     } else {
         print_summary(r, &res, dust_job_scene(r->job), wall);
+        /* the one-line outcome of progress.json (as the server's workers say it) */
+        snprintf(r->last_msg, sizeof r->last_msg, "%s: N_lar %zu of %zu, f_gro %.6g, %" PRId64 " steps",
+                 dust_outcome_name(res.outcome), res.n_largest, res.n_total, res.f_gro, res.steps);
         rc = ck != 0 && r->opts.checkpoint_stop_on_error ? DUSTDEMD_EXIT_SYSTEM : DUSTDEMD_EXIT_OK;
     }
     free(text);
@@ -805,6 +908,7 @@ int run_main(int argc, char **argv)
     memset(&r, 0, sizeof r);
     r.lock_fd = -1;
     r.last_ckpt_step = -1;
+    r.last_ckpt_unix = NAN;
     r.t_start = progress_now();
     int rc = run_args_parse(argc, argv, &r.a);
     if (rc < 0)
@@ -824,19 +928,26 @@ int run_main(int argc, char **argv)
     r.meter.tty = isatty(STDERR_FILENO) != 0;
     r.meter.period = r.meter.tty ? RUN_PRINT_TTY_S : RUN_PRINT_PIPE_S;
     r.last_ckpt_t = r.t_start;
+    r.progress_every = isnan(r.a.progress_every) ? RUN_DEFAULT_PROGRESS_S : r.a.progress_every;
 
     bool resume = r.a.resume_dir != NULL;
     r.dir = resume ? r.a.resume_dir : r.a.out_dir;
     r.label = resume ? r.a.resume_dir : r.a.scene_path;
+    rc = DUSTDEMD_EXIT_OK;
     if (!resume && r.a.resume_or_start) {
-        ckpt_entry *list = NULL;
-        size_t n = 0;
+        /* lock first, then look: a copy that waited for the lock resumes
+         * from what the holder left */
         struct stat sb;
-        if (stat(r.dir, &sb) == 0 && ckpt_list(r.dir, &list, &n, err, sizeof err) == 0 && n > 0)
-            resume = true;
-        free(list);
+        if (stat(r.dir, &sb) == 0 && S_ISDIR(sb.st_mode) && (rc = lock_dir(&r)) == DUSTDEMD_EXIT_OK) {
+            ckpt_entry *list = NULL;
+            size_t n = 0;
+            if (ckpt_list(r.dir, &list, &n, err, sizeof err) == 0 && n > 0)
+                resume = true;
+            free(list);
+        }
     }
-    rc = resume ? start_resumed(&r, r.dir) : start_fresh(&r);
+    if (rc == DUSTDEMD_EXIT_OK)
+        rc = resume ? start_resumed(&r, r.dir) : start_fresh(&r);
 
     /* ---- loop and epilog */
     if (rc == DUSTDEMD_EXIT_OK) {
@@ -844,6 +955,14 @@ int run_main(int argc, char **argv)
         if (rc == LOOP_FINISHED)
             rc = finish(&r);
     }
+    /* The last word: from a run that reported before, and from a refused
+     * batch run (--resume-or-start: its watcher wants the reason); a plain
+     * refused command changes nothing.  A busy run never held the lock. */
+    if (rc != DUSTDEMD_EXIT_BUSY && (r.progress_written || r.a.resume_or_start))
+        write_progress(&r, rc == DUSTDEMD_EXIT_OK       ? PROGRESS_DONE
+                           : rc == DUSTDEMD_EXIT_STOPPED ? PROGRESS_STOPPED
+                                                         : PROGRESS_FAILED,
+                       rc);
     snap_series_destroy(&r.snaps);
     dust_job_destroy(&r.job);
     if (r.lock_fd >= 0)

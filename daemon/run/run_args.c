@@ -33,7 +33,8 @@ static const char usage_text[] =
     "SIGUSR1, after which the run stops with exit status 4.  --resume DIR\n"
     "continues the newest checkpoint of DIR that passes every check and ends\n"
     "with the same result.json as a run that never stopped.  Progress goes to\n"
-    "stderr, a summary to stdout.\n"
+    "stderr and DIR/progress.json, a summary to stdout.  One process per DIR:\n"
+    "a second one is refused (exit 5) or, with --wait-lock, waits.\n"
     "\n"
     "options:\n"
     "  --out DIR                      output directory, created if needed\n"
@@ -55,6 +56,15 @@ static const char usage_text[] =
     "  --max-wall-seconds S           checkpoint and stop (exit 4) before S seconds\n"
     "                                 of wall time have passed in this process\n"
     "  --stop-at-step N               checkpoint and stop (exit 4) at step N\n"
+    "  --wait-lock S                  when another process holds DIR's lock (a\n"
+    "                                 copy of this run still writing it), wait up\n"
+    "                                 to S seconds for it (default: refuse at once,\n"
+    "                                 exit 5)\n"
+    "  --progress-every S             rewrite DIR/progress.json (state, step, rate,\n"
+    "                                 ETA, newest checkpoint, exit status and\n"
+    "                                 message at the end) every S seconds of wall\n"
+    "                                 time (default 10; 0: only at the start,\n"
+    "                                 after checkpoints and at the end)\n"
     "  --quiet                        no progress or checkpoint lines\n"
     "  --help                         this text and the scene keys\n"
     "\n"
@@ -62,7 +72,8 @@ static const char usage_text[] =
     "--stop-on-checkpoint-error), 2 usage error, scene refused or no valid\n"
     "checkpoint (nothing written), 3 simulation error (no result.json),\n"
     "4 checkpointed and stopped (signal, --max-wall-seconds, --stop-at-step):\n"
-    "continue with --resume DIR\n";
+    "continue with --resume DIR, 5 DIR is locked by another process (nothing\n"
+    "done; try again later)\n";
 
 const char *run_usage(void)
 {
@@ -112,6 +123,8 @@ static const opt options[] = {
     {"--snapshot-every-steps", OK_INT, A(snapshot_every), 0, MAX_COUNT},
     {"--max-wall-seconds", OK_SECONDS, A(max_wall), 0, 1e9},
     {"--stop-at-step", OK_INT, A(stop_at), 0, MAX_COUNT},
+    {"--wait-lock", OK_SECONDS, A(wait_lock), 0, 1e7},
+    {"--progress-every", OK_SECONDS, A(progress_every), 0, 1e7},
     {"--quiet", OK_FLAG, A(quiet), 0, 0},
     {"-q", OK_FLAG, A(quiet), 0, 0},
 };
@@ -173,7 +186,7 @@ int run_args_parse(int argc, char **argv, run_args *a)
 {
     memset(a, 0, sizeof *a);
     a->every_steps = a->keep = a->snapshot_every = a->stop_at = -1;
-    a->every_seconds = a->max_wall = NAN;
+    a->every_seconds = a->max_wall = a->wait_lock = a->progress_every = NAN;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {

@@ -34,6 +34,8 @@ typedef struct run_args {
     int64_t snapshot_every;  /* --snapshot-every-steps; -1: unset, 0: off */
     double max_wall;         /* --max-wall-seconds; NaN: unset */
     int64_t stop_at;         /* --stop-at-step; -1: unset */
+    double wait_lock;        /* --wait-lock; NaN: unset (do not wait) */
+    double progress_every;   /* --progress-every; NaN: unset (10 s), 0: off */
 } run_args;
 
 /* Parses argv (argv[0] is "run").  Returns -1 when --help was printed,

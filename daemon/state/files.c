@@ -3,7 +3,8 @@
  *
  * POSIX only (open/write/fsync/rename); writes retry on EINTR and short
  * writes.  Layout: error helper, files_read_all, files_mkdir_p,
- * files_write_atomic, the fsync helpers, files_lock_dir.
+ * files_write_atomic, the fsync helpers, files_lock_dir (and its waiting
+ * variant).
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -17,11 +18,14 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <time.h>
 #include <unistd.h>
 
 #ifndef O_CLOEXEC
 #define O_CLOEXEC 0
 #endif
+
+#define FILES_LOCK_POLL_NS 200000000L /* 0.2 s between attempts of files_lock_dir_wait */
 
 static int fail_errno(char *err, size_t errlen, const char *what, const char *path)
 {
@@ -246,7 +250,9 @@ int files_fsync_dir(const char *dir, char *err, size_t errlen)
     return 0;
 }
 
-int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen)
+/* One attempt at the lock of dir: 0 (held now), 1 (another process holds
+ * it: err says who), -1 (error). */
+static int lock_once(const char *dir, int *fd, char *err, size_t errlen)
 {
     *fd = -1;
     size_t need = strlen(dir) + 32;
@@ -263,27 +269,59 @@ int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen)
         return -1;
     }
     if (flock(lfd, LOCK_EX | LOCK_NB) != 0) {
+        int rc = -1;
         if (errno == EWOULDBLOCK) {
-            char pid[32] = "";
-            ssize_t r = pread(lfd, pid, sizeof pid - 1, 0);
-            pid[r > 0 ? r : 0] = '\0';
-            pid[strcspn(pid, "\n")] = '\0';
+            /* "PID HOST": who holds it, for people (a cluster has many hosts) */
+            char who[160] = "";
+            ssize_t r = pread(lfd, who, sizeof who - 1, 0);
+            who[r > 0 ? r : 0] = '\0';
+            who[strcspn(who, "\n")] = '\0';
+            char *host = strchr(who, ' ');
+            if (host != NULL)
+                *host++ = '\0';
             if (err != NULL && errlen > 0)
-                snprintf(err, errlen, "%s is in use by another dustdemd (pid %s holds %s)", dir,
-                         pid[0] ? pid : "unknown", path);
+                snprintf(err, errlen, "%s is in use by another dustdemd (pid %s%s%s holds %s)", dir,
+                         who[0] ? who : "unknown", host != NULL ? " on " : "", host != NULL ? host : "", path);
+            rc = 1;
         } else {
             fail_errno(err, errlen, "cannot lock", path);
         }
         close(lfd);
         free(path);
-        return -1;
+        return rc;
     }
-    char pid[32];
-    int len = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
-    if (ftruncate(lfd, 0) != 0 || pwrite(lfd, pid, (size_t)len, 0) != (ssize_t)len) {
+    char who[160], host[128] = "";
+    if (gethostname(host, sizeof host - 1) != 0)
+        host[0] = '\0';
+    host[strcspn(host, " \n")] = '\0';
+    int len = snprintf(who, sizeof who, "%ld%s%s\n", (long)getpid(), host[0] ? " " : "", host);
+    if (ftruncate(lfd, 0) != 0 || pwrite(lfd, who, (size_t)len, 0) != (ssize_t)len) {
         /* the pid is for people; the lock itself holds */
     }
     free(path);
     *fd = lfd;
     return 0;
+}
+
+int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen)
+{
+    return lock_once(dir, fd, err, errlen);
+}
+
+int files_lock_dir_wait(const char *dir, double wait_s, const volatile sig_atomic_t *stop, int *fd, char *err,
+                        size_t errlen)
+{
+    struct timespec t0, now;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (;;) {
+        int rc = lock_once(dir, fd, err, errlen);
+        if (rc != 1 || (stop != NULL && *stop != 0))
+            return rc;
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        double waited = (double)(now.tv_sec - t0.tv_sec) + 1e-9 * (double)(now.tv_nsec - t0.tv_nsec);
+        if (!(waited < wait_s))
+            return 1;
+        struct timespec nap = {0, FILES_LOCK_POLL_NS};
+        nanosleep(&nap, NULL); /* a signal cuts it short: *stop is looked at next */
+    }
 }

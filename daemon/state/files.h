@@ -17,6 +17,7 @@
 #ifndef DAEMON_FILES_H
 #define DAEMON_FILES_H
 
+#include <signal.h>
 #include <stddef.h>
 
 /* Reads the whole file into a malloc'd buffer (*data, NUL-terminated for
@@ -46,10 +47,20 @@ int files_fsync_path(const char *path, char *err, size_t errlen);
 int files_fsync_dir(const char *dir, char *err, size_t errlen);
 
 /* Takes an exclusive advisory lock on dir/.dustdemd.lock (flock, created if
- * needed, the pid written into it for people) so that two runs never write
- * one directory.  *fd receives the lock's descriptor; the lock lasts until
- * it is closed or the process ends (a crash leaves no stale lock).  A lock
- * held by another process is refused with a message saying so. */
+ * needed, "PID HOST" written into it for people) so that two runs never
+ * write one directory -- also two copies of one Slurm job on two nodes, as
+ * long as the shared filesystem has coherent flock (NFS v3 with lockd, v4;
+ * Lustre mounted with -o flock; GPFS, BeeGFS, CephFS).  *fd receives the
+ * lock's descriptor; the lock lasts until it is closed or the process ends
+ * (a crash leaves no stale lock).  Returns 0 when locked, 1 when another
+ * process holds the lock (err: "DIR is in use by another dustdemd (pid P on
+ * HOST holds ...)"), -1 on any other error. */
 int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen);
+
+/* files_lock_dir, but a lock held by another process is tried again every
+ * 0.2 s for up to wait_s seconds, or until *stop is nonzero (stop may be
+ * NULL).  Same returns: 1 when it was still held at the end. */
+int files_lock_dir_wait(const char *dir, double wait_s, const volatile sig_atomic_t *stop, int *fd, char *err,
+                        size_t errlen);
 
 #endif /* DAEMON_FILES_H */

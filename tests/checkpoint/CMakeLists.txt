@@ -19,6 +19,8 @@ set(DUST_CHECKPOINT_SCRIPTS
   corruption:fast
   disk_full:fast
   signals:fast
+  lock:fast
+  progress:fast
   rotation:fast
   snapshots:fast
   threads:fast

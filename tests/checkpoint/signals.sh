@@ -1,8 +1,7 @@
 # signals.sh -- SIGTERM, SIGINT and SIGUSR1 (what Slurm sends before the time
 # limit) make the run write a checkpoint at once and exit 4; so does
 # --max-wall-seconds.  Each resumes to the result of a run that never
-# stopped.  A second process on the same directory is refused while the
-# first holds it.
+# stopped.  (One process per directory: lock.sh.)
 . "$(dirname "$0")/lib.sh"
 
 write_scene "$TMP/s.json" 3e-7
@@ -34,21 +33,4 @@ grep -q "stopped at step [0-9]* (--max-wall-seconds)" "$LAST_ERR" || fail "--max
 expect_rc 0 "--max-wall-seconds: resume" "$DUSTDEMD" run --resume "$d" --quiet
 same_result "$TMP/ref" "$d"
 
-# one process per directory
-d="$TMP/lock"
-"$DUSTDEMD" run "$TMP/s.json" --out "$d" --quiet > /dev/null 2> "$TMP/lock-first.stderr" &
-pid=$!
-i=0
-while [ ! -f "$d/checkpoint-000000000000.h5" ] && [ $i -lt 100 ]; do
-    sleep 0.05
-    i=$((i + 1))
-done
-expect_rc 2 "second process" "$DUSTDEMD" run --resume "$d" --quiet
-grep -q "in use by another dustdemd (pid $pid" "$LAST_ERR" || fail "second process: $(cat "$LAST_ERR")"
-kill -TERM "$pid"
-rc=0
-wait "$pid" || rc=$?
-[ "$rc" -eq 4 ] || [ "$rc" -eq 0 ] || fail "first process: exit $rc"
-expect_rc 0 "after the first process" "$DUSTDEMD" run --resume "$d" --quiet
-same_result "$TMP/ref" "$d"
 note ok

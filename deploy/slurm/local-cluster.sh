@@ -1,0 +1,224 @@
+#!/usr/bin/env bash
+# deploy/slurm/local-cluster.sh -- a real single-node Slurm cluster (Debian 12's
+# slurm-wlm 22.05 and munge) with every file under one folder, for the tests
+# and for trying the Slurm executor on a laptop.
+#
+#   bash deploy/slurm/local-cluster.sh up DIR      # start; prints export lines
+#   eval "$(bash deploy/slurm/local-cluster.sh up DIR)"
+#   bash deploy/slurm/local-cluster.sh down DIR    # cancel every job, stop the daemons
+#   bash deploy/slurm/local-cluster.sh status DIR  # the daemons' pids and the node state
+#   bash deploy/slurm/local-cluster.sh start-slurmd DIR   # (tests) start slurmd again
+#                                                         # after it was killed
+#
+# Needs root: it installs munge slurmctld slurmd slurm-client when missing, runs
+# munged as the user munge and slurmd as root (SlurmUser=root).  One cluster at a
+# time per machine: Slurm's ports 6817 (slurmctld) and 6818 (slurmd) are fixed.
+#
+# Layout of DIR (wiped by `up`, so slurmctld never recovers old jobs):
+#   DIR/etc/slurm.conf     SLURM_CONF for every daemon, client and job
+#   DIR/munge/             munge key, socket, pid, log (mode 711, owner munge)
+#   DIR/state/ DIR/spool/  slurmctld state, slurmd spool
+#   DIR/log/               slurmctld.log slurmd.log jobcomp.log
+#   DIR/run/               pid files
+#
+# Every request stays on 127.0.0.1 (NodeAddr, SlurmctldHost resolve there;
+# the daemons themselves listen on all interfaces, as Slurm always does).
+# Timeouts are short so that the failure tests run in seconds: cred_expire=10
+# (a requeued job runs again about 11 s later), SlurmdTimeout=10 (a node whose
+# slurmd died is DOWN after about 30 s), KillWait=5, MinJobAge=600 (scontrol
+# and squeue -t all remember a finished job for 10 minutes: no slurmdbd).
+# stdout carries only the export lines; messages go to stderr.
+set -euo pipefail
+
+die() {
+    echo "local-cluster: $*" >&2
+    exit 1
+}
+say() {
+    echo "local-cluster: $*" >&2
+}
+
+verb=${1:-}
+dir=${2:-}
+[ -n "$verb" ] && [ -n "$dir" ] || die "usage: local-cluster.sh up|down|status|start-slurmd DIR"
+case "$dir" in
+/*) ;;
+*) dir=$(pwd)/$dir ;;
+esac
+conf=$dir/etc/slurm.conf
+
+install_packages() {
+    local missing=() p
+    for p in munge slurmctld slurmd slurm-client; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    say "installing ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    # The packages' post-install scripts try to start services; where no
+    # init system runs they are refused, which is harmless here.
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null 2>&1 ||
+        { apt-get update -qq >/dev/null 2>&1 && apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null; } ||
+        die "cannot install ${missing[*]}"
+}
+
+# pid from a pid file, or empty
+pid_of() {
+    local f=$1
+    [ -s "$f" ] && tr -dc '0-9' <"$f" || true
+}
+
+# true while pid runs (a zombie counts as stopped: it only waits to be reaped)
+alive() {
+    local st
+    st=$(ps -o stat= -p "$1" 2>/dev/null | tr -d ' ') || return 1
+    [ -n "$st" ] && [ "${st#Z}" = "$st" ]
+}
+
+# stop_pid NAME PIDFILE: TERM, wait up to 10 s, then KILL
+stop_pid() {
+    local name=$1 pid i
+    pid=$(pid_of "$2")
+    [ -n "$pid" ] || return 0
+    if alive "$pid"; then
+        kill -TERM "$pid" 2>/dev/null || true
+        for i in $(seq 100); do
+            alive "$pid" || break
+            sleep 0.1
+        done
+        if alive "$pid"; then
+            say "$name (pid $pid) ignored SIGTERM for 10 s: SIGKILL"
+            kill -KILL "$pid" 2>/dev/null || true
+            sleep 0.2
+        fi
+    fi
+    local st
+    st=$(ps -o stat= -p "$pid" 2>/dev/null | tr -d ' ') || true
+    [ "${st#Z}" != "$st" ] && [ -n "$st" ] && say "$name (pid $pid) exited but is a zombie of pid $(ps -o ppid= -p "$pid" | tr -d ' ')"
+    rm -f "$2"
+}
+
+write_conf() {
+    local cpus
+    cpus=$(nproc)
+    cat >"$conf" <<EOF
+# written by deploy/slurm/local-cluster.sh: one node, all state under $dir
+ClusterName=dustdemtest
+SlurmctldHost=localhost(127.0.0.1)
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$dir/munge/munge.socket,cred_expire=10
+StateSaveLocation=$dir/state
+SlurmdSpoolDir=$dir/spool
+SlurmctldPidFile=$dir/run/slurmctld.pid
+SlurmdPidFile=$dir/run/slurmd.pid
+SlurmctldLogFile=$dir/log/slurmctld.log
+SlurmdLogFile=$dir/log/slurmd.log
+SlurmctldDebug=info
+SlurmdDebug=info
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SchedulerType=sched/backfill
+SchedulerParameters=bf_interval=1,sched_interval=2
+ReturnToService=1
+JobRequeue=1
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/filetxt
+JobCompLoc=$dir/log/jobcomp.log
+MinJobAge=600
+KillWait=5
+SlurmdTimeout=10
+MailProg=/bin/true
+MpiDefault=none
+NodeName=localhost NodeAddr=127.0.0.1 CPUs=$cpus Sockets=1 CoresPerSocket=$cpus ThreadsPerCore=1 RealMemory=1000 State=UNKNOWN
+PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+EOF
+}
+
+start_slurmd() {
+    SLURM_CONF=$conf slurmd -N localhost -f "$conf" 2>>"$dir/log/slurmd.start" ||
+        die "slurmd did not start (see $dir/log/slurmd.log)"
+    wait_node_up
+}
+
+wait_node_up() {
+    local i st=""
+    for i in $(seq 150); do
+        st=$(SLURM_CONF=$conf sinfo -h -o %T 2>/dev/null | head -n 1) || true
+        case "$st" in
+        idle | mixed | allocated) return 0 ;;
+        esac
+        sleep 0.2
+    done
+    die "the node did not become idle within 30 s (state '$st'; see $dir/log/)"
+}
+
+up() {
+    [ "$(id -u)" -eq 0 ] || die "needs root (munge and slurmd run as root; packages may be installed)"
+    if [ -f "$dir/run/slurmctld.pid" ] && alive "$(pid_of "$dir/run/slurmctld.pid")"; then
+        die "a cluster already runs from $dir: local-cluster.sh down $dir first"
+    fi
+    if command -v ss >/dev/null && ss -ltn 2>/dev/null | grep -Eq ':(6817|6818)\b'; then
+        die "port 6817 or 6818 is taken: another Slurm runs on this machine (stop it first)"
+    fi
+    install_packages
+    rm -rf "$dir"
+    mkdir -p "$dir/etc" "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge"
+    chown munge: "$dir/munge"
+    chmod 711 "$dir/munge"
+    # a private key: 1024 random bytes, mode 400, owner munge
+    head -c 1024 /dev/urandom >"$dir/munge/munge.key"
+    chown munge: "$dir/munge/munge.key"
+    chmod 400 "$dir/munge/munge.key"
+    runuser -u munge -- munged --key-file="$dir/munge/munge.key" --socket="$dir/munge/munge.socket" \
+        --pid-file="$dir/munge/munged.pid" --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed" ||
+        die "munged did not start (see $dir/munge/munged.log)"
+    write_conf
+    SLURM_CONF=$conf slurmctld -f "$conf" 2>>"$dir/log/slurmctld.start" ||
+        die "slurmctld did not start (see $dir/log/slurmctld.log)"
+    start_slurmd
+    say "up: node localhost idle, $(nproc) CPUs, partition debug; stop with: local-cluster.sh down $dir"
+    echo "export SLURM_CONF=$conf"
+}
+
+down() {
+    [ -d "$dir" ] || die "$dir does not exist"
+    local ctl i
+    ctl=$(pid_of "$dir/run/slurmctld.pid")
+    if [ -f "$conf" ] && [ -n "$ctl" ] && alive "$ctl"; then
+        SLURM_CONF=$conf scancel --user=root 2>/dev/null || true
+        for i in $(seq 100); do
+            [ -z "$(SLURM_CONF=$conf squeue -h -o %i 2>/dev/null)" ] && break
+            sleep 0.1
+        done
+    fi
+    stop_pid slurmd "$dir/run/slurmd.pid"
+    stop_pid slurmctld "$dir/run/slurmctld.pid"
+    stop_pid munged "$dir/munge/munged.pid"
+    say "down: stopped the cluster of $dir"
+}
+
+status() {
+    local n f pid
+    for n in slurmctld slurmd; do
+        f=$dir/run/$n.pid
+        pid=$(pid_of "$f")
+        if [ -n "$pid" ] && alive "$pid"; then echo "$n $pid running"; else echo "$n stopped"; fi
+    done
+    pid=$(pid_of "$dir/munge/munged.pid")
+    if [ -n "$pid" ] && alive "$pid"; then echo "munged $pid running"; else echo "munged stopped"; fi
+    SLURM_CONF=$conf sinfo -h -o "node %n %T %E" 2>/dev/null || true
+}
+
+case "$verb" in
+up) up ;;
+down) down ;;
+status) status ;;
+start-slurmd) start_slurmd ;;
+*) die "unknown verb '$verb' (up, down, status, start-slurmd)" ;;
+esac
