@@ -30,6 +30,8 @@ typedef struct job_progress {
     double checkpoint_time;  /* Unix s; NaN none */
     int64_t resumed_step;    /* PROTO_NONE: not resumed in this session */
     double wall_seconds;     /* all sessions, s */
+    char note[160];          /* where the job stands outside this process (the Slurm
+                                executor: "Slurm job 123 RUNNING on node7"); "" none */
 } job_progress;
 
 /* How a worker's run of a job ended. */

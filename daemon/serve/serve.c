@@ -55,6 +55,7 @@
 #include "curve.h"
 #include "dust.h"
 #include "events.h"
+#include "executor.h"
 #include "files.h"
 #include "jobs.h"
 #include "log.h"
@@ -88,9 +89,10 @@ typedef struct serve_config {
     char curve_secret[STORE_PATH_MAX];
     char curve_clients[STORE_PATH_MAX];
     char log_level[16];
+    executor_config exec;
 } serve_config;
 
-typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_LEVEL } opt_type;
+typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_NUMBER, OT_LEVEL } opt_type;
 
 typedef struct opt_def {
     const char *name;
@@ -123,6 +125,26 @@ static const opt_def opts[] = {
     {"curve-secret", OT_PATH, 0, 0, C(curve_secret), "", "server secret key file (dustdem keygen): turns CURVE on"},
     {"curve-clients", OT_PATH, 0, 0, C(curve_clients), "", "directory of allowed client public keys (*.pub)"},
     {"log-level", OT_LEVEL, 0, 0, C(log_level), "info", "error, warning, notice, info or debug"},
+    {"executor", OT_TEXT, 0, 0, C(exec.kind), "local",
+     "where jobs run: local (worker threads here) or slurm (one Slurm batch job each; the slurm-* options)"},
+    {"slurm-partition", OT_TEXT, 0, 0, C(exec.partition), "", "sbatch --partition (default: the cluster's)"},
+    {"slurm-account", OT_TEXT, 0, 0, C(exec.account), "", "sbatch --account (default: the user's)"},
+    {"slurm-time", OT_TEXT, 0, 0, C(exec.time), "auto",
+     "time limit of each Slurm job, minutes, or auto: 1.5 x the cost model's estimate (slurm-rate), capped by "
+     "slurm-time-max; a run longer than its limit checkpoints and requeues itself"},
+    {"slurm-time-max", OT_INT, 1, 5256000, C(exec.time_max), "1440", "cap of an auto time limit, minutes"},
+    {"slurm-cpus", OT_INT, 1, 1024, C(exec.cpus), "1", "sbatch --cpus-per-task, and the run's --threads"},
+    {"slurm-sbatch-args", OT_TEXT, 0, 0, C(exec.sbatch_args), "",
+     "more sbatch options, split at blanks, passed as they are (no shell), e.g. \"--qos=long --mem=4G\""},
+    {"slurm-dustdemd", OT_PATH, 0, 0, C(exec.dustdemd), "", "absolute path of dustdemd on the nodes (default: this program)"},
+    {"slurm-max-jobs", OT_INT, 1, 100000, C(exec.max_jobs), "1000", "jobs handed to Slurm at once"},
+    {"slurm-poll", OT_SECONDS, 0.1, 3600, C(exec.poll), "10", "seconds between looks at squeue and the runs' progress"},
+    {"slurm-retries", OT_INT, 0, 1000, C(exec.retries), "3",
+     "Slurm jobs of one job that may end without a result and without progress before it fails"},
+    {"slurm-signal-margin", OT_SECONDS, 10, 86400, C(exec.signal_margin), "300",
+     "seconds before the time limit at which Slurm sends USR1 (the run checkpoints, the job requeues itself)"},
+    {"slurm-rate", OT_NUMBER, 1, 1e12, C(exec.rate), "3e6",
+     "particle-steps per second per CPU, for slurm-time auto (docs/performance.md)"},
 };
 
 #define N_OPTS (sizeof opts / sizeof opts[0])
@@ -158,6 +180,7 @@ static int set_opt(serve_config *cfg, const opt_def *o, const char *val, char *e
         return 0;
     }
     case OT_INT:
+    case OT_NUMBER:
     case OT_SECONDS: {
         char *end = NULL;
         errno = 0;
@@ -165,7 +188,8 @@ static int set_opt(serve_config *cfg, const opt_def *o, const char *val, char *e
         bool whole = o->type == OT_SECONDS || v == floor(v);
         if (errno != 0 || end == val || *end != '\0' || !isfinite(v) || !whole || v < o->min || v > o->max) {
             snprintf(err, errlen, "%s must be %s in [%g, %g], got '%s'", o->name,
-                     o->type == OT_INT ? "an integer" : "a number of seconds", o->min, o->max, val);
+                     o->type == OT_INT ? "an integer" : o->type == OT_NUMBER ? "a number" : "a number of seconds",
+                     o->min, o->max, val);
             return -1;
         }
         if (o->type == OT_INT) {
@@ -188,7 +212,7 @@ static void print_help(FILE *f)
                "DIR/jobs/<id>/ with its scene, status, checkpoints, result and log.\n\n"
                "options (also `name = value` lines of the --config file; the command line wins):\n");
     for (size_t i = 0; i < N_OPTS; i++)
-        fprintf(f, "  --%-17s %s%s%s%s\n", opts[i].name, opts[i].help, opts[i].dflt[0] ? " [" : "", opts[i].dflt,
+        fprintf(f, "  --%-19s %s%s%s%s\n", opts[i].name, opts[i].help, opts[i].dflt[0] ? " [" : "", opts[i].dflt,
                 opts[i].dflt[0] ? "]" : "");
     fprintf(f, "\nsignals: TERM/INT checkpoint running jobs and stop; USR1 checkpoint now\n"
                "exit status: 0 clean stop, 1 system error, 2 usage error\n");
@@ -314,6 +338,10 @@ static int parse_args(int argc, char **argv, serve_config *cfg)
             return DUSTDEMD_EXIT_USAGE;
         }
     }
+    if (executor_config_check(&cfg->exec, err, sizeof err) != 0) {
+        fprintf(stderr, "dustdemd serve: %s\n", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
     if ((cfg->curve_secret[0] != '\0') != (cfg->curve_clients[0] != '\0')) {
         fprintf(stderr, "dustdemd serve: --curve-secret and --curve-clients go together\n");
         return DUSTDEMD_EXIT_USAGE;
@@ -349,7 +377,7 @@ typedef struct server {
     curve_zap *zap;
     events *ev;
     store *st;
-    workers *wk;
+    executor *wk;              /* where the jobs run: local workers or Slurm (executor.h) */
     jobs jobs;
     job **slot_job;
     int sigfd, lock_fd;
@@ -477,12 +505,14 @@ static void apply_progress(job *j, const job_progress *p)
     }
     st->resumed_step = p->resumed_step;
     st->wall_seconds = p->wall_seconds;
+    if (p->note[0] != '\0')
+        snprintf(st->message, sizeof st->message, "%s", p->note);
 }
 
 static void refresh(server *s, job *j)
 {
     job_progress p;
-    if (j->slot >= 0 && workers_progress(s->wk, j->slot, &p))
+    if (j->slot >= 0 && executor_progress(s->wk, j->slot, &p))
         apply_progress(j, &p);
 }
 
@@ -521,7 +551,7 @@ static void start_job(server *s, int slot, job *j)
     wj.checkpoint_keep = s->cfg.checkpoint_keep;
     wj.wall_before = j->st.wall_seconds;
     char err[256];
-    if (workers_start(s->wk, slot, &wj, err, sizeof err) != 0) {
+    if (executor_start(s->wk, slot, &wj, err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "job=%s cannot start: %s", j->st.job, err);
         return;
     }
@@ -533,7 +563,7 @@ static void start_job(server *s, int slot, job *j)
         j->st.started = unix_now();
     j->st.message[0] = '\0';
     char line[128];
-    snprintf(line, sizeof line, "job=%s running on worker %d", j->st.job, slot);
+    snprintf(line, sizeof line, "job=%s running (%s executor, slot %d)", j->st.job, executor_kind(s->wk), slot);
     log_msg(LOG_LEVEL_INFO, "%s", line);
     write_status(s, j, NULL, line);
 }
@@ -542,7 +572,7 @@ static void schedule(server *s)
 {
     if (s->stopping)
         return;
-    for (int i = 0; i < workers_count(s->wk); i++) {
+    for (int i = 0; i < executor_count(s->wk); i++) {
         if (s->slot_job[i] != NULL)
             continue;
         job *j = jobs_next(&s->jobs);
@@ -562,7 +592,7 @@ static void on_ping(server *s, const route *r)
     proto_msg_init(&m, PROTO_OP_PING, true);
     snprintf(m.version, sizeof m.version, "%s", DUST_VERSION);
     m.uptime = progress_now() - s->t_start;
-    m.workers = workers_count(s->wk);
+    m.workers = executor_count(s->wk);
     m.threads_per_job = s->cfg.threads_per_job;
     m.running = (int64_t)jobs_count(&s->jobs, PROTO_STATE_RUNNING);
     m.queued = (int64_t)jobs_count(&s->jobs, PROTO_STATE_QUEUED);
@@ -846,7 +876,7 @@ static void on_cancel(server *s, const route *r, const proto_msg *req)
     }
     refresh(s, j);
     if (j->slot >= 0)
-        workers_cancel(s->wk, j->slot);
+        executor_cancel(s->wk, j->slot);
     j->st.state = PROTO_STATE_CANCELLED;
     j->st.finished = unix_now();
     j->st.steps_per_s = NAN;
@@ -1018,7 +1048,7 @@ static void on_store_done(server *s, store_task *t)
 static void on_worker_end(server *s, const event *ev)
 {
     job *j = NULL;
-    if (ev->slot >= 0 && ev->slot < workers_count(s->wk)) {
+    if (ev->slot >= 0 && ev->slot < executor_count(s->wk)) {
         j = s->slot_job[ev->slot];
         s->slot_job[ev->slot] = NULL;
     }
@@ -1097,7 +1127,7 @@ static void on_events(server *s)
 static size_t running_count(const server *s)
 {
     size_t n = 0;
-    for (int i = 0; i < workers_count(s->wk); i++)
+    for (int i = 0; i < executor_count(s->wk); i++)
         n += s->slot_job[i] != NULL;
     return n;
 }
@@ -1107,9 +1137,9 @@ static void begin_stop(server *s, const char *why)
     s->stopping = true;
     s->stop_deadline = progress_now() + s->cfg.stop_timeout;
     size_t n = running_count(s);
-    for (int i = 0; i < workers_count(s->wk); i++)
+    for (int i = 0; i < executor_count(s->wk); i++)
         if (s->slot_job[i] != NULL)
-            workers_stop(s->wk, i);
+            executor_stop(s->wk, i);
     log_msg(LOG_LEVEL_NOTICE, "%s: stopping; %zu running job%s checkpoint and stop (at most %g s)", why, n,
             n == 1 ? "" : "s", s->cfg.stop_timeout);
     notify_systemd("STOPPING=1\nSTATUS=checkpointing running jobs");
@@ -1131,9 +1161,9 @@ static void on_signal(server *s)
             }
         } else if (sig == SIGUSR1) {
             log_msg(LOG_LEVEL_NOTICE, "SIGUSR1: checkpointing %zu running job(s)", running_count(s));
-            for (int i = 0; i < workers_count(s->wk); i++)
+            for (int i = 0; i < executor_count(s->wk); i++)
                 if (s->slot_job[i] != NULL)
-                    workers_checkpoint(s->wk, i);
+                    executor_checkpoint(s->wk, i);
         } else if (sig == SIGHUP) {
             log_msg(LOG_LEVEL_NOTICE, "SIGHUP: nothing to reload (allowed CURVE keys are read at each connection)");
         }
@@ -1145,7 +1175,7 @@ static void cron(server *s)
     double now = progress_now();
     if (now >= s->next_status) {
         s->next_status = now + s->cfg.status_every;
-        for (int i = 0; i < workers_count(s->wk); i++) {
+        for (int i = 0; i < executor_count(s->wk); i++) {
             job *j = s->slot_job[i];
             if (j != NULL && j->st.state == PROTO_STATE_RUNNING) {
                 refresh(s, j);
@@ -1243,7 +1273,7 @@ static void teardown(server *s, bool join_workers)
         zmq_close(s->router);
     curve_zap_stop(&s->zap);
     if (join_workers) {
-        workers_destroy(&s->wk);
+        executor_destroy(&s->wk);
         store_destroy(&s->st);
         if (s->ev != NULL) {
             event *list = events_pop_all(s->ev);
@@ -1303,6 +1333,9 @@ int serve_main(int argc, char **argv)
         teardown(s, true);
         return DUSTDEMD_EXIT_SYSTEM;
     }
+    char abs_state[PATH_MAX];
+    if (realpath(s->cfg.state, abs_state) != NULL && strlen(abs_state) < sizeof s->cfg.state)
+        snprintf(s->cfg.state, sizeof s->cfg.state, "%s", abs_state); /* job folders by absolute path (Slurm) */
     if (jobs_init(&s->jobs, s->cfg.state, err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "%s", err);
         teardown(s, true);
@@ -1312,7 +1345,17 @@ int serve_main(int argc, char **argv)
     log_recovery(s, loaded);
 
     s->ctx = zmq_ctx_new();
-    s->slot_job = calloc((size_t)s->cfg.workers, sizeof *s->slot_job);
+    /* the executor before the socket: a daemon that cannot reach Slurm never listens */
+    if ((s->ev = events_new(err, sizeof err)) == NULL ||
+        (s->wk = executor_new(&s->cfg.exec, s->cfg.workers, s->cfg.state, s->ev, err, sizeof err)) == NULL) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        teardown(s, true);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    for (size_t i = 0; i < s->jobs.n; i++)
+        if (s->jobs.v[i]->st.state == PROTO_STATE_CANCELLED)
+            executor_forget(s->wk, s->jobs.v[i]->st.job, s->jobs.v[i]->dir); /* cancelled while nobody watched */
+    s->slot_job = calloc((size_t)executor_count(s->wk), sizeof *s->slot_job);
     if (s->ctx == NULL || s->slot_job == NULL) {
         log_msg(LOG_LEVEL_ERROR, "cannot create the ZeroMQ context");
         teardown(s, true);
@@ -1324,18 +1367,17 @@ int serve_main(int argc, char **argv)
         teardown(s, true);
         return DUSTDEMD_EXIT_SYSTEM;
     }
-    if (open_socket(s, err, sizeof err) != 0 || (s->ev = events_new(err, sizeof err)) == NULL ||
-        (s->st = store_new(s->ev, err, sizeof err)) == NULL ||
-        (s->wk = workers_new(s->cfg.workers, s->ev, err, sizeof err)) == NULL) {
+    if (open_socket(s, err, sizeof err) != 0 || (s->st = store_new(s->ev, err, sizeof err)) == NULL) {
         log_msg(LOG_LEVEL_ERROR, "%s", err);
         teardown(s, true);
         return DUSTDEMD_EXIT_SYSTEM;
     }
-    log_msg(LOG_LEVEL_NOTICE, "dustdemd %s serving: %d worker%s, threads per job %s, max-queued %d, "
+    char where[1024];
+    executor_describe(s->wk, where, sizeof where);
+    log_msg(LOG_LEVEL_NOTICE, "dustdemd %s serving: %s, threads per job %s, max-queued %d, "
                               "max-particles %d, checkpoint every %g s",
-            DUST_VERSION, s->cfg.workers, s->cfg.workers == 1 ? "" : "s",
-            s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued, s->cfg.max_particles,
-            s->cfg.checkpoint_every);
+            DUST_VERSION, where, s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued,
+            s->cfg.max_particles, s->cfg.checkpoint_every);
     schedule(s);
     notify_systemd("READY=1\nSTATUS=serving");
 

@@ -429,7 +429,19 @@ static void *worker_thread(void *arg)
 
         job_progress final;
         workers_progress_init(&final);
-        ev->end = run_job(s, &wj, ev->message, sizeof ev->message, &final);
+        /* one writer per job folder, as `dustdemd run` (e.g. a Slurm job of
+         * it, from a daemon that ran with --executor slurm, still runs) */
+        int lock_fd = -1;
+        int locked = files_lock_dir(wj.dir, &lock_fd, ev->message, sizeof ev->message);
+        if (locked != 0) {
+            ev->end = WORKER_FAILED;
+            if (locked == 1)
+                strncat(ev->message, ": is a copy of this job still running elsewhere?",
+                        sizeof ev->message - strlen(ev->message) - 1);
+        } else {
+            ev->end = run_job(s, &wj, ev->message, sizeof ev->message, &final);
+            close(lock_fd);
+        }
         if (ev->end == WORKER_FAILED)
             log_job(LOG_LEVEL_ERROR, wj.dir, "job=%s failed: %s", wj.job, ev->message);
         ev->progress = final;

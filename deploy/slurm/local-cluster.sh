@@ -11,8 +11,10 @@
 #                                                         # after it was killed
 #
 # Needs root: it installs munge slurmctld slurmd slurm-client when missing, runs
-# munged as the user munge and slurmd as root (SlurmUser=root).  One cluster at a
-# time per machine: Slurm's ports 6817 (slurmctld) and 6818 (slurmd) are fixed.
+# munged as the user munge and slurmd as root (SlurmUser=root).  Ports: Slurm's
+# own 6817 (slurmctld) and 6818 (slurmd) when they are free, else the first free
+# pair from 16817/16818 on (SlurmctldPort/SlurmdPort in slurm.conf), so that two
+# clusters of two test runs on one machine do not collide.
 #
 # Layout of DIR (wiped by `up`, so slurmctld never recovers old jobs):
 #   DIR/etc/slurm.conf     SLURM_CONF for every daemon, client and job
@@ -92,10 +94,33 @@ stop_pid() {
             sleep 0.2
         fi
     fi
+    # exited; its parent (init, since the daemons detach) reaps it, maybe a
+    # moment later: wait for that so that no zombie is left behind
     local st
-    st=$(ps -o stat= -p "$pid" 2>/dev/null | tr -d ' ') || true
-    [ "${st#Z}" != "$st" ] && [ -n "$st" ] && say "$name (pid $pid) exited but is a zombie of pid $(ps -o ppid= -p "$pid" | tr -d ' ')"
+    for i in $(seq 100); do
+        st=$(ps -o stat= -p "$pid" 2>/dev/null | tr -d ' ') || true
+        [ -z "$st" ] && break
+        sleep 0.1
+    done
+    [ -n "$st" ] && say "$name (pid $pid) exited but is still a zombie of pid $(ps -o ppid= -p "$pid" | tr -d ' ') after 10 s"
     rm -f "$2"
+}
+
+# true when nothing listens on TCP port $1 (read from /proc: ss may be missing)
+port_free() {
+    local hex
+    hex=$(printf ':%04X ' "$1")
+    ! cat /proc/net/tcp /proc/net/tcp6 2>/dev/null | awk '$4 == "0A" { print $2 " " }' | grep -q "$hex"
+}
+
+pick_ports() {
+    ctl_port=6817
+    d_port=6818
+    while ! port_free "$ctl_port" || ! port_free "$d_port"; do
+        if [ "$ctl_port" -eq 6817 ]; then ctl_port=16817; else ctl_port=$((ctl_port + 2)); fi
+        d_port=$((ctl_port + 1))
+        [ "$ctl_port" -lt 17817 ] || die "no free pair of ports for slurmctld and slurmd"
+    done
 }
 
 write_conf() {
@@ -105,6 +130,8 @@ write_conf() {
 # written by deploy/slurm/local-cluster.sh: one node, all state under $dir
 ClusterName=dustdemtest
 SlurmctldHost=localhost(127.0.0.1)
+SlurmctldPort=$ctl_port
+SlurmdPort=$d_port
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -163,9 +190,7 @@ up() {
     if [ -f "$dir/run/slurmctld.pid" ] && alive "$(pid_of "$dir/run/slurmctld.pid")"; then
         die "a cluster already runs from $dir: local-cluster.sh down $dir first"
     fi
-    if command -v ss >/dev/null && ss -ltn 2>/dev/null | grep -Eq ':(6817|6818)\b'; then
-        die "port 6817 or 6818 is taken: another Slurm runs on this machine (stop it first)"
-    fi
+    [ ${#dir} -le 80 ] || die "$dir is too long: munge's socket path must stay under 108 bytes"
     install_packages
     rm -rf "$dir"
     mkdir -p "$dir/etc" "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge"
@@ -178,11 +203,12 @@ up() {
     runuser -u munge -- munged --key-file="$dir/munge/munge.key" --socket="$dir/munge/munge.socket" \
         --pid-file="$dir/munge/munged.pid" --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed" ||
         die "munged did not start (see $dir/munge/munged.log)"
+    pick_ports
     write_conf
     SLURM_CONF=$conf slurmctld -f "$conf" 2>>"$dir/log/slurmctld.start" ||
         die "slurmctld did not start (see $dir/log/slurmctld.log)"
     start_slurmd
-    say "up: node localhost idle, $(nproc) CPUs, partition debug; stop with: local-cluster.sh down $dir"
+    say "up: node localhost idle, $(nproc) CPUs, partition debug, ports $ctl_port/$d_port; stop with: local-cluster.sh down $dir"
     echo "export SLURM_CONF=$conf"
 }
 
