@@ -653,7 +653,14 @@ static int lock_dir(runner *r)
         return DUSTDEMD_EXIT_OK;
     char err[2048];
     double wait = isnan(r->a.wait_lock) ? 0.0 : r->a.wait_lock;
-    int rc = files_lock_dir_wait(r->dir, wait, &g_stop_signal, &r->lock_fd, err, sizeof err);
+    int rc = files_lock_dir(r->dir, &r->lock_fd, err, sizeof err);
+    if (rc == 1 && wait > 0) {
+        say(r, "%s; waiting up to %g s for it to end", err, wait);
+        double t0 = progress_now();
+        rc = files_lock_dir_wait(r->dir, wait, &g_stop_signal, &r->lock_fd, err, sizeof err);
+        if (rc == 0)
+            say(r, "%s is free after %.1f s of waiting", r->dir, progress_now() - t0);
+    }
     if (rc == 1) {
         say(r, "%s%s; nothing done (exit 5: try again once it has ended)", err,
             wait > 0 ? (g_stop_signal ? ", stopped while waiting" : ", waited --wait-lock seconds") : "");

@@ -515,9 +515,11 @@ static void submit(slurm_exec *x, int i)
     s->seen = false;
     s->ended_rounds = 0;
     s->refusals = 0;
-    log_job(LOG_LEVEL_INFO, s->w.dir, "job=%s submitted to Slurm as job %s (attempt %d, --time=%d min, %d CPU%s%s%s)",
-            s->w.job, id, s->rec.attempt, limit, x->cfg.cpus, x->cfg.cpus == 1 ? "" : "s",
-            s->rec.step_at_submit >= 0 ? ", resumes from step " : "", s->rec.step_at_submit >= 0 ? "its checkpoint" : "");
+    char from[64] = "";
+    if (s->rec.step_at_submit >= 0)
+        snprintf(from, sizeof from, ", resumes from its checkpoint of step %" PRId64, s->rec.step_at_submit);
+    log_job(LOG_LEVEL_INFO, s->w.dir, "job=%s submitted to Slurm as job %s (attempt %d, --time=%d min, %d CPU%s%s)",
+            s->w.job, id, s->rec.attempt, limit, x->cfg.cpus, x->cfg.cpus == 1 ? "" : "s", from);
     snprintf(s->tp.note, sizeof s->tp.note, "Slurm job %s submitted", id);
     publish(x, s);
 }

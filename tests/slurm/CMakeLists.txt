@@ -44,3 +44,8 @@ function(dust_slurm_test name timeout)
 endfunction()
 
 dust_slurm_test(roundtrip 300)
+dust_slurm_test(timelimit 400)
+dust_slurm_test(nodefail 400)
+dust_slurm_test(slurmd 600)
+dust_slurm_test(restart 400)
+dust_slurm_test(failure 300)

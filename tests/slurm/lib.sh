@@ -14,9 +14,20 @@
 #   wait_until WHAT SECONDS CMD...  polls CMD (0.2 s) until it succeeds
 #   progress ID EXPR             python3 expression on job ID's progress.json `r`
 #   t_now / since T              wall clock in s (3 decimals) / seconds since T
+#   wait_run ID EXPR SECONDS     polls job ID's progress.json until EXPR (on r) holds
+#   run_gone ID                  the process that wrote that progress.json has exited
+#   exited PID                   the process has ended (gone or a zombie)
+#   pj ID KEY                    a plain value of job ID's progress.json (sed: fast)
+#   running ID [RESTARTS [STEP]] the run of ID runs (that restart, past STEP, with a
+#                                checkpoint after step 0)
+#   freeze PID                   SIGSTOP, killed at clean-up
 #   measured TEXT                a line for the report ("measured: ...")
-#   slurm_jobs_of ID             Slurm jobs (any state) whose comment names job ID
-#   ref_run SCENE DIR            `dustdemd run` of SCENE on this machine
+#   log_gap A B [LOG]            seconds between two lines of the daemon log (its
+#                                timestamps): the last matching A, the next matching B
+#   slurm_jobs_of ID             Slurm jobs (any state) of job ID of daemon s (by the
+#                                comment token, which names the daemon's instance)
+#   ref_run SCENE DIR            DIR/result.json of `dustdemd run` of SCENE on this
+#                                machine (computed once per scene and cluster)
 # On exit every Slurm job of the user is cancelled and the daemons killed.
 . "$(dirname "$0")/../daemon/lib.sh"
 CLUSTER=$EXTRA
@@ -28,8 +39,31 @@ SLURM_CONF=$CLUSTER/etc/slurm.conf
 export SLURM_CONF
 sinfo -h > /dev/null 2>&1 || fail "the cluster at $CLUSTER does not answer (sinfo)"
 
+# on failure, also what Slurm and the runs say
+fail() {
+    echo "FAIL $SCRIPT_NAME: $*" >&2
+    echo "--- squeue -t all; sinfo" >&2
+    squeue -t all -u "$(id -u)" -o '%A %T %r %k' >&2 2> /dev/null
+    sinfo -h -o '%n %T %E' >&2 2> /dev/null
+    for f in "$TMP"/*/jobs/*/slurm.out "$TMP"/*/jobs/*/progress.json "$TMP"/*/jobs/*/slurm.json "$TMP"/*.log; do
+        [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -n 30 "$f" >&2; }
+    done
+    exit 1
+}
+
+FROZEN_PIDS=""
+# freeze PID: SIGSTOP, remembered so that the clean-up never leaves it behind
+freeze() {
+    kill -STOP "$1" && FROZEN_PIDS="$FROZEN_PIDS $1"
+}
+
 slurm_cleanup() {
-    for p in $DAEMON_PIDS; do kill -9 "$p" 2> /dev/null; done
+    for p in $DAEMON_PIDS $FROZEN_PIDS; do kill -9 "$p" 2> /dev/null; done
+    # a slurmd a test killed comes back for the next test
+    sd=$(cat "$CLUSTER/run/slurmd.pid" 2> /dev/null)
+    if [ -z "$sd" ] || ! kill -0 "$sd" 2> /dev/null; then
+        bash "$SRC/deploy/slurm/local-cluster.sh" start-slurmd "$CLUSTER" > /dev/null 2>&1
+    fi
     scancel --user="$(id -u)" 2> /dev/null
     i=0
     while [ -n "$(squeue -h -u "$(id -u)" -o %i 2> /dev/null)" ] && [ $i -lt 150 ]; do
@@ -64,10 +98,10 @@ wait_until() {
     what=$1
     limit=$2
     shift 2
-    t0=$(date +%s)
+    _w0=$(date +%s)
     until "$@"; do
-        [ $(($(date +%s) - t0)) -lt "$limit" ] || fail "$what: not within $limit s"
-        sleep 0.2
+        [ $(($(date +%s) - _w0)) -lt "$limit" ] || fail "$what: not within $limit s"
+        sleep 0.1
     done
 }
 
@@ -80,8 +114,57 @@ t_now() {
     date +%s.%N | cut -c1-14
 }
 
+# run_gone ID: the run that wrote job ID's progress.json has exited
+run_gone() {
+    p=$(progress "$1" 'r["pid"]')
+    [ -n "$p" ] && ! kill -0 "$p" 2> /dev/null
+}
+
+# pj ID KEY [DAEMON]: a plain value (number, word, null) of job ID's
+# progress.json, read with sed: cheap enough to poll a loaded machine fast
+pj() {
+    _f="$TMP/${3:-s}/jobs/$1/progress.json"
+    [ -f "$_f" ] && sed -n "s/^[[:space:]]*\"$2\":[[:space:]]*\"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}[[:space:]]*\$/\1/p" "$_f"
+}
+
+# running ID [RESTARTS [MIN_STEP]]: the run of job ID is running (in that
+# Slurm restart, past that step, with a checkpoint after step 0)
+running() {
+    [ "$(pj "$1" state)" = running ] || return 1
+    [ -z "${2:-}" ] || [ "$(pj "$1" slurm_restarts)" = "$2" ] || return 1
+    [ "$(pj "$1" step)" -gt "${3:-0}" ] 2> /dev/null && [ "$(pj "$1" checkpoint_step)" -gt 0 ] 2> /dev/null
+}
+
+# exited PID: the process has ended (gone, or a zombie not yet reaped)
+exited() {
+    _st=$(ps -o stat= -p "$1" 2> /dev/null | tr -d ' ')
+    [ -z "$_st" ] || [ "${_st#Z}" != "$_st" ]
+}
+
+# wait_run ID EXPR SECONDS: polls job ID's progress.json until EXPR (on r) holds
+wait_run() {
+    wait_until "job $1: $2" "$3" sh -c \
+        "[ -f '$TMP/s/jobs/$1/progress.json' ] && python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); sys.exit(0 if ($2) else 1)' '$TMP/s/jobs/$1/progress.json'"
+}
+
 since() {
     python3 -c "import sys, time; print('%.1f' % (time.time() - float(sys.argv[1])))" "$1"
+}
+
+# log_gap A B [LOG]: seconds from the last daemon log line matching A to the
+# first later one matching B (grep -E patterns; the log's own timestamps)
+log_gap() {
+    python3 - "$1" "$2" "${3:-$TMP/s.log}" << 'PY'
+import re, sys, datetime
+a, b, path = sys.argv[1:4]
+def t(line):
+    m = re.match(r"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d+)Z", line)
+    return datetime.datetime.fromisoformat(m.group(1)).timestamp() if m else None
+lines = [l for l in open(path, errors="replace") if t(l) is not None]
+ia = max((i for i, l in enumerate(lines) if re.search(a, l)), default=None)
+ib = next((i for i in range(ia + 1 if ia is not None else 0, len(lines)) if re.search(b, lines[i])), None)
+print("%.2f" % (t(lines[ib]) - t(lines[ia])) if ia is not None and ib is not None else "?")
+PY
 }
 
 measured() {
@@ -89,20 +172,30 @@ measured() {
 }
 
 slurm_jobs_of() {
-    squeue -h -t all -u "$(id -u)" -o '%A %k' | grep -c ":$1\$"
+    squeue -h -t all -u "$(id -u)" -o '%A %k' | grep -c " dustdem:$(cat "$TMP/${2:-s}/slurm/instance"):$1\$"
 }
 
 ref_run() {
-    "$DUSTDEMD" run "$1" --out "$2" --quiet > /dev/null 2>&1 || fail "dustdemd run $1 failed"
+    # one reference per scene text and ctest run: kept beside the cluster,
+    # which `local-cluster.sh up` wipes (and this build's dustdemd is fixed)
+    key=$(sha256sum "$1" | cut -c1-16)
+    if [ ! -f "$CLUSTER/refs/$key/result.json" ]; then
+        mkdir -p "$CLUSTER/refs"
+        rm -rf "$CLUSTER/refs/$key.tmp.$$"
+        "$DUSTDEMD" run "$1" --out "$CLUSTER/refs/$key.tmp.$$" --quiet > /dev/null 2>&1 || fail "dustdemd run $1 failed"
+        mv "$CLUSTER/refs/$key.tmp.$$" "$CLUSTER/refs/$key" 2> /dev/null || rm -rf "$CLUSTER/refs/$key.tmp.$$"
+    fi
+    mkdir -p "$2"
+    cp "$CLUSTER/refs/$key/result.json" "$2/result.json"
 }
 
-# long_scene FILE MAX_TIME: two R/r1 = 7 aggregates (274 particles) at
-# 20 m/s run to MAX_TIME without stopping early (1e-6 s = 73,095 steps,
-# 15-40 s on the test machine)
+# long_scene FILE [MAX_TIME]: two R/r1 = 7 aggregates (274 particles) at
+# 20 m/s run to MAX_TIME (default 1e-6 s: 73,095 steps, 15-30 s on the test
+# machine) without stopping early: long enough to be hit mid-run
 long_scene() {
     cat > "$1" << J
 { "setup": { "kind": "collision", "relative_velocity": 20, "seed": 3,
              "aggregate": { "radius_over_r1": 7, "filling_factor": 0.4 } },
-  "stop": { "max_time": $2, "when_decided": false } }
+  "stop": { "max_time": ${2:-1e-6}, "when_decided": false } }
 J
 }

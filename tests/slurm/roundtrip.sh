@@ -13,7 +13,7 @@
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/tiny.json" 4
-long_scene "$TMP/long.json" 1e-6
+long_scene "$TMP/long.json"
 ref_run "$TMP/tiny.json" "$TMP/ref"
 
 # -- refused configurations (usage errors, nothing started)

@@ -1,0 +1,97 @@
+# slurmd.sh -- the node's slurmd killed with SIGKILL, and the job's own
+# slurmstepd killed with SIGKILL (Slurm's sharp edges, where a copy of the
+# run outlives what Slurm knows):
+#   slurmd   the run goes on without it (checked, then frozen with SIGSTOP so
+#            that the scene need not outlast Slurm's timeouts); after
+#            SlurmdTimeout the node is DOWN and the job requeued; when slurmd
+#            starts again it kills the old copy, and the job runs again,
+#            resuming from the newest checkpoint in its folder.
+#   stepd    the run is orphaned and goes on (frozen here with SIGSTOP once
+#            slurmstepd is gone, so the scene need not outlast Slurm's
+#            timeouts) while Slurm
+#            requeues the job: the new copy finds the folder locked and
+#            waits (--wait-lock); the orphan, stopped with SIGTERM,
+#            checkpoints and exits 4 without requeueing the job (it is no
+#            longer the job's current incarnation); the new copy takes the
+#            folder and resumes from the orphan's checkpoint.
+# Both end with the result of `dustdemd run` on this machine; one Slurm job
+# each, never submitted twice by the server.
+. "$(dirname "$0")/lib.sh"
+
+long_scene "$TMP/a.json"
+cp "$TMP/a.json" "$TMP/b.json"
+ref_run "$TMP/a.json" "$TMP/ref-a" &
+ref_a=$!
+start_slurm_daemon s
+
+# -- slurmd SIGKILL
+client submit "$TMP/a.json" --id sd-1 > /dev/null 2>&1 || fail "submit sd-1"
+wait_until "sd-1 running with a checkpoint" 90 running sd-1
+s1=$(sid sd-1)
+old=$(progress sd-1 'r["pid"]')
+t0=$(t_now)
+kill -9 "$(cat "$CLUSTER/run/slurmd.pid")" || fail "kill slurmd"
+step0=$(pj sd-1 step)
+sleep 2
+[ "$(pj sd-1 step)" -gt "$step0" ] || fail "the run stopped with slurmd"
+freeze "$old"
+wait_until "node DOWN after slurmd died" 120 sh -c 'sinfo -h -o %T | grep -q "^down"'
+t_down=$(since "$t0")
+wait_until "sd-1 requeued" 30 sh -c "[ \"\$(squeue -h -j $s1 -o %T)\" = PENDING ]"
+t_requeue=$(since "$t0")
+kill -0 "$old" 2> /dev/null && alive=yes || alive=no
+t1=$(t_now)
+bash "$SRC/deploy/slurm/local-cluster.sh" start-slurmd "$CLUSTER" || fail "slurmd did not start again"
+wait_until "the old copy killed" 60 sh -c "! kill -0 $old 2> /dev/null"
+t_killed=$(since "$t1")
+newest=$(ls "$TMP/s/jobs/sd-1"/checkpoint-*.h5 | sort | tail -n 1 | sed 's/.*checkpoint-0*\([0-9][0-9]*\)\.h5/\1/')
+wait_run sd-1 'r["slurm_restarts"] >= 1 and r["state"] in ("running", "done")' 90
+t_back=$(since "$t1")
+[ "$(progress sd-1 'r["resumed_step"]')" = "$newest" ] ||
+    fail "resumed from step $(progress sd-1 'r["resumed_step"]'), not the newest checkpoint $newest"
+measured "slurmd SIGKILL: the run went on without slurmd; node DOWN after $t_down s, job requeued after $t_requeue s (old copy still there: $alive); slurmd restarted: old copy killed after $t_killed s, job running again after $t_back s, resumed from the newest checkpoint (step $newest)"
+wait_for sd-1 'j["state"] == "done"' 300
+wait "$ref_a" || fail "reference run of a.json"
+client result sd-1 --json > "$TMP/result-a.json" || fail "result sd-1"
+same_result "$TMP/result-a.json" "$TMP/ref-a/result.json"
+[ "$(slurm_jobs_of sd-1)" -eq 1 ] || fail "sd-1 has $(slurm_jobs_of sd-1) Slurm jobs"
+[ "$(json "$TMP/s/jobs/sd-1/slurm.json" 'r["attempt"]')" = 1 ] || fail "the server submitted sd-1 again"
+
+# -- slurmstepd SIGKILL: an orphan and the lock
+client submit "$TMP/b.json" --id sd-2 > /dev/null 2>&1 || fail "submit sd-2"
+wait_until "sd-2 running with a checkpoint" 90 running sd-2
+s2=$(sid sd-2)
+orphan=$(progress sd-2 'r["pid"]')
+stepd=$(ps -o ppid= -p "$(ps -o ppid= -p "$orphan" | tr -d ' ')" | tr -d ' ')
+ps -o args= -p "$stepd" | grep -q "slurmstepd" || fail "no slurmstepd above the run (pid $stepd: $(ps -o args= -p "$stepd"))"
+t0=$(t_now)
+kill -9 "$stepd"
+# freeze the orphan only once slurmstepd has exited: a process group that
+# becomes orphaned while a member is stopped gets SIGHUP (POSIX)
+wait_until "slurmstepd exited" 10 exited "$stepd"
+freeze "$orphan"
+wait_until "sd-2 requeued after its slurmstepd died" 120 sh -c "[ \"\$(squeue -h -j $s2 -o %T)\" = PENDING ]"
+t_requeue=$(since "$t0")
+wait_until "the new copy waiting for the lock" 120 grep -q "in use by another dustdemd (pid $orphan .*waiting up to" \
+    "$TMP/s/jobs/sd-2/slurm.out"
+t_wait=$(since "$t0")
+kill -0 "$orphan" || fail "the orphan is gone"
+ckpt_before=$(ls "$TMP/s/jobs/sd-2"/checkpoint-*.h5 | wc -l)
+kill -CONT "$orphan"
+kill -TERM "$orphan"
+wait_until "the orphan stopped" 30 sh -c "! kill -0 $orphan 2> /dev/null"
+wait_until "the new copy took the folder" 60 grep -q "is free after" "$TMP/s/jobs/sd-2/slurm.out"
+stopped=$(sed -n 's/.*stopped at step \([0-9]*\) (SIGTERM).*/\1/p' "$TMP/s/jobs/sd-2/slurm.out" | tail -n 1)
+[ -n "$stopped" ] || fail "the orphan did not checkpoint on SIGTERM: $(cat "$TMP/s/jobs/sd-2/slurm.out")"
+grep -q "this copy is restart 0 and the job is at restart 1: not requeued" "$TMP/s/jobs/sd-2/slurm.out" ||
+    fail "the orphan's script did not stand down: $(cat "$TMP/s/jobs/sd-2/slurm.out")"
+wait_until "the new copy resumed" 60 grep -q "resuming .* from checkpoint-$(printf %012d "$stopped").h5" \
+    "$TMP/s/jobs/sd-2/slurm.out"
+measured "slurmstepd SIGKILL: requeued after $t_requeue s while the orphan held the folder; the new copy waited for the lock (from $t_wait s); orphan stopped with SIGTERM at step $stopped; the new copy resumed from that checkpoint"
+wait_for sd-2 'j["state"] == "done"' 300
+client result sd-2 --json > "$TMP/result-b.json" || fail "result sd-2"
+same_result "$TMP/result-b.json" "$TMP/ref-a/result.json"
+[ "$(slurm_jobs_of sd-2)" -eq 1 ] || fail "sd-2 has $(slurm_jobs_of sd-2) Slurm jobs"
+[ "$(restarts "$s2")" = 1 ] || fail "sd-2 restarted $(restarts "$s2") times, expected once"
+stop_daemon s
+note ok
