@@ -7,12 +7,15 @@
 # Core:    OpenMP (ships with gcc)
 # proto:   libcjson-dev
 # daemon:  libhdf5-dev + hdf5-tools (checkpoints), libzmq3-dev (server/client)
-# tests:   python3 (integration checks), clang + libclang-rt-14-dev (fuzzing, sanitizers)
+# tests:   python3 (integration checks), clang + libclang-rt-14-dev (fuzzing, sanitizers),
+#          munge slurmctld slurmd slurm-client (the one-node Slurm of tests/slurm;
+#          their post-install scripts may fail to start services where no init
+#          system runs: harmless, deploy/slurm/local-cluster.sh starts its own)
 # docs:    gnuplot-nox (plots of the accuracy tables)
 set -euo pipefail
 
 packages=(build-essential cmake pkg-config libcjson-dev libhdf5-dev hdf5-tools libzmq3-dev
-          python3 gnuplot-nox clang libclang-rt-14-dev)
+          python3 gnuplot-nox clang libclang-rt-14-dev munge slurmctld slurmd slurm-client)
 
 missing=()
 for p in "${packages[@]}"; do

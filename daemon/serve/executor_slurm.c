@@ -987,7 +987,7 @@ static int load_instance(slurm_exec *x, const char *sub, char *err, size_t errle
     for (size_t k = 0; k < sizeof rnd; k++)
         x->instance[k] = chars[rnd[k] % (sizeof chars - 1)];
     x->instance[12] = '\0';
-    char line[16];
+    char line[32];
     snprintf(line, sizeof line, "%s\n", x->instance);
     return files_write_atomic(sub, SLURM_INSTANCE_NAME, line, strlen(line), err, errlen);
 }

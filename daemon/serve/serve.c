@@ -210,6 +210,15 @@ static void print_help(FILE *f)
                "Runs the job server: clients (dustdem) submit scenes, watch them and fetch results\n"
                "over ZeroMQ (protocol: proto/PROTOCOL.md).  Jobs survive restarts: each lives in\n"
                "DIR/jobs/<id>/ with its scene, status, checkpoints, result and log.\n\n"
+               "Where jobs run (--executor): local, worker threads of this process (--workers at\n"
+               "once); or slurm, one Slurm batch job per job: sbatch of a fixed script that runs\n"
+               "`dustdemd run --resume-or-start` in the job's folder, checkpoints when Slurm's\n"
+               "USR1 warns of the time limit and requeues itself.  The daemon learns each job's\n"
+               "state from squeue and scontrol and its progress from the run's progress.json,\n"
+               "cancel is scancel, and a daemon started again adopts the Slurm jobs it finds.\n"
+               "With slurm, DIR must be on a filesystem every node mounts at the same path,\n"
+               "with working flock (NFS, Lustre -o flock, GPFS, BeeGFS, CephFS), and dustdemd\n"
+               "must exist on the nodes (--slurm-dustdemd).  README: \"Running on a Slurm cluster\".\n\n"
                "options (also `name = value` lines of the --config file; the command line wins):\n");
     for (size_t i = 0; i < N_OPTS; i++)
         fprintf(f, "  --%-19s %s%s%s%s\n", opts[i].name, opts[i].help, opts[i].dflt[0] ? " [" : "", opts[i].dflt,

@@ -97,7 +97,11 @@ exec >> slurm.out 2>&1
     exit 2
 }
 incarnation=${SLURM_RESTART_COUNT:-0}
-say "Slurm job ${SLURM_JOB_ID:-?} (restart $incarnation) on $(hostname) at $(date '+%Y-%m-%d %H:%M:%S') in $(pwd)"
+# this job for scontrol and squeue: an array task by ARRAYID_TASKID (its own
+# SLURM_JOB_ID may also be the id of the whole array)
+self=${SLURM_JOB_ID:-0}
+[ -n "${SLURM_ARRAY_TASK_ID:-}" ] && self=${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}
+say "Slurm job $self (restart $incarnation) on $(hostname) at $(date '+%Y-%m-%d %H:%M:%S') in $(pwd)"
 
 # decimal without leading zeros ("08" -> 8)
 dec() {
@@ -106,7 +110,7 @@ dec() {
 
 # Seconds left before this job's time limit, or nothing (no limit, unknown).
 time_left() {
-    left=$(squeue -h -j "${SLURM_JOB_ID:-0}" -o %L 2> /dev/null | head -n 1)
+    left=$(squeue -h -j "$self" -o %L 2> /dev/null | head -n 1)
     case $left in
     '' | *[!0-9:-]*) return 0 ;;
     esac
@@ -164,14 +168,15 @@ case $rc in
         say "stopped by SIGTERM after a checkpoint (exit $rc); Slurm decides what follows"
         exit "$rc"
     fi
-    now=$(scontrol show job -o "${SLURM_JOB_ID:-0}" 2> /dev/null | tr ' ' '\n' | sed -n 's/^Restarts=//p')
+    now=$(scontrol show job -o "$self" 2> /dev/null | grep "^JobId=${SLURM_JOB_ID:-0} " | tr ' ' '\n' |
+        sed -n 's/^Restarts=//p')
     if [ "$now" != "$incarnation" ]; then
         say "exit $rc, but this copy is restart $incarnation and the job is at restart ${now:-unknown}: not requeued"
         exit "$rc"
     fi
     if [ "$rc" -eq 4 ]; then why="checkpointed (${got:-max-wall-seconds})"; else why="the folder is held by another copy"; fi
-    say "$why: requeueing job $SLURM_JOB_ID"
-    if scontrol requeue "$SLURM_JOB_ID"; then
+    say "$why: requeueing job $self"
+    if scontrol requeue "$self"; then
         exit 0
     fi
     say "scontrol requeue failed: continue with sbatch again (the run resumes from its checkpoint)"

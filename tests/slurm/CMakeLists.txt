@@ -18,6 +18,8 @@
 #   restart     the daemon killed with SIGKILL while jobs run, restarted:
 #               re-adopted (also across the sbatch/record window), never
 #               duplicated; same results
+#   array       deploy/slurm/campaign.sh: an array job over run folders, one
+#               task requeued by USR1; same results; status; report
 #   failure     bad input and a failing simulation end failed with the run's
 #               message, never requeued; a job that cannot run is retried
 #               --slurm-retries times, then failed
@@ -34,18 +36,31 @@ add_test(NAME slurm_cluster_down
 set_tests_properties(slurm_cluster_down PROPERTIES FIXTURES_CLEANUP slurm_cluster RESOURCE_LOCK slurm_cluster
                      LABELS slurm TIMEOUT 120)
 
+# dust_slurm_test(NAME TIMEOUT [LONG]): LONG tests (a minute or more: Slurm's
+# own timeouts and a run hit mid-way) are labelled "long" as well and are
+# registered only with DUST_LONG_TESTS (off in the ASan/UBSan build, where a
+# run is several times slower: there the server's paths -- submission,
+# adoption, hostile input, failures -- are checked by the others).
 function(dust_slurm_test name timeout)
+  set(labels slurm)
+  if(ARGN STREQUAL "LONG")
+    if(NOT DUST_LONG_TESTS)
+      return()
+    endif()
+    set(labels "slurm;long")
+  endif()
   add_test(NAME slurm_${name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdemd> $<TARGET_FILE:dustdem>
                    ${PROJECT_SOURCE_DIR} ${DUST_SLURM_CLUSTER})
-  set_tests_properties(slurm_${name} PROPERTIES LABELS slurm TIMEOUT ${timeout} SKIP_RETURN_CODE 77
+  set_tests_properties(slurm_${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout} SKIP_RETURN_CODE 77
                        FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster
                        ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()
 
 dust_slurm_test(roundtrip 300)
-dust_slurm_test(timelimit 400)
-dust_slurm_test(nodefail 400)
-dust_slurm_test(slurmd 600)
+dust_slurm_test(timelimit 400 LONG)
+dust_slurm_test(nodefail 400 LONG)
+dust_slurm_test(slurmd 600 LONG)
 dust_slurm_test(restart 400)
 dust_slurm_test(failure 300)
+dust_slurm_test(array 300 LONG)

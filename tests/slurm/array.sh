@@ -1,0 +1,52 @@
+# array.sh -- a campaign without the server: deploy/slurm/campaign.sh submit
+# runs one array task of deploy/slurm/dustdem-job.sh per run folder
+# DIR/<run-id>/scene.json (the layout of `dustdemd campaign expand`; here
+# folders made by hand, one of them with a name full of shell syntax).
+# One task gets the time-limit warning (USR1) mid-run: it checkpoints,
+# requeues itself (that task only) and continues.  Every folder ends with the
+# result of `dustdemd run` of its scene on this machine; campaign.sh status
+# counts them; campaign.sh report builds the report when this dustdemd has
+# `campaign report` (skipped otherwise, saying so).
+. "$(dirname "$0")/lib.sh"
+
+runs="$TMP/runs"
+odd='b run;$(touch canary)`touch canary`'
+mkdir -p "$runs/$odd" "$runs/run-a" "$runs/run-c"
+tiny_scene "$runs/$odd/scene.json" 4
+tiny_scene "$runs/run-a/scene.json" 4
+sed -i 's/"seed": 3/"seed": 4/' "$runs/run-a/scene.json"
+long_scene "$runs/run-c/scene.json"
+for r in "$odd" run-a run-c; do
+    ref_run "$runs/$r/scene.json" "$TMP/ref/$r"
+done
+
+DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" submit "$runs" "--output=$TMP/task-%A_%a.out" \
+    -- --progress-every 1 > "$TMP/submit.out" 2> "$TMP/submit.err" || fail "campaign.sh submit: $(cat "$TMP/submit.err")"
+a=$(cat "$TMP/submit.out")
+echo "$a" | grep -Eq '^[0-9]+$' || fail "campaign.sh submit printed '$a', not an array job id"
+# the long run is task 2 (C-locale order: "b run...", run-a, run-c)
+wait_until "run-c running" 90 sh -c "grep -q '\"state\":[[:space:]]*\"running\"' '$runs/run-c/progress.json' 2> /dev/null"
+wait_until "run-c under way" 60 sh -c "grep -q '\"step\":[[:space:]]*[1-9]' '$runs/run-c/progress.json'"
+t0=$(t_now)
+scancel --batch --signal=USR1 "${a}_2" || fail "USR1 to task 2"
+wait_until "run-c requeued and running again" 90 sh -c \
+    "grep -q '\"slurm_restarts\":[[:space:]]*1' '$runs/run-c/progress.json' 2> /dev/null"
+measured "array task 2: USR1 -> checkpoint, requeue of that task alone, running again $(since "$t0") s after the signal"
+wait_until "every task done" 180 sh -c "[ -z \"\$(squeue -h -j $a -o %i)\" ]"
+for r in "$odd" run-a run-c; do
+    same_result "$runs/$r/result.json" "$TMP/ref/$r/result.json"
+done
+[ -z "$(find "$TMP" -name 'canary*')" ] || fail "a folder name reached a shell"
+grep -q 'checkpointed (USR1): requeueing job' "$runs/run-c/slurm.out" || fail "run-c did not requeue itself"
+[ "$(grep -c 'Slurm job' "$runs/run-a/slurm.out")" -eq 1 ] || fail "run-a ran more than once"
+sh "$SRC/deploy/slurm/campaign.sh" status "$runs" > "$TMP/status.out" || fail "campaign.sh status"
+grep -q "^3 done, 0 failed, 0 not finished (of 3)" "$TMP/status.out" || fail "status: $(cat "$TMP/status.out")"
+
+if "$DUSTDEMD" campaign --help > /dev/null 2>&1; then
+    DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" report "$runs" "$TMP/report" > /dev/null 2> "$TMP/report.err" ||
+        fail "campaign.sh report: $(cat "$TMP/report.err")"
+    [ -n "$(ls "$TMP/report")" ] || fail "campaign report wrote nothing"
+else
+    note "this dustdemd has no 'campaign' verb yet: the report step is not tested"
+fi
+note ok
