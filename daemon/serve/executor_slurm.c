@@ -54,7 +54,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/random.h>
 #include <sys/stat.h>
 #include <sys/vfs.h>
 #include <time.h>
@@ -972,21 +971,7 @@ static int load_instance(slurm_exec *x, const char *sub, char *err, size_t errle
     free(path);
     if (rc == 0)
         return 0;
-    static const char chars[] = "abcdefghijklmnopqrstuvwxyz0123456789";
-    unsigned char rnd[12];
-    size_t got = 0;
-    while (got < sizeof rnd) {
-        ssize_t n = getrandom(rnd + got, sizeof rnd - got, 0);
-        if (n > 0)
-            got += (size_t)n;
-        else if (errno != EINTR) {
-            snprintf(err, errlen, "no random source for the instance token: %s", strerror(errno));
-            return -1;
-        }
-    }
-    for (size_t k = 0; k < sizeof rnd; k++)
-        x->instance[k] = chars[rnd[k] % (sizeof chars - 1)];
-    x->instance[12] = '\0';
+    jobs_random_token(x->instance, 13);
     char line[32];
     snprintf(line, sizeof line, "%s\n", x->instance);
     return files_write_atomic(sub, SLURM_INSTANCE_NAME, line, strlen(line), err, errlen);

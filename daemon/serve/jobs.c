@@ -16,7 +16,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "files.h"
 #include "log.h"
@@ -122,6 +124,37 @@ char *jobs_status_json(const job *j, char *err, size_t errlen)
     size_t len;
     char *text = proto_encode(&m, &len, err, errlen);
     return text;
+}
+
+void jobs_random_token(char *out, size_t cap)
+{
+    static const char chars[] = "abcdefghijklmnopqrstuvwxyz0123456789";
+    if (cap == 0)
+        return;
+    size_t n = cap - 1;
+    unsigned char rnd[256];
+    if (n > sizeof rnd)
+        n = sizeof rnd;
+    size_t got = 0;
+    while (got < n) {
+        ssize_t r = getrandom(rnd + got, n - got, 0);
+        if (r > 0)
+            got += (size_t)r;
+        else if (errno != EINTR) {
+            /* no entropy source: time and a counter are unique enough here */
+            static unsigned counter;
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            unsigned long long v = ((unsigned long long)ts.tv_sec * 1000000000ULL + (unsigned long long)ts.tv_nsec) ^
+                                   (unsigned long long)++counter << 40;
+            for (size_t k = 0; k < n; k++, v = v * 6364136223846793005ULL + 1442695040888963407ULL)
+                rnd[k] = (unsigned char)(v >> 56);
+            got = n;
+        }
+    }
+    for (size_t k = 0; k < n; k++)
+        out[k] = chars[rnd[k] % (sizeof chars - 1)];
+    out[n] = '\0';
 }
 
 double jobs_estimate_particles(const dust_scene *sc)

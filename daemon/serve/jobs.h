@@ -77,6 +77,11 @@ char *jobs_status_json(const job *j, char *err, size_t errlen);
  * folder are logged and the folder skipped.  Returns the number loaded. */
 size_t jobs_load(jobs *js);
 
+/* cap - 1 characters of [a-z0-9] from the kernel's random source (time and
+ * a counter where there is none: unique enough here), NUL-terminated; for
+ * job ids and the Slurm executor's instance token. */
+void jobs_random_token(char *out, size_t cap);
+
 /* Particles of a scene, estimated before building it (N = phi (R/r1)^3 per
  * aggregate, physics.md §14; 2 for a pair). */
 double jobs_estimate_particles(const dust_scene *sc);

@@ -43,7 +43,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/random.h>
 #include <sys/signalfd.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -624,28 +623,9 @@ static void reply_submit(server *s, const route *r, const job *j, bool existing)
 /* 12 characters of [a-z0-9] from the kernel's random source. */
 static void new_job_id(const jobs *js, char *id, size_t cap)
 {
-    static const char chars[] = "abcdefghijklmnopqrstuvwxyz0123456789";
-    do {
-        unsigned char rnd[12];
-        size_t got = 0;
-        while (got < sizeof rnd) {
-            ssize_t n = getrandom(rnd + got, sizeof rnd - got, 0);
-            if (n > 0)
-                got += (size_t)n;
-            else if (errno != EINTR) {
-                /* no entropy source: time and a counter are unique enough here */
-                static unsigned counter;
-                unsigned long long v = (unsigned long long)(unix_now() * 1e6) ^ (unsigned long long)++counter << 40;
-                for (size_t k = 0; k < sizeof rnd; k++, v = v * 6364136223846793005ULL + 1442695040888963407ULL)
-                    rnd[k] = (unsigned char)(v >> 56);
-                got = sizeof rnd;
-            }
-        }
-        size_t k = 0;
-        for (; k < sizeof rnd && k + 1 < cap; k++)
-            id[k] = chars[rnd[k] % (sizeof chars - 1)];
-        id[k] = '\0';
-    } while (jobs_find(js, id) != NULL);
+    do
+        jobs_random_token(id, cap < 13 ? cap : 13);
+    while (jobs_find(js, id) != NULL);
 }
 
 static void on_submit(server *s, const route *r, proto_msg *req)

@@ -28,6 +28,9 @@
 #                                comment token, which names the daemon's instance)
 #   ref_run SCENE DIR            DIR/result.json of `dustdemd run` of SCENE on this
 #                                machine (computed once per scene and cluster)
+#   long_job [ARGS]              $TMP/long.json, its reference into $TMP/ref in the
+#                                background (long_ref_wait), daemon s with ARGS
+#   submit_running ID [SCENE]    submit, wait until it runs with a checkpoint; SID
 # On exit every Slurm job of the user is cancelled and the daemons killed.
 . "$(dirname "$0")/../daemon/lib.sh"
 CLUSTER=$EXTRA
@@ -187,6 +190,27 @@ ref_run() {
     fi
     mkdir -p "$2"
     cp "$CLUSTER/refs/$key/result.json" "$2/result.json"
+}
+
+# long_job: the long scene in $TMP/long.json, its reference computed in the
+# background into $TMP/ref (long_ref_wait waits for it), daemon s started
+long_job() {
+    long_scene "$TMP/long.json"
+    ref_run "$TMP/long.json" "$TMP/ref" &
+    LONG_REF=$!
+    start_slurm_daemon s "$@"
+}
+
+long_ref_wait() {
+    wait "$LONG_REF" && [ -f "$TMP/ref/result.json" ] || fail "the reference run"
+}
+
+# submit_running ID [SCENE]: submits SCENE (default the long one) as job ID
+# and waits until its run runs with a checkpoint; SID is its Slurm job id
+submit_running() {
+    client submit "${2:-$TMP/long.json}" --id "$1" > /dev/null 2>&1 || fail "submit $1"
+    wait_until "$1 running with a checkpoint" 120 running "$1"
+    SID=$(sid "$1")
 }
 
 # long_scene FILE [MAX_TIME]: two R/r1 = 7 aggregates (274 particles) at

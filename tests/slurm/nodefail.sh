@@ -7,13 +7,9 @@
 # Slurm job, attempt 1.
 . "$(dirname "$0")/lib.sh"
 
-long_scene "$TMP/long.json"
-ref_run "$TMP/long.json" "$TMP/ref" &
-ref=$!
-start_slurm_daemon s
-client submit "$TMP/long.json" --id nf-1 > /dev/null 2>&1 || fail "submit"
-wait_until "nf-1 running with a checkpoint" 90 running nf-1
-s1=$(sid nf-1)
+long_job
+submit_running nf-1
+s1=$SID
 step_before=$(progress nf-1 'r["step"]')
 
 t0=$(t_now)
@@ -35,7 +31,7 @@ measured "node DOWN: requeued (PENDING) $t_requeue s after DOWN, old copy ended 
 
 wait_for nf-1 'j["state"] == "done"' 180
 client result nf-1 --json > "$TMP/result.json" || fail "result"
-wait "$ref" || fail "reference run"
+long_ref_wait
 same_result "$TMP/result.json" "$TMP/ref/result.json"
 [ "$(slurm_jobs_of nf-1)" -eq 1 ] || fail "nf-1 has $(slurm_jobs_of nf-1) Slurm jobs"
 [ "$(json "$TMP/s/jobs/nf-1/slurm.json" 'r["attempt"]')" = 1 ] || fail "the server submitted it again"

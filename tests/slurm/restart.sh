@@ -13,16 +13,12 @@
 # on this machine; each job is one Slurm job, attempt 1.
 . "$(dirname "$0")/lib.sh"
 
-long_scene "$TMP/long.json"
-ref_run "$TMP/long.json" "$TMP/ref" &
-ref=$!
-start_slurm_daemon s
-client submit "$TMP/long.json" --id r-1 > /dev/null 2>&1 || fail "submit r-1"
-wait_until "r-1 running" 120 running r-1 "" 5000
-client submit "$TMP/long.json" --id r-2 > /dev/null 2>&1 || fail "submit r-2"
-wait_until "r-2 running" 90 running r-2
-s1=$(sid r-1)
-s2=$(sid r-2)
+long_job
+submit_running r-1
+s1=$SID
+wait_until "r-1 past step 5000" 120 running r-1 "" 5000
+submit_running r-2
+s2=$SID
 
 kill -9 "$PID_s"
 wait "$PID_s" 2> /dev/null
@@ -58,7 +54,7 @@ measured "SIGTERM with a job on Slurm: the daemon exited 0, $(log_gap 'SIGTERM: 
 start_slurm_daemon s
 wait_for r-2 'j["state"] == "done"' 180
 
-wait "$ref" || fail "reference run"
+long_ref_wait
 for id in r-1 r-2; do
     client result "$id" --json > "$TMP/$id.json" || fail "result $id"
     same_result "$TMP/$id.json" "$TMP/ref/result.json"

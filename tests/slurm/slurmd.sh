@@ -18,16 +18,11 @@
 # each, never submitted twice by the server.
 . "$(dirname "$0")/lib.sh"
 
-long_scene "$TMP/a.json"
-cp "$TMP/a.json" "$TMP/b.json"
-ref_run "$TMP/a.json" "$TMP/ref-a" &
-ref_a=$!
-start_slurm_daemon s
+long_job
 
 # -- slurmd SIGKILL
-client submit "$TMP/a.json" --id sd-1 > /dev/null 2>&1 || fail "submit sd-1"
-wait_until "sd-1 running with a checkpoint" 90 running sd-1
-s1=$(sid sd-1)
+submit_running sd-1
+s1=$SID
 old=$(progress sd-1 'r["pid"]')
 t0=$(t_now)
 kill -9 "$(cat "$CLUSTER/run/slurmd.pid")" || fail "kill slurmd"
@@ -51,16 +46,15 @@ t_back=$(since "$t1")
     fail "resumed from step $(progress sd-1 'r["resumed_step"]'), not the newest checkpoint $newest"
 measured "slurmd SIGKILL: the run went on without slurmd; node DOWN after $t_down s, job requeued after $t_requeue s (old copy still there: $alive); slurmd restarted: old copy killed after $t_killed s, job running again after $t_back s, resumed from the newest checkpoint (step $newest)"
 wait_for sd-1 'j["state"] == "done"' 300
-wait "$ref_a" || fail "reference run of a.json"
+long_ref_wait
 client result sd-1 --json > "$TMP/result-a.json" || fail "result sd-1"
-same_result "$TMP/result-a.json" "$TMP/ref-a/result.json"
+same_result "$TMP/result-a.json" "$TMP/ref/result.json"
 [ "$(slurm_jobs_of sd-1)" -eq 1 ] || fail "sd-1 has $(slurm_jobs_of sd-1) Slurm jobs"
 [ "$(json "$TMP/s/jobs/sd-1/slurm.json" 'r["attempt"]')" = 1 ] || fail "the server submitted sd-1 again"
 
 # -- slurmstepd SIGKILL: an orphan and the lock
-client submit "$TMP/b.json" --id sd-2 > /dev/null 2>&1 || fail "submit sd-2"
-wait_until "sd-2 running with a checkpoint" 90 running sd-2
-s2=$(sid sd-2)
+submit_running sd-2
+s2=$SID
 orphan=$(progress sd-2 'r["pid"]')
 stepd=$(ps -o ppid= -p "$(ps -o ppid= -p "$orphan" | tr -d ' ')" | tr -d ' ')
 ps -o args= -p "$stepd" | grep -q "slurmstepd" || fail "no slurmstepd above the run (pid $stepd: $(ps -o args= -p "$stepd"))"
@@ -90,7 +84,7 @@ wait_until "the new copy resumed" 60 grep -q "resuming .* from checkpoint-$(prin
 measured "slurmstepd SIGKILL: requeued after $t_requeue s while the orphan held the folder; the new copy waited for the lock (from $t_wait s); orphan stopped with SIGTERM at step $stopped; the new copy resumed from that checkpoint"
 wait_for sd-2 'j["state"] == "done"' 300
 client result sd-2 --json > "$TMP/result-b.json" || fail "result sd-2"
-same_result "$TMP/result-b.json" "$TMP/ref-a/result.json"
+same_result "$TMP/result-b.json" "$TMP/ref/result.json"
 [ "$(slurm_jobs_of sd-2)" -eq 1 ] || fail "sd-2 has $(slurm_jobs_of sd-2) Slurm jobs"
 [ "$(restarts "$s2")" = 1 ] || fail "sd-2 restarted $(restarts "$s2") times, expected once"
 stop_daemon s

@@ -7,10 +7,7 @@
 # result of `dustdemd run` on this machine.  One Slurm job all along.
 . "$(dirname "$0")/lib.sh"
 
-long_scene "$TMP/long.json"
-ref_run "$TMP/long.json" "$TMP/ref" &
-ref=$!
-start_slurm_daemon s
+long_job
 client submit "$TMP/long.json" --id tl-1 > /dev/null 2>&1 || fail "submit"
 wait_until "tl-1 on Slurm" 60 test -f "$TMP/s/jobs/tl-1/slurm.json"
 s1=$(sid tl-1)
@@ -40,7 +37,7 @@ done
 
 wait_for tl-1 'j["state"] == "done"' 180
 client result tl-1 --json > "$TMP/result.json" || fail "result"
-wait "$ref" || fail "reference run"
+long_ref_wait
 same_result "$TMP/result.json" "$TMP/ref/result.json"
 [ "$(slurm_jobs_of tl-1)" -eq 1 ] || fail "tl-1 has $(slurm_jobs_of tl-1) Slurm jobs"
 [ "$(grep -c 'checkpointed (USR1): requeueing job' "$TMP/s/jobs/tl-1/slurm.out")" -eq 2 ] ||
