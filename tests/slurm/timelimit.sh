@@ -11,8 +11,12 @@ long_job
 client submit "$TMP/long.json" --id tl-1 > /dev/null 2>&1 || fail "submit"
 wait_until "tl-1 on Slurm" 60 test -f "$TMP/s/jobs/tl-1/slurm.json"
 s1=$(sid tl-1)
+# the stop of restart $1, its numbers read at once (the next restart soon
+# rewrites the file)
 stopped_run() {
-    [ "$(pj tl-1 state)" = stopped ]
+    [ "$(pj tl-1 state)" = stopped ] || return 1
+    cp "$TMP/s/jobs/tl-1/progress.json" "$TMP/stop.json" 2> /dev/null || return 1
+    [ "$(json "$TMP/stop.json" 'r["state"], r["slurm_restarts"]')" = "('stopped', $1)" ]
 }
 back_in() {
     [ "$(pj tl-1 slurm_restarts)" = "$1" ] && [ "$(pj tl-1 state)" != stopped ]
@@ -22,12 +26,11 @@ for window in 1 2; do
     wait_until "restart $((window - 1)) running" 90 running tl-1 $((window - 1))
     t0=$(t_now)
     scancel --batch --signal=USR1 "$s1" || fail "scancel --batch --signal=USR1"
-    wait_until "checkpoint after USR1 ($window)" 30 stopped_run
-    [ "$(pj tl-1 exit_status)" = 4 ] || fail "exit $(pj tl-1 exit_status) after USR1, expected 4"
-    t_ckpt=$(python3 -c 'import sys; print("%.2f" % (float(sys.argv[1]) - float(sys.argv[2])))' \
-        "$(progress tl-1 'r["updated"]')" "$t0")
-    step=$(progress tl-1 'r["checkpoint_step"]')
-    [ "$(progress tl-1 'r["step"]')" = "$step" ] || fail "stopped at a step without its checkpoint"
+    wait_until "checkpoint after USR1 ($window)" 30 stopped_run $((window - 1))
+    [ "$(json "$TMP/stop.json" 'r["exit_status"]')" = 4 ] || fail "exit $(json "$TMP/stop.json" 'r["exit_status"]') after USR1, expected 4"
+    t_ckpt=$(json "$TMP/stop.json" "'%.2f' % (r['updated'] - $t0)")
+    step=$(json "$TMP/stop.json" 'r["checkpoint_step"]')
+    [ "$(json "$TMP/stop.json" 'r["step"]')" = "$step" ] || fail "stopped at a step without its checkpoint: $(cat "$TMP/stop.json")"
     wait_until "requeued and running again ($window)" 90 back_in "$window"
     t_back=$(since "$t0")
     [ "$(progress tl-1 'r["resumed_step"]')" = "$step" ] || fail "window $((window + 1)) did not resume from step $step"
