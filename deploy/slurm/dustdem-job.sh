@@ -43,7 +43,8 @@
 #                                           in DIR/progress.json and slurm.out
 # A copy that finds it is no longer the job's current incarnation (Slurm
 # requeued the job while this copy ran on: a node it thought dead) never
-# requeues it.  Output: appended to DIR/slurm.out.
+# requeues it, nor does a window that made no progress (the signal margin
+# must be well below --time).  Output: appended to DIR/slurm.out.
 #SBATCH --job-name=dustdem
 #SBATCH --requeue
 #SBATCH --open-mode=append
@@ -65,6 +66,10 @@ say() {
 dustdemd=$1
 dir=$2
 shift 2
+case $dustdemd in
+/*) ;;
+*) dustdemd=$(pwd)/$dustdemd ;; # relative to where the job starts (--chdir)
+esac
 
 if [ -n "${SLURM_ARRAY_TASK_ID:-}" ] && [ ! -f "$dir/scene.json" ]; then
     i=0
@@ -174,7 +179,19 @@ case $rc in
         say "exit $rc, but this copy is restart $incarnation and the job is at restart ${now:-unknown}: not requeued"
         exit "$rc"
     fi
-    if [ "$rc" -eq 4 ]; then why="checkpointed (${got:-max-wall-seconds})"; else why="the folder is held by another copy"; fi
+    if [ "$rc" -eq 4 ]; then
+        # a window that made no progress would requeue forever (a --signal
+        # margin as long as --time sends USR1 at once): stop there
+        step=$(sed -n 's/^[[:space:]]*"step":[[:space:]]*\([0-9]*\),$/\1/p' progress.json 2> /dev/null)
+        from=$(sed -n 's/^[[:space:]]*"resumed_step":[[:space:]]*\([0-9]*\),$/\1/p' progress.json 2> /dev/null)
+        if [ -n "$step" ] && [ "$step" -le "${from:-0}" ]; then
+            say "stopped at step $step, where this window began: no progress, not requeued (is the --signal margin as long as --time?)"
+            exit "$rc"
+        fi
+        why="checkpointed (${got:-max-wall-seconds})"
+    else
+        why="the folder is held by another copy"
+    fi
     say "$why: requeueing job $self"
     if scontrol requeue "$self"; then
         exit 0

@@ -6,7 +6,8 @@
 # requeues itself (that task only) and continues.  Every folder ends with the
 # result of `dustdemd run` of its scene on this machine; campaign.sh status
 # counts them; campaign.sh report builds the report when this dustdemd has
-# `campaign report` (skipped otherwise, saying so).
+# `campaign report` (skipped otherwise, saying so).  And the script alone: a
+# window that ends without progress is not requeued.
 . "$(dirname "$0")/lib.sh"
 
 runs="$TMP/runs"
@@ -41,6 +42,16 @@ grep -q 'checkpointed (USR1): requeueing job' "$runs/run-c/slurm.out" || fail "r
 [ "$(grep -c 'Slurm job' "$runs/run-a/slurm.out")" -eq 1 ] || fail "run-a ran more than once"
 sh "$SRC/deploy/slurm/campaign.sh" status "$runs" > "$TMP/status.out" || fail "campaign.sh status"
 grep -q "^3 done, 0 failed, 0 not finished (of 3)" "$TMP/status.out" || fail "status: $(cat "$TMP/status.out")"
+
+# a window that makes no progress is not requeued (else a --signal margin
+# longer than --time would requeue forever): a run stopped at its first step
+mkdir "$TMP/np"
+tiny_scene "$TMP/np/scene.json" 4
+sbatch --wait --output="$TMP/np/boot.out" "$SRC/deploy/slurm/dustdem-job.sh" "$DUSTDEMD" "$TMP/np" --stop-at-step 0 \
+    > /dev/null 2>&1
+grep -q "stopped at step 0, where this window began: no progress, not requeued" "$TMP/np/slurm.out" ||
+    fail "a window without progress: $(cat "$TMP/np/slurm.out")"
+[ "$(grep -c 'Slurm job' "$TMP/np/slurm.out")" -eq 1 ] || fail "a window without progress was requeued"
 
 if "$DUSTDEMD" campaign --help > /dev/null 2>&1; then
     DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" report "$runs" "$TMP/report" > /dev/null 2> "$TMP/report.err" ||

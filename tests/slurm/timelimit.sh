@@ -22,8 +22,10 @@ back_in() {
     [ "$(pj tl-1 slurm_restarts)" = "$1" ] && [ "$(pj tl-1 state)" != stopped ]
 }
 
+step=0
 for window in 1 2; do
-    wait_until "restart $((window - 1)) running" 90 running tl-1 $((window - 1))
+    # past the step it resumed from: a window without progress is not requeued
+    wait_until "restart $((window - 1)) running" 90 running tl-1 $((window - 1)) "$step"
     t0=$(t_now)
     scancel --batch --signal=USR1 "$s1" || fail "scancel --batch --signal=USR1"
     wait_until "checkpoint after USR1 ($window)" 30 stopped_run $((window - 1))
