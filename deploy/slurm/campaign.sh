@@ -9,8 +9,9 @@
 #   sh deploy/slurm/campaign.sh status runs/               # done / failed / waiting, from progress.json
 #   sh deploy/slurm/campaign.sh report runs/ report/       # dustdemd campaign report runs/ --out report/
 #
-# submit: sbatch --array=0-(N-1) over the N folders DIR/*/scene.json (C-locale
-# order, the order the job script picks them in) with the script's own
+# submit: sbatch --array=0-(N-1) over the N runs of DIR/runs.txt (or, without
+# it, the folders DIR/*/scene.json in C-locale order: the order the job script
+# picks them in) with the script's own
 # #SBATCH defaults (--requeue, --signal=B:USR1@300, 1 CPU) and whatever
 # options follow (--time=24:00:00 --partition=long --array=...%50 to cap the
 # tasks that run at once: an --array given here replaces the computed one).
@@ -39,6 +40,10 @@ shift 2
 dir=$(cd "$dir" && pwd)
 
 count_runs() {
+    if [ -f "$dir/runs.txt" ]; then
+        grep -c . "$dir/runs.txt" || true
+        return
+    fi
     n=0
     for f in "$dir"/*/scene.json; do
         [ -f "$f" ] && n=$((n + 1))

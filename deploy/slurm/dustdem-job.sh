@@ -19,8 +19,9 @@
 # usage: sbatch [sbatch options] dustdem-job.sh DUSTDEMD DIR [RUN OPTIONS...]
 #   DUSTDEMD  absolute path of dustdemd on the nodes
 #   DIR       a run folder holding scene.json, or (in an array job) a folder
-#             of run folders DIR/<run-id>/scene.json: task i takes the i-th
-#             of them in C-locale order
+#             of run folders DIR/<run-id>/scene.json: task i takes the run on
+#             line i + 1 of DIR/runs.txt (written by `dustdemd campaign
+#             expand`), or without that file the i-th folder in C-locale order
 #   RUN OPTIONS  passed to `dustdemd run` after the script's own (e.g.
 #             --checkpoint-every-seconds 1800); nothing here is evaluated
 #
@@ -71,7 +72,16 @@ case $dustdemd in
 *) dustdemd=$(pwd)/$dustdemd ;; # relative to where the job starts (--chdir)
 esac
 
-if [ -n "${SLURM_ARRAY_TASK_ID:-}" ] && [ ! -f "$dir/scene.json" ]; then
+if [ -n "${SLURM_ARRAY_TASK_ID:-}" ] && [ ! -f "$dir/scene.json" ] && [ -f "$dir/runs.txt" ]; then
+    id=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" "$dir/runs.txt")
+    case $id in
+    '' | */* | .*)
+        echo "dustdem-job: array task $SLURM_ARRAY_TASK_ID: no run on line $((SLURM_ARRAY_TASK_ID + 1)) of $dir/runs.txt" >&2
+        exit 2
+        ;;
+    esac
+    dir=$dir/$id
+elif [ -n "${SLURM_ARRAY_TASK_ID:-}" ] && [ ! -f "$dir/scene.json" ]; then
     i=0
     run=""
     for f in "$dir"/*/scene.json; do

@@ -1,7 +1,9 @@
 # array.sh -- a campaign without the server: deploy/slurm/campaign.sh submit
 # runs one array task of deploy/slurm/dustdem-job.sh per run folder
-# DIR/<run-id>/scene.json (the layout of `dustdemd campaign expand`; here
-# folders made by hand, one of them with a name full of shell syntax).
+# DIR/<run-id>/scene.json, task i the run on line i + 1 of DIR/runs.txt (the
+# layout of `dustdemd campaign expand`; here made by hand, in an order that
+# is not the folders' sorted one, and without runs.txt the folders in C-locale
+# order; one name full of shell syntax).
 # One task gets the time-limit warning (USR1) mid-run: it checkpoints,
 # requeues itself (that task only) and continues.  Every folder ends with the
 # result of `dustdemd run` of its scene on this machine; campaign.sh status
@@ -20,19 +22,20 @@ long_scene "$runs/run-c/scene.json"
 for r in "$odd" run-a run-c; do
     ref_run "$runs/$r/scene.json" "$TMP/ref/$r"
 done
+printf 'run-c\n%s\nrun-a\n' "$odd" > "$runs/runs.txt"
 
 DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" submit "$runs" "--output=$TMP/task-%A_%a.out" \
     -- --progress-every 1 > "$TMP/submit.out" 2> "$TMP/submit.err" || fail "campaign.sh submit: $(cat "$TMP/submit.err")"
 a=$(cat "$TMP/submit.out")
 echo "$a" | grep -Eq '^[0-9]+$' || fail "campaign.sh submit printed '$a', not an array job id"
-# the long run is task 2 (C-locale order: "b run...", run-a, run-c)
+# the long run is task 0 (the first line of runs.txt)
 wait_until "run-c running" 90 sh -c "grep -q '\"state\":[[:space:]]*\"running\"' '$runs/run-c/progress.json' 2> /dev/null"
 wait_until "run-c under way" 60 sh -c "grep -q '\"step\":[[:space:]]*[1-9]' '$runs/run-c/progress.json'"
 t0=$(t_now)
-scancel --batch --signal=USR1 "${a}_2" || fail "USR1 to task 2"
+scancel --batch --signal=USR1 "${a}_0" || fail "USR1 to task 0"
 wait_until "run-c requeued and running again" 90 sh -c \
     "grep -q '\"slurm_restarts\":[[:space:]]*1' '$runs/run-c/progress.json' 2> /dev/null"
-measured "array task 2: USR1 -> checkpoint, requeue of that task alone, running again $(since "$t0") s after the signal"
+measured "array task 0: USR1 -> checkpoint, requeue of that task alone, running again $(since "$t0") s after the signal"
 wait_until "every task done" 180 sh -c "[ -z \"\$(squeue -h -j $a -o %i)\" ]"
 for r in "$odd" run-a run-c; do
     same_result "$runs/$r/result.json" "$TMP/ref/$r/result.json"
@@ -42,6 +45,17 @@ grep -q 'checkpointed (USR1): requeueing job' "$runs/run-c/slurm.out" || fail "r
 [ "$(grep -c 'Slurm job' "$runs/run-a/slurm.out")" -eq 1 ] || fail "run-a ran more than once"
 sh "$SRC/deploy/slurm/campaign.sh" status "$runs" > "$TMP/status.out" || fail "campaign.sh status"
 grep -q "^3 done, 0 failed, 0 not finished (of 3)" "$TMP/status.out" || fail "status: $(cat "$TMP/status.out")"
+
+# without runs.txt: the folders in C-locale order
+mkdir -p "$TMP/plain/x1" "$TMP/plain/X0"
+tiny_scene "$TMP/plain/x1/scene.json" 4
+tiny_scene "$TMP/plain/X0/scene.json" 4
+b=$(DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" submit "$TMP/plain" "--output=$TMP/plain-%a.out" 2> "$TMP/submit.err") ||
+    fail "campaign.sh submit (no runs.txt): $(cat "$TMP/submit.err")"
+wait_until "the plain array done" 120 sh -c "[ -z \"\$(squeue -h -j $b -o %i)\" ]"
+grep -q "Slurm job ${b}_0 " "$TMP/plain/X0/slurm.out" || fail "task 0 is not X0 (C order): $(cat "$TMP/plain"/*/slurm.out)"
+grep -q "Slurm job ${b}_1 " "$TMP/plain/x1/slurm.out" || fail "task 1 is not x1"
+same_result "$TMP/plain/X0/result.json" "$TMP/ref/$odd/result.json"
 
 # a window that makes no progress is not requeued (else a --signal margin
 # longer than --time would requeue forever): a run stopped at its first step
