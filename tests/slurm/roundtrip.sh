@@ -3,7 +3,8 @@
 # recorded in the job folder), Slurm's state shows in `dustdem status`, and
 # the result equals `dustdemd run` of the same scene on this machine (every
 # byte of result.json but wall_seconds).  Nothing a client sends reaches a
-# shell: names with quotes, $(...), backticks and ; run as plain labels
+# shell: names with quotes, $(...), backticks and ; run as plain labels (a
+# newline is refused by the protocol)
 # (the canary files they would create never appear, the name comes back
 # intact, and it never reaches Slurm); hostile job ids are refused before
 # anything reaches Slurm; extra sbatch arguments are passed as argv (a
@@ -55,8 +56,11 @@ before=$(squeue -h -t all -u "$(id -u)" -o %A | wc -l)
 for id in 'a;b' '$(touch x)' '../x' 'a b' '-x' "$(printf 'a\nb')" 'a`b`'; do
     client submit "$TMP/tiny.json" --id "$id" > /dev/null 2>&1 && fail "id '$id' was accepted"
 done
+client submit "$TMP/tiny.json" --id nl-1 --name "$(printf 'a\n$(touch %s/canary-nl)' "$TMP")" > /dev/null 2>&1 &&
+    fail "a name with a newline was accepted"
 sleep 1
-[ "$(squeue -h -t all -u "$(id -u)" -o %A | wc -l)" -eq "$before" ] || fail "a refused id made a Slurm job"
+[ "$(squeue -h -t all -u "$(id -u)" -o %A | wc -l)" -eq "$before" ] || fail "a refused id or name made a Slurm job"
+[ ! -e "$TMP/canary-nl" ] || fail "canary-nl exists"
 
 # -- cancel: scancel, the job ends cancelled, Slurm says CANCELLED
 client submit "$TMP/long.json" --id long-1 > /dev/null 2>&1 || fail "submit long-1"

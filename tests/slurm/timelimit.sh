@@ -35,8 +35,13 @@ for window in 1 2; do
     [ "$(json "$TMP/stop.json" 'r["step"]')" = "$step" ] || fail "stopped at a step without its checkpoint: $(cat "$TMP/stop.json")"
     wait_until "requeued and running again ($window)" 90 back_in "$window"
     t_back=$(since "$t0")
+    # held while the test looks (on a loaded machine the checks below may
+    # take longer than what is left of the run)
+    run=$(pj tl-1 pid)
+    kill -STOP "$run" 2> /dev/null
     [ "$(progress tl-1 'r["resumed_step"]')" = "$step" ] || fail "window $((window + 1)) did not resume from step $step"
     [ "$(restarts "$s1")" = "$window" ] || fail "Slurm counts $(restarts "$s1") restarts, expected $window"
+    kill -CONT "$run" 2> /dev/null
     measured "window $window: USR1 -> checkpoint at step $step and exit 4 in $t_ckpt s; requeued, running again (restart $window, resumed from step $step) $t_back s after the signal"
 done
 
