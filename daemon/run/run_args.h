@@ -35,6 +35,8 @@ typedef struct run_args {
     double max_wall;         /* --max-wall-seconds; NaN: unset */
     int64_t stop_at;         /* --stop-at-step; -1: unset */
     int keep_finished;       /* --keep-finished (final.h final_policy); -1: unset (keep as rotated) */
+    double wait_lock;        /* --wait-lock; NaN: unset (do not wait) */
+    double progress_every;   /* --progress-every; NaN: unset (10 s), 0: off */
 } run_args;
 
 /* Parses argv (argv[0] is "run").  Returns -1 when --help was printed,
