@@ -114,6 +114,17 @@ double dust_stability_limit(const dust_system *sys, const dust_effects *e)
     return 2.0 / sqrt(4.0 * lam) / tc;
 }
 
+/* The largest tangential part |tau'| a pointer can have after the inelastic
+ * correction of §8 (core/effects/inelastic_wada.h: the bound on the tilt),
+ * s_crit/(r_i + r_j) + xi_crit/min(r_i, r_j); ice: 0.0102.  The rebuild
+ * of the pointers needs it below 1. */
+static double pointer_tilt_bound(const dust_material *a, const dust_material *b)
+{
+    dust_pair_constants pc;
+    dust_pair_constants_compute(a, b, &pc);
+    return pc.s_crit / (pc.ri + pc.rj) + pc.xi_crit / fmin(pc.ri, pc.rj);
+}
+
 static void pair_kernel_fill(struct dust_sim *s, int a, int b)
 {
     dust_pair_constants pc;
@@ -283,6 +294,18 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
         if ((st = dust_material_check(&sys->materials[a], path, err, errlen)))
             return st;
     }
+    if (effect_flags(&p->effects) & EFFECT_NEEDS_POINTERS)
+        for (int a = 0; a < sys->n_materials; a++)
+            for (int b = a; b < sys->n_materials; b++) {
+                double bound = pointer_tilt_bound(&sys->materials[a], &sys->materials[b]);
+                if (!(bound < 1.0)) {
+                    SET_ERR("materials[%d] and materials[%d]: the critical displacements allow a pointer tilt "
+                            "|tau| = s_crit/(r_i + r_j) + xi_crit/min(r_i, r_j) = %.4g >= 1 (physics.md §8 needs < 1): "
+                            "critical_rolling_displacement is too large for the radius",
+                            a, b, bound);
+                    return DUST_EINVAL;
+                }
+            }
     double hmax = dust_stability_limit(sys, &p->effects);
     if (!(isfinite(p->time_step) && p->time_step > 0.0)) {
         SET_ERR("time_step must be a positive number (units of t_c), got %g", p->time_step);

@@ -199,8 +199,10 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                 }
                 if (PTR) {
                     double nio[3] = {ni[0], ni[1], ni[2]}, njo[3] = {nj[0], nj[1], nj[2]}, s_pre[3];
-                    int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
-                                                     ROLL ? pk->xi_crit : INFINITY, s_pre, sv, &b_num);
+                    /* both limits even when one spring is off: the guard of a partial effect set
+                     * (inelastic_wada.h) holds the free displacement at its limit */
+                    int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, pk->s_crit, pk->xi_crit, s_pre, sv,
+                                                     &b_num);
                     if (mask) {
                         /* the work of the step's trapezoid (see the header): exact drop
                          * minus the overshoot term, split by potential; ni_a, nj_a still
@@ -229,9 +231,10 @@ contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMA
                             A.inel_r += rolling_wada_energy(pk->kr, pk->R, nio, njo) -
                                         rolling_wada_energy(pk->kr, pk->R, ni, nj) - 0.5 * pk->kr * pk->R * pk->R * ov;
                         }
-                        if (mask & INELASTIC_SLIDING)
+                        /* a free mode held at its limit is not an inelastic event */
+                        if (SLIDE && (mask & INELASTIC_SLIDING))
                             A.n_inel_s++;
-                        if (mask & INELASTIC_ROLLING)
+                        if (ROLL && (mask & INELASTIC_ROLLING))
                             A.n_inel_r++;
                     }
                 }

@@ -18,10 +18,36 @@
  * R (tau_i' + tau_j') = xi').  The pointers stay unit, |s'| = s_crit and
  * |xi_t'| = xi_crit to round-off, and a displacement within its limit is
  * unchanged.  The caller books the exact potential drop W_before - W_after
- * with W = U_s + U_r (U_r with the full xi = R (n_i + n_j)).
+ * with W = U_s + U_r (U_r with the full xi = R (n_i + n_j)), or the work
+ * of the step's trapezoid (core/sim_kernels.c).
  *
- * A limit of +infinity switches a mode's saturation off (used when the
- * corresponding spring is not part of the scene).
+ * Bound on the tilt.  The rebuild needs |tau'| < 1 (§8), and it puts n_i'
+ * on the -n_c side and n_j' on the +n_c side, so it is right only for
+ * pointers within 90 degrees of -n_c and +n_c.  The clipped displacements
+ * give |tau_i'| <= s_crit/(r_i + r_j) + xi_crit/r_i (and the same with r_j):
+ * 0.0102 for ice (§8).  dust_sim_new refuses a material pair whose bound
+ * is 1 or more (core/sim.c, pointer_tilt_bound).
+ *
+ * Partial effect sets (the guard).  With one of the two springs off, say
+ * sliding on and rolling off, nothing resists the free mode: the spheres
+ * roll on each other freely, the pointers, fixed in the bodies, turn with
+ * them, and their tilt grows without bound.  Past 90 degrees the rebuild
+ * gives NaN (|tau'| > 1) or folds a pointer back into the other hemisphere,
+ * and long before that the tilted pointers project the displacement of the
+ * spring that is on with a factor cos(tilt).  The pointers of §4 mark the
+ * material points that touched when the contact formed; a displacement
+ * without a spring stores no energy and exerts no force or torque, so the
+ * material point it tracks carries no physics and may be re-chosen.  The
+ * caller therefore passes the pair's limit of the free mode too (s_crit or
+ * xi_crit, §2), and this function holds the free displacement at it exactly
+ * like a saturated one: the pointers are re-anchored on the material now
+ * at the contact, the displacement of the spring that is on is unchanged
+ * (the rebuild is exact), and the tilt keeps the bound above.  The caller
+ * books nothing for the free mode and counts no event for it; what the
+ * rebuild changes in the energy of the spring that is on (second order:
+ * the normal parts of the pointers, and so the full rolling vector xi,
+ * move with |tau'|) is booked as that spring's drop, so the §12 balance
+ * stays closed.
  */
 #ifndef DUST_INELASTIC_WADA_H
 #define DUST_INELASTIC_WADA_H
