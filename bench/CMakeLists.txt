@@ -15,3 +15,6 @@ target_link_libraries(bench_effect_cost PRIVATE dustcore m)
 # links the daemon's checkpoint writer (and so HDF5).
 add_executable(bench_checkpoint checkpoint.c)
 target_link_libraries(bench_checkpoint PRIVATE duststate)
+# The stopping rule against full-length runs (bench/stopping.sh; docs/stopping.md).
+add_executable(bench_stopping stopping.c)
+target_link_libraries(bench_stopping PRIVATE dustcore m)

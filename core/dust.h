@@ -367,6 +367,20 @@ typedef struct dust_collision_setup {
     dust_cpe_params projectile;           /* projectile B when projectile_differs */
 } dust_collision_setup;
 
+/* The stopping rule (§16, strengthened; core/outcome.c).  At every check
+ * the outcome is decided when (a) t >= min_time, (b) the last quiet_window
+ * saw no event, and (c) one fragment remains, or every other fragment
+ * recedes from the largest and none comes closer to it than
+ * separation_gap.  Events: a contact created or deleted; a stretch of the
+ * largest fragment (the separation of the centres of mass of its particles
+ * that started in the target and in the projectile has risen by more than
+ * stretch_tolerance since its last low: the two are coming apart through a
+ * bridge); a check interval whose inelastic work (sliding, rolling,
+ * twisting) exceeds dissipation_rate E_kin(0) (interval / T_R) (a contact
+ * network still yielding at its limits creates and deletes no contacts).
+ * A job records the first check at which the outcome was decided
+ * (dust_result.decision) whether or not it stops there: a run with
+ * when_decided false gives both the decided and the full-length answer. */
 typedef struct dust_stop {
     double max_time;        /* s; NaN: t_touch + 10 T_R */
     bool when_decided;      /* stop as soon as the outcome is decided (§16) */
@@ -374,6 +388,8 @@ typedef struct dust_stop {
     double min_time;        /* s; NaN: t_touch + 2 T_R */
     double quiet_window;    /* s; NaN: 0.5 T_R */
     double separation_gap;  /* m; NaN: 0.5 r1 */
+    double stretch_tolerance; /* m; NaN: 0.05 r1; +inf: no stretch test */
+    double dissipation_rate;  /* 1 (E_kin(0) per T_R); NaN: 0.05; +inf: no dissipation test */
 } dust_stop;
 
 typedef struct dust_scene {
@@ -466,6 +482,19 @@ typedef struct dust_fragment_summary {
     double com_velocity[3];  /* m/s */
 } dust_fragment_summary;
 
+/* The first check at which the outcome was decided (dust_stop), and the
+ * state then.  With when_decided the run stops there and these equal the
+ * final fields; without, the run goes on and they are what an early stop
+ * would have given (the trajectory does not depend on the rule). */
+typedef struct dust_decision {
+    bool reached;             /* false: never decided (yet) */
+    int64_t step;
+    double time;              /* s */
+    size_t n_largest, n_fragments;
+    double f_gro;
+    dust_outcome outcome;
+} dust_decision;
+
 typedef struct dust_result {
     size_t n_total, n_target, n_projectile, n_largest;
     double f_gro;
@@ -479,6 +508,7 @@ typedef struct dust_result {
     double dt;                /* s */
     double t_c;               /* s */
     dust_stop_reason stopped_because;
+    dust_decision decision;   /* the first decided check */
     double coordination_initial;
     dust_cpe_report cpe[2];   /* target, projectile (collisions) */
     dust_energy energy_initial, energy_final;
@@ -515,10 +545,15 @@ typedef struct dust_job_state {
     double coordination_initial;
     dust_energy energy_initial;
     int64_t max_steps, check_every, next_check, seen_events;
-    double t_last_event;              /* s; -inf before the first event */
+    double t_last_event;              /* s; -inf before the first contact event */
+    double t_last_stretch;            /* s; -inf before the first stretch event */
+    double stretch_low;               /* m; NaN while the largest fragment has one origin */
+    double t_last_dissipation;        /* s; -inf before the first dissipation event */
+    double inelastic_prev;            /* J; inelastic work at the last check */
     size_t n_largest, n_fragments;    /* as of the last check */
     bool finished;
     dust_stop_reason reason;
+    dust_decision decision;
     dust_state sim;
 } dust_job_state;
 

@@ -12,10 +12,19 @@
  *            fixed at creation, so the trajectory and every decision are
  *            independent of how a caller slices its calls.  At each check
  *            (and at the last step) the fragments are computed and the rule
- *            of §16 applied (outcome.c): an increase of the cumulative
+ *            applied (outcome.c): an increase of the cumulative
  *            created/deleted counters since the previous check dates a
- *            contact event at this check.  The run ends when decided (if
- *            stop.when_decided) or after max_steps = ceil(max_time/dt).
+ *            contact event at this check; a rise of the largest fragment's
+ *            origin separation by more than stretch_tolerance since its low
+ *            dates a stretch event; inelastic work beyond dissipation_rate
+ *            E_kin(0) (interval / T_R) in the interval since the previous
+ *            check dates a dissipation event.  The first check at which
+ *            the outcome is decided is recorded (step, time, N_lar,
+ *            fragments, class) and the rule is not evaluated again.  The
+ *            run ends there (if stop.when_decided) or after max_steps =
+ *            ceil(max_time/dt).  The rule only reads the state, so the
+ *            trajectory, and with it the recorded decision, is the same
+ *            either way.
  *   result   the state now: fragments, N_lar, f_gro, class, energies,
  *            counters; for pair scenes also the relative velocity along the
  *            line of centres, (v_j - v_i) . unit(x_j - x_i) (> 0 receding),
@@ -42,10 +51,13 @@ struct dust_job {
     int64_t check_every; /* K steps between checks */
     int64_t next_check;  /* step number of the next check */
     int64_t seen_events; /* created + deleted at the last check */
-    double t_last_event; /* s; -inf before the first event */
+    double t_last_event; /* s; -inf before the first contact event */
+    double t_last_stretch, stretch_low;   /* s, m (outcome.c: events) */
+    double t_last_dissipation, inel_prev; /* s, J */
     size_t n_largest, n_fragments; /* as of the last check */
     bool finished;
     dust_stop_reason reason;
+    dust_decision decision; /* the first decided check */
     dust_status failure; /* DUST_OK unless the integrator failed */
 };
 
@@ -82,13 +94,31 @@ static int64_t job_events(const dust_sim *s)
     return c.created + c.deleted;
 }
 
-/* One outcome check at the current step; sets finished/reason. */
+/* Inelastic work so far (J): what the sliding, rolling and twisting
+ * corrections dissipated. */
+static double job_inelastic(const dust_sim *s)
+{
+    dust_energy e;
+    dust_sim_energy(s, &e);
+    return e.inel_sliding + e.inel_rolling + e.inel_twisting;
+}
+
+static double job_f_gro(const dust_job *j, size_t n_largest)
+{
+    return j->n_projectile ? ((double)n_largest - (double)j->n_target) / (double)j->n_projectile : 0.0;
+}
+
+/* One outcome check at the current step: dates the events of outcome.c,
+ * applies the rule, records the first decision, sets finished/reason. */
 static dust_status job_check(dust_job *j, bool last_step, char *err, size_t errlen)
 {
+    const double t = dust_sim_time(j->sim);
+    const dust_stop *stop = &j->scene.stop;
     int64_t ev = job_events(j->sim);
-    if (ev != j->seen_events) {
+    bool contact_event = ev != j->seen_events;
+    if (contact_event) {
         j->seen_events = ev;
-        j->t_last_event = dust_sim_time(j->sim);
+        j->t_last_event = t;
     }
     dust_fragments f;
     dust_status st = dust_sim_fragments(j->sim, &f);
@@ -99,15 +129,49 @@ static dust_status job_check(dust_job *j, bool last_step, char *err, size_t errl
     }
     j->n_fragments = f.n_fragments;
     j->n_largest = f.n_fragments ? f.sizes[0] : 0;
+
+    /* stretch of the largest fragment: a rise of the origin separation
+     * since its low; the low restarts at every event */
+    double d = dust_fragment_origin_separation(j->sim, &f, j->n_target);
+    if (isnan(d) || contact_event || isnan(j->stretch_low)) {
+        j->stretch_low = d;
+    } else if (d - j->stretch_low > stop->stretch_tolerance) {
+        j->t_last_stretch = t;
+        j->stretch_low = d;
+    } else if (d < j->stretch_low) {
+        j->stretch_low = d;
+    }
+    /* dissipation in the last check interval (t_prev: the previous check) */
+    double inel = job_inelastic(j->sim);
+    int64_t step = dust_sim_steps(j->sim);
+    double interval = (double)(step - (step - 1) / j->check_every * j->check_every) * dust_sim_dt(j->sim);
+    double e_kin0 = j->energy_initial.kin_trans + j->energy_initial.kin_rot;
+    double t_r = dust_scene_crossing_time(&j->scene);
+    if (inel - j->inel_prev > stop->dissipation_rate * e_kin0 * interval / t_r)
+        j->t_last_dissipation = t;
+    j->inel_prev = inel;
+
+    double t_quiet = fmax(j->t_last_event, fmax(j->t_last_stretch, j->t_last_dissipation));
     bool decided = false;
-    st = dust_outcome_decided(j->sim, &f, &j->scene.stop, j->t_last_event, &decided);
+    if (!j->decision.reached)
+        st = dust_outcome_decided(j->sim, &f, stop, t_quiet, &decided);
     dust_fragments_free(&f);
     if (st != DUST_OK) {
         if (err)
             snprintf(err, errlen, "outcome check: %s", dust_strerror(st));
         return st;
     }
-    if (decided && j->scene.stop.when_decided) {
+    if (decided) {
+        dust_decision *dc = &j->decision;
+        dc->reached = true;
+        dc->step = step;
+        dc->time = t;
+        dc->n_largest = j->n_largest;
+        dc->n_fragments = j->n_fragments;
+        dc->f_gro = job_f_gro(j, j->n_largest);
+        dc->outcome = dust_outcome_classify(j->n_largest, j->n_target, j->n_projectile);
+    }
+    if (decided && stop->when_decided) {
         j->finished = true;
         j->reason = DUST_STOP_DECIDED;
     } else if (last_step) {
@@ -182,7 +246,12 @@ dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char
     j->next_check = j->check_every;
     j->seen_events = job_events(j->sim);
     j->t_last_event = -INFINITY;
+    j->t_last_stretch = -INFINITY;
+    j->stretch_low = NAN;
+    j->t_last_dissipation = -INFINITY;
+    j->inel_prev = job_inelastic(j->sim);
     j->reason = DUST_STOP_NONE;
+    memset(&j->decision, 0, sizeof j->decision);
     j->failure = DUST_OK;
 
     dust_fragments f;
@@ -280,10 +349,15 @@ dust_status dust_job_export(const dust_job *j, dust_job_state *out)
     out->next_check = j->next_check;
     out->seen_events = j->seen_events;
     out->t_last_event = j->t_last_event;
+    out->t_last_stretch = j->t_last_stretch;
+    out->stretch_low = j->stretch_low;
+    out->t_last_dissipation = j->t_last_dissipation;
+    out->inelastic_prev = j->inel_prev;
     out->n_largest = j->n_largest;
     out->n_fragments = j->n_fragments;
     out->finished = j->finished;
     out->reason = j->reason;
+    out->decision = j->decision;
     return dust_sim_export(j->sim, &out->sim);
 }
 
@@ -291,6 +365,24 @@ void dust_job_state_free(dust_job_state *st)
 {
     if (st)
         dust_state_free(&st->sim);
+}
+
+/* The stopping rule's state of an imported job: event times never in
+ * the future, a finite non-negative separation low (or NaN), finite
+ * inelastic work, and a decision (if any) at a check already passed. */
+static bool job_state_rule_ok(const dust_job_state *st)
+{
+    const double t = st->sim.time;
+    const dust_decision *dc = &st->decision;
+    bool ok = !(st->t_last_event > t) && !(st->t_last_stretch > t) && !(st->t_last_dissipation > t) &&
+              !isnan(st->t_last_event) && !isnan(st->t_last_stretch) && !isnan(st->t_last_dissipation) &&
+              (isnan(st->stretch_low) || (isfinite(st->stretch_low) && st->stretch_low >= 0.0)) &&
+              isfinite(st->inelastic_prev);
+    if (ok && dc->reached)
+        ok = dc->step >= 0 && dc->step <= st->sim.step && !(dc->time > t) && isfinite(dc->time) &&
+             dc->n_largest <= st->sim.n && dc->n_fragments <= st->sim.n && (int)dc->outcome >= 0 &&
+             (int)dc->outcome <= DUST_OUTCOME_FRAGMENTATION;
+    return ok;
 }
 
 dust_status dust_job_import(dust_job **out, const dust_job_state *st, int threads, char *err, size_t errlen)
@@ -313,7 +405,7 @@ dust_status dust_job_import(dust_job **out, const dust_job_state *st, int thread
     }
     if (st->check_every < 1 || st->max_steps < 1 || st->next_check < st->check_every ||
         st->n_target + st->n_projectile != st->sim.n || (int)st->reason < DUST_STOP_NONE ||
-        (int)st->reason > DUST_STOP_MAX_TIME || st->sim.step > st->max_steps) {
+        (int)st->reason > DUST_STOP_MAX_TIME || st->sim.step > st->max_steps || !job_state_rule_ok(st)) {
         if (err)
             snprintf(err, errlen, "job state: inconsistent stopping-rule state");
         return DUST_EINVAL;
@@ -337,10 +429,15 @@ dust_status dust_job_import(dust_job **out, const dust_job_state *st, int thread
     j->next_check = st->next_check;
     j->seen_events = st->seen_events;
     j->t_last_event = st->t_last_event;
+    j->t_last_stretch = st->t_last_stretch;
+    j->stretch_low = st->stretch_low;
+    j->t_last_dissipation = st->t_last_dissipation;
+    j->inel_prev = st->inelastic_prev;
     j->n_largest = st->n_largest;
     j->n_fragments = st->n_fragments;
     j->finished = st->finished;
     j->reason = st->reason;
+    j->decision = st->decision;
     j->failure = DUST_OK;
     *out = j;
     return DUST_OK;
@@ -401,9 +498,7 @@ dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t
     r->n_target = j->n_target;
     r->n_projectile = j->n_projectile;
     r->n_largest = f.n_fragments ? f.sizes[0] : 0;
-    r->f_gro = r->n_projectile
-                   ? ((double)r->n_largest - (double)r->n_target) / (double)r->n_projectile
-                   : 0.0;
+    r->f_gro = job_f_gro(j, r->n_largest);
     r->outcome = dust_outcome_classify(r->n_largest, r->n_target, r->n_projectile);
     r->n_fragments = f.n_fragments;
     r->fragments = malloc((f.n_fragments ? f.n_fragments : 1) * sizeof *r->fragments);
@@ -432,6 +527,7 @@ dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t
     r->dt = dust_sim_dt(s);
     r->t_c = dust_sim_t_c(s);
     r->stopped_because = j->reason;
+    r->decision = j->decision;
     r->coordination_initial = j->coordination_initial;
     r->cpe[0] = j->cpe[0];
     r->cpe[1] = j->cpe[1];

@@ -41,17 +41,25 @@ void dust_fragment_moments(const dust_sim *s, const dust_fragments *f, size_t n_
                            double *com_x, double *com_v);
 
 /* Smallest surface gap min(|x_a - x_b| - r_a - r_b) over a in fragment la
- * and b in fragment lb (m).  Only pairs with a gap below `reach` are
+ * and b in fragment lb, or in any other fragment when lb < 0 (m).  Only
+ * pairs with a gap below `reach` are
  * examined (a hash grid of cell edge 2 r_max + reach, O(N)); when no pair
  * comes that close the result is +INFINITY, meaning "at least reach".
  * Returns DUST_ENOMEM when the grid cannot be allocated. */
 dust_status dust_fragment_gap(const dust_sim *s, const dust_fragments *f, int32_t la, int32_t lb, double reach,
                               double *gap);
 
-/* The outcome test of §16 at one check: (a) t >= min_time, (b) no contact
- * event since the check at t_last_event (t - t_last_event >= quiet_window),
- * (c) one fragment, or the two largest receding with a surface gap of at
- * least separation_gap.  *decided receives the verdict. */
+/* Distance (m) between the mass-weighted centres of the particles of the
+ * largest fragment (label 0) that started in the target (index <
+ * n_target) and in the projectile; NaN when it holds only one of them. */
+double dust_fragment_origin_separation(const dust_sim *s, const dust_fragments *f, size_t n_target);
+
+/* The outcome test at one check (outcome.c): (a) t >= min_time, (b) no
+ * event since the check at t_last_event, the latest of the contact,
+ * stretch and dissipation events the job tracks (t - t_last_event >=
+ * quiet_window), (c) one fragment, or every other fragment receding from
+ * the largest and none within separation_gap of it.  *decided receives
+ * the verdict; DUST_ENOMEM when scratch memory is short. */
 dust_status dust_outcome_decided(const dust_sim *s, const dust_fragments *f, const dust_stop *stop,
                                  double t_last_event, bool *decided);
 

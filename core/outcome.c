@@ -1,6 +1,6 @@
 /*
  * outcome.c -- classification of a run and the "outcome decided" stopping
- * rule (physics.md §16).
+ * rule (physics.md §16, strengthened; the evidence is docs/stopping.md).
  *
  * Classification, with f_gro = (N_lar - N_tar) / N_pro:
  *     sticking       f_gro > 0.5   (N_lar > N_tar + N_pro / 2)
@@ -9,19 +9,36 @@
  *
  * Decided, at a check time t (all three):
  *  (a) t >= min_time (default t_touch + 2 T_R);
- *  (b) no contact created or deleted during the last quiet_window W: the job
- *      samples the cumulative counters at every check, and an event seen at
- *      a check is dated at that check's time t_ev (an upper bound), so the
- *      test t - t_ev >= W is conservative;
- *  (c) one fragment only, or the two largest fragments C1, C2 recede,
- *      (V1 - V2) . (X1 - X2) > 0 with X, V the mass-weighted centre-of-mass
- *      position and velocity, and their smallest surface gap
- *      min(|x_a - x_b| - r_a - r_b) is at least separation_gap.
+ *  (b) no event during the last quiet_window W.  The job samples at every
+ *      check and dates an event seen there at that check's time t_ev (an
+ *      upper bound), so the test t - t_ev >= W is conservative.  Events:
+ *      - a contact created or deleted (the cumulative counters rose);
+ *      - a stretch of the largest fragment C1: d = |X_A - X_B|, the
+ *        distance between the mass-weighted centres of its particles that
+ *        started in the target (A) and in the projectile (B), has risen by
+ *        more than stretch_tolerance since its lowest value after the last
+ *        event of any kind (a contact event resets the low, since it may
+ *        change C1).  Two halves that recede through a bridge keep
+ *        raising d while the bridge slides and rolls at its limits without
+ *        creating or deleting a contact; ringing or compacting remnants do
+ *        not (their d oscillates by far less than 0.05 r1, or falls);
+ *      - a check interval dt_c in which the inelastic work (sliding,
+ *        rolling, twisting; dust_energy) grew by more than
+ *        dissipation_rate E_kin(0) dt_c / T_R: a contact network still
+ *        yielding at its limits somewhere, also where d cannot see it (a
+ *        crack inside one parent aggregate, a hinge);
+ *  (c) one fragment only, or every other fragment recedes from C1,
+ *      (V1 - Vk) . (X1 - Xk) > 0 with X, V the mass-weighted centre-of-mass
+ *      position and velocity, and no particle of another fragment is
+ *      closer to C1 than separation_gap (smallest surface gap
+ *      min(|x_a - x_b| - r_a - r_b)).  §16 as written asks this of C2
+ *      only; a third fragment moving towards C1 would join it and change
+ *      N_lar.
  * The gap uses a hash grid of cell edge 2 r_max + separation_gap over C1
  * (open addressing on the integer cell coordinates, per-particle chains),
- * queried from every particle of C2 over the 27 surrounding cells: O(N), no
- * matter how far the fragments have spread.
- * Units SI (m, m/s, kg, s).
+ * queried from every particle of the other fragments over the 27
+ * surrounding cells: O(N), no matter how far the fragments have spread.
+ * Units SI (m, m/s, kg, s, J).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -147,7 +164,7 @@ dust_status dust_fragment_gap(const dust_sim *s, const dust_fragments *f, int32_
     }
     double best = INFINITY;
     for (size_t j = 0; j < n; j++) {
-        if (f->label[j] != lb)
+        if (lb >= 0 ? f->label[j] != lb : f->label[j] == la)
             continue;
         int64_t k[3];
         gap_cell(x + 3 * j, inv, k);
@@ -175,6 +192,30 @@ dust_status dust_fragment_gap(const dust_sim *s, const dust_fragments *f, int32_
     return DUST_OK;
 }
 
+double dust_fragment_origin_separation(const dust_sim *s, const dust_fragments *f, size_t n_target)
+{
+    const double *x = dust_sim_positions(s);
+    size_t n = dust_sim_n(s);
+    double m[2] = {0.0, 0.0}, c[2][3] = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+    for (size_t i = 0; i < n; i++) {
+        if (f->label[i] != 0)
+            continue;
+        int o = i < n_target ? 0 : 1;
+        double mi = dust_sim_mass(s, i);
+        m[o] += mi;
+        for (int d = 0; d < 3; d++)
+            c[o][d] += mi * x[3 * i + d];
+    }
+    if (!(m[0] > 0.0 && m[1] > 0.0))
+        return NAN;
+    double d2 = 0.0;
+    for (int d = 0; d < 3; d++) {
+        double e = c[0][d] / m[0] - c[1][d] / m[1];
+        d2 += e * e;
+    }
+    return sqrt(d2);
+}
+
 dust_status dust_outcome_decided(const dust_sim *s, const dust_fragments *f, const dust_stop *stop,
                                  double t_last_event, bool *decided)
 {
@@ -188,15 +229,29 @@ dust_status dust_outcome_decided(const dust_sim *s, const dust_fragments *f, con
         *decided = true;
         return DUST_OK;
     }
-    double mass[2], cx[6], cv[6];
-    dust_fragment_moments(s, f, 2, mass, cx, cv);
-    double rec = 0.0;
-    for (int d = 0; d < 3; d++)
-        rec += (cv[d] - cv[3 + d]) * (cx[d] - cx[3 + d]);
-    if (!(rec > 0.0))
+    size_t nf = f->n_fragments;
+    double *mass = malloc(nf * sizeof *mass), *cx = malloc(3 * nf * sizeof *cx), *cv = malloc(3 * nf * sizeof *cv);
+    if (!mass || !cx || !cv) {
+        free(mass);
+        free(cx);
+        free(cv);
+        return DUST_ENOMEM;
+    }
+    dust_fragment_moments(s, f, nf, mass, cx, cv);
+    bool receding = true;
+    for (size_t k = 1; k < nf && receding; k++) {
+        double rec = 0.0;
+        for (int d = 0; d < 3; d++)
+            rec += (cv[d] - cv[3 * k + d]) * (cx[d] - cx[3 * k + d]);
+        receding = rec > 0.0;
+    }
+    free(mass);
+    free(cx);
+    free(cv);
+    if (!receding)
         return DUST_OK;
     double gap;
-    dust_status st = dust_fragment_gap(s, f, 0, 1, stop->separation_gap, &gap);
+    dust_status st = dust_fragment_gap(s, f, 0, -1, stop->separation_gap, &gap);
     if (st != DUST_OK)
         return st;
     *decided = gap >= stop->separation_gap;

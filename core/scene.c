@@ -21,6 +21,8 @@
  *     stop.min_time     t_touch + 2 T_R
  *     stop.quiet_window 0.5 T_R
  *     stop.separation_gap 0.5 r1
+ *     stop.stretch_tolerance 0.05 r1
+ *     stop.dissipation_rate 0.05 (E_kin(0) per T_R)
  * and checks the ranges: the material (dust_material_check) and effects
  * (dust_effects_check), velocities > 0 and finite, gaps >= 0, the CPE
  * parameters (and that N fits in the lattice), times > 0 (min_time and
@@ -42,6 +44,12 @@
  * (boundary creation: 0.02, at 2.2 times the cost). */
 #define SCENE_DEFAULT_H 0.05
 #define SCENE_DEFAULT_CREATION DUST_CREATION_SUBSTEP
+
+/* The stronger stopping rule's thresholds (dust_stop; chosen in
+ * docs/stopping.md): the stretch tolerance in units of r1 and the
+ * dissipation rate in E_kin(0) per T_R. */
+#define SCENE_DEFAULT_STRETCH 0.05
+#define SCENE_DEFAULT_DISSIPATION 0.05
 
 dust_scene dust_scene_default(void)
 {
@@ -74,6 +82,8 @@ dust_scene dust_scene_default(void)
     sc.stop.min_time = NAN;
     sc.stop.quiet_window = NAN;
     sc.stop.separation_gap = NAN;
+    sc.stop.stretch_tolerance = NAN;
+    sc.stop.dissipation_rate = NAN;
     return sc;
 }
 
@@ -256,6 +266,10 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         sp->quiet_window = 0.5 * t_r;
     if (isnan(sp->separation_gap))
         sp->separation_gap = 0.5 * r1;
+    if (isnan(sp->stretch_tolerance))
+        sp->stretch_tolerance = SCENE_DEFAULT_STRETCH * r1;
+    if (isnan(sp->dissipation_rate))
+        sp->dissipation_rate = SCENE_DEFAULT_DISSIPATION;
     st = scene_positive(sp->max_time, "stop.max_time", err, errlen);
     if (st == DUST_OK)
         st = scene_positive(sp->check_interval, "stop.check_interval", err, errlen);
@@ -265,6 +279,10 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         st = scene_nonnegative(sp->quiet_window, "stop.quiet_window", err, errlen);
     if (st == DUST_OK)
         st = scene_nonnegative(sp->separation_gap, "stop.separation_gap", err, errlen);
+    if (st == DUST_OK)
+        st = scene_nonnegative(sp->stretch_tolerance, "stop.stretch_tolerance", err, errlen);
+    if (st == DUST_OK)
+        st = scene_nonnegative(sp->dissipation_rate, "stop.dissipation_rate", err, errlen);
     if (st != DUST_OK)
         return st;
     if (sp->max_time / dt > 1e15) {

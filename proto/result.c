@@ -115,6 +115,23 @@ static cJSON *largest_json(const dust_result *r)
     return arr;
 }
 
+/* The first decided check (dust_decision), or null when never decided. */
+static cJSON *decision_json(const dust_decision *d)
+{
+    if (!d->reached)
+        return cJSON_CreateNull();
+    cJSON *o = cJSON_CreateObject();
+    bool ok = o != NULL && proto_json_add_int(o, "step", d->step) && proto_json_add_number(o, "time", d->time) &&
+              proto_json_add_uint(o, "n_largest", d->n_largest) &&
+              proto_json_add_uint(o, "n_fragments", d->n_fragments) && proto_json_add_number(o, "f_gro", d->f_gro) &&
+              cJSON_AddStringToObject(o, "outcome", dust_outcome_name(d->outcome));
+    if (!ok) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    return o;
+}
+
 cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, double wall_seconds)
 {
     cJSON *o = cJSON_CreateObject();
@@ -135,6 +152,7 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
               proto_json_add_number(o, "dt", r->dt) && proto_json_add_number(o, "t_c", r->t_c) &&
               proto_json_add_number(o, "wall_seconds", wall_seconds) &&
               cJSON_AddStringToObject(o, "stopped_because", dust_stop_reason_name(r->stopped_because)) &&
+              proto_json_add(o, "decision", decision_json(&r->decision)) &&
               proto_json_add_number(o, "coordination_initial", r->coordination_initial);
     if (ok && collision) {
         cJSON *agg = proto_json_add(o, "aggregates", cJSON_CreateArray());

@@ -10,9 +10,24 @@
  *   n_fragments, fragments [sizes, descending], n_monomers,
  *   largest [{size, com_velocity [3]}] (up to 3),
  *   steps, time, dt, t_c, wall_seconds, stopped_because,
+ *   decision {step, time, n_largest, n_fragments, f_gro, outcome}: the
+ *     first check at which the outcome was decided (dust.h dust_stop),
+ *     also when the run went on to max_time; null when never decided,
  *   coordination_initial,
  *   aggregates [target, projectile] (collisions: the CPE reports, §14.6),
- *   energy {initial {...}, final {...}, drift} with the terms of §12,
+ *   energy {initial {...}, final {...}, drift} with the terms of §12:
+ *     kinetic_translational, kinetic_rotational, u_normal, u_sliding,
+ *     u_rolling, u_twisting, formed, broken, inelastic_sliding,
+ *     inelastic_rolling, inelastic_twisting, damping, total.
+ *     inelastic_* and damping are the work of the step's trapezoid, not
+ *     the per-step drops §8 and §12 define: inelastic_* books the exact
+ *     potential drop of each correction minus the overshoot term
+ *     (1/2) k (x_u - x_c).(x_u - x_n) (the part of the drop the step's
+ *     drift put into a saturated spring and the motion never paid), and
+ *     damping books (F_d(n) + F_d(n+1))/2 times the half-step rate times
+ *     dt instead of F_d(n+1) rate dt.  Both have the §8/§12 quantities as
+ *     their dt -> 0 limit, and with them drift closes to O(dt) at
+ *     contact events (core/sim_kernels.c, docs/model.md),
  *   counters {contacts, created, deleted, inelastic_*, neighbour_builds},
  *   relative_velocity_after, restitution, stuck (pair scenes).
  *

@@ -192,6 +192,10 @@ static const field fields[] = {
     {"stop.quiet_window", FT_NUMBER, W_ALWAYS, 0, "s", 0, 1, OFF(stop.quiet_window), NULL, 0, "0.5 T_R"},
     {"stop.separation_gap", FT_NUMBER, W_ALWAYS, 0, "m", 0, 1e-3, OFF(stop.separation_gap), NULL, 0,
      "0.5 r1"},
+    {"stop.stretch_tolerance", FT_NUMBER, W_ALWAYS, 0, "m", 0, 1e-3, OFF(stop.stretch_tolerance), NULL, 0,
+     "0.05 r1"},
+    {"stop.dissipation_rate", FT_NUMBER, W_ALWAYS, 0, "", 0, 1e9, OFF(stop.dissipation_rate), NULL, 0,
+     "0.05 (inelastic work per T_R, in units of E_kin(0))"},
 
     /* Run options (scene.h: proto_run_options): how the run is driven, not what it simulates. */
     {"checkpoint", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0, "every 900 s of wall time, keep 2"},

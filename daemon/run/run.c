@@ -412,6 +412,17 @@ static void print_summary(const runner *r, const dust_result *res, const dust_sc
                res->stuck ? "stuck" : "separated", res->relative_velocity_after, res->restitution);
     printf("stopped       %s at t = %.6g s after %s steps\n", dust_stop_reason_name(res->stopped_because), res->time,
            steps);
+    if (res->stopped_because != DUST_STOP_DECIDED) {
+        if (res->decision.reached) {
+            char dsteps[32], dnlar[32];
+            progress_thousands(dsteps, sizeof dsteps, res->decision.step);
+            progress_thousands(dnlar, sizeof dnlar, (int64_t)res->decision.n_largest);
+            printf("decided       at t = %.6g s after %s steps (%s, N_lar %s, f_gro %.6g); ran on\n", res->decision.time,
+                   dsteps, dust_outcome_name(res->decision.outcome), dnlar, res->decision.f_gro);
+        } else {
+            printf("decided       never\n");
+        }
+    }
     double here = progress_now() - r->t_start;
     char rate[32];
     progress_thousands(rate, sizeof rate, here > 0 ? (int64_t)llround((double)(res->steps - r->start_step) / here) : 0);

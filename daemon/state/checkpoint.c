@@ -130,6 +130,7 @@ typedef enum col_kind {
     C_BOOL,     /* bool, 0 or 1 */
     C_CREATION, /* dust_creation */
     C_REASON,   /* dust_stop_reason */
+    C_OUTCOME,  /* dust_outcome */
     C_HAS       /* whether the pointer member is non-NULL (optional arrays) */
 } col_kind;
 
@@ -176,6 +177,11 @@ static const int_col int_cols[] = {
     {"job.n_fragments", C_SIZE, JS(n_fragments)},
     {"job.finished", C_BOOL, JS(finished)},
     {"job.stop_reason", C_REASON, JS(reason)},
+    {"job.decision.reached", C_BOOL, JS(decision.reached)},
+    {"job.decision.step", C_I64, JS(decision.step)},
+    {"job.decision.n_largest", C_SIZE, JS(decision.n_largest)},
+    {"job.decision.n_fragments", C_SIZE, JS(decision.n_fragments)},
+    {"job.decision.outcome", C_OUTCOME, JS(decision.outcome)},
     CPE_INTS(0, "cpe.target"),
     CPE_INTS(1, "cpe.projectile"),
     {"has.sqrt_q", C_HAS, JS(sim.sqrt_q)},
@@ -201,6 +207,12 @@ static const real_col real_cols[] = {
     {"energy.damping", JS(sim.e_damping)},
     {"job.coordination_initial", JS(coordination_initial)},
     {"job.t_last_event", JS(t_last_event)},
+    {"job.t_last_stretch", JS(t_last_stretch)},
+    {"job.stretch_low", JS(stretch_low)},
+    {"job.t_last_dissipation", JS(t_last_dissipation)},
+    {"job.inelastic_prev", JS(inelastic_prev)},
+    {"job.decision.time", JS(decision.time)},
+    {"job.decision.f_gro", JS(decision.f_gro)},
     {"energy_initial.kinetic_translational", JS(energy_initial.kin_trans)},
     {"energy_initial.kinetic_rotational", JS(energy_initial.kin_rot)},
     {"energy_initial.u_normal", JS(energy_initial.u_normal)},
@@ -324,6 +336,12 @@ static void pack_ints(const dust_job_state *js, int64_t *out)
         }
         case C_REASON: {
             dust_stop_reason v;
+            memcpy(&v, p, sizeof v);
+            out[c] = (int64_t)v;
+            break;
+        }
+        case C_OUTCOME: {
+            dust_outcome v;
             memcpy(&v, p, sizeof v);
             out[c] = (int64_t)v;
             break;
@@ -820,6 +838,15 @@ static int unpack_ints(dust_job_state *js, const int64_t *in, bool *has, char *e
                 return -1;
             }
             dust_stop_reason e = (dust_stop_reason)v;
+            memcpy(p, &e, sizeof e);
+            break;
+        }
+        case C_OUTCOME: {
+            if (v < DUST_OUTCOME_STICKING || v > DUST_OUTCOME_FRAGMENTATION) {
+                snprintf(err, errlen, GRP "/integers %s is not an outcome class (%" PRId64 ")", name, v);
+                return -1;
+            }
+            dust_outcome e = (dust_outcome)v;
             memcpy(p, &e, sizeof e);
             break;
         }

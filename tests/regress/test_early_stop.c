@@ -13,6 +13,14 @@
  * For every case both runs use the default stopping parameters (§16); the
  * early run must stop "decided" before max_time in most cases (undamped
  * remnants may keep ringing), and N_lar and the outcome class must agree.
+ *
+ * The full-length run records its first decided check (dust_result
+ * decision) without stopping.  The rule only reads the state, so that
+ * record must be the early run's result bit for bit: the same step, time,
+ * N_lar, fragment count, f_gro and class in every case.  For the first
+ * decided collision a third job runs with when_decided false to exactly
+ * the decision step, and its exported state must hash (dust_state_hash)
+ * to the early run's final state: one run to max_time gives both answers.
  * The runs are independent jobs and are spread over two threads.
  */
 #include <stdio.h>
@@ -38,6 +46,8 @@ typedef struct es_run {
     dust_stop_reason reason;
     double time, max_time, t_r;
     int64_t steps;
+    dust_decision decision;
+    uint64_t hash; /* of the final state */
 } es_run;
 
 static const es_case cases[] = {
@@ -77,7 +87,8 @@ static dust_scene case_scene(const es_case *c)
     return sc;
 }
 
-static void run_one(const es_case *c, bool when_decided, es_run *out)
+/* Runs a case (to the end, or to exactly `until` steps when > 0). */
+static void run_one(const es_case *c, bool when_decided, int64_t until, es_run *out)
 {
     memset(out, 0, sizeof *out);
     dust_scene sc = case_scene(c);
@@ -87,8 +98,19 @@ static void run_one(const es_case *c, bool when_decided, es_run *out)
     if (out->st != DUST_OK)
         return;
     bool fin = false;
-    while (!fin && out->st == DUST_OK)
-        out->st = dust_job_advance(job, 50000, &fin, out->err, sizeof out->err);
+    while (!fin && out->st == DUST_OK) {
+        int64_t left = until > 0 ? until - dust_sim_steps(dust_job_sim(job)) : 50000;
+        if (left <= 0)
+            break;
+        out->st = dust_job_advance(job, left < 50000 ? left : 50000, &fin, out->err, sizeof out->err);
+    }
+    if (out->st == DUST_OK) {
+        dust_job_state js;
+        out->st = dust_job_export(job, &js);
+        if (out->st == DUST_OK)
+            out->hash = dust_state_hash(&js.sim);
+        dust_job_state_free(&js);
+    }
     if (out->st == DUST_OK) {
         dust_result r;
         out->st = dust_job_result(job, &r, out->err, sizeof out->err);
@@ -100,6 +122,7 @@ static void run_one(const es_case *c, bool when_decided, es_run *out)
             out->reason = r.stopped_because;
             out->time = r.time;
             out->steps = r.steps;
+            out->decision = r.decision;
             dust_result_free(&r);
         }
         out->max_time = dust_job_scene(job)->stop.max_time;
@@ -116,9 +139,9 @@ TEST(early_stop_matches_max_time)
 #pragma omp parallel for schedule(dynamic, 1) num_threads(2)
     for (int k = 0; k < n_runs; k++) {
         int idx = n_runs - 1 - k;
-        run_one(&cases[idx / 2], idx % 2 == 0, &runs[idx]);
+        run_one(&cases[idx / 2], idx % 2 == 0, 0, &runs[idx]);
     }
-    int decided = 0;
+    int decided = 0, replayed = 0;
     for (size_t c = 0; c < N_CASES; c++) {
         const es_case *cs = &cases[c];
         const es_run *e = &runs[2 * c], *f = &runs[2 * c + 1];
@@ -141,7 +164,28 @@ TEST(early_stop_matches_max_time)
             decided++;
             CHECK(e->time < f->time);
         }
+        /* the full run's record of its first decision is the early run's result, bit for bit */
+        const dust_decision *d = &f->decision;
+        CHECK(d->reached == (e->reason == DUST_STOP_DECIDED));
+        CHECK(e->decision.reached == d->reached);
+        if (d->reached) {
+            CHECK(d->step == e->steps && d->n_largest == e->n_largest && d->n_fragments == e->n_fragments &&
+                  d->outcome == e->outcome);
+            CHECK(memcmp(&d->time, &e->time, sizeof d->time) == 0);
+            CHECK(memcmp(&d->f_gro, &e->decision.f_gro, sizeof d->f_gro) == 0);
+            CHECK(e->decision.step == e->steps);
+            if (!replayed && cs->kind == DUST_SETUP_COLLISION) {
+                es_run rep;
+                run_one(cs, false, d->step, &rep);
+                CHECK(rep.st == DUST_OK && rep.steps == d->step);
+                CHECK(rep.hash == e->hash);
+                printf("  replay without stopping to step %lld: state hash %016llx, early run's %016llx\n",
+                       (long long)rep.steps, (unsigned long long)rep.hash, (unsigned long long)e->hash);
+                replayed = 1;
+            }
+        }
     }
+    CHECK(replayed);
     printf("%d of %zu early runs stopped as decided\n", decided, N_CASES);
     CHECK(2 * decided >= (int)N_CASES);
 }
