@@ -180,6 +180,70 @@ TEST(pair_without_contacts_or_history)
     clear_dir();
 }
 
+/* A job that runs on after its decision (when_decided false) keeps the
+ * record of that decision and the stopping rule's state through a
+ * checkpoint: the resumed job ends with the uninterrupted job's result,
+ * decision included, and the same state. */
+TEST(decision_survives_a_checkpoint)
+{
+    static const char json[] = "{\"setup\": {\"kind\": \"pair\", \"relative_velocity\": 8},"
+                               " \"stop\": {\"when_decided\": false}}";
+    dust_job *ref = make_job(json), *a = make_job(json);
+    CHECK(ref != NULL && a != NULL);
+    if (ref == NULL || a == NULL)
+        return;
+    char err[2048];
+    bool fin = false;
+    while (!fin)
+        CHECK(dust_job_advance(ref, -1, &fin, err, sizeof err) == DUST_OK);
+    dust_result rr;
+    CHECK(dust_job_result(ref, &rr, err, sizeof err) == DUST_OK);
+    CHECK(rr.decision.reached && rr.stopped_because == DUST_STOP_MAX_TIME && rr.decision.step < rr.steps);
+    /* stop halfway between the decision and the end */
+    CHECK(dust_job_advance(a, (rr.decision.step + rr.steps) / 2, &fin, err, sizeof err) == DUST_OK);
+    dust_job_state w;
+    CHECK(dust_job_export(a, &w) == DUST_OK);
+    CHECK(w.decision.reached && w.decision.step == rr.decision.step && !w.finished);
+    ckpt_meta meta = {proto_run_options_default(), 0.0, 1};
+    char path[512];
+    CHECK(ckpt_write(g_dir, &w, &meta, path, sizeof path, NULL, err, sizeof err) == CKPT_OK);
+    dust_job_state r;
+    CHECK(ckpt_read(path, &r, NULL, NULL, err, sizeof err) == CKPT_OK);
+    CHECK(dumps_equal(&w, &r));
+    CHECK(r.decision.reached && r.decision.step == w.decision.step && r.decision.time == w.decision.time &&
+          r.decision.n_largest == w.decision.n_largest && r.decision.n_fragments == w.decision.n_fragments &&
+          r.decision.f_gro == w.decision.f_gro && r.decision.outcome == w.decision.outcome);
+    CHECK(r.t_last_stretch == w.t_last_stretch && r.t_last_dissipation == w.t_last_dissipation &&
+          r.inelastic_prev == w.inelastic_prev &&
+          (r.stretch_low == w.stretch_low || (isnan(r.stretch_low) && isnan(w.stretch_low))));
+    dust_job *b = NULL;
+    CHECK(dust_job_import(&b, &r, 1, err, sizeof err) == DUST_OK);
+    if (b != NULL) {
+        fin = false;
+        while (!fin)
+            CHECK(dust_job_advance(b, -1, &fin, err, sizeof err) == DUST_OK);
+        dust_result rb;
+        CHECK(dust_job_result(b, &rb, err, sizeof err) == DUST_OK);
+        CHECK(rb.steps == rr.steps && rb.decision.reached && rb.decision.step == rr.decision.step &&
+              rb.decision.time == rr.decision.time && rb.decision.n_largest == rr.decision.n_largest &&
+              rb.decision.n_fragments == rr.decision.n_fragments && rb.decision.outcome == rr.decision.outcome);
+        dust_job_state eb, er;
+        CHECK(dust_job_export(b, &eb) == DUST_OK);
+        CHECK(dust_job_export(ref, &er) == DUST_OK);
+        CHECK(dumps_equal(&eb, &er));
+        dust_job_state_free(&eb);
+        dust_job_state_free(&er);
+        dust_result_free(&rb);
+        dust_job_destroy(&b);
+    }
+    dust_result_free(&rr);
+    dust_job_state_free(&r);
+    dust_job_state_free(&w);
+    dust_job_destroy(&a);
+    dust_job_destroy(&ref);
+    clear_dir();
+}
+
 TEST(directory_functions)
 {
     char name[CKPT_NAME_MAX], path[512], err[512], aside[512];
@@ -298,6 +362,7 @@ int main(void)
     }
     RUN(collision_round_trip_and_continuation);
     RUN(pair_without_contacts_or_history);
+    RUN(decision_survives_a_checkpoint);
     RUN(directory_functions);
     RUN(run_options_parse_and_stay_out_of_the_scene);
     RUN(not_a_checkpoint_is_refused);
