@@ -14,8 +14,8 @@
 #   --resume   keep the rows of a previous interrupted run and only run the
 #              missing cases
 #
-# The full set (23 collisions, each to t_touch + 10 T_R) takes about 3 CPU
-# hours: 1.5 hours on 2 otherwise idle cores.  Processes run at nice 19.
+# The full set (22 collisions, each to t_touch + 10 T_R) takes about 2.4 CPU
+# hours: 1.2 hours on 2 otherwise idle cores.  Processes run at nice 19.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
