@@ -34,6 +34,19 @@
  *                     through the job API (set-up §15, stopping rule §16),
  *                     one thread: N_lar, f_gro, outcome class, energy drift,
  *                     simulated time and CPU seconds.
+ *   drift S H R V SEED  the same collision (phi = 0.4) stepped one step at a
+ *                     time with the §12 balance evaluated after every step:
+ *                     the change of E_tot split by the kind of step -- steps
+ *                     in which a contact was created or deleted, steps with
+ *                     inelastic corrections but no contact event, and the
+ *                     others -- to say where the collision's drift comes
+ *                     from.  Runs to the stopping rule's decision.
+ *   regime S H R PHI V SEED  the study's regime (issue 12): a head-on
+ *                     collision of CPE aggregates with filling factor PHI
+ *                     (sticking, bouncing or near the boundary), the default
+ *                     stopping rule, h in {0.0125, 0.025, 0.05, 0.1}; row as
+ *                     agg plus PHI.  Each run is compared with the same case
+ *                     at h = 0.0125 with `substep` creation.
  *
  * Cost is CPU time of the process (CLOCK_PROCESS_CPUTIME_ID) of
  * single-threaded runs, not wall time: the machines are shared with other
@@ -61,6 +74,7 @@
 #include <time.h>
 
 #include "cluster_util.h"
+#include "bench_util.h"
 #include "dust.h"
 
 /* ------------------------------------------------------------ the plan */
@@ -80,8 +94,29 @@ static const double rest_v[N_REST] = {6.5, 8.0, 10.0};
 
 #define CLUSTER_TIME_TC 200.0 /* simulated time of the cluster runs, t_c */
 
+/* The study's regime (issue 12): steps and cases.  Every case runs with
+ * `substep` creation at every step and with `boundary` at every step but
+ * the smallest for the R_agg/r1 = 30 case (the most expensive run of the
+ * table); the reference is `substep` at the smallest step. */
+#define N_RH 4
+static const double rh_list[N_RH] = {0.0125, 0.025, 0.05, 0.1};
+
+typedef struct regime_case {
+    double radius, phi, v;
+    unsigned seed;
+} regime_case;
+
+static const regime_case regime_full[] = {
+    {12, 0.55, 5, 1}, {12, 0.60, 5, 1}, {12, 0.65, 5, 1}, {12, 0.65, 10, 2},
+    {14, 0.65, 3, 2}, {14, 0.60, 10, 1}, {30, 0.40, 10, 1},
+};
+static const regime_case regime_quick[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
+
 typedef struct plan {
     int quick;
+    int no_regime;          /* skip the regime section's tasks (list) */
+    int n_reg;
+    const regime_case *reg;
     int n_phase;            /* uniform phases (k + 1/2)/n_phase, plus 0.001 and 0.999 */
     int n_r;                /* aggregate sizes R_agg / r1, each with seeds 1..n_seed[i] */
     double radius[4];
@@ -95,6 +130,9 @@ static plan plan_make(int quick)
     plan p;
     memset(&p, 0, sizeof p);
     p.quick = quick;
+    p.reg = quick ? regime_quick : regime_full;
+    p.n_reg = quick ? (int)(sizeof regime_quick / sizeof regime_quick[0])
+                    : (int)(sizeof regime_full / sizeof regime_full[0]);
     if (quick) {
         p.n_phase = 4;
         p.n_r = 1;
@@ -127,13 +165,6 @@ static int plan_phases(const plan *p, double *ph)
     return n;
 }
 
-static double cpu_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static int scheme_index(const char *name)
 {
     for (int s = 0; s < N_SCHEMES; s++)
@@ -148,6 +179,21 @@ static int h_index(double h)
         if (fabs(h - h_list[k]) < 1e-9)
             return k;
     return -1;
+}
+
+static int rh_index(double h)
+{
+    for (int k = 0; k < N_RH; k++)
+        if (fabs(h - rh_list[k]) < 1e-9)
+            return k;
+    return -1;
+}
+
+/* Whether the regime table runs (scheme, h) for case radius: all but
+ * `boundary` at the smallest step of the R_agg/r1 >= 30 case. */
+static int regime_runs(int si, int k, double radius)
+{
+    return !(si == 0 && k == 0 && radius >= 30);
 }
 
 /* ------------------------------------------------------------ pair runs */
@@ -286,7 +332,7 @@ static int task_cluster(FILE *out, int si, double h, const char *kind)
     sp.creation = scheme_values[si];
     dust_sim *s = NULL;
     char err[256];
-    double c0 = cpu_seconds();
+    double c0 = bench_cpu_seconds();
     dust_status st = dust_sim_new(&s, &sys, &sp, err, sizeof err);
     dust_system_free(&sys);
     if (st != DUST_OK) {
@@ -309,7 +355,7 @@ static int task_cluster(FILE *out, int si, double h, const char *kind)
     dust_counters c;
     dust_sim_counters(s, &c);
     fprintf(out, "clus,%s,%.17g,%s,%.17g,%.17g,%lld,%lld\n", scheme_names[si], h, kind, maxdev / ekin0,
-            cpu_seconds() - c0, (long long)c.created, (long long)c.deleted);
+            bench_cpu_seconds() - c0, (long long)c.created, (long long)c.deleted);
     dust_sim_destroy(&s);
     return 0;
 }
@@ -327,7 +373,7 @@ static int task_agg(FILE *out, int si, double h, double radius, double v, unsign
     sc.time_step = h;
     sc.creation = scheme_values[si];
     char err[512];
-    double c0 = cpu_seconds();
+    double c0 = bench_cpu_seconds();
     dust_job *j = NULL;
     if (dust_job_new(&j, &sc, 1, err, sizeof err) != DUST_OK) {
         fprintf(stderr, "agg: %s\n", err);
@@ -346,13 +392,107 @@ static int task_agg(FILE *out, int si, double h, double radius, double v, unsign
         dust_job_destroy(&j);
         return -1;
     }
-    double cpu = cpu_seconds() - c0;
+    double cpu = bench_cpu_seconds() - c0;
     double ekin0 = r.energy_initial.kin_trans + r.energy_initial.kin_rot;
     fprintf(out, "agg,%s,%.17g,%.17g,%.17g,%u,%zu,%zu,%.17g,%s,%s,%.17g,%lld,%.17g,%.17g\n", scheme_names[si], h,
             radius, v, seed, r.n_total, r.n_largest, r.f_gro, dust_outcome_name(r.outcome),
             dust_stop_reason_name(r.stopped_because), r.time, (long long)r.steps, cpu,
             (r.energy_final.total - r.energy_initial.total) / ekin0);
     dust_result_free(&r);
+    dust_job_destroy(&j);
+    return 0;
+}
+
+static dust_scene collision_scene(int si, double h, double radius, double phi, double v, unsigned seed)
+{
+    dust_scene sc = dust_scene_default();
+    sc.kind = DUST_SETUP_COLLISION;
+    sc.collision.relative_velocity = v;
+    sc.collision.seed = seed;
+    sc.collision.aggregate.radius_over_r1 = radius;
+    sc.collision.aggregate.filling_factor = phi;
+    sc.time_step = h;
+    sc.creation = scheme_values[si];
+    return sc;
+}
+
+static int task_regime(FILE *out, int si, double h, double radius, double phi, double v, unsigned seed)
+{
+    dust_scene sc = collision_scene(si, h, radius, phi, v, seed);
+    char err[512];
+    double c0 = bench_cpu_seconds();
+    dust_job *j = NULL;
+    if (dust_job_new(&j, &sc, 1, err, sizeof err) != DUST_OK) {
+        fprintf(stderr, "regime: %s\n", err);
+        return -1;
+    }
+    bool fin = false;
+    while (!fin)
+        if (dust_job_advance(j, 1 << 20, &fin, err, sizeof err) != DUST_OK) {
+            fprintf(stderr, "regime: %s\n", err);
+            dust_job_destroy(&j);
+            return -1;
+        }
+    dust_result r;
+    if (dust_job_result(j, &r, err, sizeof err) != DUST_OK) {
+        fprintf(stderr, "regime: %s\n", err);
+        dust_job_destroy(&j);
+        return -1;
+    }
+    double cpu = bench_cpu_seconds() - c0;
+    double ekin0 = r.energy_initial.kin_trans + r.energy_initial.kin_rot;
+    fprintf(out, "reg,%s,%.17g,%.17g,%.17g,%.17g,%u,%zu,%zu,%.17g,%s,%s,%.17g,%lld,%.17g,%.17g\n", scheme_names[si],
+            h, radius, phi, v, seed, r.n_total, r.n_largest, r.f_gro, dust_outcome_name(r.outcome),
+            dust_stop_reason_name(r.stopped_because), r.time, (long long)r.steps, cpu,
+            (r.energy_final.total - r.energy_initial.total) / ekin0);
+    dust_result_free(&r);
+    dust_job_destroy(&j);
+    return 0;
+}
+
+/* Where a collision's energy drift comes from: E_tot after every step,
+ * its change booked to the kind of step (0: a contact created or deleted,
+ * 1: inelastic corrections only, 2: neither).  Row: the net and absolute
+ * sums per kind over E_kin(0), the step counts, and the total drift. */
+static int task_drift(FILE *out, int si, double h, double radius, double v, unsigned seed)
+{
+    dust_scene sc = collision_scene(si, h, radius, 0.4, v, seed);
+    char err[512];
+    dust_job *j = NULL;
+    if (dust_job_new(&j, &sc, 1, err, sizeof err) != DUST_OK) {
+        fprintf(stderr, "drift: %s\n", err);
+        return -1;
+    }
+    const dust_sim *s = dust_job_sim(j);
+    dust_energy e;
+    dust_counters c;
+    dust_sim_energy(s, &e);
+    dust_sim_counters(s, &c);
+    double ekin0 = e.kin_trans + e.kin_rot, e0 = e.total, prev = e.total;
+    int64_t ev = c.created + c.deleted, inel = c.inel_sliding + c.inel_rolling + c.inel_twisting;
+    double net[3] = {0, 0, 0}, mag[3] = {0, 0, 0};
+    long long cnt[3] = {0, 0, 0};
+    bool fin = false;
+    while (!fin) {
+        if (dust_job_advance(j, 1, &fin, err, sizeof err) != DUST_OK) {
+            fprintf(stderr, "drift: %s\n", err);
+            dust_job_destroy(&j);
+            return -1;
+        }
+        dust_sim_energy(s, &e);
+        dust_sim_counters(s, &c);
+        int64_t ev2 = c.created + c.deleted, inel2 = c.inel_sliding + c.inel_rolling + c.inel_twisting;
+        int kind = ev2 != ev ? 0 : inel2 != inel ? 1 : 2;
+        net[kind] += e.total - prev;
+        mag[kind] += fabs(e.total - prev);
+        cnt[kind]++;
+        prev = e.total;
+        ev = ev2;
+        inel = inel2;
+    }
+    fprintf(out, "drift,%s,%.17g,%.17g,%.17g,%u,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%lld,%lld,%lld\n",
+            scheme_names[si], h, radius, v, seed, (prev - e0) / ekin0, net[0] / ekin0, net[1] / ekin0,
+            net[2] / ekin0, mag[0] / ekin0, mag[1] / ekin0, mag[2] / ekin0, cnt[0], cnt[1], cnt[2]);
     dust_job_destroy(&j);
     return 0;
 }
@@ -395,6 +535,33 @@ static int cmd_list(const plan *pl)
                         t[n++].cost = 0.07 * rr * rr * rr * (1.0 / h) * (rr * 20.0 / pl->v[iv] + 1.0);
                     }
         }
+    /* where the energy drift comes from (R_agg/r1 = 10, or 8 quick) */
+    {
+        static const double dv_full[4] = {5, 20, 60, 100}, dv_quick[2] = {20, 100};
+        const double *dv = pl->quick ? dv_quick : dv_full, dr = pl->quick ? 8 : 10;
+        int ndv = pl->quick ? 2 : 4;
+        static const double dh[3] = {0.025, 0.05, 0.1};
+        for (int sc = 0; sc < N_SCHEMES; sc++)
+            for (int k = 0; k < 3; k++)
+                for (int iv = 0; iv < ndv; iv++) {
+                    snprintf(t[n].text, sizeof t[n].text, "drift %s %g %g %g 1", scheme_names[sc], dh[k], dr, dv[iv]);
+                    t[n++].cost = 0.14 * pow(dr / 10.0, 3.0) / dh[k] * (dr * 20.0 / dv[iv] + 1.0);
+                }
+    }
+    if (!pl->no_regime)
+        for (int c = 0; c < pl->n_reg; c++) {
+            const regime_case *rc = &pl->reg[c];
+            for (int sc = 0; sc < N_SCHEMES; sc++)
+                for (int k = 0; k < N_RH; k++) {
+                    if (!regime_runs(sc, k, rc->radius))
+                        continue;
+                    double rr = rc->radius / 10.0;
+                    snprintf(t[n].text, sizeof t[n].text, "regime %s %g %g %g %g %u", scheme_names[sc], rh_list[k],
+                             rc->radius, rc->phi, rc->v, rc->seed);
+                    /* particles ~ phi R^3; steps ~ 3 T_R / dt */
+                    t[n++].cost = 0.07 * rr * rr * rr * rc->phi / 0.4 * (1.0 / rh_list[k]) * (rr * 30.0 / rc->v + 1.0);
+                }
+        }
     qsort(t, (size_t)n, sizeof t[0], by_cost_desc);
     for (int i = 0; i < n; i++)
         printf("%s\n", t[i].text);
@@ -409,7 +576,8 @@ static int cmd_task(const plan *pl, const char *raw, int nw, char **w)
         return -1;
     int si = scheme_index(w[1]);
     double h = atof(w[2]);
-    if (si < 0 || h_index(h) < 0) {
+    int regime = strcmp(w[0], "regime") == 0, drift = strcmp(w[0], "drift") == 0;
+    if (si < 0 || (regime ? rh_index(h) : drift ? (h > 0.0 && h <= 0.2 ? 0 : -1) : h_index(h)) < 0) {
         fprintf(stderr, "task: unknown scheme '%s' or step '%s'\n", w[1], w[2]);
         return -1;
     }
@@ -431,6 +599,10 @@ static int cmd_task(const plan *pl, const char *raw, int nw, char **w)
         rc = task_cluster(out, si, h, w[3]);
     else if (strcmp(w[0], "agg") == 0 && nw == 6)
         rc = task_agg(out, si, h, atof(w[3]), atof(w[4]), (unsigned)atoi(w[5]));
+    else if (drift && nw == 6)
+        rc = task_drift(out, si, h, atof(w[3]), atof(w[4]), (unsigned)atoi(w[5]));
+    else if (regime && nw == 7)
+        rc = task_regime(out, si, h, atof(w[3]), atof(w[4]), atof(w[5]), (unsigned)atoi(w[6]));
     else
         fprintf(stderr, "task: unknown task '%s' with %d words\n", w[0], nw);
     if (fclose(out) != 0)
@@ -472,6 +644,29 @@ typedef struct cell {
 
 static cell cells[N_SCHEMES][N_H];
 
+/* Regime runs and drift rows (issue 12). */
+typedef struct reg_rec {
+    int si, k; /* scheme, index into rh_list */
+    double radius, phi, v;
+    unsigned seed;
+    size_t n_total, n_largest;
+    double f_gro, time, cpu, edrift;
+    char outcome[16], stopped[16];
+} reg_rec;
+#define MAX_REG 256
+static reg_rec regs[MAX_REG];
+static int n_regs;
+
+typedef struct drift_rec {
+    int si;
+    double h, radius, v;
+    double total, net[3], mag[3];
+    long long cnt[3];
+} drift_rec;
+#define MAX_DRIFT 64
+static drift_rec drifts[MAX_DRIFT];
+static int n_drifts;
+
 /* The aggregate run of a cell with this (R, v, seed), or NULL. */
 static const agg_rec *agg_find(const cell *c, double radius, double v, unsigned seed)
 {
@@ -479,14 +674,6 @@ static const agg_rec *agg_find(const cell *c, double radius, double v, unsigned 
         if (c->agg[i].radius == radius && c->agg[i].v == v && c->agg[i].seed == seed)
             return &c->agg[i];
     return NULL;
-}
-
-static int split(char *line, char **f, int cap)
-{
-    int n = 0;
-    for (char *save = NULL, *tok = strtok_r(line, ",\n", &save); tok && n < cap; tok = strtok_r(NULL, ",\n", &save))
-        f[n++] = tok;
-    return n;
 }
 
 static void read_raw(const char *path)
@@ -499,9 +686,47 @@ static void read_raw(const char *path)
     char line[1024];
     while (fgets(line, sizeof line, in)) {
         char *f[20];
-        int n = split(line, f, 20);
+        int n = bench_split(line, f, 20);
         if (n < 3)
             continue;
+        if (strcmp(f[0], "reg") == 0 && n == 16 && n_regs < MAX_REG) {
+            reg_rec *g = &regs[n_regs];
+            g->si = scheme_index(f[1]);
+            g->k = rh_index(atof(f[2]));
+            if (g->si < 0 || g->k < 0)
+                continue;
+            g->radius = atof(f[3]);
+            g->phi = atof(f[4]);
+            g->v = atof(f[5]);
+            g->seed = (unsigned)atoi(f[6]);
+            g->n_total = (size_t)atoll(f[7]);
+            g->n_largest = (size_t)atoll(f[8]);
+            g->f_gro = atof(f[9]);
+            snprintf(g->outcome, sizeof g->outcome, "%s", f[10]);
+            snprintf(g->stopped, sizeof g->stopped, "%s", f[11]);
+            g->time = atof(f[12]);
+            g->cpu = atof(f[14]);
+            g->edrift = atof(f[15]);
+            n_regs++;
+            continue;
+        }
+        if (strcmp(f[0], "drift") == 0 && n == 16 && n_drifts < MAX_DRIFT) {
+            drift_rec *d = &drifts[n_drifts];
+            d->si = scheme_index(f[1]);
+            if (d->si < 0)
+                continue;
+            d->h = atof(f[2]);
+            d->radius = atof(f[3]);
+            d->v = atof(f[4]);
+            d->total = atof(f[6]);
+            for (int q = 0; q < 3; q++) {
+                d->net[q] = atof(f[7 + q]);
+                d->mag[q] = atof(f[10 + q]);
+                d->cnt[q] = atoll(f[13 + q]);
+            }
+            n_drifts++;
+            continue;
+        }
         int si = scheme_index(f[1]), k = h_index(atof(f[2]));
         if (si < 0 || k < 0)
             continue;
@@ -656,6 +881,251 @@ static int rule_pick(const row *rows, int *first_fail, char *why, size_t cap)
 /* A number for a table cell, "n/a" when it is not finite (the format stays a
  * literal at every use, so it is checked). */
 #define FMT(buf, f, x) (isfinite(x) ? (snprintf((buf), sizeof(buf), (f), (x)), (const char *)(buf)) : "n/a")
+
+/* -------------------------------------------------- regime and drift */
+
+static const reg_rec *reg_find(int si, int k, double radius, double phi, double v, unsigned seed)
+{
+    for (int i = 0; i < n_regs; i++) {
+        const reg_rec *g = &regs[i];
+        if (g->si == si && g->k == k && g->radius == radius && g->phi == phi && g->v == v && g->seed == seed)
+            return g;
+    }
+    return NULL;
+}
+
+/* Per-(scheme, step) figures of the regime runs against the reference
+ * (substep at the smallest step); bed = cases below R_agg/r1 = 30. */
+typedef struct reg_row {
+    int n, compared, agree, decided;
+    double dfgro_mean, dfgro_max;
+    double bed_cpu, bed_sim, big_cpu, big_sim; /* s */
+} reg_row;
+
+static reg_row reg_row_make(const plan *pl, int si, int k)
+{
+    reg_row r;
+    memset(&r, 0, sizeof r);
+    double df = 0.0;
+    for (int c = 0; c < pl->n_reg; c++) {
+        const regime_case *rc = &pl->reg[c];
+        const reg_rec *g = reg_find(si, k, rc->radius, rc->phi, rc->v, rc->seed);
+        const reg_rec *ref = reg_find(1, 0, rc->radius, rc->phi, rc->v, rc->seed);
+        if (!g)
+            continue;
+        r.n++;
+        r.decided += strcmp(g->stopped, "decided") == 0;
+        if (rc->radius >= 30) {
+            r.big_cpu += g->cpu;
+            r.big_sim += g->time;
+        } else {
+            r.bed_cpu += g->cpu;
+            r.bed_sim += g->time;
+        }
+        if (!ref || (si == 1 && k == 0))
+            continue;
+        r.compared++;
+        r.agree += strcmp(g->outcome, ref->outcome) == 0;
+        double d = fabs(g->f_gro - ref->f_gro);
+        df += d;
+        r.dfgro_max = fmax(r.dfgro_max, d);
+    }
+    r.dfgro_mean = r.compared ? df / r.compared : NAN;
+    if (!r.compared)
+        r.dfgro_max = NAN;
+    return r;
+}
+
+static const char *outcome_short(const char *o)
+{
+    return !strcmp(o, "sticking") ? "S" : !strcmp(o, "bouncing") ? "B" : !strcmp(o, "fragmentation") ? "F" : "?";
+}
+
+/* The regime section; returns whether the default (substep, h = 0.05)
+ * passes its rule (every compared class as the reference, and mean
+ * |df_gro| no larger than the floor or 0.05 whichever is larger); -1 when
+ * there are no regime rows. */
+static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_s, double def_h)
+{
+    if (!n_regs)
+        return -1;
+    char path[1024], b[8][40];
+    snprintf(path, sizeof path, "%s/accuracy_regime.csv", outdir);
+    FILE *csv = fopen(path, "w");
+    if (csv) {
+        fprintf(csv, "scheme,h,radius,phi,v,seed,n_total,n_largest,f_gro,outcome,stopped,time,cpu_s,edrift\n");
+        for (int i = 0; i < n_regs; i++) {
+            const reg_rec *g = &regs[i];
+            fprintf(csv, "%s,%g,%g,%g,%g,%u,%zu,%zu,%.6g,%s,%s,%.6g,%.6g,%.6g\n", scheme_names[g->si],
+                    rh_list[g->k], g->radius, g->phi, g->v, g->seed, g->n_total, g->n_largest, g->f_gro, g->outcome,
+                    g->stopped, g->time, g->cpu, g->edrift);
+        }
+        fclose(csv);
+    }
+    int def_k = rh_index(def_h);
+    reg_row rows[N_SCHEMES][N_RH];
+    for (int sc = 0; sc < N_SCHEMES; sc++)
+        for (int k = 0; k < N_RH; k++)
+            rows[sc][k] = reg_row_make(pl, sc, k);
+    double cost_def = def_k >= 0 && rows[def_s][def_k].bed_sim > 0
+                          ? rows[def_s][def_k].bed_cpu / (rows[def_s][def_k].bed_sim * 1e6)
+                          : NAN;
+    fprintf(md, "\n## Sticking and bouncing collisions (the study's regime)\n\n"
+                "The table above was measured on R_agg/r1 = 10-12 aggregates at 20-100 m/s, where collisions "
+                "fragment. The study lives at R_agg/r1 = 30-70 and 1-10 m/s, where the question is sticking or "
+                "bouncing. *regime*: head-on collisions of two equal CPE aggregates, no damping, the default "
+                "stopping rule (docs/stopping.md), at h = 0.0125, 0.025, 0.05, 0.1 with both creation schemes: "
+                "dense aggregates that bounce, stick or sit near the boundary (from the bouncing bed of "
+                "docs/stopping.md) and one collision of the study itself");
+    for (int c = 0; c < pl->n_reg; c++)
+        if (pl->reg[c].radius >= 30)
+            fprintf(md, " (R_agg/r1 = %g, phi = %g, %g m/s, seed %u, %d particles)", pl->reg[c].radius,
+                    pl->reg[c].phi, pl->reg[c].v, pl->reg[c].seed,
+                    2 * (int)floor(pl->reg[c].phi * pow(pl->reg[c].radius, 3.0) + 0.5));
+    fprintf(md, ". Every run is compared with the same case at h = %g with `substep` creation (the "
+                "reference): the outcome class (S sticking, B bouncing, F fragmentation) and |df_gro|. *floor*: "
+                "`boundary` at h = %g against the reference, the difference the creation impulse alone makes at "
+                "the smallest step. *cost*: CPU seconds per simulated microsecond (one thread), for the bed and "
+                "for the large case separately, and the bed's relative to the default (h = %g, %s).",
+            rh_list[0], rh_list[0], def_h, scheme_names[def_s]);
+    int skipped = 0;
+    for (int c = 0; c < pl->n_reg; c++)
+        skipped += !regime_runs(0, 0, pl->reg[c].radius);
+    if (skipped)
+        fprintf(md, " `boundary` at h = %g is not run for the large case (%d run%s: it would be the most expensive "
+                    "runs of the table and is not needed for the reference).",
+                rh_list[0], skipped, skipped == 1 ? "" : "s");
+    fprintf(md, "\n\n| scheme | h | runs | class as reference | mean df_gro | max df_gro | decided | bed: CPU s per "
+                "sim. us | cost vs default | large case: CPU s per sim. us |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int sc = 0; sc < N_SCHEMES; sc++)
+        for (int k = 0; k < N_RH; k++) {
+            const reg_row *r = &rows[sc][k];
+            if (!r->n)
+                continue;
+            char cls[40];
+            if (sc == 1 && k == 0)
+                snprintf(cls, sizeof cls, "(reference)");
+            else if (sc == 0 && k == 0)
+                snprintf(cls, sizeof cls, "%d of %d (floor)", r->agree, r->compared);
+            else
+                snprintf(cls, sizeof cls, "%d of %d", r->agree, r->compared);
+            double bed = r->bed_sim > 0 ? r->bed_cpu / (r->bed_sim * 1e6) : NAN;
+            double big = r->big_sim > 0 ? r->big_cpu / (r->big_sim * 1e6) : NAN;
+            fprintf(md, "| %s | %g | %d | %s | %s | %s | %d of %d | %s | %s | %s |\n", scheme_names[sc], rh_list[k],
+                    r->n, cls, (sc == 1 && k == 0) ? "-" : FMT(b[0], "%.4f", r->dfgro_mean),
+                    (sc == 1 && k == 0) ? "-" : FMT(b[1], "%.3f", r->dfgro_max), r->decided, r->n,
+                    FMT(b[2], "%.3g", bed), FMT(b[3], "%.3g", bed / cost_def), FMT(b[4], "%.3g", big));
+        }
+    /* per case */
+    fprintf(md, "\nf_gro and class of every run (`*`: class differs from the reference):\n\n| case | N |");
+    for (int sc = 0; sc < N_SCHEMES; sc++)
+        for (int k = 0; k < N_RH; k++)
+            fprintf(md, " %s %g |", scheme_names[sc], rh_list[k]);
+    fprintf(md, "\n|---|---|");
+    for (int q = 0; q < N_SCHEMES * N_RH; q++)
+        fprintf(md, "---|");
+    fprintf(md, "\n");
+    for (int c = 0; c < pl->n_reg; c++) {
+        const regime_case *rc = &pl->reg[c];
+        const reg_rec *ref = reg_find(1, 0, rc->radius, rc->phi, rc->v, rc->seed);
+        size_t ntot = 0;
+        for (int i = 0; i < n_regs; i++)
+            if (regs[i].radius == rc->radius && regs[i].phi == rc->phi && regs[i].v == rc->v &&
+                regs[i].seed == rc->seed)
+                ntot = regs[i].n_total;
+        fprintf(md, "| R_agg/r1 = %g, phi = %g, %g m/s, seed %u | %zu |", rc->radius, rc->phi, rc->v, rc->seed, ntot);
+        for (int sc = 0; sc < N_SCHEMES; sc++)
+            for (int k = 0; k < N_RH; k++) {
+                const reg_rec *g = reg_find(sc, k, rc->radius, rc->phi, rc->v, rc->seed);
+                if (!g)
+                    fprintf(md, " - |");
+                else
+                    fprintf(md, " %.3f %s%s |", g->f_gro, outcome_short(g->outcome),
+                            ref && strcmp(g->outcome, ref->outcome) != 0 ? "*" : "");
+            }
+        fprintf(md, "\n");
+    }
+    /* the verdict */
+    const reg_row *fl = &rows[0][0];
+    int pass = -1;
+    if (def_k >= 0 && rows[def_s][def_k].compared > 0) {
+        const reg_row *d = &rows[def_s][def_k];
+        double lim = fmax(isfinite(fl->dfgro_mean) ? fl->dfgro_mean : 0.0, 0.05);
+        pass = d->agree == d->compared && d->dfgro_mean <= lim;
+        fprintf(md, "\n**The default step in this regime.** Rule: at the default (h = %g, `%s`) every run's class "
+                    "is the reference's and the mean |df_gro| is no larger than the floor's or 0.05, whichever is "
+                    "larger. Measured: class as the reference in %d of %d runs, mean |df_gro| %s, largest %s "
+                    "(floor: %s of %s classes, mean %s). %s\n",
+                def_h, scheme_names[def_s], d->agree, d->compared, FMT(b[0], "%.4f", d->dfgro_mean),
+                FMT(b[1], "%.3f", d->dfgro_max),
+                fl->compared ? (snprintf(b[2], sizeof b[2], "%d", fl->agree), b[2]) : "n/a",
+                fl->compared ? (snprintf(b[3], sizeof b[3], "%d", fl->compared), b[3]) : "n/a",
+                FMT(b[4], "%.4f", fl->dfgro_mean),
+                pass ? "The default passes: it stays." : "The default does NOT pass with these numbers.");
+    }
+    return pass;
+}
+
+/* The drift section; *share_contact receives, at the default step and
+ * scheme, the share of the summed |net drift| that falls in steps with a
+ * contact event, *mean_def the mean |drift| there. */
+static void drift_section(FILE *md, int def_s, double def_h, double *share_contact, double *mean_def, double *order)
+{
+    *share_contact = *mean_def = *order = NAN;
+    if (!n_drifts)
+        return;
+    char b[8][40];
+    fprintf(md, "\n### Where a collision's energy drift comes from\n\n"
+                "*drift*: collisions of R_agg/r1 = %g aggregates (phi = 0.4, seed 1) stepped one step at a time "
+                "with the §12 balance evaluated after every step, to the stopping rule's decision. The change of "
+                "E_tot is booked to the kind of step: steps in which a contact was created or deleted "
+                "(*contact*), steps with inelastic corrections but no contact event (*inelastic*), and the rest "
+                "(*other*); each as the net sum over E_kin(0), with the share of the steps.\n\n"
+                "| scheme | h | v (m/s) | drift | contact | inelastic | other | steps: contact / inelastic / other |\n"
+                "|---|---|---|---|---|---|---|---|\n",
+            drifts[0].radius);
+    /* in the order scheme, h, v */
+    int idx[MAX_DRIFT];
+    for (int i = 0; i < n_drifts; i++)
+        idx[i] = i;
+    for (int i = 0; i < n_drifts; i++)
+        for (int k = i + 1; k < n_drifts; k++) {
+            const drift_rec *a = &drifts[idx[i]], *c = &drifts[idx[k]];
+            int swap = c->si < a->si || (c->si == a->si && (c->h < a->h || (c->h == a->h && c->v < a->v)));
+            if (swap) {
+                int t = idx[i];
+                idx[i] = idx[k];
+                idx[k] = t;
+            }
+        }
+    double sum_c = 0, sum_all = 0, sum_d = 0, sum_half = 0;
+    int nd = 0, nh = 0;
+    for (int q = 0; q < n_drifts; q++) {
+        const drift_rec *d = &drifts[idx[q]];
+        long long tot = d->cnt[0] + d->cnt[1] + d->cnt[2];
+        fprintf(md, "| %s | %g | %g | %s | %s | %s | %s | %.1f %% / %.1f %% / %.1f %% |\n", scheme_names[d->si], d->h,
+                d->v, FMT(b[0], "%+.2e", d->total), FMT(b[1], "%+.2e", d->net[0]), FMT(b[2], "%+.2e", d->net[1]),
+                FMT(b[3], "%+.2e", d->net[2]), 100.0 * d->cnt[0] / tot, 100.0 * d->cnt[1] / tot,
+                100.0 * d->cnt[2] / tot);
+        if (d->si == def_s && fabs(d->h - def_h) < 1e-9) {
+            sum_c += fabs(d->net[0]);
+            sum_all += fabs(d->net[0]) + fabs(d->net[1]) + fabs(d->net[2]);
+            sum_d += fabs(d->total);
+            nd++;
+        }
+        if (d->si == def_s && fabs(d->h - 0.5 * def_h) < 1e-9) {
+            sum_half += fabs(d->total);
+            nh++;
+        }
+    }
+    if (nd) {
+        *share_contact = sum_all > 0 ? sum_c / sum_all : NAN;
+        *mean_def = sum_d / nd;
+    }
+    if (nd && nh == nd && sum_half > 0)
+        *order = log(sum_d / sum_half) / log(2.0);
+}
 
 static int cmd_table(const plan *pl, const char *raw, const char *outdir, const char *command, const char *machine,
                      const char *revision)
@@ -881,7 +1351,9 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
         for (int k = 0; k < N_H && damp_limit < 0; k++)
             if (!(fabs(rows[1][k].thr_worst[1]) < 1.0))
                 damp_limit = k;
-        fprintf(md, "## What the table shows\n\n");
+        double d_share, d_mean, d_order;
+        drift_section(md, def_s, def.time_step, &d_share, &d_mean, &d_order);
+        fprintf(md, "\n## What the table shows\n\n");
         fprintf(md, "- **Contact creation.** At h = %g the worst-phase threshold error is %s %% with `substep` "
                     "creation against %s %% with `boundary`, at the same cost (%s against %s CPU s per simulated "
                     "us). The boundary error is first order in h and odd in the touching phase (mean over phases "
@@ -906,14 +1378,21 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                     "0.2: isolated runs near a class boundary.\n",
                 dfmin, dfmax, floor_n ? floor_df / floor_n : NAN, changed[0], changed[1]);
         fprintf(md, "- **Energy balance.** Without contact events the §12 balance is second order (cluster: %s at "
-                    "h = 0.01, %s at 0.02). In collisions it drifts by %s E_kin(0) at h = %g (%s at 0.2), "
-                    "first order in h: contacts are created and broken at step boundaries (physics.md §10). "
-                    "The inelastic corrections are booked with the work of the step's trapezoid, the exact "
-                    "drop of §8 minus the step's overshoot (core/sim_kernels.c); the §8 drop itself includes "
-                    "(1/2) k |ds|^2 per correction that the motion never paid and made these collisions drift "
-                    "by about 16 %% of E_kin(0) at h = 0.05 (measured before the change, source 0079d6b).\n",
+                    "h = 0.01, %s at 0.02). In collisions it drifts by %s E_kin(0) on average at h = %g (%s at "
+                    "0.2), first order in h. The drift table above says where it comes from: at h = %g with "
+                    "`%s` creation %s of the summed |net change| falls in the steps in which a contact is created "
+                    "or deleted (physics.md §10: contacts appear and break at step boundaries), and the drift "
+                    "changes by a factor 2^%s when h is halved. It is not the booking of the inelastic "
+                    "corrections: they are booked with the work of the step's trapezoid, the exact drop of §8 "
+                    "minus the step's overshoot (core/sim_kernels.c); the §8 drop itself includes (1/2) k |ds|^2 "
+                    "per correction that the motion never paid and made these collisions drift by about 16 %% "
+                    "of E_kin(0) at h = 0.05 (measured before the change, source 0079d6b). result.json's "
+                    "inelastic and damping energies are that trapezoid work (proto/result.h).\n",
                 FMT(b[0], "%.2e", rows[1][1].clus[0]), FMT(b[1], "%.2e", rows[1][2].clus[0]),
-                FMT(b[2], "%.3f", sd->edrift), h_list[ks], FMT(b[3], "%.2f", rows[1][N_H - 1].edrift));
+                FMT(b[2], "%.3f", sd->edrift), h_list[ks], FMT(b[3], "%.2f", rows[1][N_H - 1].edrift),
+                def.time_step, scheme_names[def_s],
+                isfinite(d_share) ? (snprintf(b[9], sizeof b[9], "%.0f %%", 100.0 * d_share), b[9]) : "n/a",
+                FMT(b[10], "%.2f", d_order));
         fprintf(md, "- **Cost.** A fit cost = a/h + b gives a = %s and b = %s CPU s per simulated us (`substep`): "
                     "b is the part that does not shrink with a larger step, the neighbour-list rebuilds and the "
                     "§16 outcome checks (both per simulated time) and the set-up. For these small, fast "
@@ -957,6 +1436,7 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
                     "`%s` creation.\n",
                 def.time_step, scheme_names[def_s]);
     }
+    regime_section(md, pl, outdir, def_s, def.time_step);
     fprintf(md, "\nAny scene may still set `time_step` to any value up to the stability limit (0.318 for ice "
                 "with the full model; a larger step is refused with the limit in the message) and choose "
                 "`contact_creation`.\n");
@@ -974,43 +1454,22 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
 static void usage(void)
 {
     fprintf(stderr, "usage: bench_accuracy list [--quick]\n"
-                    "       bench_accuracy task --raw DIR [--quick] pair|cluster|agg WORDS...\n"
+                    "       bench_accuracy task --raw DIR [--quick] pair|cluster|agg|drift|regime WORDS...\n"
                     "       bench_accuracy table --raw DIR --out DIR [--quick] [--command TEXT] "
                     "[--machine TEXT] [--revision TEXT]\n");
 }
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) {
-        usage();
-        return 2;
-    }
-    const char *verb = argv[1], *raw = NULL, *outdir = NULL, *command = "bash bench/accuracy.sh", *machine = "", *revision = "";
-    int quick = 0, nw = 0;
-    char *words[16];
-    for (int a = 2; a < argc; a++) {
-        if (!strcmp(argv[a], "--quick"))
-            quick = 1;
-        else if (!strcmp(argv[a], "--raw") && a + 1 < argc)
-            raw = argv[++a];
-        else if (!strcmp(argv[a], "--out") && a + 1 < argc)
-            outdir = argv[++a];
-        else if (!strcmp(argv[a], "--command") && a + 1 < argc)
-            command = argv[++a];
-        else if (!strcmp(argv[a], "--machine") && a + 1 < argc)
-            machine = argv[++a];
-        else if (!strcmp(argv[a], "--revision") && a + 1 < argc)
-            revision = argv[++a];
-        else if (nw < 16)
-            words[nw++] = argv[a];
-    }
-    plan pl = plan_make(quick);
-    if (!strcmp(verb, "list") && nw == 0)
+    bench_args a = bench_parse(argc, argv, "bash bench/accuracy.sh");
+    plan pl = plan_make(a.quick);
+    pl.no_regime = a.no_regime;
+    if (!strcmp(a.verb, "list") && a.nw == 0)
         return cmd_list(&pl) ? 1 : 0;
-    if (!strcmp(verb, "task") && raw)
-        return cmd_task(&pl, raw, nw, words) ? 1 : 0;
-    if (!strcmp(verb, "table") && raw && outdir && nw == 0)
-        return cmd_table(&pl, raw, outdir, command, machine, revision) ? 1 : 0;
+    if (!strcmp(a.verb, "task") && a.raw)
+        return cmd_task(&pl, a.raw, a.nw, a.words) ? 1 : 0;
+    if (!strcmp(a.verb, "table") && a.raw && a.outdir && a.nw == 0)
+        return cmd_table(&pl, a.raw, a.outdir, a.command, a.machine, a.revision) ? 1 : 0;
     usage();
     return 2;
 }

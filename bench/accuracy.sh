@@ -3,11 +3,14 @@
 # docs/accuracy.md and docs/accuracy.png (see bench/accuracy.c for what each
 # task measures).
 #
-#   bash bench/accuracy.sh [--quick] [--jobs N] [--build DIR] [--out DIR] [--resume]
+#   bash bench/accuracy.sh [--quick] [--no-regime] [--jobs N] [--build DIR] [--out DIR] [--resume]
 #
 #   --quick    a few minutes: fewer touching phases, two small collisions;
 #              writes to BUILD/accuracy-quick/ unless --out is given (the
 #              committed docs/ hold the full table only)
+#   --no-regime  leave out the tasks of the sticking/bouncing section (the
+#              study's regime, issue 12: hours); its rows are kept from an
+#              earlier run with --resume, else the section is left out
 #   --jobs N   tasks run as N single-threaded processes at once (default 2);
 #              cost is CPU time per process, so N does not change the figures
 #   --build D  the CMake build folder (default ./build; configured and built
@@ -16,13 +19,18 @@
 #   --resume   keep the raw results of a previous interrupted run and only
 #              run the missing tasks
 #
-# The full table takes about 30 minutes on 2 cores.  Needs gnuplot for the
+# The table without the regime section takes about 30 minutes on 2 cores;
+# the regime section (7 collisions at 4 steps and 2 schemes, one of them
+# R_agg/r1 = 30 at 10 m/s) about 4 CPU hours more.  Needs gnuplot for the
 # plot (the table is written without it).
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/lib.sh
+. "$root/bench/lib.sh"
 build=$root/build
 quick=""
+noreg=""
 jobs=2
 out=""
 resume=0
@@ -30,11 +38,12 @@ args=()
 while [ $# -gt 0 ]; do
     case "$1" in
     --quick) quick=--quick; args+=("$1") ;;
+    --no-regime) noreg=--no-regime; args+=("$1") ;;
     --jobs) jobs=$2; args+=("$1" "$2"); shift ;;
     --build) build=$2; shift ;;
     --out) out=$2; shift ;;
     --resume) resume=1 ;;
-    *) echo "usage: bash bench/accuracy.sh [--quick] [--jobs N] [--build DIR] [--out DIR] [--resume]" >&2; exit 2 ;;
+    *) echo "usage: bash bench/accuracy.sh [--quick] [--no-regime] [--jobs N] [--build DIR] [--out DIR] [--resume]" >&2; exit 2 ;;
     esac
     shift
 done
@@ -45,39 +54,26 @@ fi
 raw=$build/accuracy-raw${quick:+-quick}
 bin=$build/bench/bench_accuracy
 
-if [ ! -x "$bin" ]; then
-    cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-    cmake --build "$build" --target bench_accuracy -j "$jobs" >/dev/null
-fi
+bench_build "$root" "$build" bench_accuracy "$jobs"
 mkdir -p "$raw" "$out"
 if [ "$resume" = 0 ]; then
     rm -f "$raw"/*.csv "$raw"/.*.tmp
 fi
 
-# the source the numbers come from: taken before the tasks run and kept with
-# the raw rows, so that a resumed table names the source of its first tasks
-if [ "$resume" = 1 ] && [ -s "$raw/REVISION" ]; then
-    revision=$(cat "$raw/REVISION")
-else
-    revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || true)
-    if [ -n "$revision" ] && ! git -C "$root" diff --quiet HEAD -- core bench/accuracy.c bench/accuracy.sh 2>/dev/null; then
-        revision="$revision + local changes in core/ or bench/accuracy.*"
-    fi
-    printf '%s\n' "$revision" > "$raw/REVISION"
-fi
+revision=$(bench_revision "$root" "$raw" "$resume" accuracy)
 
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
-todo=$("$bin" list $quick | while read -r t; do [ -e "$raw/${t// /_}.csv" ] || echo "$t"; done)
+todo=$("$bin" list $quick $noreg | while read -r t; do [ -e "$raw/${t// /_}.csv" ] || echo "$t"; done)
 n=$(printf '%s\n' "$todo" | grep -c . || true)
 echo "accuracy: $n tasks in $jobs processes, raw rows in $raw ($(date -u +%H:%M:%S) UTC)" >&2
 start=$(date +%s)
 status=0
 if [ "$n" -gt 0 ]; then
-    printf '%s\n' "$todo" | xargs -P "$jobs" -L 1 "$bin" task --raw "$raw" $quick || status=$?
+    printf '%s\n' "$todo" | xargs -P "$jobs" -L 1 nice -n 19 "$bin" task --raw "$raw" $quick || status=$?
 fi
 echo "accuracy: tasks done in $(( $(date +%s) - start )) s (status $status)" >&2
 
-machine="$(getconf _NPROCESSORS_ONLN) CPUs of $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(uname -s)"
+machine=$(bench_machine)
 "$bin" table --raw "$raw" --out "$out" $quick --machine "$machine" \
     --revision "$revision" --command "bash bench/accuracy.sh${args[*]:+ ${args[*]}}"
 

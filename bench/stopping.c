@@ -46,6 +46,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "dust.h"
 
 /* ------------------------------------------------------------ the plan */
@@ -72,13 +73,6 @@ static const bcase *plan_cases(int quick, int *n)
     return quick ? quick_plan : full_plan;
 }
 
-static double cpu_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void case_name(const bcase *c, char *buf, size_t cap)
 {
     snprintf(buf, cap, "%g_%g_%g_%u", c->radius, c->phi, c->v, c->seed);
@@ -97,31 +91,6 @@ typedef struct check_rec {
     double gap12;       /* m, C1-C2 surface gap; +inf when at least the reach, NaN when not computed */
     double cpu;         /* s since the job was created */
 } check_rec;
-
-/* Centre-of-mass position of the particles of fragment 0 with index below
- * (o = 0) or from (o = 1) n_target. */
-static double origin_separation(const dust_sim *s, const dust_fragments *f, size_t n_target)
-{
-    const double *x = dust_sim_positions(s);
-    double m[2] = {0, 0}, c[2][3] = {{0, 0, 0}, {0, 0, 0}};
-    for (size_t i = 0; i < dust_sim_n(s); i++) {
-        if (f->label[i] != 0)
-            continue;
-        int o = i < n_target ? 0 : 1;
-        double mi = dust_sim_mass(s, i);
-        m[o] += mi;
-        for (int d = 0; d < 3; d++)
-            c[o][d] += mi * x[3 * i + d];
-    }
-    if (!(m[0] > 0 && m[1] > 0))
-        return NAN;
-    double d2 = 0;
-    for (int d = 0; d < 3; d++) {
-        double e = c[0][d] / m[0] - c[1][d] / m[1];
-        d2 += e * e;
-    }
-    return sqrt(d2);
-}
 
 /* Whether fragments 0 and 1 recede: (V1 - V2) . (X1 - X2) > 0. */
 static int c12_receding(const dust_sim *s, const dust_fragments *f)
@@ -240,7 +209,7 @@ static int run_case(const bcase *c, FILE *trace, case_row *row)
     sc.collision.seed = c->seed;
     sc.stop.when_decided = false;
     char err[512];
-    double c0 = cpu_seconds();
+    double c0 = bench_cpu_seconds();
     dust_job *j = NULL;
     if (dust_job_new(&j, &sc, 1, err, sizeof err) != DUST_OK) {
         fprintf(stderr, "stopping: %s\n", err);
@@ -320,7 +289,7 @@ static int run_case(const bcase *c, FILE *trace, case_row *row)
         k->n_frag = f.n_fragments;
         k->n1 = f.n_fragments ? f.sizes[0] : 0;
         k->n2 = f.n_fragments > 1 ? f.sizes[1] : 0;
-        k->d_origin = origin_separation(s, &f, row->n_target);
+        k->d_origin = dust_fragment_origin_separation(s, &f, row->n_target);
         k->inel = e.inel_sliding + e.inel_rolling + e.inel_twisting;
         k->c12_receding = f.n_fragments > 1 ? c12_receding(s, &f) : 0;
         k->gap12 = NAN;
@@ -340,7 +309,7 @@ static int run_case(const bcase *c, FILE *trace, case_row *row)
                 row->old_nlar = k->n1;
             }
         }
-        k->cpu = cpu_seconds() - c0;
+        k->cpu = bench_cpu_seconds() - c0;
         if (row->old && row->old_t == k->t)
             row->old_cpu = k->cpu;
         fprintf(trace, "%lld,%.6f,%lld,%zu,%zu,%zu,%.9g,%.9g,%d,%.6g,%.3f\n", (long long)k->step, k->t / row->t_r,
@@ -354,7 +323,7 @@ static int run_case(const bcase *c, FILE *trace, case_row *row)
             fprintf(stderr, "stopping: %s\n", err);
             rc = -1;
         } else {
-            row->cpu_full = cpu_seconds() - c0;
+            row->cpu_full = bench_cpu_seconds() - c0;
             row->steps_full = r.steps;
             row->nlar_full = r.n_largest;
             snprintf(row->class_full, sizeof row->class_full, "%s", dust_outcome_name(r.outcome));
@@ -449,14 +418,6 @@ static void row_write(FILE *out, const case_row *r)
             r->last_dissip, r->old, r->old_t, r->old_cpu, r->old_nlar, r->old_class, r->settled_t);
 }
 
-static int split(char *line, char **f, int cap)
-{
-    int n = 0;
-    for (char *save = NULL, *tok = strtok_r(line, ",\n", &save); tok && n < cap; tok = strtok_r(NULL, ",\n", &save))
-        f[n++] = tok;
-    return n;
-}
-
 static int row_read(const char *path, case_row *r)
 {
     FILE *in = fopen(path, "r");
@@ -466,7 +427,7 @@ static int row_read(const char *path, case_row *r)
     int ok = -1;
     if (fgets(line, sizeof line, in) && fgets(line, sizeof line, in)) {
         char *f[40];
-        if (split(line, f, 40) == 29) {
+        if (bench_split(line, f, 40) == 29) {
             memset(r, 0, sizeof *r);
             r->c.radius = atof(f[0]);
             r->c.phi = atof(f[1]);
@@ -744,36 +705,13 @@ static void usage(void)
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) {
-        usage();
-        return 2;
-    }
-    const char *verb = argv[1], *raw = NULL, *outdir = NULL, *command = "bash bench/stopping.sh", *machine = "",
-               *revision = "";
-    int quick = 0, nw = 0;
-    char *words[8];
-    for (int a = 2; a < argc; a++) {
-        if (!strcmp(argv[a], "--quick"))
-            quick = 1;
-        else if (!strcmp(argv[a], "--raw") && a + 1 < argc)
-            raw = argv[++a];
-        else if (!strcmp(argv[a], "--out") && a + 1 < argc)
-            outdir = argv[++a];
-        else if (!strcmp(argv[a], "--command") && a + 1 < argc)
-            command = argv[++a];
-        else if (!strcmp(argv[a], "--machine") && a + 1 < argc)
-            machine = argv[++a];
-        else if (!strcmp(argv[a], "--revision") && a + 1 < argc)
-            revision = argv[++a];
-        else if (nw < 8)
-            words[nw++] = argv[a];
-    }
-    if (!strcmp(verb, "list") && nw == 0)
-        return cmd_list(quick);
-    if (!strcmp(verb, "task") && raw)
-        return cmd_task(raw, nw, words) ? 1 : 0;
-    if (!strcmp(verb, "table") && raw && outdir && nw == 0)
-        return cmd_table(raw, outdir, quick, command, machine, revision) ? 1 : 0;
+    bench_args a = bench_parse(argc, argv, "bash bench/stopping.sh");
+    if (!strcmp(a.verb, "list") && a.nw == 0)
+        return cmd_list(a.quick);
+    if (!strcmp(a.verb, "task") && a.raw)
+        return cmd_task(a.raw, a.nw, a.words) ? 1 : 0;
+    if (!strcmp(a.verb, "table") && a.raw && a.outdir && a.nw == 0)
+        return cmd_table(a.raw, a.outdir, a.quick, a.command, a.machine, a.revision) ? 1 : 0;
     usage();
     return 2;
 }

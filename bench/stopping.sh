@@ -19,6 +19,8 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
+# shellcheck source=bench/lib.sh
+. "$root/bench/lib.sh"
 build=$root/build
 quick=""
 jobs=2
@@ -46,23 +48,12 @@ fi
 [ -n "$raw" ] || raw=$build/stopping-raw${quick:+-quick}
 bin=$build/bench/bench_stopping
 
-if [ ! -x "$bin" ]; then
-    cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-    cmake --build "$build" --target bench_stopping -j "$jobs" >/dev/null
-fi
+bench_build "$root" "$build" bench_stopping "$jobs"
 mkdir -p "$raw/trace" "$out"
 if [ "$resume" = 0 ]; then
     rm -f "$raw"/*.csv "$raw"/.*.tmp "$raw"/trace/*.csv "$raw"/trace/.*.tmp
 fi
-if [ "$resume" = 1 ] && [ -s "$raw/REVISION" ]; then
-    revision=$(cat "$raw/REVISION")
-else
-    revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || true)
-    if [ -n "$revision" ] && ! git -C "$root" diff --quiet HEAD -- core bench/stopping.c bench/stopping.sh 2>/dev/null; then
-        revision="$revision + local changes in core/ or bench/stopping.*"
-    fi
-    printf '%s\n' "$revision" > "$raw/REVISION"
-fi
+revision=$(bench_revision "$root" "$raw" "$resume" stopping)
 
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 todo=$("$bin" list $quick | while read -r r p v s; do [ -e "$raw/${r}_${p}_${v}_${s}.csv" ] || echo "$r $p $v $s"; done)
@@ -75,7 +66,7 @@ if [ "$n" -gt 0 ]; then
 fi
 echo "stopping: cases done in $(( $(date +%s) - start )) s (status $status)" >&2
 
-machine="$(getconf _NPROCESSORS_ONLN) CPUs of $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(uname -s)"
+machine=$(bench_machine)
 "$bin" table --raw "$raw" --out "$out" $quick --machine "$machine" \
     --revision "$revision" --command "bash bench/stopping.sh${args[*]:+ ${args[*]}}"
 exit $status

@@ -331,6 +331,12 @@ dust_status dust_fragments_compute(size_t n, const int32_t *pairs, size_t n_pair
 dust_status dust_sim_fragments(const dust_sim *s, dust_fragments *out);
 void dust_fragments_free(dust_fragments *f);
 
+/* Distance (m) between the mass-weighted centres of the particles of the
+ * largest fragment (label 0) that started in the target (index <
+ * n_target) and in the projectile: the stopping rule's stretch test
+ * (dust_stop).  NaN when the fragment holds only one of them. */
+double dust_fragment_origin_separation(const dust_sim *s, const dust_fragments *f, size_t n_target);
+
 /* Coordination number C = 2 N_contacts / N (§14). */
 double dust_coordination(size_t n, size_t n_contacts);
 

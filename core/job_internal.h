@@ -49,11 +49,6 @@ void dust_fragment_moments(const dust_sim *s, const dust_fragments *f, size_t n_
 dust_status dust_fragment_gap(const dust_sim *s, const dust_fragments *f, int32_t la, int32_t lb, double reach,
                               double *gap);
 
-/* Distance (m) between the mass-weighted centres of the particles of the
- * largest fragment (label 0) that started in the target (index <
- * n_target) and in the projectile; NaN when it holds only one of them. */
-double dust_fragment_origin_separation(const dust_sim *s, const dust_fragments *f, size_t n_target);
-
 /* The outcome test at one check (outcome.c): (a) t >= min_time, (b) no
  * event since the check at t_last_event, the latest of the contact,
  * stretch and dissipation events the job tracks (t - t_last_event >=

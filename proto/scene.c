@@ -181,7 +181,7 @@ static const field fields[] = {
      "\"substep\" (the first impulse corrected for the part of the step before detection; \"boundary\": "
      "physics.md §11 as written)"},
 
-    {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16"},
+    {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16, strengthened (docs/stopping.md)"},
     {"stop.max_time", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.max_time), NULL, 0,
      "t_touch + 10 T_R"},
     {"stop.when_decided", FT_BOOL, W_ALWAYS, 0, "", 0, 0, OFF(stop.when_decided), NULL, 0,

@@ -832,22 +832,22 @@ static int unpack_ints(dust_job_state *js, const int64_t *in, bool *has, char *e
             memcpy(p, &e, sizeof e);
             break;
         }
-        case C_REASON: {
-            if (v < DUST_STOP_NONE || v > DUST_STOP_MAX_TIME) {
-                snprintf(err, errlen, GRP "/integers %s is not a stop reason (%" PRId64 ")", name, v);
-                return -1;
-            }
-            dust_stop_reason e = (dust_stop_reason)v;
-            memcpy(p, &e, sizeof e);
-            break;
-        }
+        case C_REASON:
         case C_OUTCOME: {
-            if (v < DUST_OUTCOME_STICKING || v > DUST_OUTCOME_FRAGMENTATION) {
-                snprintf(err, errlen, GRP "/integers %s is not an outcome class (%" PRId64 ")", name, v);
+            bool reason = int_cols[c].kind == C_REASON;
+            if (reason ? (v < DUST_STOP_NONE || v > DUST_STOP_MAX_TIME)
+                       : (v < DUST_OUTCOME_STICKING || v > DUST_OUTCOME_FRAGMENTATION)) {
+                snprintf(err, errlen, GRP "/integers %s is not %s (%" PRId64 ")", name,
+                         reason ? "a stop reason" : "an outcome class", v);
                 return -1;
             }
-            dust_outcome e = (dust_outcome)v;
-            memcpy(p, &e, sizeof e);
+            if (reason) {
+                dust_stop_reason e = (dust_stop_reason)v;
+                memcpy(p, &e, sizeof e);
+            } else {
+                dust_outcome e = (dust_outcome)v;
+                memcpy(p, &e, sizeof e);
+            }
             break;
         }
         }

@@ -86,6 +86,17 @@ static int dumps_equal(const dust_job_state *a, const dust_job_state *b)
     return ok;
 }
 
+/* The two jobs are in the same state, every column and array. */
+static void check_same_state(const dust_job *a, const dust_job *b)
+{
+    dust_job_state ea, eb;
+    CHECK(dust_job_export(a, &ea) == DUST_OK);
+    CHECK(dust_job_export(b, &eb) == DUST_OK);
+    CHECK(dumps_equal(&ea, &eb));
+    dust_job_state_free(&ea);
+    dust_job_state_free(&eb);
+}
+
 static const char collision_json[] =
     "{\"effects\": {\"damping\": {\"model\": \"viscous\", \"ratio\": 0.05}},"
     " \"setup\": {\"kind\": \"collision\", \"relative_velocity\": 20, \"seed\": 3,"
@@ -139,12 +150,7 @@ TEST(collision_round_trip_and_continuation)
     CHECK(dust_job_import(&b, &r, 2, err, sizeof err) == DUST_OK);
     if (b != NULL) {
         CHECK(dust_job_advance(b, 600, &fin, err, sizeof err) == DUST_OK);
-        dust_job_state eb, er;
-        CHECK(dust_job_export(b, &eb) == DUST_OK);
-        CHECK(dust_job_export(ref, &er) == DUST_OK);
-        CHECK(dumps_equal(&eb, &er));
-        dust_job_state_free(&eb);
-        dust_job_state_free(&er);
+        check_same_state(b, ref);
         dust_job_destroy(&b);
     }
     dust_job_state_free(&r);
@@ -227,12 +233,7 @@ TEST(decision_survives_a_checkpoint)
         CHECK(rb.steps == rr.steps && rb.decision.reached && rb.decision.step == rr.decision.step &&
               rb.decision.time == rr.decision.time && rb.decision.n_largest == rr.decision.n_largest &&
               rb.decision.n_fragments == rr.decision.n_fragments && rb.decision.outcome == rr.decision.outcome);
-        dust_job_state eb, er;
-        CHECK(dust_job_export(b, &eb) == DUST_OK);
-        CHECK(dust_job_export(ref, &er) == DUST_OK);
-        CHECK(dumps_equal(&eb, &er));
-        dust_job_state_free(&eb);
-        dust_job_state_free(&er);
+        check_same_state(b, ref);
         dust_result_free(&rb);
         dust_job_destroy(&b);
     }

@@ -113,92 +113,71 @@ static void check_common(const drive_check *c, const char *what)
     CHECK(c->min_hemi > 0.99); /* every tilt below 8.2 degrees (xi_crit/r1 + s_crit/(2 r1) = 0.0102 rad) */
 }
 
-TEST(sliding_on_rolling_off_past_90_degrees)
+/* One partial set: the spring that is on is sliding (sliding = 1) or
+ * rolling.  Phase 1 drives the free mode past 90 degrees per pointer,
+ * phase 2 drives the spring past its limit (see the header). */
+static void free_mode_past_90_degrees(int sliding)
 {
     dust_pair_constants pc = pu_ice_pc();
-    dust_sim *s = pair_sim("wada", "none");
+    dust_sim *s = pair_sim(sliding ? "wada" : "none", sliding ? "none" : "wada");
     CHECK(s != NULL);
     if (!s)
         return;
     const double dt = dust_sim_dt(s);
-    const int N1 = 100000, N2 = 100000;
-    /* phase 1: each pointer turns 100 degrees, in opposite senses (gear mode: pure rolling) */
-    double om1 = (100.0 * PU_PI / 180.0) / (N1 * dt);
-    double wi[3] = {0, 0, om1}, wj[3] = {0, 0, -om1};
+    const int N1 = 100000, N2 = sliding ? 100000 : 200000;
+    /* phase 1, the free mode: gear mode (pure rolling), each pointer 100 degrees; or co-rotation (pure
+     * slip), each sphere 200 degrees */
+    double om1 = (sliding ? 100.0 : 200.0) * PU_PI / 180.0 / (N1 * dt);
+    double wi[3] = {0, 0, om1}, wj[3] = {0, 0, sliding ? -om1 : om1};
     drive_check c = {0.0, 1.0, 0.0, 0.0, 0};
     drive(s, wi, wj, N1, &c);
     dust_counters c1;
     dust_sim_counters(s, &c1);
-    double slip1 = c.max_s;
-    /* phase 2: co-rotation, slip rate (r_i + r_j) omega, total L = 20 s_crit */
+    double spring1 = sliding ? c.max_s : c.max_xi;
+    /* phase 2, the spring: co-rotation through a slip L = 20 s_crit (slip rate (r_i + r_j) omega), or gear
+     * mode through a relative rotation of pi/2 (as test_rolling.c) */
     const double L = 20.0 * pc.s_crit;
-    double om2 = L / (pc.ri + pc.rj) / (N2 * dt);
-    double wi2[3] = {0, 0, om2}, wj2[3] = {0, 0, om2};
+    double om2 = sliding ? L / (pc.ri + pc.rj) / (N2 * dt) : 0.5 * PU_PI / (2.0 * N2 * dt);
+    double wi2[3] = {0, 0, om2}, wj2[3] = {0, 0, sliding ? om2 : -om2};
     dust_energy e1, e2;
     dust_sim_energy(s, &e1);
     drive(s, wi2, wj2, N2, &c);
     dust_sim_energy(s, &e2);
     dust_counters c2;
     dust_sim_counters(s, &c2);
-    check_common(&c, "sliding on, rolling off");
-    double diss = e2.inel_sliding - e1.inel_sliding, diss_exp = pc.ks * pc.s_crit * (L - pc.s_crit);
-    printf("  phase 1 (200 degrees of free rolling): max |s| = %.3e m; phase 2: %lld sliding corrections, "
+    check_common(&c, sliding ? "sliding on, rolling off" : "rolling on, sliding off");
+    double diss = sliding ? e2.inel_sliding - e1.inel_sliding : e2.inel_rolling - e1.inel_rolling;
+    double diss_exp = sliding ? pc.ks * pc.s_crit * (L - pc.s_crit)
+                              : pc.kr * pc.xi_crit * (PU_PI * pc.R / 2.0 - pc.xi_crit);
+    double stored = sliding ? e2.u_sliding : e2.u_rolling;
+    double stored_exp = sliding ? 0.5 * pc.ks * pc.s_crit * pc.s_crit : 0.5 * pc.kr * pc.xi_crit * pc.xi_crit;
+    int64_t n_spring = sliding ? c2.inel_sliding - c1.inel_sliding : c2.inel_rolling - c1.inel_rolling;
+    printf("  phase 1 (free %s past 90 degrees): spring displacement %.3e m; phase 2: %lld corrections, "
            "dissipated %.6e J (expected %.6e), stored %.6e J (expected %.6e)\n",
-           slip1, (long long)(c2.inel_sliding - c1.inel_sliding), diss, diss_exp, e2.u_sliding,
-           0.5 * pc.ks * pc.s_crit * pc.s_crit);
-    CHECK(c.max_xi <= pc.xi_crit * (1.0 + 1e-9)); /* the free rolling displacement held at its limit */
+           sliding ? "rolling" : "slip", spring1, (long long)n_spring, diss, diss_exp, stored, stored_exp);
+    /* the free displacement held at its limit, the spring's at its own */
+    CHECK(c.max_xi <= pc.xi_crit * (1.0 + 1e-9));
     CHECK(c.max_s <= pc.s_crit * (1.0 + 1e-9));
-    CHECK(slip1 < 1e-6 * pc.s_crit);             /* pure rolling slips nothing */
-    CHECK(c1.inel_sliding == 0);
-    CHECK(c2.inel_rolling == 0 && e2.inel_rolling == 0.0 && e2.u_rolling == 0.0);
-    CHECK(c2.inel_sliding - c1.inel_sliding > N2 / 2);
+    CHECK(spring1 < 1e-6 * (sliding ? pc.s_crit : pc.xi_crit)); /* the free drive does not load the spring */
+    CHECK((sliding ? c1.inel_sliding : c1.inel_rolling) == 0);
+    if (sliding)
+        CHECK(c2.inel_rolling == 0 && e2.inel_rolling == 0.0 && e2.u_rolling == 0.0);
+    else
+        CHECK(c2.inel_sliding == 0 && e2.inel_sliding == 0.0 && e2.u_sliding == 0.0);
+    CHECK(n_spring > N2 / 2);
     CHECK_CLOSE(diss, diss_exp, 1e-3);
-    CHECK_CLOSE(e2.u_sliding, 0.5 * pc.ks * pc.s_crit * pc.s_crit, 1e-3);
+    CHECK_CLOSE(stored, stored_exp, 1e-3);
     dust_sim_destroy(&s);
+}
+
+TEST(sliding_on_rolling_off_past_90_degrees)
+{
+    free_mode_past_90_degrees(1);
 }
 
 TEST(rolling_on_sliding_off_past_90_degrees)
 {
-    dust_pair_constants pc = pu_ice_pc();
-    dust_sim *s = pair_sim("none", "wada");
-    CHECK(s != NULL);
-    if (!s)
-        return;
-    const double dt = dust_sim_dt(s);
-    const int N1 = 100000, N2 = 200000;
-    /* phase 1: both spheres turn 200 degrees in the same sense (pure slip) */
-    double om1 = (200.0 * PU_PI / 180.0) / (N1 * dt);
-    double wi[3] = {0, 0, om1}, wj[3] = {0, 0, om1};
-    drive_check c = {0.0, 1.0, 0.0, 0.0, 0};
-    drive(s, wi, wj, N1, &c);
-    dust_counters c1;
-    dust_sim_counters(s, &c1);
-    double roll1 = c.max_xi;
-    /* phase 2: gear mode through a relative rotation of pi/2 (as test_rolling.c) */
-    double om2 = 0.5 * PU_PI / (2.0 * N2 * dt);
-    double wi2[3] = {0, 0, om2}, wj2[3] = {0, 0, -om2};
-    dust_energy e1, e2;
-    dust_sim_energy(s, &e1);
-    drive(s, wi2, wj2, N2, &c);
-    dust_sim_energy(s, &e2);
-    dust_counters c2;
-    dust_sim_counters(s, &c2);
-    check_common(&c, "rolling on, sliding off");
-    double diss = e2.inel_rolling - e1.inel_rolling;
-    double diss_exp = pc.kr * pc.xi_crit * (PU_PI * pc.R / 2.0 - pc.xi_crit);
-    printf("  phase 1 (200 degrees of free slip): max |xi_t| = %.3e m; phase 2: %lld rolling corrections, "
-           "dissipated %.6e J (expected %.6e), stored %.6e J (expected %.6e)\n",
-           roll1, (long long)(c2.inel_rolling - c1.inel_rolling), diss, diss_exp, e2.u_rolling,
-           0.5 * pc.kr * pc.xi_crit * pc.xi_crit);
-    CHECK(c.max_s <= pc.s_crit * (1.0 + 1e-9)); /* the free sliding displacement held at its limit */
-    CHECK(c.max_xi <= pc.xi_crit * (1.0 + 1e-9));
-    CHECK(roll1 < 1e-6 * pc.xi_crit);          /* pure slip rolls nothing */
-    CHECK(c1.inel_rolling == 0);
-    CHECK(c2.inel_sliding == 0 && e2.inel_sliding == 0.0 && e2.u_sliding == 0.0);
-    CHECK(c2.inel_rolling - c1.inel_rolling > N2 / 2);
-    CHECK_CLOSE(diss, diss_exp, 1e-3);
-    CHECK_CLOSE(e2.u_rolling, 0.5 * pc.kr * pc.xi_crit * pc.xi_crit, 1e-3);
-    dust_sim_destroy(&s);
+    free_mode_past_90_degrees(0);
 }
 
 /* A material whose limits allow |tau'| >= 1 cannot be rebuilt (§8): refused
