@@ -40,13 +40,15 @@
  *                     in which a contact was created or deleted, steps with
  *                     inelastic corrections but no contact event, and the
  *                     others -- to say where the collision's drift comes
- *                     from.  Runs to the stopping rule's decision.
+ *                     from.  Runs to the stopping rule's decision
+ *                     (R_agg/r1 = 10 at 5, 20, 100 m/s; h = 0.025, 0.05, 0.1).
  *   regime S H R PHI V SEED  the study's regime (issue 12): a head-on
  *                     collision of CPE aggregates with filling factor PHI
  *                     (sticking, bouncing or near the boundary), the default
  *                     stopping rule, h in {0.0125, 0.025, 0.05, 0.1}; row as
  *                     agg plus PHI.  Each run is compared with the same case
- *                     at h = 0.0125 with `substep` creation.
+ *                     at the case's smallest step with `substep` creation
+ *                     (0.0125; 0.025 for the R_agg/r1 = 30 case, regime_runs).
  *
  * Cost is CPU time of the process (CLOCK_PROCESS_CPUTIME_ID) of
  * single-threaded runs, not wall time: the machines are shared with other
@@ -107,8 +109,8 @@ typedef struct regime_case {
 } regime_case;
 
 static const regime_case regime_full[] = {
-    {12, 0.55, 5, 1}, {12, 0.60, 5, 1}, {12, 0.65, 5, 1}, {12, 0.65, 10, 2},
-    {14, 0.65, 3, 2}, {14, 0.60, 10, 1}, {30, 0.40, 10, 1},
+    {12, 0.55, 5, 1}, {12, 0.60, 5, 1}, {12, 0.65, 5, 1}, {12, 0.60, 10, 1},
+    {12, 0.65, 10, 2}, {14, 0.60, 10, 1}, {30, 0.40, 10, 1},
 };
 static const regime_case regime_quick[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
 
@@ -189,11 +191,24 @@ static int rh_index(double h)
     return -1;
 }
 
-/* Whether the regime table runs (scheme, h) for case radius: all but
- * `boundary` at the smallest step of the R_agg/r1 >= 30 case. */
+/* Whether the regime table runs (scheme, h) for a case of this radius:
+ * every one for the bed; for the R_agg/r1 >= 30 case, whose runs are the
+ * most expensive of the table, `substep` from h = 0.025 up and `boundary`
+ * at the default step only. */
 static int regime_runs(int si, int k, double radius)
 {
-    return !(si == 0 && k == 0 && radius >= 30);
+    if (radius < 30)
+        return 1;
+    return si == 1 ? k >= 1 : fabs(rh_list[k] - 0.05) < 1e-9;
+}
+
+/* The reference step of a case: the smallest h it runs with `substep`. */
+static int regime_ref_k(double radius)
+{
+    for (int k = 0; k < N_RH; k++)
+        if (regime_runs(1, k, radius))
+            return k;
+    return 0;
 }
 
 /* ------------------------------------------------------------ pair runs */
@@ -537,9 +552,9 @@ static int cmd_list(const plan *pl)
         }
     /* where the energy drift comes from (R_agg/r1 = 10, or 8 quick) */
     {
-        static const double dv_full[4] = {5, 20, 60, 100}, dv_quick[2] = {20, 100};
+        static const double dv_full[3] = {5, 20, 100}, dv_quick[2] = {20, 100};
         const double *dv = pl->quick ? dv_quick : dv_full, dr = pl->quick ? 8 : 10;
-        int ndv = pl->quick ? 2 : 4;
+        int ndv = pl->quick ? 2 : 3;
         static const double dh[3] = {0.025, 0.05, 0.1};
         for (int sc = 0; sc < N_SCHEMES; sc++)
             for (int k = 0; k < 3; k++)
@@ -910,7 +925,8 @@ static reg_row reg_row_make(const plan *pl, int si, int k)
     for (int c = 0; c < pl->n_reg; c++) {
         const regime_case *rc = &pl->reg[c];
         const reg_rec *g = reg_find(si, k, rc->radius, rc->phi, rc->v, rc->seed);
-        const reg_rec *ref = reg_find(1, 0, rc->radius, rc->phi, rc->v, rc->seed);
+        const int kref = regime_ref_k(rc->radius);
+        const reg_rec *ref = reg_find(1, kref, rc->radius, rc->phi, rc->v, rc->seed);
         if (!g)
             continue;
         r.n++;
@@ -922,7 +938,7 @@ static reg_row reg_row_make(const plan *pl, int si, int k)
             r.bed_cpu += g->cpu;
             r.bed_sim += g->time;
         }
-        if (!ref || (si == 1 && k == 0))
+        if (!ref || (si == 1 && k == kref))
             continue;
         r.compared++;
         r.agree += strcmp(g->outcome, ref->outcome) == 0;
@@ -988,13 +1004,27 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
                 "the smallest step. *cost*: CPU seconds per simulated microsecond (one thread), for the bed and "
                 "for the large case separately, and the bed's relative to the default (h = %g, %s).",
             rh_list[0], rh_list[0], def_h, scheme_names[def_s]);
-    int skipped = 0;
     for (int c = 0; c < pl->n_reg; c++)
-        skipped += !regime_runs(0, 0, pl->reg[c].radius);
-    if (skipped)
-        fprintf(md, " `boundary` at h = %g is not run for the large case (%d run%s: it would be the most expensive "
-                    "runs of the table and is not needed for the reference).",
-                rh_list[0], skipped, skipped == 1 ? "" : "s");
+        if (pl->reg[c].radius >= 30) {
+            fprintf(md, " The large case runs `substep` at h =");
+            for (int k = 0, first = 1; k < N_RH; k++)
+                if (regime_runs(1, k, pl->reg[c].radius)) {
+                    fprintf(md, "%s %g", first ? "" : ",", rh_list[k]);
+                    first = 0;
+                }
+            fprintf(md, " and `boundary` at h =");
+            for (int k = 0, first = 1; k < N_RH; k++)
+                if (regime_runs(0, k, pl->reg[c].radius)) {
+                    fprintf(md, "%s %g", first ? "" : ",", rh_list[k]);
+                    first = 0;
+                }
+            fprintf(md, " only (its runs are the most expensive of the table; %d particles, the study's "
+                        "smallest size); its reference is `substep` at h = %g, the check at h/2 that physics.md "
+                        "§10 recommends.",
+                    2 * (int)floor(pl->reg[c].phi * pow(pl->reg[c].radius, 3.0) + 0.5),
+                    rh_list[regime_ref_k(pl->reg[c].radius)]);
+            break;
+        }
     fprintf(md, "\n\n| scheme | h | runs | class as reference | mean df_gro | max df_gro | decided | bed: CPU s per "
                 "sim. us | cost vs default | large case: CPU s per sim. us |\n"
                 "|---|---|---|---|---|---|---|---|---|---|\n");
@@ -1028,7 +1058,7 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
     fprintf(md, "\n");
     for (int c = 0; c < pl->n_reg; c++) {
         const regime_case *rc = &pl->reg[c];
-        const reg_rec *ref = reg_find(1, 0, rc->radius, rc->phi, rc->v, rc->seed);
+        const reg_rec *ref = reg_find(1, regime_ref_k(rc->radius), rc->radius, rc->phi, rc->v, rc->seed);
         size_t ntot = 0;
         for (int i = 0; i < n_regs; i++)
             if (regs[i].radius == rc->radius && regs[i].phi == rc->phi && regs[i].v == rc->v &&

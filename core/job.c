@@ -141,7 +141,8 @@ static dust_status job_check(dust_job *j, bool last_step, char *err, size_t errl
     } else if (d < j->stretch_low) {
         j->stretch_low = d;
     }
-    /* dissipation in the last check interval (t_prev: the previous check) */
+    /* dissipation in the interval since the previous check (a multiple of K
+     * steps back; the last check, at max_steps, may come sooner) */
     double inel = job_inelastic(j->sim);
     int64_t step = dust_sim_steps(j->sim);
     double interval = (double)(step - (step - 1) / j->check_every * j->check_every) * dust_sim_dt(j->sim);
