@@ -9,7 +9,11 @@ add_library(dustcore STATIC
   sim_kernels.c
   state.c
   rng.c
+  aggregate.c
   aggregate_cpe.c
+  aggregate_bpca.c
+  aggregate_bcca.c
+  aggregate_file.c
   collision.c
   scene.c
   analysis.c

@@ -38,21 +38,45 @@
  *    along the bond (dust.h), so nothing else needs rotating.
  * 6. Report (§14.6): N, sites, contacts, C = 2 contacts / N, C over
  *    |x| < R_agg - 4 r1 (0 when no particle is that deep), the histogram of
- *    contacts per particle, the number of connected components (1).
+ *    contacts per particle, the number of connected components (1), and the
+ *    structure numbers of every method (R_g, R_c, phi(R_c); aggregate.c).
+ * 7. A target coordination number (coordination_number = C*, project
+ *    decision).  The filling factor fixes N, so C = 2 E/N is set by how many
+ *    bonds E the kept sites share.  The extraction is biased by the current
+ *    bond count k of a site: a surviving site is drawn with weight
+ *    exp(beta k) (beta > 0 removes well-bonded sites first and lowers C,
+ *    beta < 0 removes poorly bonded ones first and raises it), still
+ *    skipping removals that would disconnect the graph; a site found to be
+ *    a cut vertex is left out of the draws until the next removal changes
+ *    the graph.  beta = 0 is the random extraction of step 3 in
+ *    distribution.  C(beta) falls monotonically up to the noise of one
+ *    aggregate; beta is found by bisection on [-CPE_BIAS_MAX, CPE_BIAS_MAX]
+ *    from the same rng state for every trial (so the result depends on the
+ *    seed only) until |C - C*| <= CPE_COORD_AIM, and the aggregate of the
+ *    closest trial is kept; it is refused when that is farther than
+ *    CPE_COORD_TOL = 0.1 or C* lies outside [C(CPE_BIAS_MAX),
+ *    C(-CPE_BIAS_MAX)], with that reachable range in the message.  Each
+ *    trial is a whole extraction (about 20 trials).
  *
  * The rng is consumed in a fixed order (extraction draws, then three
  * uniforms for the rotation), so the same seed and stream give the same
- * aggregate bit for bit.  Units: SI (m).
+ * aggregate bit for bit.  With a coordination target the caller's rng ends
+ * where the kept trial left it.  Units: SI (m).
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "aggregate_internal.h"
 #include "job_internal.h"
 
 #define CPE_CUT_TOL 1e-9
 #define CPE_OWNER_BLOCKED 255u
+#define CPE_BIAS_MAX 8.0   /* |beta| searched for a coordination target */
+#define CPE_COORD_TOL 0.1  /* largest accepted |C - C*| */
+#define CPE_COORD_AIM 0.03 /* the bisection stops this close */
+#define CPE_COORD_TRIALS 24
 
 /* ---------------------------------------------------------- parameters */
 
@@ -89,6 +113,45 @@ dust_status dust_cpe_params_check(const dust_cpe_params *p, const char *path, ch
                      path, (long long)n, p->filling_factor, p->radius_over_r1);
         return DUST_EINVAL;
     }
+    double c = p->coordination_number;
+    if (!isnan(c) && c != 0.0 && !(c > 0.0 && c <= 12.0)) {
+        if (err)
+            snprintf(err, errlen, "%s.coordination_number must be in (0, 12], got %g", path, c);
+        return DUST_EINVAL;
+    }
+    return DUST_OK;
+}
+
+/* Whether p asks for a coordination target (NaN and 0: no). */
+static bool cpe_has_target(const dust_cpe_params *p)
+{
+    return isfinite(p->coordination_number) && p->coordination_number > 0.0;
+}
+
+dust_status agg_cpe_check(const dust_aggregate_params *p, const dust_material *m, const char *path, char *err,
+                          size_t errlen)
+{
+    dust_status st = dust_cpe_params_check(p, path, err, errlen);
+    if (st != DUST_OK)
+        return st;
+    size_t sites = dust_cpe_count_sites(p, m);
+    int64_t n = dust_cpe_target_n(p);
+    if ((uint64_t)n > (uint64_t)sites) {
+        if (err)
+            snprintf(err, errlen,
+                     "%s.filling_factor %g is too large for radius_over_r1 %g: N = %lld exceeds the %zu "
+                     "lattice sites",
+                     path, p->filling_factor, p->radius_over_r1, (long long)n, sites);
+        return DUST_EINVAL;
+    }
+    if (cpe_has_target(p) && p->coordination_number < 2.0 * (double)(n - 1) / (double)n) {
+        if (err)
+            snprintf(err, errlen,
+                     "%s.coordination_number %g is below 2 (N - 1)/N = %.4g, the least a connected cluster of N = "
+                     "%lld has",
+                     path, p->coordination_number, 2.0 * (double)(n - 1) / (double)n, (long long)n);
+        return DUST_EINVAL;
+    }
     return DUST_OK;
 }
 
@@ -101,18 +164,9 @@ typedef struct cpe_lattice {
     long L;     /* |i|, |j|, |k| <= L for every site inside the cut */
 } cpe_lattice;
 
-static double cpe_nn_distance(const dust_cpe_params *p, const dust_material *m)
-{
-    if (p->spacing == DUST_SPACING_TOUCHING)
-        return 2.0 * m->radius;
-    dust_pair_constants pc;
-    dust_pair_constants_compute(m, m, &pc);
-    return 2.0 * m->radius - pc.delta0;
-}
-
 static void cpe_lattice_init(const dust_cpe_params *p, const dust_material *m, cpe_lattice *lat)
 {
-    double dnn = cpe_nn_distance(p, m);
+    double dnn = agg_bond_length(m, p->spacing);
     double rc = p->radius_over_r1 * m->radius * (1.0 + CPE_CUT_TOL);
     lat->s = dnn / sqrt(2.0);
     lat->s2 = 0.5 * dnn * dnn;
@@ -380,6 +434,116 @@ static dust_status cpe_extract(cpe_work *w, size_t n_keep, dust_rng *rng, size_t
     return DUST_OK;
 }
 
+/* The biased extraction of step 7: draw weight exp(beta k) by current bond
+ * count k.  Sites live in 13 buckets by k (swap-remove arrays with a
+ * position index); a site found to be a cut vertex moves to the blocked
+ * list until the next removal, which returns every blocked site to its
+ * bucket.  The draw: u = uniform * W over the buckets in order k = 0..12,
+ * then dust_rng_below within the bucket. */
+static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, dust_rng *rng, size_t *skips,
+                                      char *err, size_t errlen)
+{
+    size_t ns = w->n_sites;
+    w->list = NULL;
+    w->stamp = calloc(ns, sizeof *w->stamp);
+    w->owner = malloc(ns * sizeof *w->owner);
+    w->next = malloc(ns * sizeof *w->next);
+    uint8_t *deg = malloc(ns);
+    uint8_t *blocked = calloc(ns, 1);
+    int32_t *pos = malloc(ns * sizeof *pos);
+    int32_t *bucket[13] = {NULL};
+    size_t cnt[13] = {0};
+    int32_t *held = malloc(ns * sizeof *held);
+    dust_status st = DUST_OK;
+    bool ok = w->stamp && w->owner && w->next && deg && blocked && pos && held;
+    for (int k = 0; k < 13 && ok; k++)
+        ok = (bucket[k] = malloc(ns * sizeof **bucket)) != NULL;
+    if (!ok) {
+        if (err)
+            snprintf(err, errlen, "aggregate: out of memory for the extraction of %zu sites", ns);
+        st = DUST_ENOMEM;
+        goto out;
+    }
+    double wk[13];
+    for (int k = 0; k < 13; k++)
+        wk[k] = exp(beta * (double)k);
+    for (size_t v = 0; v < ns; v++) {
+        int k = 0;
+        for (int q = 0; q < 12; q++)
+            k += w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]] >= 0;
+        deg[v] = (uint8_t)k;
+        pos[v] = (int32_t)cnt[k];
+        bucket[k][cnt[k]++] = (int32_t)v;
+    }
+    w->epoch = 0;
+    size_t n_alive = ns, n_held = 0, rejected = 0;
+    while (n_alive > n_keep) {
+        double total = 0.0;
+        for (int k = 0; k < 13; k++)
+            total += (double)cnt[k] * wk[k];
+        if (!(total > 0.0)) {
+            if (err)
+                snprintf(err, errlen, "aggregate: biased extraction found no removable site (%zu alive)", n_alive);
+            st = DUST_EINTERNAL;
+            goto out;
+        }
+        double u = dust_rng_uniform(rng) * total, acc = 0.0;
+        int k = -1;
+        for (int q = 0; q < 13; q++) {
+            if (cnt[q] == 0)
+                continue;
+            k = q;
+            acc += (double)cnt[q] * wk[q];
+            if (u < acc)
+                break;
+        }
+        size_t at = (size_t)dust_rng_below(rng, (uint64_t)cnt[k]);
+        int32_t v = bucket[k][at];
+        /* take v out of its bucket */
+        int32_t last = bucket[k][--cnt[k]];
+        bucket[k][at] = last;
+        pos[last] = (int32_t)at;
+        if (cpe_is_cut_vertex(w, v)) {
+            rejected++;
+            blocked[v] = 1;
+            held[n_held++] = v;
+            continue;
+        }
+        w->grid[w->site_g[v]] = -1;
+        n_alive--;
+        for (int q = 0; q < 12; q++) {
+            int32_t x = w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]];
+            if (x < 0)
+                continue;
+            if (!blocked[x]) { /* move x from bucket deg to deg - 1 */
+                int d = deg[x];
+                int32_t y = bucket[d][--cnt[d]];
+                bucket[d][pos[x]] = y;
+                pos[y] = pos[x];
+                pos[x] = (int32_t)cnt[d - 1];
+                bucket[d - 1][cnt[d - 1]++] = x;
+            }
+            deg[x]--;
+        }
+        for (size_t h = 0; h < n_held; h++) { /* the graph changed: draw them again */
+            int32_t x = held[h];
+            blocked[x] = 0;
+            pos[x] = (int32_t)cnt[deg[x]];
+            bucket[deg[x]][cnt[deg[x]]++] = x;
+        }
+        n_held = 0;
+    }
+    *skips = rejected;
+out:
+    free(deg);
+    free(blocked);
+    free(pos);
+    free(held);
+    for (int k = 0; k < 13; k++)
+        free(bucket[k]);
+    return st;
+}
+
 /* Connected components of the contact graph (union-find). */
 static size_t cpe_components(size_t n, const int32_t *contacts, size_t nc, int32_t *parent)
 {
@@ -407,25 +571,6 @@ static size_t cpe_components(size_t n, const int32_t *contacts, size_t nc, int32
     return comps;
 }
 
-/* Uniform random rotation matrix (row-major) from a Shoemake quaternion. */
-static void cpe_random_rotation(dust_rng *rng, double r[9])
-{
-    const double two_pi = 6.283185307179586476925287;
-    double u1 = dust_rng_uniform(rng), u2 = dust_rng_uniform(rng), u3 = dust_rng_uniform(rng);
-    double a = sqrt(1.0 - u1), b = sqrt(u1);
-    double qx = a * sin(two_pi * u2), qy = a * cos(two_pi * u2);
-    double qz = b * sin(two_pi * u3), qw = b * cos(two_pi * u3);
-    r[0] = 1.0 - 2.0 * (qy * qy + qz * qz);
-    r[1] = 2.0 * (qx * qy - qw * qz);
-    r[2] = 2.0 * (qx * qz + qw * qy);
-    r[3] = 2.0 * (qx * qy + qw * qz);
-    r[4] = 1.0 - 2.0 * (qx * qx + qz * qz);
-    r[5] = 2.0 * (qy * qz - qw * qx);
-    r[6] = 2.0 * (qx * qz - qw * qy);
-    r[7] = 2.0 * (qy * qz + qw * qx);
-    r[8] = 1.0 - 2.0 * (qx * qx + qy * qy);
-}
-
 static void cpe_mean_position(const double *x, size_t n, double c[3])
 {
     double sx = 0.0, sy = 0.0, sz = 0.0;
@@ -439,22 +584,12 @@ static void cpe_mean_position(const double *x, size_t n, double c[3])
     c[2] = sz / (double)n;
 }
 
-dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
-                           dust_cpe_report *rep, char *err, size_t errlen)
+/* One CPE build: the random extraction of step 3 (biased = false) or the
+ * biased one of step 7 with this beta. */
+static dust_status cpe_build_one(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                                 dust_cpe_report *rep, bool biased, double beta, char *err, size_t errlen)
 {
-    if (err && errlen)
-        err[0] = '\0';
-    if (!p || !m || !rng || !sys) {
-        if (err)
-            snprintf(err, errlen, "dust_cpe_build: NULL argument");
-        return DUST_EINVAL;
-    }
-    dust_status st = dust_material_check(m, "material", err, errlen);
-    if (st != DUST_OK)
-        return st;
-    st = dust_cpe_params_check(p, "aggregate", err, errlen);
-    if (st != DUST_OK)
-        return st;
+    dust_status st;
 
     cpe_lattice lat;
     cpe_lattice_init(p, m, &lat);
@@ -482,7 +617,8 @@ dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dus
         goto fail;
     cpe_neighbour_offsets(&w);
     size_t skips = 0;
-    st = cpe_extract(&w, n_keep, rng, &skips, err, errlen);
+    st = biased ? cpe_extract_biased(&w, n_keep, beta, rng, &skips, err, errlen)
+                : cpe_extract(&w, n_keep, rng, &skips, err, errlen);
     if (st != DUST_OK)
         goto fail;
 
@@ -567,7 +703,7 @@ dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dus
     /* Random rotation about the centre of mass, then centre it on the origin
      * (the second mean removes the round-off of the first). */
     double rot[9], com[3];
-    cpe_random_rotation(rng, rot);
+    agg_random_rotation(rng, rot);
     cpe_mean_position(sys->x, n, com);
     for (size_t i = 0; i < n; i++) {
         double a = sys->x[3 * i] - com[0], b = sys->x[3 * i + 1] - com[1], e = sys->x[3 * i + 2] - com[2];
@@ -613,6 +749,16 @@ dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dus
             }
         }
         rep->coordination_interior = n_in ? (double)deg_in / (double)n_in : 0.0;
+        rep->extraction_bias = biased ? beta : 0.0;
+        if (comps == 1 && agg_report_structure(sys, rep) != DUST_OK) {
+            free(deg);
+            free(parent);
+            free(newidx);
+            dust_system_free(sys);
+            if (err)
+                snprintf(err, errlen, "aggregate: out of memory");
+            return DUST_ENOMEM;
+        }
     }
     free(deg);
     free(parent);
@@ -633,4 +779,100 @@ fail:
     if (sys_allocated)
         dust_system_free(sys);
     return st;
+}
+
+/* Step 7: the extraction bias that gives the target coordination number. */
+static dust_status cpe_build_tuned(const dust_cpe_params *p, const dust_material *m, dust_rng *rng,
+                                   dust_system *sys, dust_cpe_report *rep, char *err, size_t errlen)
+{
+    const double target = p->coordination_number;
+    const dust_rng start = *rng;
+    double best_beta = 0.0, best_c = NAN;
+    double c_at[2];
+    const double ends[2] = {-CPE_BIAS_MAX, CPE_BIAS_MAX};
+    dust_cpe_report r;
+    dust_system trial;
+    for (int e = 0; e < 2; e++) {
+        dust_rng t = start;
+        dust_status st = cpe_build_one(p, m, &t, &trial, &r, true, ends[e], err, errlen);
+        if (st != DUST_OK)
+            return st;
+        dust_system_free(&trial);
+        c_at[e] = r.coordination;
+        if (isnan(best_c) || fabs(r.coordination - target) < fabs(best_c - target)) {
+            best_c = r.coordination;
+            best_beta = ends[e];
+        }
+    }
+    if (target > c_at[0] + CPE_COORD_TOL || target < c_at[1] - CPE_COORD_TOL) {
+        dust_rng t = start;
+        dust_status st = cpe_build_one(p, m, &t, &trial, &r, false, 0.0, err, errlen);
+        if (st != DUST_OK)
+            return st;
+        dust_system_free(&trial);
+        if (err)
+            snprintf(err, errlen,
+                     "aggregate.coordination_number %g is out of reach for radius_over_r1 %g and filling_factor %g: "
+                     "the tuned extraction reaches C in [%.3f, %.3f] (the random extraction gives %.3f)",
+                     target, p->radius_over_r1, p->filling_factor, c_at[1], c_at[0], r.coordination);
+        return DUST_EINVAL;
+    }
+    double lo = ends[0], hi = ends[1]; /* C(lo) >= target >= C(hi) */
+    for (int it = 0; it < CPE_COORD_TRIALS && fabs(best_c - target) > CPE_COORD_AIM; it++) {
+        double mid = 0.5 * (lo + hi);
+        dust_rng t = start;
+        dust_status st = cpe_build_one(p, m, &t, &trial, &r, true, mid, err, errlen);
+        if (st != DUST_OK)
+            return st;
+        dust_system_free(&trial);
+        if (fabs(r.coordination - target) < fabs(best_c - target)) {
+            best_c = r.coordination;
+            best_beta = mid;
+        }
+        if (r.coordination > target)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    if (fabs(best_c - target) > CPE_COORD_TOL) {
+        if (err)
+            snprintf(err, errlen,
+                     "aggregate.coordination_number %g: the closest the tuned extraction came is C = %.4f (bias %.4g); "
+                     "N = %lld is too small to set C this finely, or C(bias) is too noisy here",
+                     target, best_c, best_beta, (long long)dust_cpe_target_n(p));
+        return DUST_EINVAL;
+    }
+    dust_rng t = start;
+    dust_status st = cpe_build_one(p, m, &t, sys, rep, true, best_beta, err, errlen);
+    if (st == DUST_OK)
+        *rng = t;
+    return st;
+}
+
+dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                           dust_cpe_report *rep, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    if (!p || !m || !rng || !sys) {
+        if (err)
+            snprintf(err, errlen, "dust_cpe_build: NULL argument");
+        return DUST_EINVAL;
+    }
+    dust_status st = dust_material_check(m, "material", err, errlen);
+    if (st != DUST_OK)
+        return st;
+    st = dust_cpe_params_check(p, "aggregate", err, errlen);
+    if (st != DUST_OK)
+        return st;
+    if (cpe_has_target(p))
+        return cpe_build_tuned(p, m, rng, sys, rep, err, errlen);
+    return cpe_build_one(p, m, rng, sys, rep, false, 0.0, err, errlen);
+}
+
+dust_status agg_cpe_build(const dust_aggregate_params *p, const dust_material *m, const dust_particle_set *loaded,
+                          dust_rng *rng, dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen)
+{
+    (void)loaded;
+    return dust_cpe_build(p, m, rng, sys, rep, err, errlen);
 }

@@ -5,23 +5,32 @@
  * Collision.  A (target) is built with rng stream (seed, 0) from
  * collision.aggregate, B (projectile) with stream (seed, 1) from
  * collision.projectile when projectile_differs, else from
- * collision.aggregate (§14.5).  Each comes centred on its centre of mass.
- * B is translated by (X, b_imp, 0).  With D = 2 r1 + g, a pair (a, b) whose
- * lateral distance rho (in y, z, after the b_imp shift) is below D reaches
- * centre distance D at the x shift
+ * collision.aggregate (§14.5), each by its method (dust_aggregate_build,
+ * the registry of aggregate.c) and of its material
+ * (dust_scene_aggregate_material); a "file" aggregate takes the particle
+ * set the caller read (loaded[0], loaded[1]; the projectile reuses the
+ * target's set when it has none of its own).  Each comes centred on its
+ * centre of mass.  The system's material table is A's followed by those of
+ * B that differ from all of A's (bit for bit), at most DUST_MAX_MATERIALS.
+ * B is translated by (X, b_imp, 0).  With D_ab = r_a + r_b + g, a pair
+ * (a, b) whose lateral distance rho (in y, z, after the b_imp shift) is
+ * below D_ab reaches centre distance D_ab at the x shift
  *
- *     X_ab = x_a - x_b + sqrt(D^2 - rho^2),
+ *     X_ab = x_a - x_b + sqrt(D_ab^2 - rho^2),
  *
  * and X = max over those pairs makes the smallest surface gap exactly g:
- * every such pair then has x_b + X - x_a >= sqrt(D^2 - rho^2) > 0, so its
- * distance is >= D, with equality for the maximising pair, and pairs with
- * rho >= D are at distance >= D anyway.  The pairs are found with a 2-D grid
- * over (y, z) of cell edge D holding the A particles of each cell sorted by
- * x descending; for a B particle the scan of a cell stops once
- * x_a - x_b + D <= X (no later candidate can exceed the running maximum), so
- * only the facing surfaces are examined: O(N) beyond the sorts.
- * Velocities (centre-of-mass frame): A gets +v N_B/(N_A + N_B) e_x, B gets
- * -v N_A/(N_A + N_B) e_x; spins zero.  Particles [0, N_A) are the target,
+ * every such pair then has x_b + X - x_a >= sqrt(D_ab^2 - rho^2) > 0, so its
+ * distance is >= D_ab, with equality for the maximising pair, and pairs with
+ * rho >= D_ab are at distance >= D_ab anyway.  The pairs are found with a
+ * 2-D grid over (y, z) of cell edge D_max = 2 r_max + g holding the A
+ * particles of each cell sorted by x descending; for a B particle the scan
+ * of a cell stops once x_a - x_b + D_max <= X (no later candidate can exceed
+ * the running maximum), so only the facing surfaces are examined: O(N)
+ * beyond the sorts.  (Equal radii: D_ab = D_max = 2 r1 + g.)
+ * Velocities (centre-of-mass frame): A gets +v M_B/(M_A + M_B) e_x, B gets
+ * -v M_A/(M_A + M_B) e_x with M the aggregates' masses (computed as
+ * N_B/(N_A + N_B) when every grain has the same material, as before
+ * materials could differ); spins zero.  Particles [0, N_A) are the target,
  * [N_A, N_A + N_B) the projectile; B's contacts are offset by N_A.
  *
  * Pair.  Particle i = 0 sits at the origin and moves with +v/2 e_x;
@@ -40,6 +49,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "aggregate_internal.h"
 #include "job_internal.h"
 
 /* ------------------------------------------------------------ gap search */
@@ -70,13 +80,19 @@ static int coll_cmp_xasc(const void *pa, const void *pb)
     return (a->idx > b->idx) - (a->idx < b->idx);
 }
 
-/* The x shift X of B that makes the smallest centre distance exactly dist
- * (see the header).  xa: na positions of A; xb: nb positions of B, before the
- * shift; b_imp: y shift of B.  *found = false when no pair can come within
- * dist laterally. */
-static dust_status coll_x_shift(const double *xa, size_t na, const double *xb, size_t nb, double b_imp,
-                                double dist, double *shift, bool *found)
+/* The x shift X of B that makes the smallest surface gap exactly gap (see
+ * the header).  xa, ra: na positions and radii of A; xb, rb: nb of B, before
+ * the shift; b_imp: y shift of B.  *found = false when no pair can come
+ * within r_a + r_b + gap laterally. */
+static dust_status coll_x_shift(const double *xa, const double *ra, size_t na, const double *xb, const double *rb,
+                                size_t nb, double b_imp, double gap, double *shift, bool *found)
 {
+    double rmax = 0.0;
+    for (size_t i = 0; i < na; i++)
+        rmax = fmax(rmax, ra[i]);
+    for (size_t i = 0; i < nb; i++)
+        rmax = fmax(rmax, rb[i]);
+    const double dist = 2.0 * rmax + gap;
     *found = false;
     double ymin = INFINITY, ymax = -INFINITY, zmin = INFINITY, zmax = -INFINITY;
     for (size_t i = 0; i < na; i++) {
@@ -88,12 +104,12 @@ static dust_status coll_x_shift(const double *xa, size_t na, const double *xb, s
     long ny = (long)floor((ymax - ymin) / dist) + 1;
     long nz = (long)floor((zmax - zmin) / dist) + 1;
     size_t ncell = (size_t)ny * (size_t)nz;
-    coll_rec *ra = malloc(na * sizeof *ra);
-    coll_rec *rb = malloc(nb * sizeof *rb);
+    coll_rec *reca = malloc(na * sizeof *reca);
+    coll_rec *recb = malloc(nb * sizeof *recb);
     size_t *start = malloc((ncell + 1) * sizeof *start);
-    if (!ra || !rb || !start) {
-        free(ra);
-        free(rb);
+    if (!reca || !recb || !start) {
+        free(reca);
+        free(recb);
         free(start);
         return DUST_ENOMEM;
     }
@@ -104,30 +120,29 @@ static dust_status coll_x_shift(const double *xa, size_t na, const double *xb, s
             cy = ny - 1;
         if (cz >= nz)
             cz = nz - 1;
-        ra[i].x = xa[3 * i];
-        ra[i].idx = (int32_t)i;
-        ra[i].cell = (int32_t)(cy * nz + cz);
+        reca[i].x = xa[3 * i];
+        reca[i].idx = (int32_t)i;
+        reca[i].cell = (int32_t)(cy * nz + cz);
     }
-    qsort(ra, na, sizeof *ra, coll_cmp_cell_xdesc);
+    qsort(reca, na, sizeof *reca, coll_cmp_cell_xdesc);
     size_t k = 0;
     for (size_t c = 0; c <= ncell; c++) {
-        while (k < na && (size_t)ra[k].cell < c)
+        while (k < na && (size_t)reca[k].cell < c)
             k++;
         start[c] = k;
     }
     for (size_t i = 0; i < nb; i++) {
-        rb[i].x = xb[3 * i];
-        rb[i].idx = (int32_t)i;
-        rb[i].cell = 0;
+        recb[i].x = xb[3 * i];
+        recb[i].idx = (int32_t)i;
+        recb[i].cell = 0;
     }
     /* B particles with the smallest x first: they set a high running maximum
      * early, which makes the pruning effective. */
-    qsort(rb, nb, sizeof *rb, coll_cmp_xasc);
+    qsort(recb, nb, sizeof *recb, coll_cmp_xasc);
 
     double best = -INFINITY;
-    const double d2 = dist * dist;
     for (size_t q = 0; q < nb; q++) {
-        size_t ib = (size_t)rb[q].idx;
+        size_t ib = (size_t)recb[q].idx;
         double xbx = xb[3 * ib], yb = xb[3 * ib + 1] + b_imp, zb = xb[3 * ib + 2];
         long cy = (long)floor((yb - ymin) / dist);
         long cz = (long)floor((zb - zmin) / dist);
@@ -139,12 +154,13 @@ static dust_status coll_x_shift(const double *xa, size_t na, const double *xb, s
                     continue;
                 size_t c = (size_t)(ey * nz + ez);
                 for (size_t r = start[c]; r < start[c + 1]; r++) {
-                    double xax = ra[r].x;
+                    double xax = reca[r].x;
                     if (*found && xax - xbx + dist <= best)
                         break; /* sorted by x descending: no better candidate follows */
-                    size_t ia = (size_t)ra[r].idx;
+                    size_t ia = (size_t)reca[r].idx;
                     double dy = yb - xa[3 * ia + 1], dz = zb - xa[3 * ia + 2];
                     double rho2 = dy * dy + dz * dz;
+                    double dab = ra[ia] + rb[ib] + gap, d2 = dab * dab;
                     if (rho2 >= d2)
                         continue;
                     double cand = xax - xbx + sqrt(d2 - rho2);
@@ -156,8 +172,8 @@ static dust_status coll_x_shift(const double *xa, size_t na, const double *xb, s
             }
         }
     }
-    free(ra);
-    free(rb);
+    free(reca);
+    free(recb);
     free(start);
     *shift = best;
     return DUST_OK;
@@ -165,8 +181,44 @@ static dust_status coll_x_shift(const double *xa, size_t na, const double *xb, s
 
 /* -------------------------------------------------------------- collision */
 
+/* Per-particle radii of a built aggregate, from its material table. */
+static double *coll_radii(const dust_system *s)
+{
+    double *r = malloc((s->n ? s->n : 1) * sizeof *r);
+    if (r != NULL)
+        for (size_t i = 0; i < s->n; i++)
+            r[i] = s->materials[s->material[i]].radius;
+    return r;
+}
+
+static bool coll_same_material(const dust_material *a, const dust_material *b)
+{
+    const double x[6] = {a->radius, a->density, a->youngs_modulus, a->poisson_ratio, a->surface_energy,
+                         a->critical_rolling_displacement};
+    const double y[6] = {b->radius, b->density, b->youngs_modulus, b->poisson_ratio, b->surface_energy,
+                         b->critical_rolling_displacement};
+    return memcmp(x, y, sizeof x) == 0;
+}
+
+static double coll_mass(const dust_system *s)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < s->n; i++) {
+        const dust_material *mt = &s->materials[s->material[i]];
+        m += mt->density * mt->radius * mt->radius * mt->radius;
+    }
+    return m;
+}
+
 dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cpe_report *rep_a,
                                  dust_cpe_report *rep_b, char *err, size_t errlen)
+{
+    return dust_collision_build_loaded(sc, NULL, sys, rep_a, rep_b, err, errlen);
+}
+
+dust_status dust_collision_build_loaded(const dust_scene *sc, const dust_particle_set *const loaded[2],
+                                        dust_system *sys, dust_aggregate_report *rep_a,
+                                        dust_aggregate_report *rep_b, char *err, size_t errlen)
 {
     if (err && errlen)
         err[0] = '\0';
@@ -176,7 +228,6 @@ dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cp
         return DUST_EINVAL;
     }
     const dust_collision_setup *cs = &sc->collision;
-    const double r1 = sc->material.radius;
     if (!(cs->relative_velocity > 0.0 && isfinite(cs->relative_velocity))) {
         if (err)
             snprintf(err, errlen, "setup.relative_velocity must be > 0 and finite, got %g",
@@ -194,45 +245,72 @@ dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cp
             snprintf(err, errlen, "setup.impact_parameter must be finite, got %g", cs->impact_parameter);
         return DUST_EINVAL;
     }
-    const dust_cpe_params *pa = &cs->aggregate;
-    const dust_cpe_params *pb = cs->projectile_differs ? &cs->projectile : &cs->aggregate;
-    dust_status st = dust_cpe_params_check(pa, "setup.aggregate", err, errlen);
-    if (st != DUST_OK)
-        return st;
-    st = dust_cpe_params_check(pb, cs->projectile_differs ? "setup.projectile" : "setup.aggregate", err,
-                               errlen);
-    if (st != DUST_OK)
-        return st;
+    const char *path[2] = {"setup.aggregate", cs->projectile_differs ? "setup.projectile" : "setup.aggregate"};
+    const char *role[2] = {"target", "projectile"};
+    const dust_particle_set *set[2] = {loaded ? loaded[0] : NULL, loaded ? loaded[1] : NULL};
+    if (set[1] == NULL && !cs->projectile_differs)
+        set[1] = set[0];
+    dust_status st;
+    for (int k = 0; k < 2; k++) {
+        st = dust_aggregate_check(dust_scene_aggregate(sc, k), dust_scene_aggregate_material(sc, k), path[k], err,
+                                  errlen);
+        if (st != DUST_OK)
+            return st;
+    }
 
-    dust_system a, b;
-    memset(&a, 0, sizeof a);
-    memset(&b, 0, sizeof b);
+    dust_system ag[2];
+    memset(ag, 0, sizeof ag);
     memset(sys, 0, sizeof *sys);
-    dust_cpe_report ra, rb;
+    dust_aggregate_report rep[2];
     dust_rng rng;
-    char sub[256];
-
-    dust_rng_seed(&rng, cs->seed, 0);
-    st = dust_cpe_build(pa, &sc->material, &rng, &a, &ra, sub, sizeof sub);
-    if (st != DUST_OK) {
-        if (err)
-            snprintf(err, errlen, "target: %s", sub);
-        return st;
-    }
-    dust_rng_seed(&rng, cs->seed, 1);
-    st = dust_cpe_build(pb, &sc->material, &rng, &b, &rb, sub, sizeof sub);
-    if (st != DUST_OK) {
-        if (err)
-            snprintf(err, errlen, "projectile: %s", sub);
-        dust_system_free(&a);
-        return st;
+    char sub[512];
+    double *rad[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++) {
+        dust_rng_seed(&rng, cs->seed, (uint64_t)k);
+        st = dust_aggregate_build(dust_scene_aggregate(sc, k), dust_scene_aggregate_material(sc, k), set[k], &rng,
+                                  &ag[k], &rep[k], sub, sizeof sub);
+        if (st != DUST_OK) {
+            if (err)
+                snprintf(err, errlen, "%s (%s): %s", role[k], path[k], sub);
+            goto done;
+        }
     }
 
+    /* the material table: A's, then B's new ones */
+    dust_material table[DUST_MAX_MATERIALS];
+    int nt = ag[0].n_materials;
+    uint8_t map_b[DUST_MAX_MATERIALS];
+    memcpy(table, ag[0].materials, (size_t)nt * sizeof table[0]);
+    for (int q = 0; q < ag[1].n_materials; q++) {
+        int k = 0;
+        while (k < nt && !coll_same_material(&table[k], &ag[1].materials[q]))
+            k++;
+        if (k == nt) {
+            if (nt == DUST_MAX_MATERIALS) {
+                st = DUST_EINVAL;
+                if (err)
+                    snprintf(err, errlen, "collision: target and projectile together have more than %d distinct "
+                                          "materials and radii",
+                             DUST_MAX_MATERIALS);
+                goto done;
+            }
+            table[nt++] = ag[1].materials[q];
+        }
+        map_b[q] = (uint8_t)k;
+    }
+
+    rad[0] = coll_radii(&ag[0]);
+    rad[1] = coll_radii(&ag[1]);
+    if (!rad[0] || !rad[1]) {
+        st = DUST_ENOMEM;
+        if (err)
+            snprintf(err, errlen, "collision: out of memory");
+        goto done;
+    }
     const double b_imp = cs->impact_parameter;
-    const double dist = 2.0 * r1 + cs->gap;
     double shift = 0.0;
     bool found = false;
-    st = coll_x_shift(a.x, a.n, b.x, b.n, b_imp, dist, &shift, &found);
+    st = coll_x_shift(ag[0].x, rad[0], ag[0].n, ag[1].x, rad[1], ag[1].n, b_imp, cs->gap, &shift, &found);
     if (st != DUST_OK) {
         if (err)
             snprintf(err, errlen, "collision: out of memory placing the projectile");
@@ -243,59 +321,69 @@ dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cp
         if (err)
             snprintf(err, errlen,
                      "setup.impact_parameter %g m is too large: no monomer of the projectile passes within "
-                     "2 r1 + gap of the target",
+                     "r_a + r_b + gap of the target",
                      b_imp);
         goto done;
     }
 
-    size_t na = a.n, nb = b.n;
-    st = dust_system_alloc(sys, na + nb, a.n_contacts + b.n_contacts);
+    size_t na = ag[0].n, nb = ag[1].n;
+    st = dust_system_alloc(sys, na + nb, ag[0].n_contacts + ag[1].n_contacts);
     if (st != DUST_OK) {
         if (err)
             snprintf(err, errlen, "collision: cannot allocate a system of %zu particles", na + nb);
         goto done;
     }
-    sys->n_materials = 1;
-    sys->materials[0] = sc->material;
+    sys->n_materials = nt;
+    memcpy(sys->materials, table, (size_t)nt * sizeof table[0]);
     sys->n_target = na;
     sys->n_projectile = nb;
     const double v = cs->relative_velocity;
-    const double ntot = (double)(na + nb);
-    const double va = v * (double)nb / ntot, vb = -v * (double)na / ntot;
+    double va, vb;
+    if (nt == 1) {
+        const double ntot = (double)(na + nb);
+        va = v * (double)nb / ntot;
+        vb = -v * (double)na / ntot;
+    } else {
+        const double ma = coll_mass(&ag[0]), mb = coll_mass(&ag[1]);
+        va = v * mb / (ma + mb);
+        vb = -v * ma / (ma + mb);
+    }
     for (size_t i = 0; i < na; i++) {
         for (int d = 0; d < 3; d++) {
-            sys->x[3 * i + d] = a.x[3 * i + d];
+            sys->x[3 * i + d] = ag[0].x[3 * i + d];
             sys->v[3 * i + d] = 0.0;
             sys->w[3 * i + d] = 0.0;
         }
         sys->v[3 * i] = va;
-        sys->material[i] = 0;
+        sys->material[i] = ag[0].material[i];
     }
     for (size_t i = 0; i < nb; i++) {
         size_t o = na + i;
-        sys->x[3 * o] = b.x[3 * i] + shift;
-        sys->x[3 * o + 1] = b.x[3 * i + 1] + b_imp;
-        sys->x[3 * o + 2] = b.x[3 * i + 2];
+        sys->x[3 * o] = ag[1].x[3 * i] + shift;
+        sys->x[3 * o + 1] = ag[1].x[3 * i + 1] + b_imp;
+        sys->x[3 * o + 2] = ag[1].x[3 * i + 2];
         for (int d = 0; d < 3; d++) {
             sys->v[3 * o + d] = 0.0;
             sys->w[3 * o + d] = 0.0;
         }
         sys->v[3 * o] = vb;
-        sys->material[o] = 0;
+        sys->material[o] = map_b[ag[1].material[i]];
     }
-    memcpy(sys->contacts, a.contacts, 2 * a.n_contacts * sizeof *a.contacts);
-    for (size_t c = 0; c < b.n_contacts; c++) {
-        sys->contacts[2 * (a.n_contacts + c)] = b.contacts[2 * c] + (int32_t)na;
-        sys->contacts[2 * (a.n_contacts + c) + 1] = b.contacts[2 * c + 1] + (int32_t)na;
+    memcpy(sys->contacts, ag[0].contacts, 2 * ag[0].n_contacts * sizeof *ag[0].contacts);
+    for (size_t c = 0; c < ag[1].n_contacts; c++) {
+        sys->contacts[2 * (ag[0].n_contacts + c)] = ag[1].contacts[2 * c] + (int32_t)na;
+        sys->contacts[2 * (ag[0].n_contacts + c) + 1] = ag[1].contacts[2 * c + 1] + (int32_t)na;
     }
     if (rep_a)
-        *rep_a = ra;
+        *rep_a = rep[0];
     if (rep_b)
-        *rep_b = rb;
+        *rep_b = rep[1];
 
 done:
-    dust_system_free(&a);
-    dust_system_free(&b);
+    free(rad[0]);
+    free(rad[1]);
+    dust_system_free(&ag[0]);
+    dust_system_free(&ag[1]);
     return st;
 }
 

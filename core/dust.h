@@ -74,6 +74,25 @@ typedef struct dust_material {
  * nu = 0.25, gamma = 0.1 J/m^2, xi_crit = 0.8 nm. */
 dust_material dust_material_ice(void);
 
+/* Named material presets (material.c lists each one's constants and
+ * source; docs/materials.md shows them with the derived pair constants).
+ * Names are at most DUST_MATERIAL_NAME_MAX - 1 characters. */
+#define DUST_MATERIAL_NAME_MAX 16
+typedef struct dust_material_preset {
+    const char *name;       /* "ice", "silicate", ... */
+    dust_material material;
+    const char *source;     /* where the constants come from */
+} dust_material_preset;
+
+/* The i-th preset (0, 1, ...), or NULL past the end. */
+const dust_material_preset *dust_material_preset_at(int i);
+
+/* The preset of that name, or NULL. */
+const dust_material_preset *dust_material_preset_find(const char *name);
+
+/* Whether m equals the preset's constants bit for bit. */
+bool dust_material_is_preset(const dust_material *m, const dust_material_preset *p);
+
 /* Checks every field; names the bad one in err (prefix: field path). */
 dust_status dust_material_check(const dust_material *m, const char *path, char *err, size_t errlen);
 
@@ -99,6 +118,15 @@ void dust_pair_constants_compute(const dust_material *a, const dust_material *b,
 
 /* t_c = sqrt(m delta_c / F_c) for two equal spheres of material m (§10), s. */
 double dust_time_unit(const dust_material *m);
+
+/* The energy an undamped contact loses in one touch-to-break cycle,
+ * U_N(-delta_c) - U_N(0) = 0.935503 F_c delta_c (physics.md §3), J, and the
+ * sticking velocity of a head-on pair that follows from it: the pair sticks
+ * when its relative kinetic energy mu v^2 / 2 is at most that loss, so
+ * v_s = sqrt(2 * 0.935503 F_c delta_c / mu), m/s (equal spheres, mu = m/2:
+ * sqrt(4 * 0.935503 F_c delta_c / m), §13.3). */
+double dust_touch_break_loss(const dust_material *a, const dust_material *b);
+double dust_sticking_velocity(const dust_material *a, const dust_material *b);
 
 /* ----------------------------------------------------------------- effects */
 
@@ -343,6 +371,9 @@ typedef enum dust_spacing {
     DUST_SPACING_TOUCHING = 1     /* d_nn = 2 r1 */
 } dust_spacing;
 
+/* A particle set read from a file (defined with the builders below). */
+typedef struct dust_particle_set dust_particle_set;
+
 /* Fields documented as "NaN = default" are resolved by dust_scene_resolve. */
 typedef struct dust_pair_setup {
     double relative_velocity; /* approach speed, m/s (> 0) */
@@ -351,20 +382,59 @@ typedef struct dust_pair_setup {
     double spin_i[3], spin_j[3]; /* rad/s */
 } dust_pair_setup;
 
-typedef struct dust_cpe_params {
-    double radius_over_r1;    /* R_agg / r1 */
-    double filling_factor;    /* phi, in (0, 0.74] */
-    dust_spacing spacing;
-} dust_cpe_params;
+/* Which particles of a file the "file" method keeps. */
+typedef enum dust_select {
+    DUST_SELECT_ALL = 0,     /* every particle; the set must be one connected cluster */
+    DUST_SELECT_LARGEST = 1  /* the largest connected cluster (a remnant: §16 N_lar) */
+} dust_select;
+
+#define DUST_AGGREGATE_NAME_MAX 16 /* method names */
+#define DUST_SOURCE_PATH_MAX 256   /* file paths of the "file" method */
+#define DUST_JOB_ID_MAX 65         /* job ids: [A-Za-z0-9_-], at most 64 */
+
+/* How one aggregate is made.  `method` names a registered method
+ * (dust_aggregate_method_registered; "" means "cpe"); each reads its own
+ * fields and ignores the rest:
+ *   cpe   radius_over_r1, filling_factor, spacing, coordination_number (§14)
+ *   bpca  n_particles, spacing   (ballistic particle-cluster aggregation)
+ *   bcca  n_particles, spacing   (ballistic cluster-cluster aggregation)
+ *   file  path or job, select, contact_tolerance (a particle set read by
+ *         the caller, see dust_particle_set)
+ * and every method the material: material_set ? material : the scene's.
+ * The first three members keep their order, so {R, phi, spacing} still
+ * initialises a CPE parameter set. */
+typedef struct dust_aggregate_params {
+    double radius_over_r1;    /* cpe: R_agg / r1 */
+    double filling_factor;    /* cpe: phi, in (0, 0.74] */
+    dust_spacing spacing;     /* cpe, bpca, bcca: bond length 2 r1 - delta_0 or 2 r1 */
+    double coordination_number; /* cpe: target mean C (extraction tuned to it, +-0.1);
+                                   NaN or 0: none (plain random extraction) */
+    uint64_t n_particles;     /* bpca, bcca: N exactly */
+    char path[DUST_SOURCE_PATH_MAX]; /* file: a CSV, H5MD snapshot or checkpoint file, or a run
+                                        directory (its newest valid checkpoint); "" unless set */
+    char job[DUST_JOB_ID_MAX];       /* file: a job of the job server (its final checkpoint) */
+    dust_select select;       /* file: all particles or the largest cluster */
+    double contact_tolerance; /* file: pairs with d < r_i + r_j + tol are contacts when the file
+                                 has no contact list, m; NaN: 1e-3 (r_i + r_j)/2 */
+    char method[DUST_AGGREGATE_NAME_MAX];
+    bool material_set;        /* false: the scene's material */
+    char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" */
+    dust_material material;
+} dust_aggregate_params;
+
+/* The CPE parameters are the aggregate parameters (historical name). */
+typedef dust_aggregate_params dust_cpe_params;
 
 typedef struct dust_collision_setup {
     double relative_velocity; /* v_col, m/s (> 0) */
     double impact_parameter;  /* b_imp along +y, m */
     double gap;               /* smallest surface gap g, m; NaN: 0.5 r1 */
+    double crossing_radius;   /* R_agg of T_R = R_agg / v (§16), m; NaN: the target's radius
+                                 (dust_scene_crossing_time) */
     uint64_t seed;
-    dust_cpe_params aggregate;            /* target A */
+    dust_aggregate_params aggregate;      /* target A */
     bool projectile_differs;              /* false: projectile uses `aggregate` too */
-    dust_cpe_params projectile;           /* projectile B when projectile_differs */
+    dust_aggregate_params projectile;     /* projectile B when projectile_differs */
 } dust_collision_setup;
 
 typedef struct dust_stop {
@@ -378,7 +448,8 @@ typedef struct dust_stop {
 
 typedef struct dust_scene {
     dust_material material;
-    char material_name[16]; /* "ice" or "custom" (informational) */
+    char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" (informational);
+                                                   also the aggregates' material unless they set their own */
     dust_effects effects;
     dust_setup_kind kind;
     dust_pair_setup pair;
@@ -398,9 +469,37 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen);
 
 /* T_R = R_agg / v (collision) or r1 / v (pair), at least 10 t_c (so that
  * the stopping windows outlast a contact at extreme speeds), and
- * t_touch = g / v, s. */
+ * t_touch = g / v, s.  R_agg of a collision is collision.crossing_radius,
+ * by default the target's radius: radius_over_r1 r1 (cpe), the
+ * characteristic radius expected for N (bpca, bcca;
+ * dust_aggregate_radius_estimate), or the measured characteristic radius
+ * of the particles read (file, dust_scene_resolve_loaded); r1 is the
+ * radius of the target's material. */
 double dust_scene_crossing_time(const dust_scene *sc);
 double dust_scene_touch_time(const dust_scene *sc);
+
+/* dust_scene_resolve for a scene whose aggregates may be read from files:
+ * an unset crossing_radius of a "file" target becomes the characteristic
+ * radius R_c of the aggregate built from loaded[0] first. */
+dust_status dust_scene_resolve_loaded(dust_scene *sc, const dust_particle_set *const loaded[2], char *err,
+                                      size_t errlen);
+
+/* The parameters of the target (which = 0) or projectile (1) of a
+ * collision scene (the projectile's are the target's unless
+ * projectile_differs), and the material its particles are made of (the
+ * aggregate's own, or the scene's). */
+const dust_aggregate_params *dust_scene_aggregate(const dust_scene *sc, int which);
+const dust_material *dust_scene_aggregate_material(const dust_scene *sc, int which);
+
+/* The time-unit material of a scene: the target's material in a
+ * collision, the scene's material in a pair scene.  t_c and the time step
+ * are in its units (the engine's materials[0]). */
+const dust_material *dust_scene_unit_material(const dust_scene *sc);
+
+/* Particles a scene will have: exact for cpe, bpca and bcca aggregates and
+ * pair scenes; a "file" aggregate counts 0 (its size is known only once
+ * it is read). */
+double dust_scene_particle_estimate(const dust_scene *sc);
 
 /* ---------------------------------------------------- builders (set-up) */
 
@@ -414,26 +513,113 @@ uint64_t dust_rng_next(dust_rng *r);
 double dust_rng_uniform(dust_rng *r);              /* [0, 1) */
 uint64_t dust_rng_below(dust_rng *r, uint64_t n);  /* [0, n), unbiased */
 
-/* Report of one CPE aggregate (§14.6). */
-typedef struct dust_cpe_report {
-    size_t n;                 /* particles kept */
-    size_t sites;             /* lattice sites inside the cut */
-    size_t contacts;          /* initial contacts (lattice bonds) */
+/* What a builder reports about one aggregate.  Every method fills n,
+ * contacts, coordination, histogram, components and the three structure
+ * numbers; the rest belongs to one method (0 elsewhere).
+ *   R_g  radius of gyration sqrt(sum m_i |x_i - X|^2 / sum m_i), X the centre
+ *        of mass;
+ *   R_c  characteristic radius sqrt(5/3) R_g (the radius of the homogeneous
+ *        sphere with the same R_g; Mukai et al. 1992, A&A 262, 315);
+ *   phi  filling factor by R_c: sum r_i^3 / R_c^3. */
+typedef struct dust_aggregate_report {
+    size_t n;                 /* particles */
+    size_t sites;             /* cpe: lattice sites inside the cut */
+    size_t contacts;          /* initial contacts */
     double coordination;      /* 2 contacts / n */
-    double coordination_interior; /* over particles with |x| < R_agg - 4 r1 */
-    size_t histogram[13];     /* particles with k contacts, k = 0..12 */
+    double coordination_interior; /* cpe: over particles with |x| < R_agg - 4 r1 */
+    size_t histogram[13];     /* particles with k contacts, k = 0..12 (12: 12 or more) */
     size_t components;        /* connected components (1) */
-    size_t removal_skips;     /* draws rejected to keep connectivity */
-} dust_cpe_report;
+    size_t removal_skips;     /* cpe: draws rejected to keep connectivity */
+    double radius_of_gyration;    /* R_g, m */
+    double characteristic_radius; /* R_c, m */
+    double filling_factor;        /* phi(R_c) */
+    double extraction_bias;   /* cpe with a coordination target: the bias beta of the extraction */
+    size_t misses;            /* bpca, bcca: trajectories that missed and were drawn again */
+    size_t source_particles;  /* file: particles read, before select */
+    uint64_t source_hash;     /* file: dust_particle_set_hash of what was read */
+} dust_aggregate_report;
+
+/* The CPE report is the aggregate report (historical name). */
+typedef dust_aggregate_report dust_cpe_report;
+
+/* A particle set read from a file, for the "file" aggregate method.
+ * core/ reads no files: the caller fills this (daemon/state/particles.c
+ * reads CSV through proto/particles_csv.c, and dustdem's HDF5 snapshots
+ * and checkpoints) and hands it over.  Arrays are malloc'd and owned by
+ * the set (dust_particle_set_free). */
+struct dust_particle_set {
+    size_t n;
+    double *x;              /* 3n positions, m */
+    double *radius;         /* n radii, m; NULL: each particle has its material's radius */
+    uint8_t *species;       /* n material indices; NULL: all 0 */
+    bool has_materials;     /* materials[0..n_species) are the species' constants (a checkpoint) */
+    int n_species;
+    dust_material materials[DUST_MAX_MATERIALS];
+    bool has_contacts;      /* the contact list is known (a checkpoint); else contacts come
+                               from distances (dust_aggregate_params.contact_tolerance) */
+    size_t n_contacts;
+    int32_t *contacts;      /* 2 per contact, (i, j) with i < j */
+    uint32_t *line;         /* n: the file line each particle came from (CSV), or NULL */
+    char origin[320];       /* what the set was read from, for messages, e.g. "agg.csv" or
+                               "run/checkpoint-000000001000.h5: /particles/all/position" */
+};
+
+void dust_particle_set_free(dust_particle_set *s);
+
+/* FNV-1a 64 over n, positions, radii, species and contacts (in that order;
+ * absent arrays hash as absent): two reads of the same content agree. */
+uint64_t dust_particle_set_hash(const dust_particle_set *s);
+
+/* ------------------------------------------------ aggregate methods */
+
+/* Every method builds one aggregate of material m into sys (allocated
+ * here): exactly the N its parameters ask for (the particles kept, for
+ * "file"), one connected cluster, centred on its centre of mass, at rest,
+ * contacts with i < j in ascending (i, j) order, pointers along the bonds
+ * (the engine sets them), reproducible bit for bit from (params, rng
+ * state).  `loaded` is the particle set of the "file" method (NULL for
+ * the others).  Methods are registered in aggregate.c, like the effects. */
+typedef dust_status (*dust_aggregate_build_fn)(const dust_aggregate_params *p, const dust_material *m,
+                                               const dust_particle_set *loaded, dust_rng *rng, dust_system *sys,
+                                               dust_aggregate_report *rep, char *err, size_t errlen);
+
+/* i-th registered method name ("cpe", "bpca", "bcca", "file"), or NULL past
+ * the end; its one-line description. */
+const char *dust_aggregate_method_registered(int i);
+const char *dust_aggregate_method_description(const char *name);
+
+/* Whether the method of p reads a particle set ("file"). */
+bool dust_aggregate_needs_file(const dust_aggregate_params *p);
+
+/* Checks p against its method (names the bad field as "<path>.<field>"). */
+dust_status dust_aggregate_check(const dust_aggregate_params *p, const dust_material *m, const char *path,
+                                 char *err, size_t errlen);
+
+/* Builds with p's method (see dust_aggregate_build_fn). */
+dust_status dust_aggregate_build(const dust_aggregate_params *p, const dust_material *m,
+                                 const dust_particle_set *loaded, dust_rng *rng, dust_system *sys,
+                                 dust_aggregate_report *rep, char *err, size_t errlen);
+
+/* The characteristic radius R_c expected for N grains of radius r1 by a
+ * method, m: cpe R_agg; bpca and bcca from the fits of their measured
+ * R_g (aggregate_bpca.c, aggregate_bcca.c); 0 for file.  Used for the
+ * default stopping windows (T_R) before anything is built. */
+double dust_aggregate_radius_estimate(const dust_aggregate_params *p, double r1);
 
 /* Builds one CPE aggregate of material m centred on its centre of mass,
  * randomly oriented, into sys (allocated here; contacts i < j). */
 dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
                            dust_cpe_report *rep, char *err, size_t errlen);
 
-/* Two-aggregate collision of §15 / two-particle scene; sys is allocated. */
+/* Two-aggregate collision of §15 / two-particle scene; sys is allocated.
+ * dust_collision_build_loaded takes the particle sets of "file"
+ * aggregates: loaded[0] the target's, loaded[1] the projectile's (NULL when
+ * its method reads none, or when the projectile is the target's again). */
 dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cpe_report *rep_a,
                                  dust_cpe_report *rep_b, char *err, size_t errlen);
+dust_status dust_collision_build_loaded(const dust_scene *sc, const dust_particle_set *const loaded[2],
+                                        dust_system *sys, dust_aggregate_report *rep_a,
+                                        dust_aggregate_report *rep_b, char *err, size_t errlen);
 dust_status dust_pair_build(const dust_scene *sc, dust_system *sys, char *err, size_t errlen);
 
 /* --------------------------------------------------------------- jobs */
@@ -480,7 +666,7 @@ typedef struct dust_result {
     double t_c;               /* s */
     dust_stop_reason stopped_because;
     double coordination_initial;
-    dust_cpe_report cpe[2];   /* target, projectile (collisions) */
+    dust_aggregate_report aggregates[2]; /* target, projectile (collisions) */
     dust_energy energy_initial, energy_final;
     dust_counters counters;
     /* pair scenes */
@@ -493,8 +679,13 @@ void dust_result_free(dust_result *r);
 
 typedef struct dust_job dust_job;
 
-/* Resolves a copy of the scene, builds the system and the simulation. */
+/* Resolves a copy of the scene, builds the system and the simulation.
+ * dust_job_new_loaded takes the particle sets of "file" aggregates
+ * (dust_collision_build_loaded); dust_job_new refuses a scene that needs
+ * one. */
 dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char *err, size_t errlen);
+dust_status dust_job_new_loaded(dust_job **out, const dust_scene *sc, const dust_particle_set *const loaded[2],
+                                int threads, char *err, size_t errlen);
 void dust_job_destroy(dust_job **j);
 
 /* Advances at most max_steps steps (or to the end) and applies the stopping
@@ -511,7 +702,7 @@ void dust_job_progress(const dust_job *j, dust_progress *p);
 typedef struct dust_job_state {
     dust_scene scene;                 /* resolved */
     size_t n_target, n_projectile;
-    dust_cpe_report cpe[2];
+    dust_aggregate_report aggregates[2];
     double coordination_initial;
     dust_energy energy_initial;
     int64_t max_steps, check_every, next_check, seen_events;

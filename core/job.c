@@ -35,7 +35,7 @@ struct dust_job {
     dust_scene scene; /* resolved */
     dust_sim *sim;
     size_t n_target, n_projectile;
-    dust_cpe_report cpe[2];
+    dust_aggregate_report aggregates[2]; /* set-up reports of target and projectile */
     double coordination_initial;
     dust_energy energy_initial;
     int64_t max_steps;
@@ -119,6 +119,12 @@ static dust_status job_check(dust_job *j, bool last_step, char *err, size_t errl
 
 dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char *err, size_t errlen)
 {
+    return dust_job_new_loaded(out, sc, NULL, threads, err, errlen);
+}
+
+dust_status dust_job_new_loaded(dust_job **out, const dust_scene *sc, const dust_particle_set *const loaded[2],
+                                int threads, char *err, size_t errlen)
+{
     if (err && errlen)
         err[0] = '\0';
     if (!out || !sc) {
@@ -134,7 +140,7 @@ dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char
         return DUST_ENOMEM;
     }
     j->scene = *sc;
-    dust_status st = dust_scene_resolve(&j->scene, err, errlen);
+    dust_status st = dust_scene_resolve_loaded(&j->scene, loaded, err, errlen);
     if (st != DUST_OK) {
         free(j);
         return st;
@@ -142,7 +148,8 @@ dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char
     dust_system sys;
     memset(&sys, 0, sizeof sys);
     if (j->scene.kind == DUST_SETUP_COLLISION)
-        st = dust_collision_build(&j->scene, &sys, &j->cpe[0], &j->cpe[1], err, errlen);
+        st = dust_collision_build_loaded(&j->scene, loaded, &sys, &j->aggregates[0], &j->aggregates[1], err,
+                                         errlen);
     else
         st = dust_pair_build(&j->scene, &sys, err, errlen);
     if (st != DUST_OK) {
@@ -272,7 +279,7 @@ dust_status dust_job_export(const dust_job *j, dust_job_state *out)
     out->scene = j->scene;
     out->n_target = j->n_target;
     out->n_projectile = j->n_projectile;
-    memcpy(out->cpe, j->cpe, sizeof out->cpe);
+    memcpy(out->aggregates, j->aggregates, sizeof out->aggregates);
     out->coordination_initial = j->coordination_initial;
     out->energy_initial = j->energy_initial;
     out->max_steps = j->max_steps;
@@ -329,7 +336,7 @@ dust_status dust_job_import(dust_job **out, const dust_job_state *st, int thread
     j->scene = sc;
     j->n_target = st->n_target;
     j->n_projectile = st->n_projectile;
-    memcpy(j->cpe, st->cpe, sizeof j->cpe);
+    memcpy(j->aggregates, st->aggregates, sizeof j->aggregates);
     j->coordination_initial = st->coordination_initial;
     j->energy_initial = st->energy_initial;
     j->max_steps = st->max_steps;
@@ -433,8 +440,8 @@ dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t
     r->t_c = dust_sim_t_c(s);
     r->stopped_because = j->reason;
     r->coordination_initial = j->coordination_initial;
-    r->cpe[0] = j->cpe[0];
-    r->cpe[1] = j->cpe[1];
+    r->aggregates[0] = j->aggregates[0];
+    r->aggregates[1] = j->aggregates[1];
     r->energy_initial = j->energy_initial;
     dust_sim_energy(s, &r->energy_final);
     dust_sim_counters(s, &r->counters);

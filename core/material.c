@@ -19,18 +19,91 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "effects/normal_jkr.h"
 
+/* Presets.  Each row is one monomer kind as the literature simulates it;
+ * docs/materials.md lists them with their derived pair constants
+ * (dustdemd materials prints that table from this code).
+ *
+ *   ice        physics.md §2: r1 = 0.1 um, rho = 1000 kg/m^3, E = 7 GPa,
+ *              nu = 0.25, gamma = 0.1 J/m^2, xi_crit = 0.8 nm -- the ice of
+ *              Wada et al. 2007 (ApJ 661, 320), 2009 (ApJ 702, 1490) and
+ *              Arakawa et al. 2023 (ApJL, arXiv 2306.04070).
+ *   silicate   the silicate (quartz) monomer of the same group's silicate
+ *              runs, Wada et al. 2009 (ApJ 702, 1490, Table 1) and Wada et
+ *              al. 2011 (ApJ 737, 36): r1 = 0.1 um, rho = 2650 kg/m^3,
+ *              E = 54 GPa, nu = 0.17, gamma = 0.025 J/m^2, xi_crit = 0.8 nm
+ *              (the E, nu, rho and gamma of quartz as tabulated by Chokshi,
+ *              Tielens & Hollenbach 1993, ApJ 407, 806; xi_crit as for ice,
+ *              Dominik & Tielens 1997, ApJ 480, 647).
+ *   silicate_0.6um  the micron-sized SiO2 grains of the laboratory
+ *              experiments (Blum & Wurm 2008, ARA&A 46, 21) as simulated by
+ *              Seizinger, Speith & Kley 2012 (A&A 541, A59) and Seizinger &
+ *              Kley 2013 (A&A 551, A65): r1 = 0.6 um, rho = 2650 kg/m^3,
+ *              E = 54 GPa, nu = 0.17, gamma = 0.025 J/m^2, xi_crit = 2 nm,
+ *              the default "Silicate" of their public simulation code.  The
+ *              multipliers of k_r (8) and k_s (2.5) they calibrated against
+ *              experiments are not applied: dustdem evaluates every spring
+ *              as physics.md §2 defines it.
+ */
+static const dust_material_preset presets[] = {
+    {"ice",
+     {.radius = 1.0e-7,
+      .density = 1000.0,
+      .youngs_modulus = 7.0e9,
+      .poisson_ratio = 0.25,
+      .surface_energy = 0.1,
+      .critical_rolling_displacement = 8.0e-10},
+     "physics.md §2; Wada et al. 2007, ApJ 661, 320; Arakawa et al. 2023, ApJL (arXiv 2306.04070)"},
+    {"silicate",
+     {.radius = 1.0e-7,
+      .density = 2650.0,
+      .youngs_modulus = 5.4e10,
+      .poisson_ratio = 0.17,
+      .surface_energy = 0.025,
+      .critical_rolling_displacement = 8.0e-10},
+     "Wada et al. 2009, ApJ 702, 1490 (Table 1) and 2011, ApJ 737, 36; quartz constants of Chokshi et al. 1993, "
+     "ApJ 407, 806; xi_crit of Dominik & Tielens 1997, ApJ 480, 647"},
+    {"silicate_0.6um",
+     {.radius = 6.0e-7,
+      .density = 2650.0,
+      .youngs_modulus = 5.4e10,
+      .poisson_ratio = 0.17,
+      .surface_energy = 0.025,
+      .critical_rolling_displacement = 2.0e-9},
+     "the default silicate of the simulation code of Seizinger, Speith & Kley 2012, A&A 541, A59 and Seizinger & "
+     "Kley 2013, A&A 551, A65 (their k_r x8 and k_s x2.5 calibration is not applied)"},
+};
+#define N_PRESETS (sizeof presets / sizeof presets[0])
+
+const dust_material_preset *dust_material_preset_at(int i)
+{
+    return (i >= 0 && (size_t)i < N_PRESETS) ? &presets[i] : NULL;
+}
+
+const dust_material_preset *dust_material_preset_find(const char *name)
+{
+    for (size_t i = 0; name != NULL && i < N_PRESETS; i++)
+        if (strcmp(presets[i].name, name) == 0)
+            return &presets[i];
+    return NULL;
+}
+
+bool dust_material_is_preset(const dust_material *m, const dust_material_preset *p)
+{
+    const dust_material *q = &p->material;
+    const double a[6] = {m->radius, m->density, m->youngs_modulus, m->poisson_ratio, m->surface_energy,
+                         m->critical_rolling_displacement};
+    const double b[6] = {q->radius, q->density, q->youngs_modulus, q->poisson_ratio, q->surface_energy,
+                         q->critical_rolling_displacement};
+    return memcmp(a, b, sizeof a) == 0;
+}
+
 dust_material dust_material_ice(void)
 {
-    dust_material m = {.radius = 1.0e-7,
-                       .density = 1000.0,
-                       .youngs_modulus = 7.0e9,
-                       .poisson_ratio = 0.25,
-                       .surface_energy = 0.1,
-                       .critical_rolling_displacement = 8.0e-10};
-    return m;
+    return presets[0].material;
 }
 
 static int bad_range(double v, double lo, double hi)
@@ -106,4 +179,19 @@ double dust_time_unit(const dust_material *m)
     dust_pair_constants pc;
     dust_pair_constants_compute(m, m, &pc);
     return sqrt(pc.mi * pc.deltac / pc.fc);
+}
+
+double dust_touch_break_loss(const dust_material *a, const dust_material *b)
+{
+    dust_pair_constants pc;
+    dust_pair_constants_compute(a, b, &pc);
+    double s_touch = jkr_solve_s(0.0, 1.0); /* q = (2/3)^(2/3) at delta = 0 */
+    return pc.fc * pc.deltac * (jkr_energy_over_fcdc(JKR_S_MIN) - jkr_energy_over_fcdc(s_touch));
+}
+
+double dust_sticking_velocity(const dust_material *a, const dust_material *b)
+{
+    dust_pair_constants pc;
+    dust_pair_constants_compute(a, b, &pc);
+    return sqrt(2.0 * dust_touch_break_loss(a, b) / pc.mu);
 }

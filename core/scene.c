@@ -4,28 +4,38 @@
  *
  * dust_scene_default: ice (§2), the full Wada model without damping, a pair
  * scene; every "NaN = default" field unset, when_decided true, collision seed
- * 1, aggregate radius_over_r1 = 10, filling factor 0.4, equilibrium spacing,
+ * 1, aggregate method "cpe" with radius_over_r1 = 10, filling factor 0.4,
+ * equilibrium spacing and no coordination target, the scene's material;
  * sub-step contact creation (DUST_CREATION_SUBSTEP).
  * The caller fills in at least the setup's relative velocity.
  *
- * dust_scene_resolve fills the defaults, with r1 the material radius,
- * t_c = dust_time_unit(material) (§10) and v the relative velocity:
+ * The unit material (dust_scene_unit_material) is the target's material in
+ * a collision and the scene's in a pair scene: it is the engine's
+ * materials[0], whose t_c is the time unit.
+ *
+ * dust_scene_resolve fills the defaults, with r1 the unit material's radius,
+ * t_c = dust_time_unit(unit material) (§10) and v the relative velocity:
  *     time_step h       0.05                      (dt = h t_c)
  *     pair.gap          v dt (10 + 1/2)           (touching at mid-step, §13.3)
  *     collision.gap     0.5 r1                    (§15)
- *     T_R               R_agg / v (collision, R_agg = radius_over_r1 r1 of the
- *                       target), r1 / v (pair)    (§16)
+ *     T_R               R_agg / v (collision, R_agg of the target:
+ *                       radius_over_r1 r1 for cpe, the expected R_c for
+ *                       bpca and bcca, dust_aggregate_radius_estimate;
+ *                       for a file aggregate, whose size is unknown before
+ *                       it is read, the floor below), r1 / v (pair)  (§16)
  *     t_touch           gap / v
  *     stop.max_time     t_touch + 10 T_R
  *     stop.check_interval 0.01 T_R
  *     stop.min_time     t_touch + 2 T_R
  *     stop.quiet_window 0.5 T_R
  *     stop.separation_gap 0.5 r1
- * and checks the ranges: the material (dust_material_check) and effects
- * (dust_effects_check), velocities > 0 and finite, gaps >= 0, the CPE
- * parameters (and that N fits in the lattice), times > 0 (min_time and
- * quiet_window >= 0), and 0 < h <= dust_stability_limit (DUST_ESTABILITY
- * beyond it).  Set fields are never changed, so resolving twice is a no-op.
+ * and checks the ranges: the materials (dust_material_check) and effects
+ * (dust_effects_check), velocities > 0 and finite, gaps >= 0, each
+ * aggregate against its method (dust_aggregate_check: for cpe also that N
+ * fits in the lattice), times > 0 (min_time and quiet_window >= 0), and
+ * 0 < h <= dust_stability_limit over every material pair of the scene
+ * (DUST_ESTABILITY beyond it).  Set fields are never changed, so resolving
+ * twice is a no-op.
  * Units SI; the time step in units of t_c.
  */
 #include <math.h>
@@ -59,10 +69,14 @@ dust_scene dust_scene_default(void)
     sc.collision.relative_velocity = NAN;
     sc.collision.impact_parameter = 0.0;
     sc.collision.gap = NAN;
+    sc.collision.crossing_radius = NAN;
     sc.collision.seed = 1;
     sc.collision.aggregate.radius_over_r1 = 10.0;
     sc.collision.aggregate.filling_factor = 0.4;
     sc.collision.aggregate.spacing = DUST_SPACING_EQUILIBRIUM;
+    sc.collision.aggregate.coordination_number = NAN;
+    sc.collision.aggregate.contact_tolerance = NAN;
+    snprintf(sc.collision.aggregate.method, sizeof sc.collision.aggregate.method, "%s", "cpe");
     sc.collision.projectile_differs = false;
     sc.collision.projectile = sc.collision.aggregate;
 
@@ -77,6 +91,39 @@ dust_scene dust_scene_default(void)
     return sc;
 }
 
+const dust_aggregate_params *dust_scene_aggregate(const dust_scene *sc, int which)
+{
+    return (which == 1 && sc->collision.projectile_differs) ? &sc->collision.projectile : &sc->collision.aggregate;
+}
+
+const dust_material *dust_scene_aggregate_material(const dust_scene *sc, int which)
+{
+    const dust_aggregate_params *p = dust_scene_aggregate(sc, which);
+    return p->material_set ? &p->material : &sc->material;
+}
+
+const dust_material *dust_scene_unit_material(const dust_scene *sc)
+{
+    return sc->kind == DUST_SETUP_COLLISION ? dust_scene_aggregate_material(sc, 0) : &sc->material;
+}
+
+double dust_scene_particle_estimate(const dust_scene *sc)
+{
+    if (sc->kind != DUST_SETUP_COLLISION)
+        return 2.0;
+    double n = 0.0;
+    for (int k = 0; k < 2; k++) {
+        const dust_aggregate_params *p = dust_scene_aggregate(sc, k);
+        if (dust_aggregate_needs_file(p))
+            continue;
+        if (strcmp(p->method, "bpca") == 0 || strcmp(p->method, "bcca") == 0)
+            n += (double)p->n_particles;
+        else
+            n += (double)dust_cpe_target_n(p);
+    }
+    return n;
+}
+
 static double scene_velocity(const dust_scene *sc)
 {
     return sc->kind == DUST_SETUP_COLLISION ? sc->collision.relative_velocity : sc->pair.relative_velocity;
@@ -86,7 +133,7 @@ static double scene_velocity(const dust_scene *sc)
 static double scene_gap(const dust_scene *sc)
 {
     if (sc->kind == DUST_SETUP_COLLISION)
-        return isnan(sc->collision.gap) ? 0.5 * sc->material.radius : sc->collision.gap;
+        return isnan(sc->collision.gap) ? 0.5 * dust_scene_unit_material(sc)->radius : sc->collision.gap;
     if (!isnan(sc->pair.gap))
         return sc->pair.gap;
     double h = isnan(sc->time_step) ? SCENE_DEFAULT_H : sc->time_step;
@@ -99,12 +146,20 @@ static double scene_gap(const dust_scene *sc)
  * would decide before the contact has played out. */
 #define SCENE_MIN_CROSSING 10.0
 
+/* The crossing radius in use: the set value, or the target's radius. */
+static double scene_crossing_radius(const dust_scene *sc)
+{
+    if (!isnan(sc->collision.crossing_radius))
+        return sc->collision.crossing_radius;
+    return dust_aggregate_radius_estimate(&sc->collision.aggregate, dust_scene_unit_material(sc)->radius);
+}
+
 double dust_scene_crossing_time(const dust_scene *sc)
 {
     double v = scene_velocity(sc);
-    double tr = (sc->kind == DUST_SETUP_COLLISION) ? sc->collision.aggregate.radius_over_r1 * sc->material.radius / v
-                                                   : sc->material.radius / v;
-    double floor_tr = SCENE_MIN_CROSSING * dust_time_unit(&sc->material);
+    const dust_material *m = dust_scene_unit_material(sc);
+    double tr = (sc->kind == DUST_SETUP_COLLISION) ? scene_crossing_radius(sc) / v : m->radius / v;
+    double floor_tr = SCENE_MIN_CROSSING * dust_time_unit(m);
     return tr > floor_tr ? tr : floor_tr;
 }
 
@@ -140,25 +195,6 @@ static dust_status scene_finite(double x, const char *name, char *err, size_t er
     return DUST_EINVAL;
 }
 
-static dust_status scene_check_cpe(const dust_cpe_params *p, const dust_material *m, const char *path, char *err,
-                                   size_t errlen)
-{
-    dust_status st = dust_cpe_params_check(p, path, err, errlen);
-    if (st != DUST_OK)
-        return st;
-    size_t sites = dust_cpe_count_sites(p, m);
-    int64_t n = dust_cpe_target_n(p);
-    if ((uint64_t)n > (uint64_t)sites) {
-        if (err)
-            snprintf(err, errlen,
-                     "%s.filling_factor %g is too large for radius_over_r1 %g: N = %lld exceeds the %zu "
-                     "lattice sites",
-                     path, p->filling_factor, p->radius_over_r1, (long long)n, sites);
-        return DUST_EINVAL;
-    }
-    return DUST_OK;
-}
-
 dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
 {
     if (err && errlen)
@@ -185,9 +221,22 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         return DUST_EINVAL;
     }
     const bool coll = sc->kind == DUST_SETUP_COLLISION;
-    const double r1 = sc->material.radius;
+    if (coll) {
+        for (int k = 0; k < 2; k++) {
+            const dust_aggregate_params *p = dust_scene_aggregate(sc, k);
+            if (p->material_set && (st = dust_material_check(&p->material,
+                                                             k == 0 ? "setup.aggregate.material"
+                                                                    : "setup.projectile.material",
+                                                             err, errlen)) != DUST_OK)
+                return st;
+        }
+    }
+    const dust_material *unit = dust_scene_unit_material(sc);
+    const double r1 = unit->radius;
 
-    /* Time step and its stability limit. */
+    /* Time step and its stability limit (over the materials the scene
+     * names; a file aggregate may add radii, which the engine checks
+     * again). */
     if (isnan(sc->time_step))
         sc->time_step = SCENE_DEFAULT_H;
     st = scene_positive(sc->time_step, "time_step", err, errlen);
@@ -196,7 +245,12 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
     dust_system probe;
     memset(&probe, 0, sizeof probe);
     probe.n_materials = 1;
-    probe.materials[0] = sc->material;
+    probe.materials[0] = *unit;
+    if (coll) {
+        const dust_material *mb = dust_scene_aggregate_material(sc, 1);
+        if (memcmp(mb, unit, sizeof *mb) != 0)
+            probe.materials[probe.n_materials++] = *mb;
+    }
     double limit = dust_stability_limit(&probe, &sc->effects);
     if (!(sc->time_step <= limit)) {
         if (err)
@@ -204,7 +258,7 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
                      sc->time_step, limit);
         return DUST_ESTABILITY;
     }
-    const double dt = sc->time_step * dust_time_unit(&sc->material);
+    const double dt = sc->time_step * dust_time_unit(unit);
 
     /* The set-up. */
     if (coll) {
@@ -217,10 +271,23 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         if (isnan(cs->gap))
             cs->gap = 0.5 * r1;
         st = scene_nonnegative(cs->gap, "setup.gap", err, errlen);
+        if (st == DUST_OK && dust_aggregate_needs_file(&cs->aggregate) && isnan(cs->crossing_radius)) {
+            if (err)
+                snprintf(err, errlen, "setup.crossing_radius: the target is read from a file, so its radius is "
+                                      "known only once read; resolve with the particle set "
+                                      "(dust_scene_resolve_loaded) or set setup.crossing_radius");
+            return DUST_EINVAL;
+        }
+        if (st == DUST_OK && isnan(cs->crossing_radius))
+            cs->crossing_radius = scene_crossing_radius(sc);
         if (st == DUST_OK)
-            st = scene_check_cpe(&cs->aggregate, &sc->material, "setup.aggregate", err, errlen);
+            st = scene_positive(cs->crossing_radius, "setup.crossing_radius", err, errlen);
+        if (st == DUST_OK)
+            st = dust_aggregate_check(&cs->aggregate, dust_scene_aggregate_material(sc, 0), "setup.aggregate", err,
+                                      errlen);
         if (st == DUST_OK && cs->projectile_differs)
-            st = scene_check_cpe(&cs->projectile, &sc->material, "setup.projectile", err, errlen);
+            st = dust_aggregate_check(&cs->projectile, dust_scene_aggregate_material(sc, 1), "setup.projectile",
+                                      err, errlen);
         if (st != DUST_OK)
             return st;
     } else {
@@ -274,4 +341,31 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         return DUST_EINVAL;
     }
     return DUST_OK;
+}
+
+dust_status dust_scene_resolve_loaded(dust_scene *sc, const dust_particle_set *const loaded[2], char *err,
+                                      size_t errlen)
+{
+    if (sc != NULL && sc->kind == DUST_SETUP_COLLISION && isnan(sc->collision.crossing_radius) &&
+        dust_aggregate_needs_file(&sc->collision.aggregate) && loaded != NULL && loaded[0] != NULL) {
+        dust_rng rng;
+        dust_rng_seed(&rng, sc->collision.seed, 0);
+        dust_system a;
+        dust_aggregate_report rep;
+        dust_status st = dust_aggregate_build(&sc->collision.aggregate, dust_scene_aggregate_material(sc, 0),
+                                              loaded[0], &rng, &a, &rep, err, errlen);
+        if (st != DUST_OK) {
+            if (err) {
+                char sub[512];
+                snprintf(sub, sizeof sub, "%s", err);
+                snprintf(err, errlen, "target (setup.aggregate): %s", sub);
+            }
+            return st;
+        }
+        double r0 = a.materials[0].radius;
+        dust_system_free(&a);
+        /* one grain has R_c = 0: its radius then */
+        sc->collision.crossing_radius = rep.characteristic_radius > 0.0 ? rep.characteristic_radius : r0;
+    }
+    return dust_scene_resolve(sc, err, errlen);
 }

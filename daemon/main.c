@@ -4,6 +4,7 @@
  *   dustdemd run SCENE.json --out DIR [options]   (run_args.h)
  *   dustdemd run --resume DIR [options]
  *   dustdemd inspect FILE [--dump]                 (inspect.h)
+ *   dustdemd materials                             (materials.h)
  *   dustdemd serve [--state DIR] [--bind ENDPOINT]  (serve.h)
  *   dustdemd --version | --help
  *   dustdemd VERB --help
@@ -21,6 +22,7 @@
 #include "dust.h"
 #include "exit_status.h"
 #include "inspect.h"
+#include "materials.h"
 #include "run.h"
 #include "serve.h"
 
@@ -33,6 +35,7 @@ typedef struct verb {
 static const verb verbs[] = {
     {"run", run_main, "run one scene in the foreground (checkpoints, resume), write DIR/result.json"},
     {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
+    {"materials", materials_main, "the material presets, their sources and derived pair constants (Markdown)"},
     {"serve", serve_main, "the job server: clients submit, watch and fetch jobs over ZeroMQ (serve.h)"},
 };
 

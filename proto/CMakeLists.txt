@@ -5,6 +5,7 @@ add_library(dustproto STATIC
   scene.c
   result.c
   messages.c
+  particles_csv.c
 )
 target_include_directories(dustproto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dustproto PUBLIC dustcore cjson)

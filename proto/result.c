@@ -10,7 +10,9 @@
  */
 #include "result.h"
 
+#include <math.h>
 #include <stdbool.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -42,16 +44,59 @@ fail:
     return NULL;
 }
 
-static cJSON *cpe_json(const dust_cpe_report *c)
+/* A material by name (a preset or "custom") with its six constants. */
+static cJSON *material_json(const char *name, const dust_material *m)
 {
     cJSON *o = cJSON_CreateObject();
-    bool ok = o != NULL && proto_json_add_uint(o, "n", c->n) && proto_json_add_uint(o, "sites", c->sites) &&
-              proto_json_add_uint(o, "contacts", c->contacts) &&
+    bool ok = o != NULL && cJSON_AddStringToObject(o, "name", name) &&
+              proto_json_add_number(o, "radius", m->radius) && proto_json_add_number(o, "density", m->density) &&
+              proto_json_add_number(o, "youngs_modulus", m->youngs_modulus) &&
+              proto_json_add_number(o, "poisson_ratio", m->poisson_ratio) &&
+              proto_json_add_number(o, "surface_energy", m->surface_energy) &&
+              proto_json_add_number(o, "critical_rolling_displacement", m->critical_rolling_displacement);
+    if (!ok) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    return o;
+}
+
+/* One aggregate of a collision: how it was made (method, material) and
+ * what was measured (the report, dust.h dust_aggregate_report); the
+ * method's own numbers only for that method. */
+static cJSON *aggregate_json(const dust_scene *sc, int which, const dust_aggregate_report *c)
+{
+    const dust_aggregate_params *p = dust_scene_aggregate(sc, which);
+    const char *method = p->method[0] ? p->method : "cpe";
+    const char *mname = p->material_set ? p->material_name : sc->material_name;
+    cJSON *o = cJSON_CreateObject();
+    bool ok = o != NULL && cJSON_AddStringToObject(o, "role", which == 0 ? "target" : "projectile") &&
+              cJSON_AddStringToObject(o, "method", method) &&
+              proto_json_add(o, "material", material_json(mname, dust_scene_aggregate_material(sc, which))) &&
+              proto_json_add_uint(o, "n", c->n) && proto_json_add_uint(o, "contacts", c->contacts) &&
               proto_json_add_number(o, "coordination", c->coordination) &&
-              proto_json_add_number(o, "coordination_interior", c->coordination_interior) &&
+              proto_json_add_number(o, "radius_of_gyration", c->radius_of_gyration) &&
+              proto_json_add_number(o, "characteristic_radius", c->characteristic_radius) &&
+              proto_json_add_number(o, "filling_factor", c->filling_factor) &&
               proto_json_add(o, "histogram", proto_json_size_array(c->histogram, 13)) &&
-              proto_json_add_uint(o, "components", c->components) &&
-              proto_json_add_uint(o, "removal_skips", c->removal_skips);
+              proto_json_add_uint(o, "components", c->components);
+    if (ok && strcmp(method, "cpe") == 0) {
+        ok = proto_json_add_uint(o, "sites", c->sites) &&
+             proto_json_add_number(o, "coordination_interior", c->coordination_interior) &&
+             proto_json_add_uint(o, "removal_skips", c->removal_skips);
+        if (ok && isfinite(p->coordination_number) && p->coordination_number > 0.0)
+            ok = proto_json_add_number(o, "coordination_target", p->coordination_number) &&
+                 proto_json_add_number(o, "extraction_bias", c->extraction_bias);
+    } else if (ok && (strcmp(method, "bpca") == 0 || strcmp(method, "bcca") == 0)) {
+        ok = proto_json_add_uint(o, "misses", c->misses);
+    } else if (ok && strcmp(method, "file") == 0) {
+        char hash[24];
+        snprintf(hash, sizeof hash, "%016llx", (unsigned long long)c->source_hash);
+        ok = cJSON_AddStringToObject(o, p->job[0] ? "job" : "path", p->job[0] ? p->job : p->path) &&
+             cJSON_AddStringToObject(o, "select", p->select == DUST_SELECT_LARGEST ? "largest" : "all") &&
+             proto_json_add_uint(o, "source_particles", c->source_particles) &&
+             cJSON_AddStringToObject(o, "source_hash", hash);
+    }
     if (!ok) {
         cJSON_Delete(o);
         return NULL;
@@ -138,8 +183,8 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
               proto_json_add_number(o, "coordination_initial", r->coordination_initial);
     if (ok && collision) {
         cJSON *agg = proto_json_add(o, "aggregates", cJSON_CreateArray());
-        ok = agg != NULL && proto_json_append(agg, cpe_json(&r->cpe[0])) &&
-             proto_json_append(agg, cpe_json(&r->cpe[1]));
+        ok = agg != NULL && proto_json_append(agg, aggregate_json(resolved, 0, &r->aggregates[0])) &&
+             proto_json_append(agg, aggregate_json(resolved, 1, &r->aggregates[1]));
     }
     if (ok) {
         cJSON *en = proto_json_add(o, "energy", cJSON_CreateObject());

@@ -11,7 +11,14 @@
  *   largest [{size, com_velocity [3]}] (up to 3),
  *   steps, time, dt, t_c, wall_seconds, stopped_because,
  *   coordination_initial,
- *   aggregates [target, projectile] (collisions: the CPE reports, §14.6),
+ *   aggregates [target, projectile] (collisions): role, method, material
+ *     {name, the six constants}, n, contacts, coordination,
+ *     radius_of_gyration, characteristic_radius (sqrt(5/3) R_g),
+ *     filling_factor (by the characteristic radius), histogram, components;
+ *     cpe also sites, coordination_interior, removal_skips (§14.6) and, with
+ *     a coordination target, coordination_target and extraction_bias;
+ *     bpca and bcca misses; file path or job, select, source_particles and
+ *     source_hash (16 hex digits of dust_particle_set_hash),
  *   energy {initial {...}, final {...}, drift} with the terms of §12,
  *   counters {contacts, created, deleted, inelastic_*, neighbour_builds},
  *   relative_velocity_after, restitution, stuck (pair scenes).

@@ -57,8 +57,10 @@ typedef enum field_type {
     FT_VEC3,     /* an array of exactly 3 numbers, each within [min, max] */
     FT_CHOICE,   /* a string from the row's choice list */
     FT_EFFECT,   /* a string naming a registered effect of the row's kind */
-    FT_MATERIAL, /* "ice" or an object of the material.* rows */
-    FT_DAMPING   /* a coefficient-free damping name, or an object */
+    FT_MATERIAL, /* a preset name or an object of the <row>.* material rows */
+    FT_DAMPING,  /* a coefficient-free damping name, or an object */
+    FT_METHOD,   /* a string naming a registered aggregate method */
+    FT_STRING    /* a string of at most max bytes (no control characters) */
 } field_type;
 
 /* When a row exists, as a function of the selectors decoded so far. */
@@ -67,7 +69,13 @@ typedef enum field_when {
     W_PAIR,        /* setup.kind == "pair" */
     W_COLLISION,   /* setup.kind == "collision" */
     W_VISCOUS,     /* effects.damping model == "viscous" */
-    W_VISCOELASTIC /* effects.damping model == "viscoelastic" */
+    W_VISCOELASTIC, /* effects.damping model == "viscoelastic" */
+    /* rows of an aggregate (setup.aggregate.*, setup.projectile.*), kind
+     * "collision", by that aggregate's method: */
+    W_AGG_CPE,       /* "cpe" */
+    W_AGG_BALLISTIC, /* "bpca" or "bcca" */
+    W_AGG_BUILT,     /* "cpe", "bpca" or "bcca" */
+    W_AGG_FILE       /* "file" */
 } field_when;
 
 enum {
@@ -76,12 +84,13 @@ enum {
     F_LO_OPEN = 1 << 2,    /* range excludes min */
     F_HI_OPEN = 1 << 3,    /* range excludes max */
     F_PROJECTILE = 1 << 4, /* presence sets collision.projectile_differs */
-    F_RUN = 1 << 5         /* a run option: stored in proto_run_options, never encoded */
+    F_RUN = 1 << 5,        /* a run option: stored in proto_run_options, never encoded */
+    F_JOB_ID = 1 << 6      /* FT_STRING: a job id, [A-Za-z0-9_-] only */
 };
 
 /* Choice lists (FT_CHOICE).  `store` says which typed member receives the
  * value, so that no enum is written through an int pointer. */
-typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_CREATION, CS_NONE } choice_store;
+typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_CREATION, CS_SELECT } choice_store;
 
 typedef struct choice_list {
     choice_store store;
@@ -94,7 +103,8 @@ static const choice_list choice_kind = {CS_SETUP_KIND, 2, {"pair", "collision"},
                                         {DUST_SETUP_PAIR, DUST_SETUP_COLLISION}};
 static const choice_list choice_spacing = {CS_SPACING, 2, {"equilibrium", "touching"},
                                            {DUST_SPACING_EQUILIBRIUM, DUST_SPACING_TOUCHING}};
-static const choice_list choice_method = {CS_NONE, 1, {"cpe"}, {0}};
+static const choice_list choice_select = {CS_SELECT, 2, {"all", "largest"},
+                                          {DUST_SELECT_ALL, DUST_SELECT_LARGEST}};
 static const choice_list choice_creation = {CS_CREATION, 2, {"boundary", "substep"},
                                             {DUST_CREATION_BOUNDARY, DUST_CREATION_SUBSTEP}};
 
@@ -105,7 +115,8 @@ typedef struct field {
     unsigned flags;
     const char *unit;          /* SI unit; "" for dimensionless numbers and non-numbers */
     double min, max;           /* range of FT_NUMBER / FT_INTEGER / FT_VEC3 */
-    size_t offset;             /* member of dust_scene (numbers, integers, bools, vec3, choices) */
+    size_t offset;             /* member of dust_scene (numbers, integers, bools, vec3, choices,
+                                  strings, methods; the dust_material of FT_MATERIAL) */
     const choice_list *choice; /* FT_CHOICE */
     dust_effect_kind kind;     /* FT_EFFECT */
     const char *dflt;          /* what applies when absent (help text) */
@@ -115,31 +126,58 @@ typedef struct field {
 #define ROFF(member) offsetof(proto_run_options, member)
 #define MAX_SAFE_INTEGER 9007199254740991.0 /* 2^53 - 1 */
 
-/* The two CPE aggregates share their rows. */
-#define CPE_ROWS(prefix, member, flags0, dflt0)                                                           \
+/* The six constants of a material object (FT_MATERIAL) at member m. */
+#define MATERIAL_ROWS(prefix, m, when)                                                                     \
+    {prefix ".radius", FT_NUMBER, when, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-2, OFF(m.radius), NULL, 0, ""},  \
+    {prefix ".density", FT_NUMBER, when, F_REQUIRED | F_LO_OPEN, "kg m^-3", 0, 1e5, OFF(m.density), NULL, 0, \
+     ""},                                                                                                   \
+    {prefix ".youngs_modulus", FT_NUMBER, when, F_REQUIRED | F_LO_OPEN, "Pa", 0, 1e13, OFF(m.youngs_modulus),\
+     NULL, 0, ""},                                                                                          \
+    {prefix ".poisson_ratio", FT_NUMBER, when, F_REQUIRED | F_LO_OPEN | F_HI_OPEN, "", 0, 0.5,              \
+     OFF(m.poisson_ratio), NULL, 0, ""},                                                                    \
+    {prefix ".surface_energy", FT_NUMBER, when, F_REQUIRED | F_LO_OPEN, "J m^-2", 0, 100,                   \
+     OFF(m.surface_energy), NULL, 0, ""},                                                                   \
+    {prefix ".critical_rolling_displacement", FT_NUMBER, when, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-3,        \
+     OFF(m.critical_rolling_displacement), NULL, 0, ""}
+
+/* The two aggregates (target, projectile) share their rows; which rows
+ * apply depends on the aggregate's method (the selector). */
+#define AGG_ROWS(prefix, member, flags0, dflt0)                                                           \
     {prefix, FT_OBJECT, W_COLLISION, flags0, "", 0, 0, 0, NULL, 0, dflt0},                                \
-    {prefix ".method", FT_CHOICE, W_COLLISION, 0, "", 0, 0, 0, &choice_method, 0, "\"cpe\""},             \
-    {prefix ".radius_over_r1", FT_NUMBER, W_COLLISION, F_REQUIRED, "", 1, 200,                           \
+    {prefix ".method", FT_METHOD, W_COLLISION, F_SELECTOR, "", 0, 0, OFF(collision.member.method), NULL, 0,\
+     "\"cpe\""},                                                                                          \
+    {prefix ".radius_over_r1", FT_NUMBER, W_AGG_CPE, F_REQUIRED, "", 1, 200,                             \
      OFF(collision.member.radius_over_r1), NULL, 0, ""},                                                  \
-    {prefix ".filling_factor", FT_NUMBER, W_COLLISION, F_REQUIRED | F_LO_OPEN, "", 0, 0.74,              \
+    {prefix ".filling_factor", FT_NUMBER, W_AGG_CPE, F_REQUIRED | F_LO_OPEN, "", 0, 0.74,                \
      OFF(collision.member.filling_factor), NULL, 0, ""},                                                  \
-    {prefix ".spacing", FT_CHOICE, W_COLLISION, 0, "", 0, 0, OFF(collision.member.spacing),               \
-     &choice_spacing, 0, "\"equilibrium\" (d_nn = 2 r1 - delta_0)"}
+    {prefix ".coordination_number", FT_NUMBER, W_AGG_CPE, F_LO_OPEN, "", 0, 12,                          \
+     OFF(collision.member.coordination_number), NULL, 0,                                                  \
+     "none: random extraction (C about 6 at filling factor 0.4); set: the extraction is tuned to this "    \
+     "mean C within 0.1, or refused with the reachable range"},                                           \
+    {prefix ".n_particles", FT_INTEGER, W_AGG_BALLISTIC, F_REQUIRED, "", 1, 1048576,                     \
+     OFF(collision.member.n_particles), NULL, 0, ""},                                                     \
+    {prefix ".spacing", FT_CHOICE, W_AGG_BUILT, 0, "", 0, 0, OFF(collision.member.spacing),               \
+     &choice_spacing, 0, "\"equilibrium\" (bonds 2 r1 - delta_0)"},                                       \
+    {prefix ".path", FT_STRING, W_AGG_FILE, 0, "", 0, DUST_SOURCE_PATH_MAX - 1, OFF(collision.member.path),\
+     NULL, 0,                                                                                              \
+     "none (path or job is required): a CSV file (x, y, z[, r]), a dustdem H5MD snapshot or checkpoint, "  \
+     "or a run directory (its newest valid checkpoint); relative to the scene file's directory"},         \
+    {prefix ".job", FT_STRING, W_AGG_FILE, F_JOB_ID, "", 0, DUST_JOB_ID_MAX - 1, OFF(collision.member.job),\
+     NULL, 0, "none: a job of the job server (dustdemd serve), its final checkpoint"},                    \
+    {prefix ".select", FT_CHOICE, W_AGG_FILE, 0, "", 0, 0, OFF(collision.member.select), &choice_select,  \
+     0, "\"all\" (the particles must form one connected cluster; \"largest\": keep the largest, e.g. the " \
+     "remnant of a collision)"},                                                                          \
+    {prefix ".contact_tolerance", FT_NUMBER, W_AGG_FILE, 0, "m", 0, 1e-6,                                 \
+     OFF(collision.member.contact_tolerance), NULL, 0,                                                    \
+     "1e-3 (r_i + r_j)/2: pairs nearer than r_i + r_j + tolerance are contacts when the file lists none"},\
+    {prefix ".material", FT_MATERIAL, W_COLLISION, 0, "", 0, 0, OFF(collision.member.material), NULL, 0,  \
+     "the scene's material"},                                                                             \
+    MATERIAL_ROWS(prefix ".material", collision.member.material, W_COLLISION)
 
 static const field fields[] = {
-    {"material", FT_MATERIAL, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "\"ice\" (physics.md §2)"},
-    {"material.radius", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-2, OFF(material.radius), NULL,
-     0, ""},
-    {"material.density", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "kg m^-3", 0, 1e5, OFF(material.density),
-     NULL, 0, ""},
-    {"material.youngs_modulus", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "Pa", 0, 1e13,
-     OFF(material.youngs_modulus), NULL, 0, ""},
-    {"material.poisson_ratio", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN | F_HI_OPEN, "", 0, 0.5,
-     OFF(material.poisson_ratio), NULL, 0, ""},
-    {"material.surface_energy", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "J m^-2", 0, 100,
-     OFF(material.surface_energy), NULL, 0, ""},
-    {"material.critical_rolling_displacement", FT_NUMBER, W_ALWAYS, F_REQUIRED | F_LO_OPEN, "m", 0, 1e-3,
-     OFF(material.critical_rolling_displacement), NULL, 0, ""},
+    {"material", FT_MATERIAL, W_ALWAYS, 0, "", 0, 0, OFF(material), NULL, 0,
+     "\"ice\" (physics.md §2; presets: docs/materials.md)"},
+    MATERIAL_ROWS("material", material, W_ALWAYS),
 
     {"effects", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the full Wada model, no damping"},
     {"effects.normal", FT_EFFECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, DUST_KIND_NORMAL, "\"jkr\""},
@@ -170,10 +208,14 @@ static const field fields[] = {
     {"setup.impact_parameter", FT_NUMBER, W_COLLISION, 0, "m", -1e-3, 1e-3, OFF(collision.impact_parameter),
      NULL, 0, "0 (head-on)"},
     {"setup.gap", FT_NUMBER, W_COLLISION, 0, "m", 0, 1e-3, OFF(collision.gap), NULL, 0, "0.5 r1"},
+    {"setup.crossing_radius", FT_NUMBER, W_COLLISION, F_LO_OPEN, "m", 0, 1, OFF(collision.crossing_radius),
+     NULL, 0,
+     "the target's radius (cpe: radius_over_r1 r1; bpca, bcca: the characteristic radius expected for N; "
+     "file: the measured characteristic radius): R_agg of T_R = R_agg / v, physics.md §16"},
     {"setup.seed", FT_INTEGER, W_COLLISION, 0, "", 0, MAX_SAFE_INTEGER, OFF(collision.seed), NULL, 0,
      "the engine's default seed"},
-    CPE_ROWS("setup.aggregate", aggregate, F_REQUIRED, ""),
-    CPE_ROWS("setup.projectile", projectile, F_PROJECTILE, "same as setup.aggregate"),
+    AGG_ROWS("setup.aggregate", aggregate, F_REQUIRED, ""),
+    AGG_ROWS("setup.projectile", projectile, F_PROJECTILE, "same as setup.aggregate"),
 
     {"time_step", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "t_c", 0, 1, OFF(time_step), NULL, 0,
      "0.05 (h = dt / t_c, physics.md §10; chosen in docs/accuracy.md)"},
@@ -230,18 +272,40 @@ typedef struct ctx {
     size_t errlen;
 } ctx;
 
-static bool when_holds(const ctx *c, field_when when)
+/* The aggregate a row of setup.aggregate.* or setup.projectile.* belongs to. */
+static dust_aggregate_params *row_agg(dust_scene *w, const char *path)
 {
-    switch (when) {
+    return strncmp(path, "setup.projectile", 16) == 0 ? &w->collision.projectile : &w->collision.aggregate;
+}
+
+static bool method_is(const dust_aggregate_params *a, const char *name)
+{
+    const char *m = a->method[0] ? a->method : "cpe";
+    return strcmp(m, name) == 0;
+}
+
+static bool when_holds(const ctx *c, const field *f)
+{
+    const bool coll = c->kind_set && c->w.kind == DUST_SETUP_COLLISION;
+    const dust_aggregate_params *a = row_agg((dust_scene *)&c->w, f->path);
+    switch (f->when) {
     case W_ALWAYS:
         return true;
     case W_PAIR:
         return c->kind_set && c->w.kind == DUST_SETUP_PAIR;
     case W_COLLISION:
-        return c->kind_set && c->w.kind == DUST_SETUP_COLLISION;
+        return coll;
     case W_VISCOUS:
     case W_VISCOELASTIC:
-        return damping_when(c->w.effects.name[DUST_KIND_DAMPING]) == when;
+        return damping_when(c->w.effects.name[DUST_KIND_DAMPING]) == f->when;
+    case W_AGG_CPE:
+        return coll && method_is(a, "cpe");
+    case W_AGG_BALLISTIC:
+        return coll && (method_is(a, "bpca") || method_is(a, "bcca"));
+    case W_AGG_BUILT:
+        return coll && (method_is(a, "cpe") || method_is(a, "bpca") || method_is(a, "bcca"));
+    case W_AGG_FILE:
+        return coll && method_is(a, "file");
     }
     return false;
 }
@@ -324,6 +388,48 @@ static const char *effect_list(char *buf, size_t cap, dust_effect_kind k)
     return buf;
 }
 
+/* The registered aggregate methods: "cpe, bpca, bcca, file". */
+static const char *method_list(char *buf, size_t cap)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int i = 0; dust_aggregate_method_registered(i) != NULL && n < cap; i++) {
+        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", dust_aggregate_method_registered(i));
+        if (w < 0)
+            break;
+        n += (size_t)w;
+    }
+    return buf;
+}
+
+/* The material presets: "ice, silicate, ...". */
+static const char *preset_list(char *buf, size_t cap)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int i = 0; dust_material_preset_at(i) != NULL && n < cap; i++) {
+        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", dust_material_preset_at(i)->name);
+        if (w < 0)
+            break;
+        n += (size_t)w;
+    }
+    return buf;
+}
+
+/* The name and "set" flag that go with the dust_material of an FT_MATERIAL
+ * row (the scene's, or an aggregate's). */
+static char *material_name_at(dust_scene *w, const field *f)
+{
+    if (strcmp(f->path, "material") == 0)
+        return w->material_name;
+    return row_agg(w, f->path)->material_name;
+}
+
+static bool *material_set_at(dust_scene *w, const field *f)
+{
+    return strcmp(f->path, "material") == 0 ? NULL : &row_agg(w, f->path)->material_set;
+}
+
 static bool effect_known(dust_effect_kind k, const char *name)
 {
     for (int i = 0; dust_effect_registered(k, i) != NULL; i++)
@@ -401,7 +507,8 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
         case CS_CREATION:
             c->w.creation = (dust_creation)cl->values[i];
             break;
-        case CS_NONE:
+        case CS_SELECT:
+            *(dust_select *)(void *)((char *)&c->w + f->offset) = (dust_select)cl->values[i];
             break;
         }
         return DUST_OK;
@@ -417,7 +524,7 @@ static dust_status check_bare_damping(ctx *c, const char *where)
     for (size_t i = 0; i < N_FIELDS; i++) {
         const field *f = &fields[i];
         if (!row_under(f, "effects.damping") || (f->flags & F_SELECTOR) || !(f->flags & F_REQUIRED) ||
-            !when_holds(c, f->when))
+            !when_holds(c, f))
             continue;
         char p[128];
         return fail(c, "%s is required for damping '%s': write %s as {\"model\": \"%s\", \"%s\": ...}",
@@ -483,21 +590,61 @@ static dust_status apply_field(ctx *c, const field *f, const cJSON *v)
     case FT_EFFECT:
         return set_effect(c, f, where, v);
 
-    case FT_MATERIAL:
+    case FT_MATERIAL: {
+        dust_material *mat = (dust_material *)(void *)field_at(c, f);
+        char *name = material_name_at(&c->w, f);
+        bool *set = material_set_at(&c->w, f);
         if (cJSON_IsString(v)) {
-            char q[48];
-            if (strcmp(v->valuestring, "ice") != 0)
-                return fail(c, "%s: unknown material '%s' (known: ice; or give an object with radius, density, "
+            char q[48], list[200];
+            const dust_material_preset *pr = dust_material_preset_find(v->valuestring);
+            if (pr == NULL)
+                return fail(c, "%s: unknown material '%s' (presets: %s; or give an object with radius, density, "
                                "youngs_modulus, poisson_ratio, surface_energy, critical_rolling_displacement)",
-                            where, proto_json_quote(q, sizeof q, v->valuestring));
-            c->w.material = dust_material_ice();
-            snprintf(c->w.material_name, sizeof c->w.material_name, "ice");
+                            where, proto_json_quote(q, sizeof q, v->valuestring), preset_list(list, sizeof list));
+            *mat = pr->material;
+            snprintf(name, DUST_MATERIAL_NAME_MAX, "%s", pr->name);
+            if (set)
+                *set = true;
             return DUST_OK;
         }
         if (!cJSON_IsObject(v))
-            return fail(c, "%s must be \"ice\" or an object, got %s", where, proto_json_type_name(v));
-        snprintf(c->w.material_name, sizeof c->w.material_name, "custom");
+            return fail(c, "%s must be a preset name or an object, got %s", where, proto_json_type_name(v));
+        snprintf(name, DUST_MATERIAL_NAME_MAX, "custom");
+        if (set)
+            *set = true;
         return walk_object(c, v, f->path);
+    }
+
+    case FT_METHOD: {
+        char q[48], list[120];
+        method_list(list, sizeof list);
+        if (!cJSON_IsString(v))
+            return fail(c, "%s must be one of %s, got %s", where, list, proto_json_type_name(v));
+        if (dust_aggregate_method_description(v->valuestring) == NULL || v->valuestring[0] == '\0')
+            return fail(c, "%s: unknown method '%s' (known: %s)", where, proto_json_quote(q, sizeof q, v->valuestring),
+                        list);
+        snprintf((char *)field_at(c, f), DUST_AGGREGATE_NAME_MAX, "%s", v->valuestring);
+        return DUST_OK;
+    }
+
+    case FT_STRING: {
+        if (!cJSON_IsString(v))
+            return fail(c, "%s must be a string, got %s", where, proto_json_type_name(v));
+        size_t len = strlen(v->valuestring);
+        if (len == 0 || len > (size_t)f->max)
+            return fail(c, "%s must be 1 to %.0f bytes long, got %zu", where, f->max, len);
+        for (size_t i = 0; i < len; i++) {
+            unsigned char ch = (unsigned char)v->valuestring[i];
+            bool ok = (f->flags & F_JOB_ID) ? ((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                                               (ch >= '0' && ch <= '9') || ch == '_' || ch == '-')
+                                            : ch >= 0x20 && ch != 0x7f;
+            if (!ok)
+                return fail(c, "%s: byte %zu is not allowed here%s", where, i,
+                            (f->flags & F_JOB_ID) ? " (a job id is [A-Za-z0-9_-])" : " (a control character)");
+        }
+        memcpy(field_at(c, f), v->valuestring, len + 1);
+        return DUST_OK;
+    }
 
     case FT_DAMPING:
         if (cJSON_IsString(v)) {
@@ -521,7 +668,7 @@ static const field *find_row(const ctx *c, const char *parent, const char *key, 
         if (!row_is(&fields[i], parent, key))
             continue;
         *exists = true;
-        if (when_holds(c, fields[i].when))
+        if (when_holds(c, &fields[i]))
             return &fields[i];
     }
     return NULL;
@@ -530,7 +677,11 @@ static const field *find_row(const ctx *c, const char *parent, const char *key, 
 /* Why a row of the given path does not apply, for a message. */
 static const char *condition_text(char *buf, size_t cap, const ctx *c, const char *path)
 {
-    if (strncmp(path, "setup", 5) == 0)
+    if ((strncmp(path, "setup.aggregate", 15) == 0 || strncmp(path, "setup.projectile", 16) == 0) &&
+        c->w.kind == DUST_SETUP_COLLISION) {
+        const dust_aggregate_params *a = row_agg((dust_scene *)&c->w, path);
+        snprintf(buf, cap, "method '%s'", a->method[0] ? a->method : "cpe");
+    } else if (strncmp(path, "setup", 5) == 0)
         snprintf(buf, cap, "setup.kind '%s'", c->w.kind == DUST_SETUP_PAIR ? "pair" : "collision");
     else
         snprintf(buf, cap, "damping model '%s'", c->w.effects.name[DUST_KIND_DAMPING]);
@@ -547,7 +698,7 @@ static dust_status unknown_key(ctx *c, const char *path, const char *key, bool e
     size_t n = 0;
     known[0] = '\0';
     for (size_t i = 0; i < N_FIELDS && n < sizeof known; i++) {
-        if (!row_under(&fields[i], path) || !when_holds(c, fields[i].when))
+        if (!row_under(&fields[i], path) || !when_holds(c, &fields[i]))
             continue;
         int w = snprintf(known + n, sizeof known - n, "%s%s", n ? ", " : "", row_key(&fields[i]));
         if (w < 0)
@@ -602,7 +753,7 @@ static dust_status walk_object(ctx *c, const cJSON *obj, const char *path)
     /* 3. required members that are missing */
     for (size_t i = 0; i < N_FIELDS; i++) {
         const field *f = &fields[i];
-        if (!(f->flags & F_REQUIRED) || seen[i] || !row_under(f, path) || !when_holds(c, f->when))
+        if (!(f->flags & F_REQUIRED) || seen[i] || !row_under(f, path) || !when_holds(c, f))
             continue;
         char p[128];
         return fail(c, "%s is required", full_path(p, sizeof p, f->path));
@@ -681,16 +832,14 @@ dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out,
 
 /* ---------------------------------------------------------------- encode */
 
-static bool material_is_ice(const dust_scene *s)
+/* The preset an FT_MATERIAL row names (its name and constants agree), or
+ * NULL: written as an object. */
+static const dust_material_preset *material_preset_of(const dust_scene *s, const field *f)
 {
-    dust_material ice = dust_material_ice();
-    const dust_material *m = &s->material;
-    return strcmp(s->material_name, "ice") == 0 && memcmp(&m->radius, &ice.radius, sizeof(double)) == 0 &&
-           memcmp(&m->density, &ice.density, sizeof(double)) == 0 &&
-           memcmp(&m->youngs_modulus, &ice.youngs_modulus, sizeof(double)) == 0 &&
-           memcmp(&m->poisson_ratio, &ice.poisson_ratio, sizeof(double)) == 0 &&
-           memcmp(&m->surface_energy, &ice.surface_energy, sizeof(double)) == 0 &&
-           memcmp(&m->critical_rolling_displacement, &ice.critical_rolling_displacement, sizeof(double)) == 0;
+    const char *name = material_name_at((dust_scene *)s, f);
+    const dust_material_preset *p = dust_material_preset_find(name);
+    const dust_material *m = (const dust_material *)(const void *)((const char *)s + f->offset);
+    return p != NULL && dust_material_is_preset(m, p) ? p : NULL;
 }
 
 /* Whether some non-selector row under path applies (used for the damping
@@ -698,7 +847,7 @@ static bool material_is_ice(const dust_scene *s)
 static bool has_coefficients(const ctx *c, const char *path)
 {
     for (size_t i = 0; i < N_FIELDS; i++)
-        if (row_under(&fields[i], path) && !(fields[i].flags & F_SELECTOR) && when_holds(c, fields[i].when))
+        if (row_under(&fields[i], path) && !(fields[i].flags & F_SELECTOR) && when_holds(c, &fields[i]))
             return true;
     return false;
 }
@@ -759,6 +908,8 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
             value = (int)*(const dust_spacing *)(const void *)at;
         else if (cl->store == CS_CREATION)
             value = (int)s->creation;
+        else if (cl->store == CS_SELECT)
+            value = (int)*(const dust_select *)(const void *)at;
         for (int i = 0; i < cl->n; i++)
             if (cl->values[i] == value)
                 return cJSON_AddStringToObject(obj, key, cl->names[i]) != NULL;
@@ -768,11 +919,23 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
         if (memchr(s->effects.name[f->kind], '\0', DUST_EFFECT_NAME_MAX) == NULL)
             return true;
         return cJSON_AddStringToObject(obj, key, s->effects.name[f->kind]) != NULL;
+    case FT_METHOD:
+        if (memchr(at, '\0', DUST_AGGREGATE_NAME_MAX) == NULL)
+            return true;
+        return cJSON_AddStringToObject(obj, key, at[0] ? at : "cpe") != NULL;
+    case FT_STRING:
+        if (memchr(at, '\0', (size_t)f->max + 1) == NULL || at[0] == '\0')
+            return true; /* unset */
+        return cJSON_AddStringToObject(obj, key, at) != NULL;
     case FT_MATERIAL:
     case FT_DAMPING: {
-        bool as_string = f->type == FT_MATERIAL ? material_is_ice(s) : !has_coefficients(c, f->path);
+        const bool *set = f->type == FT_MATERIAL ? material_set_at((dust_scene *)s, f) : NULL;
+        if (set != NULL && !*set)
+            return true; /* an aggregate without its own material: the scene's */
+        const dust_material_preset *pr = f->type == FT_MATERIAL ? material_preset_of(s, f) : NULL;
+        bool as_string = f->type == FT_MATERIAL ? pr != NULL : !has_coefficients(c, f->path);
         if (as_string)
-            return cJSON_AddStringToObject(obj, key, f->type == FT_MATERIAL ? "ice"
+            return cJSON_AddStringToObject(obj, key, f->type == FT_MATERIAL ? pr->name
                                                                             : s->effects.name[f->kind]) != NULL;
         cJSON *sub = cJSON_CreateObject();
         if (sub == NULL || !emit_object(c, sub, f->path)) {
@@ -789,7 +952,7 @@ static bool emit_object(const ctx *c, cJSON *obj, const char *path)
 {
     for (size_t i = 0; i < N_FIELDS; i++) {
         const field *f = &fields[i];
-        if (!row_under(f, path) || !when_holds(c, f->when) || (f->flags & F_RUN))
+        if (!row_under(f, path) || !when_holds(c, f) || (f->flags & F_RUN))
             continue;
         if (!emit_field(c, obj, f))
             return false;
@@ -831,9 +994,13 @@ static const char *type_text(const field *f)
     case FT_EFFECT:
         return "effect name";
     case FT_MATERIAL:
-        return "\"ice\" | object";
+        return "preset name | object";
     case FT_DAMPING:
         return "string | object";
+    case FT_METHOD:
+        return "method name";
+    case FT_STRING:
+        return "string";
     }
     return "";
 }
@@ -851,6 +1018,14 @@ static const char *when_text(field_when w)
         return " (model viscous)";
     case W_VISCOELASTIC:
         return " (model viscoelastic)";
+    case W_AGG_CPE:
+        return " (method cpe)";
+    case W_AGG_BALLISTIC:
+        return " (method bpca, bcca)";
+    case W_AGG_BUILT:
+        return " (method cpe, bpca, bcca)";
+    case W_AGG_FILE:
+        return " (method file)";
     }
     return "";
 }
@@ -858,7 +1033,7 @@ static const char *when_text(field_when w)
 size_t proto_scene_describe(char *buf, size_t cap)
 {
     size_t n = 0;
-    char tmp[512];
+    char tmp[1024];
     for (size_t i = 0; i < N_FIELDS; i++) {
         const field *f = &fields[i];
         char extra[300] = "";
@@ -874,6 +1049,14 @@ size_t proto_scene_describe(char *buf, size_t cap)
         } else if (f->type == FT_EFFECT || f->type == FT_DAMPING) {
             char list[200];
             snprintf(extra, sizeof extra, " (registered: %s)", effect_list(list, sizeof list, f->kind));
+        } else if (f->type == FT_METHOD) {
+            char list[200];
+            snprintf(extra, sizeof extra, " (registered: %s)", method_list(list, sizeof list));
+        } else if (f->type == FT_MATERIAL) {
+            char list[200];
+            snprintf(extra, sizeof extra, " (presets: %s)", preset_list(list, sizeof list));
+        } else if (f->type == FT_STRING) {
+            snprintf(extra, sizeof extra, " of at most %.0f bytes%s", f->max, (f->flags & F_JOB_ID) ? " of [A-Za-z0-9_-]" : "");
         }
         int w;
         if (f->flags & F_REQUIRED)

@@ -62,6 +62,7 @@
 #include "fault.h"
 #include "files.h"
 #include "progress.h"
+#include "particles.h"
 #include "result.h"
 #include "run_args.h"
 #include "scene.h"
@@ -180,12 +181,7 @@ static int64_t job_step(const runner *r)
  * online CPU (at most 64).  Results do not depend on the choice. */
 static int default_threads(const dust_scene *sc)
 {
-    double n = 2.0;
-    if (sc->kind == DUST_SETUP_COLLISION) {
-        const dust_cpe_params *a = &sc->collision.aggregate;
-        const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
-        n = a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
-    }
+    double n = dust_scene_particle_estimate(sc);
     if (n < RUN_SMALL_SCENE)
         return 1;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
@@ -602,8 +598,26 @@ static int start_fresh(runner *r)
         return rc;
     merge_options(r);
     r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&scene);
-    char err[1024] = "";
-    dust_status st = dust_job_new(&r->job, &scene, r->threads, err, sizeof err);
+    char err[2048] = "";
+    /* "file" aggregates: their particle sets, paths relative to the scene file */
+    dust_particle_set sets[2];
+    const dust_particle_set *loaded[2];
+    char *base = strdup(r->a.scene_path);
+    if (base == NULL) {
+        say(r, "out of memory");
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    char *slash = strrchr(base, '/');
+    if (slash != NULL)
+        slash[slash == base ? 1 : 0] = '\0'; /* "/x.json": the root */
+    rc = particles_load_scene(&scene, slash ? base : NULL, NULL, sets, loaded, err, sizeof err);
+    free(base);
+    if (rc != 0) {
+        say(r, "%s: scene refused: %s", r->a.scene_path, err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    dust_status st = dust_job_new_loaded(&r->job, &scene, loaded, r->threads, err, sizeof err);
+    particles_free_scene(sets);
     if (st != DUST_OK) {
         say(r, "%s: scene refused (%s): %s", r->a.scene_path, dust_strerror(st), err);
         return job_new_status(st);

@@ -126,11 +126,7 @@ char *jobs_status_json(const job *j, char *err, size_t errlen)
 
 double jobs_estimate_particles(const dust_scene *sc)
 {
-    if (sc->kind != DUST_SETUP_COLLISION)
-        return 2.0;
-    const dust_cpe_params *a = &sc->collision.aggregate;
-    const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
-    return a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
+    return dust_scene_particle_estimate(sc);
 }
 
 /* ------------------------------------------------------------ recovery */

@@ -8,12 +8,15 @@
  * memory can never lose the report that frees the slot).
  *
  * run_job reads as the life of a job:
- *   build    resume from the newest valid checkpoint, or dust_job_new
+ *   build    resume from the newest valid checkpoint, or dust_job_new_loaded
+ *            (the particle sets of "file" aggregates read first, "job" ids
+ *            resolved in this server's state directory; particles.h)
  *   loop     advance one chunk; publish progress; obey cancel / stop /
  *            checkpoint-now; write periodic checkpoints (every_steps of the
  *            scene, or every_seconds of the scene or the daemon)
- *   end      finished: result.json (atomic) and WORKER_DONE; or the reason
- *            it stopped.
+ *   end      finished: a final checkpoint (the job's end state, which a later
+ *            scene can collide again as "job": ID), result.json (atomic) and
+ *            WORKER_DONE; or the reason it stopped.
  * wall_seconds in result.json is the job's wall time over every session.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -35,6 +38,7 @@
 #include "checkpoint.h"
 #include "files.h"
 #include "log.h"
+#include "particles.h"
 #include "progress.h"
 #include "result.h"
 
@@ -86,12 +90,7 @@ static double unix_now(void)
  * much on shared CPUs (run.c measured it), else every online CPU. */
 static int auto_threads(const dust_scene *sc)
 {
-    double n = 2.0;
-    if (sc->kind == DUST_SETUP_COLLISION) {
-        const dust_cpe_params *a = &sc->collision.aggregate;
-        const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
-        n = a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
-    }
+    double n = dust_scene_particle_estimate(sc);
     if (n < SMALL_SCENE)
         return 1;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
@@ -324,7 +323,22 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     char err[1024];
     dust_job *job = wj->resume ? resume(&c) : NULL;
     if (job == NULL) {
-        dust_status ds = dust_job_new(&job, &wj->scene, c.threads, err, sizeof err);
+        /* the state directory is the folder two levels above the job's (<state>/jobs/<id>) */
+        char state_dir[STORE_PATH_MAX];
+        snprintf(state_dir, sizeof state_dir, "%s", wj->dir);
+        for (int up = 0; up < 2; up++) {
+            char *slash = strrchr(state_dir, '/');
+            if (slash != NULL)
+                *slash = '\0';
+        }
+        dust_particle_set sets[2];
+        const dust_particle_set *loaded[2];
+        if (particles_load_scene(&wj->scene, NULL, state_dir, sets, loaded, err, sizeof err) != 0) {
+            snprintf(msg, msglen, "the scene was refused: %.400s", err);
+            return WORKER_FAILED;
+        }
+        dust_status ds = dust_job_new_loaded(&job, &wj->scene, loaded, c.threads, err, sizeof err);
+        particles_free_scene(sets);
         if (ds != DUST_OK) {
             snprintf(msg, msglen, "the scene was refused (%s): %.400s", dust_strerror(ds), err);
             return WORKER_FAILED;
@@ -395,6 +409,7 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     }
 
     if (end == WORKER_DONE) {
+        checkpoint(&c, job, "final");
         if (write_result(&c, job, msg, msglen))
             log_job(LOG_LEVEL_INFO, wj->dir, "job=%s done: %s (%.3f s wall)", wj->job, msg, wall_total(&c));
         else

@@ -7,6 +7,7 @@ add_library(duststate STATIC
   checkpoint.c
   snapshot.c
   progress.c
+  particles.c
 )
 target_include_directories(duststate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(duststate PUBLIC dustproto dustcore hdf5::hdf5 Threads::Threads)

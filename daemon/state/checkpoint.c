@@ -130,6 +130,7 @@ typedef enum col_kind {
     C_BOOL,     /* bool, 0 or 1 */
     C_CREATION, /* dust_creation */
     C_REASON,   /* dust_stop_reason */
+    C_U64,      /* uint64_t, stored as the int64 of the same bits */
     C_HAS       /* whether the pointer member is non-NULL (optional arrays) */
 } col_kind;
 
@@ -145,13 +146,24 @@ typedef struct real_col {
 } real_col;
 
 #define JS(m) offsetof(dust_job_state, m)
-#define HIST(k, p, i) {p ".histogram." #i, C_SIZE, JS(cpe[k].histogram[i])}
-#define CPE_INTS(k, p)                                                                                             \
-    {p ".n", C_SIZE, JS(cpe[k].n)}, {p ".sites", C_SIZE, JS(cpe[k].sites)},                                        \
-        {p ".contacts", C_SIZE, JS(cpe[k].contacts)}, {p ".components", C_SIZE, JS(cpe[k].components)},           \
-        {p ".removal_skips", C_SIZE, JS(cpe[k].removal_skips)}, HIST(k, p, 0), HIST(k, p, 1), HIST(k, p, 2),      \
-        HIST(k, p, 3), HIST(k, p, 4), HIST(k, p, 5), HIST(k, p, 6), HIST(k, p, 7), HIST(k, p, 8), HIST(k, p, 9),  \
-        HIST(k, p, 10), HIST(k, p, 11), HIST(k, p, 12)
+#define HIST(k, p, i) {p ".histogram." #i, C_SIZE, JS(aggregates[k].histogram[i])}
+#define AGG_INTS(k, p)                                                                                             \
+    {p ".n", C_SIZE, JS(aggregates[k].n)}, {p ".sites", C_SIZE, JS(aggregates[k].sites)},                          \
+        {p ".contacts", C_SIZE, JS(aggregates[k].contacts)},                                                       \
+        {p ".components", C_SIZE, JS(aggregates[k].components)},                                                   \
+        {p ".removal_skips", C_SIZE, JS(aggregates[k].removal_skips)}, HIST(k, p, 0), HIST(k, p, 1),               \
+        HIST(k, p, 2), HIST(k, p, 3), HIST(k, p, 4), HIST(k, p, 5), HIST(k, p, 6), HIST(k, p, 7), HIST(k, p, 8),   \
+        HIST(k, p, 9), HIST(k, p, 10), HIST(k, p, 11), HIST(k, p, 12),                                             \
+        {p ".misses", C_SIZE, JS(aggregates[k].misses)},                                                           \
+        {p ".source_particles", C_SIZE, JS(aggregates[k].source_particles)},                                       \
+        {p ".source_hash", C_U64, JS(aggregates[k].source_hash)}
+#define AGG_REALS(k, p)                                                                                            \
+    {p ".coordination", JS(aggregates[k].coordination)},                                                           \
+        {p ".coordination_interior", JS(aggregates[k].coordination_interior)},                                     \
+        {p ".radius_of_gyration", JS(aggregates[k].radius_of_gyration)},                                           \
+        {p ".characteristic_radius", JS(aggregates[k].characteristic_radius)},                                     \
+        {p ".filling_factor", JS(aggregates[k].filling_factor)},                                                   \
+        {p ".extraction_bias", JS(aggregates[k].extraction_bias)}
 
 static const int_col int_cols[] = {
     {"step", C_I64, JS(sim.step)},
@@ -176,8 +188,8 @@ static const int_col int_cols[] = {
     {"job.n_fragments", C_SIZE, JS(n_fragments)},
     {"job.finished", C_BOOL, JS(finished)},
     {"job.stop_reason", C_REASON, JS(reason)},
-    CPE_INTS(0, "cpe.target"),
-    CPE_INTS(1, "cpe.projectile"),
+    AGG_INTS(0, "aggregate.target"),
+    AGG_INTS(1, "aggregate.projectile"),
     {"has.sqrt_q", C_HAS, JS(sim.sqrt_q)},
     {"has.pointer_i", C_HAS, JS(sim.ni)},
     {"has.pointer_j", C_HAS, JS(sim.nj)},
@@ -214,10 +226,8 @@ static const real_col real_cols[] = {
     {"energy_initial.inelastic_twisting", JS(energy_initial.inel_twisting)},
     {"energy_initial.damping", JS(energy_initial.damping)},
     {"energy_initial.total", JS(energy_initial.total)},
-    {"cpe.target.coordination", JS(cpe[0].coordination)},
-    {"cpe.target.coordination_interior", JS(cpe[0].coordination_interior)},
-    {"cpe.projectile.coordination", JS(cpe[1].coordination)},
-    {"cpe.projectile.coordination_interior", JS(cpe[1].coordination_interior)},
+    AGG_REALS(0, "aggregate.target"),
+    AGG_REALS(1, "aggregate.projectile"),
 };
 #define N_REAL_COLS (sizeof real_cols / sizeof real_cols[0])
 
@@ -326,6 +336,12 @@ static void pack_ints(const dust_job_state *js, int64_t *out)
             dust_stop_reason v;
             memcpy(&v, p, sizeof v);
             out[c] = (int64_t)v;
+            break;
+        }
+        case C_U64: {
+            uint64_t v;
+            memcpy(&v, p, sizeof v);
+            memcpy(&out[c], &v, sizeof v);
             break;
         }
         case C_HAS: {
@@ -823,6 +839,9 @@ static int unpack_ints(dust_job_state *js, const int64_t *in, bool *has, char *e
             memcpy(p, &e, sizeof e);
             break;
         }
+        case C_U64:
+            memcpy(p, &v, sizeof v);
+            break;
         }
     }
     return 0;

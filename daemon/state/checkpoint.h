@@ -2,7 +2,7 @@
  * checkpoint.h -- a whole job (dust_job_state) in one self-checking HDF5
  * file, written crash-safely, and the directory of a run's checkpoints.
  *
- * File layout (schema 1.0; H5MD 1.1 at the skeleton so generic tools read
+ * File layout (schema 2.0; H5MD 1.1 at the skeleton so generic tools read
  * the particles, private and versioned below /dustdem; ecosystem.md §1.2).
  * N particles, M contacts; every dataset chunked with fletcher32; the
  * integer datasets also shuffle + deflate(1).  Units SI (H5MD units module).
@@ -29,11 +29,14 @@
  *       wall_seconds f64, threads i32 (informational, not hashed)
  *     scene_json    string [1]     the resolved scene (proto_scene_to_json)
  *     integers      i64 [KI]       named columns (attr `columns`): step, N, M,
- *                                  counters, the stopping rule's state, the CPE
- *                                  reports, which history arrays exist
+ *                                  counters, the stopping rule's state, the
+ *                                  aggregate reports (aggregate.target.*,
+ *                                  aggregate.projectile.*), which history
+ *                                  arrays exist
  *     reals         f64 [KR]       named columns: time, time_step, skin,
  *                                  damping coefficients, energy bookings,
- *                                  initial energy, coordination numbers
+ *                                  initial energy, the aggregate reports'
+ *                                  coordination numbers, R_g, R_c, phi, bias
  *     materials     f64 [n_materials][6]  attr `columns`, `units`
  *     effects       string [5]     effect names by kind (attr `kinds`)
  *     run_options   f64 [5]        named columns (proto_run_options)
@@ -75,7 +78,7 @@
 #include "dust.h"
 #include "scene.h"
 
-#define CKPT_SCHEMA_MAJOR 1
+#define CKPT_SCHEMA_MAJOR 2
 #define CKPT_SCHEMA_MINOR 0
 #define CKPT_TMP_NAME ".checkpoint.h5.tmp"
 #define CKPT_NAME_MAX 48

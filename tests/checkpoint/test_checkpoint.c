@@ -131,7 +131,7 @@ TEST(collision_round_trip_and_continuation)
           isnan(rm.run.checkpoint_every_seconds));
     CHECK(dumps_equal(&w, &r));
     CHECK(r.t_last_event == w.t_last_event && r.next_check == w.next_check && r.max_steps == w.max_steps);
-    CHECK(memcmp(r.cpe, w.cpe, sizeof r.cpe) == 0);
+    CHECK(memcmp(r.aggregates, w.aggregates, sizeof r.aggregates) == 0);
     CHECK(memcmp(&r.energy_initial, &w.energy_initial, sizeof r.energy_initial) == 0);
 
     /* the imported job continues exactly */

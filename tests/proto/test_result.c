@@ -57,10 +57,10 @@ static void fill(dust_result *r, dust_scene *sc, dust_setup_kind kind)
     r->t_c = 2.7361741652076126e-10;
     r->stopped_because = DUST_STOP_DECIDED;
     r->coordination_initial = 6.04;
-    r->cpe[0].n = 400;
-    r->cpe[0].histogram[6] = 123;
-    r->cpe[0].components = 1;
-    r->cpe[1].n = 400;
+    r->aggregates[0].n = 400;
+    r->aggregates[0].histogram[6] = 123;
+    r->aggregates[0].components = 1;
+    r->aggregates[1].n = 400;
     r->energy_initial.kin_trans = 4.1887902047863905e-15;
     r->energy_initial.total = 3.9e-15;
     r->energy_final.total = 3.9e-15 + 1e-20;

@@ -320,7 +320,7 @@ static const bad_case bad_cases[] = {
     {"{\"setup\": []}", "scene.setup must be an object, got an array"},
     {"{" PAIR ", \"stop\": 5}", "scene.stop must be an object"},
     {"{" PAIR ", \"effects\": \"jkr\"}", "scene.effects must be an object"},
-    {"{" PAIR ", \"material\": 5}", "scene.material must be \"ice\" or an object"},
+    {"{" PAIR ", \"material\": 5}", "scene.material must be a preset name or an object"},
     {"{" PAIR ", \"material\": \"rock\"}", "scene.material: unknown material 'rock'"},
     {"{" PAIR ", \"effects\": {\"normal\": 3}}", "scene.effects.normal must be a string"},
     {"{" PAIR ", \"effects\": {\"damping\": 0.1}}", "scene.effects.damping must be \"none\" or an object"},
@@ -347,7 +347,7 @@ static const bad_case bad_cases[] = {
      "scene.setup.aggregate.spacing must be one of \"equilibrium\", \"touching\", got 'loose'"},
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"method\": \"dla\","
      " \"radius_over_r1\": 10, \"filling_factor\": 0.4}}}",
-     "scene.setup.aggregate.method must be one of \"cpe\", got 'dla'"},
+     "scene.setup.aggregate.method: unknown method 'dla' (known: cpe, bpca, bcca, file)"},
     {"{" PAIR ", \"effects\": {\"rolling\": \"foo\"}}", "scene.effects.rolling: unknown effect 'foo' (known: "},
     {"{" PAIR ", \"effects\": {\"damping\": \"sticky\"}}", "scene.effects.damping: unknown effect 'sticky'"},
     {"{" PAIR ", \"effects\": {\"damping\": {\"model\": \"sticky\"}}}",

@@ -87,8 +87,8 @@ static double check_collision_result(const dust_job *job, const dust_result *r, 
     const dust_sim *s = dust_job_sim(job);
     CHECK(r->stopped_because != DUST_STOP_NONE);
     CHECK(r->n_total == r->n_target + r->n_projectile);
-    CHECK(r->cpe[0].n == r->n_target && r->cpe[1].n == r->n_projectile);
-    CHECK(r->cpe[0].components == 1 && r->cpe[1].components == 1);
+    CHECK(r->aggregates[0].n == r->n_target && r->aggregates[1].n == r->n_projectile);
+    CHECK(r->aggregates[0].components == 1 && r->aggregates[1].components == 1);
     CHECK(r->n_largest >= 1 && r->n_largest <= r->n_total);
     size_t sum = 0, mono = 0;
     for (size_t c = 0; c < r->n_fragments; c++) {

@@ -121,7 +121,7 @@ TEST(site_counts_regression)
     const size_t eq[5] = {20377, 48149, 94155, 162631, 258221};
     const size_t touch[5] = {20113, 47453, 92739, 160063, 254285};
     for (int k = 0; k < 5; k++) {
-        dust_cpe_params p = {radii[k], 0.4, DUST_SPACING_EQUILIBRIUM};
+        dust_cpe_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
         CHECK(dust_cpe_count_sites(&p, &m) == eq[k]);
         p.spacing = DUST_SPACING_TOUCHING;
         CHECK(dust_cpe_count_sites(&p, &m) == touch[k]);
@@ -133,7 +133,7 @@ static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t
                             dust_cpe_report *rep_out)
 {
     dust_material m = dust_material_ice();
-    dust_cpe_params p = {radius, phi, sp};
+    dust_cpe_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = sp};
     dust_rng rng;
     dust_rng_seed(&rng, seed, 0);
     dust_system s;
@@ -280,7 +280,7 @@ TEST(aggregate_r40_both_spacings)
 {
     dust_material m = dust_material_ice();
     for (int sp = 0; sp < 2; sp++) {
-        dust_cpe_params p = {40, 0.4, (dust_spacing)sp};
+        dust_cpe_params p = {.radius_over_r1 = 40, .filling_factor = 0.4, .spacing = (dust_spacing)sp};
         dust_rng rng;
         dust_rng_seed(&rng, 5, 1);
         dust_system s;
@@ -310,7 +310,7 @@ TEST(aggregate_small_and_dense_cases)
 static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system *s, dust_cpe_report *rep)
 {
     dust_material m = dust_material_ice();
-    dust_cpe_params p = {radius, 0.4, DUST_SPACING_EQUILIBRIUM};
+    dust_cpe_params p = {.radius_over_r1 = radius, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
     dust_rng rng;
     dust_rng_seed(&rng, seed, stream);
     return dust_cpe_build(&p, &m, &rng, s, rep, NULL, 0) == DUST_OK;
@@ -334,7 +334,7 @@ TEST(aggregate_reproducible_bitwise)
           memcmp(a.contacts, c.contacts, 2 * a.n_contacts * sizeof *a.contacts) != 0);
     /* the rng state after the build is reproducible as well */
     dust_material m = dust_material_ice();
-    dust_cpe_params p = {15, 0.4, DUST_SPACING_EQUILIBRIUM};
+    dust_cpe_params p = {.radius_over_r1 = 15, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
     dust_rng r1, r2;
     dust_rng_seed(&r1, 9, 0);
     dust_rng_seed(&r2, 9, 0);
@@ -396,7 +396,7 @@ TEST(parameter_checks)
     dust_rng_seed(&rng, 1, 0);
     dust_system s;
     char err[256];
-    dust_cpe_params p = {10, 1.2, DUST_SPACING_EQUILIBRIUM};
+    dust_cpe_params p = {.radius_over_r1 = 10, .filling_factor = 1.2, .spacing = DUST_SPACING_EQUILIBRIUM};
     CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
     CHECK(strstr(err, "aggregate.filling_factor must be in (0, 0.74], got 1.2") != NULL);
     p.filling_factor = 0.0;
@@ -436,7 +436,7 @@ TEST(build_times)
     dust_material m = dust_material_ice();
     const double radii[2] = {30, 70};
     for (int k = 0; k < 2; k++) {
-        dust_cpe_params p = {radii[k], 0.4, DUST_SPACING_EQUILIBRIUM};
+        dust_cpe_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
         dust_rng rng;
         dust_rng_seed(&rng, 1, 0);
         dust_system s;

@@ -1,0 +1,136 @@
+/*
+ * aggregate_internal.h -- what the aggregate methods share (aggregate.c):
+ * the registry row of a method, the structure report, centring, a hash grid
+ * of spheres with a ray cast (the ballistic methods), the neighbour pairs of
+ * a particle set within a cut-off (the file method), random rotations and
+ * directions, and contact sorting.  Not part of the public API (dust.h).
+ *
+ * Units SI (m).  Every function is deterministic: the same inputs give the
+ * same outputs bit for bit, and the rng is consumed in a documented order.
+ */
+#ifndef DUST_AGGREGATE_INTERNAL_H
+#define DUST_AGGREGATE_INTERNAL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dust.h"
+
+/* ------------------------------------------------------------ registry */
+
+/* Checks the method's own fields of p (material and common fields are
+ * checked by dust_aggregate_check); names them "<path>.<field>". */
+typedef dust_status (*agg_check_fn)(const dust_aggregate_params *p, const dust_material *m, const char *path,
+                                    char *err, size_t errlen);
+
+typedef struct agg_method {
+    const char *name;
+    dust_aggregate_build_fn build;
+    agg_check_fn check;
+    bool needs_file;          /* reads a dust_particle_set */
+    const char *description;
+} agg_method;
+
+/* The registry row of a method name ("" is "cpe"), or NULL. */
+const agg_method *agg_method_find(const char *name);
+
+/* The methods' entry points (aggregate_<name>.c). */
+dust_status agg_cpe_build(const dust_aggregate_params *p, const dust_material *m, const dust_particle_set *loaded,
+                          dust_rng *rng, dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen);
+dust_status agg_cpe_check(const dust_aggregate_params *p, const dust_material *m, const char *path, char *err,
+                          size_t errlen);
+dust_status agg_bpca_build(const dust_aggregate_params *p, const dust_material *m, const dust_particle_set *loaded,
+                           dust_rng *rng, dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen);
+dust_status agg_bcca_build(const dust_aggregate_params *p, const dust_material *m, const dust_particle_set *loaded,
+                           dust_rng *rng, dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen);
+dust_status agg_ballistic_check(const dust_aggregate_params *p, const dust_material *m, const char *path,
+                                char *err, size_t errlen);
+dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *m, const dust_particle_set *loaded,
+                           dust_rng *rng, dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen);
+dust_status agg_file_check(const dust_aggregate_params *p, const dust_material *m, const char *path, char *err,
+                           size_t errlen);
+
+/* Largest N a ballistic method builds (aggregate.c checks it). */
+#define AGG_BALLISTIC_MAX_N (1u << 20)
+
+/* The bond length of two touching monomers of material m: 2 r1 - delta_0
+ * (DUST_SPACING_EQUILIBRIUM, JKR equilibrium, zero force) or 2 r1. */
+double agg_bond_length(const dust_material *m, dust_spacing spacing);
+
+/* ----------------------------------------------------------- structure */
+
+/* Mass-weighted centre of mass of sys (particle masses from their
+ * materials), m. */
+void agg_centre_of_mass(const dust_system *sys, double c[3]);
+
+/* Moves sys so that its centre of mass is the origin (twice, the second
+ * pass removing the round-off of the first). */
+void agg_centre(dust_system *sys);
+
+/* Fills the fields of rep every method reports (n, contacts, coordination,
+ * histogram, components, R_g, R_c, phi(R_c)) from sys; the others are left
+ * as they are.  DUST_ENOMEM when the component count cannot be computed. */
+dust_status agg_report_structure(const dust_system *sys, dust_aggregate_report *rep);
+
+/* Sorts n_contacts pairs (2 int32 each, i < j) ascending by (i, j). */
+void agg_sort_contacts(int32_t *pairs, size_t n_contacts);
+
+/* ------------------------------------------------------------ geometry */
+
+/* A uniform random rotation matrix (row-major; Shoemake's quaternion, three
+ * uniforms from rng). */
+void agg_random_rotation(dust_rng *rng, double r[9]);
+
+/* A uniform random unit vector (two uniforms: z = 2u - 1, phi = 2 pi u). */
+void agg_random_direction(dust_rng *rng, double d[3]);
+
+/* Two unit vectors e1, e2 completing the unit vector d to a right-handed
+ * orthonormal basis (deterministic in d). */
+void agg_basis(const double d[3], double e1[3], double e2[3]);
+
+/* --------------------------------------------------- hash grid of spheres */
+
+/* Cells of edge h keyed by their integer coordinates (open addressing);
+ * each cell holds a linked list of particle indices into the caller's
+ * position array x (3 doubles per particle). */
+typedef struct agg_grid {
+    double h;            /* cell edge, m */
+    size_t cap;          /* table slots, a power of two */
+    size_t used;         /* occupied slots */
+    uint64_t *key;       /* packed cell coordinates, 0 = empty */
+    int32_t *head;       /* first particle of the cell */
+    int32_t *next;       /* next particle in the same cell, -1 ends; indexed by particle */
+    size_t next_cap;
+} agg_grid;
+
+dust_status agg_grid_init(agg_grid *g, double h, size_t n_hint);
+void agg_grid_free(agg_grid *g);
+
+/* Adds particle i at position p (i < INT32_MAX). */
+dust_status agg_grid_insert(agg_grid *g, int32_t i, const double p[3]);
+
+/* First sphere hit by a sphere of the same contact distance moving along a
+ * ray: the smallest t in [t0, t1] with |o + t d - x_j| = D for a particle
+ * j of the grid (d a unit vector; the cell edge must be >= D).  *hit = -1
+ * when there is none.  The walk visits the cells the ray crosses between t0
+ * and t1 (3-D DDA) and examines their 27 neighbourhoods; it stops once the
+ * ray is a contact distance past the best hit. */
+void agg_grid_ray(const agg_grid *g, const double *x, const double o[3], const double d[3], double D, double t0,
+                  double t1, double *t_hit, int32_t *hit);
+
+/* Calls fn(j, ctx) for every particle j in the 27 cells around p. */
+void agg_grid_near(const agg_grid *g, const double p[3], void (*fn)(int32_t j, void *ctx), void *ctx);
+
+/* ------------------------------------------------------ neighbour pairs */
+
+/* Every pair (i < j) of n particles with centre distance below
+ * cut(i, j) = radius[i] + radius[j] + extra, found with a sorted cell list of
+ * edge max(2 r_max + extra): *pairs (malloc'd, 2 per pair, ascending by
+ * (i, j)) and the distances d (malloc'd, one per pair).  radius may be NULL
+ * (all radii r_all).  DUST_ENOMEM on allocation failure, DUST_EINVAL when
+ * the extent needs more cells than fit. */
+dust_status agg_pairs_within(size_t n, const double *x, const double *radius, double r_all, double extra,
+                             int32_t **pairs, double **dist, size_t *n_pairs);
+
+#endif /* DUST_AGGREGATE_INTERNAL_H */
