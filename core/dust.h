@@ -464,7 +464,10 @@ typedef struct dust_scene {
 dust_scene dust_scene_default(void);
 
 /* Fills every default (NaN field) from the others and checks the physics
- * (ranges, stability).  Idempotent. */
+ * (ranges, stability).  Idempotent.  A collision whose target is read from
+ * a file is resolved but for setup.crossing_radius and the stop defaults
+ * that follow from T_R (they stay NaN): those need the particle set
+ * (dust_scene_resolve_loaded). */
 dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen);
 
 /* T_R = R_agg / v (collision) or r1 / v (pair), at least 10 t_c (so that

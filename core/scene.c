@@ -35,7 +35,10 @@
  * fits in the lattice), times > 0 (min_time and quiet_window >= 0), and
  * 0 < h <= dust_stability_limit over every material pair of the scene
  * (DUST_ESTABILITY beyond it).  Set fields are never changed, so resolving
- * twice is a no-op.
+ * twice is a no-op.  A collision whose target is read from a file
+ * ("file") and has no crossing_radius is resolved but for crossing_radius
+ * and the stop defaults that follow from T_R: dust_scene_resolve_loaded,
+ * given the particle set, fills them (dust_job_new_loaded does).
  * Units SI; the time step in units of t_c.
  */
 #include <math.h>
@@ -271,16 +274,9 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         if (isnan(cs->gap))
             cs->gap = 0.5 * r1;
         st = scene_nonnegative(cs->gap, "setup.gap", err, errlen);
-        if (st == DUST_OK && dust_aggregate_needs_file(&cs->aggregate) && isnan(cs->crossing_radius)) {
-            if (err)
-                snprintf(err, errlen, "setup.crossing_radius: the target is read from a file, so its radius is "
-                                      "known only once read; resolve with the particle set "
-                                      "(dust_scene_resolve_loaded) or set setup.crossing_radius");
-            return DUST_EINVAL;
-        }
-        if (st == DUST_OK && isnan(cs->crossing_radius))
+        if (st == DUST_OK && isnan(cs->crossing_radius) && !dust_aggregate_needs_file(&cs->aggregate))
             cs->crossing_radius = scene_crossing_radius(sc);
-        if (st == DUST_OK)
+        if (st == DUST_OK && !isnan(cs->crossing_radius))
             st = scene_positive(cs->crossing_radius, "setup.crossing_radius", err, errlen);
         if (st == DUST_OK)
             st = dust_aggregate_check(&cs->aggregate, dust_scene_aggregate_material(sc, 0), "setup.aggregate", err,
@@ -309,32 +305,35 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
             return st;
     }
 
-    /* Stopping rule (§16). */
-    const double t_r = dust_scene_crossing_time(sc);
+    /* Stopping rule (§16).  A target read from a file has no T_R until it
+     * is read (crossing_radius NaN): its T_R defaults stay unset here and
+     * dust_scene_resolve_loaded fills them; set values are checked now. */
+    const bool t_r_known = !coll || !isnan(sc->collision.crossing_radius);
+    const double t_r = t_r_known ? dust_scene_crossing_time(sc) : NAN;
     const double t_touch = dust_scene_touch_time(sc);
     dust_stop *sp = &sc->stop;
-    if (isnan(sp->max_time))
+    if (isnan(sp->max_time) && t_r_known)
         sp->max_time = t_touch + 10.0 * t_r;
-    if (isnan(sp->check_interval))
+    if (isnan(sp->check_interval) && t_r_known)
         sp->check_interval = 0.01 * t_r;
-    if (isnan(sp->min_time))
+    if (isnan(sp->min_time) && t_r_known)
         sp->min_time = t_touch + 2.0 * t_r;
-    if (isnan(sp->quiet_window))
+    if (isnan(sp->quiet_window) && t_r_known)
         sp->quiet_window = 0.5 * t_r;
     if (isnan(sp->separation_gap))
         sp->separation_gap = 0.5 * r1;
-    st = scene_positive(sp->max_time, "stop.max_time", err, errlen);
-    if (st == DUST_OK)
+    st = isnan(sp->max_time) ? DUST_OK : scene_positive(sp->max_time, "stop.max_time", err, errlen);
+    if (st == DUST_OK && !isnan(sp->check_interval))
         st = scene_positive(sp->check_interval, "stop.check_interval", err, errlen);
-    if (st == DUST_OK)
+    if (st == DUST_OK && !isnan(sp->min_time))
         st = scene_nonnegative(sp->min_time, "stop.min_time", err, errlen);
-    if (st == DUST_OK)
+    if (st == DUST_OK && !isnan(sp->quiet_window))
         st = scene_nonnegative(sp->quiet_window, "stop.quiet_window", err, errlen);
     if (st == DUST_OK)
         st = scene_nonnegative(sp->separation_gap, "stop.separation_gap", err, errlen);
     if (st != DUST_OK)
         return st;
-    if (sp->max_time / dt > 1e15) {
+    if (!isnan(sp->max_time) && sp->max_time / dt > 1e15) {
         if (err)
             snprintf(err, errlen, "stop.max_time %g s is %g steps of %g s: too many", sp->max_time,
                      sp->max_time / dt, dt);

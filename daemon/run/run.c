@@ -589,6 +589,24 @@ static int open_snapshots(runner *r, int64_t up_to_step)
     return DUSTDEMD_EXIT_OK;
 }
 
+/* The particle sets of the scene's "file" aggregates, their paths relative
+ * to the scene file's directory (particles.h). */
+static int load_sets(const char *scene_path, const dust_scene *sc, dust_particle_set sets[2],
+                     const dust_particle_set *loaded[2], char *err, size_t errlen)
+{
+    char *base = strdup(scene_path);
+    if (base == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    char *slash = strrchr(base, '/');
+    if (slash != NULL)
+        slash[slash == base ? 1 : 0] = '\0'; /* "/x.json": the root */
+    int rc = particles_load_scene(sc, slash ? base : NULL, NULL, sets, loaded, err, errlen);
+    free(base);
+    return rc;
+}
+
 static int start_fresh(runner *r)
 {
     dust_scene scene;
@@ -599,20 +617,9 @@ static int start_fresh(runner *r)
     merge_options(r);
     r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&scene);
     char err[2048] = "";
-    /* "file" aggregates: their particle sets, paths relative to the scene file */
     dust_particle_set sets[2];
     const dust_particle_set *loaded[2];
-    char *base = strdup(r->a.scene_path);
-    if (base == NULL) {
-        say(r, "out of memory");
-        return DUSTDEMD_EXIT_SYSTEM;
-    }
-    char *slash = strrchr(base, '/');
-    if (slash != NULL)
-        slash[slash == base ? 1 : 0] = '\0'; /* "/x.json": the root */
-    rc = particles_load_scene(&scene, slash ? base : NULL, NULL, sets, loaded, err, sizeof err);
-    free(base);
-    if (rc != 0) {
+    if (load_sets(r->a.scene_path, &scene, sets, loaded, err, sizeof err) != 0) {
         say(r, "%s: scene refused: %s", r->a.scene_path, err);
         return DUSTDEMD_EXIT_USAGE;
     }
@@ -660,8 +667,13 @@ static int start_resumed(runner *r, const char *dir)
         return rc;
     if (r->a.scene_path != NULL) {
         /* --resume-or-start: the checkpoint must be of this scene */
-        char err[1024];
-        dust_status st = dust_scene_resolve(&file_scene, err, sizeof err);
+        char err[2048];
+        dust_particle_set sets[2];
+        const dust_particle_set *loaded[2];
+        dust_status st = load_sets(r->a.scene_path, &file_scene, sets, loaded, err, sizeof err) == 0
+                             ? dust_scene_resolve_loaded(&file_scene, loaded, err, sizeof err)
+                             : DUST_EINVAL;
+        particles_free_scene(sets);
         char *a = st == DUST_OK ? scene_json(&file_scene) : NULL;
         char *b = scene_json(&js.scene);
         bool same = a != NULL && b != NULL && strcmp(a, b) == 0;

@@ -168,8 +168,8 @@ static bool load_one(jobs *js, const char *id)
     }
     j->persisted = true;
     dust_scene resolved = scene;
-    if (dust_scene_resolve(&resolved, err, sizeof err) == DUST_OK)
-        j->st.max_time = resolved.stop.max_time;
+    if (dust_scene_resolve(&resolved, err, sizeof err) == DUST_OK && isfinite(resolved.stop.max_time))
+        j->st.max_time = resolved.stop.max_time; /* NaN for a target read from a file: known once it runs */
 
     snprintf(path, sizeof path, "%s/status.json", dir);
     char *status_text = NULL;

@@ -688,7 +688,8 @@ static void on_submit(server *s, const route *r, proto_msg *req)
     snprintf(j->st.name, sizeof j->st.name, "%s", req->name);
     j->st.priority = req->priority;
     j->st.submitted = unix_now();
-    j->st.max_time = resolved.stop.max_time;
+    /* unknown (0) until the job runs when its target is read from a file (dust_scene_resolve) */
+    j->st.max_time = isfinite(resolved.stop.max_time) ? resolved.stop.max_time : 0.0;
     j->st.state = PROTO_STATE_QUEUED;
     j->st.n_particles = PROTO_NONE;
     t->status_json = jobs_status_json(j, err, sizeof err);

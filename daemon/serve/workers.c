@@ -210,6 +210,18 @@ static void checkpoint(run_ctx *c, const dust_job *job, const char *why)
     }
 }
 
+/* The server's state directory: two levels above the job's folder
+ * (<state>/jobs/<id>); "job" aggregates are resolved there. */
+static void job_state_dir(const worker_job *wj, char *buf, size_t cap)
+{
+    snprintf(buf, cap, "%s", wj->dir);
+    for (int up = 0; up < 2; up++) {
+        char *slash = strrchr(buf, '/');
+        if (slash != NULL)
+            *slash = '\0';
+    }
+}
+
 /* The newest checkpoint that passes every check, imported; NULL if none.
  * Files that fail are set aside with the reason logged. */
 static dust_job *resume(run_ctx *c)
@@ -222,10 +234,23 @@ static dust_job *resume(run_ctx *c)
         log_job(LOG_LEVEL_WARNING, wj->dir, "job=%s cannot list checkpoints: %s", wj->job, err);
         return NULL;
     }
-    /* The resolved scene of this job, to recognise its own checkpoints. */
+    /* The resolved scene of this job, to recognise its own checkpoints (a
+     * "file" target needs its particle set for that: read it again). */
     dust_scene want = wj->scene;
     char *want_text = NULL;
-    if (dust_scene_resolve(&want, err, sizeof err) == DUST_OK) {
+    char state_dir[STORE_PATH_MAX];
+    job_state_dir(wj, state_dir, sizeof state_dir);
+    dust_particle_set sets[2];
+    const dust_particle_set *loaded[2] = {NULL, NULL};
+    if (particles_load_scene(&want, NULL, state_dir, sets, loaded, err, sizeof err) != 0) {
+        /* its checkpoints cannot be recognised now: leave them untouched */
+        log_job(LOG_LEVEL_WARNING, wj->dir, "job=%s cannot read its aggregate files again: %s", wj->job, err);
+        free(list);
+        return NULL;
+    }
+    dust_status rs = dust_scene_resolve_loaded(&want, loaded, err, sizeof err);
+    particles_free_scene(sets);
+    if (rs == DUST_OK) {
         cJSON *o = proto_scene_to_json(&want);
         want_text = o != NULL ? cJSON_PrintUnformatted(o) : NULL;
         cJSON_Delete(o);
@@ -323,14 +348,8 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     char err[1024];
     dust_job *job = wj->resume ? resume(&c) : NULL;
     if (job == NULL) {
-        /* the state directory is the folder two levels above the job's (<state>/jobs/<id>) */
         char state_dir[STORE_PATH_MAX];
-        snprintf(state_dir, sizeof state_dir, "%s", wj->dir);
-        for (int up = 0; up < 2; up++) {
-            char *slash = strrchr(state_dir, '/');
-            if (slash != NULL)
-                *slash = '\0';
-        }
+        job_state_dir(wj, state_dir, sizeof state_dir);
         dust_particle_set sets[2];
         const dust_particle_set *loaded[2];
         if (particles_load_scene(&wj->scene, NULL, state_dir, sets, loaded, err, sizeof err) != 0) {

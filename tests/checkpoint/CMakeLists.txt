@@ -7,6 +7,9 @@ dust_add_test(test_checkpoint test_checkpoint.c LABELS "checkpoint;fast" LIBS du
 # HDF5's own leak on a corrupt-file error path (lsan.supp says which)
 set(DUST_CKPT_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 set_property(TEST test_checkpoint APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
+# particle sets read from snapshots, checkpoints and job folders (daemon/state/particles.c)
+dust_add_test(test_particles test_particles.c LABELS "checkpoint;fast" LIBS duststate)
+set_property(TEST test_particles APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
 
 add_executable(ckpt_tool ckpt_tool.c)
 target_link_libraries(ckpt_tool PRIVATE hdf5::hdf5)

@@ -8,6 +8,7 @@
 #   curve      CURVE + ZAP: listed key in, unknown key and plain client out
 #   hostile    thousands of bad messages (hostile.c): all answered, nothing changed
 #   latency    status round-trip times while a job runs (latency.c), printed
+#   remnant    a finished job's final state collided again ("method": "file", "job": ID)
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
@@ -28,6 +29,7 @@ dust_daemon_test(lock fast 60)
 dust_daemon_test(curve fast 60)
 dust_daemon_test(hostile fast 180 $<TARGET_FILE:daemon_hostile>)
 dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
+dust_daemon_test(remnant fast 120)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()

@@ -63,8 +63,11 @@ if kind == "collision":
     if len(aggs) != 2:
         missing.append("aggregates[2]")
     for a in aggs:
-        missing += ["aggregates." + k for k in ("n", "sites", "contacts", "coordination", "coordination_interior",
+        missing += ["aggregates." + k for k in ("role", "method", "material", "n", "contacts", "coordination",
+                                                 "radius_of_gyration", "characteristic_radius", "filling_factor",
                                                  "histogram", "components") if k not in a]
+        if a.get("method") == "cpe":
+            missing += ["aggregates." + k for k in ("sites", "coordination_interior", "removal_skips") if k not in a]
 if not isinstance(r.get("steps"), int):
     missing.append("steps (as an integer)")
 if r.get("scene", {}).get("setup", {}).get("kind") != kind:

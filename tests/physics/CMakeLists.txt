@@ -19,3 +19,4 @@ dust_add_test(physics_determinism test_determinism.c LABELS physics fast TIMEOUT
 # Threads that spin at barriers starve when the cores are shared with other
 # jobs (one test machine: 30 s instead of 0.4 s); sleeping waits keep it fast.
 set_tests_properties(physics_determinism PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+dust_add_test(physics_silicate test_silicate.c LABELS physics fast TIMEOUT 120)

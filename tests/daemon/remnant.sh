@@ -1,0 +1,48 @@
+# remnant.sh -- "the largest remnant of job X" through a real daemon: a
+# finished job keeps its final checkpoint, a second job names it with
+# "method": "file", "job": X and collides that remnant (exactly X's N_lar
+# particles) with a BPCA aggregate; a scene that names a file path is
+# refused (the server reads no file a scene names), and so is an unknown
+# job (the job fails with the reason; nothing else changes).
+. "$(dirname "$0")/lib.sh"
+
+tiny_scene "$TMP/first.json" 4
+start_daemon s
+client submit "$TMP/first.json" --id first >/dev/null 2>"$TMP/submit.err" || fail "submit failed"
+client watch first --interval 0.2 2>/dev/null || fail "watch first: exit $?"
+client result first --json >"$TMP/first_result.json" || fail "result first failed"
+nlar=$(json "$TMP/first_result.json" 'r["n_largest"]')
+ls "$TMP/s/jobs/first/"checkpoint-*.h5 >/dev/null 2>&1 || fail "the finished job kept no checkpoint"
+
+cat > "$TMP/again.json" <<'J'
+{ "setup": { "kind": "collision", "relative_velocity": 5,
+             "aggregate": { "method": "file", "job": "first", "select": "largest" },
+             "projectile": { "method": "bpca", "n_particles": 20 } },
+  "stop": { "max_time": 3e-9 } }
+J
+client submit "$TMP/again.json" --id again >/dev/null 2>"$TMP/submit2.err" || fail "submit again: $(cat "$TMP/submit2.err")"
+client watch again --interval 0.2 2>/dev/null || fail "watch again: exit $?"
+client result again --json >"$TMP/again_result.json" || fail "result again failed"
+[ "$(json "$TMP/again_result.json" 'r["aggregates"][0]["n"]')" = "$nlar" ] ||
+    fail "the remnant has $(json "$TMP/again_result.json" 'r["aggregates"][0]["n"]') particles, N_lar of job first was $nlar"
+[ "$(json "$TMP/again_result.json" 'r["aggregates"][0]["job"] + " " + r["aggregates"][1]["method"]')" = "first bpca" ] ||
+    fail "the result does not record the sources"
+
+cat > "$TMP/path.json" <<J
+{ "setup": { "kind": "collision", "relative_velocity": 5,
+             "aggregate": { "method": "file", "path": "$TMP/s/jobs/first" } } }
+J
+client submit "$TMP/path.json" --id bypath >/dev/null 2>&1 || fail "submit bypath was refused at the door"
+client watch bypath --interval 0.2 2>"$TMP/bypath.err" && fail "a scene naming a file ran"
+client status bypath --json >"$TMP/bypath.json" || fail "status bypath failed"
+json "$TMP/bypath.json" 'r["jobs"][0]["state"] + " " + r["jobs"][0].get("message", "")' |
+    grep -q "^failed .*the job server reads no file a scene names" || fail "bypath: $(cat "$TMP/bypath.json")"
+
+sed 's/"job": "first"/"job": "nosuchjob"/' "$TMP/again.json" > "$TMP/unknown.json"
+client submit "$TMP/unknown.json" --id unknown >/dev/null 2>&1 || fail "submit unknown failed"
+client watch unknown --interval 0.2 2>/dev/null && fail "a scene naming an unknown job ran"
+client status unknown --json >"$TMP/unknown.json.out" || fail "status unknown failed"
+json "$TMP/unknown.json.out" 'r["jobs"][0]["state"] + " " + r["jobs"][0].get("message", "")' |
+    grep -q "^failed .*there is no job 'nosuchjob' on this server" || fail "unknown: $(cat "$TMP/unknown.json.out")"
+stop_daemon s
+note "ok (remnant of N_lar = $nlar collided again)"
