@@ -7,8 +7,9 @@
  * unit, allowed range and whether it is required.  Summary (units SI, the time
  * step in units of t_c, physics.md §10):
  *
- *   material   "ice" | { radius, density, youngs_modulus, poisson_ratio,
- *                        surface_energy, critical_rolling_displacement }
+ *   material   a preset name ("ice", "silicate", ...: dust_material_preset_at)
+ *              | { radius, density, youngs_modulus, poisson_ratio,
+ *                  surface_energy, critical_rolling_displacement }
  *              (optional, default "ice"; the object form needs every key)
  *   effects    { normal, damping, sliding, rolling, twisting } (each optional;
  *              default: the full Wada model without damping).  damping is
@@ -17,8 +18,16 @@
  *   setup      { "kind": "pair", relative_velocity, gap?, offset?, spin_i?,
  *                spin_j? }
  *            | { "kind": "collision", relative_velocity, impact_parameter?,
- *                gap?, seed?, aggregate: {method?, radius_over_r1,
- *                filling_factor, spacing?}, projectile? (same as aggregate) }
+ *                gap?, crossing_radius?, seed?,
+ *                aggregate: { method? ("cpe" | "bpca" | "bcca" | "file"),
+ *                             cpe: radius_over_r1, filling_factor,
+ *                                  coordination_number?, spacing?
+ *                             bpca, bcca: n_particles, spacing?
+ *                             file: path | job, select?, contact_tolerance?
+ *                             material? (as the scene's material) },
+ *                projectile? (same keys as aggregate; absent: the aggregate) }
+ *              (the keys of an aggregate depend on its method, a selector
+ *              like setup.kind: rows conditioned on the method)
  *   time_step  h = dt / t_c (optional)
  *   contact_creation  "boundary" | "substep" (optional; dust.h dust_creation)
  *   stop       { max_time?, when_decided?, check_interval?, min_time?,
