@@ -191,6 +191,56 @@ dust_status agg_ballistic_check(const dust_aggregate_params *p, const dust_mater
     return DUST_OK;
 }
 
+dust_status agg_ballistic_finish(const char *method, dust_status st, size_t n, double *x, int32_t *pairs,
+                                 size_t n_pairs, const dust_material *m, size_t misses, dust_system *sys,
+                                 dust_aggregate_report *rep, char *err, size_t errlen)
+{
+    memset(sys, 0, sizeof *sys);
+    if (st == DUST_OK && n_pairs > (size_t)INT32_MAX)
+        st = DUST_EINVAL;
+    if (st == DUST_OK)
+        st = dust_system_alloc(sys, n, n_pairs);
+    if (st != DUST_OK) {
+        free(x);
+        free(pairs);
+        if (err)
+            snprintf(err, errlen, "aggregate: %s building a %s aggregate of %zu grains",
+                     st == DUST_EINVAL ? "a position outside the grid's range" : "out of memory", method, n);
+        return st;
+    }
+    memcpy(sys->x, x, 3 * n * sizeof *x);
+    free(x);
+    agg_sort_contacts(pairs, n_pairs);
+    if (n_pairs)
+        memcpy(sys->contacts, pairs, 2 * n_pairs * sizeof *pairs);
+    free(pairs);
+    sys->n_materials = 1;
+    sys->materials[0] = *m;
+    memset(sys->material, 0, n);
+    memset(sys->v, 0, 3 * n * sizeof *sys->v);
+    memset(sys->w, 0, 3 * n * sizeof *sys->w);
+    agg_centre(sys);
+    st = agg_report_structure(sys, rep);
+    rep->misses = misses;
+    if (st == DUST_OK && rep->components != 1) {
+        st = DUST_EINTERNAL;
+        if (err)
+            snprintf(err, errlen, "aggregate: %s left %zu connected components", method, rep->components);
+    }
+    if (st != DUST_OK)
+        dust_system_free(sys);
+    return st;
+}
+
+bool agg_same_material(const dust_material *a, const dust_material *b)
+{
+    const double x[6] = {a->radius, a->density, a->youngs_modulus, a->poisson_ratio, a->surface_energy,
+                         a->critical_rolling_displacement};
+    const double y[6] = {b->radius, b->density, b->youngs_modulus, b->poisson_ratio, b->surface_energy,
+                         b->critical_rolling_displacement};
+    return memcmp(x, y, sizeof x) == 0;
+}
+
 /* ----------------------------------------------------------- structure */
 
 static double particle_mass(const dust_system *sys, size_t i)

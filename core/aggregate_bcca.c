@@ -234,37 +234,5 @@ dust_status agg_bcca_build(const dust_aggregate_params *p, const dust_material *
         return DUST_ENOMEM;
     }
     bcca_range(&c, 0, n);
-    st = c.st;
-    if (st == DUST_OK)
-        st = dust_system_alloc(sys, n, c.n_pairs);
-    if (st != DUST_OK) {
-        free(c.x);
-        free(c.pairs);
-        if (err)
-            snprintf(err, errlen, "aggregate: %s building a BCCA aggregate of %zu grains",
-                     st == DUST_EINVAL ? "a position outside the grid's range" : "out of memory", n);
-        return st;
-    }
-    memcpy(sys->x, c.x, 3 * n * sizeof *c.x);
-    free(c.x);
-    agg_sort_contacts(c.pairs, c.n_pairs);
-    if (c.n_pairs)
-        memcpy(sys->contacts, c.pairs, 2 * c.n_pairs * sizeof *c.pairs);
-    free(c.pairs);
-    sys->n_materials = 1;
-    sys->materials[0] = *m;
-    memset(sys->material, 0, n);
-    memset(sys->v, 0, 3 * n * sizeof *sys->v);
-    memset(sys->w, 0, 3 * n * sizeof *sys->w);
-    agg_centre(sys);
-    st = agg_report_structure(sys, rep);
-    rep->misses = c.misses;
-    if (st == DUST_OK && rep->components != 1) {
-        st = DUST_EINTERNAL;
-        if (err)
-            snprintf(err, errlen, "aggregate: BCCA left %zu connected components", rep->components);
-    }
-    if (st != DUST_OK)
-        dust_system_free(sys);
-    return st;
+    return agg_ballistic_finish("BCCA", c.st, n, c.x, c.pairs, c.n_pairs, m, c.misses, sys, rep, err, errlen);
 }

@@ -180,38 +180,5 @@ dust_status agg_bpca_build(const dust_aggregate_params *p, const dust_material *
     }
     agg_grid_free(&g);
     free(nb.found);
-    if (st == DUST_OK && pairs.n > (size_t)INT32_MAX)
-        st = DUST_EINVAL;
-    if (st == DUST_OK)
-        st = dust_system_alloc(sys, n, pairs.n);
-    if (st != DUST_OK) {
-        free(x);
-        free(pairs.p);
-        if (err)
-            snprintf(err, errlen, "aggregate: %s building a BPCA aggregate of %zu grains",
-                     st == DUST_EINVAL ? "a position outside the grid's range" : "out of memory", n);
-        return st;
-    }
-    memcpy(sys->x, x, 3 * n * sizeof *x);
-    free(x);
-    agg_sort_contacts(pairs.p, pairs.n);
-    if (pairs.n)
-        memcpy(sys->contacts, pairs.p, 2 * pairs.n * sizeof *pairs.p);
-    free(pairs.p);
-    sys->n_materials = 1;
-    sys->materials[0] = *m;
-    memset(sys->material, 0, n);
-    memset(sys->v, 0, 3 * n * sizeof *sys->v);
-    memset(sys->w, 0, 3 * n * sizeof *sys->w);
-    agg_centre(sys);
-    st = agg_report_structure(sys, rep);
-    rep->misses = misses;
-    if (st == DUST_OK && rep->components != 1) {
-        st = DUST_EINTERNAL;
-        if (err)
-            snprintf(err, errlen, "aggregate: BPCA left %zu connected components", rep->components);
-    }
-    if (st != DUST_OK)
-        dust_system_free(sys);
-    return st;
+    return agg_ballistic_finish("BPCA", st, n, x, pairs.p, pairs.n, m, misses, sys, rep, err, errlen);
 }

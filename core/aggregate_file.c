@@ -128,14 +128,6 @@ static const char *who_short(char *buf, size_t cap, const dust_particle_set *s, 
     return buf;
 }
 
-static bool same_material(const dust_material *a, const dust_material *b)
-{
-    const double x[6] = {a->radius, a->density, a->youngs_modulus, a->poisson_ratio, a->surface_energy,
-                         a->critical_rolling_displacement};
-    const double y[6] = {b->radius, b->density, b->youngs_modulus, b->poisson_ratio, b->surface_energy,
-                         b->critical_rolling_displacement};
-    return memcmp(x, y, sizeof x) == 0;
-}
 
 typedef struct file_work {
     uint8_t *mat;        /* material index per particle */
@@ -202,7 +194,7 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
         if (!(isfinite(mi.radius) && mi.radius > 0.0))
             FAIL(DUST_EINVAL, "%s: the radius %g is not a finite number > 0", who(a, sizeof a, s, i), mi.radius);
         int k = 0;
-        while (k < nt && !same_material(&table[k], &mi))
+        while (k < nt && !agg_same_material(&table[k], &mi))
             k++;
         if (k == nt) {
             if (nt == DUST_MAX_MATERIALS)

@@ -54,6 +54,18 @@ dust_status agg_file_check(const dust_aggregate_params *p, const dust_material *
 /* Largest N a ballistic method builds (aggregate.c checks it). */
 #define AGG_BALLISTIC_MAX_N (1u << 20)
 
+/* The end of a ballistic build (bpca, bcca): takes the n positions x and
+ * the n_pairs contacts (both malloc'd; freed here), sorts the contacts,
+ * builds sys with every grain of material m, centred and at rest, and fills
+ * rep (misses included).  st is the status of the growth: on a failure the
+ * arrays are freed and it is returned with a message naming the method. */
+dust_status agg_ballistic_finish(const char *method, dust_status st, size_t n, double *x, int32_t *pairs,
+                                 size_t n_pairs, const dust_material *m, size_t misses, dust_system *sys,
+                                 dust_aggregate_report *rep, char *err, size_t errlen);
+
+/* Whether two materials are the same, constant for constant (bit for bit). */
+bool agg_same_material(const dust_material *a, const dust_material *b);
+
 /* The bond length of two touching monomers of material m: 2 r1 - delta_0
  * (DUST_SPACING_EQUILIBRIUM, JKR equilibrium, zero force) or 2 r1. */
 double agg_bond_length(const dust_material *m, dust_spacing spacing);

@@ -191,14 +191,6 @@ static double *coll_radii(const dust_system *s)
     return r;
 }
 
-static bool coll_same_material(const dust_material *a, const dust_material *b)
-{
-    const double x[6] = {a->radius, a->density, a->youngs_modulus, a->poisson_ratio, a->surface_energy,
-                         a->critical_rolling_displacement};
-    const double y[6] = {b->radius, b->density, b->youngs_modulus, b->poisson_ratio, b->surface_energy,
-                         b->critical_rolling_displacement};
-    return memcmp(x, y, sizeof x) == 0;
-}
 
 static double coll_mass(const dust_system *s)
 {
@@ -283,7 +275,7 @@ dust_status dust_collision_build_loaded(const dust_scene *sc, const dust_particl
     memcpy(table, ag[0].materials, (size_t)nt * sizeof table[0]);
     for (int q = 0; q < ag[1].n_materials; q++) {
         int k = 0;
-        while (k < nt && !coll_same_material(&table[k], &ag[1].materials[q]))
+        while (k < nt && !agg_same_material(&table[k], &ag[1].materials[q]))
             k++;
         if (k == nt) {
             if (nt == DUST_MAX_MATERIALS) {

@@ -21,6 +21,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "aggregate_internal.h"
 #include "effects/normal_jkr.h"
 
 /* Presets.  Each row is one monomer kind as the literature simulates it;
@@ -93,12 +94,7 @@ const dust_material_preset *dust_material_preset_find(const char *name)
 
 bool dust_material_is_preset(const dust_material *m, const dust_material_preset *p)
 {
-    const dust_material *q = &p->material;
-    const double a[6] = {m->radius, m->density, m->youngs_modulus, m->poisson_ratio, m->surface_energy,
-                         m->critical_rolling_displacement};
-    const double b[6] = {q->radius, q->density, q->youngs_modulus, q->poisson_ratio, q->surface_energy,
-                         q->critical_rolling_displacement};
-    return memcmp(a, b, sizeof a) == 0;
+    return agg_same_material(m, &p->material);
 }
 
 dust_material dust_material_ice(void)

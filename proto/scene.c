@@ -374,46 +374,54 @@ static bool in_range(const field *f, double v)
     return lo && hi;
 }
 
-/* The registered names of an effect kind: "wada, none". */
-static const char *effect_list(char *buf, size_t cap, dust_effect_kind k)
+/* "a, b, c" of the names at(arg, 0), at(arg, 1), ... until NULL. */
+static const char *name_list(char *buf, size_t cap, const char *(*at)(const void *arg, int i), const void *arg)
 {
     size_t n = 0;
     buf[0] = '\0';
-    for (int i = 0; dust_effect_registered(k, i) != NULL && n < cap; i++) {
-        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", dust_effect_registered(k, i));
+    for (int i = 0; at(arg, i) != NULL && n < cap; i++) {
+        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", at(arg, i));
         if (w < 0)
             break;
         n += (size_t)w;
     }
     return buf;
+}
+
+static const char *effect_at(const void *arg, int i)
+{
+    return dust_effect_registered(*(const dust_effect_kind *)arg, i);
+}
+
+static const char *method_at(const void *arg, int i)
+{
+    (void)arg;
+    return dust_aggregate_method_registered(i);
+}
+
+static const char *preset_at(const void *arg, int i)
+{
+    (void)arg;
+    const dust_material_preset *p = dust_material_preset_at(i);
+    return p ? p->name : NULL;
+}
+
+/* The registered names of an effect kind: "wada, none". */
+static const char *effect_list(char *buf, size_t cap, dust_effect_kind k)
+{
+    return name_list(buf, cap, effect_at, &k);
 }
 
 /* The registered aggregate methods: "cpe, bpca, bcca, file". */
 static const char *method_list(char *buf, size_t cap)
 {
-    size_t n = 0;
-    buf[0] = '\0';
-    for (int i = 0; dust_aggregate_method_registered(i) != NULL && n < cap; i++) {
-        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", dust_aggregate_method_registered(i));
-        if (w < 0)
-            break;
-        n += (size_t)w;
-    }
-    return buf;
+    return name_list(buf, cap, method_at, NULL);
 }
 
 /* The material presets: "ice, silicate, ...". */
 static const char *preset_list(char *buf, size_t cap)
 {
-    size_t n = 0;
-    buf[0] = '\0';
-    for (int i = 0; dust_material_preset_at(i) != NULL && n < cap; i++) {
-        int w = snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", dust_material_preset_at(i)->name);
-        if (w < 0)
-            break;
-        n += (size_t)w;
-    }
-    return buf;
+    return name_list(buf, cap, preset_at, NULL);
 }
 
 /* The name and "set" flag that go with the dust_material of an FT_MATERIAL

@@ -23,17 +23,6 @@ run_ok() {
     rm -f "$TMP/$name.stderr"
 }
 
-refuse() {
-    name=$1
-    expect=$2
-    out="$TMP/out_$name"
-    rc=0
-    "$DUSTDEMD" run "$TMP/$name.json" --out "$out" > "$TMP/$name.out" 2> "$TMP/$name.stderr" || rc=$?
-    [ "$rc" -eq 2 ] || fail "$name: exit $rc, expected 2"
-    grep -q -F -- "$expect" "$TMP/$name.stderr" || fail "$name: stderr does not say '$expect': $(cat "$TMP/$name.stderr")"
-    [ ! -e "$out" ] || fail "$name: $out was created"
-    rm -f "$TMP/$name.stderr"
-}
 
 have_python || { note "python3 missing: skipped"; exit 0; }
 

@@ -2,18 +2,6 @@
 # on stderr naming the field, and nothing written (not even DIR).
 . "$(dirname "$0")/lib.sh"
 
-refuse() {
-    name=$1
-    expect=$2
-    out="$TMP/out_$name"
-    rc=0
-    "$DUSTDEMD" run "$TMP/$name.json" --out "$out" > "$TMP/$name.out" 2> "$TMP/$name.stderr" || rc=$?
-    [ "$rc" -eq 2 ] || fail "$name: exit $rc, expected 2"
-    grep -q -F -- "$expect" "$TMP/$name.stderr" || fail "$name: stderr does not name '$expect': $(cat "$TMP/$name.stderr")"
-    [ ! -e "$out" ] || fail "$name: $out was created"
-    rm -f "$TMP/$name.stderr"
-}
-
 cat > "$TMP/range.json" <<'J'
 { "setup": { "kind": "collision", "relative_velocity": 5,
              "aggregate": { "radius_over_r1": 10, "filling_factor": 1.2 } } }

@@ -8,6 +8,8 @@
 #                            (KIND: pair | collision), parsed with python3
 #                            when available, else by grep
 #   json_get FILE EXPR       python3 expression on the parsed object `r`
+#   refuse NAME EXPECT       `dustdemd run $TMP/NAME.json` must exit 2 with EXPECT on stderr and
+#                            write nothing (not even its --out directory)
 set -u
 DUSTDEMD=${1:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
 SRC=${2:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
@@ -87,4 +89,16 @@ json_get() {
     python3 -c 'import json, sys
 r = json.load(open(sys.argv[1]))
 print(eval(sys.argv[2]))' "$1" "$2"
+}
+
+refuse() {
+    name=$1
+    expect=$2
+    out="$TMP/out_$name"
+    rc=0
+    "$DUSTDEMD" run "$TMP/$name.json" --out "$out" > "$TMP/$name.out" 2> "$TMP/$name.stderr" || rc=$?
+    [ "$rc" -eq 2 ] || fail "$name: exit $rc, expected 2"
+    grep -q -F -- "$expect" "$TMP/$name.stderr" || fail "$name: stderr does not say '$expect': $(cat "$TMP/$name.stderr")"
+    [ ! -e "$out" ] || fail "$name: $out was created"
+    rm -f "$TMP/$name.stderr"
 }
