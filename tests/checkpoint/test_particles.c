@@ -234,8 +234,9 @@ TEST(largest_remnant_of_a_job_collided_again)
     dust_job_destroy(&job);
     CHECK(particles_read_job(state, "first", &set, err, sizeof err) == 0);
     CHECK(set.n > 0 && set.has_contacts);
-    CHECK(particles_read_job(state, "nope", &set, err, sizeof err) != 0 || set.n == 0);
     dust_particle_set_free(&set);
+    CHECK(particles_read_job(state, "nope", &set, err, sizeof err) != 0 && set.n == 0);
+    CHECK(strstr(err, "there is no job 'nope' on this server") != NULL);
     CHECK(particles_read_job(state, "../jobs", &set, err, sizeof err) != 0);
     CHECK(strstr(err, "is not a job id") != NULL);
 

@@ -83,7 +83,7 @@ static double threshold(const char *name, double guess)
     int ok = 1;
     if (!sticks(name, lo, &ok) || sticks(name, hi, &ok) || !ok)
         return NAN;
-    for (int it = 0; it < 18 && ok; it++) {
+    for (int it = 0; it < 12 && ok; it++) { /* bracket 0.2 v_s wide: resolution 5e-5 v_s */
         double mid = 0.5 * (lo + hi);
         if (sticks(name, mid, &ok))
             lo = mid;
