@@ -670,6 +670,8 @@ typedef struct dust_result {
     dust_stop_reason stopped_because;
     double coordination_initial;
     dust_aggregate_report aggregates[2]; /* target, projectile (collisions) */
+    int n_materials;          /* the system's material table: particle species */
+    dust_material materials[DUST_MAX_MATERIALS];
     dust_energy energy_initial, energy_final;
     dust_counters counters;
     /* pair scenes */

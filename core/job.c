@@ -36,6 +36,8 @@ struct dust_job {
     dust_sim *sim;
     size_t n_target, n_projectile;
     dust_aggregate_report aggregates[2]; /* set-up reports of target and projectile */
+    int n_materials;                     /* the system's material table (for the result) */
+    dust_material materials[DUST_MAX_MATERIALS];
     double coordination_initial;
     dust_energy energy_initial;
     int64_t max_steps;
@@ -158,6 +160,8 @@ dust_status dust_job_new_loaded(dust_job **out, const dust_scene *sc, const dust
     }
     j->n_target = sys.n_target;
     j->n_projectile = sys.n_projectile;
+    j->n_materials = sys.n_materials;
+    memcpy(j->materials, sys.materials, sizeof j->materials);
     j->coordination_initial = dust_coordination(sys.n, sys.n_contacts);
 
     dust_sim_params sp;
@@ -337,6 +341,8 @@ dust_status dust_job_import(dust_job **out, const dust_job_state *st, int thread
     j->n_target = st->n_target;
     j->n_projectile = st->n_projectile;
     memcpy(j->aggregates, st->aggregates, sizeof j->aggregates);
+    j->n_materials = st->sim.n_materials;
+    memcpy(j->materials, st->sim.materials, sizeof j->materials);
     j->coordination_initial = st->coordination_initial;
     j->energy_initial = st->energy_initial;
     j->max_steps = st->max_steps;
@@ -442,6 +448,8 @@ dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t
     r->coordination_initial = j->coordination_initial;
     r->aggregates[0] = j->aggregates[0];
     r->aggregates[1] = j->aggregates[1];
+    r->n_materials = j->n_materials;
+    memcpy(r->materials, j->materials, sizeof r->materials);
     r->energy_initial = j->energy_initial;
     dust_sim_energy(s, &r->energy_final);
     dust_sim_counters(s, &r->counters);

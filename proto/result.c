@@ -181,6 +181,17 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
               proto_json_add_number(o, "wall_seconds", wall_seconds) &&
               cJSON_AddStringToObject(o, "stopped_because", dust_stop_reason_name(r->stopped_because)) &&
               proto_json_add_number(o, "coordination_initial", r->coordination_initial);
+    if (ok) { /* the particles' materials, by species index (a preset's name when they are its constants) */
+        cJSON *mats = proto_json_add(o, "materials", cJSON_CreateArray());
+        ok = mats != NULL;
+        for (int k = 0; ok && k < r->n_materials && k < DUST_MAX_MATERIALS; k++) {
+            const char *name = "custom";
+            for (int i = 0; dust_material_preset_at(i) != NULL; i++)
+                if (dust_material_is_preset(&r->materials[k], dust_material_preset_at(i)))
+                    name = dust_material_preset_at(i)->name;
+            ok = proto_json_append(mats, material_json(name, &r->materials[k])) != NULL;
+        }
+    }
     if (ok && collision) {
         cJSON *agg = proto_json_add(o, "aggregates", cJSON_CreateArray());
         ok = agg != NULL && proto_json_append(agg, aggregate_json(resolved, 0, &r->aggregates[0])) &&

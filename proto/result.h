@@ -11,6 +11,8 @@
  *   largest [{size, com_velocity [3]}] (up to 3),
  *   steps, time, dt, t_c, wall_seconds, stopped_because,
  *   coordination_initial,
+ *   materials [{name, the six constants}] (the particles' species in index
+ *     order; name: the preset whose constants they are, else "custom"),
  *   aggregates [target, projectile] (collisions): role, method, material
  *     {name, the six constants}, n, contacts, coordination,
  *     radius_of_gyration, characteristic_radius (sqrt(5/3) R_g),

@@ -73,6 +73,8 @@ check_result "$TMP/out_csv/result.json" collision
 [ "$(json_get "$TMP/out_csv/result.json" \
     'str(r["aggregates"][0]["n"]) + " " + r["aggregates"][0]["material"]["name"] + " " + r["aggregates"][1]["material"]["name"] + " " + r["aggregates"][0]["path"]')" = "12 ice silicate chain.csv" ] ||
     fail "csv: aggregates not recorded as read"
+[ "$(json_get "$TMP/out_csv/result.json" '" ".join(m["name"] for m in r["materials"])')" = "ice silicate" ] ||
+    fail "csv: the result's material table is not ice, silicate"
 
 # The largest remnant of a finished run, collided again.
 cat > "$TMP/first.json" <<'J'
