@@ -759,6 +759,7 @@ void dust_particle_set_free(dust_particle_set *s)
     free(s->species);
     free(s->contacts);
     free(s->line);
+    free(s->cluster);
     memset(s, 0, sizeof *s);
 }
 

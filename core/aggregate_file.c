@@ -32,11 +32,17 @@
  *      mean radius of the pair; it must stay below delta_c of the pair, or
  *      such a contact would start past breaking).  Positions written with
  *      few digits put touching grains a little apart; the tolerance takes
- *      them in;
+ *      them in.  A simulation's state (a snapshot: run_state) has contacts
+ *      stretched up to delta_c: there the default is 0.99 delta_c of the
+ *      pair, which keeps every contact the run had (they break beyond
+ *      delta_c) and adds the rare near pair that never touched;
  *   4. connectivity: with select "all" the contact graph must be one
  *      connected cluster; with "largest" only its largest cluster is kept
  *      (ties: the one holding the lowest particle index), renumbered in file
- *      order.
+ *      order -- or, when the file labels its clusters (a snapshot's
+ *      fragments, computed by the run from its real contacts), the
+ *      particles of its cluster 0, which must then be connected by the
+ *      contacts found.
  * The aggregate keeps its orientation, is centred on its centre of mass
  * and is at rest; pointers start along the bonds (the engine's default for
  * initial contacts: the tangential springs of a remnant start unstrained).
@@ -51,6 +57,7 @@
 
 #define MAX_OVERLAP 3.0        /* delta_0, as sim.c's MAX_INITIAL_OVERLAP */
 #define DEFAULT_TOL_REL 1e-3   /* of the pair's mean radius */
+#define STATE_TOL_REL 0.99     /* of the pair's delta_c, for a simulation's state */
 
 static bool job_id_ok(const char *s)
 {
@@ -219,7 +226,11 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
 
     /* 2-3. neighbour pairs, overlaps, contacts by distance */
     const bool tol_set = !isnan(p->contact_tolerance);
-    const double reach = tol_set ? p->contact_tolerance : DEFAULT_TOL_REL * rmax;
+    double dc_max = 0.0;
+    for (int i = 0; i < nt; i++)
+        for (int j = 0; j < nt; j++)
+            dc_max = fmax(dc_max, pcs[i][j].deltac);
+    const double reach = tol_set ? p->contact_tolerance : s->run_state ? STATE_TOL_REL * dc_max : DEFAULT_TOL_REL * rmax;
     st = agg_pairs_within(n, s->x, w.radius, 0.0, reach, &w.pairs, &w.dist, &w.n_pairs);
     if (st == DUST_ENOMEM)
         FAIL(st, "out of memory finding the neighbours of %zu particles", n);
@@ -270,7 +281,9 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
         for (size_t k = 0; k < w.n_pairs; k++) {
             size_t i = (size_t)w.pairs[2 * k], j = (size_t)w.pairs[2 * k + 1];
             const dust_pair_constants *pc = &pcs[w.mat[i]][w.mat[j]];
-            double tol = tol_set ? p->contact_tolerance : DEFAULT_TOL_REL * 0.5 * (w.radius[i] + w.radius[j]);
+            double tol = tol_set        ? p->contact_tolerance
+                         : s->run_state ? STATE_TOL_REL * pc->deltac
+                                        : DEFAULT_TOL_REL * 0.5 * (w.radius[i] + w.radius[j]);
             if (!(tol < pc->deltac))
                 FAIL(DUST_EINVAL, "%s: contact_tolerance %g m is not below delta_c = %.4g m of the pair at %s and %s",
                      s->origin, tol, pc->deltac, who_short(b, sizeof b, s, i), who_short(c, sizeof c, s, j));
@@ -282,10 +295,53 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
         }
     }
 
-    /* 4. connectivity */
+    /* 4. connectivity: the file's own clusters decide which particles form
+     * the largest (a snapshot's fragments: exactly the run's N_lar); the
+     * kept particles must be connected by the contacts found */
     dust_fragments f;
+    if (p->select == DUST_SELECT_LARGEST && s->cluster != NULL) {
+        size_t kept_n = 0;
+        for (size_t i = 0; i < n; i++)
+            kept_n += s->cluster[i] == 0;
+        if (kept_n == 0)
+            FAIL(DUST_EINVAL, "%s: no particle is in cluster 0 (the largest) of the file", s->origin);
+        size_t nk = 0;
+        for (size_t k = 0; k < w.n_contacts; k++) {
+            int32_t i = w.contacts[2 * k], j = w.contacts[2 * k + 1];
+            if (s->cluster[i] == 0 && s->cluster[j] == 0) {
+                w.contacts[2 * nk] = i;
+                w.contacts[2 * nk + 1] = j;
+                nk++;
+            }
+        }
+        w.n_contacts = nk;
+    }
     if ((st = dust_fragments_compute(n, w.contacts, w.n_contacts, &f)) != DUST_OK)
         FAIL(st, "out of memory computing the clusters of %zu particles", n);
+    if (p->select == DUST_SELECT_LARGEST && s->cluster != NULL) {
+        /* every particle of cluster 0 must be in one component of the contacts found */
+        int32_t lab = -1;
+        bool one = true;
+        for (size_t i = 0; i < n && one; i++) {
+            if (s->cluster[i] != 0)
+                continue;
+            if (lab < 0)
+                lab = f.label[i];
+            one = f.label[i] == lab;
+        }
+        if (!one) {
+            dust_fragments_free(&f);
+            FAIL(DUST_EINVAL,
+                 "%s: the particles of the file's largest cluster are not connected by the contacts found from "
+                 "distances (contact_tolerance too small?)",
+                 s->origin);
+        }
+        for (size_t i = 0; i < n; i++) /* label 0: cluster 0 of the file; the rest out */
+            f.label[i] = s->cluster[i] == 0 ? 0 : 1;
+        f.sizes[0] = 0;
+        for (size_t i = 0; i < n; i++)
+            f.sizes[0] += s->cluster[i] == 0;
+    }
     size_t keep = f.n_fragments ? f.sizes[0] : 0;
     if (f.n_fragments > 1 && p->select == DUST_SELECT_ALL) {
         size_t first_out = 0;

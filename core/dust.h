@@ -415,7 +415,8 @@ typedef struct dust_aggregate_params {
     char job[DUST_JOB_ID_MAX];       /* file: a job of the job server (its final checkpoint) */
     dust_select select;       /* file: all particles or the largest cluster */
     double contact_tolerance; /* file: pairs with d < r_i + r_j + tol are contacts when the file
-                                 has no contact list, m; NaN: 1e-3 (r_i + r_j)/2 */
+                                 has no contact list, m; NaN: 1e-3 (r_i + r_j)/2, or 0.99 delta_c
+                                 for a simulation's state (dust_particle_set.run_state) */
     char method[DUST_AGGREGATE_NAME_MAX];
     bool material_set;        /* false: the scene's material */
     char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" */
@@ -563,6 +564,11 @@ struct dust_particle_set {
     size_t n_contacts;
     int32_t *contacts;      /* 2 per contact, (i, j) with i < j */
     uint32_t *line;         /* n: the file line each particle came from (CSV), or NULL */
+    int32_t *cluster;       /* n: the connected cluster of each particle as the run that wrote the
+                               file found it (a snapshot's fragment, 0 the largest), or NULL */
+    bool run_state;         /* the positions are a simulation's state (a snapshot): contacts
+                               there may be stretched up to delta_c, so the default
+                               contact_tolerance is 0.99 delta_c of the pair */
     char origin[320];       /* what the set was read from, for messages, e.g. "agg.csv" or
                                "run/checkpoint-000000001000.h5: /particles/all/position" */
 };

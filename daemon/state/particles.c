@@ -6,6 +6,7 @@
 
 #include "particles.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdbool.h>
@@ -17,6 +18,7 @@
 
 #include "checkpoint.h"
 #include "files.h"
+#include "snapshot.h"
 #include "h5io.h"
 #include "particles_csv.h"
 
@@ -107,19 +109,32 @@ static int read_snapshot(hid_t f, const char *path, dust_particle_set *out, char
     size_t n = (size_t)dims[0];
     out->x = malloc(3 * n * sizeof *out->x);
     bool with_radius = h5io_exists(f, "/particles/all/radius");
+    bool with_fragment = h5io_exists(f, "/particles/all/fragment");
     out->radius = with_radius ? malloc(n * sizeof *out->radius) : NULL;
-    if (!out->x || (with_radius && !out->radius)) {
+    out->cluster = with_fragment ? malloc(n * sizeof *out->cluster) : NULL;
+    if (!out->x || (with_radius && !out->radius) || (with_fragment && !out->cluster)) {
         dust_particle_set_free(out);
         snprintf(err, errlen, "out of memory reading %s", path);
         return -1;
     }
     if (h5io_read_array(f, "/particles/all/position", H5IO_F64, n, 3, out->x, msg, sizeof msg) != 0 ||
-        (with_radius && h5io_read_array(f, "/particles/all/radius", H5IO_F64, n, 0, out->radius, msg, sizeof msg) != 0)) {
+        (with_radius && h5io_read_array(f, "/particles/all/radius", H5IO_F64, n, 0, out->radius, msg, sizeof msg) != 0) ||
+        (with_fragment &&
+         h5io_read_array(f, "/particles/all/fragment", H5IO_I32, n, 0, out->cluster, msg, sizeof msg) != 0)) {
         dust_particle_set_free(out);
         snprintf(err, errlen, "%s: %s", path, msg);
         return -1;
     }
+    for (size_t i = 0; with_fragment && i < n; i++) {
+        if (out->cluster[i] < 0 || (uint64_t)out->cluster[i] >= n) {
+            snprintf(err, errlen, "%s: /particles/all/fragment row %zu is %d, not a fragment index", path, i,
+                     (int)out->cluster[i]);
+            dust_particle_set_free(out);
+            return -1;
+        }
+    }
     out->n = n;
+    out->run_state = true; /* a snapshot is a simulation's state: its contacts may be stretched */
     snprintf(out->origin, sizeof out->origin, "%s: /particles/all/position", path);
     return 0;
 }
@@ -226,6 +241,38 @@ int particles_read_path(const char *path, dust_particle_set *out, char *err, siz
     return st == DUST_OK ? 0 : -1;
 }
 
+/* The final state of a finished job kept as a snapshot (the job has its
+ * result.json; its newest snapshot is the state it ended in, since a
+ * finished job's last snapshot is written with or before its result). */
+static int read_final_snapshot(const char *dir, dust_particle_set *out)
+{
+    char *result = files_join(dir, "result.json");
+    struct stat sb;
+    bool done = result != NULL && stat(result, &sb) == 0;
+    free(result);
+    char *sub = done ? files_join(dir, SNAP_SUBDIR) : NULL;
+    DIR *d = sub ? opendir(sub) : NULL;
+    int64_t best = -1;
+    struct dirent *e;
+    while (d != NULL && (e = readdir(d)) != NULL) {
+        int64_t step;
+        if (snap_parse_name(e->d_name, &step) && step > best)
+            best = step;
+    }
+    if (d != NULL)
+        closedir(d);
+    int rc = -1;
+    if (best >= 0) {
+        char name[64], msg[1024];
+        snprintf(name, sizeof name, "snapshot-%012lld.h5", (long long)best);
+        char *path = files_join(sub, name);
+        rc = path ? particles_read_path(path, out, msg, sizeof msg) : -1;
+        free(path);
+    }
+    free(sub);
+    return rc;
+}
+
 int particles_read_job(const char *state_dir, const char *job, dust_particle_set *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
@@ -254,6 +301,8 @@ int particles_read_job(const char *state_dir, const char *job, dust_particle_set
     } else {
         char msg[1400];
         rc = read_directory(dir, true, out, msg, sizeof msg);
+        if (rc != 0 && read_final_snapshot(dir, out) == 0)
+            rc = 0;
         if (rc != 0)
             snprintf(err, errlen, "job '%s' has no final state to read (is it done?): %s", job, msg);
     }

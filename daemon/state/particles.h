@@ -7,15 +7,21 @@
  *
  *   CSV text       (x, y, z[, r] per line) parsed by proto/particles_csv.c;
  *   H5MD snapshot  (snapshot.h): /particles/all/position and, when present,
- *                  /particles/all/radius; contacts from distances;
+ *                  /particles/all/radius and /particles/all/fragment (the
+ *                  run's own clusters: "select": "largest" keeps its
+ *                  fragment 0, exactly the run's N_lar); contacts from
+ *                  distances, allowing the stretch of a simulation state;
  *   checkpoint     (checkpoint.h, read and checked by ckpt_read, hashes
  *                  included): positions, species with their materials'
  *                  constants, and the contact list as the run left it --
  *                  so a remnant is collided again with its own bonds;
  *   a directory    a run directory (dustdemd run --out) or a job folder:
  *                  its newest checkpoint that passes every check;
- *   "job": ID      (the job server only) the folder STATE/jobs/ID, whose
- *                  newest valid checkpoint must be the job's final state.
+ *   "job": ID      (the job server only) the folder STATE/jobs/ID: its
+ *                  newest valid checkpoint when that is the job's final
+ *                  state, else -- a finished job (result.json) that kept
+ *                  its final state as a snapshot only -- its newest
+ *                  snapshot.
  *
  * The type of a file is told by its content (the HDF5 signature; then
  * /dustdem/restart or /dustdem/snapshot), never by its name.  Files larger

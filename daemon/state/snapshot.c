@@ -45,7 +45,7 @@ struct snap_series {
     size_t n, cap;
 };
 
-static bool parse_name(const char *name, int64_t *step)
+bool snap_parse_name(const char *name, int64_t *step)
 {
     size_t pl = strlen(SNAP_PREFIX), sl = strlen(SNAP_SUFFIX);
     if (strlen(name) != pl + SNAP_DIGITS + sl || strncmp(name, SNAP_PREFIX, pl) != 0 ||
@@ -152,7 +152,7 @@ int snap_series_open(snap_series **out, const char *dir, int64_t up_to_step, int
     int rc = 0;
     while ((de = readdir(d)) != NULL) {
         int64_t step;
-        if (!parse_name(de->d_name, &step) || step > up_to_step)
+        if (!snap_parse_name(de->d_name, &step) || step > up_to_step)
             continue;
         char msg[512];
         char *path = files_join(s->subdir, de->d_name);

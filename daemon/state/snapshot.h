@@ -33,6 +33,7 @@
 #ifndef DAEMON_SNAPSHOT_H
 #define DAEMON_SNAPSHOT_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -54,6 +55,10 @@ int snap_series_open(snap_series **out, const char *dir, int64_t up_to_step, int
  * series (replacing one of the same step) and rewrites the sidecar.
  * *bytes (may be NULL) receives the file size. */
 int snap_write(snap_series *s, const dust_sim *sim, uint64_t *bytes, char *err, size_t errlen);
+
+/* Whether name is a snapshot file name ("snapshot-<12 digits>.h5"); its
+ * step into *step. */
+bool snap_parse_name(const char *name, int64_t *step);
 
 /* The step of the latest snapshot in the series, or -1. */
 int64_t snap_last_step(const snap_series *s);

@@ -17,6 +17,11 @@
  *     that remnant with a fresh aggregate builds and runs (the remnant keeps
  *     its contacts: its coordination number is the one the job ended with);
  *     a job whose newest checkpoint is not final is refused;
+ *   - a job that kept its final state as a snapshot only (the job server's
+ *     --keep-finished snapshot): "job" reads that snapshot, and "largest"
+ *     keeps the snapshot's fragment 0 -- exactly the job's N_lar, with the
+ *     contacts found from distances at 0.99 delta_c (stretched contacts of
+ *     a run's state kept);
  *   - files that are not dustdem's are refused with the reason (HDF5 without
  *     /dustdem, binary garbage as CSV at line 1, a missing file);
  *   - particles_load_scene: paths relative to the scene's directory; "job"
@@ -281,6 +286,84 @@ TEST(largest_remnant_of_a_job_collided_again)
     dust_job_destroy(&j2);
 }
 
+TEST(remnant_from_a_final_snapshot)
+{
+    char state[300], jobs[320], jdir[360], err[2048];
+    snprintf(state, sizeof state, "%s/state2", g_dir);
+    snprintf(jobs, sizeof jobs, "%s/jobs", state);
+    snprintf(jdir, sizeof jdir, "%s/snaponly", jobs);
+    mkdir(state, 0755);
+    mkdir(jobs, 0755);
+    mkdir(jdir, 0755);
+    /* a bouncing or fragmenting collision: several fragments, stretched contacts */
+    const char json[] = "{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 60, \"seed\": 4,"
+                        " \"aggregate\": {\"radius_over_r1\": 4, \"filling_factor\": 0.4}}}";
+    dust_job *job = make_job(json, NULL);
+    CHECK(job != NULL);
+    if (job == NULL)
+        return;
+    bool fin = false;
+    while (!fin)
+        CHECK(dust_job_advance(job, 100000, &fin, err, sizeof err) == DUST_OK);
+    dust_result r;
+    CHECK(dust_job_result(job, &r, err, sizeof err) == DUST_OK);
+    snap_series *ss = NULL;
+    int skipped = 0;
+    char note[256];
+    CHECK(snap_series_open(&ss, jdir, -1, &skipped, note, sizeof note, err, sizeof err) == 0);
+    CHECK(ss != NULL && snap_write(ss, dust_job_sim(job), NULL, err, sizeof err) == 0);
+    snap_series_destroy(&ss);
+    dust_particle_set set;
+    CHECK(particles_read_job(state, "snaponly", &set, err, sizeof err) != 0); /* no result.json yet: not done */
+    char path[400];
+    snprintf(path, sizeof path, "%s/result.json", jdir);
+    FILE *f = fopen(path, "w");
+    if (f) {
+        fputs("{}\n", f);
+        fclose(f);
+    }
+    CHECK(particles_read_job(state, "snaponly", &set, err, sizeof err) == 0);
+    CHECK(set.n == r.n_total && set.cluster != NULL && set.run_state && !set.has_contacts);
+    dust_aggregate_params p;
+    memset(&p, 0, sizeof p);
+    snprintf(p.method, sizeof p.method, "file");
+    snprintf(p.job, sizeof p.job, "snaponly");
+    p.contact_tolerance = NAN;
+    p.select = DUST_SELECT_LARGEST;
+    dust_material m = dust_material_ice();
+    dust_rng rng;
+    dust_rng_seed(&rng, 1, 0);
+    dust_system a;
+    dust_aggregate_report rep;
+    CHECK(dust_aggregate_build(&p, &m, &set, &rng, &a, &rep, err, sizeof err) == DUST_OK);
+    printf("final snapshot of a %s collision: N_lar = %zu of %zu in %zu fragments; the remnant read back: %zu "
+           "particles, %zu contacts (the run had %lld in all)\n",
+           dust_outcome_name(r.outcome), r.n_largest, r.n_total, r.n_fragments, a.n, rep.contacts,
+           (long long)r.counters.contacts);
+    CHECK(a.n == r.n_largest && rep.components == 1);
+    if (a.n == 0)
+        fprintf(stderr, "%s\n", err);
+    /* every real contact of the remnant is found; distances may add a near pair that never touched */
+    const dust_sim *sim = dust_job_sim(job);
+    size_t nc = dust_sim_contacts(sim, NULL, 0);
+    int32_t *pairs = malloc((nc ? nc : 1) * 2 * sizeof *pairs);
+    dust_fragments fr;
+    size_t inside = 0;
+    if (pairs != NULL && dust_sim_fragments(sim, &fr) == DUST_OK) {
+        dust_sim_contacts(sim, pairs, nc);
+        for (size_t k = 0; k < nc; k++)
+            inside += fr.label[pairs[2 * k]] == 0 && fr.label[pairs[2 * k + 1]] == 0;
+        dust_fragments_free(&fr);
+    }
+    free(pairs);
+    printf("the remnant's contacts: %zu in the run, %zu found from distances\n", inside, rep.contacts);
+    CHECK(rep.contacts >= inside && rep.contacts <= inside + inside / 10 + 1);
+    dust_system_free(&a);
+    dust_particle_set_free(&set);
+    dust_result_free(&r);
+    dust_job_destroy(&job);
+}
+
 TEST(foreign_files_refused)
 {
     char path[300], err[2048];
@@ -336,6 +419,7 @@ int main(void)
     RUN(snapshot_round_trip);
     RUN(checkpoint_round_trip_and_directory);
     RUN(largest_remnant_of_a_job_collided_again);
+    RUN(remnant_from_a_final_snapshot);
     RUN(foreign_files_refused);
     RUN(scene_paths_relative_to_the_scene);
     char cmd[400];
