@@ -42,7 +42,7 @@
 static const agg_method methods[] = {
     {"cpe", agg_cpe_build, agg_cpe_check, false,
      "close packing and particle extraction: fcc lattice cut to a sphere, random connectivity-preserving "
-     "extraction to the filling factor, optionally tuned to a coordination number (physics.md §14)"},
+     "extraction to the filling factor, optionally tuned to a coordination number (docs/model.md §14)"},
     {"bpca", agg_bpca_build, agg_ballistic_check, false,
      "ballistic particle-cluster aggregation: single grains on straight lines from random directions stick "
      "where they first touch (fractal dimension about 3)"},

@@ -120,11 +120,11 @@ void dust_pair_constants_compute(const dust_material *a, const dust_material *b,
 double dust_time_unit(const dust_material *m);
 
 /* The energy an undamped contact loses in one touch-to-break cycle,
- * U_N(-delta_c) - U_N(0) = 0.935503 F_c delta_c (physics.md §3), J, and the
+ * U_N(-delta_c) - U_N(0) = 0.935503 F_c delta_c (docs/model.md §3), J, and the
  * sticking velocity of a head-on pair that follows from it: the pair sticks
  * when its relative kinetic energy mu v^2 / 2 is at most that loss, so
  * v_s = sqrt(2 * 0.935503 F_c delta_c / mu), m/s (equal spheres, mu = m/2:
- * sqrt(4 * 0.935503 F_c delta_c / m), §13.3). */
+ * sqrt(4 * 0.935503 F_c delta_c / m), model.md §13.3). */
 double dust_touch_break_loss(const dust_material *a, const dust_material *b);
 double dust_sticking_velocity(const dust_material *a, const dust_material *b);
 

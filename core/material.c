@@ -28,7 +28,7 @@
  * docs/materials.md lists them with their derived pair constants
  * (dustdemd materials prints that table from this code).
  *
- *   ice        physics.md §2: r1 = 0.1 um, rho = 1000 kg/m^3, E = 7 GPa,
+ *   ice        docs/model.md §2: r1 = 0.1 um, rho = 1000 kg/m^3, E = 7 GPa,
  *              nu = 0.25, gamma = 0.1 J/m^2, xi_crit = 0.8 nm -- the ice of
  *              Wada et al. 2007 (ApJ 661, 320), 2009 (ApJ 702, 1490) and
  *              Arakawa et al. 2023 (ApJL, arXiv 2306.04070).
@@ -47,7 +47,7 @@
  *              the default "Silicate" of their public simulation code.  The
  *              multipliers of k_r (8) and k_s (2.5) they calibrated against
  *              experiments are not applied: dustdem evaluates every spring
- *              as physics.md §2 defines it.
+ *              as docs/model.md §2 defines it.
  */
 static const dust_material_preset presets[] = {
     {"ice",
@@ -57,7 +57,7 @@ static const dust_material_preset presets[] = {
       .poisson_ratio = 0.25,
       .surface_energy = 0.1,
       .critical_rolling_displacement = 8.0e-10},
-     "physics.md §2; Wada et al. 2007, ApJ 661, 320; Arakawa et al. 2023, ApJL (arXiv 2306.04070)"},
+     "docs/model.md §2; Wada et al. 2007, ApJ 661, 320; Arakawa et al. 2023, ApJL (arXiv 2306.04070)"},
     {"silicate",
      {.radius = 1.0e-7,
       .density = 2650.0,

@@ -176,7 +176,7 @@ typedef struct field {
 
 static const field fields[] = {
     {"material", FT_MATERIAL, W_ALWAYS, 0, "", 0, 0, OFF(material), NULL, 0,
-     "\"ice\" (physics.md §2; presets: docs/materials.md)"},
+     "\"ice\" (docs/materials.md)"},
     MATERIAL_ROWS("material", material, W_ALWAYS),
 
     {"effects", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the full Wada model, no damping"},
@@ -211,7 +211,7 @@ static const field fields[] = {
     {"setup.crossing_radius", FT_NUMBER, W_COLLISION, F_LO_OPEN, "m", 0, 1, OFF(collision.crossing_radius),
      NULL, 0,
      "the target's radius (cpe: radius_over_r1 r1; bpca, bcca: the characteristic radius expected for N; "
-     "file: the measured characteristic radius): R_agg of T_R = R_agg / v, physics.md §16"},
+     "file: the measured characteristic radius): R_agg of T_R = R_agg / v (docs/model.md §16)"},
     {"setup.seed", FT_INTEGER, W_COLLISION, 0, "", 0, MAX_SAFE_INTEGER, OFF(collision.seed), NULL, 0,
      "the engine's default seed"},
     AGG_ROWS("setup.aggregate", aggregate, F_REQUIRED, ""),

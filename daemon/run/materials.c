@@ -2,7 +2,7 @@
  * materials.c -- `dustdemd materials` (materials.h).
  *
  * For each preset: the six constants and the source (table 1), and for a
- * pair of two of its monomers (physics.md §2, §3, §10, §13.3; dust.h):
+ * pair of two of its monomers (docs/model.md §2, §3, §10, §13.3; dust.h):
  * m = (4/3) pi rho r1^3, E*, a0, delta_0, delta_c, F_c, F_c delta_c, k_n,
  * t_c = sqrt(m delta_c / F_c), the sticking velocity
  * v_s = sqrt(4 * 0.935503 F_c delta_c / m) (dust_sticking_velocity) and the

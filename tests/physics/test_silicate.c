@@ -1,6 +1,6 @@
 /*
  * test_silicate.c -- the material presets through the scene format and the
- * job (physics.md §2, §3, §13.3): a silicate pair sticks below, and bounces
+ * job (docs/model.md §2, §3, §13.3): a silicate pair sticks below, and bounces
  * above, its analytic sticking velocity.
  *
  * The analytic threshold, derived for any preset: one touch-to-break cycle
@@ -10,7 +10,7 @@
  *
  *     v_s = sqrt(2 * 0.935503 F_c delta_c / mu),   mu = m_i m_j/(m_i + m_j),
  *
- * which for equal spheres (mu = m/2) is physics.md §13.3's
+ * which for equal spheres (mu = m/2) is model.md §13.3's
  * sqrt(4 * 0.935503 F_c delta_c / m).  This test computes it by hand from the
  * preset's constants (the formulas of §2, written out here, not the
  * library's pair constants): silicate r1 = 0.1 um, rho = 2650, E = 54 GPa,
@@ -33,7 +33,7 @@
 #include "testlib.h"
 
 #define PI 3.14159265358979323846
-#define LOSS 0.935503 /* (U_N(-delta_c) - U_N(0)) / (F_c delta_c), physics.md §3 */
+#define LOSS 0.935503 /* (U_N(-delta_c) - U_N(0)) / (F_c delta_c), docs/model.md §3 */
 
 /* v_s of two equal spheres of m by the formulas of §2 and §3. */
 static double v_stick_by_hand(const dust_material *m)
