@@ -4,6 +4,7 @@
  *   dustdemd run SCENE.json --out DIR [options]   (run_args.h)
  *   dustdemd run --resume DIR [options]
  *   dustdemd inspect FILE [--dump]                 (inspect.h)
+ *   dustdemd materials                             (materials.h)
  *   dustdemd serve [--state DIR] [--bind ENDPOINT]  (serve.h)
  *   dustdemd campaign expand FILE --out DIR         (campaign_cmd.h)
  *   dustdemd campaign report DIR --out REPORT
@@ -24,6 +25,7 @@
 #include "dust.h"
 #include "exit_status.h"
 #include "inspect.h"
+#include "materials.h"
 #include "run.h"
 #include "serve.h"
 
@@ -36,6 +38,7 @@ typedef struct verb {
 static const verb verbs[] = {
     {"run", run_main, "run one scene in the foreground (checkpoints, resume), write DIR/result.json"},
     {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
+    {"materials", materials_main, "the material presets, their sources and derived pair constants (Markdown)"},
     {"serve", serve_main, "the job server: clients submit, watch and fetch jobs over ZeroMQ (serve.h)"},
     {"campaign", campaign_main, "campaigns without a daemon: expand FILE --out DIR (a scene per run), report DIR"},
 };

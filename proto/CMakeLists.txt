@@ -7,6 +7,7 @@ add_library(dustproto STATIC
   result.c
   messages.c
   campaign.c
+  particles_csv.c
 )
 target_include_directories(dustproto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dustproto PUBLIC dustcore cjson)

@@ -14,7 +14,16 @@
  *     first check at which the outcome was decided (dust.h dust_stop),
  *     also when the run went on to max_time; null when never decided,
  *   coordination_initial,
- *   aggregates [target, projectile] (collisions: the CPE reports, §14.6),
+ *   materials [{name, the six constants}] (the particles' species in index
+ *     order; name: the preset whose constants they are, else "custom"),
+ *   aggregates [target, projectile] (collisions): role, method, material
+ *     {name, the six constants}, n, contacts, coordination,
+ *     radius_of_gyration, characteristic_radius (sqrt(5/3) R_g),
+ *     filling_factor (by the characteristic radius), histogram, components;
+ *     cpe also sites, coordination_interior, removal_skips (§14.6) and, with
+ *     a coordination target, coordination_target and extraction_bias;
+ *     bpca and bcca misses; file path or job, select, source_particles and
+ *     source_hash (16 hex digits of dust_particle_set_hash),
  *   energy {initial {...}, final {...}, drift} with the terms of §12:
  *     kinetic_translational, kinetic_rotational, u_normal, u_sliding,
  *     u_rolling, u_twisting, formed, broken, inelastic_sliding,

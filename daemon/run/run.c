@@ -80,6 +80,7 @@
 #include "json.h"
 #include "progress.h"
 #include "progress_file.h"
+#include "particles.h"
 #include "result.h"
 #include "run_args.h"
 #include "scene.h"
@@ -205,12 +206,7 @@ static int64_t job_step(const runner *r)
  * online CPU (at most 64).  Results do not depend on the choice. */
 static int default_threads(const dust_scene *sc)
 {
-    double n = 2.0;
-    if (sc->kind == DUST_SETUP_COLLISION) {
-        const dust_cpe_params *a = &sc->collision.aggregate;
-        const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
-        n = a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
-    }
+    double n = dust_scene_particle_estimate(sc);
     if (n < RUN_SMALL_SCENE)
         return 1;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
@@ -701,6 +697,24 @@ static int open_snapshots(runner *r, int64_t up_to_step)
     return DUSTDEMD_EXIT_OK;
 }
 
+/* The particle sets of the scene's "file" aggregates, their paths relative
+ * to the scene file's directory (particles.h). */
+static int load_sets(const char *scene_path, const dust_scene *sc, dust_particle_set sets[2],
+                     const dust_particle_set *loaded[2], char *err, size_t errlen)
+{
+    char *base = strdup(scene_path);
+    if (base == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    char *slash = strrchr(base, '/');
+    if (slash != NULL)
+        slash[slash == base ? 1 : 0] = '\0'; /* "/x.json": the root */
+    int rc = particles_load_scene(sc, slash ? base : NULL, NULL, sets, loaded, err, errlen);
+    free(base);
+    return rc;
+}
+
 static int start_fresh(runner *r)
 {
     dust_scene scene;
@@ -710,8 +724,15 @@ static int start_fresh(runner *r)
         return rc;
     merge_options(r);
     r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&scene);
-    char err[1024] = "";
-    dust_status st = dust_job_new(&r->job, &scene, r->threads, err, sizeof err);
+    char err[2048] = "";
+    dust_particle_set sets[2];
+    const dust_particle_set *loaded[2];
+    if (load_sets(r->a.scene_path, &scene, sets, loaded, err, sizeof err) != 0) {
+        say(r, "%s: scene refused: %s", r->a.scene_path, err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    dust_status st = dust_job_new_loaded(&r->job, &scene, loaded, r->threads, err, sizeof err);
+    particles_free_scene(sets);
     if (st != DUST_OK) {
         say(r, "%s: scene refused (%s): %s", r->a.scene_path, dust_strerror(st), err);
         return job_new_status(st);
@@ -756,8 +777,13 @@ static int start_resumed(runner *r, const char *dir)
         return rc;
     if (r->a.scene_path != NULL) {
         /* --resume-or-start: the checkpoint must be of this scene */
-        char err[1024];
-        dust_status st = dust_scene_resolve(&file_scene, err, sizeof err);
+        char err[2048];
+        dust_particle_set sets[2];
+        const dust_particle_set *loaded[2];
+        dust_status st = load_sets(r->a.scene_path, &file_scene, sets, loaded, err, sizeof err) == 0
+                             ? dust_scene_resolve_loaded(&file_scene, loaded, err, sizeof err)
+                             : DUST_EINVAL;
+        particles_free_scene(sets);
         char *a = st == DUST_OK ? scene_json(&file_scene) : NULL;
         char *b = scene_json(&js.scene);
         bool same = a != NULL && b != NULL && strcmp(a, b) == 0;

@@ -169,11 +169,7 @@ void jobs_random_token(char *out, size_t cap)
 
 double jobs_estimate_particles(const dust_scene *sc)
 {
-    if (sc->kind != DUST_SETUP_COLLISION)
-        return 2.0;
-    const dust_cpe_params *a = &sc->collision.aggregate;
-    const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
-    return a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
+    return dust_scene_particle_estimate(sc);
 }
 
 /* ------------------------------------------------------------ recovery */
@@ -215,8 +211,8 @@ static bool load_one(jobs *js, const char *id)
     }
     j->persisted = true;
     dust_scene resolved = scene;
-    if (dust_scene_resolve(&resolved, err, sizeof err) == DUST_OK)
-        j->st.max_time = resolved.stop.max_time;
+    if (dust_scene_resolve(&resolved, err, sizeof err) == DUST_OK && isfinite(resolved.stop.max_time))
+        j->st.max_time = resolved.stop.max_time; /* NaN for a target read from a file: known once it runs */
 
     snprintf(path, sizeof path, "%s/status.json", dir);
     char *status_text = NULL;

@@ -676,7 +676,8 @@ static job *create_job(server *s, const char *id, const dust_scene *scene, char 
     snprintf(j->st.name, sizeof j->st.name, "%s", name);
     j->st.priority = priority;
     j->st.submitted = submitted;
-    j->st.max_time = resolved.stop.max_time;
+    /* unknown (0) until the job runs when its target is read from a file (dust_scene_resolve) */
+    j->st.max_time = isfinite(resolved.stop.max_time) ? resolved.stop.max_time : 0.0;
     j->st.state = PROTO_STATE_QUEUED;
     j->st.n_particles = PROTO_NONE;
     t->status_json = jobs_status_json(j, err, errlen);

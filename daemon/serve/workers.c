@@ -8,13 +8,16 @@
  * memory can never lose the report that frees the slot).
  *
  * run_job reads as the life of a job:
- *   build    resume from the newest valid checkpoint, or dust_job_new
+ *   build    resume from the newest valid checkpoint, or dust_job_new_loaded
+ *            (the particle sets of "file" aggregates read first, "job" ids
+ *            resolved in this server's state directory; particles.h)
  *   loop     advance one chunk; publish progress; obey cancel / stop /
  *            checkpoint-now; write periodic checkpoints (every_steps of the
  *            scene, or every_seconds of the scene or the daemon)
- *   end      finished: the final state the disk policy keeps (final.h), then
- *            result.json (atomic), then the checkpoints it does not keep
- *            removed, and WORKER_DONE; or the reason it stopped.
+ *   end      finished: the final state the disk policy keeps (final.h: a
+ *            snapshot or a checkpoint, which a later scene can collide again
+ *            as "job": ID), then result.json (atomic), then the checkpoints it
+ *            does not keep removed, and WORKER_DONE; or the reason it stopped.
  * wall_seconds in result.json is the job's wall time over every session.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -36,6 +39,7 @@
 #include "checkpoint.h"
 #include "files.h"
 #include "log.h"
+#include "particles.h"
 #include "progress.h"
 #include "result.h"
 
@@ -87,12 +91,7 @@ static double unix_now(void)
  * much on shared CPUs (run.c measured it), else every online CPU. */
 static int auto_threads(const dust_scene *sc)
 {
-    double n = 2.0;
-    if (sc->kind == DUST_SETUP_COLLISION) {
-        const dust_cpe_params *a = &sc->collision.aggregate;
-        const dust_cpe_params *b = sc->collision.projectile_differs ? &sc->collision.projectile : a;
-        n = a->filling_factor * pow(a->radius_over_r1, 3) + b->filling_factor * pow(b->radius_over_r1, 3);
-    }
+    double n = dust_scene_particle_estimate(sc);
     if (n < SMALL_SCENE)
         return 1;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
@@ -212,6 +211,18 @@ static void checkpoint(run_ctx *c, const dust_job *job, const char *why)
     }
 }
 
+/* The server's state directory: two levels above the job's folder
+ * (<state>/jobs/<id>); "job" aggregates are resolved there. */
+static void job_state_dir(const worker_job *wj, char *buf, size_t cap)
+{
+    snprintf(buf, cap, "%s", wj->dir);
+    for (int up = 0; up < 2; up++) {
+        char *slash = strrchr(buf, '/');
+        if (slash != NULL)
+            *slash = '\0';
+    }
+}
+
 /* The newest checkpoint that passes every check, imported; NULL if none.
  * Files that fail are set aside with the reason logged. */
 static dust_job *resume(run_ctx *c)
@@ -224,10 +235,23 @@ static dust_job *resume(run_ctx *c)
         log_job(LOG_LEVEL_WARNING, wj->dir, "job=%s cannot list checkpoints: %s", wj->job, err);
         return NULL;
     }
-    /* The resolved scene of this job, to recognise its own checkpoints. */
+    /* The resolved scene of this job, to recognise its own checkpoints (a
+     * "file" target needs its particle set for that: read it again). */
     dust_scene want = wj->scene;
     char *want_text = NULL;
-    if (dust_scene_resolve(&want, err, sizeof err) == DUST_OK) {
+    char state_dir[STORE_PATH_MAX];
+    job_state_dir(wj, state_dir, sizeof state_dir);
+    dust_particle_set sets[2];
+    const dust_particle_set *loaded[2] = {NULL, NULL};
+    if (particles_load_scene(&want, NULL, state_dir, sets, loaded, err, sizeof err) != 0) {
+        /* its checkpoints cannot be recognised now: leave them untouched */
+        log_job(LOG_LEVEL_WARNING, wj->dir, "job=%s cannot read its aggregate files again: %s", wj->job, err);
+        free(list);
+        return NULL;
+    }
+    dust_status rs = dust_scene_resolve_loaded(&want, loaded, err, sizeof err);
+    particles_free_scene(sets);
+    if (rs == DUST_OK) {
         cJSON *o = proto_scene_to_json(&want);
         want_text = o != NULL ? cJSON_PrintUnformatted(o) : NULL;
         cJSON_Delete(o);
@@ -356,7 +380,16 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     char err[1024];
     dust_job *job = wj->resume ? resume(&c) : NULL;
     if (job == NULL) {
-        dust_status ds = dust_job_new(&job, &wj->scene, c.threads, err, sizeof err);
+        char state_dir[STORE_PATH_MAX];
+        job_state_dir(wj, state_dir, sizeof state_dir);
+        dust_particle_set sets[2];
+        const dust_particle_set *loaded[2];
+        if (particles_load_scene(&wj->scene, NULL, state_dir, sets, loaded, err, sizeof err) != 0) {
+            snprintf(msg, msglen, "the scene was refused: %.400s", err);
+            return WORKER_FAILED;
+        }
+        dust_status ds = dust_job_new_loaded(&job, &wj->scene, loaded, c.threads, err, sizeof err);
+        particles_free_scene(sets);
         if (ds != DUST_OK) {
             snprintf(msg, msglen, "the scene was refused (%s): %.400s", dust_strerror(ds), err);
             return WORKER_FAILED;

@@ -29,11 +29,14 @@
  *       wall_seconds f64, threads i32 (informational, not hashed)
  *     scene_json    string [1]     the resolved scene (proto_scene_to_json)
  *     integers      i64 [KI]       named columns (attr `columns`): step, N, M,
- *                                  counters, the stopping rule's state, the CPE
- *                                  reports, which history arrays exist
+ *                                  counters, the stopping rule's state, the
+ *                                  aggregate reports (aggregate.target.*,
+ *                                  aggregate.projectile.*), which history
+ *                                  arrays exist
  *     reals         f64 [KR]       named columns: time, time_step, skin,
  *                                  damping coefficients, energy bookings,
- *                                  initial energy, coordination numbers
+ *                                  initial energy, the aggregate reports'
+ *                                  coordination numbers, R_g, R_c, phi, bias
  *     materials     f64 [n_materials][6]  attr `columns`, `units`
  *     effects       string [5]     effect names by kind (attr `kinds`)
  *     run_options   f64 [5]        named columns (proto_run_options)

@@ -8,6 +8,8 @@
 #                            (KIND: pair | collision), parsed with python3
 #                            when available, else by grep
 #   json_get FILE EXPR       python3 expression on the parsed object `r`
+#   refuse NAME EXPECT       `dustdemd run $TMP/NAME.json` must exit 2 with EXPECT on stderr and
+#                            write nothing (not even its --out directory)
 set -u
 DUSTDEMD=${1:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
 SRC=${2:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
@@ -32,7 +34,7 @@ have_python() {
 }
 
 RESULT_KEYS="version units n_total n_target n_projectile n_largest f_gro outcome fragments n_fragments
-n_monomers largest steps time dt t_c wall_seconds stopped_because coordination_initial energy counters
+n_monomers largest steps time dt t_c wall_seconds stopped_because coordination_initial materials energy counters
 effects scene"
 PAIR_KEYS="relative_velocity_after restitution stuck"
 COLLISION_KEYS="aggregates"
@@ -63,8 +65,11 @@ if kind == "collision":
     if len(aggs) != 2:
         missing.append("aggregates[2]")
     for a in aggs:
-        missing += ["aggregates." + k for k in ("n", "sites", "contacts", "coordination", "coordination_interior",
+        missing += ["aggregates." + k for k in ("role", "method", "material", "n", "contacts", "coordination",
+                                                 "radius_of_gyration", "characteristic_radius", "filling_factor",
                                                  "histogram", "components") if k not in a]
+        if a.get("method") == "cpe":
+            missing += ["aggregates." + k for k in ("sites", "coordination_interior", "removal_skips") if k not in a]
 if not isinstance(r.get("steps"), int):
     missing.append("steps (as an integer)")
 if r.get("scene", {}).get("setup", {}).get("kind") != kind:
@@ -84,4 +89,16 @@ json_get() {
     python3 -c 'import json, sys
 r = json.load(open(sys.argv[1]))
 print(eval(sys.argv[2]))' "$1" "$2"
+}
+
+refuse() {
+    name=$1
+    expect=$2
+    out="$TMP/out_$name"
+    rc=0
+    "$DUSTDEMD" run "$TMP/$name.json" --out "$out" > "$TMP/$name.out" 2> "$TMP/$name.stderr" || rc=$?
+    [ "$rc" -eq 2 ] || fail "$name: exit $rc, expected 2"
+    grep -q -F -- "$expect" "$TMP/$name.stderr" || fail "$name: stderr does not say '$expect': $(cat "$TMP/$name.stderr")"
+    [ ! -e "$out" ] || fail "$name: $out was created"
+    rm -f "$TMP/$name.stderr"
 }
