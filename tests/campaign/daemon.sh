@@ -75,7 +75,7 @@ python3 - "$TMP/s.log" "$TMP/cs.json" <<'PY' || fail "jobs did not start round b
 import json, re, sys
 r = json.load(open(sys.argv[2]))
 want = [x["job"] for x in sorted(r["runs"], key=lambda x: (x["run"], x["n_particles"] * x["max_steps"], x["point"]))]
-got = re.findall(r"job=(small-p\d+-r\d+) running on worker", open(sys.argv[1]).read())
+got = re.findall(r"job=(small-p\d+-r\d+) running \(", open(sys.argv[1]).read())
 if got != want[:len(got)] or len(got) < 3:
     sys.exit("started %s, expected the order %s" % (got, want))
 PY
