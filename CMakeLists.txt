@@ -38,6 +38,7 @@ if(DUST_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# OpenMP: only tests that run several simulations at once (the engine has its own threads).
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(cJSON REQUIRED)
 # HDF5 (Debian libhdf5-dev 1.10.8, serial) for checkpoints: linked by daemon/ only.

@@ -5,6 +5,7 @@
  *
  *   bench_cpe [--radii 30,40,50,60,70] [--seeds 4] [--phi 0.4] [--touching]
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, strtok_r */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

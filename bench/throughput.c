@@ -13,14 +13,30 @@
  * of 0.5 r1 the aggregates touch after about 370 steps, so use --steps 2000
  * or more to include the impact.
  */
+#define _POSIX_C_SOURCE 200809L
+#include <inttypes.h>
 #include <math.h>
-#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "dust.h"
+
+/* FNV-1a over the particle state: equal prints mean bitwise equal states. */
+static uint64_t state_hash(const dust_sim *s)
+{
+    uint64_t h = 0xcbf29ce484222325ull;
+    const double *arr[3] = {dust_sim_positions(s), dust_sim_velocities(s), dust_sim_spins(s)};
+    for (int a = 0; a < 3; a++) {
+        const unsigned char *p = (const unsigned char *)arr[a];
+        for (size_t k = 0; k < 3 * dust_sim_n(s) * sizeof(double); k++) {
+            h ^= p[k];
+            h *= 0x100000001b3ull;
+        }
+    }
+    return h;
+}
 
 static double now(void)
 {
@@ -122,6 +138,7 @@ int main(int argc, char **argv)
             printf("         state bitwise equal to the first run: %s\n",
                    memcmp(ref, x, 3 * sys.n * sizeof *ref) ? "NO" : "yes");
         }
+        printf("         state hash %016llx\n", (unsigned long long)state_hash(s));
         printf("         contacts %lld, created %lld, deleted %lld, neighbour builds %lld\n", (long long)c.contacts,
                (long long)c.created, (long long)c.deleted, (long long)c.nlist_builds);
         dust_sim_destroy(&s);

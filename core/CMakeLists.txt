@@ -1,12 +1,14 @@
-# libdustcore: the engine.  Depends on libc, libm and OpenMP only.
+# libdustcore: the engine.  Depends on libc (with POSIX threads) and libm only;
+# its threads are its own team (pool.c), not OpenMP.
 add_library(dustcore STATIC
   errors.c
   material.c
   system.c
   effects/registry.c
+  pool.c
   nlist.c
   sim.c
-  sim_kernels.c
+  kernels.c
   state.c
   rng.c
   aggregate_cpe.c
@@ -17,4 +19,28 @@ add_library(dustcore STATIC
   job.c
 )
 target_include_directories(dustcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dustcore PUBLIC OpenMP::OpenMP_C m)
+target_link_libraries(dustcore PUBLIC Threads::Threads m)
+# sqrt needs no errno check: lets the compiler vectorise it (values unchanged).
+target_compile_options(dustcore PRIVATE -fno-math-errno)
+# The kernels also assume no floating-point traps (none are ever enabled):
+# the compiler may then evaluate both sides of a selection in vector lanes.
+# Neither option changes a computed value (kernels.h: all levels agree).
+
+# The contact pass, compiled once per instruction-set level (kernels.h): the
+# baseline everywhere; AVX2 and AVX-512 on x86-64, chosen at run time from
+# the CPU.  All levels give the same bits.
+function(dust_kernels isa)
+  add_library(dustkernels_${isa} OBJECT sim_kernels.c)
+  target_include_directories(dustkernels_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(dustkernels_${isa} PRIVATE KERNELS_ISA=${isa} ${ARGN})
+  target_compile_options(dustkernels_${isa} PRIVATE -fno-math-errno -fno-trapping-math ${DUST_KERNELS_FLAGS_${isa}})
+  target_sources(dustcore PRIVATE $<TARGET_OBJECTS:dustkernels_${isa}>)
+endfunction()
+dust_kernels(baseline KERNELS_ALL)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(DUST_KERNELS_FLAGS_avx2 -march=x86-64-v3)
+  set(DUST_KERNELS_FLAGS_avx512 -march=x86-64-v4 -mprefer-vector-width=512)
+  dust_kernels(avx2)
+  dust_kernels(avx512)
+  target_compile_definitions(dustcore PRIVATE DUST_KERNELS_X86)
+endif()

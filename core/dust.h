@@ -172,7 +172,7 @@ typedef enum dust_creation { DUST_CREATION_BOUNDARY = 0, DUST_CREATION_SUBSTEP =
 typedef struct dust_sim_params {
     dust_effects effects;
     double time_step;   /* h = dt / t_c, t_c of materials[0] (§10) */
-    int threads;        /* OpenMP threads; <= 0 means 1 */
+    int threads;        /* threads of the step (the engine's own team); <= 0 means 1 */
     double skin;        /* neighbour-list skin, m; <= 0 means 0.3 * smallest radius */
     size_t parallel_min; /* fewer particles than this run on one thread whatever
                             `threads` says (the result is the same); 0 means 4096 */
@@ -225,6 +225,10 @@ double dust_sim_dt(const dust_sim *s);     /* s */
 double dust_sim_t_c(const dust_sim *s);    /* s */
 size_t dust_sim_n(const dust_sim *s);
 int dust_sim_threads(const dust_sim *s);
+/* The instruction-set level of the contact pass ("avx512", "avx2", "sse2",
+ * "reference"): the best the CPU has, or the environment's DUST_SIMD.  All
+ * levels give bitwise the same results. */
+const char *dust_sim_simd(const dust_sim *s);
 const dust_effects *dust_sim_effects(const dust_sim *s);
 
 /* Read-only views of the state (3n doubles each, SI). */

@@ -90,6 +90,7 @@ static int radix_sort(const int64_t *keys, int32_t *order, size_t n)
 
 /* Per-slot arrays of one list generation. */
 typedef struct slot_arrays {
+    size_t stride; /* of the 3-vectors: component c of slot k at [c * stride + k] */
     int32_t *start, *si, *sj;
     uint8_t *in_contact;
     double *sq, *ni, *nj, *phi, *ncp, *fdp, *sf, *sti, *stj;
@@ -113,24 +114,27 @@ static void slot_arrays_free(slot_arrays *a)
     memset(a, 0, sizeof *a);
 }
 
-/* Allocates the slot arrays for m slots; only those the effects need. */
+/* Allocates the slot arrays for m slots; only those the effects need.  The
+ * history arrays start zeroed: the contact pass reads every slot's history in
+ * its vector loops, contact or not, and discards what a free slot holds. */
 static int slot_arrays_alloc(slot_arrays *a, size_t m, unsigned flags, int jkr)
 {
     memset(a, 0, sizeof *a);
-    size_t mm = m + 1;
+    size_t mm = (m + 8) & ~(size_t)7; /* > m, a multiple of 8 doubles */
+    a->stride = mm;
     a->si = malloc(mm * sizeof *a->si);
     a->sj = malloc(mm * sizeof *a->sj);
     a->in_contact = calloc(mm, 1);
     a->sf = malloc(3 * mm * sizeof *a->sf);
     int ok = a->si && a->sj && a->in_contact && a->sf;
     if (jkr)
-        ok = ok && (a->sq = malloc(mm * sizeof *a->sq)) != NULL;
+        ok = ok && (a->sq = calloc(mm, sizeof *a->sq)) != NULL;
     if (flags & EFFECT_NEEDS_POINTERS)
-        ok = ok && (a->ni = malloc(3 * mm * sizeof *a->ni)) && (a->nj = malloc(3 * mm * sizeof *a->nj));
+        ok = ok && (a->ni = calloc(3 * mm, sizeof *a->ni)) && (a->nj = calloc(3 * mm, sizeof *a->nj));
     if (flags & EFFECT_NEEDS_TWIST)
-        ok = ok && (a->phi = malloc(mm * sizeof *a->phi)) && (a->ncp = malloc(3 * mm * sizeof *a->ncp));
+        ok = ok && (a->phi = calloc(mm, sizeof *a->phi)) && (a->ncp = calloc(3 * mm, sizeof *a->ncp));
     if (flags & EFFECT_NEEDS_FORCE_HISTORY)
-        ok = ok && (a->fdp = malloc(mm * sizeof *a->fdp)) != NULL;
+        ok = ok && (a->fdp = calloc(mm, sizeof *a->fdp)) != NULL;
     if (flags & EFFECT_TORQUE)
         ok = ok && (a->sti = malloc(3 * mm * sizeof *a->sti)) && (a->stj = malloc(3 * mm * sizeof *a->stj));
     if (!ok) {
@@ -146,14 +150,16 @@ static inline void move_history(const slot_arrays *o, size_t ko, slot_arrays *nw
     nw->in_contact[k] = 1;
     if (o->sq)
         nw->sq[k] = o->sq[ko];
-    if (o->ni) {
-        memcpy(&nw->ni[3 * k], &o->ni[3 * ko], 3 * sizeof(double));
-        memcpy(&nw->nj[3 * k], &o->nj[3 * ko], 3 * sizeof(double));
+    for (int c = 0; c < 3; c++) {
+        if (o->ni) {
+            nw->ni[c * nw->stride + k] = o->ni[c * o->stride + ko];
+            nw->nj[c * nw->stride + k] = o->nj[c * o->stride + ko];
+        }
+        if (o->phi)
+            nw->ncp[c * nw->stride + k] = o->ncp[c * o->stride + ko];
     }
-    if (o->phi) {
+    if (o->phi)
         nw->phi[k] = o->phi[ko];
-        memcpy(&nw->ncp[3 * k], &o->ncp[3 * ko], 3 * sizeof(double));
-    }
     if (o->fdp)
         nw->fdp[k] = o->fdp[ko];
 }
@@ -230,6 +236,84 @@ int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j)
     return (lo < s->slot_start[i + 1] && s->slot_j[lo] == j) ? lo : -1;
 }
 
+/* Cell keys of one chunk of particles; flags positions beyond the key range. */
+typedef struct key_pass {
+    struct dust_sim *s;
+    double inv_edge;
+} key_pass;
+
+static void key_chunk(void *ctx, size_t ch)
+{
+    const key_pass *kp = ctx;
+    struct dust_sim *s = kp->s;
+    const double *x = s->x;
+    size_t p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
+    int bad = 0;
+    for (size_t p = p0; p < p1; p++) {
+        int64_t c[3];
+        for (int a = 0; a < 3; a++) {
+            double q = x[3 * p + a] * kp->inv_edge;
+            if (!(fabs(q) < (double)(KEY_OFF - 2))) {
+                bad = 1;
+                q = 0.0;
+            }
+            c[a] = (int64_t)floor(q);
+        }
+        s->cell_key[p] = pack_key(c[0], c[1], c[2]);
+    }
+    s->chunk_bad[ch] = bad;
+}
+
+/* The two neighbour passes over chunks of particles i. */
+typedef struct fill_pass {
+    struct dust_sim *s;
+    const nlist_grid *g;
+    int32_t *count;
+    slot_arrays *nw;
+    const slot_arrays *old;
+    int64_t *lost_at; /* per chunk: the first contact (i, j) missing from the new list, or -1 */
+} fill_pass;
+
+static void count_chunk(void *ctx, size_t ch)
+{
+    const fill_pass *fp = ctx;
+    size_t n = fp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
+    for (size_t i = p0; i < p1; i++)
+        fp->count[i] = neighbours_of(fp->g, i, NULL);
+}
+
+static void fill_chunk(void *ctx, size_t ch)
+{
+    const fill_pass *fp = ctx;
+    slot_arrays *nw = fp->nw;
+    const slot_arrays *old = fp->old;
+    size_t n = fp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
+    int64_t lost_i = -1, lost_j = -1;
+    for (size_t i = p0; i < p1; i++) {
+        neighbours_of(fp->g, i, &nw->sj[nw->start[i]]);
+        for (int32_t k = nw->start[i]; k < nw->start[i + 1]; k++)
+            nw->si[k] = (int32_t)i;
+        if (!old->start)
+            continue;
+        int32_t k = nw->start[i], ke = nw->start[i + 1];
+        for (int32_t ko = old->start[i]; ko < old->start[i + 1]; ko++) {
+            if (!old->in_contact[ko])
+                continue;
+            int32_t j = old->sj[ko];
+            while (k < ke && nw->sj[k] < j)
+                k++;
+            if (k < ke && nw->sj[k] == j) {
+                move_history(old, (size_t)ko, nw, (size_t)k);
+            } else if (lost_i < 0) {
+                lost_i = (int64_t)i;
+                lost_j = j;
+            }
+        }
+    }
+    fp->lost_at[2 * ch] = lost_i;
+    fp->lost_at[2 * ch + 1] = lost_j;
+}
+
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
 {
     size_t n = s->n;
@@ -240,21 +324,12 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
             edge2 = s->pk[a].cut2;
     double edge = sqrt(edge2), inv_edge = 1.0 / edge;
     const double *x = s->x;
+    size_t nch = (n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK;
+    key_pass kp = {s, inv_edge};
+    pool_for(s->pool, nch, key_chunk, &kp);
     int bad = 0;
-
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : bad)
-    for (size_t p = 0; p < n; p++) {
-        int64_t c[3];
-        for (int a = 0; a < 3; a++) {
-            double q = x[3 * p + a] * inv_edge;
-            if (!(fabs(q) < (double)(KEY_OFF - 2))) {
-                bad = 1;
-                q = 0.0;
-            }
-            c[a] = (int64_t)floor(q);
-        }
-        s->cell_key[p] = pack_key(c[0], c[1], c[2]);
-    }
+    for (size_t c = 0; c < nch; c++)
+        bad |= s->chunk_bad[c];
     if (bad) {
         if (err && errlen)
             snprintf(err, errlen, "a particle position is non-finite or beyond %.3g m of the origin at step %lld",
@@ -302,9 +377,8 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
 
     /* pass 1: count the j > i within the cutoff */
     nlist_grid g = {x, mat, pk, nm, order, tab, mask, inv_edge};
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
-    for (size_t i = 0; i < n; i++)
-        count[i] = neighbours_of(&g, i, NULL);
+    fill_pass fp = {s, &g, count, NULL, NULL, NULL};
+    pool_for(s->pool, nch, count_chunk, &fp);
 
     size_t m = 0;
     for (size_t i = 0; i < n; i++)
@@ -316,7 +390,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
             snprintf(err, errlen, "neighbour list too large (%zu pairs)", m);
         return DUST_ENOMEM;
     }
-    slot_arrays nw, old = {s->slot_start, s->slot_i, s->slot_j, s->in_contact, s->sq, s->ni, s->nj,
+    slot_arrays nw, old = {s->stride, s->slot_start, s->slot_i, s->slot_j, s->in_contact, s->sq, s->ni, s->nj,
                            s->phi, s->ncp, s->fdp, s->sf, s->sti, s->stj};
     if (slot_arrays_alloc(&nw, m, s->flags, s->id_normal == NORMAL_JKR) ||
         !(nw.start = malloc((n + 1) * sizeof *nw.start))) {
@@ -330,36 +404,26 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
         nw.start[i + 1] = nw.start[i] + count[i];
 
     /* pass 2: fill and sort each particle's list; then move the history */
+    int64_t *lost_at = malloc(2 * nch * sizeof *lost_at);
+    if (!lost_at) {
+        slot_arrays_free(&nw);
+        free(tab);
+        free(count);
+        return DUST_ENOMEM;
+    }
+    fp.nw = &nw;
+    fp.old = &old;
+    fp.lost_at = lost_at;
+    pool_for(s->pool, nch, fill_chunk, &fp);
     int lost = 0;
     int64_t lost_i = -1, lost_j = -1;
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : lost)
-    for (size_t i = 0; i < n; i++) {
-        neighbours_of(&g, i, &nw.sj[nw.start[i]]);
-        for (int32_t k = nw.start[i]; k < nw.start[i + 1]; k++)
-            nw.si[k] = (int32_t)i;
-        if (old.start) {
-            int32_t k = nw.start[i], ke = nw.start[i + 1];
-            for (int32_t ko = old.start[i]; ko < old.start[i + 1]; ko++) {
-                if (!old.in_contact[ko])
-                    continue;
-                int32_t j = old.sj[ko];
-                while (k < ke && nw.sj[k] < j)
-                    k++;
-                if (k < ke && nw.sj[k] == j) {
-                    move_history(&old, (size_t)ko, &nw, (size_t)k);
-                } else {
-                    lost = 1;
-#pragma omp critical(nlist_lost)
-                    {
-                        if (lost_i < 0 || (int64_t)i < lost_i) {
-                            lost_i = (int64_t)i;
-                            lost_j = j;
-                        }
-                    }
-                }
-            }
+    for (size_t c = 0; c < nch && !lost; c++)
+        if (lost_at[2 * c] >= 0) {
+            lost = 1;
+            lost_i = lost_at[2 * c];
+            lost_j = lost_at[2 * c + 1];
         }
-    }
+    free(lost_at);
     free(tab);
     free(count);
     if (lost) {
@@ -416,6 +480,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     s->rev_start = rev_start;
     s->rev_slot = rev_slot;
     s->n_slots = m;
+    s->stride = nw.stride;
     memcpy(s->x_ref, s->x, 3 * n * sizeof(double));
     s->cnt.nlist_builds++;
 

@@ -199,59 +199,83 @@ static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *er
     return DUST_OK;
 }
 
-/* Gathers per-slot forces into particle forces (fixed order); with kick,
- * also the closing half kick.  Returns nonzero on a non-finite velocity. */
-static int gather(struct dust_sim *s, int kick)
+/* Context of a particle pass. */
+typedef struct particle_pass {
+    struct dust_sim *s;
+    int kick;
+} particle_pass;
+
+static size_t particle_chunks(const struct dust_sim *s) { return (s->n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK; }
+
+/* One chunk of the gather (see gather). */
+static void gather_chunk(void *ctx, size_t c)
 {
-    const size_t n = s->n;
+    const particle_pass *pp = ctx;
+    struct dust_sim *s = pp->s;
+    const int kick = pp->kick;
+    const size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
     const int torque = (s->flags & EFFECT_TORQUE) != 0;
     const double hdt = 0.5 * s->dt;
+    const double *sf = s->sf, *sti = s->sti, *stj = s->stj;
+    const size_t st = s->stride;
     int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : bad)
-    for (size_t p = 0; p < n; p++) {
+    for (size_t p = p0; p < p1; p++) {
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
         for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
-            F[0] += s->sf[3 * k];
-            F[1] += s->sf[3 * k + 1];
-            F[2] += s->sf[3 * k + 2];
+            F[0] += sf[k];
+            F[1] += sf[st + k];
+            F[2] += sf[2 * st + k];
         }
         for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
-            int32_t k = s->rev_slot[r];
-            F[0] -= s->sf[3 * k];
-            F[1] -= s->sf[3 * k + 1];
-            F[2] -= s->sf[3 * k + 2];
+            size_t k = (size_t)s->rev_slot[r];
+            F[0] -= sf[k];
+            F[1] -= sf[st + k];
+            F[2] -= sf[2 * st + k];
         }
         memcpy(&s->f[3 * p], F, sizeof F);
         if (torque) {
             for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
-                M[0] += s->sti[3 * k];
-                M[1] += s->sti[3 * k + 1];
-                M[2] += s->sti[3 * k + 2];
+                M[0] += sti[k];
+                M[1] += sti[st + k];
+                M[2] += sti[2 * st + k];
             }
             for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
-                int32_t k = s->rev_slot[r];
-                M[0] += s->stj[3 * k];
-                M[1] += s->stj[3 * k + 1];
-                M[2] += s->stj[3 * k + 2];
+                size_t k = (size_t)s->rev_slot[r];
+                M[0] += stj[k];
+                M[1] += stj[st + k];
+                M[2] += stj[2 * st + k];
             }
             memcpy(&s->t[3 * p], M, sizeof M);
         }
         if (kick) {
             int mt = s->mat[p];
             double a = hdt * s->inv_mass[mt];
-            for (int c = 0; c < 3; c++) {
-                s->v[3 * p + c] += a * F[c];
-                bad |= !isfinite(s->v[3 * p + c]);
+            for (int c3 = 0; c3 < 3; c3++) {
+                s->v[3 * p + c3] += a * F[c3];
+                bad |= !isfinite(s->v[3 * p + c3]);
             }
             if (torque) {
                 double b = hdt * s->inv_inertia[mt];
-                for (int c = 0; c < 3; c++) {
-                    s->w[3 * p + c] += b * M[c];
-                    bad |= !isfinite(s->w[3 * p + c]);
+                for (int c3 = 0; c3 < 3; c3++) {
+                    s->w[3 * p + c3] += b * M[c3];
+                    bad |= !isfinite(s->w[3 * p + c3]);
                 }
             }
         }
     }
+    s->chunk_bad[c] = bad;
+}
+
+/* Gathers per-slot forces into particle forces (fixed order); with kick,
+ * also the closing half kick.  Returns nonzero on a non-finite velocity. */
+static int gather(struct dust_sim *s, int kick)
+{
+    particle_pass pp = {s, kick};
+    size_t nc = particle_chunks(s);
+    pool_for(s->pool, nc, gather_chunk, &pp);
+    int bad = 0;
+    for (size_t c = 0; c < nc; c++)
+        bad |= s->chunk_bad[c];
     return bad;
 }
 
@@ -319,7 +343,12 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     s->id_sliding = effect_find(DUST_KIND_SLIDING, p->effects.name[DUST_KIND_SLIDING])->id;
     s->id_rolling = effect_find(DUST_KIND_ROLLING, p->effects.name[DUST_KIND_ROLLING])->id;
     s->id_twisting = effect_find(DUST_KIND_TWISTING, p->effects.name[DUST_KIND_TWISTING])->id;
-    s->contact_pass = kernels_select(s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
+    if (kernels_isa_choose(&s->isa, err, errlen)) {
+        free(s);
+        return DUST_EINVAL;
+    }
+    s->contact_pass =
+        kernels_select(s->isa, s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
     s->threads = p->threads > 0 ? p->threads : 1;
     s->creation = p->creation;
     s->parallel = s->threads > 1 && sys->n >= (p->parallel_min ? p->parallel_min : SIM_PARALLEL_MIN);
@@ -355,10 +384,17 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     s->mat = malloc(n);
     s->cell_key = malloc(n * sizeof(int64_t));
     s->cell_order = malloc(n * sizeof(int32_t));
+    s->chunk_max = malloc(particle_chunks(s) * sizeof(double));
+    s->chunk_bad = malloc(particle_chunks(s) * sizeof(int));
     if (s->flags & EFFECT_NEEDS_POINTERS)
         s->rot = malloc(9 * n * sizeof(double));
     if (!s->x || !s->v || !s->w || !s->f || !s->t || !s->x_ref || !s->mat || !s->cell_key || !s->cell_order ||
-        ((s->flags & EFFECT_NEEDS_POINTERS) && !s->rot)) {
+        !s->chunk_max || !s->chunk_bad || ((s->flags & EFFECT_NEEDS_POINTERS) && !s->rot)) {
+        dust_sim_destroy(&s);
+        return DUST_ENOMEM;
+    }
+    if (s->parallel && pool_new(&s->pool, s->threads)) {
+        SET_ERR("could not start %d threads", s->threads);
         dust_sim_destroy(&s);
         return DUST_ENOMEM;
     }
@@ -422,14 +458,14 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
         double nc[3] = {dx[0] / d, dx[1] / d, dx[2] / d};
         if (s->sq)
             s->sq[lo] = 1.0;
-        if (s->ni)
-            for (int a = 0; a < 3; a++) {
-                s->ni[3 * lo + a] = -nc[a];
-                s->nj[3 * lo + a] = nc[a];
-            }
+        if (s->ni) {
+            double mnc[3] = {-nc[0], -nc[1], -nc[2]};
+            slot_store3(s->ni, s->stride, (size_t)lo, mnc);
+            slot_store3(s->nj, s->stride, (size_t)lo, nc);
+        }
         if (s->phi) {
             s->phi[lo] = 0.0;
-            memcpy(&s->ncp[3 * lo], nc, sizeof nc);
+            slot_store3(s->ncp, s->stride, (size_t)lo, nc);
         }
         if (s->fdp)
             s->fdp[lo] = 0.0;
@@ -470,6 +506,9 @@ void dust_sim_destroy(dust_sim **sp)
     if (!sp || !*sp)
         return;
     struct dust_sim *s = *sp;
+    pool_destroy(&s->pool);
+    free(s->chunk_max);
+    free(s->chunk_bad);
     free(s->x);
     free(s->v);
     free(s->w);
@@ -500,34 +539,34 @@ void dust_sim_destroy(dust_sim **sp)
     *sp = NULL;
 }
 
-/* Pass A: half kick, drift, rotation matrices; returns the largest squared
- * displacement since the last neighbour build, or NAN on a non-finite value. */
-static double kick_drift(struct dust_sim *s)
+/* One chunk of pass A (see kick_drift). */
+static void kick_drift_chunk(void *ctx, size_t c)
 {
-    const size_t n = s->n;
+    const particle_pass *pp = ctx;
+    struct dust_sim *s = pp->s;
+    const size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
     const double dt = s->dt, hdt = 0.5 * s->dt;
     const int torque = (s->flags & EFFECT_TORQUE) != 0;
     double maxd2 = 0.0;
     int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(max : maxd2) reduction(| : bad)
-    for (size_t p = 0; p < n; p++) {
+    for (size_t p = p0; p < p1; p++) {
         int mt = s->mat[p];
         double a = hdt * s->inv_mass[mt];
         double *x = &s->x[3 * p], *v = &s->v[3 * p];
         const double *F = &s->f[3 * p];
         double d2 = 0.0;
-        for (int c = 0; c < 3; c++) {
-            v[c] += a * F[c];
-            x[c] += dt * v[c];
-            double u = x[c] - s->x_ref[3 * p + c];
+        for (int c3 = 0; c3 < 3; c3++) {
+            v[c3] += a * F[c3];
+            x[c3] += dt * v[c3];
+            double u = x[c3] - s->x_ref[3 * p + c3];
             d2 += u * u;
         }
         if (torque) {
             double b = hdt * s->inv_inertia[mt];
             double *w = &s->w[3 * p];
             const double *M = &s->t[3 * p];
-            for (int c = 0; c < 3; c++)
-                w[c] += b * M[c];
+            for (int c3 = 0; c3 < 3; c3++)
+                w[c3] += b * M[c3];
         }
         if (s->rot) {
             const double *w = &s->w[3 * p];
@@ -537,6 +576,24 @@ static double kick_drift(struct dust_sim *s)
         bad |= !isfinite(d2);
         if (d2 > maxd2)
             maxd2 = d2;
+    }
+    s->chunk_max[c] = maxd2;
+    s->chunk_bad[c] = bad;
+}
+
+/* Pass A: half kick, drift, rotation matrices; returns the largest squared
+ * displacement since the last neighbour build, or NAN on a non-finite value. */
+static double kick_drift(struct dust_sim *s)
+{
+    particle_pass pp = {s, 1};
+    size_t nc = particle_chunks(s);
+    pool_for(s->pool, nc, kick_drift_chunk, &pp);
+    double maxd2 = 0.0;
+    int bad = 0;
+    for (size_t c = 0; c < nc; c++) {
+        bad |= s->chunk_bad[c];
+        if (s->chunk_max[c] > maxd2)
+            maxd2 = s->chunk_max[c];
     }
     return bad ? NAN : maxd2;
 }
@@ -571,6 +628,7 @@ double dust_sim_dt(const dust_sim *s) { return s->dt; }
 double dust_sim_t_c(const dust_sim *s) { return s->t_c; }
 size_t dust_sim_n(const dust_sim *s) { return s->n; }
 int dust_sim_threads(const dust_sim *s) { return s->threads; }
+const char *dust_sim_simd(const dust_sim *s) { return kernels_isa_name(s->isa); }
 const dust_effects *dust_sim_effects(const dust_sim *s) { return &s->effects; }
 const double *dust_sim_positions(const dust_sim *s) { return s->x; }
 const double *dust_sim_velocities(const dust_sim *s) { return s->v; }
@@ -594,15 +652,55 @@ static void slot_potentials(const struct dust_sim *s, size_t k, double *un, doub
     *un = *us = *ur = *ut = 0.0;
     if (s->id_normal == NORMAL_JKR)
         *un = pk->fcdc * jkr_energy_over_fcdc(jkr_solve_s((pk->sumr - d) * pk->inv_delta0, s->sq[k]));
+    double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0};
+    if (s->ni) {
+        slot_load3(s->ni, s->stride, k, ni);
+        slot_load3(s->nj, s->stride, k, nj);
+    }
     if (s->id_sliding == TANGENTIAL_WADA) {
         double sv[3], b;
-        sliding_wada_displacement(&s->ni[3 * k], &s->nj[3 * k], nc, pk->ri, pk->rj, d, sv, &b);
+        sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, sv, &b);
         *us = sliding_wada_energy(pk->ks, sv);
     }
     if (s->id_rolling == TANGENTIAL_WADA)
-        *ur = rolling_wada_energy(pk->kr, pk->R, &s->ni[3 * k], &s->nj[3 * k]);
+        *ur = rolling_wada_energy(pk->kr, pk->R, ni, nj);
     if (s->id_twisting == TANGENTIAL_WADA)
         *ut = twisting_wada_energy(pk->kt, s->phi[k]);
+}
+
+/* Partial energy sums of one block (particles first, then slots). */
+typedef struct energy_pass {
+    const struct dust_sim *s;
+    size_t nbp;
+    double (*part)[6];
+} energy_pass;
+
+static void energy_chunk(void *ctx, size_t b)
+{
+    const energy_pass *ep = ctx;
+    const struct dust_sim *s = ep->s;
+    double *q = ep->part[b];
+    if (b < ep->nbp) {
+        size_t p1 = (b + 1) * SIM_BLOCK < s->n ? (b + 1) * SIM_BLOCK : s->n;
+        for (size_t p = b * SIM_BLOCK; p < p1; p++) {
+            int mt = s->mat[p];
+            q[0] += 0.5 * s->mass[mt] * v3_norm2(&s->v[3 * p]);
+            q[1] += 0.5 * s->inertia[mt] * v3_norm2(&s->w[3 * p]);
+        }
+    } else {
+        size_t bb = b - ep->nbp;
+        size_t k1 = (bb + 1) * SIM_BLOCK < s->n_slots ? (bb + 1) * SIM_BLOCK : s->n_slots;
+        for (size_t k = bb * SIM_BLOCK; k < k1; k++) {
+            if (!s->in_contact[k])
+                continue;
+            double un, us, ur, ut;
+            slot_potentials(s, k, &un, &us, &ur, &ut);
+            q[2] += un;
+            q[3] += us;
+            q[4] += ur;
+            q[5] += ut;
+        }
+    }
 }
 
 void dust_sim_energy(const dust_sim *s, dust_energy *e)
@@ -616,31 +714,8 @@ void dust_sim_energy(const dust_sim *s, dust_energy *e)
         e->total = NAN;
         return;
     }
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
-    for (size_t b = 0; b < nb; b++) {
-        double *q = part[b];
-        if (b < nbp) {
-            size_t p1 = (b + 1) * SIM_BLOCK < s->n ? (b + 1) * SIM_BLOCK : s->n;
-            for (size_t p = b * SIM_BLOCK; p < p1; p++) {
-                int mt = s->mat[p];
-                q[0] += 0.5 * s->mass[mt] * v3_norm2(&s->v[3 * p]);
-                q[1] += 0.5 * s->inertia[mt] * v3_norm2(&s->w[3 * p]);
-            }
-        } else {
-            size_t bb = b - nbp;
-            size_t k1 = (bb + 1) * SIM_BLOCK < s->n_slots ? (bb + 1) * SIM_BLOCK : s->n_slots;
-            for (size_t k = bb * SIM_BLOCK; k < k1; k++) {
-                if (!s->in_contact[k])
-                    continue;
-                double un, us, ur, ut;
-                slot_potentials(s, k, &un, &us, &ur, &ut);
-                q[2] += un;
-                q[3] += us;
-                q[4] += ur;
-                q[5] += ut;
-            }
-        }
-    }
+    energy_pass ep = {s, nbp, part};
+    pool_for(s->pool, nb, energy_chunk, &ep);
     for (size_t b = 0; b < nb; b++) {
         e->kin_trans += part[b][0];
         e->kin_rot += part[b][1];
@@ -697,15 +772,15 @@ dust_status dust_sim_contact_info(const dust_sim *s, size_t idx, dust_contact_in
         if (s->sq)
             out->a = pk->a0 * s->sq[k] * s->sq[k];
         if (s->ni) {
-            memcpy(out->ni, &s->ni[3 * k], sizeof out->ni);
-            memcpy(out->nj, &s->nj[3 * k], sizeof out->nj);
+            slot_load3(s->ni, s->stride, k, out->ni);
+            slot_load3(s->nj, s->stride, k, out->nj);
         }
         if (s->phi)
             out->phi_t = s->phi[k];
-        memcpy(out->force_i, &s->sf[3 * k], sizeof out->force_i);
+        slot_load3(s->sf, s->stride, k, out->force_i);
         if (s->sti) {
-            memcpy(out->torque_i, &s->sti[3 * k], sizeof out->torque_i);
-            memcpy(out->torque_j, &s->stj[3 * k], sizeof out->torque_j);
+            slot_load3(s->sti, s->stride, k, out->torque_i);
+            slot_load3(s->stj, s->stride, k, out->torque_j);
         }
         return DUST_OK;
     }

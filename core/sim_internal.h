@@ -19,6 +19,11 @@
  * flags).  On a rebuild the history of existing contacts moves to their new
  * slots by a merge of the two sorted lists.
  *
+ * Per-slot 3-vectors (pointers, previous normal, force and torques) are
+ * stored by component, a structure of arrays: component c of slot k is
+ * a[c * stride + k] (slot_load3/slot_store3), so the contact pass reads and
+ * writes each component of consecutive slots with unit stride.
+ *
  * Forces: the contact pass writes each slot's force on i and torques on i
  * and j into per-slot outputs; the particle pass then gathers, for each
  * particle, its own slots (as i) in order and then the slots where it is j
@@ -31,8 +36,14 @@
 #define DUST_SIM_INTERNAL_H
 #include "dust.h"
 #include "effects/effect.h"
+#include "kernels.h"
+#include "pool.h"
 
 #define SIM_BLOCK 1024
+
+/* Particle passes (half kicks, drift, gather, cell keys) run in chunks of
+ * this many particles; a chunk is the unit a thread claims (pool.h). */
+#define SIM_PARTICLE_CHUNK 1024
 
 /* Below this many particles the passes run on one thread even when more are
  * configured: a step then takes tens of microseconds, less than the cost of
@@ -61,8 +72,6 @@ typedef struct block_acc {
     int64_t bad_slot; /* first slot with coincident centres, or -1 */
 } block_acc;
 
-struct dust_sim;
-typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, block_acc *acc);
 
 struct dust_sim {
     /* configuration */
@@ -71,6 +80,7 @@ struct dust_sim {
     int id_normal, id_damping, id_sliding, id_rolling, id_twisting;
     int threads;
     int parallel;             /* threads > 1 and the system is large enough to gain */
+    sim_pool *pool;           /* the team when parallel, else NULL (passes run inline) */
     dust_creation creation;   /* contact creation scheme */
     double h, dt, t_c, skin;
     int n_materials;
@@ -80,6 +90,7 @@ struct dust_sim {
     double radius[DUST_MAX_MATERIALS];
     pair_kernel pk[DUST_MAX_MATERIALS * DUST_MAX_MATERIALS];
     contact_pass_fn contact_pass;
+    kernels_isa isa;          /* the compilation of the contact pass it runs (kernels.h) */
 
     /* clock */
     int64_t step;
@@ -94,6 +105,7 @@ struct dust_sim {
 
     /* slots (half neighbour list, CSR by i) */
     size_t n_slots, cap_slots;
+    size_t stride;            /* component stride of the per-slot 3-vectors (>= n_slots) */
     int32_t *slot_start;      /* n + 1 */
     int32_t *slot_i, *slot_j;
     uint8_t *in_contact;
@@ -111,10 +123,28 @@ struct dust_sim {
     double e_formed, e_broken, e_inel_s, e_inel_r, e_inel_t, e_damp;
     dust_counters cnt;
 
+    /* per-chunk results of the particle passes (SIM_PARTICLE_CHUNK each) */
+    double *chunk_max;        /* kick_drift: largest squared displacement since the build */
+    int *chunk_bad;           /* non-finite value seen */
+
     /* scratch for the neighbour build */
     int64_t *cell_key;        /* n */
     int32_t *cell_order;      /* n */
 };
+
+/* Component access of the per-slot 3-vectors (layout above). */
+static inline void slot_load3(const double *a, size_t stride, size_t k, double out[3])
+{
+    out[0] = a[k];
+    out[1] = a[stride + k];
+    out[2] = a[2 * stride + k];
+}
+static inline void slot_store3(double *a, size_t stride, size_t k, const double v[3])
+{
+    a[k] = v[0];
+    a[stride + k] = v[1];
+    a[2 * stride + k] = v[2];
+}
 
 /* sim.c */
 dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err,
@@ -124,7 +154,4 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen);
 /* The slot of the pair (i, j), i < j, or -1 if it is not in the list. */
 int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j);
-
-/* sim_kernels.c */
-contact_pass_fn kernels_select(int normal, int damping, int sliding, int rolling, int twisting);
 #endif

@@ -35,6 +35,26 @@
  * code with no rolling in it (style.md principle 1).  Bookings go into the
  * partial sums of fixed blocks of SIM_BLOCK slots (sim_internal.h).
  *
+ * Two paths, one result.  slot_update() is the whole of steps 3-6 for one
+ * slot, every event included.  Most slots in most steps are an existing
+ * contact that neither breaks nor clips; for them the pass runs short loops
+ * over SUB slots at a time that the compiler vectorises (docs/performance.md):
+ *   P1 geometry: d, 1/d, n_c; which slots are events (free pair, breaking,
+ *      coincident centres);
+ *   P2 the JKR root, Newton sweeps over the slots still iterating;
+ *   P3 pointers, twist, the displacements of the inelastic check (a clip is
+ *      an event), forces and torques; it writes the history only of slots
+ *      that are not events;
+ *   P4 in slot order: events through slot_update(), the others book their
+ *      damping work and count.
+ * The loops use the same inline helpers in the same order as slot_update(),
+ * with every quotient formed and then selected rather than branched around,
+ * so a slot gets bitwise the same numbers on either path and at any vector
+ * width (SSE2, AVX2, AVX-512: kernels_select in kernels.c, and
+ * tests/unit/test_kernels.c, which compares every level with the scalar
+ * reference).  Scenes with more than one material take the per-slot path
+ * for every slot.
+ *
  * Work of the inelastic corrections.  physics.md §8 books the exact drop
  * W_before - W_after.  That drop includes the elastic energy of the step's
  * overshoot, (1/2) k |s_u - s_c|^2 in steady sliding, which the particles
@@ -68,6 +88,7 @@
  * happen).
  */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "effects/damping_viscoelastic.h"
@@ -77,6 +98,7 @@
 #include "effects/rolling_wada.h"
 #include "effects/sliding_wada.h"
 #include "effects/twisting_wada.h"
+#include "kernels.h"
 #include "sim_internal.h"
 #include "vec3.h"
 
@@ -85,6 +107,20 @@
  * (0.14 r1 = 0.07 (r_i + r_j) at 100 m/s head-on for ice). */
 #define COINCIDENT_FRACTION 1e-3
 
+/* Slots per sub-block of the vector loops: their scratch (about 12 doubles a
+ * slot) stays in the level-1 cache. */
+#define SUB 128
+
+/* The loops below carry no dependence from one slot to the next (each writes
+ * only its own slot; what they read is not written in the pass). */
+#if defined(__clang__)
+#define VEC_LOOP _Pragma("clang loop vectorize(assume_safety)")
+#elif defined(__GNUC__)
+#define VEC_LOOP _Pragma("GCC ivdep")
+#else
+#define VEC_LOOP
+#endif
+
 /* ddelta/dt = -(v_i - v_j).n_c, m/s (positive when approaching). */
 static inline double approach_rate(const double *v, size_t i, size_t j, const double nc[3])
 {
@@ -92,237 +128,448 @@ static inline double approach_rate(const double *v, size_t i, size_t j, const do
              (v[3 * i + 2] - v[3 * j + 2]) * nc[2]);
 }
 
-static inline __attribute__((always_inline)) void
-contact_pass(struct dust_sim *s, double dt_book, block_acc *acc, const int NORMAL, const int DAMP, const int SLIDE,
-             const int ROLL, const int TWIST)
+/* No force, no torque from slot k. */
+static inline void zero_outputs(struct dust_sim *s, size_t k, int torque)
 {
-    const int PTR = SLIDE || ROLL;
-    const int TORQUE = SLIDE || ROLL || TWIST;
-    const size_t m = s->n_slots;
-    const size_t nblocks = (m + SIM_BLOCK - 1) / SIM_BLOCK;
-    const int nm = s->n_materials;
-    const double *x = s->x, *v = s->v, *w = s->w, *rot = s->rot;
-    const uint8_t *mat = s->mat;
-    const int32_t *si = s->slot_i, *sj = s->slot_j;
-    uint8_t *in_contact = s->in_contact;
-    double *sq = s->sq, *ni_a = s->ni, *nj_a = s->nj, *phi_a = s->phi, *ncp_a = s->ncp, *fdp_a = s->fdp;
-    double *sf = s->sf, *sti = s->sti, *stj = s->stj;
-    const pair_kernel *pkt = s->pk;
-
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
-    for (size_t b = 0; b < nblocks; b++) {
-        block_acc A;
-        memset(&A, 0, sizeof A);
-        A.bad_slot = -1;
-        size_t k0 = b * SIM_BLOCK, k1 = k0 + SIM_BLOCK < m ? k0 + SIM_BLOCK : m;
-        for (size_t k = k0; k < k1; k++) {
-            const size_t i = (size_t)si[k], j = (size_t)sj[k];
-            const pair_kernel *pk = &pkt[mat[i] * nm + mat[j]];
-            double dx[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
-            double d2 = v3_norm2(dx);
-            int state = in_contact[k];
-            if (!state && !(d2 < pk->touch2)) {
-                sf[3 * k] = sf[3 * k + 1] = sf[3 * k + 2] = 0.0;
-                if (TORQUE) {
-                    memset(&sti[3 * k], 0, 3 * sizeof(double));
-                    memset(&stj[3 * k], 0, 3 * sizeof(double));
-                }
-                continue;
-            }
-            double d = sqrt(d2);
-            if (!(d > COINCIDENT_FRACTION * pk->sumr)) {
-                if (A.bad_slot < 0)
-                    A.bad_slot = (int64_t)k;
-                sf[3 * k] = sf[3 * k + 1] = sf[3 * k + 2] = 0.0;
-                if (TORQUE) {
-                    memset(&sti[3 * k], 0, 3 * sizeof(double));
-                    memset(&stj[3 * k], 0, 3 * sizeof(double));
-                }
-                continue;
-            }
-            double inv_d = 1.0 / d;
-            double nc[3] = {dx[0] * inv_d, dx[1] * inv_d, dx[2] * inv_d};
-            double delta = pk->sumr - d;
-            double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, phi = 0.0;
-            double sv[3] = {0, 0, 0}, b_num = pk->sumr; /* sliding displacement, b d (unstrained values) */
-            double sqrt_q = 1.0;
-            double fd_prev = 0.0; /* damping force of the previous step (0 for a new contact) */
-            double sub = 0.0;     /* sub-step creation: (fraction of the step in contact) - 1/2 */
-
-            if (state) {
-                /* 3. pointers and twist */
-                if (PTR) {
-                    m3_apply(&rot[9 * i], &ni_a[3 * k], ni);
-                    m3_apply(&rot[9 * j], &nj_a[3 * k], nj);
-                    v3_renormalise_near_unit(ni); /* rotations keep |n| = 1 to round-off */
-                    v3_renormalise_near_unit(nj);
-                }
-                if (TWIST)
-                    phi = phi_a[k] + twisting_wada_increment(dt_book, &w[3 * i], &w[3 * j], &ncp_a[3 * k], nc);
-                if (NORMAL)
-                    sqrt_q = sq[k];
-                if (DAMP)
-                    fd_prev = fdp_a[k];
-                /* 4. break */
-                if (d > pk->break_d) {
-                    if (DAMP) /* the last damping force acted over the first half of this step */
-                        A.damp += 0.5 * fd_prev * approach_rate(v, i, j, nc) * dt_book;
-                    double e = NORMAL ? pk->un_break : 0.0;
-                    if (SLIDE) {
-                        double s_at_break[3], bb;
-                        sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, s_at_break, &bb);
-                        e += sliding_wada_energy(pk->ks, s_at_break);
-                    }
-                    if (ROLL)
-                        e += rolling_wada_energy(pk->kr, pk->R, ni, nj);
-                    if (TWIST)
-                        e += twisting_wada_energy(pk->kt, phi);
-                    A.broken += e;
-                    A.deleted++;
-                    in_contact[k] = 0;
-                    sf[3 * k] = sf[3 * k + 1] = sf[3 * k + 2] = 0.0;
-                    if (TORQUE) {
-                        memset(&sti[3 * k], 0, 3 * sizeof(double));
-                        memset(&stj[3 * k], 0, 3 * sizeof(double));
-                    }
-                    continue;
-                }
-                /* 5. inelastic corrections */
-                if (TWIST) {
-                    double phi_u = phi;
-                    double drop = twisting_wada_clip(pk->kt, pk->phit_crit, &phi);
-                    if (drop > 0.0) {
-                        /* phi_a[k] still holds the previous step's angle */
-                        A.inel_t += drop - 0.5 * pk->kt * (phi_u - phi) * (phi_u - phi_a[k]);
-                        A.n_inel_t++;
-                    }
-                }
-                if (PTR) {
-                    double nio[3] = {ni[0], ni[1], ni[2]}, njo[3] = {nj[0], nj[1], nj[2]}, s_pre[3];
-                    int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
-                                                     ROLL ? pk->xi_crit : INFINITY, s_pre, sv, &b_num);
-                    if (mask) {
-                        /* the work of the step's trapezoid (see the header): exact drop
-                         * minus the overshoot term, split by potential; ni_a, nj_a still
-                         * hold the previous step's (corrected) pointers */
-                        const double *pi_ = &ni_a[3 * k], *pj_ = &nj_a[3 * k];
-                        if (SLIDE) {
-                            /* the previous normal, from the positions before this drift */
-                            double no[3];
-                            for (int c = 0; c < 3; c++)
-                                no[c] = dx[c] - dt_book * (v[3 * i + c] - v[3 * j + c]);
-                            v3_normalise(no);
-                            double ci = v3_dot(pi_, no), cj = v3_dot(pj_, no), ov = 0.0;
-                            for (int c = 0; c < 3; c++) {
-                                double sn = pk->ri * (pi_[c] - ci * no[c]) - pk->rj * (pj_[c] - cj * no[c]);
-                                ov += (s_pre[c] - sv[c]) * (s_pre[c] - sn);
-                            }
-                            A.inel_s += sliding_wada_energy(pk->ks, s_pre) - sliding_wada_energy(pk->ks, sv) -
-                                        0.5 * pk->ks * ov;
-                        }
-                        if (ROLL) {
-                            double ov = 0.0;
-                            for (int c = 0; c < 3; c++) {
-                                double xu = nio[c] + njo[c], xc = ni[c] + nj[c], xn = pi_[c] + pj_[c];
-                                ov += (xu - xc) * (xu - xn);
-                            }
-                            A.inel_r += rolling_wada_energy(pk->kr, pk->R, nio, njo) -
-                                        rolling_wada_energy(pk->kr, pk->R, ni, nj) - 0.5 * pk->kr * pk->R * pk->R * ov;
-                        }
-                        if (mask & INELASTIC_SLIDING)
-                            A.n_inel_s++;
-                        if (mask & INELASTIC_ROLLING)
-                            A.n_inel_r++;
-                    }
-                }
-            } else {
-                /* 4. creation: unstrained pointers, phi_t = 0 */
-                in_contact[k] = 1;
-                A.created++;
-                if (PTR) {
-                    ni[0] = -nc[0], ni[1] = -nc[1], ni[2] = -nc[2];
-                    nj[0] = nc[0], nj[1] = nc[1], nj[2] = nc[2];
-                }
-                if (NORMAL) {
-                    sqrt_q = jkr_solve_s(delta * pk->inv_delta0, 1.0);
-                    A.formed -= pk->fcdc * jkr_energy_over_fcdc(sqrt_q);
-                }
-                if (s->creation == DUST_CREATION_SUBSTEP && dt_book > 0.0) {
-                    double u = approach_rate(v, i, j, nc);
-                    double frac = (u > 0.0) ? delta / (u * dt_book) : 0.5;
-                    sub = (frac < 1.0 ? frac : 1.0) - 0.5;
-                }
-            }
-
-            /* 6. forces */
-            double fn = 0.0, a = 0.0;
-            if (NORMAL) {
-                sqrt_q = jkr_solve_s(delta * pk->inv_delta0, sqrt_q);
-                sq[k] = sqrt_q;
-                fn = pk->fc * jkr_force_over_fc(sqrt_q);
-                a = pk->a0 * sqrt_q * sqrt_q;
-                if (sub != 0.0) {
-                    /* the impulse of the part of the step spent in contact before detection */
-                    double fx = sub * fn;
-                    fn += fx;
-                    A.formed += fx * approach_rate(v, i, j, nc) * dt_book;
-                }
-            }
-            if (DAMP) {
-                double rate = approach_rate(v, i, j, nc);
-                double fd = (DAMP == DAMPING_VISCOUS) ? damping_viscous_force(pk->c_damp, rate)
-                                                      : damping_viscoelastic_force(pk->c_damp, a, rate);
-                fn += fd;
-                A.damp += 0.5 * (fd_prev + fd) * rate * dt_book;
-                fdp_a[k] = fd;
-            }
-            double fi[3] = {fn * nc[0], fn * nc[1], fn * nc[2]};
-            double mi[3] = {0, 0, 0}, mj[3] = {0, 0, 0};
-            if (SLIDE) /* s and b from the correction step (s = 0, b = (r_i + r_j)/d for a new contact) */
-                sliding_wada_force(pk->ks, sv, b_num * inv_d, ni, nj, pk->ri, pk->rj, fi, mi, mj);
-            if (ROLL)
-                rolling_wada_torque(pk->kr, pk->R, ni, nj, mi, mj);
-            if (TWIST) {
-                twisting_wada_torque(pk->kt, phi, nc, mi, mj);
-                phi_a[k] = phi;
-                memcpy(&ncp_a[3 * k], nc, sizeof nc);
-            }
-            if (PTR) {
-                memcpy(&ni_a[3 * k], ni, sizeof ni);
-                memcpy(&nj_a[3 * k], nj, sizeof nj);
-            }
-            memcpy(&sf[3 * k], fi, sizeof fi);
-            if (TORQUE) {
-                memcpy(&sti[3 * k], mi, sizeof mi);
-                memcpy(&stj[3 * k], mj, sizeof mj);
-            }
-            A.contacts++;
+    const size_t st = s->stride;
+    for (int c = 0; c < 3; c++) {
+        s->sf[c * st + k] = 0.0;
+        if (torque) {
+            s->sti[c * st + k] = 0.0;
+            s->stj[c * st + k] = 0.0;
         }
-        acc[b] = A;
     }
 }
 
-/* One function per combination of effects. */
+/* Steps 3-6 for slot k, every case: the reference of both paths. */
+static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s, double dt_book, size_t k,
+                                                              block_acc *acc, const int NORMAL, const int DAMP,
+                                                              const int SLIDE, const int ROLL, const int TWIST)
+{
+    const int PTR = SLIDE || ROLL;
+    const int TORQUE = SLIDE || ROLL || TWIST;
+    const size_t st = s->stride;
+    const double *x = s->x, *v = s->v, *w = s->w, *rot = s->rot;
+    double *sq = s->sq, *ni_a = s->ni, *nj_a = s->nj, *phi_a = s->phi, *ncp_a = s->ncp, *fdp_a = s->fdp;
+    block_acc A = *acc;
+    const size_t i = (size_t)s->slot_i[k], j = (size_t)s->slot_j[k];
+    const pair_kernel *pk = &s->pk[s->mat[i] * s->n_materials + s->mat[j]];
+    double dx[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
+    double d2 = v3_norm2(dx);
+    int state = s->in_contact[k];
+    if (!state && !(d2 < pk->touch2)) {
+        zero_outputs(s, k, TORQUE);
+        return;
+    }
+    double d = sqrt(d2);
+    if (!(d > COINCIDENT_FRACTION * pk->sumr)) {
+        if (acc->bad_slot < 0)
+            acc->bad_slot = (int64_t)k;
+        zero_outputs(s, k, TORQUE);
+        return;
+    }
+    double inv_d = 1.0 / d;
+    double nc[3] = {dx[0] * inv_d, dx[1] * inv_d, dx[2] * inv_d};
+    double delta = pk->sumr - d;
+    double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, phi = 0.0;
+    double pi_[3] = {0, 0, 0}, pj_[3] = {0, 0, 0}; /* the previous step's (corrected) pointers */
+    double sv[3] = {0, 0, 0}, b_num = pk->sumr;    /* sliding displacement, b d (unstrained values) */
+    double sqrt_q = 1.0;
+    double fd_prev = 0.0; /* damping force of the previous step (0 for a new contact) */
+    double sub = 0.0;     /* sub-step creation: (fraction of the step in contact) - 1/2 */
+
+    if (state) {
+        /* 3. pointers and twist */
+        if (PTR) {
+            slot_load3(ni_a, st, k, pi_);
+            slot_load3(nj_a, st, k, pj_);
+            m3_apply(&rot[9 * i], pi_, ni);
+            m3_apply(&rot[9 * j], pj_, nj);
+            v3_renormalise_near_unit(ni); /* rotations keep |n| = 1 to round-off */
+            v3_renormalise_near_unit(nj);
+        }
+        if (TWIST) {
+            double ncp[3];
+            slot_load3(ncp_a, st, k, ncp);
+            phi = phi_a[k] + twisting_wada_increment(dt_book, &w[3 * i], &w[3 * j], ncp, nc);
+        }
+        if (NORMAL)
+            sqrt_q = sq[k];
+        if (DAMP)
+            fd_prev = fdp_a[k];
+        /* 4. break */
+        if (d > pk->break_d) {
+            if (DAMP) /* the last damping force acted over the first half of this step */
+                A.damp += 0.5 * fd_prev * approach_rate(v, i, j, nc) * dt_book;
+            double e = NORMAL ? pk->un_break : 0.0;
+            if (SLIDE) {
+                double s_at_break[3], bb;
+                sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, s_at_break, &bb);
+                e += sliding_wada_energy(pk->ks, s_at_break);
+            }
+            if (ROLL)
+                e += rolling_wada_energy(pk->kr, pk->R, ni, nj);
+            if (TWIST)
+                e += twisting_wada_energy(pk->kt, phi);
+            A.broken += e;
+            A.deleted++;
+            s->in_contact[k] = 0;
+            zero_outputs(s, k, TORQUE);
+            *acc = A;
+            return;
+        }
+        /* 5. inelastic corrections */
+        if (TWIST) {
+            double phi_u = phi;
+            double drop = twisting_wada_clip(pk->kt, pk->phit_crit, &phi);
+            if (drop > 0.0) {
+                /* phi_a[k] still holds the previous step's angle */
+                A.inel_t += drop - 0.5 * pk->kt * (phi_u - phi) * (phi_u - phi_a[k]);
+                A.n_inel_t++;
+            }
+        }
+        if (PTR) {
+            double nio[3] = {ni[0], ni[1], ni[2]}, njo[3] = {nj[0], nj[1], nj[2]}, s_pre[3];
+            int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
+                                             ROLL ? pk->xi_crit : INFINITY, s_pre, sv, &b_num);
+            if (mask) {
+                /* the work of the step's trapezoid (see the header): exact drop
+                 * minus the overshoot term, split by potential */
+                if (SLIDE) {
+                    /* the previous normal, from the positions before this drift */
+                    double no[3];
+                    for (int c = 0; c < 3; c++)
+                        no[c] = dx[c] - dt_book * (v[3 * i + c] - v[3 * j + c]);
+                    v3_normalise(no);
+                    double ci = v3_dot(pi_, no), cj = v3_dot(pj_, no), ov = 0.0;
+                    for (int c = 0; c < 3; c++) {
+                        double sn = pk->ri * (pi_[c] - ci * no[c]) - pk->rj * (pj_[c] - cj * no[c]);
+                        ov += (s_pre[c] - sv[c]) * (s_pre[c] - sn);
+                    }
+                    A.inel_s += sliding_wada_energy(pk->ks, s_pre) - sliding_wada_energy(pk->ks, sv) -
+                                0.5 * pk->ks * ov;
+                }
+                if (ROLL) {
+                    double ov = 0.0;
+                    for (int c = 0; c < 3; c++) {
+                        double xu = nio[c] + njo[c], xc = ni[c] + nj[c], xn = pi_[c] + pj_[c];
+                        ov += (xu - xc) * (xu - xn);
+                    }
+                    A.inel_r += rolling_wada_energy(pk->kr, pk->R, nio, njo) -
+                                rolling_wada_energy(pk->kr, pk->R, ni, nj) - 0.5 * pk->kr * pk->R * pk->R * ov;
+                }
+                if (mask & INELASTIC_SLIDING)
+                    A.n_inel_s++;
+                if (mask & INELASTIC_ROLLING)
+                    A.n_inel_r++;
+            }
+        }
+    } else {
+        /* 4. creation: unstrained pointers, phi_t = 0 */
+        s->in_contact[k] = 1;
+        A.created++;
+        if (PTR) {
+            ni[0] = -nc[0], ni[1] = -nc[1], ni[2] = -nc[2];
+            nj[0] = nc[0], nj[1] = nc[1], nj[2] = nc[2];
+        }
+        if (NORMAL) {
+            sqrt_q = jkr_solve_s(delta * pk->inv_delta0, 1.0);
+            A.formed -= pk->fcdc * jkr_energy_over_fcdc(sqrt_q);
+        }
+        if (s->creation == DUST_CREATION_SUBSTEP && dt_book > 0.0) {
+            double u = approach_rate(v, i, j, nc);
+            double frac = (u > 0.0) ? delta / (u * dt_book) : 0.5;
+            sub = (frac < 1.0 ? frac : 1.0) - 0.5;
+        }
+    }
+
+    /* 6. forces */
+    double fn = 0.0, a = 0.0;
+    if (NORMAL) {
+        sqrt_q = jkr_solve_s(delta * pk->inv_delta0, sqrt_q);
+        sq[k] = sqrt_q;
+        fn = pk->fc * jkr_force_over_fc(sqrt_q);
+        a = pk->a0 * sqrt_q * sqrt_q;
+        if (sub != 0.0) {
+            /* the impulse of the part of the step spent in contact before detection */
+            double fx = sub * fn;
+            fn += fx;
+            A.formed += fx * approach_rate(v, i, j, nc) * dt_book;
+        }
+    }
+    if (DAMP) {
+        double rate = approach_rate(v, i, j, nc);
+        double fd = (DAMP == DAMPING_VISCOUS) ? damping_viscous_force(pk->c_damp, rate)
+                                              : damping_viscoelastic_force(pk->c_damp, a, rate);
+        fn += fd;
+        A.damp += 0.5 * (fd_prev + fd) * rate * dt_book;
+        fdp_a[k] = fd;
+    }
+    double fi[3] = {fn * nc[0], fn * nc[1], fn * nc[2]};
+    double mi[3] = {0, 0, 0}, mj[3] = {0, 0, 0};
+    if (SLIDE) /* s and b from the correction step (s = 0, b = (r_i + r_j)/d for a new contact) */
+        sliding_wada_force(pk->ks, sv, b_num * inv_d, ni, nj, pk->ri, pk->rj, fi, mi, mj);
+    if (ROLL)
+        rolling_wada_torque(pk->kr, pk->R, ni, nj, mi, mj);
+    if (TWIST) {
+        twisting_wada_torque(pk->kt, phi, nc, mi, mj);
+        phi_a[k] = phi;
+        slot_store3(ncp_a, st, k, nc);
+    }
+    if (PTR) {
+        slot_store3(ni_a, st, k, ni);
+        slot_store3(nj_a, st, k, nj);
+    }
+    slot_store3(s->sf, st, k, fi);
+    if (TORQUE) {
+        slot_store3(s->sti, st, k, mi);
+        slot_store3(s->stj, st, k, mj);
+    }
+    A.contacts++;
+    *acc = A;
+}
+
+/* Scratch of one sub-block: what P1 and P2 hand to P3 and P4. */
+typedef struct sub_scratch {
+    double d[SUB], inv_d[SUB], nc[3][SUB];
+    double D[SUB], up[SUB], sq[SUB]; /* JKR: delta/delta_0, the root's bound, the iterate */
+    double dw[SUB];                  /* damping work of the step */
+    int64_t ev[SUB];                 /* 1: this slot goes through slot_update() */
+    int64_t act[SUB];                /* JKR: still iterating */
+} sub_scratch;
+
+/* P1-P3 for the slots k0 .. k0 + nq - 1 of a one-material scene. */
+static inline __attribute__((always_inline)) void
+sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scratch *S, const int NORMAL,
+              const int DAMP, const int SLIDE, const int ROLL, const int TWIST)
+{
+    const int PTR = SLIDE || ROLL;
+    const int TORQUE = SLIDE || ROLL || TWIST;
+    const pair_kernel *pk = &s->pk[0];
+    const double sumr = pk->sumr, break_d = pk->break_d, d_coin = COINCIDENT_FRACTION * pk->sumr;
+    const double ri = pk->ri, rj = pk->rj, R = pk->R, ks = pk->ks, kr = pk->kr, kt = pk->kt;
+    const double s_crit2 = pk->s_crit * pk->s_crit, xi_crit2 = pk->xi_crit * pk->xi_crit, phit_crit = pk->phit_crit;
+    const double inv_delta0 = pk->inv_delta0, fc = pk->fc, a0 = pk->a0, c_damp = pk->c_damp;
+    const size_t st = s->stride;
+    const double *x = s->x, *v = s->v, *w = s->w, *rot = s->rot;
+    const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
+    const uint8_t *in_contact = s->in_contact + k0;
+    double *sq = s->sq + k0, *phi_a = s->phi + k0, *fdp_a = s->fdp + k0;
+    double *ni_a = s->ni + k0, *nj_a = s->nj + k0, *ncp_a = s->ncp + k0;
+    double *sf = s->sf + k0, *sti = s->sti + k0, *stj = s->stj + k0;
+
+    /* P1: geometry and events */
+    VEC_LOOP
+    for (size_t q = 0; q < nq; q++) {
+        size_t i = (size_t)si[q], j = (size_t)sj[q];
+        double dx0 = x[3 * i] - x[3 * j], dx1 = x[3 * i + 1] - x[3 * j + 1], dx2 = x[3 * i + 2] - x[3 * j + 2];
+        double d = sqrt(dx0 * dx0 + dx1 * dx1 + dx2 * dx2);
+        double inv_d = 1.0 / d;
+        S->d[q] = d;
+        S->inv_d[q] = inv_d;
+        S->nc[0][q] = dx0 * inv_d;
+        S->nc[1][q] = dx1 * inv_d;
+        S->nc[2][q] = dx2 * inv_d;
+        S->ev[q] = (in_contact[q] == 0) | (d > break_d) | !(d > d_coin);
+    }
+
+    /* P2: the JKR root (jkr_solve_s, many slots at once) */
+    if (NORMAL) {
+        VEC_LOOP
+        for (size_t q = 0; q < nq; q++) {
+            double D = (sumr - S->d[q]) * inv_delta0, up;
+            double s0 = jkr_start(D, sq[q], &up);
+            int64_t live = (S->ev[q] == 0) & (D > JKR_D_MIN);
+            S->D[q] = D;
+            S->up[q] = up;
+            S->sq[q] = live ? s0 : JKR_S_MIN;
+            S->act[q] = live;
+        }
+        for (int it = 0; it < JKR_MAX_ITER; it++) {
+            int64_t nact = 0;
+            VEC_LOOP
+            for (size_t q = 0; q < nq; q++) {
+                int done;
+                double sn = jkr_newton_step(S->D[q], S->up[q], S->sq[q], &done);
+                int64_t a = S->act[q];
+                S->sq[q] = a ? sn : S->sq[q];
+                S->act[q] = a & (int64_t)!done;
+                nact += S->act[q];
+            }
+            if (!nact)
+                break;
+        }
+    }
+
+    /* P3: pointers, twist, the inelastic check, forces; history of non-events */
+    VEC_LOOP
+    for (size_t q = 0; q < nq; q++) {
+        size_t i = (size_t)si[q], j = (size_t)sj[q];
+        double nc[3] = {S->nc[0][q], S->nc[1][q], S->nc[2][q]};
+        int64_t ev = S->ev[q];
+        double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, pi_[3] = {0, 0, 0}, pj_[3] = {0, 0, 0};
+        /* particle data are copied by index (x[3 i + c], not through &x[3 i]):
+         * the form the compiler turns into gathers */
+        if (PTR) {
+            double rot_i[9], rot_j[9];
+            for (int r = 0; r < 9; r++) {
+                rot_i[r] = rot[9 * i + r];
+                rot_j[r] = rot[9 * j + r];
+            }
+            slot_load3(ni_a, st, q, pi_);
+            slot_load3(nj_a, st, q, pj_);
+            m3_apply(rot_i, pi_, ni);
+            m3_apply(rot_j, pj_, nj);
+            v3_renormalise_near_unit(ni);
+            v3_renormalise_near_unit(nj);
+        }
+        double phi = 0.0, phi_old = 0.0;
+        if (TWIST) {
+            double ncp[3], wi[3], wj[3];
+            for (int c = 0; c < 3; c++) {
+                wi[c] = w[3 * i + c];
+                wj[c] = w[3 * j + c];
+            }
+            slot_load3(ncp_a, st, q, ncp);
+            phi_old = phi_a[q];
+            phi = phi_old + twisting_wada_increment(dt_book, wi, wj, ncp, nc);
+            ev |= !(fabs(phi) <= phit_crit);
+        }
+        double sv[3] = {0, 0, 0}, b_num = sumr;
+        if (PTR) {
+            double xi[3], s2, x2;
+            inelastic_wada_measure(ni, nj, nc, ri, rj, sv, xi, &s2, &x2, &b_num);
+            if (SLIDE)
+                ev |= s2 > s_crit2;
+            if (ROLL)
+                ev |= x2 > xi_crit2;
+        }
+        double fn = 0.0, a = 0.0, sqn = 0.0;
+        if (NORMAL) {
+            sqn = S->sq[q];
+            fn = fc * jkr_force_over_fc(sqn);
+            a = a0 * sqn * sqn;
+        }
+        if (DAMP) {
+            double fd_prev = fdp_a[q];
+            double rate = approach_rate(v, i, j, nc);
+            double fd = (DAMP == DAMPING_VISCOUS) ? damping_viscous_force(c_damp, rate)
+                                                  : damping_viscoelastic_force(c_damp, a, rate);
+            fn += fd;
+            S->dw[q] = 0.5 * (fd_prev + fd) * rate * dt_book;
+            fdp_a[q] = ev ? fd_prev : fd;
+        }
+        double fi[3] = {fn * nc[0], fn * nc[1], fn * nc[2]};
+        double mi[3] = {0, 0, 0}, mj[3] = {0, 0, 0};
+        if (SLIDE)
+            sliding_wada_force(ks, sv, b_num * S->inv_d[q], ni, nj, ri, rj, fi, mi, mj);
+        if (ROLL)
+            rolling_wada_torque(kr, R, ni, nj, mi, mj);
+        if (TWIST) {
+            twisting_wada_torque(kt, phi, nc, mi, mj);
+            phi_a[q] = ev ? phi_old : phi;
+            for (int c = 0; c < 3; c++)
+                ncp_a[c * st + q] = ev ? ncp_a[c * st + q] : nc[c];
+        }
+        if (PTR)
+            for (int c = 0; c < 3; c++) {
+                ni_a[c * st + q] = ev ? pi_[c] : ni[c];
+                nj_a[c * st + q] = ev ? pj_[c] : nj[c];
+            }
+        if (NORMAL)
+            sq[q] = ev ? sq[q] : sqn;
+        slot_store3(sf, st, q, fi);
+        if (TORQUE) {
+            slot_store3(sti, st, q, mi);
+            slot_store3(stj, st, q, mj);
+        }
+        S->ev[q] = ev;
+    }
+}
+
+/* The per-slot path of one combination of effects, as a function (it is
+ * called for events only, or for every slot at the reference level). */
+typedef void (*slot_fn)(struct dust_sim *s, double dt_book, size_t k, block_acc *acc);
+
+/* Block b of the pass: slots b SIM_BLOCK .. (b + 1) SIM_BLOCK - 1 into acc. */
+static inline __attribute__((always_inline)) void
+contact_block(struct dust_sim *s, double dt_book, block_acc *acc, size_t b, slot_fn one, const int NORMAL,
+              const int DAMP, const int SLIDE, const int ROLL, const int TWIST)
+{
+    block_acc A;
+    memset(&A, 0, sizeof A);
+    A.bad_slot = -1;
+    const size_t m = s->n_slots;
+    const size_t k0 = b * SIM_BLOCK, k1 = k0 + SIM_BLOCK < m ? k0 + SIM_BLOCK : m;
+    if (s->isa == KERNELS_REFERENCE || s->n_materials != 1) {
+        for (size_t k = k0; k < k1; k++)
+            one(s, dt_book, k, &A);
+        *acc = A;
+        return;
+    }
+    sub_scratch S;
+    for (size_t kb = k0; kb < k1; kb += SUB) {
+        size_t nq = k1 - kb < SUB ? k1 - kb : SUB;
+        sub_block_vec(s, dt_book, kb, nq, &S, NORMAL, DAMP, SLIDE, ROLL, TWIST);
+        /* P4, in slot order: the bookings do not depend on the vector width */
+        for (size_t q = 0; q < nq; q++) {
+            if (S.ev[q]) {
+                one(s, dt_book, kb + q, &A);
+            } else {
+                if (DAMP)
+                    A.damp += S.dw[q];
+                A.contacts++;
+            }
+        }
+    }
+    *acc = A;
+}
+
+/* One function per combination of effects: the pass runs its blocks on the
+ * simulation's team (pool.h), each block's sums into its own block_acc. */
+typedef struct kernel_pass {
+    struct dust_sim *s;
+    double dt_book;
+    block_acc *acc;
+} kernel_pass;
+
 #define PASS(N, D, S, R, T)                                                                                      \
+    static __attribute__((noinline)) void slot_##N##D##S##R##T(struct dust_sim *s, double dt_book, size_t k,      \
+                                                                block_acc *acc)                                  \
+    {                                                                                                            \
+        slot_update(s, dt_book, k, acc, N, D, S, R, T);                                                          \
+    }                                                                                                            \
+    static void block_##N##D##S##R##T(void *ctx, size_t b)                                                       \
+    {                                                                                                            \
+        const kernel_pass *kp = ctx;                                                                             \
+        contact_block(kp->s, kp->dt_book, &kp->acc[b], b, slot_##N##D##S##R##T, N, D, S, R, T);                  \
+    }                                                                                                            \
     static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc)                         \
     {                                                                                                            \
-        contact_pass(s, dt_book, acc, N, D, S, R, T);                                                            \
+        kernel_pass kp = {s, dt_book, acc};                                                                      \
+        pool_for(s->pool, (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK, block_##N##D##S##R##T, &kp);                \
     }
 #define PASS_T(N, D, S, R) PASS(N, D, S, R, 0) PASS(N, D, S, R, 1)
 #define PASS_R(N, D, S) PASS_T(N, D, S, 0) PASS_T(N, D, S, 1)
 #define PASS_S(N, D) PASS_R(N, D, 0) PASS_R(N, D, 1)
 #define PASS_D(N) PASS_S(N, 0) PASS_S(N, 1) PASS_S(N, 2)
+#if defined(KERNELS_ALL)
 PASS_D(0)
+#endif
 PASS_D(1)
 
 #define ROW(N, D, S, R) {pass_##N##D##S##R##0, pass_##N##D##S##R##1}
 #define ROWS_R(N, D, S) {ROW(N, D, S, 0), ROW(N, D, S, 1)}
 #define ROWS_S(N, D) {ROWS_R(N, D, 0), ROWS_R(N, D, 1)}
 #define ROWS_D(N) {ROWS_S(N, 0), ROWS_S(N, 1), ROWS_S(N, 2)}
-static const contact_pass_fn table[NORMAL_COUNT][DAMPING_COUNT][TANGENTIAL_COUNT][TANGENTIAL_COUNT]
-                                  [TANGENTIAL_COUNT] = {ROWS_D(0), ROWS_D(1)};
 
-contact_pass_fn kernels_select(int normal, int damping, int sliding, int rolling, int twisting)
-{
-    return table[normal][damping][sliding][rolling][twisting];
-}
+/* This file is compiled once per instruction-set level (KERNELS_ISA,
+ * core/CMakeLists.txt); the reference level runs the baseline's table.  The
+ * scenes without a normal force (test and diagnostic set-ups) run the
+ * baseline at every level (KERNELS_ALL: the baseline only), which halves the
+ * build time of the wider levels; NULL entries fall back to it. */
+#if defined(KERNELS_ALL)
+const kernels_table KERNELS_TABLE(KERNELS_ISA) = {ROWS_D(0), ROWS_D(1)};
+#else
+const kernels_table KERNELS_TABLE(KERNELS_ISA) = {{{{{NULL}}}}, ROWS_D(1)};
+#endif

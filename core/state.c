@@ -108,12 +108,12 @@ dust_status dust_sim_export(const dust_sim *s, dust_state *out)
         if (s->sq)
             out->sqrt_q[c] = s->sq[k];
         if (s->ni) {
-            memcpy(&out->ni[3 * c], &s->ni[3 * k], 3 * sizeof(double));
-            memcpy(&out->nj[3 * c], &s->nj[3 * k], 3 * sizeof(double));
+            slot_load3(s->ni, s->stride, k, &out->ni[3 * c]);
+            slot_load3(s->nj, s->stride, k, &out->nj[3 * c]);
         }
         if (s->phi) {
             out->phi[c] = s->phi[k];
-            memcpy(&out->nc_prev[3 * c], &s->ncp[3 * k], 3 * sizeof(double));
+            slot_load3(s->ncp, s->stride, k, &out->nc_prev[3 * c]);
         }
         if (s->fdp)
             out->f_damp[c] = s->fdp[k];
@@ -217,12 +217,12 @@ dust_status dust_sim_import(dust_sim **out, const dust_state *st, int threads, c
         if (s->sq)
             s->sq[k] = st->sqrt_q[c];
         if (s->ni) {
-            memcpy(&s->ni[3 * k], &st->ni[3 * c], 3 * sizeof(double));
-            memcpy(&s->nj[3 * k], &st->nj[3 * c], 3 * sizeof(double));
+            slot_store3(s->ni, s->stride, k, &st->ni[3 * c]);
+            slot_store3(s->nj, s->stride, k, &st->nj[3 * c]);
         }
         if (s->phi) {
             s->phi[k] = st->phi[c];
-            memcpy(&s->ncp[3 * k], &st->nc_prev[3 * c], 3 * sizeof(double));
+            slot_store3(s->ncp, s->stride, k, &st->nc_prev[3 * c]);
         }
         if (s->fdp)
             s->fdp[k] = st->f_damp[c];

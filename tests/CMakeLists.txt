@@ -11,13 +11,14 @@ function(dust_add_test name src)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(${name} PRIVATE dustcore ${T_LIBS})
+  # OpenMP for tests that run several simulations at once (the engine has its own threads)
+  target_link_libraries(${name} PRIVATE dustcore OpenMP::OpenMP_C ${T_LIBS})
   add_test(NAME ${name} COMMAND ${name})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  # Sleeping (not spinning) OpenMP waits: the test machine's cores are shared
-  # with other tests, and spinning teams then run many times slower.
+  # Sleeping (not spinning) OpenMP waits for the tests' own OpenMP loops: the
+  # test machine's cores are shared with other tests.
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
                        ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()

@@ -29,6 +29,30 @@
 
 enum { INELASTIC_NONE = 0, INELASTIC_SLIDING = 1, INELASTIC_ROLLING = 2 };
 
+/* The tangential displacements of a contact before any correction: s_pre
+ * (sliding), xi (tangential rolling), their squared norms, and b_num =
+ * r_j (n_j.n_c) - r_i (n_i.n_c).  Branch-free, so that the contact pass can
+ * evaluate it for many contacts at once and correct only those that clip. */
+static inline void inelastic_wada_measure(const double ni[3], const double nj[3], const double nc[3], double ri,
+                                          double rj, double s_pre[3], double xi[3], double *s2, double *x2,
+                                          double *b_num)
+{
+    double cni = v3_dot(ni, nc), cnj = v3_dot(nj, nc);
+    double ti[3], tj[3];
+    for (int k = 0; k < 3; k++) {
+        ti[k] = ni[k] - cni * nc[k];
+        tj[k] = nj[k] - cnj * nc[k];
+    }
+    double R = ri * rj / (ri + rj);
+    for (int k = 0; k < 3; k++) {
+        xi[k] = R * (ti[k] + tj[k]);
+        s_pre[k] = ri * ti[k] - rj * tj[k];
+    }
+    *b_num = rj * cnj - ri * cni;
+    *s2 = v3_norm2(s_pre);
+    *x2 = v3_norm2(xi);
+}
+
 /* Applies the correction in place and returns a mask of the clipped modes.
  * Also hands back what the sliding force needs, so that it is computed once:
  * s_pre, the sliding displacement before the correction; s, after it (the
@@ -38,20 +62,10 @@ static inline int inelastic_wada_update(double ni[3], double nj[3], const double
                                         double s_crit, double xi_crit, double s_pre[3], double s[3],
                                         double *b_num)
 {
-    double ti[3], tj[3];
-    double cni = v3_dot(ni, nc), cnj = v3_dot(nj, nc);
-    for (int k = 0; k < 3; k++) {
-        ti[k] = ni[k] - cni * nc[k];
-        tj[k] = nj[k] - cnj * nc[k];
-    }
-    double R = ri * rj / (ri + rj);
-    double xi[3] = {R * (ti[0] + tj[0]), R * (ti[1] + tj[1]), R * (ti[2] + tj[2])};
-    for (int k = 0; k < 3; k++) {
-        s_pre[k] = ri * ti[k] - rj * tj[k];
+    double xi[3], s2, x2;
+    inelastic_wada_measure(ni, nj, nc, ri, rj, s_pre, xi, &s2, &x2, b_num);
+    for (int k = 0; k < 3; k++)
         s[k] = s_pre[k];
-    }
-    *b_num = rj * cnj - ri * cni;
-    double s2 = v3_norm2(s), x2 = v3_norm2(xi);
     int mask = 0;
     if (s2 > s_crit * s_crit) {
         v3_scale(s, s_crit / sqrt(s2));
@@ -63,7 +77,7 @@ static inline int inelastic_wada_update(double ni[3], double nj[3], const double
     }
     if (!mask)
         return 0;
-    double isum = 1.0 / (ri + rj), iri = 1.0 / ri, irj = 1.0 / rj;
+    double isum = 1.0 / (ri + rj), iri = 1.0 / ri, irj = 1.0 / rj, ti[3], tj[3];
     for (int k = 0; k < 3; k++) {
         ti[k] = s[k] * isum + xi[k] * iri;
         tj[k] = xi[k] * irj - s[k] * isum;

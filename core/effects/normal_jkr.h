@@ -33,6 +33,34 @@
 #define JKR_S_MIN 0.55032120814910446   /* 6^(-1/3) */
 #define JKR_D_MIN (-0.82548181222365669) /* 3 s^4 - 2 s at s_min = -1.5 * 6^(-1/3) */
 #define JKR_CBRT6 1.8171205928321397     /* 6^(1/3) */
+#define JKR_MAX_ITER 60
+
+/* The solver's set-up: the start value from the guess s0 (the previous
+ * step's value, or 1) and the bound `upper` of the root. */
+static inline double jkr_start(double D, double s0, double *upper)
+{
+    *upper = (D > 1.0) ? sqrt(sqrt(D)) : 1.0;
+    return (s0 > JKR_S_MIN) ? s0 : 1.0;
+}
+
+/* One Newton step of the solver from s; *done is set when it has converged.
+ * Branch-free (every quotient is formed, then selected), so that the contact
+ * pass can iterate many contacts at once with the very same arithmetic. */
+static inline double jkr_newton_step(double D, double upper, double s, int *done)
+{
+    double s2 = s * s;
+    double g = 3.0 * s2 * s2 - 2.0 * s - D;
+    double gp = 12.0 * s2 * s - 2.0;
+    double sn = s - g / gp;
+    sn = (sn > upper && g < 0.0) ? upper : sn; /* left of the root with a flat slope: restart from the bound */
+    sn = (sn < JKR_S_MIN) ? JKR_S_MIN : sn;
+    sn = (gp > 0.0) ? sn : upper; /* at or left of s_min: restart from the right */
+    double ds = sn - s;
+    /* Newton's next error is about (g''/2g') ds^2 <= 18 s^2 ds^2 / gp: below
+     * the tolerance already when |ds| <= 1e-9 s away from s_min (gp >= 1). */
+    *done = (fabs(ds) <= 5e-15 * sn) | ((gp >= 1.0) & (fabs(ds) <= 1e-9 * sn));
+    return sn;
+}
 
 /* Root s = sqrt(a/a0) of 3 s^4 - 2 s = D, starting from the guess s0
  * (the previous step's value, or 1). */
@@ -40,27 +68,11 @@ static inline double jkr_solve_s(double D, double s0)
 {
     if (!(D > JKR_D_MIN))
         return JKR_S_MIN;
-    double s = (s0 > JKR_S_MIN) ? s0 : 1.0;
-    double upper = (D > 1.0) ? sqrt(sqrt(D)) : 1.0;
-    for (int it = 0; it < 60; it++) {
-        double s2 = s * s;
-        double g = 3.0 * s2 * s2 - 2.0 * s - D;
-        double gp = 12.0 * s2 * s - 2.0;
-        double sn;
-        if (gp > 0.0) {
-            sn = s - g / gp;
-            if (sn > upper && g < 0.0)
-                sn = upper; /* left of the root with a flat slope: restart from the bound */
-            if (sn < JKR_S_MIN)
-                sn = JKR_S_MIN;
-        } else {
-            sn = upper; /* at or left of s_min: restart from the right */
-        }
-        double ds = sn - s;
-        s = sn;
-        /* Newton's next error is about (g''/2g') ds^2 <= 18 s^2 ds^2 / gp: below
-         * the tolerance already when |ds| <= 1e-9 s away from s_min (gp >= 1). */
-        if (fabs(ds) <= 5e-15 * s || (gp >= 1.0 && fabs(ds) <= 1e-9 * s))
+    double upper, s = jkr_start(D, s0, &upper);
+    for (int it = 0; it < JKR_MAX_ITER; it++) {
+        int done;
+        s = jkr_newton_step(D, upper, s, &done);
+        if (done)
             break;
     }
     return s;

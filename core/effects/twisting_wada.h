@@ -15,16 +15,17 @@
 #define DUST_TWISTING_WADA_H
 #include "../vec3.h"
 
-/* Midpoint increment of the twist angle over dt. */
+/* Midpoint increment of the twist angle over dt.  Branch-free (the quotient
+ * is formed and then discarded when the axis is undefined) so that the
+ * contact pass evaluates it for many contacts at once. */
 static inline double twisting_wada_increment(double dt, const double wi[3], const double wj[3],
                                              const double nc_old[3], const double nc_new[3])
 {
     double m[3] = {nc_old[0] + nc_new[0], nc_old[1] + nc_new[1], nc_old[2] + nc_new[2]};
     double mn = sqrt(v3_norm2(m));
-    if (mn == 0.0)
-        return 0.0; /* normal flipped by pi within a step: no defined axis */
     double dw[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
-    return dt * v3_dot(dw, m) / mn;
+    double inc = dt * v3_dot(dw, m) / mn;
+    return mn == 0.0 ? 0.0 : inc; /* normal flipped by pi within a step: no defined axis */
 }
 
 /* Adds the twisting torques. */

@@ -5,7 +5,7 @@
 # first holds it.
 . "$(dirname "$0")/lib.sh"
 
-write_scene "$TMP/s.json" 3e-7
+write_scene "$TMP/s.json" 6e-7
 run_ref "$TMP/ref" "$TMP/s.json"
 
 for sig in TERM INT USR1; do

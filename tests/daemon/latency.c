@@ -6,6 +6,7 @@
  * while the workers simulate.  It measures; it asserts nothing about speed
  * (exit 1 only when a request fails).
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, strtok_r */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

@@ -6,7 +6,7 @@
 LATENCY=${EXTRA:?usage: sh latency.sh DUSTDEMD DUSTDEM SOURCE_DIR DAEMON_LATENCY}
 N=${DUST_LATENCY_REQUESTS:-2000}
 
-tiny_scene "$TMP/long.json" 5 4e-6
+tiny_scene "$TMP/long.json" 5 1.2e-5
 start_daemon s
 id=$(client submit "$TMP/long.json" 2>/dev/null | head -n 1)
 wait_for "$id" 'j["state"] == "running" and j["step"] > 0' 30

@@ -7,7 +7,7 @@
 # within its stop timeout; after a restart the job completes identically.
 . "$(dirname "$0")/lib.sh"
 
-tiny_scene "$TMP/scene.json" 5 8e-7
+tiny_scene "$TMP/scene.json" 5 2.4e-6
 "$DUSTDEMD" run "$TMP/scene.json" --out "$TMP/ref" --quiet >/dev/null 2>&1 || fail "dustdemd run failed"
 
 for how in KILL TERM; do

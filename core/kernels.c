@@ -1,0 +1,93 @@
+/*
+ * kernels.c -- the choice of the contact pass's instruction-set level
+ * (kernels.h).
+ */
+#include "kernels.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+extern const kernels_table kernels_table_baseline;
+#if defined(DUST_KERNELS_X86)
+extern const kernels_table kernels_table_avx2, kernels_table_avx512;
+#endif
+
+const char *kernels_isa_name(kernels_isa isa)
+{
+    switch (isa) {
+    case KERNELS_REFERENCE:
+        return "reference";
+    case KERNELS_BASELINE:
+#if defined(__x86_64__)
+        return "sse2";
+#else
+        return "baseline";
+#endif
+    case KERNELS_AVX2:
+        return "avx2";
+    case KERNELS_AVX512:
+        return "avx512";
+    default:
+        return "?";
+    }
+}
+
+int kernels_isa_supported(kernels_isa isa)
+{
+    switch (isa) {
+    case KERNELS_REFERENCE:
+    case KERNELS_BASELINE:
+        return 1;
+#if defined(DUST_KERNELS_X86)
+    case KERNELS_AVX2:
+        return __builtin_cpu_supports("x86-64-v3") != 0;
+    case KERNELS_AVX512:
+        return __builtin_cpu_supports("x86-64-v4") != 0;
+#endif
+    default:
+        return 0;
+    }
+}
+
+int kernels_isa_choose(kernels_isa *out, char *err, size_t errlen)
+{
+    const char *want = getenv("DUST_SIMD");
+    if (want && *want) {
+        for (int k = 0; k < KERNELS_ISA_COUNT; k++) {
+            kernels_isa isa = (kernels_isa)k;
+            if (strcmp(want, kernels_isa_name(isa)) != 0 && !(isa == KERNELS_BASELINE && !strcmp(want, "baseline")))
+                continue;
+            if (!kernels_isa_supported(isa)) {
+                if (err && errlen)
+                    snprintf(err, errlen, "DUST_SIMD=%s: this build or this CPU does not have that level", want);
+                return -1;
+            }
+            *out = isa;
+            return 0;
+        }
+        if (err && errlen)
+            snprintf(err, errlen, "DUST_SIMD must be reference, baseline (sse2), avx2 or avx512, got '%s'", want);
+        return -1;
+    }
+    *out = KERNELS_BASELINE;
+    for (int k = KERNELS_ISA_COUNT - 1; k > KERNELS_BASELINE; k--)
+        if (kernels_isa_supported((kernels_isa)k)) {
+            *out = (kernels_isa)k;
+            break;
+        }
+    return 0;
+}
+
+contact_pass_fn kernels_select(kernels_isa isa, int normal, int damping, int sliding, int rolling, int twisting)
+{
+    const kernels_table *t = &kernels_table_baseline; /* also the reference: contact_block checks s->isa */
+#if defined(DUST_KERNELS_X86)
+    if (isa == KERNELS_AVX2)
+        t = &kernels_table_avx2;
+    if (isa == KERNELS_AVX512)
+        t = &kernels_table_avx512;
+#endif
+    contact_pass_fn f = (*t)[normal][damping][sliding][rolling][twisting];
+    return f ? f : kernels_table_baseline[normal][damping][sliding][rolling][twisting];
+}
