@@ -3,3 +3,6 @@ dust_add_test(test_cpe test_cpe.c LABELS fast TIMEOUT 120)
 dust_add_test(test_fragments test_fragments.c LABELS fast TIMEOUT 60)
 dust_add_test(test_collision_setup test_collision_setup.c LABELS fast TIMEOUT 120)
 dust_add_test(test_state test_state.c LABELS fast TIMEOUT 120)
+# every instruction-set level of the contact pass against the per-slot reference
+dust_add_test(test_kernels test_kernels.c LABELS fast TIMEOUT 300)
+target_include_directories(test_kernels PRIVATE ${PROJECT_SOURCE_DIR}/tests/physics)
