@@ -59,29 +59,36 @@ static inline void m3_apply(const double m[9], const double a[3], double out[3])
     out[1] = y;
     out[2] = z;
 }
-/* Rodrigues rotation matrix for the rotation vector theta (rad): rotation by
- * |theta| about theta/|theta|.  1 - cos is computed as 2 sin^2(|theta|/2) so
- * that tiny per-step angles keep full relative precision. */
+/* Rodrigues rotation matrix for the rotation vector theta (rad), the
+ * rotation by t = |theta| about theta/t:
+ *     M = cos t I + B theta theta^T + A [theta]x,
+ *     A = sin t / t,  B = (1 - cos t)/t^2,  cos t = 1 - B t^2.
+ * Per-step angles are tiny (omega dt ~ 1e-4 rad or less), and for t^2 < 1e-2
+ * A and B come from their Taylor series to t^8, whose first omitted terms
+ * (t^10/11! and t^10/12!) are below 3e-18 there, under half an ulp of A and B:
+ * no square root, division or sine, the same bits on every machine.  Larger
+ * angles use sin, with 1 - cos t = 2 sin^2(t/2) for full relative precision. */
 static inline void m3_rodrigues(const double theta[3], double m[9])
 {
-    double th = sqrt(v3_dot(theta, theta));
-    if (th == 0.0) {
-        m[0] = 1; m[1] = 0; m[2] = 0;
-        m[3] = 0; m[4] = 1; m[5] = 0;
-        m[6] = 0; m[7] = 0; m[8] = 1;
-        return;
+    double u = v3_dot(theta, theta), A, B;
+    if (u < 1e-2) {
+        A = 1.0 + u * (-1.0 / 6.0 + u * (1.0 / 120.0 + u * (-1.0 / 5040.0 + u * (1.0 / 362880.0))));
+        B = 0.5 + u * (-1.0 / 24.0 + u * (1.0 / 720.0 + u * (-1.0 / 40320.0 + u * (1.0 / 3628800.0))));
+    } else {
+        double th = sqrt(u), sh = sin(0.5 * th);
+        A = sin(th) / th;
+        B = 2.0 * sh * sh / u;
     }
-    double k0 = theta[0] / th, k1 = theta[1] / th, k2 = theta[2] / th;
-    double sn = sin(th), sh = sin(0.5 * th);
-    double c = 1.0 - 2.0 * sh * sh, omc = 2.0 * sh * sh;
-    m[0] = c + omc * k0 * k0;
-    m[1] = omc * k0 * k1 - sn * k2;
-    m[2] = omc * k0 * k2 + sn * k1;
-    m[3] = omc * k1 * k0 + sn * k2;
-    m[4] = c + omc * k1 * k1;
-    m[5] = omc * k1 * k2 - sn * k0;
-    m[6] = omc * k2 * k0 - sn * k1;
-    m[7] = omc * k2 * k1 + sn * k0;
-    m[8] = c + omc * k2 * k2;
+    double c = 1.0 - B * u;
+    double t0 = theta[0], t1 = theta[1], t2 = theta[2];
+    m[0] = c + B * t0 * t0;
+    m[1] = B * t0 * t1 - A * t2;
+    m[2] = B * t0 * t2 + A * t1;
+    m[3] = B * t1 * t0 + A * t2;
+    m[4] = c + B * t1 * t1;
+    m[5] = B * t1 * t2 - A * t0;
+    m[6] = B * t2 * t0 - A * t1;
+    m[7] = B * t2 * t1 + A * t0;
+    m[8] = c + B * t2 * t2;
 }
 #endif
