@@ -23,6 +23,8 @@
 struct dust_sim;
 struct block_acc;
 typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc);
+/* One chunk of a particle pass of the given mode (sim_internal.h). */
+typedef void (*particle_chunk_fn)(struct dust_sim *s, size_t chunk, int mode);
 
 typedef enum kernels_isa {
     KERNELS_REFERENCE, /* the per-slot path for every slot (no vector loops) */
@@ -36,6 +38,8 @@ typedef contact_pass_fn kernels_table[NORMAL_COUNT][DAMPING_COUNT][TANGENTIAL_CO
                                      [TANGENTIAL_COUNT];
 #define KERNELS_TABLE_(isa) kernels_table_##isa
 #define KERNELS_TABLE(isa) KERNELS_TABLE_(isa)
+#define KERNELS_PARTICLES_(isa) kernels_particles_##isa
+#define KERNELS_PARTICLES(isa) KERNELS_PARTICLES_(isa)
 
 /* Name of a level ("reference", "sse2", "avx2", "avx512"). */
 const char *kernels_isa_name(kernels_isa isa);
@@ -49,4 +53,7 @@ int kernels_isa_choose(kernels_isa *out, char *err, size_t errlen);
 
 /* The contact pass of a combination of effect ids at a level. */
 contact_pass_fn kernels_select(kernels_isa isa, int normal, int damping, int sliding, int rolling, int twisting);
+
+/* The particle passes at a level. */
+particle_chunk_fn kernels_select_particles(kernels_isa isa);
 #endif

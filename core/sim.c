@@ -6,7 +6,6 @@
  *
  *   pass A (particles)  1. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
  *                       2. x += dt v                             (drift)
- *                          rotation matrix of omega_half dt      (for step 3)
  *                          displacement since the neighbour build
  *   [neighbour rebuild when a particle moved more than skin/2]
  *   contact pass        3.-6. pointers, lifecycle, inelastic corrections,
@@ -199,83 +198,39 @@ static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *er
     return DUST_OK;
 }
 
-/* Context of a particle pass. */
+/* The particle passes (modes in sim_internal.h; the chunk kernels in
+ * sim_kernels.c).  Within dust_sim_step the closing pass of one step and the
+ * opening pass of the next are one pass over the particles: the same
+ * operations in the same order as two passes, as nothing reads the state in
+ * between. */
 typedef struct particle_pass {
     struct dust_sim *s;
-    int kick;
+    int mode;
 } particle_pass;
 
 static size_t particle_chunks(const struct dust_sim *s) { return (s->n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK; }
 
-/* One chunk of the gather (see gather). */
-static void gather_chunk(void *ctx, size_t c)
+static void particle_pass_chunk(void *ctx, size_t c)
 {
     const particle_pass *pp = ctx;
-    struct dust_sim *s = pp->s;
-    const int kick = pp->kick;
-    const size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
-    const int torque = (s->flags & EFFECT_TORQUE) != 0;
-    const double hdt = 0.5 * s->dt;
-    const double *sf = s->sf, *sti = s->sti, *stj = s->stj;
-    const size_t st = s->stride;
-    int bad = 0;
-    for (size_t p = p0; p < p1; p++) {
-        double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-        for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
-            F[0] += sf[k];
-            F[1] += sf[st + k];
-            F[2] += sf[2 * st + k];
-        }
-        for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
-            size_t k = (size_t)s->rev_slot[r];
-            F[0] -= sf[k];
-            F[1] -= sf[st + k];
-            F[2] -= sf[2 * st + k];
-        }
-        memcpy(&s->f[3 * p], F, sizeof F);
-        if (torque) {
-            for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
-                M[0] += sti[k];
-                M[1] += sti[st + k];
-                M[2] += sti[2 * st + k];
-            }
-            for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
-                size_t k = (size_t)s->rev_slot[r];
-                M[0] += stj[k];
-                M[1] += stj[st + k];
-                M[2] += stj[2 * st + k];
-            }
-            memcpy(&s->t[3 * p], M, sizeof M);
-        }
-        if (kick) {
-            int mt = s->mat[p];
-            double a = hdt * s->inv_mass[mt];
-            for (int c3 = 0; c3 < 3; c3++) {
-                s->v[3 * p + c3] += a * F[c3];
-                bad |= !isfinite(s->v[3 * p + c3]);
-            }
-            if (torque) {
-                double b = hdt * s->inv_inertia[mt];
-                for (int c3 = 0; c3 < 3; c3++) {
-                    s->w[3 * p + c3] += b * M[c3];
-                    bad |= !isfinite(s->w[3 * p + c3]);
-                }
-            }
-        }
-    }
-    s->chunk_bad[c] = bad;
+    pp->s->particle_chunk(pp->s, c, pp->mode);
 }
 
-/* Gathers per-slot forces into particle forces (fixed order); with kick,
- * also the closing half kick.  Returns nonzero on a non-finite velocity. */
-static int gather(struct dust_sim *s, int kick)
+/* Runs a particle pass; returns its flags of non-finite values (bit 0: the
+ * closing kick, bit 1: the drift) and, after an opening, in *rebuild whether
+ * a particle moved more than skin/2 since the neighbour build. */
+static int particle_pass_run(struct dust_sim *s, int mode, int *rebuild)
 {
-    particle_pass pp = {s, kick};
+    particle_pass pp = {s, mode};
     size_t nc = particle_chunks(s);
-    pool_for(s->pool, nc, gather_chunk, &pp);
-    int bad = 0;
-    for (size_t c = 0; c < nc; c++)
+    pool_for(s->pool, nc, particle_pass_chunk, &pp);
+    int bad = 0, moved = 0;
+    for (size_t c = 0; c < nc; c++) {
         bad |= s->chunk_bad[c];
+        moved |= s->chunk_moved[c];
+    }
+    if (rebuild)
+        *rebuild = moved;
     return bad;
 }
 
@@ -349,6 +304,7 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     }
     s->contact_pass =
         kernels_select(s->isa, s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
+    s->particle_chunk = kernels_select_particles(s->isa);
     s->threads = p->threads > 0 ? p->threads : 1;
     s->creation = p->creation;
     s->parallel = s->threads > 1 && sys->n >= (p->parallel_min ? p->parallel_min : SIM_PARALLEL_MIN);
@@ -384,12 +340,10 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     s->mat = malloc(n);
     s->cell_key = malloc(n * sizeof(int64_t));
     s->cell_order = malloc(n * sizeof(int32_t));
-    s->chunk_max = malloc(particle_chunks(s) * sizeof(double));
+    s->chunk_moved = malloc(particle_chunks(s) * sizeof(int));
     s->chunk_bad = malloc(particle_chunks(s) * sizeof(int));
-    if (s->flags & EFFECT_NEEDS_POINTERS)
-        s->rot = malloc(9 * n * sizeof(double));
     if (!s->x || !s->v || !s->w || !s->f || !s->t || !s->x_ref || !s->mat || !s->cell_key || !s->cell_order ||
-        !s->chunk_max || !s->chunk_bad || ((s->flags & EFFECT_NEEDS_POINTERS) && !s->rot)) {
+        !s->chunk_moved || !s->chunk_bad) {
         dust_sim_destroy(&s);
         return DUST_ENOMEM;
     }
@@ -402,11 +356,6 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     memcpy(s->v, sys->v, 3 * n * sizeof(double));
     memcpy(s->w, sys->w, 3 * n * sizeof(double));
     memcpy(s->mat, sys->material, n);
-    if (s->rot)
-        for (size_t i = 0; i < n; i++) {
-            double zero[3] = {0, 0, 0};
-            m3_rodrigues(zero, &s->rot[9 * i]);
-        }
     *out = s;
     return DUST_OK;
 }
@@ -496,7 +445,7 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
         dust_sim_destroy(&s);
         return st;
     }
-    gather(s, 0);
+    particle_pass_run(s, PASS_GATHER, NULL);
     *out = s;
     return DUST_OK;
 }
@@ -507,7 +456,7 @@ void dust_sim_destroy(dust_sim **sp)
         return;
     struct dust_sim *s = *sp;
     pool_destroy(&s->pool);
-    free(s->chunk_max);
+    free(s->chunk_moved);
     free(s->chunk_bad);
     free(s->x);
     free(s->v);
@@ -515,7 +464,6 @@ void dust_sim_destroy(dust_sim **sp)
     free(s->f);
     free(s->t);
     free(s->x_ref);
-    free(s->rot);
     free(s->mat);
     free(s->slot_start);
     free(s->slot_i);
@@ -539,85 +487,33 @@ void dust_sim_destroy(dust_sim **sp)
     *sp = NULL;
 }
 
-/* One chunk of pass A (see kick_drift). */
-static void kick_drift_chunk(void *ctx, size_t c)
-{
-    const particle_pass *pp = ctx;
-    struct dust_sim *s = pp->s;
-    const size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
-    const double dt = s->dt, hdt = 0.5 * s->dt;
-    const int torque = (s->flags & EFFECT_TORQUE) != 0;
-    double maxd2 = 0.0;
-    int bad = 0;
-    for (size_t p = p0; p < p1; p++) {
-        int mt = s->mat[p];
-        double a = hdt * s->inv_mass[mt];
-        double *x = &s->x[3 * p], *v = &s->v[3 * p];
-        const double *F = &s->f[3 * p];
-        double d2 = 0.0;
-        for (int c3 = 0; c3 < 3; c3++) {
-            v[c3] += a * F[c3];
-            x[c3] += dt * v[c3];
-            double u = x[c3] - s->x_ref[3 * p + c3];
-            d2 += u * u;
-        }
-        if (torque) {
-            double b = hdt * s->inv_inertia[mt];
-            double *w = &s->w[3 * p];
-            const double *M = &s->t[3 * p];
-            for (int c3 = 0; c3 < 3; c3++)
-                w[c3] += b * M[c3];
-        }
-        if (s->rot) {
-            const double *w = &s->w[3 * p];
-            double th[3] = {w[0] * dt, w[1] * dt, w[2] * dt};
-            m3_rodrigues(th, &s->rot[9 * p]);
-        }
-        bad |= !isfinite(d2);
-        if (d2 > maxd2)
-            maxd2 = d2;
-    }
-    s->chunk_max[c] = maxd2;
-    s->chunk_bad[c] = bad;
-}
-
-/* Pass A: half kick, drift, rotation matrices; returns the largest squared
- * displacement since the last neighbour build, or NAN on a non-finite value. */
-static double kick_drift(struct dust_sim *s)
-{
-    particle_pass pp = {s, 1};
-    size_t nc = particle_chunks(s);
-    pool_for(s->pool, nc, kick_drift_chunk, &pp);
-    double maxd2 = 0.0;
-    int bad = 0;
-    for (size_t c = 0; c < nc; c++) {
-        bad |= s->chunk_bad[c];
-        if (s->chunk_max[c] > maxd2)
-            maxd2 = s->chunk_max[c];
-    }
-    return bad ? NAN : maxd2;
-}
-
 dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
 {
-    const double half_skin2 = 0.25 * s->skin * s->skin;
+    if (nsteps <= 0)
+        return DUST_OK;
+    int rebuild;
+    if (particle_pass_run(s, PASS_OPEN, &rebuild)) {
+        SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
+        return DUST_ENONFINITE;
+    }
     for (int64_t it = 0; it < nsteps; it++) {
-        double maxd2 = kick_drift(s);
-        if (isnan(maxd2)) {
-            SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
-            return DUST_ENONFINITE;
-        }
         dust_status st;
-        if (maxd2 > half_skin2 && (st = nlist_build(s, err, errlen)))
+        if (rebuild && (st = nlist_build(s, err, errlen)))
             return st;
         if ((st = run_contact_pass(s, s->dt, err, errlen)))
             return st;
-        if (gather(s, 1)) {
+        int last = it == nsteps - 1;
+        int bad = particle_pass_run(s, last ? PASS_GATHER | PASS_CLOSE : PASS_GATHER | PASS_CLOSE | PASS_OPEN, &rebuild);
+        if (bad & 1) {
             SET_ERR("non-finite force or velocity at step %lld", (long long)s->step + 1);
             return DUST_ENONFINITE;
         }
         s->step++;
         s->time = (double)s->step * s->dt;
+        if (bad) {
+            SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
+            return DUST_ENONFINITE;
+        }
     }
     return DUST_OK;
 }

@@ -45,6 +45,12 @@
  * this many particles; a chunk is the unit a thread claims (pool.h). */
 #define SIM_PARTICLE_CHUNK 1024
 
+/* Modes of a particle pass (sim.c): PASS_GATHER sums each particle's slot
+ * forces and torques into f and t; PASS_CLOSE closes a step with the half
+ * kick by them; PASS_OPEN opens the next one: half kick, drift, this step's
+ * rotation matrix, the displacement since the neighbour build. */
+enum { PASS_GATHER = 1, PASS_CLOSE = 2, PASS_OPEN = 4 };
+
 /* Below this many particles the passes run on one thread even when more are
  * configured: a step then takes tens of microseconds, less than the cost of
  * waking the team, and a loaded machine makes waiting threads far slower.
@@ -90,6 +96,7 @@ struct dust_sim {
     double radius[DUST_MAX_MATERIALS];
     pair_kernel pk[DUST_MAX_MATERIALS * DUST_MAX_MATERIALS];
     contact_pass_fn contact_pass;
+    particle_chunk_fn particle_chunk; /* the particle passes at the same level */
     kernels_isa isa;          /* the compilation of the contact pass it runs (kernels.h) */
 
     /* clock */
@@ -100,7 +107,6 @@ struct dust_sim {
     size_t n;
     double *x, *v, *w, *f, *t;
     double *x_ref;            /* positions at the last neighbour build */
-    double *rot;              /* 9n: this step's rotation matrix (pointers only) */
     uint8_t *mat;             /* n */
 
     /* slots (half neighbour list, CSR by i) */
@@ -124,8 +130,8 @@ struct dust_sim {
     dust_counters cnt;
 
     /* per-chunk results of the particle passes (SIM_PARTICLE_CHUNK each) */
-    double *chunk_max;        /* kick_drift: largest squared displacement since the build */
-    int *chunk_bad;           /* non-finite value seen */
+    int *chunk_moved;         /* opening: a particle moved more than skin/2 since the build */
+    int *chunk_bad;           /* non-finite value seen (bit 0 closing kick, bit 1 drift) */
 
     /* scratch for the neighbour build */
     int64_t *cell_key;        /* n */

@@ -5,8 +5,8 @@
  *
  * For a slot (i, j), with positions already drifted to step n+1 and the
  * particles' velocities and spins at the half step:
- *   3. pointers: rotate n_i, n_j by this step's rotation of their particle
- *      (Rodrigues, computed once per particle), renormalise; twist angle
+ *   3. pointers: rotate n_i, n_j by this step's rotation of their particle,
+ *      theta = omega_half dt (Rodrigues, vec3.h v3_rotate), renormalise; twist angle
  *      phi_t += dt (omega_i - omega_j) . unit(n_c,old + n_c,new)  (§4, §7)
  *   4. lifecycle: an existing contact with d > r_i + r_j + delta_c is deleted,
  *      booking E_break += U_N(-delta_c) + U_s + U_r + U_t; a free pair with
@@ -149,7 +149,7 @@ static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s
     const int PTR = SLIDE || ROLL;
     const int TORQUE = SLIDE || ROLL || TWIST;
     const size_t st = s->stride;
-    const double *x = s->x, *v = s->v, *w = s->w, *rot = s->rot;
+    const double *x = s->x, *v = s->v, *w = s->w;
     double *sq = s->sq, *ni_a = s->ni, *nj_a = s->nj, *phi_a = s->phi, *ncp_a = s->ncp, *fdp_a = s->fdp;
     block_acc A = *acc;
     const size_t i = (size_t)s->slot_i[k], j = (size_t)s->slot_j[k];
@@ -181,10 +181,13 @@ static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s
     if (state) {
         /* 3. pointers and twist */
         if (PTR) {
+            /* by this step's rotation of each particle, theta = omega_half dt */
+            double thi[3] = {w[3 * i] * dt_book, w[3 * i + 1] * dt_book, w[3 * i + 2] * dt_book};
+            double thj[3] = {w[3 * j] * dt_book, w[3 * j + 1] * dt_book, w[3 * j + 2] * dt_book};
             slot_load3(ni_a, st, k, pi_);
             slot_load3(nj_a, st, k, pj_);
-            m3_apply(&rot[9 * i], pi_, ni);
-            m3_apply(&rot[9 * j], pj_, nj);
+            v3_rotate(thi, pi_, ni);
+            v3_rotate(thj, pj_, nj);
             v3_renormalise_near_unit(ni); /* rotations keep |n| = 1 to round-off */
             v3_renormalise_near_unit(nj);
         }
@@ -351,7 +354,7 @@ sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scra
     const double s_crit2 = pk->s_crit * pk->s_crit, xi_crit2 = pk->xi_crit * pk->xi_crit, phit_crit = pk->phit_crit;
     const double inv_delta0 = pk->inv_delta0, fc = pk->fc, a0 = pk->a0, c_damp = pk->c_damp;
     const size_t st = s->stride;
-    const double *x = s->x, *v = s->v, *w = s->w, *rot = s->rot;
+    const double *x = s->x, *v = s->v, *w = s->w;
     const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
     const uint8_t *in_contact = s->in_contact + k0;
     double *sq = s->sq + k0, *phi_a = s->phi + k0, *fdp_a = s->fdp + k0;
@@ -408,28 +411,32 @@ sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scra
         double nc[3] = {S->nc[0][q], S->nc[1][q], S->nc[2][q]};
         int64_t ev = S->ev[q];
         double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, pi_[3] = {0, 0, 0}, pj_[3] = {0, 0, 0};
-        /* particle data are copied by index (x[3 i + c], not through &x[3 i]):
+        /* particle data are copied by index (w[3 i + c], not through &w[3 i]):
          * the form the compiler turns into gathers */
-        if (PTR) {
-            double rot_i[9], rot_j[9];
-            for (int r = 0; r < 9; r++) {
-                rot_i[r] = rot[9 * i + r];
-                rot_j[r] = rot[9 * j + r];
+        double wi[3] = {0, 0, 0}, wj[3] = {0, 0, 0};
+        if (PTR || TWIST)
+            for (int c = 0; c < 3; c++) {
+                wi[c] = w[3 * i + c];
+                wj[c] = w[3 * j + c];
             }
+        if (PTR) {
+            /* v3_rotate within the series' range; beyond it, an event */
+            double thi[3] = {wi[0] * dt_book, wi[1] * dt_book, wi[2] * dt_book};
+            double thj[3] = {wj[0] * dt_book, wj[1] * dt_book, wj[2] * dt_book};
+            double ui = v3_dot(thi, thi), uj = v3_dot(thj, thj), Ai, Bi, Aj, Bj;
+            v3_rotate_series(ui, &Ai, &Bi);
+            v3_rotate_series(uj, &Aj, &Bj);
+            ev |= !(ui < V3_ROTATE_SERIES_MAX) | !(uj < V3_ROTATE_SERIES_MAX);
             slot_load3(ni_a, st, q, pi_);
             slot_load3(nj_a, st, q, pj_);
-            m3_apply(rot_i, pi_, ni);
-            m3_apply(rot_j, pj_, nj);
+            v3_rotate_with(thi, ui, Ai, Bi, pi_, ni);
+            v3_rotate_with(thj, uj, Aj, Bj, pj_, nj);
             v3_renormalise_near_unit(ni);
             v3_renormalise_near_unit(nj);
         }
         double phi = 0.0, phi_old = 0.0;
         if (TWIST) {
-            double ncp[3], wi[3], wj[3];
-            for (int c = 0; c < 3; c++) {
-                wi[c] = w[3 * i + c];
-                wj[c] = w[3 * j + c];
-            }
+            double ncp[3];
             slot_load3(ncp_a, st, q, ncp);
             phi_old = phi_a[q];
             phi = phi_old + twisting_wada_increment(dt_book, wi, wj, ncp, nc);
@@ -524,6 +531,148 @@ contact_block(struct dust_sim *s, double dt_book, block_acc *acc, size_t b, slot
     }
     *acc = A;
 }
+
+/* ------------------------------------------------------- particle passes */
+
+/* The gather of particles p0 .. p1 - 1 into f (and t).  Its loops run over
+ * the three or so slots of one particle: vectorising them only adds checks. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define NO_VECTORISE __attribute__((noinline, optimize("no-tree-vectorize")))
+#else
+#define NO_VECTORISE __attribute__((noinline))
+#endif
+static inline __attribute__((always_inline)) void gather_range(struct dust_sim *s, size_t p0, size_t p1,
+                                                               const int TORQUE)
+{
+    double *f = s->f, *t = s->t;
+    const double *sf = s->sf, *sti = s->sti, *stj = s->stj;
+    const int32_t *start = s->slot_start, *rev_start = s->rev_start, *rev_slot = s->rev_slot;
+    const size_t st = s->stride;
+    for (size_t p = p0; p < p1; p++) {
+        double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
+        for (int32_t k = start[p]; k < start[p + 1]; k++) {
+            F[0] += sf[k];
+            F[1] += sf[st + k];
+            F[2] += sf[2 * st + k];
+            if (TORQUE) {
+                M[0] += sti[k];
+                M[1] += sti[st + k];
+                M[2] += sti[2 * st + k];
+            }
+        }
+        for (int32_t r = rev_start[p]; r < rev_start[p + 1]; r++) {
+            size_t k = (size_t)rev_slot[r];
+            F[0] -= sf[k];
+            F[1] -= sf[st + k];
+            F[2] -= sf[2 * st + k];
+            if (TORQUE) {
+                M[0] += stj[k];
+                M[1] += stj[st + k];
+                M[2] += stj[2 * st + k];
+            }
+        }
+        memcpy(&f[3 * p], F, sizeof F);
+        if (TORQUE)
+            memcpy(&t[3 * p], M, sizeof M);
+    }
+}
+static NO_VECTORISE void gather_range_force(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 0); }
+static NO_VECTORISE void gather_range_torque(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 1); }
+
+/* One chunk of a particle pass (the modes: sim_internal.h).  The gather sums
+ * each particle's slots in fixed order (its own slots, then those where it is
+ * j, each in slot order); the kicks and the drift are a loop over the chunk's
+ * particles that the compiler vectorises; it also flags a particle that moved
+ * more than skin/2 since the neighbour build. */
+static inline __attribute__((always_inline)) void particle_chunk(struct dust_sim *s, size_t c, const int MODE,
+                                                                 const int TORQUE)
+{
+    const size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
+    const double dt = s->dt, hdt = 0.5 * s->dt;
+    double *f = s->f, *t = s->t, *x = s->x, *v = s->v, *w = s->w;
+    if (MODE & PASS_GATHER)
+        (TORQUE ? gather_range_torque : gather_range_force)(s, p0, p1);
+    const double half_skin2 = 0.25 * s->skin * s->skin;
+    int64_t bad = 0, moved = 0;
+    if (MODE & (PASS_CLOSE | PASS_OPEN)) {
+        const uint8_t *mat = s->mat;
+        const double *inv_mass = s->inv_mass, *inv_inertia = s->inv_inertia, *x_ref = s->x_ref;
+        VEC_LOOP
+        for (size_t p = p0; p < p1; p++) {
+            const int mt = mat[p];
+            const double a = hdt * inv_mass[mt], b = hdt * inv_inertia[mt];
+            double F[3], V[3], M[3] = {0, 0, 0}, W[3] = {0, 0, 0};
+            for (int c3 = 0; c3 < 3; c3++) {
+                F[c3] = f[3 * p + c3];
+                V[c3] = v[3 * p + c3];
+                if (TORQUE) {
+                    M[c3] = t[3 * p + c3];
+                    W[c3] = w[3 * p + c3];
+                }
+            }
+            if (MODE & PASS_CLOSE) {
+                for (int c3 = 0; c3 < 3; c3++) {
+                    V[c3] += a * F[c3];
+                    bad |= !isfinite(V[c3]);
+                }
+                if (TORQUE)
+                    for (int c3 = 0; c3 < 3; c3++) {
+                        W[c3] += b * M[c3];
+                        bad |= !isfinite(W[c3]);
+                    }
+            }
+            if (MODE & PASS_OPEN) {
+                double d2 = 0.0;
+                for (int c3 = 0; c3 < 3; c3++) {
+                    V[c3] += a * F[c3];
+                    double xc = x[3 * p + c3] + dt * V[c3];
+                    x[3 * p + c3] = xc;
+                    double u = xc - x_ref[3 * p + c3];
+                    d2 += u * u;
+                }
+                if (TORQUE)
+                    for (int c3 = 0; c3 < 3; c3++)
+                        W[c3] += b * M[c3];
+                bad |= (int64_t)!isfinite(d2) << 1;
+                moved += d2 > half_skin2;
+            }
+            for (int c3 = 0; c3 < 3; c3++) {
+                v[3 * p + c3] = V[c3];
+                if (TORQUE)
+                    w[3 * p + c3] = W[c3];
+            }
+        }
+    }
+    s->chunk_moved[c] = moved > 0;
+    s->chunk_bad[c] = (int)bad;
+}
+
+#define PCHUNK(MODE, TQ)                                                                                         \
+    static void pchunk_##MODE##TQ(struct dust_sim *s, size_t c) { particle_chunk(s, c, MODE, TQ); }
+#define PCHUNK_M(MODE) PCHUNK(MODE, 0) PCHUNK(MODE, 1)
+PCHUNK_M(1) /* PASS_GATHER */
+PCHUNK_M(3) /* PASS_GATHER | PASS_CLOSE */
+PCHUNK_M(4) /* PASS_OPEN */
+PCHUNK_M(7) /* PASS_GATHER | PASS_CLOSE | PASS_OPEN */
+
+static void particle_chunk_any(struct dust_sim *s, size_t c, int mode)
+{
+    int tq = (s->flags & EFFECT_TORQUE) != 0;
+#define PCASE(MODE)                                                                                              \
+    case MODE:                                                                                                   \
+        (tq ? pchunk_##MODE##1 : pchunk_##MODE##0)(s, c);                                                        \
+        break;
+    switch (mode) {
+        PCASE(1)
+        PCASE(3)
+        PCASE(4)
+        PCASE(7)
+    default:
+        break;
+    }
+#undef PCASE
+}
+const particle_chunk_fn KERNELS_PARTICLES(KERNELS_ISA) = particle_chunk_any;
 
 /* One function per combination of effects: the pass runs its blocks on the
  * simulation's team (pool.h), each block's sums into its own block_acc. */

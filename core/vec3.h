@@ -49,46 +49,44 @@ static inline void v3_renormalise_near_unit(double a[3])
     v3_scale(a, f);
 }
 
-/* out = M a for a row-major 3x3 matrix M */
-static inline void m3_apply(const double m[9], const double a[3], double out[3])
-{
-    double x = m[0] * a[0] + m[1] * a[1] + m[2] * a[2];
-    double y = m[3] * a[0] + m[4] * a[1] + m[5] * a[2];
-    double z = m[6] * a[0] + m[7] * a[1] + m[8] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-/* Rodrigues rotation matrix for the rotation vector theta (rad), the
- * rotation by t = |theta| about theta/t:
- *     M = cos t I + B theta theta^T + A [theta]x,
+/* Rotation of a vector n by the rotation vector theta (rad), the rotation by
+ * t = |theta| about theta/t (Rodrigues, physics.md §4):
+ *     n' = cos t n + A theta x n + B theta (theta.n),
  *     A = sin t / t,  B = (1 - cos t)/t^2,  cos t = 1 - B t^2.
  * Per-step angles are tiny (omega dt ~ 1e-4 rad or less), and for t^2 < 1e-2
  * A and B come from their Taylor series to t^8, whose first omitted terms
  * (t^10/11! and t^10/12!) are below 3e-18 there, under half an ulp of A and B:
  * no square root, division or sine, the same bits on every machine.  Larger
  * angles use sin, with 1 - cos t = 2 sin^2(t/2) for full relative precision. */
-static inline void m3_rodrigues(const double theta[3], double m[9])
+#define V3_ROTATE_SERIES_MAX 1e-2 /* t^2 below which the series is used */
+
+/* A and B from their series in u = t^2 (u < V3_ROTATE_SERIES_MAX). */
+static inline void v3_rotate_series(double u, double *A, double *B)
+{
+    *A = 1.0 + u * (-1.0 / 6.0 + u * (1.0 / 120.0 + u * (-1.0 / 5040.0 + u * (1.0 / 362880.0))));
+    *B = 0.5 + u * (-1.0 / 24.0 + u * (1.0 / 720.0 + u * (-1.0 / 40320.0 + u * (1.0 / 3628800.0))));
+}
+
+/* n' from theta, u = t^2, A and B. */
+static inline void v3_rotate_with(const double theta[3], double u, double A, double B, const double n[3],
+                                  double out[3])
+{
+    double c = 1.0 - B * u, tn = v3_dot(theta, n), x[3];
+    v3_cross(theta, n, x);
+    for (int k = 0; k < 3; k++)
+        out[k] = c * n[k] + A * x[k] + B * theta[k] * tn;
+}
+
+static inline void v3_rotate(const double theta[3], const double n[3], double out[3])
 {
     double u = v3_dot(theta, theta), A, B;
-    if (u < 1e-2) {
-        A = 1.0 + u * (-1.0 / 6.0 + u * (1.0 / 120.0 + u * (-1.0 / 5040.0 + u * (1.0 / 362880.0))));
-        B = 0.5 + u * (-1.0 / 24.0 + u * (1.0 / 720.0 + u * (-1.0 / 40320.0 + u * (1.0 / 3628800.0))));
+    if (u < V3_ROTATE_SERIES_MAX) {
+        v3_rotate_series(u, &A, &B);
     } else {
         double th = sqrt(u), sh = sin(0.5 * th);
         A = sin(th) / th;
         B = 2.0 * sh * sh / u;
     }
-    double c = 1.0 - B * u;
-    double t0 = theta[0], t1 = theta[1], t2 = theta[2];
-    m[0] = c + B * t0 * t0;
-    m[1] = B * t0 * t1 - A * t2;
-    m[2] = B * t0 * t2 + A * t1;
-    m[3] = B * t1 * t0 + A * t2;
-    m[4] = c + B * t1 * t1;
-    m[5] = B * t1 * t2 - A * t0;
-    m[6] = B * t2 * t0 - A * t1;
-    m[7] = B * t2 * t1 + A * t0;
-    m[8] = c + B * t2 * t2;
+    v3_rotate_with(theta, u, A, B, n, out);
 }
 #endif
