@@ -13,8 +13,12 @@
  * on 2 threads, and compares positions, velocities, spins, energies,
  * counters and the contact list with memcmp.  Effect sets: the full model
  * with viscoelastic damping; JKR alone with viscous damping; JKR with
- * sliding and twisting but no rolling; JKR with rolling alone.  A level the
- * CPU lacks, and a bad DUST_SIMD, are refused with a message.
+ * sliding and twisting but no rolling; JKR with rolling alone; and the full
+ * model with one particle spun so fast (omega dt = 0.2 rad) that its
+ * rotations leave the series range of v3_rotate and take the per-slot path.
+ * A level the CPU lacks, and a bad DUST_SIMD, are refused with a message.
+ * v3_rotate itself is checked against the exact rotation in long double on
+ * both sides of its series range.
  */
 #define _POSIX_C_SOURCE 200809L /* setenv */
 #include <stdio.h>
@@ -24,6 +28,7 @@
 #include "cluster_util.h"
 #include "pair_util.h"
 #include "testlib.h"
+#include "vec3.h"
 
 static const char *levels[] = {"reference", "sse2", "avx2", "avx512"};
 #define N_LEVELS 4
@@ -47,6 +52,9 @@ static void out_free(run_out *o)
     memset(o, 0, sizeof *o);
 }
 
+/* Spin given to particle 0 before the run, as a multiple of 1/dt (0: none). */
+static double g_spin_dt;
+
 static void run(const char *level, const dust_effects *e, run_out *o)
 {
     memset(o, 0, sizeof *o);
@@ -61,7 +69,9 @@ static void run(const char *level, const dust_effects *e, run_out *o)
     if (o->st != DUST_OK)
         return;
     snprintf(o->simd, sizeof o->simd, "%s", dust_sim_simd(s));
-    if (pu_step(s, 1500)) {
+    if (g_spin_dt > 0.0)
+        dust_sim_spins_mut(s)[2] = g_spin_dt / dust_sim_dt(s);
+    if (pu_step(s, g_spin_dt > 0.0 ? 50 : 1500)) {
         o->st = DUST_EINTERNAL;
         dust_sim_destroy(&s);
         return;
@@ -160,6 +170,46 @@ TEST(rolling_alone)
     CHECK(compare_levels("jkr+rolling", &e, 0) >= 1);
 }
 
+TEST(fast_spin_takes_the_per_slot_path)
+{
+    dust_effects e = pu_effects("none", 0.0);
+    g_spin_dt = 0.2; /* (omega dt)^2 = 0.04 > 1e-2: beyond the series of v3_rotate */
+    CHECK(compare_levels("full, omega dt = 0.2", &e, 0) >= 1);
+    g_spin_dt = 0.0;
+}
+
+/* v3_rotate against the exact rotation (long double), |n| = 1. */
+TEST(rotation_matches_exact)
+{
+    double worst_series = 0.0, worst_sin = 0.0;
+    uint64_t st = 12345u;
+    for (int it = 0; it < 200000; it++) {
+        double t = pow(10.0, -8.0 + 8.0 * pu_rand(&st)); /* 1e-8 .. 1 rad */
+        double k[3], n[3], th[3], out[3];
+        pu_rand_unit(&st, k);
+        pu_rand_unit(&st, n);
+        for (int c = 0; c < 3; c++)
+            th[c] = t * k[c];
+        v3_rotate(th, n, out);
+        long double T = sqrtl((long double)th[0] * th[0] + (long double)th[1] * th[1] + (long double)th[2] * th[2]);
+        long double kk[3] = {th[0] / T, th[1] / T, th[2] / T}, kn = kk[0] * n[0] + kk[1] * n[1] + kk[2] * n[2];
+        long double x[3] = {kk[1] * n[2] - kk[2] * n[1], kk[2] * n[0] - kk[0] * n[2], kk[0] * n[1] - kk[1] * n[0]};
+        for (int c = 0; c < 3; c++) {
+            long double ex = cosl(T) * n[c] + sinl(T) * x[c] + (1.0L - cosl(T)) * kk[c] * kn;
+            double d = (double)fabsl((long double)out[c] - ex);
+            if (t * t < V3_ROTATE_SERIES_MAX)
+                worst_series = fmax(worst_series, d);
+            else
+                worst_sin = fmax(worst_sin, d);
+        }
+    }
+    printf("v3_rotate: largest error %.3g (series), %.3g (sin) for unit vectors\n", worst_series, worst_sin);
+    /* a few ulps of 1: the series is exact to round-off; the sin branch
+     * inherits libm's (< 1 ulp) error */
+    CHECK(worst_series < 4.5e-16);
+    CHECK(worst_sin < 8.9e-16);
+}
+
 TEST(bad_level_refused)
 {
     dust_system sys;
@@ -195,6 +245,8 @@ int main(void)
     RUN(jkr_viscous);
     RUN(sliding_twisting_without_rolling);
     RUN(rolling_alone);
+    RUN(fast_spin_takes_the_per_slot_path);
+    RUN(rotation_matches_exact);
     RUN(bad_level_refused);
     return test_summary();
 }
