@@ -3,17 +3,30 @@
  * study's smallest size: R_agg/r1 = 30 (2 x 10800 particles), v = 10 m/s,
  * dt = 0.05 t_c, full model (JKR, sliding, rolling, twisting), no damping.
  *
- * Prints particle-steps per second and contact updates per second (existing
- * contacts x steps) for each thread count, and checks that every thread
- * count ends in bitwise the same state.
+ *   bench_throughput [--radius R] [--velocity V] [--steps N] [--threads 1,2]
+ *                    [--effects full|normal] [--skip S] [--reps K]
+ *   bench_throughput [--radius R] [--velocity V] --write-lammps FILE
  *
- *   bench_throughput [--radius R] [--steps N] [--threads 1,2] [--effects full|normal]
+ * Prints particle-steps per second and contact updates per second (existing
+ * contacts x steps) for each thread count, and checks that every run ends in
+ * bitwise the same state.  --skip S first advances the collision S steps
+ * (not timed) so that the timed steps are late in the collision, with the
+ * particles moved from their lattice order; every timed run then starts from
+ * that same state (dust_sim_export / dust_sim_import).  --reps K repeats the
+ * list of thread counts K times, interleaved (1 2 1 2 ...), as comparisons on
+ * a shared machine must be; the closing lines give the median and the range
+ * for each thread count.  Each line carries the load average (from
+ * /proc/loadavg) before the run.
+ *
+ * --write-lammps FILE writes the scene's initial state as a LAMMPS data file
+ * (atom_style sphere, SI) and FILE.vars with the time step, skin and
+ * material constants, for bench/lammps/collision.in (bench/vs_lammps.sh).
  *
  * The steps are taken from the start of the approach; with the default gap
  * of 0.5 r1 the aggregates touch after about 370 steps, so use --steps 2000
  * or more to include the impact.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, strtok_r */
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -22,6 +35,8 @@
 #include <time.h>
 
 #include "dust.h"
+
+#define MAX_RUNS 256
 
 /* FNV-1a over the particle state: equal prints mean bitwise equal states. */
 static uint64_t state_hash(const dust_sim *s)
@@ -45,29 +60,119 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The 1-minute load average, or -1. */
+static double load1(void)
+{
+    FILE *f = fopen("/proc/loadavg", "r");
+    double l = -1.0;
+    if (f) {
+        if (fscanf(f, "%lf", &l) != 1)
+            l = -1.0;
+        fclose(f);
+    }
+    return l;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* LAMMPS data file of the initial state, and its variables. */
+static int write_lammps(const char *path, const dust_system *sys, const dust_scene *sc)
+{
+    const dust_material *m = &sys->materials[0];
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < sys->n; i++)
+        for (int c = 0; c < 3; c++) {
+            lo[c] = fmin(lo[c], sys->x[3 * i + c]);
+            hi[c] = fmax(hi[c], sys->x[3 * i + c]);
+        }
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "LAMMPS data file written by dustdem bench_throughput (R_agg/r1 = %g, v = %g m/s, seed %llu)\n\n",
+            sc->collision.aggregate.radius_over_r1, sc->collision.relative_velocity,
+            (unsigned long long)sc->collision.seed);
+    fprintf(f, "%zu atoms\n1 atom types\n\n", sys->n);
+    const double pad = 20.0 * m->radius; /* the box is shrink-wrapped (boundary m) anyway */
+    fprintf(f, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\n", lo[0] - pad, hi[0] + pad,
+            lo[1] - pad, hi[1] + pad, lo[2] - pad, hi[2] + pad);
+    fprintf(f, "Atoms # sphere\n\n");
+    for (size_t i = 0; i < sys->n; i++)
+        fprintf(f, "%zu 1 %.17g %.17g %.17g %.17g %.17g\n", i + 1, 2.0 * m->radius, m->density, sys->x[3 * i],
+                sys->x[3 * i + 1], sys->x[3 * i + 2]);
+    fprintf(f, "\nVelocities\n\n");
+    for (size_t i = 0; i < sys->n; i++)
+        fprintf(f, "%zu %.17g %.17g %.17g %.17g %.17g %.17g\n", i + 1, sys->v[3 * i], sys->v[3 * i + 1],
+                sys->v[3 * i + 2], sys->w[3 * i], sys->w[3 * i + 1], sys->w[3 * i + 2]);
+    if (fclose(f))
+        return -1;
+
+    char vpath[1024];
+    snprintf(vpath, sizeof vpath, "%s.vars", path);
+    f = fopen(vpath, "w");
+    if (!f)
+        return -1;
+    dust_pair_constants pc;
+    dust_pair_constants_compute(m, m, &pc);
+    double tc = dust_time_unit(m);
+    fprintf(f, "# written by dustdem bench_throughput: constants of the scene in %s (SI)\n", path);
+    fprintf(f, "variable dt equal %.17g       # h t_c, h = %g, t_c = %.6g s\n", sc->time_step * tc, sc->time_step,
+            tc);
+    fprintf(f, "variable skin equal %.17g     # 0.3 r1, dustdem's default\n", 0.3 * m->radius);
+    fprintf(f, "variable E equal %.17g\nvariable nu equal %.17g\nvariable gamma equal %.17g\n", m->youngs_modulus,
+            m->poisson_ratio, m->surface_energy);
+    fprintf(f, "variable kr equal %.17g       # rolling stiffness 4 F_c / R (Wada)\n", pc.kr);
+    fprintf(f, "variable natoms equal %zu\n", sys->n);
+    return fclose(f) ? -1 : 0;
+}
+
 int main(int argc, char **argv)
 {
     double radius = 30, v = 10, h = 0.05;
-    long steps = 1000;
+    long steps = 1000, skip = 0;
+    int reps = 1;
     char threads_list[64] = "1,2";
-    const char *effects = "full";
+    const char *effects = "full", *lammps = NULL;
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "--radius") && a + 1 < argc)
             radius = atof(argv[++a]);
         else if (!strcmp(argv[a], "--steps") && a + 1 < argc)
             steps = atol(argv[++a]);
+        else if (!strcmp(argv[a], "--skip") && a + 1 < argc)
+            skip = atol(argv[++a]);
+        else if (!strcmp(argv[a], "--reps") && a + 1 < argc)
+            reps = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--threads") && a + 1 < argc)
             snprintf(threads_list, sizeof threads_list, "%s", argv[++a]);
         else if (!strcmp(argv[a], "--effects") && a + 1 < argc)
             effects = argv[++a];
         else if (!strcmp(argv[a], "--velocity") && a + 1 < argc)
             v = atof(argv[++a]);
+        else if (!strcmp(argv[a], "--write-lammps") && a + 1 < argc)
+            lammps = argv[++a];
         else {
             fprintf(stderr, "usage: %s [--radius R] [--velocity V] [--steps N] [--threads 1,2] "
-                            "[--effects full|normal]\n", argv[0]);
+                            "[--effects full|normal] [--skip S] [--reps K] [--write-lammps FILE]\n", argv[0]);
             return 2;
         }
     }
+    if (steps < 1 || skip < 0 || reps < 1 || (strcmp(effects, "full") && strcmp(effects, "normal"))) {
+        fprintf(stderr, "bad --steps, --skip, --reps or --effects\n");
+        return 2;
+    }
+    int thr[32], nthr = 0;
+    char *save = NULL;
+    for (char *tok = strtok_r(threads_list, ",", &save); tok && nthr < 32; tok = strtok_r(NULL, ",", &save))
+        if ((thr[nthr] = atoi(tok)) > 0)
+            nthr++;
+    if (nthr == 0 || (long)nthr * reps > MAX_RUNS) {
+        fprintf(stderr, "bad --threads or too many runs\n");
+        return 2;
+    }
+
     dust_scene sc = dust_scene_default();
     sc.kind = DUST_SETUP_COLLISION;
     sc.collision.relative_velocity = v;
@@ -97,53 +202,101 @@ int main(int argc, char **argv)
     printf("scene: R_agg/r1 = %g, v = %g m/s, h = %g, effects %s: %zu particles, %zu initial contacts "
            "(built in %.2f s)\n",
            radius, v, h, effects, sys.n, sys.n_contacts, now() - t0);
-    printf("%-8s %-10s %-12s %-16s %-16s %-10s\n", "threads", "steps", "wall_s", "particle_steps/s",
-           "contact_upd/s", "ns/contact");
-    double *ref = NULL;
-    char *save = NULL;
-    for (char *tok = strtok_r(threads_list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        int th = atoi(tok);
-        dust_sim_params p = {.effects = sc.effects, .time_step = sc.time_step, .threads = th, .skin = 0};
-        dust_sim *s;
-        if (dust_sim_new(&s, &sys, &p, err, sizeof err)) {
-            fprintf(stderr, "sim: %s\n", err);
+    if (lammps) {
+        if (write_lammps(lammps, &sys, &sc)) {
+            fprintf(stderr, "cannot write %s\n", lammps);
             return 1;
         }
-        double contact_steps = 0;
-        long chunk = 50, done = 0;
+        printf("wrote %s and %s.vars\n", lammps, lammps);
+        dust_system_free(&sys);
+        return 0;
+    }
+
+    /* the start state of every timed run */
+    dust_sim_params p0 = {.effects = sc.effects, .time_step = sc.time_step, .threads = thr[nthr - 1], .skin = 0};
+    dust_sim *s0;
+    if (dust_sim_new(&s0, &sys, &p0, err, sizeof err)) {
+        fprintf(stderr, "sim: %s\n", err);
+        return 1;
+    }
+    if (skip > 0) {
         double w0 = now();
-        while (done < steps) {
-            long k = steps - done < chunk ? steps - done : chunk;
-            dust_counters c0;
-            dust_sim_counters(s, &c0);
-            if (dust_sim_step(s, k, err, sizeof err)) {
-                fprintf(stderr, "step: %s\n", err);
+        if (dust_sim_step(s0, skip, err, sizeof err)) {
+            fprintf(stderr, "step: %s\n", err);
+            return 1;
+        }
+        printf("skipped %ld steps (not timed, %.1f s): the timed steps start at step %lld\n", skip, now() - w0,
+               (long long)dust_sim_steps(s0));
+    }
+    dust_state start;
+    if (dust_sim_export(s0, &start)) {
+        fprintf(stderr, "export failed\n");
+        return 1;
+    }
+    printf("simd level: %s\n", dust_sim_simd(s0));
+    dust_sim_destroy(&s0);
+
+    printf("%-8s %-8s %-10s %-12s %-16s %-16s %-10s %-6s\n", "threads", "rep", "steps", "wall_s", "particle_steps/s",
+           "contact_upd/s", "ns/contact", "load1");
+    uint64_t ref_hash = 0;
+    int all_equal = 1;
+    double rate[MAX_RUNS];
+    int rate_thr[MAX_RUNS], nrun = 0;
+    dust_counters c_end;
+    memset(&c_end, 0, sizeof c_end);
+    for (int rep = 0; rep < reps; rep++)
+        for (int t = 0; t < nthr; t++) {
+            dust_sim *s;
+            if (dust_sim_import(&s, &start, thr[t], err, sizeof err)) {
+                fprintf(stderr, "import: %s\n", err);
                 return 1;
             }
-            dust_counters c1;
-            dust_sim_counters(s, &c1);
-            contact_steps += 0.5 * (double)(c0.contacts + c1.contacts) * (double)k;
-            done += k;
+            double load = load1();
+            double contact_steps = 0;
+            long chunk = 50, done = 0;
+            double w0 = now();
+            while (done < steps) {
+                long k = steps - done < chunk ? steps - done : chunk;
+                dust_counters c0, c1;
+                dust_sim_counters(s, &c0);
+                if (dust_sim_step(s, k, err, sizeof err)) {
+                    fprintf(stderr, "step: %s\n", err);
+                    return 1;
+                }
+                dust_sim_counters(s, &c1);
+                contact_steps += 0.5 * (double)(c0.contacts + c1.contacts) * (double)k;
+                done += k;
+            }
+            double wall = now() - w0;
+            double r = (double)sys.n * (double)steps / wall;
+            printf("%-8d %-8d %-10ld %-12.3f %-16.4g %-16.4g %-10.1f %-6.2f\n", thr[t], rep + 1, steps, wall, r,
+                   contact_steps / wall, 1e9 * wall / contact_steps, load);
+            fflush(stdout);
+            rate[nrun] = r;
+            rate_thr[nrun++] = thr[t];
+            uint64_t hs = state_hash(s);
+            if (rep == 0 && t == 0)
+                ref_hash = hs;
+            else if (hs != ref_hash)
+                all_equal = 0;
+            dust_sim_counters(s, &c_end);
+            dust_sim_destroy(&s);
         }
-        double wall = now() - w0;
-        dust_counters c;
-        dust_sim_counters(s, &c);
-        printf("%-8d %-10ld %-12.3f %-16.4g %-16.4g %-10.1f\n", th, steps, wall, (double)sys.n * (double)steps / wall,
-               contact_steps / wall, 1e9 * wall / contact_steps);
-        const double *x = dust_sim_positions(s);
-        if (!ref) {
-            ref = malloc(3 * sys.n * sizeof *ref);
-            memcpy(ref, x, 3 * sys.n * sizeof *ref);
-        } else {
-            printf("         state bitwise equal to the first run: %s\n",
-                   memcmp(ref, x, 3 * sys.n * sizeof *ref) ? "NO" : "yes");
-        }
-        printf("         state hash %016llx\n", (unsigned long long)state_hash(s));
-        printf("         contacts %lld, created %lld, deleted %lld, neighbour builds %lld\n", (long long)c.contacts,
-               (long long)c.created, (long long)c.deleted, (long long)c.nlist_builds);
-        dust_sim_destroy(&s);
+    printf("state hash %016" PRIx64 "; every run bitwise equal to the first: %s\n", ref_hash, all_equal ? "yes" : "NO");
+    printf("at the end: contacts %lld, created %lld, deleted %lld, neighbour builds %lld\n", (long long)c_end.contacts,
+           (long long)c_end.created, (long long)c_end.deleted, (long long)c_end.nlist_builds);
+    for (int t = 0; t < nthr; t++) {
+        double v_[MAX_RUNS];
+        int k = 0;
+        for (int r = 0; r < nrun; r++)
+            if (rate_thr[r] == thr[t])
+                v_[k++] = rate[r];
+        qsort(v_, (size_t)k, sizeof *v_, cmp_double);
+        double med = k % 2 ? v_[k / 2] : 0.5 * (v_[k / 2 - 1] + v_[k / 2]);
+        printf("summary threads %d: median %.4g particle-steps/s (%.4g per thread), range %.4g .. %.4g, %d runs\n",
+               thr[t], med, med / thr[t], v_[0], v_[k - 1], k);
     }
-    free(ref);
+    dust_state_free(&start);
     dust_system_free(&sys);
-    return 0;
+    return all_equal ? 0 : 3;
 }
