@@ -36,6 +36,7 @@
 #include <inttypes.h>
 #include <limits.h>
 #include <math.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -110,7 +111,8 @@ static const opt_def opts[] = {
      "endpoint: tcp://HOST:PORT (PORT * picks a free one) or ipc://PATH; beyond loopback CURVE is required"},
     {"workers", OT_INT, 1, 256, C(workers), "1", "jobs that run at once"},
     {"threads-per-job", OT_INT, 0, 1024, C(threads_per_job), "0",
-     "OpenMP threads per job; 0: 1 below 10,000 particles, else every CPU (results do not depend on it)"},
+     "threads per job; 0: 1 below 10,000 particles, else the CPUs shared among the workers; workers x threads "
+     "may not exceed the CPUs (results do not depend on it)"},
     {"max-queued", OT_INT, 1, 1000000, C(max_queued), "1000", "queued jobs beyond which submit is refused"},
     {"max-particles", OT_INT, 2, 100000000, C(max_particles), "400000", "largest job accepted, particles"},
     {"checkpoint-every", OT_SECONDS, 0, 1e7, C(checkpoint_every), "900",
@@ -248,6 +250,35 @@ static int read_config_file(serve_config *cfg, const char *path, char *err, size
 }
 
 /* Returns -1 after --help, else an exit status (0: go on). */
+/* Never more simulation threads than CPUs (those this process may run on):
+ * workers x threads per job.  More only time-slices the jobs against each
+ * other, and a job whose threads wait on a descheduled one runs slower than
+ * on fewer threads.  "auto" with several workers shares the CPUs out. */
+static int check_thread_budget(serve_config *cfg)
+{
+    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0)
+        cpus = CPU_COUNT(&set);
+    if (cpus < 1)
+        cpus = 1;
+    if (cfg->threads_per_job == 0 && cfg->workers > cpus) {
+        fprintf(stderr, "dustdemd serve: --workers %d is more than the %ld CPUs this server may use\n",
+                cfg->workers, cpus);
+        return -1;
+    }
+    if ((long)cfg->workers * cfg->threads_per_job > cpus) {
+        fprintf(stderr,
+                "dustdemd serve: --workers %d x --threads-per-job %d = %ld threads, more than the %ld CPUs this "
+                "server may use; lower --workers or --threads-per-job\n",
+                cfg->workers, cfg->threads_per_job, (long)cfg->workers * cfg->threads_per_job, cpus);
+        return -1;
+    }
+    if (cfg->threads_per_job == 0 && cfg->workers > 1)
+        cfg->threads_per_job = (int)(cpus / cfg->workers);
+    return 0;
+}
+
 static int parse_args(int argc, char **argv, serve_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -318,6 +349,8 @@ static int parse_args(int argc, char **argv, serve_config *cfg)
         fprintf(stderr, "dustdemd serve: --curve-secret and --curve-clients go together\n");
         return DUSTDEMD_EXIT_USAGE;
     }
+    if (check_thread_budget(cfg) != 0)
+        return DUSTDEMD_EXIT_USAGE;
     if (strncmp(cfg->bind, "ipc://", 6) == 0 && strlen(cfg->bind + 6) >= sizeof(((struct sockaddr_un *)0)->sun_path)) {
         fprintf(stderr, "dustdemd serve: the ipc path of %s is longer than %zu bytes\n", cfg->bind,
                 sizeof(((struct sockaddr_un *)0)->sun_path) - 1);

@@ -8,7 +8,7 @@
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/a.json" 4
-tiny_scene "$TMP/long.json" 5 6e-6
+tiny_scene "$TMP/long.json" 5 3e-5
 start_daemon s --workers 1
 
 # idempotent submit

@@ -42,4 +42,10 @@ stop_daemon e
 rc=$?
 [ $rc -eq 2 ] || fail "--workers 0 exited $rc, not 2"
 grep -q "workers must be an integer in \[1, 256\]" "$TMP/bad.err" || fail "bad option message: $(cat "$TMP/bad.err")"
+# never more simulation threads than CPUs: workers x threads per job
+cpus=$(nproc)
+"$DUSTDEMD" serve --state "$TMP/x" --workers 1 --threads-per-job $((cpus + 1)) >/dev/null 2>"$TMP/cpus.err"
+rc=$?
+[ $rc -eq 2 ] || fail "more threads than CPUs exited $rc, not 2"
+grep -q "more than the $cpus CPUs" "$TMP/cpus.err" || fail "thread budget message: $(cat "$TMP/cpus.err")"
 note ok

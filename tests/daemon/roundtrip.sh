@@ -7,7 +7,7 @@
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/tiny.json" 4
-tiny_scene "$TMP/slow.json" 5 6e-6
+tiny_scene "$TMP/slow.json" 5 3e-5
 start_daemon s
 
 client ping >"$TMP/ping.out" || fail "ping failed"
