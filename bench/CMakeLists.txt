@@ -15,3 +15,7 @@ target_link_libraries(bench_effect_cost PRIVATE dustcore m)
 # links the daemon's checkpoint writer (and so HDF5).
 add_executable(bench_checkpoint checkpoint.c)
 target_link_libraries(bench_checkpoint PRIVATE duststate)
+# Peak arithmetic and memory bandwidth of the cores, for the roofline of
+# docs/performance.md (x86-64 vectors through target attributes, no -march).
+add_executable(bench_roofline roofline.c)
+target_link_libraries(bench_roofline PRIVATE Threads::Threads)
