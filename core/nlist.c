@@ -12,9 +12,11 @@
  *      index order: deterministic); occupied cells go into an open-addressing
  *      hash table of (key, first, count).
  *   3. For every particle i, the 27 neighbouring cells give the j > i within
- *      the cutoff: one pass counts, a prefix sum places, a second pass fills
- *      and sorts each particle's list by j.  Both passes run in parallel over
- *      i and are deterministic.
+ *      the cutoff, sorted by j.  One search in parallel over chunks of the
+ *      particles in cell order (the 27 cells are looked up once per cell)
+ *      collects the lists into per-chunk buffers; a prefix sum of the counts
+ *      places them, and a pass in parallel over i copies them into the slots.
+ *      The lists do not depend on the chunking: deterministic.
  *   4. Existing contacts move from the old slots to the new ones by merging
  *      the two sorted lists of each i.  A contact missing from the new list
  *      would be one that moved beyond its own breaking distance plus the skin
@@ -188,39 +190,56 @@ typedef struct nlist_grid {
     double inv_edge;
 } nlist_grid;
 
-/* The j > i within the pair cutoff of i, from the 27 cells around it.
- * Returns their count; with out, also writes them sorted by j. */
-static int32_t neighbours_of(const nlist_grid *g, size_t i, int32_t *out)
+/* The occupied cells among the 27 around cell c (at most 27). */
+static int cells_around(const nlist_grid *g, const int64_t c[3], const cell_entry **out)
 {
-    const double *x = g->x;
-    int64_t c[3];
-    cell_of(&x[3 * i], g->inv_edge, c);
-    int32_t cnt = 0;
-    const pair_kernel *row = &g->pk[g->mat[i] * g->nm];
+    int k = 0;
     for (int dx = -1; dx <= 1; dx++)
         for (int dy = -1; dy <= 1; dy++)
             for (int dz = -1; dz <= 1; dz++) {
                 const cell_entry *e = cell_lookup(g->tab, g->mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
-                if (!e)
-                    continue;
-                for (int32_t q = e->first; q < e->first + e->count; q++) {
-                    size_t j = (size_t)g->order[q];
-                    if (j <= i)
-                        continue;
-                    double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
-                    if (!(d0 * d0 + d1 * d1 + d2 * d2 < row[g->mat[j]].cut2))
-                        continue;
-                    int32_t p = cnt++;
-                    if (!out)
-                        continue;
-                    while (p > 0 && out[p - 1] > (int32_t)j) { /* insertion keeps the list sorted by j */
-                        out[p] = out[p - 1];
-                        p--;
-                    }
-                    out[p] = (int32_t)j;
-                }
+                if (e)
+                    out[k++] = e;
             }
-    return cnt;
+    return k;
+}
+
+/* Appends the j > i within the pair cutoff of i, from the given cells,
+ * sorted by j, to buf (growing it); returns their count, or -1 when out of
+ * memory. */
+static int32_t neighbours_into(const nlist_grid *g, size_t i, const cell_entry *const *cells, int ncells,
+                               int32_t **buf, size_t *len, size_t *cap)
+{
+    const double *x = g->x;
+    const pair_kernel *row = &g->pk[g->mat[i] * g->nm];
+    size_t base = *len;
+    for (int c = 0; c < ncells; c++) {
+        const cell_entry *e = cells[c];
+        for (int32_t q = e->first; q < e->first + e->count; q++) {
+            size_t j = (size_t)g->order[q];
+            if (j <= i)
+                continue;
+            double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
+            if (!(d0 * d0 + d1 * d1 + d2 * d2 < row[g->mat[j]].cut2))
+                continue;
+            if (*len == *cap) {
+                size_t nc = *cap ? 2 * *cap : 4096;
+                int32_t *nb = realloc(*buf, nc * sizeof *nb);
+                if (!nb)
+                    return -1;
+                *buf = nb;
+                *cap = nc;
+            }
+            size_t p = (*len)++;
+            int32_t *o = *buf;
+            while (p > base && o[p - 1] > (int32_t)j) { /* insertion keeps the list sorted by j */
+                o[p] = o[p - 1];
+                p--;
+            }
+            o[p] = (int32_t)j;
+        }
+    }
+    return (int32_t)(*len - base);
 }
 
 int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j)
@@ -264,33 +283,64 @@ static void key_chunk(void *ctx, size_t ch)
     s->chunk_bad[ch] = bad;
 }
 
-/* The two neighbour passes over chunks of particles i. */
-typedef struct fill_pass {
+/* The neighbour search and the placement of its lists.  The search runs
+ * over chunks of the particles in cell order, so the 27 cells around a cell
+ * are looked up once per cell, not once per particle; each chunk keeps its
+ * lists in a buffer of its own, particle i's at off[i] in the buffer of the
+ * chunk that holds its cell position pos[i].  The placement then copies them
+ * in particle order into the new slots and moves the contact history. */
+typedef struct search_pass {
     struct dust_sim *s;
     const nlist_grid *g;
-    int32_t *count;
+    int32_t *count, *off, *pos;
+    int32_t **buf;
+    size_t *len, *cap;
+    int *nomem;
     slot_arrays *nw;
     const slot_arrays *old;
     int64_t *lost_at; /* per chunk: the first contact (i, j) missing from the new list, or -1 */
-} fill_pass;
+} search_pass;
 
-static void count_chunk(void *ctx, size_t ch)
+static void search_chunk(void *ctx, size_t ch)
 {
-    const fill_pass *fp = ctx;
-    size_t n = fp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
-    for (size_t i = p0; i < p1; i++)
-        fp->count[i] = neighbours_of(fp->g, i, NULL);
+    const search_pass *sp = ctx;
+    const nlist_grid *g = sp->g;
+    size_t n = sp->s->n, q0 = ch * SIM_PARTICLE_CHUNK, q1 = q0 + SIM_PARTICLE_CHUNK < n ? q0 + SIM_PARTICLE_CHUNK : n;
+    const int64_t *key = sp->s->cell_key;
+    const cell_entry *cells[27];
+    int ncells = 0;
+    int64_t cur = -1;
+    sp->len[ch] = 0;
+    sp->nomem[ch] = 0;
+    for (size_t q = q0; q < q1; q++) {
+        size_t i = (size_t)g->order[q];
+        if (key[i] != cur) {
+            int64_t c[3];
+            cell_of(&g->x[3 * i], g->inv_edge, c);
+            ncells = cells_around(g, c, cells);
+            cur = key[i];
+        }
+        sp->pos[i] = (int32_t)q;
+        sp->off[i] = (int32_t)sp->len[ch];
+        int32_t k = neighbours_into(g, i, cells, ncells, &sp->buf[ch], &sp->len[ch], &sp->cap[ch]);
+        if (k < 0) {
+            sp->nomem[ch] = 1;
+            return;
+        }
+        sp->count[i] = k;
+    }
 }
 
-static void fill_chunk(void *ctx, size_t ch)
+static void place_chunk(void *ctx, size_t ch)
 {
-    const fill_pass *fp = ctx;
-    slot_arrays *nw = fp->nw;
-    const slot_arrays *old = fp->old;
-    size_t n = fp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
+    const search_pass *sp = ctx;
+    slot_arrays *nw = sp->nw;
+    const slot_arrays *old = sp->old;
+    size_t n = sp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
     int64_t lost_i = -1, lost_j = -1;
     for (size_t i = p0; i < p1; i++) {
-        neighbours_of(fp->g, i, &nw->sj[nw->start[i]]);
+        const int32_t *src = sp->buf[(size_t)sp->pos[i] / SIM_PARTICLE_CHUNK] + sp->off[i];
+        memcpy(&nw->sj[nw->start[i]], src, (size_t)sp->count[i] * sizeof *src);
         for (int32_t k = nw->start[i]; k < nw->start[i + 1]; k++)
             nw->si[k] = (int32_t)i;
         if (!old->start)
@@ -310,8 +360,23 @@ static void fill_chunk(void *ctx, size_t ch)
             }
         }
     }
-    fp->lost_at[2 * ch] = lost_i;
-    fp->lost_at[2 * ch + 1] = lost_j;
+    sp->lost_at[2 * ch] = lost_i;
+    sp->lost_at[2 * ch + 1] = lost_j;
+}
+
+/* Frees the search buffers. */
+static void search_free(search_pass *sp, size_t nch)
+{
+    if (sp->buf)
+        for (size_t c = 0; c < nch; c++)
+            free(sp->buf[c]);
+    free(sp->buf);
+    free(sp->len);
+    free(sp->cap);
+    free(sp->nomem);
+    free(sp->off);
+    free(sp->pos);
+    free(sp->lost_at);
 }
 
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
@@ -375,15 +440,28 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     const pair_kernel *pk = s->pk;
     const int32_t *order = s->cell_order;
 
-    /* pass 1: count the j > i within the cutoff */
+    /* the search: every particle's j > i within the cutoff */
     nlist_grid g = {x, mat, pk, nm, order, tab, mask, inv_edge};
-    fill_pass fp = {s, &g, count, NULL, NULL, NULL};
-    pool_for(s->pool, nch, count_chunk, &fp);
+    search_pass sp = {s, &g, count, malloc(n * sizeof(int32_t)), malloc(n * sizeof(int32_t)),
+                      calloc(nch, sizeof(int32_t *)), calloc(nch, sizeof(size_t)), calloc(nch, sizeof(size_t)),
+                      calloc(nch, sizeof(int)), NULL, NULL, malloc(2 * nch * sizeof(int64_t))};
+    int nomem = !sp.off || !sp.pos || !sp.buf || !sp.len || !sp.cap || !sp.nomem || !sp.lost_at;
+    if (!nomem)
+        pool_for(s->pool, nch, search_chunk, &sp);
+    for (size_t c = 0; c < nch && !nomem; c++)
+        nomem |= sp.nomem[c];
+    if (nomem) {
+        search_free(&sp, nch);
+        free(tab);
+        free(count);
+        return DUST_ENOMEM;
+    }
 
     size_t m = 0;
     for (size_t i = 0; i < n; i++)
         m += (size_t)count[i];
     if (m > (size_t)INT32_MAX) {
+        search_free(&sp, nch);
         free(tab);
         free(count);
         if (err && errlen)
@@ -395,6 +473,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     if (slot_arrays_alloc(&nw, m, s->flags, s->id_normal == NORMAL_JKR) ||
         !(nw.start = malloc((n + 1) * sizeof *nw.start))) {
         slot_arrays_free(&nw);
+        search_free(&sp, nch);
         free(tab);
         free(count);
         return DUST_ENOMEM;
@@ -403,27 +482,19 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     for (size_t i = 0; i < n; i++)
         nw.start[i + 1] = nw.start[i] + count[i];
 
-    /* pass 2: fill and sort each particle's list; then move the history */
-    int64_t *lost_at = malloc(2 * nch * sizeof *lost_at);
-    if (!lost_at) {
-        slot_arrays_free(&nw);
-        free(tab);
-        free(count);
-        return DUST_ENOMEM;
-    }
-    fp.nw = &nw;
-    fp.old = &old;
-    fp.lost_at = lost_at;
-    pool_for(s->pool, nch, fill_chunk, &fp);
+    /* placement in particle order; then move the history */
+    sp.nw = &nw;
+    sp.old = &old;
+    pool_for(s->pool, nch, place_chunk, &sp);
     int lost = 0;
     int64_t lost_i = -1, lost_j = -1;
     for (size_t c = 0; c < nch && !lost; c++)
-        if (lost_at[2 * c] >= 0) {
+        if (sp.lost_at[2 * c] >= 0) {
             lost = 1;
-            lost_i = lost_at[2 * c];
-            lost_j = lost_at[2 * c + 1];
+            lost_i = sp.lost_at[2 * c];
+            lost_j = sp.lost_at[2 * c + 1];
         }
-    free(lost_at);
+    search_free(&sp, nch);
     free(tab);
     free(count);
     if (lost) {
