@@ -4,7 +4,7 @@
  * dt = 0.05 t_c, full model (JKR, sliding, rolling, twisting), no damping.
  *
  *   bench_throughput [--radius R] [--velocity V] [--steps N] [--threads 1,2]
- *                    [--effects full|normal] [--skip S] [--reps K]
+ *                    [--effects full|normal] [--skip S] [--reps K] [--fixed-threads]
  *   bench_throughput [--radius R] [--velocity V] --write-lammps FILE
  *
  * Prints particle-steps per second and contact updates per second (existing
@@ -15,7 +15,10 @@
  * that same state (dust_sim_export / dust_sim_import).  --reps K repeats the
  * list of thread counts K times, interleaved (1 2 1 2 ...), as comparisons on
  * a shared machine must be; the closing lines give the median and the range
- * for each thread count.  Each line carries the load average (from
+ * for each thread count.  --fixed-threads keeps every step on the given
+ * threads (dust_sim_set_fixed_threads); by default the engine may run
+ * steps on one thread when that is faster on a busy machine, and each line
+ * says how many ("solo").  Each line carries the load average (from
  * /proc/loadavg) before the run.
  *
  * --write-lammps FILE writes the scene's initial state as a LAMMPS data file
@@ -133,7 +136,7 @@ int main(int argc, char **argv)
 {
     double radius = 30, v = 10, h = 0.05;
     long steps = 1000, skip = 0;
-    int reps = 1;
+    int reps = 1, fixed = 0;
     char threads_list[64] = "1,2";
     const char *effects = "full", *lammps = NULL;
     for (int a = 1; a < argc; a++) {
@@ -151,11 +154,13 @@ int main(int argc, char **argv)
             effects = argv[++a];
         else if (!strcmp(argv[a], "--velocity") && a + 1 < argc)
             v = atof(argv[++a]);
+        else if (!strcmp(argv[a], "--fixed-threads"))
+            fixed = 1;
         else if (!strcmp(argv[a], "--write-lammps") && a + 1 < argc)
             lammps = argv[++a];
         else {
             fprintf(stderr, "usage: %s [--radius R] [--velocity V] [--steps N] [--threads 1,2] "
-                            "[--effects full|normal] [--skip S] [--reps K] [--write-lammps FILE]\n", argv[0]);
+                            "[--effects full|normal] [--skip S] [--reps K] [--fixed-threads] [--write-lammps FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -236,8 +241,8 @@ int main(int argc, char **argv)
     printf("simd level: %s\n", dust_sim_simd(s0));
     dust_sim_destroy(&s0);
 
-    printf("%-8s %-8s %-10s %-12s %-16s %-16s %-10s %-6s\n", "threads", "rep", "steps", "wall_s", "particle_steps/s",
-           "contact_upd/s", "ns/contact", "load1");
+    printf("%-8s %-8s %-10s %-12s %-16s %-16s %-10s %-6s %s\n", "threads", "rep", "steps", "wall_s",
+           "particle_steps/s", "contact_upd/s", "ns/contact", "load1", "solo");
     uint64_t ref_hash = 0;
     int all_equal = 1;
     double rate[MAX_RUNS];
@@ -251,6 +256,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "import: %s\n", err);
                 return 1;
             }
+            dust_sim_set_fixed_threads(s, fixed);
             double load = load1();
             double contact_steps = 0;
             long chunk = 50, done = 0;
@@ -269,8 +275,8 @@ int main(int argc, char **argv)
             }
             double wall = now() - w0;
             double r = (double)sys.n * (double)steps / wall;
-            printf("%-8d %-8d %-10ld %-12.3f %-16.4g %-16.4g %-10.1f %-6.2f\n", thr[t], rep + 1, steps, wall, r,
-                   contact_steps / wall, 1e9 * wall / contact_steps, load);
+            printf("%-8d %-8d %-10ld %-12.3f %-16.4g %-16.4g %-10.1f %-6.2f %lld\n", thr[t], rep + 1, steps, wall, r,
+                   contact_steps / wall, 1e9 * wall / contact_steps, load, (long long)dust_sim_solo_steps(s));
             fflush(stdout);
             rate[nrun] = r;
             rate_thr[nrun++] = thr[t];

@@ -177,6 +177,9 @@ typedef struct dust_sim_params {
     size_t parallel_min; /* fewer particles than this run on one thread whatever
                             `threads` says (the result is the same); 0 means 4096 */
     dust_creation creation; /* contact creation scheme (default BOUNDARY) */
+    int fixed_threads;  /* nonzero: always run on `threads`.  0 (default): `threads` is an upper
+                           bound; on a machine shared with other work the step loop measures itself
+                           and runs on one thread while that is faster (results are the same) */
 } dust_sim_params;
 
 /* Energy bookkeeping of physics.md §12, J.  total = sum of all other terms
@@ -229,6 +232,12 @@ int dust_sim_threads(const dust_sim *s);
  * "reference"): the best the CPU has, or the environment's DUST_SIMD.  All
  * levels give bitwise the same results. */
 const char *dust_sim_simd(const dust_sim *s);
+/* Steps this simulation ran on one thread although it has more, because one
+ * was faster on a busy machine (dust_sim_params.fixed_threads). */
+int64_t dust_sim_solo_steps(const dust_sim *s);
+/* Sets dust_sim_params.fixed_threads of a running simulation (e.g. after
+ * dust_sim_import); results do not depend on it. */
+void dust_sim_set_fixed_threads(dust_sim *s, int fixed);
 const dust_effects *dust_sim_effects(const dust_sim *s);
 
 /* Read-only views of the state (3n doubles each, SI). */

@@ -391,7 +391,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     const double *x = s->x;
     size_t nch = (n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK;
     key_pass kp = {s, inv_edge};
-    pool_for(s->pool, nch, key_chunk, &kp);
+    pool_for(s->team, nch, key_chunk, &kp);
     int bad = 0;
     for (size_t c = 0; c < nch; c++)
         bad |= s->chunk_bad[c];
@@ -447,7 +447,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
                       calloc(nch, sizeof(int)), NULL, NULL, malloc(2 * nch * sizeof(int64_t))};
     int nomem = !sp.off || !sp.pos || !sp.buf || !sp.len || !sp.cap || !sp.nomem || !sp.lost_at;
     if (!nomem)
-        pool_for(s->pool, nch, search_chunk, &sp);
+        pool_for(s->team, nch, search_chunk, &sp);
     for (size_t c = 0; c < nch && !nomem; c++)
         nomem |= sp.nomem[c];
     if (nomem) {
@@ -485,7 +485,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     /* placement in particle order; then move the history */
     sp.nw = &nw;
     sp.old = &old;
-    pool_for(s->pool, nch, place_chunk, &sp);
+    pool_for(s->team, nch, place_chunk, &sp);
     int lost = 0;
     int64_t lost_i = -1, lost_j = -1;
     for (size_t c = 0; c < nch && !lost; c++)

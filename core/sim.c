@@ -28,10 +28,12 @@
  * pair, physics.md §10), and Verlet is stable for dt < 2/sqrt(lambda), i.e.
  * dt < T_min/pi.  For ice with the full model this gives h < 0.318.
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "effects/damping_viscoelastic.h"
 #include "effects/damping_viscous.h"
@@ -46,6 +48,12 @@
  * aggregate builder produces delta_0 exactly, and deeper initial overlaps
  * store energies that explode the configuration on the first steps. */
 #define MAX_INITIAL_OVERLAP 3.0
+
+/* The throttle (sim_internal.h, throttle_step) */
+#define THROTTLE_WINDOW 16       /* steps per measurement */
+#define THROTTLE_PERIOD_MIN 32   /* windows between probes: 512 steps ... */
+#define THROTTLE_PERIOD_MAX 1024 /* ... up to 16384 steps while the choice holds */
+#define THROTTLE_PROBE 2         /* windows per probe; the first (warming up) is not counted */
 
 #define SET_ERR(...)                                                                                             \
     do {                                                                                                         \
@@ -223,7 +231,7 @@ static int particle_pass_run(struct dust_sim *s, int mode, int *rebuild)
 {
     particle_pass pp = {s, mode};
     size_t nc = particle_chunks(s);
-    pool_for(s->pool, nc, particle_pass_chunk, &pp);
+    pool_for(s->team, nc, particle_pass_chunk, &pp);
     int bad = 0, moved = 0;
     for (size_t c = 0; c < nc; c++) {
         bad |= s->chunk_bad[c];
@@ -352,6 +360,10 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
         dust_sim_destroy(&s);
         return DUST_ENOMEM;
     }
+    s->team = s->pool;
+    s->thr.on = s->pool != NULL && !p->fixed_threads;
+    s->thr.home = s->thr.cur = 1;
+    s->thr.period = THROTTLE_PERIOD_MIN;
     memcpy(s->x, sys->x, 3 * n * sizeof(double));
     memcpy(s->v, sys->v, 3 * n * sizeof(double));
     memcpy(s->w, sys->w, 3 * n * sizeof(double));
@@ -487,6 +499,58 @@ void dust_sim_destroy(dust_sim **sp)
     *sp = NULL;
 }
 
+/* ----------------------------------------------------------- throttle */
+
+
+static double monotonic(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void throttle_use(struct dust_sim *s, int team)
+{
+    s->thr.cur = team;
+    s->team = team ? s->pool : NULL;
+}
+
+/* Books one step's wall time; at the end of a window, probes or decides.  A
+ * probe switches to the other mode for THROTTLE_PROBE windows; then the
+ * faster mode is kept (the team must be 5 % slower to lose it), and the next
+ * probe comes twice as late if the choice did not change, soonest if it did
+ * or if the team suddenly got 50 % slower. */
+static void throttle_step(struct dust_sim *s, double secs)
+{
+    sim_throttle *t = &s->thr;
+    t->sum += secs;
+    if (++t->steps < THROTTLE_WINDOW)
+        return;
+    double w = t->sum / t->steps, prev = t->ema[t->cur];
+    t->sum = 0.0;
+    t->steps = 0;
+    if (t->probe > 0) {
+        if (t->probe-- < THROTTLE_PROBE)
+            t->ema[t->cur] = w; /* the probe's second window */
+        if (t->probe > 0)
+            return;
+        int best = t->ema[0] < 0.95 * t->ema[1] ? 0 : 1;
+        t->period = best == t->home ? (t->period < THROTTLE_PERIOD_MAX ? 2 * t->period : THROTTLE_PERIOD_MAX)
+                                    : THROTTLE_PERIOD_MIN;
+        t->home = best;
+        t->since = 0;
+        throttle_use(s, best);
+        return;
+    }
+    t->ema[t->cur] = prev > 0.0 ? 0.5 * (prev + w) : w;
+    if (t->cur == 1 && prev > 0.0 && w > 1.5 * prev)
+        t->since = t->period;
+    if (++t->since >= t->period) {
+        t->probe = THROTTLE_PROBE;
+        throttle_use(s, !t->home);
+    }
+}
+
 dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
 {
     if (nsteps <= 0)
@@ -496,6 +560,7 @@ dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
         SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
         return DUST_ENONFINITE;
     }
+    double t0 = s->thr.on ? monotonic() : 0.0;
     for (int64_t it = 0; it < nsteps; it++) {
         dust_status st;
         if (rebuild && (st = nlist_build(s, err, errlen)))
@@ -510,6 +575,12 @@ dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
         }
         s->step++;
         s->time = (double)s->step * s->dt;
+        if (s->thr.on) {
+            double t1 = monotonic();
+            s->thr.solo_steps += !s->thr.cur;
+            throttle_step(s, t1 - t0);
+            t0 = t1;
+        }
         if (bad) {
             SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
             return DUST_ENONFINITE;
@@ -525,6 +596,15 @@ double dust_sim_t_c(const dust_sim *s) { return s->t_c; }
 size_t dust_sim_n(const dust_sim *s) { return s->n; }
 int dust_sim_threads(const dust_sim *s) { return s->threads; }
 const char *dust_sim_simd(const dust_sim *s) { return kernels_isa_name(s->isa); }
+int64_t dust_sim_solo_steps(const dust_sim *s) { return s->thr.solo_steps; }
+void dust_sim_set_fixed_threads(dust_sim *s, int fixed)
+{
+    s->thr.on = s->pool != NULL && !fixed;
+    s->thr.home = 1;
+    s->thr.probe = s->thr.since = s->thr.steps = 0;
+    s->thr.sum = 0.0;
+    throttle_use(s, 1);
+}
 const dust_effects *dust_sim_effects(const dust_sim *s) { return &s->effects; }
 const double *dust_sim_positions(const dust_sim *s) { return s->x; }
 const double *dust_sim_velocities(const dust_sim *s) { return s->v; }
@@ -611,7 +691,7 @@ void dust_sim_energy(const dust_sim *s, dust_energy *e)
         return;
     }
     energy_pass ep = {s, nbp, part};
-    pool_for(s->pool, nb, energy_chunk, &ep);
+    pool_for(s->team, nb, energy_chunk, &ep);
     for (size_t b = 0; b < nb; b++) {
         e->kin_trans += part[b][0];
         e->kin_rot += part[b][1];

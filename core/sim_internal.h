@@ -79,6 +79,21 @@ typedef struct block_acc {
 } block_acc;
 
 
+/* The throttle (sim.c): on a machine shared with other work a team can be
+ * slower than one thread.  The step loop times itself in windows of steps,
+ * and now and then runs a short probe in the other mode (the team or one
+ * thread); it stays with the faster.  Results do not depend on it. */
+typedef struct sim_throttle {
+    int on;           /* adaptive (a pool exists and the caller did not fix the threads) */
+    int home, cur;    /* the chosen mode and the running one: 1 team, 0 one thread */
+    int steps;        /* steps in the current window */
+    double sum;       /* their wall time, s */
+    double ema[2];    /* seconds per step of each mode (0: not measured) */
+    int probe;        /* windows left in a probe of the other mode */
+    int since, period; /* windows since the last probe, and between probes */
+    int64_t solo_steps; /* steps it ran on one thread */
+} sim_throttle;
+
 struct dust_sim {
     /* configuration */
     dust_effects effects;
@@ -87,6 +102,8 @@ struct dust_sim {
     int threads;
     int parallel;             /* threads > 1 and the system is large enough to gain */
     sim_pool *pool;           /* the team when parallel, else NULL (passes run inline) */
+    sim_pool *team;           /* what the passes use: pool, or NULL while the throttle runs solo */
+    sim_throttle thr;
     dust_creation creation;   /* contact creation scheme */
     double h, dt, t_c, skin;
     int n_materials;

@@ -696,7 +696,7 @@ typedef struct kernel_pass {
     static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc)                         \
     {                                                                                                            \
         kernel_pass kp = {s, dt_book, acc};                                                                      \
-        pool_for(s->pool, (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK, block_##N##D##S##R##T, &kp);                \
+        pool_for(s->team, (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK, block_##N##D##S##R##T, &kp);                \
     }
 #define PASS_T(N, D, S, R) PASS(N, D, S, R, 0) PASS(N, D, S, R, 1)
 #define PASS_R(N, D, S) PASS_T(N, D, S, 0) PASS_T(N, D, S, 1)

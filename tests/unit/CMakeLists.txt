@@ -6,3 +6,6 @@ dust_add_test(test_state test_state.c LABELS fast TIMEOUT 120)
 # every instruction-set level of the contact pass against the per-slot reference
 dust_add_test(test_kernels test_kernels.c LABELS fast TIMEOUT 300)
 target_include_directories(test_kernels PRIVATE ${PROJECT_SOURCE_DIR}/tests/physics)
+# the throttle switching between the team and one thread changes no bit
+dust_add_test(test_throttle test_throttle.c LABELS fast TIMEOUT 300)
+target_include_directories(test_throttle PRIVATE ${PROJECT_SOURCE_DIR}/tests/physics)
