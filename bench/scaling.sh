@@ -45,7 +45,7 @@ for round in $(seq 1 "$reps"); do
         # about 2e7 particle-steps per run: N = 2 * 0.4 * r^3 particles
         steps=$(awk -v r="$r" 'BEGIN { n = 0.8 * r * r * r; s = int(2e7 / n); if (r <= 40 || s > 1000) s = 1000; if (s < 50) s = 50; print s }')
         "$bench" --radius "$r" --threads "$threads" --steps "$steps" --skip "$skip" |
-            awk -v r="$r" -v round="$round" '$1 ~ /^[0-9]+$/ && NF == 8 { print r, $1, round, $5, $8; fflush() }
+            awk -v r="$r" -v round="$round" '$1 ~ /^[0-9]+$/ && NF == 10 { print r, $1, round, $5, $8; fflush() }
                  /simd level/ { print "# R_agg/r1 = " r ", simd " $3 > "/dev/stderr" }
                  /every run bitwise equal/ && !/yes/ { print "# R_agg/r1 = " r ": runs differ!" > "/dev/stderr" }' |
             tee -a "$out" | awk '{ printf "R_agg/r1 %-4s threads %-3s round %s: %s particle-steps/s (load %s)\n", $1, $2, $3, $4, $5 }'

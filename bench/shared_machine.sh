@@ -48,7 +48,7 @@ trap 'stop_hogs; rm -f "$out"' EXIT
 for round in $(seq 1 "$reps"); do
     for t in 1 2; do
         "$bench" --steps "$steps" --threads "$t" $fixed |
-            awk -v t="$t" -v round="$round" '$1 == t && NF == 9 { print t, round, $5, $8, $9; fflush() }' |
+            awk -v t="$t" -v round="$round" '$1 == t && NF == 10 { print t, round, $5, $8, $9; fflush() }' |
             tee -a "$out" | awk '{ printf "round %s  --threads %s  %s particle-steps/s  (load %s, %s steps on one thread)\n", $2, $1, $3, $4, $5 }'
     done
 done

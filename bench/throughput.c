@@ -15,7 +15,9 @@
  * that same state (dust_sim_export / dust_sim_import).  --reps K repeats the
  * list of thread counts K times, interleaved (1 2 1 2 ...), as comparisons on
  * a shared machine must be; the closing lines give the median and the range
- * for each thread count.  --fixed-threads keeps every step on the given
+ * for each thread count, and the median per CPU second of the process (all
+ * its threads: CLOCK_PROCESS_CPUTIME_ID), which time-slicing with other work
+ * inflates less than wall time.  --fixed-threads keeps every step on the given
  * threads (dust_sim_set_fixed_threads); by default the engine may run
  * steps on one thread when that is faster on a busy machine, and each line
  * says how many ("solo").  Each line carries the load average (from
@@ -54,6 +56,14 @@ static uint64_t state_hash(const dust_sim *s)
         }
     }
     return h;
+}
+
+/* CPU time of the process (all its threads), s. */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static double now(void)
@@ -241,11 +251,11 @@ int main(int argc, char **argv)
     printf("simd level: %s\n", dust_sim_simd(s0));
     dust_sim_destroy(&s0);
 
-    printf("%-8s %-8s %-10s %-12s %-16s %-16s %-10s %-6s %s\n", "threads", "rep", "steps", "wall_s",
-           "particle_steps/s", "contact_upd/s", "ns/contact", "load1", "solo");
+    printf("%-8s %-8s %-10s %-12s %-16s %-16s %-10s %-6s %-6s %s\n", "threads", "rep", "steps", "wall_s",
+           "particle_steps/s", "contact_upd/s", "ns/contact", "load1", "solo", "per_cpu_s");
     uint64_t ref_hash = 0;
     int all_equal = 1;
-    double rate[MAX_RUNS];
+    double rate[MAX_RUNS], rate_cpu[MAX_RUNS];
     int rate_thr[MAX_RUNS], nrun = 0;
     dust_counters c_end;
     memset(&c_end, 0, sizeof c_end);
@@ -260,7 +270,7 @@ int main(int argc, char **argv)
             double load = load1();
             double contact_steps = 0;
             long chunk = 50, done = 0;
-            double w0 = now();
+            double w0 = now(), c0s = cpu_now();
             while (done < steps) {
                 long k = steps - done < chunk ? steps - done : chunk;
                 dust_counters c0, c1;
@@ -273,12 +283,13 @@ int main(int argc, char **argv)
                 contact_steps += 0.5 * (double)(c0.contacts + c1.contacts) * (double)k;
                 done += k;
             }
-            double wall = now() - w0;
-            double r = (double)sys.n * (double)steps / wall;
-            printf("%-8d %-8d %-10ld %-12.3f %-16.4g %-16.4g %-10.1f %-6.2f %lld\n", thr[t], rep + 1, steps, wall, r,
-                   contact_steps / wall, 1e9 * wall / contact_steps, load, (long long)dust_sim_solo_steps(s));
+            double wall = now() - w0, cpu = cpu_now() - c0s;
+            double r = (double)sys.n * (double)steps / wall, rc = (double)sys.n * (double)steps / cpu;
+            printf("%-8d %-8d %-10ld %-12.3f %-16.4g %-16.4g %-10.1f %-6.2f %-6lld %.4g\n", thr[t], rep + 1, steps, wall,
+                   r, contact_steps / wall, 1e9 * wall / contact_steps, load, (long long)dust_sim_solo_steps(s), rc);
             fflush(stdout);
             rate[nrun] = r;
+            rate_cpu[nrun] = rc;
             rate_thr[nrun++] = thr[t];
             uint64_t hs = state_hash(s);
             if (rep == 0 && t == 0)
@@ -292,15 +303,20 @@ int main(int argc, char **argv)
     printf("at the end: contacts %lld, created %lld, deleted %lld, neighbour builds %lld\n", (long long)c_end.contacts,
            (long long)c_end.created, (long long)c_end.deleted, (long long)c_end.nlist_builds);
     for (int t = 0; t < nthr; t++) {
-        double v_[MAX_RUNS];
+        double v_[MAX_RUNS], vc[MAX_RUNS];
         int k = 0;
         for (int r = 0; r < nrun; r++)
-            if (rate_thr[r] == thr[t])
+            if (rate_thr[r] == thr[t]) {
+                vc[k] = rate_cpu[r];
                 v_[k++] = rate[r];
+            }
         qsort(v_, (size_t)k, sizeof *v_, cmp_double);
+        qsort(vc, (size_t)k, sizeof *vc, cmp_double);
         double med = k % 2 ? v_[k / 2] : 0.5 * (v_[k / 2 - 1] + v_[k / 2]);
-        printf("summary threads %d: median %.4g particle-steps/s (%.4g per thread), range %.4g .. %.4g, %d runs\n",
-               thr[t], med, med / thr[t], v_[0], v_[k - 1], k);
+        double medc = k % 2 ? vc[k / 2] : 0.5 * (vc[k / 2 - 1] + vc[k / 2]);
+        printf("summary threads %d: median %.4g particle-steps/s (%.4g per thread), range %.4g .. %.4g, %d runs; "
+               "per CPU second %.4g\n",
+               thr[t], med, med / thr[t], v_[0], v_[k - 1], k, medc);
     }
     dust_state_free(&start);
     dust_system_free(&sys);

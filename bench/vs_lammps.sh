@@ -7,6 +7,10 @@
 # (LAMMPS, dustdem, LAMMPS, dustdem, ...), each on one thread, and the script
 # prints every figure with the load average before it, the medians, and the
 # ratio dustdem/LAMMPS of the medians with the range of the per-round ratios.
+# Each code's rate per CPU second of its process is printed too (LAMMPS's
+# "% CPU use" line, dustdem's CLOCK_PROCESS_CPUTIME_ID): on a machine shared
+# with other work, time-slicing inflates wall time, and the CPU-time ratio
+# is the steadier of the two.
 #
 #   bash bench/vs_lammps.sh [--steps N] [--reps K] [--radius R] [--build DIR] [--install]
 #
@@ -62,14 +66,17 @@ for round in $(seq 1 "$reps"); do
     OMP_NUM_THREADS=1 lmp -in "$src/bench/lammps/collision.in" -var data "$tmp/scene.data" -var steps "$steps" \
         -log none -screen "$tmp/lmp.out" -nocite > /dev/null
     l=$(awk '/^Loop time of/ { printf "%.6g", $9 * $12 / $4 }' "$tmp/lmp.out")
+    lc=$(awk '/^Loop time of/ { r = $9 * $12 / $4 } /% CPU use/ { c = $1 + 0 } END { if (c > 0) printf "%.6g", r * 100 / c }' "$tmp/lmp.out")
     [ -n "$l" ] || { echo "vs_lammps: no 'Loop time' line from LAMMPS:" >&2; tail -20 "$tmp/lmp.out" >&2; exit 1; }
-    echo "round $round  LAMMPS   $l particle-steps/s  (load $load)"
+    echo "round $round  LAMMPS   $l particle-steps/s, $lc per CPU second  (load $load)"
     load=$(cut -d' ' -f1 /proc/loadavg)
-    d=$("$bench" --radius "$radius" --steps "$steps" --threads 1 | awk '/^summary threads 1:/ { print $5 }')
+    line=$("$bench" --radius "$radius" --steps "$steps" --threads 1 | grep '^summary threads 1:')
+    d=$(echo "$line" | awk '{ print $5 }')
+    dc=$(echo "$line" | awk '{ print $NF }')
     [ -n "$d" ] || { echo "vs_lammps: bench_throughput failed" >&2; exit 1; }
-    echo "round $round  dustdem  $d particle-steps/s  (load $load)"
-    lmp_rates+=("$l")
-    dd_rates+=("$d")
+    echo "round $round  dustdem  $d particle-steps/s, $dc per CPU second  (load $load)"
+    lmp_rates+=("$l $lc")
+    dd_rates+=("$d $dc")
 done
 
 printf '%s\n' "${lmp_rates[@]}" > "$tmp/l"
@@ -79,9 +86,12 @@ paste "$tmp/d" "$tmp/l" | awk '
         for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
         return n % 2 ? a[(n + 1) / 2] : 0.5 * (a[n / 2] + a[n / 2 + 1])
     }
-    { n++; d[n] = $1; l[n] = $2; r = $1 / $2; if (n == 1 || r < rmin) rmin = r; if (n == 1 || r > rmax) rmax = r }
+    { n++; d[n] = $1; dc[n] = $2; l[n] = $3; lc[n] = $4
+      r = $1 / $3; if (n == 1 || r < rmin) rmin = r; if (n == 1 || r > rmax) rmax = r
+      rc = $2 / $4; if (n == 1 || rc < cmin) cmin = rc; if (n == 1 || rc > cmax) cmax = rc }
     END {
-        md = median(d, n); ml = median(l, n)
-        printf "median: dustdem %.4g, LAMMPS %.4g particle-steps/s\n", md, ml
-        printf "ratio dustdem/LAMMPS: %.2f (per round %.2f .. %.2f)\n", md / ml, rmin, rmax
+        md = median(d, n); ml = median(l, n); mdc = median(dc, n); mlc = median(lc, n)
+        printf "median: dustdem %.4g, LAMMPS %.4g particle-steps/s; per CPU second %.4g and %.4g\n", md, ml, mdc, mlc
+        printf "ratio dustdem/LAMMPS: %.2f wall (per round %.2f .. %.2f), %.2f CPU time (%.2f .. %.2f)\n",
+               md / ml, rmin, rmax, mdc / mlc, cmin, cmax
     }'
