@@ -18,3 +18,7 @@ target_link_libraries(bench_checkpoint PRIVATE duststate)
 # The stopping rule against full-length runs (bench/stopping.sh; docs/stopping.md).
 add_executable(bench_stopping stopping.c)
 target_link_libraries(bench_stopping PRIVATE dustcore m)
+# Peak arithmetic and memory bandwidth of the cores, for the roofline of
+# docs/performance.md (x86-64 vectors through target attributes, no -march).
+add_executable(bench_roofline roofline.c)
+target_link_libraries(bench_roofline PRIVATE Threads::Threads)

@@ -12,9 +12,11 @@
  *      index order: deterministic); occupied cells go into an open-addressing
  *      hash table of (key, first, count).
  *   3. For every particle i, the 27 neighbouring cells give the j > i within
- *      the cutoff: one pass counts, a prefix sum places, a second pass fills
- *      and sorts each particle's list by j.  Both passes run in parallel over
- *      i and are deterministic.
+ *      the cutoff, sorted by j.  One search in parallel over chunks of the
+ *      particles in cell order (the 27 cells are looked up once per cell)
+ *      collects the lists into per-chunk buffers; a prefix sum of the counts
+ *      places them, and a pass in parallel over i copies them into the slots.
+ *      The lists do not depend on the chunking: deterministic.
  *   4. Existing contacts move from the old slots to the new ones by merging
  *      the two sorted lists of each i.  A contact missing from the new list
  *      would be one that moved beyond its own breaking distance plus the skin
@@ -90,6 +92,7 @@ static int radix_sort(const int64_t *keys, int32_t *order, size_t n)
 
 /* Per-slot arrays of one list generation. */
 typedef struct slot_arrays {
+    size_t stride; /* of the 3-vectors: component c of slot k at [c * stride + k] */
     int32_t *start, *si, *sj;
     uint8_t *in_contact;
     double *sq, *ni, *nj, *phi, *ncp, *fdp, *sf, *sti, *stj;
@@ -113,24 +116,27 @@ static void slot_arrays_free(slot_arrays *a)
     memset(a, 0, sizeof *a);
 }
 
-/* Allocates the slot arrays for m slots; only those the effects need. */
+/* Allocates the slot arrays for m slots; only those the effects need.  The
+ * history arrays start zeroed: the contact pass reads every slot's history in
+ * its vector loops, contact or not, and discards what a free slot holds. */
 static int slot_arrays_alloc(slot_arrays *a, size_t m, unsigned flags, int jkr)
 {
     memset(a, 0, sizeof *a);
-    size_t mm = m + 1;
+    size_t mm = (m + 8) & ~(size_t)7; /* > m, a multiple of 8 doubles */
+    a->stride = mm;
     a->si = malloc(mm * sizeof *a->si);
     a->sj = malloc(mm * sizeof *a->sj);
     a->in_contact = calloc(mm, 1);
     a->sf = malloc(3 * mm * sizeof *a->sf);
     int ok = a->si && a->sj && a->in_contact && a->sf;
     if (jkr)
-        ok = ok && (a->sq = malloc(mm * sizeof *a->sq)) != NULL;
+        ok = ok && (a->sq = calloc(mm, sizeof *a->sq)) != NULL;
     if (flags & EFFECT_NEEDS_POINTERS)
-        ok = ok && (a->ni = malloc(3 * mm * sizeof *a->ni)) && (a->nj = malloc(3 * mm * sizeof *a->nj));
+        ok = ok && (a->ni = calloc(3 * mm, sizeof *a->ni)) && (a->nj = calloc(3 * mm, sizeof *a->nj));
     if (flags & EFFECT_NEEDS_TWIST)
-        ok = ok && (a->phi = malloc(mm * sizeof *a->phi)) && (a->ncp = malloc(3 * mm * sizeof *a->ncp));
+        ok = ok && (a->phi = calloc(mm, sizeof *a->phi)) && (a->ncp = calloc(3 * mm, sizeof *a->ncp));
     if (flags & EFFECT_NEEDS_FORCE_HISTORY)
-        ok = ok && (a->fdp = malloc(mm * sizeof *a->fdp)) != NULL;
+        ok = ok && (a->fdp = calloc(mm, sizeof *a->fdp)) != NULL;
     if (flags & EFFECT_TORQUE)
         ok = ok && (a->sti = malloc(3 * mm * sizeof *a->sti)) && (a->stj = malloc(3 * mm * sizeof *a->stj));
     if (!ok) {
@@ -146,14 +152,16 @@ static inline void move_history(const slot_arrays *o, size_t ko, slot_arrays *nw
     nw->in_contact[k] = 1;
     if (o->sq)
         nw->sq[k] = o->sq[ko];
-    if (o->ni) {
-        memcpy(&nw->ni[3 * k], &o->ni[3 * ko], 3 * sizeof(double));
-        memcpy(&nw->nj[3 * k], &o->nj[3 * ko], 3 * sizeof(double));
+    for (int c = 0; c < 3; c++) {
+        if (o->ni) {
+            nw->ni[c * nw->stride + k] = o->ni[c * o->stride + ko];
+            nw->nj[c * nw->stride + k] = o->nj[c * o->stride + ko];
+        }
+        if (o->phi)
+            nw->ncp[c * nw->stride + k] = o->ncp[c * o->stride + ko];
     }
-    if (o->phi) {
+    if (o->phi)
         nw->phi[k] = o->phi[ko];
-        memcpy(&nw->ncp[3 * k], &o->ncp[3 * ko], 3 * sizeof(double));
-    }
     if (o->fdp)
         nw->fdp[k] = o->fdp[ko];
 }
@@ -182,39 +190,56 @@ typedef struct nlist_grid {
     double inv_edge;
 } nlist_grid;
 
-/* The j > i within the pair cutoff of i, from the 27 cells around it.
- * Returns their count; with out, also writes them sorted by j. */
-static int32_t neighbours_of(const nlist_grid *g, size_t i, int32_t *out)
+/* The occupied cells among the 27 around cell c (at most 27). */
+static int cells_around(const nlist_grid *g, const int64_t c[3], const cell_entry **out)
 {
-    const double *x = g->x;
-    int64_t c[3];
-    cell_of(&x[3 * i], g->inv_edge, c);
-    int32_t cnt = 0;
-    const pair_kernel *row = &g->pk[g->mat[i] * g->nm];
+    int k = 0;
     for (int dx = -1; dx <= 1; dx++)
         for (int dy = -1; dy <= 1; dy++)
             for (int dz = -1; dz <= 1; dz++) {
                 const cell_entry *e = cell_lookup(g->tab, g->mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
-                if (!e)
-                    continue;
-                for (int32_t q = e->first; q < e->first + e->count; q++) {
-                    size_t j = (size_t)g->order[q];
-                    if (j <= i)
-                        continue;
-                    double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
-                    if (!(d0 * d0 + d1 * d1 + d2 * d2 < row[g->mat[j]].cut2))
-                        continue;
-                    int32_t p = cnt++;
-                    if (!out)
-                        continue;
-                    while (p > 0 && out[p - 1] > (int32_t)j) { /* insertion keeps the list sorted by j */
-                        out[p] = out[p - 1];
-                        p--;
-                    }
-                    out[p] = (int32_t)j;
-                }
+                if (e)
+                    out[k++] = e;
             }
-    return cnt;
+    return k;
+}
+
+/* Appends the j > i within the pair cutoff of i, from the given cells,
+ * sorted by j, to buf (growing it); returns their count, or -1 when out of
+ * memory. */
+static int32_t neighbours_into(const nlist_grid *g, size_t i, const cell_entry *const *cells, int ncells,
+                               int32_t **buf, size_t *len, size_t *cap)
+{
+    const double *x = g->x;
+    const pair_kernel *row = &g->pk[g->mat[i] * g->nm];
+    size_t base = *len;
+    for (int c = 0; c < ncells; c++) {
+        const cell_entry *e = cells[c];
+        for (int32_t q = e->first; q < e->first + e->count; q++) {
+            size_t j = (size_t)g->order[q];
+            if (j <= i)
+                continue;
+            double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
+            if (!(d0 * d0 + d1 * d1 + d2 * d2 < row[g->mat[j]].cut2))
+                continue;
+            if (*len == *cap) {
+                size_t nc = *cap ? 2 * *cap : 4096;
+                int32_t *nb = realloc(*buf, nc * sizeof *nb);
+                if (!nb)
+                    return -1;
+                *buf = nb;
+                *cap = nc;
+            }
+            size_t p = (*len)++;
+            int32_t *o = *buf;
+            while (p > base && o[p - 1] > (int32_t)j) { /* insertion keeps the list sorted by j */
+                o[p] = o[p - 1];
+                p--;
+            }
+            o[p] = (int32_t)j;
+        }
+    }
+    return (int32_t)(*len - base);
 }
 
 int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j)
@@ -230,6 +255,130 @@ int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j)
     return (lo < s->slot_start[i + 1] && s->slot_j[lo] == j) ? lo : -1;
 }
 
+/* Cell keys of one chunk of particles; flags positions beyond the key range. */
+typedef struct key_pass {
+    struct dust_sim *s;
+    double inv_edge;
+} key_pass;
+
+static void key_chunk(void *ctx, size_t ch)
+{
+    const key_pass *kp = ctx;
+    struct dust_sim *s = kp->s;
+    const double *x = s->x;
+    size_t p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
+    int bad = 0;
+    for (size_t p = p0; p < p1; p++) {
+        int64_t c[3];
+        for (int a = 0; a < 3; a++) {
+            double q = x[3 * p + a] * kp->inv_edge;
+            if (!(fabs(q) < (double)(KEY_OFF - 2))) {
+                bad = 1;
+                q = 0.0;
+            }
+            c[a] = (int64_t)floor(q);
+        }
+        s->cell_key[p] = pack_key(c[0], c[1], c[2]);
+    }
+    s->chunk_bad[ch] = bad;
+}
+
+/* The neighbour search and the placement of its lists.  The search runs
+ * over chunks of the particles in cell order, so the 27 cells around a cell
+ * are looked up once per cell, not once per particle; each chunk keeps its
+ * lists in a buffer of its own, particle i's at off[i] in the buffer of the
+ * chunk that holds its cell position pos[i].  The placement then copies them
+ * in particle order into the new slots and moves the contact history. */
+typedef struct search_pass {
+    struct dust_sim *s;
+    const nlist_grid *g;
+    int32_t *count, *off, *pos;
+    int32_t **buf;
+    size_t *len, *cap;
+    int *nomem;
+    slot_arrays *nw;
+    const slot_arrays *old;
+    int64_t *lost_at; /* per chunk: the first contact (i, j) missing from the new list, or -1 */
+} search_pass;
+
+static void search_chunk(void *ctx, size_t ch)
+{
+    const search_pass *sp = ctx;
+    const nlist_grid *g = sp->g;
+    size_t n = sp->s->n, q0 = ch * SIM_PARTICLE_CHUNK, q1 = q0 + SIM_PARTICLE_CHUNK < n ? q0 + SIM_PARTICLE_CHUNK : n;
+    const int64_t *key = sp->s->cell_key;
+    const cell_entry *cells[27];
+    int ncells = 0;
+    int64_t cur = -1;
+    sp->len[ch] = 0;
+    sp->nomem[ch] = 0;
+    for (size_t q = q0; q < q1; q++) {
+        size_t i = (size_t)g->order[q];
+        if (key[i] != cur) {
+            int64_t c[3];
+            cell_of(&g->x[3 * i], g->inv_edge, c);
+            ncells = cells_around(g, c, cells);
+            cur = key[i];
+        }
+        sp->pos[i] = (int32_t)q;
+        sp->off[i] = (int32_t)sp->len[ch];
+        int32_t k = neighbours_into(g, i, cells, ncells, &sp->buf[ch], &sp->len[ch], &sp->cap[ch]);
+        if (k < 0) {
+            sp->nomem[ch] = 1;
+            return;
+        }
+        sp->count[i] = k;
+    }
+}
+
+static void place_chunk(void *ctx, size_t ch)
+{
+    const search_pass *sp = ctx;
+    slot_arrays *nw = sp->nw;
+    const slot_arrays *old = sp->old;
+    size_t n = sp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
+    int64_t lost_i = -1, lost_j = -1;
+    for (size_t i = p0; i < p1; i++) {
+        const int32_t *src = sp->buf[(size_t)sp->pos[i] / SIM_PARTICLE_CHUNK] + sp->off[i];
+        memcpy(&nw->sj[nw->start[i]], src, (size_t)sp->count[i] * sizeof *src);
+        for (int32_t k = nw->start[i]; k < nw->start[i + 1]; k++)
+            nw->si[k] = (int32_t)i;
+        if (!old->start)
+            continue;
+        int32_t k = nw->start[i], ke = nw->start[i + 1];
+        for (int32_t ko = old->start[i]; ko < old->start[i + 1]; ko++) {
+            if (!old->in_contact[ko])
+                continue;
+            int32_t j = old->sj[ko];
+            while (k < ke && nw->sj[k] < j)
+                k++;
+            if (k < ke && nw->sj[k] == j) {
+                move_history(old, (size_t)ko, nw, (size_t)k);
+            } else if (lost_i < 0) {
+                lost_i = (int64_t)i;
+                lost_j = j;
+            }
+        }
+    }
+    sp->lost_at[2 * ch] = lost_i;
+    sp->lost_at[2 * ch + 1] = lost_j;
+}
+
+/* Frees the search buffers. */
+static void search_free(search_pass *sp, size_t nch)
+{
+    if (sp->buf)
+        for (size_t c = 0; c < nch; c++)
+            free(sp->buf[c]);
+    free(sp->buf);
+    free(sp->len);
+    free(sp->cap);
+    free(sp->nomem);
+    free(sp->off);
+    free(sp->pos);
+    free(sp->lost_at);
+}
+
 dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
 {
     size_t n = s->n;
@@ -240,21 +389,12 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
             edge2 = s->pk[a].cut2;
     double edge = sqrt(edge2), inv_edge = 1.0 / edge;
     const double *x = s->x;
+    size_t nch = (n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK;
+    key_pass kp = {s, inv_edge};
+    pool_for(s->team, nch, key_chunk, &kp);
     int bad = 0;
-
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : bad)
-    for (size_t p = 0; p < n; p++) {
-        int64_t c[3];
-        for (int a = 0; a < 3; a++) {
-            double q = x[3 * p + a] * inv_edge;
-            if (!(fabs(q) < (double)(KEY_OFF - 2))) {
-                bad = 1;
-                q = 0.0;
-            }
-            c[a] = (int64_t)floor(q);
-        }
-        s->cell_key[p] = pack_key(c[0], c[1], c[2]);
-    }
+    for (size_t c = 0; c < nch; c++)
+        bad |= s->chunk_bad[c];
     if (bad) {
         if (err && errlen)
             snprintf(err, errlen, "a particle position is non-finite or beyond %.3g m of the origin at step %lld",
@@ -300,27 +440,40 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     const pair_kernel *pk = s->pk;
     const int32_t *order = s->cell_order;
 
-    /* pass 1: count the j > i within the cutoff */
+    /* the search: every particle's j > i within the cutoff */
     nlist_grid g = {x, mat, pk, nm, order, tab, mask, inv_edge};
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
-    for (size_t i = 0; i < n; i++)
-        count[i] = neighbours_of(&g, i, NULL);
+    search_pass sp = {s, &g, count, malloc(n * sizeof(int32_t)), malloc(n * sizeof(int32_t)),
+                      calloc(nch, sizeof(int32_t *)), calloc(nch, sizeof(size_t)), calloc(nch, sizeof(size_t)),
+                      calloc(nch, sizeof(int)), NULL, NULL, malloc(2 * nch * sizeof(int64_t))};
+    int nomem = !sp.off || !sp.pos || !sp.buf || !sp.len || !sp.cap || !sp.nomem || !sp.lost_at;
+    if (!nomem)
+        pool_for(s->team, nch, search_chunk, &sp);
+    for (size_t c = 0; c < nch && !nomem; c++)
+        nomem |= sp.nomem[c];
+    if (nomem) {
+        search_free(&sp, nch);
+        free(tab);
+        free(count);
+        return DUST_ENOMEM;
+    }
 
     size_t m = 0;
     for (size_t i = 0; i < n; i++)
         m += (size_t)count[i];
     if (m > (size_t)INT32_MAX) {
+        search_free(&sp, nch);
         free(tab);
         free(count);
         if (err && errlen)
             snprintf(err, errlen, "neighbour list too large (%zu pairs)", m);
         return DUST_ENOMEM;
     }
-    slot_arrays nw, old = {s->slot_start, s->slot_i, s->slot_j, s->in_contact, s->sq, s->ni, s->nj,
+    slot_arrays nw, old = {s->stride, s->slot_start, s->slot_i, s->slot_j, s->in_contact, s->sq, s->ni, s->nj,
                            s->phi, s->ncp, s->fdp, s->sf, s->sti, s->stj};
     if (slot_arrays_alloc(&nw, m, s->flags, s->id_normal == NORMAL_JKR) ||
         !(nw.start = malloc((n + 1) * sizeof *nw.start))) {
         slot_arrays_free(&nw);
+        search_free(&sp, nch);
         free(tab);
         free(count);
         return DUST_ENOMEM;
@@ -329,37 +482,19 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     for (size_t i = 0; i < n; i++)
         nw.start[i + 1] = nw.start[i] + count[i];
 
-    /* pass 2: fill and sort each particle's list; then move the history */
+    /* placement in particle order; then move the history */
+    sp.nw = &nw;
+    sp.old = &old;
+    pool_for(s->team, nch, place_chunk, &sp);
     int lost = 0;
     int64_t lost_i = -1, lost_j = -1;
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : lost)
-    for (size_t i = 0; i < n; i++) {
-        neighbours_of(&g, i, &nw.sj[nw.start[i]]);
-        for (int32_t k = nw.start[i]; k < nw.start[i + 1]; k++)
-            nw.si[k] = (int32_t)i;
-        if (old.start) {
-            int32_t k = nw.start[i], ke = nw.start[i + 1];
-            for (int32_t ko = old.start[i]; ko < old.start[i + 1]; ko++) {
-                if (!old.in_contact[ko])
-                    continue;
-                int32_t j = old.sj[ko];
-                while (k < ke && nw.sj[k] < j)
-                    k++;
-                if (k < ke && nw.sj[k] == j) {
-                    move_history(&old, (size_t)ko, &nw, (size_t)k);
-                } else {
-                    lost = 1;
-#pragma omp critical(nlist_lost)
-                    {
-                        if (lost_i < 0 || (int64_t)i < lost_i) {
-                            lost_i = (int64_t)i;
-                            lost_j = j;
-                        }
-                    }
-                }
-            }
+    for (size_t c = 0; c < nch && !lost; c++)
+        if (sp.lost_at[2 * c] >= 0) {
+            lost = 1;
+            lost_i = sp.lost_at[2 * c];
+            lost_j = sp.lost_at[2 * c + 1];
         }
-    }
+    search_free(&sp, nch);
     free(tab);
     free(count);
     if (lost) {
@@ -416,6 +551,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     s->rev_start = rev_start;
     s->rev_slot = rev_slot;
     s->n_slots = m;
+    s->stride = nw.stride;
     memcpy(s->x_ref, s->x, 3 * n * sizeof(double));
     s->cnt.nlist_builds++;
 

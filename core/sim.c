@@ -6,7 +6,6 @@
  *
  *   pass A (particles)  1. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
  *                       2. x += dt v                             (drift)
- *                          rotation matrix of omega_half dt      (for step 3)
  *                          displacement since the neighbour build
  *   [neighbour rebuild when a particle moved more than skin/2]
  *   contact pass        3.-6. pointers, lifecycle, inelastic corrections,
@@ -29,10 +28,12 @@
  * pair, docs/model.md §10), and Verlet is stable for dt < 2/sqrt(lambda), i.e.
  * dt < T_min/pi.  For ice with the full model this gives h < 0.318.
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "effects/damping_viscoelastic.h"
 #include "effects/damping_viscous.h"
@@ -47,6 +48,12 @@
  * aggregate builder produces delta_0 exactly, and deeper initial overlaps
  * store energies that explode the configuration on the first steps. */
 #define MAX_INITIAL_OVERLAP 3.0
+
+/* The throttle (sim_internal.h, throttle_step) */
+#define THROTTLE_WINDOW 16       /* steps per measurement */
+#define THROTTLE_PERIOD_MIN 32   /* windows between probes: 512 steps ... */
+#define THROTTLE_PERIOD_MAX 1024 /* ... up to 16384 steps while the choice holds */
+#define THROTTLE_PROBE 2         /* windows per probe; the first (warming up) is not counted */
 
 #define SET_ERR(...)                                                                                             \
     do {                                                                                                         \
@@ -210,59 +217,39 @@ static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *er
     return DUST_OK;
 }
 
-/* Gathers per-slot forces into particle forces (fixed order); with kick,
- * also the closing half kick.  Returns nonzero on a non-finite velocity. */
-static int gather(struct dust_sim *s, int kick)
+/* The particle passes (modes in sim_internal.h; the chunk kernels in
+ * sim_kernels.c).  Within dust_sim_step the closing pass of one step and the
+ * opening pass of the next are one pass over the particles: the same
+ * operations in the same order as two passes, as nothing reads the state in
+ * between. */
+typedef struct particle_pass {
+    struct dust_sim *s;
+    int mode;
+} particle_pass;
+
+static size_t particle_chunks(const struct dust_sim *s) { return (s->n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK; }
+
+static void particle_pass_chunk(void *ctx, size_t c)
 {
-    const size_t n = s->n;
-    const int torque = (s->flags & EFFECT_TORQUE) != 0;
-    const double hdt = 0.5 * s->dt;
-    int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(| : bad)
-    for (size_t p = 0; p < n; p++) {
-        double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-        for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
-            F[0] += s->sf[3 * k];
-            F[1] += s->sf[3 * k + 1];
-            F[2] += s->sf[3 * k + 2];
-        }
-        for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
-            int32_t k = s->rev_slot[r];
-            F[0] -= s->sf[3 * k];
-            F[1] -= s->sf[3 * k + 1];
-            F[2] -= s->sf[3 * k + 2];
-        }
-        memcpy(&s->f[3 * p], F, sizeof F);
-        if (torque) {
-            for (int32_t k = s->slot_start[p]; k < s->slot_start[p + 1]; k++) {
-                M[0] += s->sti[3 * k];
-                M[1] += s->sti[3 * k + 1];
-                M[2] += s->sti[3 * k + 2];
-            }
-            for (int32_t r = s->rev_start[p]; r < s->rev_start[p + 1]; r++) {
-                int32_t k = s->rev_slot[r];
-                M[0] += s->stj[3 * k];
-                M[1] += s->stj[3 * k + 1];
-                M[2] += s->stj[3 * k + 2];
-            }
-            memcpy(&s->t[3 * p], M, sizeof M);
-        }
-        if (kick) {
-            int mt = s->mat[p];
-            double a = hdt * s->inv_mass[mt];
-            for (int c = 0; c < 3; c++) {
-                s->v[3 * p + c] += a * F[c];
-                bad |= !isfinite(s->v[3 * p + c]);
-            }
-            if (torque) {
-                double b = hdt * s->inv_inertia[mt];
-                for (int c = 0; c < 3; c++) {
-                    s->w[3 * p + c] += b * M[c];
-                    bad |= !isfinite(s->w[3 * p + c]);
-                }
-            }
-        }
+    const particle_pass *pp = ctx;
+    pp->s->particle_chunk(pp->s, c, pp->mode);
+}
+
+/* Runs a particle pass; returns its flags of non-finite values (bit 0: the
+ * closing kick, bit 1: the drift) and, after an opening, in *rebuild whether
+ * a particle moved more than skin/2 since the neighbour build. */
+static int particle_pass_run(struct dust_sim *s, int mode, int *rebuild)
+{
+    particle_pass pp = {s, mode};
+    size_t nc = particle_chunks(s);
+    pool_for(s->team, nc, particle_pass_chunk, &pp);
+    int bad = 0, moved = 0;
+    for (size_t c = 0; c < nc; c++) {
+        bad |= s->chunk_bad[c];
+        moved |= s->chunk_moved[c];
     }
+    if (rebuild)
+        *rebuild = moved;
     return bad;
 }
 
@@ -342,7 +329,13 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     s->id_sliding = effect_find(DUST_KIND_SLIDING, p->effects.name[DUST_KIND_SLIDING])->id;
     s->id_rolling = effect_find(DUST_KIND_ROLLING, p->effects.name[DUST_KIND_ROLLING])->id;
     s->id_twisting = effect_find(DUST_KIND_TWISTING, p->effects.name[DUST_KIND_TWISTING])->id;
-    s->contact_pass = kernels_select(s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
+    if (kernels_isa_choose(&s->isa, err, errlen)) {
+        free(s);
+        return DUST_EINVAL;
+    }
+    s->contact_pass =
+        kernels_select(s->isa, s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
+    s->particle_chunk = kernels_select_particles(s->isa);
     s->threads = p->threads > 0 ? p->threads : 1;
     s->creation = p->creation;
     s->parallel = s->threads > 1 && sys->n >= (p->parallel_min ? p->parallel_min : SIM_PARALLEL_MIN);
@@ -378,22 +371,26 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     s->mat = malloc(n);
     s->cell_key = malloc(n * sizeof(int64_t));
     s->cell_order = malloc(n * sizeof(int32_t));
-    if (s->flags & EFFECT_NEEDS_POINTERS)
-        s->rot = malloc(9 * n * sizeof(double));
+    s->chunk_moved = malloc(particle_chunks(s) * sizeof(int));
+    s->chunk_bad = malloc(particle_chunks(s) * sizeof(int));
     if (!s->x || !s->v || !s->w || !s->f || !s->t || !s->x_ref || !s->mat || !s->cell_key || !s->cell_order ||
-        ((s->flags & EFFECT_NEEDS_POINTERS) && !s->rot)) {
+        !s->chunk_moved || !s->chunk_bad) {
         dust_sim_destroy(&s);
         return DUST_ENOMEM;
     }
+    if (s->parallel && pool_new(&s->pool, s->threads)) {
+        SET_ERR("could not start %d threads", s->threads);
+        dust_sim_destroy(&s);
+        return DUST_ENOMEM;
+    }
+    s->team = s->pool;
+    s->thr.on = s->pool != NULL && !p->fixed_threads;
+    s->thr.home = s->thr.cur = 1;
+    s->thr.period = THROTTLE_PERIOD_MIN;
     memcpy(s->x, sys->x, 3 * n * sizeof(double));
     memcpy(s->v, sys->v, 3 * n * sizeof(double));
     memcpy(s->w, sys->w, 3 * n * sizeof(double));
     memcpy(s->mat, sys->material, n);
-    if (s->rot)
-        for (size_t i = 0; i < n; i++) {
-            double zero[3] = {0, 0, 0};
-            m3_rodrigues(zero, &s->rot[9 * i]);
-        }
     *out = s;
     return DUST_OK;
 }
@@ -445,14 +442,14 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
         double nc[3] = {dx[0] / d, dx[1] / d, dx[2] / d};
         if (s->sq)
             s->sq[lo] = 1.0;
-        if (s->ni)
-            for (int a = 0; a < 3; a++) {
-                s->ni[3 * lo + a] = -nc[a];
-                s->nj[3 * lo + a] = nc[a];
-            }
+        if (s->ni) {
+            double mnc[3] = {-nc[0], -nc[1], -nc[2]};
+            slot_store3(s->ni, s->stride, (size_t)lo, mnc);
+            slot_store3(s->nj, s->stride, (size_t)lo, nc);
+        }
         if (s->phi) {
             s->phi[lo] = 0.0;
-            memcpy(&s->ncp[3 * lo], nc, sizeof nc);
+            slot_store3(s->ncp, s->stride, (size_t)lo, nc);
         }
         if (s->fdp)
             s->fdp[lo] = 0.0;
@@ -483,7 +480,7 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
         dust_sim_destroy(&s);
         return st;
     }
-    gather(s, 0);
+    particle_pass_run(s, PASS_GATHER, NULL);
     *out = s;
     return DUST_OK;
 }
@@ -493,13 +490,15 @@ void dust_sim_destroy(dust_sim **sp)
     if (!sp || !*sp)
         return;
     struct dust_sim *s = *sp;
+    pool_destroy(&s->pool);
+    free(s->chunk_moved);
+    free(s->chunk_bad);
     free(s->x);
     free(s->v);
     free(s->w);
     free(s->f);
     free(s->t);
     free(s->x_ref);
-    free(s->rot);
     free(s->mat);
     free(s->slot_start);
     free(s->slot_i);
@@ -523,67 +522,92 @@ void dust_sim_destroy(dust_sim **sp)
     *sp = NULL;
 }
 
-/* Pass A: half kick, drift, rotation matrices; returns the largest squared
- * displacement since the last neighbour build, or NAN on a non-finite value. */
-static double kick_drift(struct dust_sim *s)
+/* ----------------------------------------------------------- throttle */
+
+
+static double monotonic(void)
 {
-    const size_t n = s->n;
-    const double dt = s->dt, hdt = 0.5 * s->dt;
-    const int torque = (s->flags & EFFECT_TORQUE) != 0;
-    double maxd2 = 0.0;
-    int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel) reduction(max : maxd2) reduction(| : bad)
-    for (size_t p = 0; p < n; p++) {
-        int mt = s->mat[p];
-        double a = hdt * s->inv_mass[mt];
-        double *x = &s->x[3 * p], *v = &s->v[3 * p];
-        const double *F = &s->f[3 * p];
-        double d2 = 0.0;
-        for (int c = 0; c < 3; c++) {
-            v[c] += a * F[c];
-            x[c] += dt * v[c];
-            double u = x[c] - s->x_ref[3 * p + c];
-            d2 += u * u;
-        }
-        if (torque) {
-            double b = hdt * s->inv_inertia[mt];
-            double *w = &s->w[3 * p];
-            const double *M = &s->t[3 * p];
-            for (int c = 0; c < 3; c++)
-                w[c] += b * M[c];
-        }
-        if (s->rot) {
-            const double *w = &s->w[3 * p];
-            double th[3] = {w[0] * dt, w[1] * dt, w[2] * dt};
-            m3_rodrigues(th, &s->rot[9 * p]);
-        }
-        bad |= !isfinite(d2);
-        if (d2 > maxd2)
-            maxd2 = d2;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void throttle_use(struct dust_sim *s, int team)
+{
+    s->thr.cur = team;
+    s->team = team ? s->pool : NULL;
+}
+
+/* Books one step's wall time; at the end of a window, probes or decides.  A
+ * probe switches to the other mode for THROTTLE_PROBE windows; then the
+ * faster mode is kept (the team must be 5 % slower to lose it), and the next
+ * probe comes twice as late if the choice did not change, soonest if it did
+ * or if the team suddenly got 50 % slower. */
+static void throttle_step(struct dust_sim *s, double secs)
+{
+    sim_throttle *t = &s->thr;
+    t->sum += secs;
+    if (++t->steps < THROTTLE_WINDOW)
+        return;
+    double w = t->sum / t->steps, prev = t->ema[t->cur];
+    t->sum = 0.0;
+    t->steps = 0;
+    if (t->probe > 0) {
+        if (t->probe-- < THROTTLE_PROBE)
+            t->ema[t->cur] = w; /* the probe's second window */
+        if (t->probe > 0)
+            return;
+        int best = t->ema[0] < 0.95 * t->ema[1] ? 0 : 1;
+        t->period = best == t->home ? (t->period < THROTTLE_PERIOD_MAX ? 2 * t->period : THROTTLE_PERIOD_MAX)
+                                    : THROTTLE_PERIOD_MIN;
+        t->home = best;
+        t->since = 0;
+        throttle_use(s, best);
+        return;
     }
-    return bad ? NAN : maxd2;
+    t->ema[t->cur] = prev > 0.0 ? 0.5 * (prev + w) : w;
+    if (t->cur == 1 && prev > 0.0 && w > 1.5 * prev)
+        t->since = t->period;
+    if (++t->since >= t->period) {
+        t->probe = THROTTLE_PROBE;
+        throttle_use(s, !t->home);
+    }
 }
 
 dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
 {
-    const double half_skin2 = 0.25 * s->skin * s->skin;
+    if (nsteps <= 0)
+        return DUST_OK;
+    int rebuild;
+    if (particle_pass_run(s, PASS_OPEN, &rebuild)) {
+        SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
+        return DUST_ENONFINITE;
+    }
+    double t0 = s->thr.on ? monotonic() : 0.0;
     for (int64_t it = 0; it < nsteps; it++) {
-        double maxd2 = kick_drift(s);
-        if (isnan(maxd2)) {
-            SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
-            return DUST_ENONFINITE;
-        }
         dust_status st;
-        if (maxd2 > half_skin2 && (st = nlist_build(s, err, errlen)))
+        if (rebuild && (st = nlist_build(s, err, errlen)))
             return st;
         if ((st = run_contact_pass(s, s->dt, err, errlen)))
             return st;
-        if (gather(s, 1)) {
+        int last = it == nsteps - 1;
+        int bad = particle_pass_run(s, last ? PASS_GATHER | PASS_CLOSE : PASS_GATHER | PASS_CLOSE | PASS_OPEN, &rebuild);
+        if (bad & 1) {
             SET_ERR("non-finite force or velocity at step %lld", (long long)s->step + 1);
             return DUST_ENONFINITE;
         }
         s->step++;
         s->time = (double)s->step * s->dt;
+        if (s->thr.on) {
+            double t1 = monotonic();
+            s->thr.solo_steps += !s->thr.cur;
+            throttle_step(s, t1 - t0);
+            t0 = t1;
+        }
+        if (bad) {
+            SET_ERR("non-finite position or velocity at step %lld", (long long)s->step + 1);
+            return DUST_ENONFINITE;
+        }
     }
     return DUST_OK;
 }
@@ -594,6 +618,16 @@ double dust_sim_dt(const dust_sim *s) { return s->dt; }
 double dust_sim_t_c(const dust_sim *s) { return s->t_c; }
 size_t dust_sim_n(const dust_sim *s) { return s->n; }
 int dust_sim_threads(const dust_sim *s) { return s->threads; }
+const char *dust_sim_simd(const dust_sim *s) { return kernels_isa_name(s->isa); }
+int64_t dust_sim_solo_steps(const dust_sim *s) { return s->thr.solo_steps; }
+void dust_sim_set_fixed_threads(dust_sim *s, int fixed)
+{
+    s->thr.on = s->pool != NULL && !fixed;
+    s->thr.home = 1;
+    s->thr.probe = s->thr.since = s->thr.steps = 0;
+    s->thr.sum = 0.0;
+    throttle_use(s, 1);
+}
 const dust_effects *dust_sim_effects(const dust_sim *s) { return &s->effects; }
 const double *dust_sim_positions(const dust_sim *s) { return s->x; }
 const double *dust_sim_velocities(const dust_sim *s) { return s->v; }
@@ -617,15 +651,55 @@ static void slot_potentials(const struct dust_sim *s, size_t k, double *un, doub
     *un = *us = *ur = *ut = 0.0;
     if (s->id_normal == NORMAL_JKR)
         *un = pk->fcdc * jkr_energy_over_fcdc(jkr_solve_s((pk->sumr - d) * pk->inv_delta0, s->sq[k]));
+    double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0};
+    if (s->ni) {
+        slot_load3(s->ni, s->stride, k, ni);
+        slot_load3(s->nj, s->stride, k, nj);
+    }
     if (s->id_sliding == TANGENTIAL_WADA) {
         double sv[3], b;
-        sliding_wada_displacement(&s->ni[3 * k], &s->nj[3 * k], nc, pk->ri, pk->rj, d, sv, &b);
+        sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, d, sv, &b);
         *us = sliding_wada_energy(pk->ks, sv);
     }
     if (s->id_rolling == TANGENTIAL_WADA)
-        *ur = rolling_wada_energy(pk->kr, pk->R, &s->ni[3 * k], &s->nj[3 * k]);
+        *ur = rolling_wada_energy(pk->kr, pk->R, ni, nj);
     if (s->id_twisting == TANGENTIAL_WADA)
         *ut = twisting_wada_energy(pk->kt, s->phi[k]);
+}
+
+/* Partial energy sums of one block (particles first, then slots). */
+typedef struct energy_pass {
+    const struct dust_sim *s;
+    size_t nbp;
+    double (*part)[6];
+} energy_pass;
+
+static void energy_chunk(void *ctx, size_t b)
+{
+    const energy_pass *ep = ctx;
+    const struct dust_sim *s = ep->s;
+    double *q = ep->part[b];
+    if (b < ep->nbp) {
+        size_t p1 = (b + 1) * SIM_BLOCK < s->n ? (b + 1) * SIM_BLOCK : s->n;
+        for (size_t p = b * SIM_BLOCK; p < p1; p++) {
+            int mt = s->mat[p];
+            q[0] += 0.5 * s->mass[mt] * v3_norm2(&s->v[3 * p]);
+            q[1] += 0.5 * s->inertia[mt] * v3_norm2(&s->w[3 * p]);
+        }
+    } else {
+        size_t bb = b - ep->nbp;
+        size_t k1 = (bb + 1) * SIM_BLOCK < s->n_slots ? (bb + 1) * SIM_BLOCK : s->n_slots;
+        for (size_t k = bb * SIM_BLOCK; k < k1; k++) {
+            if (!s->in_contact[k])
+                continue;
+            double un, us, ur, ut;
+            slot_potentials(s, k, &un, &us, &ur, &ut);
+            q[2] += un;
+            q[3] += us;
+            q[4] += ur;
+            q[5] += ut;
+        }
+    }
 }
 
 void dust_sim_energy(const dust_sim *s, dust_energy *e)
@@ -639,31 +713,8 @@ void dust_sim_energy(const dust_sim *s, dust_energy *e)
         e->total = NAN;
         return;
     }
-#pragma omp parallel for schedule(static) num_threads(s->threads) if (s->parallel)
-    for (size_t b = 0; b < nb; b++) {
-        double *q = part[b];
-        if (b < nbp) {
-            size_t p1 = (b + 1) * SIM_BLOCK < s->n ? (b + 1) * SIM_BLOCK : s->n;
-            for (size_t p = b * SIM_BLOCK; p < p1; p++) {
-                int mt = s->mat[p];
-                q[0] += 0.5 * s->mass[mt] * v3_norm2(&s->v[3 * p]);
-                q[1] += 0.5 * s->inertia[mt] * v3_norm2(&s->w[3 * p]);
-            }
-        } else {
-            size_t bb = b - nbp;
-            size_t k1 = (bb + 1) * SIM_BLOCK < s->n_slots ? (bb + 1) * SIM_BLOCK : s->n_slots;
-            for (size_t k = bb * SIM_BLOCK; k < k1; k++) {
-                if (!s->in_contact[k])
-                    continue;
-                double un, us, ur, ut;
-                slot_potentials(s, k, &un, &us, &ur, &ut);
-                q[2] += un;
-                q[3] += us;
-                q[4] += ur;
-                q[5] += ut;
-            }
-        }
-    }
+    energy_pass ep = {s, nbp, part};
+    pool_for(s->team, nb, energy_chunk, &ep);
     for (size_t b = 0; b < nb; b++) {
         e->kin_trans += part[b][0];
         e->kin_rot += part[b][1];
@@ -720,15 +771,15 @@ dust_status dust_sim_contact_info(const dust_sim *s, size_t idx, dust_contact_in
         if (s->sq)
             out->a = pk->a0 * s->sq[k] * s->sq[k];
         if (s->ni) {
-            memcpy(out->ni, &s->ni[3 * k], sizeof out->ni);
-            memcpy(out->nj, &s->nj[3 * k], sizeof out->nj);
+            slot_load3(s->ni, s->stride, k, out->ni);
+            slot_load3(s->nj, s->stride, k, out->nj);
         }
         if (s->phi)
             out->phi_t = s->phi[k];
-        memcpy(out->force_i, &s->sf[3 * k], sizeof out->force_i);
+        slot_load3(s->sf, s->stride, k, out->force_i);
         if (s->sti) {
-            memcpy(out->torque_i, &s->sti[3 * k], sizeof out->torque_i);
-            memcpy(out->torque_j, &s->stj[3 * k], sizeof out->torque_j);
+            slot_load3(s->sti, s->stride, k, out->torque_i);
+            slot_load3(s->stj, s->stride, k, out->torque_j);
         }
         return DUST_OK;
     }

@@ -49,39 +49,44 @@ static inline void v3_renormalise_near_unit(double a[3])
     v3_scale(a, f);
 }
 
-/* out = M a for a row-major 3x3 matrix M */
-static inline void m3_apply(const double m[9], const double a[3], double out[3])
+/* Rotation of a vector n by the rotation vector theta (rad), the rotation by
+ * t = |theta| about theta/t (Rodrigues, docs/model.md §4):
+ *     n' = cos t n + A theta x n + B theta (theta.n),
+ *     A = sin t / t,  B = (1 - cos t)/t^2,  cos t = 1 - B t^2.
+ * Per-step angles are tiny (omega dt ~ 1e-4 rad or less), and for t^2 < 1e-2
+ * A and B come from their Taylor series to t^8, whose first omitted terms
+ * (t^10/11! and t^10/12!) are below 3e-18 there, under half an ulp of A and B:
+ * no square root, division or sine, the same bits on every machine.  Larger
+ * angles use sin, with 1 - cos t = 2 sin^2(t/2) for full relative precision. */
+#define V3_ROTATE_SERIES_MAX 1e-2 /* t^2 below which the series is used */
+
+/* A and B from their series in u = t^2 (u < V3_ROTATE_SERIES_MAX). */
+static inline void v3_rotate_series(double u, double *A, double *B)
 {
-    double x = m[0] * a[0] + m[1] * a[1] + m[2] * a[2];
-    double y = m[3] * a[0] + m[4] * a[1] + m[5] * a[2];
-    double z = m[6] * a[0] + m[7] * a[1] + m[8] * a[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
+    *A = 1.0 + u * (-1.0 / 6.0 + u * (1.0 / 120.0 + u * (-1.0 / 5040.0 + u * (1.0 / 362880.0))));
+    *B = 0.5 + u * (-1.0 / 24.0 + u * (1.0 / 720.0 + u * (-1.0 / 40320.0 + u * (1.0 / 3628800.0))));
 }
-/* Rodrigues rotation matrix for the rotation vector theta (rad): rotation by
- * |theta| about theta/|theta|.  1 - cos is computed as 2 sin^2(|theta|/2) so
- * that tiny per-step angles keep full relative precision. */
-static inline void m3_rodrigues(const double theta[3], double m[9])
+
+/* n' from theta, u = t^2, A and B. */
+static inline void v3_rotate_with(const double theta[3], double u, double A, double B, const double n[3],
+                                  double out[3])
 {
-    double th = sqrt(v3_dot(theta, theta));
-    if (th == 0.0) {
-        m[0] = 1; m[1] = 0; m[2] = 0;
-        m[3] = 0; m[4] = 1; m[5] = 0;
-        m[6] = 0; m[7] = 0; m[8] = 1;
-        return;
+    double c = 1.0 - B * u, tn = v3_dot(theta, n), x[3];
+    v3_cross(theta, n, x);
+    for (int k = 0; k < 3; k++)
+        out[k] = c * n[k] + A * x[k] + B * theta[k] * tn;
+}
+
+static inline void v3_rotate(const double theta[3], const double n[3], double out[3])
+{
+    double u = v3_dot(theta, theta), A, B;
+    if (u < V3_ROTATE_SERIES_MAX) {
+        v3_rotate_series(u, &A, &B);
+    } else {
+        double th = sqrt(u), sh = sin(0.5 * th);
+        A = sin(th) / th;
+        B = 2.0 * sh * sh / u;
     }
-    double k0 = theta[0] / th, k1 = theta[1] / th, k2 = theta[2] / th;
-    double sn = sin(th), sh = sin(0.5 * th);
-    double c = 1.0 - 2.0 * sh * sh, omc = 2.0 * sh * sh;
-    m[0] = c + omc * k0 * k0;
-    m[1] = omc * k0 * k1 - sn * k2;
-    m[2] = omc * k0 * k2 + sn * k1;
-    m[3] = omc * k1 * k0 + sn * k2;
-    m[4] = c + omc * k1 * k1;
-    m[5] = omc * k1 * k2 - sn * k0;
-    m[6] = omc * k2 * k0 - sn * k1;
-    m[7] = omc * k2 * k1 + sn * k0;
-    m[8] = c + omc * k2 * k2;
+    v3_rotate_with(theta, u, A, B, n, out);
 }
 #endif

@@ -4,7 +4,7 @@
 # stopped.  (One process per directory: lock.sh.)
 . "$(dirname "$0")/lib.sh"
 
-write_scene "$TMP/s.json" 3e-7
+write_scene "$TMP/s.json" 6e-7
 run_ref "$TMP/ref" "$TMP/s.json"
 
 for sig in TERM INT USR1; do
