@@ -1,5 +1,6 @@
 # remnant.sh -- "the largest remnant of job X" through a real daemon: a
-# finished job keeps its final checkpoint, a second job names it with
+# finished job keeps its final state (by default as a snapshot:
+# --keep-finished), a second job names it with
 # "method": "file", "job": X and collides that remnant (exactly X's N_lar
 # particles) with a BPCA aggregate; a scene that names a file path is
 # refused (the server reads no file a scene names), and so is an unknown
@@ -12,7 +13,8 @@ client submit "$TMP/first.json" --id first >/dev/null 2>"$TMP/submit.err" || fai
 client watch first --interval 0.2 2>/dev/null || fail "watch first: exit $?"
 client result first --json >"$TMP/first_result.json" || fail "result first failed"
 nlar=$(json "$TMP/first_result.json" 'r["n_largest"]')
-ls "$TMP/s/jobs/first/"checkpoint-*.h5 >/dev/null 2>&1 || fail "the finished job kept no checkpoint"
+ls "$TMP/s/jobs/first/"snapshots/snapshot-*.h5 >/dev/null 2>&1 || fail "the finished job kept no final snapshot"
+! ls "$TMP/s/jobs/first/"checkpoint-*.h5 >/dev/null 2>&1 || fail "the finished job kept a checkpoint (keep-finished snapshot)"
 
 cat > "$TMP/again.json" <<'J'
 { "setup": { "kind": "collision", "relative_velocity": 5,
