@@ -10,7 +10,7 @@
 # reference one.
 . "$(dirname "$0")/lib.sh"
 
-write_scene "$TMP/s.json" 1e-6 # the holder must outlive the cases below on an idle machine
+write_scene "$TMP/s.json" 5e-6 # the holder must outlive the cases below on an idle machine (about 7 s)
 run_ref "$TMP/ref" "$TMP/s.json"
 
 # start_holder DIR: a run of s.json into DIR, once it has written step 0

@@ -10,7 +10,7 @@
 # Slurm job id and restart count are recorded (digits only).
 . "$(dirname "$0")/lib.sh"
 
-write_scene "$TMP/s.json" 1e-6
+write_scene "$TMP/s.json" 5e-6 # runs about 7 s on an idle machine: still running when looked at
 d="$TMP/run"
 SLURM_JOB_ID=77 SLURM_RESTART_COUNT=2 "$DUSTDEMD" run "$TMP/s.json" --out "$d" --progress-every 0.2 --quiet \
     > /dev/null 2> "$TMP/run.stderr" &

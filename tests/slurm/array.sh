@@ -7,9 +7,9 @@
 # One task gets the time-limit warning (USR1) mid-run: it checkpoints,
 # requeues itself (that task only) and continues.  Every folder ends with the
 # result of `dustdemd run` of its scene on this machine; campaign.sh status
-# counts them; campaign.sh report builds the report when this dustdemd has
-# `campaign report` (skipped otherwise, saying so).  And the script alone: a
-# window that ends without progress is not requeued.
+# counts them.  The script alone: a window that ends without progress is
+# not requeued.  And a real campaign: `dustdemd campaign expand`, the array
+# over its runs.txt, campaign.sh status and report.
 . "$(dirname "$0")/lib.sh"
 
 runs="$TMP/runs"
@@ -67,11 +67,21 @@ grep -q "stopped at step 0, where this window began: no progress, not requeued" 
     fail "a window without progress: $(cat "$TMP/np/slurm.out")"
 [ "$(grep -c 'Slurm job' "$TMP/np/slurm.out")" -eq 1 ] || fail "a window without progress was requeued"
 
-if "$DUSTDEMD" campaign --help > /dev/null 2>&1; then
-    DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" report "$runs" "$TMP/report" > /dev/null 2> "$TMP/report.err" ||
-        fail "campaign.sh report: $(cat "$TMP/report.err")"
-    [ -n "$(ls "$TMP/report")" ] || fail "campaign report wrote nothing"
-else
-    note "this dustdemd has no 'campaign' verb yet: the report step is not tested"
-fi
+# a real campaign: expand, the array over its runs.txt, the report
+cat > "$TMP/camp.json" << 'J'
+{ "name": "arr",
+  "scene": { "setup": { "kind": "collision", "aggregate": { "radius_over_r1": 4, "filling_factor": 0.4 } } },
+  "vary": { "setup.relative_velocity": [20, 60], "runs": 1 } }
+J
+"$DUSTDEMD" campaign expand "$TMP/camp.json" --out "$TMP/camp" > /dev/null 2> "$TMP/expand.err" ||
+    fail "campaign expand: $(cat "$TMP/expand.err")"
+c=$(DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" submit "$TMP/camp" "--output=$TMP/camp-%a.out" 2> "$TMP/submit.err") ||
+    fail "campaign.sh submit (campaign): $(cat "$TMP/submit.err")"
+wait_until "the campaign's array done" 120 sh -c "[ -z \"\$(squeue -h -j $c -o %i)\" ]"
+sh "$SRC/deploy/slurm/campaign.sh" status "$TMP/camp" > "$TMP/cstatus.out" || fail "campaign.sh status (campaign)"
+grep -q "^2 done, 0 failed, 0 not finished (of 2)" "$TMP/cstatus.out" || fail "status: $(cat "$TMP/cstatus.out")"
+DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" report "$TMP/camp" "$TMP/report" > /dev/null 2> "$TMP/report.err" ||
+    fail "campaign.sh report: $(cat "$TMP/report.err")"
+[ "$(grep -c . "$TMP/report/runs.csv")" -eq 3 ] || fail "runs.csv of the report: $(cat "$TMP/report/runs.csv")"
+[ -s "$TMP/report/report.md" ] || fail "the campaign report wrote no report.md"
 note ok

@@ -214,12 +214,13 @@ submit_running() {
 }
 
 # long_scene FILE [MAX_TIME]: two R/r1 = 7 aggregates (274 particles) at
-# 20 m/s run to MAX_TIME (default 1e-6 s: 73,095 steps, 15-30 s on the test
-# machine) without stopping early: long enough to be hit mid-run
+# 20 m/s run to MAX_TIME (default 5e-6 s: 365,000 steps, about 7 s on an
+# idle test machine, more when loaded) without stopping early: long enough
+# to be hit mid-run
 long_scene() {
     cat > "$1" << J
 { "setup": { "kind": "collision", "relative_velocity": 20, "seed": 3,
              "aggregate": { "radius_over_r1": 7, "filling_factor": 0.4 } },
-  "stop": { "max_time": ${2:-1e-6}, "when_decided": false } }
+  "stop": { "max_time": ${2:-5e-6}, "when_decided": false } }
 J
 }
