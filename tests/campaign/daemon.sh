@@ -123,9 +123,9 @@ import json, math, re, statistics, sys
 text = open(sys.argv[1]).read()
 r = json.load(open(sys.argv[2]))
 assert "8 runs: 8 done, 0 running, 0 queued, 0 failed, 0 cancelled" in text, text
-for g in ("5", "6"):
+for g in ("6", "7"):
     f = [x["f_gro"] for x in r["runs"] if x["job"] in [y["job"] for y in r["runs"]]
-         and (x["point"] < 2) == (g == "5")]
+         and (x["point"] < 2) == (g == "6")]
     line = "%.3f +- %.3f (4)" % (statistics.fmean(f), statistics.stdev(f) / math.sqrt(4))
     assert re.search(r"^%s +4 +4 +0 +0 +0 +0 +%s$" % (g, re.escape(line)), text, re.M), (g, line)
 PY

@@ -7,7 +7,7 @@
 # within its stop timeout; after a restart the job completes identically.
 . "$(dirname "$0")/lib.sh"
 
-tiny_scene "$TMP/scene.json" 5 2.4e-6
+tiny_scene "$TMP/scene.json" 5 1e-5 # several seconds: still running when killed
 "$DUSTDEMD" run "$TMP/scene.json" --out "$TMP/ref" --quiet >/dev/null 2>&1 || fail "dustdemd run failed"
 
 for how in KILL TERM; do
