@@ -22,6 +22,10 @@ option(DUST_FUZZ "Build the libFuzzer target of the protocol decoder (clang only
 
 add_compile_options(-Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes
                     -Wvla -Wformat=2 -ffp-contract=off)
+if(CMAKE_C_COMPILER_ID MATCHES "Clang")
+  # a vectorisation hint (core/sim_kernels.c VEC_LOOP) that an -O1 build does not honour is no defect
+  add_compile_options(-Wno-pass-failed)
+endif()
 if(DUST_WERROR)
   add_compile_options(-Werror)
 endif()
