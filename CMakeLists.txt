@@ -20,14 +20,42 @@ option(DUST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(DUST_LONG_TESTS "Register tests labelled 'long' as well" ON)
 option(DUST_FUZZ "Build the libFuzzer target of the protocol decoder (clang only, tests/fuzz)" OFF)
 
-add_compile_options(-Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes
-                    -Wvla -Wformat=2 -ffp-contract=off)
+add_compile_options("$<$<COMPILE_LANGUAGE:C>:-Wall;-Wextra;-Wshadow;-Wpointer-arith;-Wstrict-prototypes>"
+                    "$<$<COMPILE_LANGUAGE:C>:-Wmissing-prototypes;-Wvla;-Wformat=2;-ffp-contract=off>")
 if(DUST_WERROR)
-  add_compile_options(-Werror)
+  add_compile_options("$<$<COMPILE_LANGUAGE:C>:-Werror>")
 endif()
 if(DUST_SANITIZE)
-  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  add_compile_options("$<$<COMPILE_LANGUAGE:C>:-O1;-g;-fno-omit-frame-pointer;-fsanitize=address,undefined>"
+                      "$<$<COMPILE_LANGUAGE:C>:-fno-sanitize-recover=undefined>")
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The CUDA engine (core/gpu/engine_cuda.cu).  OFF: not built (the default;
+# the device algorithms are still built and tested through the host backend).
+# AUTO: built when nvcc is found (also in /usr/local/cuda/bin).  ON: required.
+set(DUST_CUDA "OFF" CACHE STRING "Build the CUDA engine: OFF, AUTO or ON")
+set_property(CACHE DUST_CUDA PROPERTY STRINGS OFF AUTO ON)
+set(DUST_HAVE_CUDA OFF)
+if(NOT DUST_CUDA STREQUAL "OFF")
+  if(NOT CMAKE_CUDA_COMPILER AND NOT DEFINED ENV{CUDACXX} AND EXISTS /usr/local/cuda/bin/nvcc)
+    set(CMAKE_CUDA_COMPILER /usr/local/cuda/bin/nvcc)
+  endif()
+  include(CheckLanguage)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+      set(CMAKE_CUDA_ARCHITECTURES 90) # H100 / H200
+    endif()
+    enable_language(CUDA)
+    find_package(CUDAToolkit REQUIRED)
+    set(DUST_HAVE_CUDA ON)
+    message(STATUS "dustdem: CUDA engine enabled (${CMAKE_CUDA_COMPILER}, sm_${CMAKE_CUDA_ARCHITECTURES})")
+  elseif(DUST_CUDA STREQUAL "ON")
+    message(FATAL_ERROR "DUST_CUDA=ON but no CUDA compiler was found (set CMAKE_CUDA_COMPILER or CUDACXX)")
+  else()
+    message(STATUS "dustdem: no CUDA compiler found, building without the CUDA engine")
+  endif()
 endif()
 if(DUST_FUZZ)
   if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")

@@ -52,7 +52,8 @@ typedef enum dust_status {
     DUST_ECOINCIDENT, /* two particle centres (nearly) coincide */
     DUST_ESTABILITY,  /* time step beyond the stability limit */
     DUST_EOVERLAP,    /* initial configuration overlaps too much */
-    DUST_EINTERNAL    /* an internal invariant failed (a bug) */
+    DUST_EINTERNAL,   /* an internal invariant failed (a bug) */
+    DUST_EUNSUPPORTED /* asked for something this build or machine cannot do (an engine) */
 } dust_status;
 
 /* A static, human-readable name for a status code. */
@@ -169,6 +170,24 @@ typedef struct dust_sim dust_sim;
  * the first impulse gets the missing (or surplus) part F_N (t - t* - dt/2). */
 typedef enum dust_creation { DUST_CREATION_BOUNDARY = 0, DUST_CREATION_SUBSTEP = 1 } dust_creation;
 
+/* Engines that run the time step (physics is the same: docs/gpu.md).
+ * CPU: the reference engine (sim.c), OpenMP threads.  CUDA: the device
+ * engine (core/gpu/) on an NVIDIA GPU, in builds configured with
+ * DUST_CUDA.  GPU_HOST: the device engine's algorithms executed serially
+ * on the host -- slow; for tests and debugging of the device code, and
+ * bitwise identical to CPU in its trajectory. */
+typedef enum dust_engine { DUST_ENGINE_CPU = 0, DUST_ENGINE_CUDA = 1, DUST_ENGINE_GPU_HOST = 2 } dust_engine;
+
+/* "cpu", "cuda", "gpu-host"; NULL for an unknown value. */
+const char *dust_engine_name(dust_engine e);
+/* The engine of a name, or -1. */
+int dust_engine_parse(const char *name);
+/* 1 if the engine can run in this build on this machine; else 0 with the
+ * reason in err (e.g. "no CUDA device visible"). */
+int dust_engine_available(dust_engine e, char *err, size_t errlen);
+/* The device an engine runs on ("NVIDIA H100 ..., sm_90"), "host" or "none". */
+const char *dust_engine_device(dust_engine e);
+
 typedef struct dust_sim_params {
     dust_effects effects;
     double time_step;   /* h = dt / t_c, t_c of materials[0] (§10) */
@@ -177,6 +196,7 @@ typedef struct dust_sim_params {
     size_t parallel_min; /* fewer particles than this run on one thread whatever
                             `threads` says (the result is the same); 0 means 4096 */
     dust_creation creation; /* contact creation scheme (default BOUNDARY) */
+    dust_engine engine;     /* default CPU; set-up always runs on the CPU */
 } dust_sim_params;
 
 /* Energy bookkeeping of physics.md §12, J.  total = sum of all other terms
@@ -218,6 +238,14 @@ void dust_sim_destroy(dust_sim **s);
  * stops, leaves the state of the last good step boundary unspecified, and
  * returns the error with a message. */
 dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen);
+
+/* Moves the simulation to another engine, keeping its state exactly (the
+ * device engine takes the CPU state, and gives it back on the way out).
+ * EUNSUPPORTED with the reason when the engine cannot run here.  With a
+ * device engine the read-only views below and the energies reflect the
+ * device state: they are read back on demand (gpu.h), never per step. */
+dust_status dust_sim_set_engine(dust_sim *s, dust_engine e, char *err, size_t errlen);
+dust_engine dust_sim_engine(const dust_sim *s);
 
 int64_t dust_sim_steps(const dust_sim *s);
 double dust_sim_time(const dust_sim *s);   /* s */
@@ -386,6 +414,8 @@ typedef struct dust_scene {
     double time_step;       /* h = dt / t_c; NaN: default 0.05 (docs/accuracy.md) */
     dust_creation creation; /* contact creation scheme; dust_scene_default: SUBSTEP */
     dust_stop stop;
+    dust_engine engine;     /* which engine runs the steps (default CPU); not physics: a
+                               checkpoint of one engine resumes on another */
 } dust_scene;
 
 /* A scene with every default unset (NaN) and the full model: fill in
@@ -483,6 +513,7 @@ typedef struct dust_result {
     dust_cpe_report cpe[2];   /* target, projectile (collisions) */
     dust_energy energy_initial, energy_final;
     dust_counters counters;
+    dust_engine engine;       /* the engine that ran the last steps */
     /* pair scenes */
     double relative_velocity_after; /* m/s, along the line of centres, >0 receding */
     double restitution;
@@ -500,6 +531,10 @@ void dust_job_destroy(dust_job **j);
 /* Advances at most max_steps steps (or to the end) and applies the stopping
  * rule at its check interval.  *finished is set when the run has ended. */
 dust_status dust_job_advance(dust_job *j, int64_t max_steps, bool *finished, char *err, size_t errlen);
+
+/* Moves the job's simulation to another engine (dust_sim_set_engine); the
+ * scene keeps the engine it asked for. */
+dust_status dust_job_set_engine(dust_job *j, dust_engine e, char *err, size_t errlen);
 
 const dust_scene *dust_job_scene(const dust_job *j); /* resolved */
 const dust_sim *dust_job_sim(const dust_job *j);

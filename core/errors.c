@@ -12,6 +12,7 @@ const char *dust_strerror(dust_status st)
     case DUST_ESTABILITY: return "time step beyond the stability limit";
     case DUST_EOVERLAP: return "initial particles overlap too much";
     case DUST_EINTERNAL: return "internal error";
+    case DUST_EUNSUPPORTED: return "not supported by this build or machine";
     }
     return "unknown error";
 }

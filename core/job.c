@@ -160,6 +160,7 @@ dust_status dust_job_new(dust_job **out, const dust_scene *sc, int threads, char
     sp.threads = threads;
     sp.skin = 0.0;
     sp.creation = j->scene.creation;
+    sp.engine = j->scene.engine;
     st = dust_sim_new(&j->sim, &sys, &sp, err, errlen);
     dust_system_free(&sys);
     if (st != DUST_OK) {
@@ -322,7 +323,10 @@ dust_status dust_job_import(dust_job **out, const dust_job_state *st, int thread
     if (!j)
         return DUST_ENOMEM;
     rc = dust_sim_import(&j->sim, &st->sim, threads, err, errlen);
+    if (rc == DUST_OK && sc.engine != DUST_ENGINE_CPU)
+        rc = dust_sim_set_engine(j->sim, sc.engine, err, errlen);
     if (rc != DUST_OK) {
+        dust_sim_destroy(&j->sim);
         free(j);
         return rc;
     }
@@ -344,6 +348,11 @@ dust_status dust_job_import(dust_job **out, const dust_job_state *st, int thread
     j->failure = DUST_OK;
     *out = j;
     return DUST_OK;
+}
+
+dust_status dust_job_set_engine(dust_job *j, dust_engine e, char *err, size_t errlen)
+{
+    return dust_sim_set_engine(j->sim, e, err, errlen);
 }
 
 const dust_scene *dust_job_scene(const dust_job *j)
@@ -398,6 +407,7 @@ dust_status dust_job_result(const dust_job *j, dust_result *r, char *err, size_t
         return st;
     }
     r->n_total = dust_sim_n(s);
+    r->engine = dust_sim_engine(s);
     r->n_target = j->n_target;
     r->n_projectile = j->n_projectile;
     r->n_largest = f.n_fragments ? f.sizes[0] : 0;

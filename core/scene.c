@@ -179,6 +179,11 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
             snprintf(err, errlen, "setup.kind must be pair (0) or collision (1), got %d", (int)sc->kind);
         return DUST_EINVAL;
     }
+    if (!dust_engine_name(sc->engine)) {
+        if (err && errlen)
+            snprintf(err, errlen, "engine must be cpu, cuda or gpu-host, got %d", (int)sc->engine);
+        return DUST_EINVAL;
+    }
     if (sc->creation != DUST_CREATION_BOUNDARY && sc->creation != DUST_CREATION_SUBSTEP) {
         if (err)
             snprintf(err, errlen, "contact_creation must be boundary (0) or substep (1), got %d", (int)sc->creation);

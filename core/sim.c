@@ -40,6 +40,7 @@
 #include "effects/rolling_wada.h"
 #include "effects/sliding_wada.h"
 #include "effects/twisting_wada.h"
+#include "gpu/gpu.h"
 #include "sim_internal.h"
 #include "vec3.h"
 
@@ -461,15 +462,97 @@ dust_status dust_sim_new(dust_sim **out, const dust_system *sys, const dust_sim_
         return st;
     }
     gather(s, 0);
+    if (p->engine != DUST_ENGINE_CPU && (st = dust_sim_set_engine(s, p->engine, err, errlen))) {
+        dust_sim_destroy(&s);
+        return st;
+    }
     *out = s;
     return DUST_OK;
 }
+
+/* ------------------------------------------------------------- engines */
+
+static const char *const engine_names[] = {"cpu", "cuda", "gpu-host"};
+
+const char *dust_engine_name(dust_engine e)
+{
+    return ((unsigned)e < sizeof engine_names / sizeof engine_names[0]) ? engine_names[e] : NULL;
+}
+
+int dust_engine_parse(const char *name)
+{
+    for (size_t i = 0; i < sizeof engine_names / sizeof engine_names[0]; i++)
+        if (name && strcmp(name, engine_names[i]) == 0)
+            return (int)i;
+    return -1;
+}
+
+static int engine_backend(dust_engine e) { return e == DUST_ENGINE_CUDA ? GPU_BACKEND_CUDA : GPU_BACKEND_HOST; }
+
+int dust_engine_available(dust_engine e, char *err, size_t errlen)
+{
+    if (e == DUST_ENGINE_CPU)
+        return 1;
+    if (e != DUST_ENGINE_CUDA && e != DUST_ENGINE_GPU_HOST) {
+        SET_ERR("unknown engine %d", (int)e);
+        return 0;
+    }
+    return gpu_backend_available((gpu_backend)engine_backend(e), err, errlen);
+}
+
+const char *dust_engine_device(dust_engine e)
+{
+    if (e == DUST_ENGINE_CPU)
+        return "host";
+    return gpu_backend_device((gpu_backend)engine_backend(e));
+}
+
+struct dust_sim *sim_host(const struct dust_sim *cs)
+{
+    struct dust_sim *s = (struct dust_sim *)cs;
+    if (s->gpu && s->gpu_sync == SIM_GPU_DEVICE_NEWER) {
+        dust_status st = gpu_sim_download(s->gpu, s, s->gpu_msg, sizeof s->gpu_msg);
+        if (st)
+            s->gpu_err = st;
+        else
+            s->gpu_sync = SIM_GPU_IN_SYNC;
+    }
+    return s;
+}
+
+dust_status dust_sim_set_engine(dust_sim *s, dust_engine e, char *err, size_t errlen)
+{
+    if (e == s->engine)
+        return DUST_OK;
+    if (!dust_engine_available(e, err, errlen))
+        return DUST_EUNSUPPORTED;
+    if (s->gpu) { /* back to the host first */
+        sim_host(s);
+        if (s->gpu_err) {
+            SET_ERR("%s", s->gpu_msg);
+            return s->gpu_err;
+        }
+        gpu_sim_destroy(&s->gpu);
+        s->engine = DUST_ENGINE_CPU;
+    }
+    if (e != DUST_ENGINE_CPU) {
+        dust_status st = gpu_sim_new(&s->gpu, (gpu_backend)engine_backend(e), s, err, errlen);
+        if (st)
+            return st;
+        s->gpu_sync = SIM_GPU_IN_SYNC;
+    }
+    s->engine = e;
+    return DUST_OK;
+}
+
+dust_engine dust_sim_engine(const dust_sim *s) { return s->engine; }
 
 void dust_sim_destroy(dust_sim **sp)
 {
     if (!sp || !*sp)
         return;
     struct dust_sim *s = *sp;
+    gpu_sim_destroy(&s->gpu);
     free(s->x);
     free(s->v);
     free(s->w);
@@ -541,8 +624,33 @@ static double kick_drift(struct dust_sim *s)
     return bad ? NAN : maxd2;
 }
 
+/* The device engine's step: upload what the host changed, step, and leave
+ * the mirror stale until something reads it. */
+static dust_status gpu_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
+{
+    dust_status st;
+    if (s->gpu_err) {
+        SET_ERR("%s", s->gpu_msg);
+        return s->gpu_err;
+    }
+    if (s->gpu_sync == SIM_GPU_HOST_NEWER) {
+        if ((st = gpu_sim_upload(s->gpu, s, err, errlen)))
+            return st;
+        s->gpu_sync = SIM_GPU_IN_SYNC;
+    }
+    if (nsteps <= 0)
+        return DUST_OK;
+    st = gpu_sim_step(s->gpu, nsteps, err, errlen);
+    s->gpu_sync = SIM_GPU_DEVICE_NEWER;
+    s->step = gpu_sim_steps(s->gpu);
+    s->time = (double)s->step * s->dt;
+    return st;
+}
+
 dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
 {
+    if (s->gpu)
+        return gpu_step(s, nsteps, err, errlen);
     const double half_skin2 = 0.25 * s->skin * s->skin;
     for (int64_t it = 0; it < nsteps; it++) {
         double maxd2 = kick_drift(s);
@@ -572,13 +680,25 @@ double dust_sim_t_c(const dust_sim *s) { return s->t_c; }
 size_t dust_sim_n(const dust_sim *s) { return s->n; }
 int dust_sim_threads(const dust_sim *s) { return s->threads; }
 const dust_effects *dust_sim_effects(const dust_sim *s) { return &s->effects; }
-const double *dust_sim_positions(const dust_sim *s) { return s->x; }
-const double *dust_sim_velocities(const dust_sim *s) { return s->v; }
-const double *dust_sim_spins(const dust_sim *s) { return s->w; }
-const double *dust_sim_forces(const dust_sim *s) { return s->f; }
-const double *dust_sim_torques(const dust_sim *s) { return s->t; }
-double *dust_sim_velocities_mut(dust_sim *s) { return s->v; }
-double *dust_sim_spins_mut(dust_sim *s) { return s->w; }
+const double *dust_sim_positions(const dust_sim *s) { return sim_host(s)->x; }
+const double *dust_sim_velocities(const dust_sim *s) { return sim_host(s)->v; }
+const double *dust_sim_spins(const dust_sim *s) { return sim_host(s)->w; }
+const double *dust_sim_forces(const dust_sim *s) { return sim_host(s)->f; }
+const double *dust_sim_torques(const dust_sim *s) { return sim_host(s)->t; }
+double *dust_sim_velocities_mut(dust_sim *s)
+{
+    sim_host(s);
+    if (s->gpu)
+        s->gpu_sync = SIM_GPU_HOST_NEWER;
+    return s->v;
+}
+double *dust_sim_spins_mut(dust_sim *s)
+{
+    sim_host(s);
+    if (s->gpu)
+        s->gpu_sync = SIM_GPU_HOST_NEWER;
+    return s->w;
+}
 double dust_sim_mass(const dust_sim *s, size_t i) { return s->mass[s->mat[i]]; }
 double dust_sim_radius(const dust_sim *s, size_t i) { return s->radius[s->mat[i]]; }
 double dust_sim_inertia(const dust_sim *s, size_t i) { return s->inertia[s->mat[i]]; }
@@ -605,8 +725,9 @@ static void slot_potentials(const struct dust_sim *s, size_t k, double *un, doub
         *ut = twisting_wada_energy(pk->kt, s->phi[k]);
 }
 
-void dust_sim_energy(const dust_sim *s, dust_energy *e)
+void dust_sim_energy(const dust_sim *cs, dust_energy *e)
 {
+    const struct dust_sim *s = sim_host(cs);
     memset(e, 0, sizeof *e);
     /* fixed blocks, summed in order: independent of the thread count */
     size_t nbp = (s->n + SIM_BLOCK - 1) / SIM_BLOCK, nbs = (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK;
@@ -660,10 +781,11 @@ void dust_sim_energy(const dust_sim *s, dust_energy *e)
                e->broken + e->inel_sliding + e->inel_rolling + e->inel_twisting + e->damping;
 }
 
-void dust_sim_counters(const dust_sim *s, dust_counters *c) { *c = s->cnt; }
+void dust_sim_counters(const dust_sim *s, dust_counters *c) { *c = sim_host(s)->cnt; }
 
-size_t dust_sim_contacts(const dust_sim *s, int32_t *pairs, size_t cap)
+size_t dust_sim_contacts(const dust_sim *cs, int32_t *pairs, size_t cap)
 {
+    const struct dust_sim *s = sim_host(cs);
     size_t cnt = 0;
     for (size_t k = 0; k < s->n_slots; k++) {
         if (!s->in_contact[k])
@@ -677,8 +799,9 @@ size_t dust_sim_contacts(const dust_sim *s, int32_t *pairs, size_t cap)
     return cnt;
 }
 
-dust_status dust_sim_contact_info(const dust_sim *s, size_t idx, dust_contact_info *out)
+dust_status dust_sim_contact_info(const dust_sim *cs, size_t idx, dust_contact_info *out)
 {
+    const struct dust_sim *s = sim_host(cs);
     memset(out, 0, sizeof *out);
     size_t cnt = 0;
     for (size_t k = 0; k < s->n_slots; k++) {

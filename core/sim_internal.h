@@ -114,7 +114,21 @@ struct dust_sim {
     /* scratch for the neighbour build */
     int64_t *cell_key;        /* n */
     int32_t *cell_order;      /* n */
+
+    /* the device engine (gpu/gpu.h): with engine != CPU, this structure is
+     * the host mirror of the device state */
+    dust_engine engine;
+    struct gpu_sim *gpu;
+    int gpu_sync;             /* SIM_GPU_IN_SYNC, _DEVICE_NEWER or _HOST_NEWER */
+    dust_status gpu_err;      /* a failed read-back, reported by the next step */
+    char gpu_msg[256];
 };
+
+enum { SIM_GPU_IN_SYNC = 0, SIM_GPU_DEVICE_NEWER = 1, SIM_GPU_HOST_NEWER = 2 };
+
+/* The host mirror, brought up to date with the device state (a no-op for
+ * the CPU engine).  Refreshing a cache is logically const. */
+struct dust_sim *sim_host(const struct dust_sim *s);
 
 /* sim.c */
 dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err,

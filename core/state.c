@@ -58,9 +58,12 @@ static double *dup_doubles(const double *src, size_t count)
     return d;
 }
 
-dust_status dust_sim_export(const dust_sim *s, dust_state *out)
+dust_status dust_sim_export(const dust_sim *cs, dust_state *out)
 {
+    const struct dust_sim *s = sim_host(cs);
     memset(out, 0, sizeof *out);
+    if (s->gpu_err)
+        return s->gpu_err;
     out->effects = s->effects;
     out->n_materials = s->n_materials;
     memcpy(out->materials, s->materials, sizeof out->materials);

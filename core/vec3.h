@@ -6,11 +6,13 @@
 #define DUST_VEC3_H
 #include <math.h>
 
-static inline double v3_dot(const double a[3], const double b[3])
+#include "hd.h"
+
+static inline DUST_HD double v3_dot(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
-static inline void v3_cross(const double a[3], const double b[3], double out[3])
+static inline DUST_HD void v3_cross(const double a[3], const double b[3], double out[3])
 {
     double x = a[1] * b[2] - a[2] * b[1];
     double y = a[2] * b[0] - a[0] * b[2];
@@ -19,23 +21,23 @@ static inline void v3_cross(const double a[3], const double b[3], double out[3])
     out[1] = y;
     out[2] = z;
 }
-static inline double v3_norm2(const double a[3]) { return v3_dot(a, a); }
-static inline double v3_norm(const double a[3]) { return sqrt(v3_dot(a, a)); }
-static inline void v3_scale(double a[3], double s)
+static inline DUST_HD double v3_norm2(const double a[3]) { return v3_dot(a, a); }
+static inline DUST_HD double v3_norm(const double a[3]) { return sqrt(v3_dot(a, a)); }
+static inline DUST_HD void v3_scale(double a[3], double s)
 {
     a[0] *= s;
     a[1] *= s;
     a[2] *= s;
 }
 /* out = a - (a.n) n : the part of a perpendicular to the unit vector n */
-static inline void v3_tangential(const double a[3], const double n[3], double out[3])
+static inline DUST_HD void v3_tangential(const double a[3], const double n[3], double out[3])
 {
     double an = v3_dot(a, n);
     out[0] = a[0] - an * n[0];
     out[1] = a[1] - an * n[1];
     out[2] = a[2] - an * n[2];
 }
-static inline void v3_normalise(double a[3])
+static inline DUST_HD void v3_normalise(double a[3])
 {
     double inv = 1.0 / sqrt(v3_dot(a, a));
     v3_scale(a, inv);
@@ -43,14 +45,14 @@ static inline void v3_normalise(double a[3])
 /* Renormalises a vector that is unit up to round-off (|a|^2 = 1 + e, |e| <<
  * 1e-8): one Newton step for 1/sqrt, a *= (3 - |a|^2)/2, leaves |a| - 1 at
  * O(e^2), i.e. at round-off, without a square root or a division. */
-static inline void v3_renormalise_near_unit(double a[3])
+static inline DUST_HD void v3_renormalise_near_unit(double a[3])
 {
     double f = 0.5 * (3.0 - v3_dot(a, a));
     v3_scale(a, f);
 }
 
 /* out = M a for a row-major 3x3 matrix M */
-static inline void m3_apply(const double m[9], const double a[3], double out[3])
+static inline DUST_HD void m3_apply(const double m[9], const double a[3], double out[3])
 {
     double x = m[0] * a[0] + m[1] * a[1] + m[2] * a[2];
     double y = m[3] * a[0] + m[4] * a[1] + m[5] * a[2];
@@ -62,7 +64,7 @@ static inline void m3_apply(const double m[9], const double a[3], double out[3])
 /* Rodrigues rotation matrix for the rotation vector theta (rad): rotation by
  * |theta| about theta/|theta|.  1 - cos is computed as 2 sin^2(|theta|/2) so
  * that tiny per-step angles keep full relative precision. */
-static inline void m3_rodrigues(const double theta[3], double m[9])
+static inline DUST_HD void m3_rodrigues(const double theta[3], double m[9])
 {
     double th = sqrt(v3_dot(theta, theta));
     if (th == 0.0) {

@@ -135,6 +135,7 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
               proto_json_add_number(o, "dt", r->dt) && proto_json_add_number(o, "t_c", r->t_c) &&
               proto_json_add_number(o, "wall_seconds", wall_seconds) &&
               cJSON_AddStringToObject(o, "stopped_because", dust_stop_reason_name(r->stopped_because)) &&
+              cJSON_AddStringToObject(o, "engine", dust_engine_name(r->engine) ? dust_engine_name(r->engine) : "?") &&
               proto_json_add_number(o, "coordination_initial", r->coordination_initial);
     if (ok && collision) {
         cJSON *agg = proto_json_add(o, "aggregates", cJSON_CreateArray());

@@ -9,7 +9,8 @@
  *   n_total, n_target, n_projectile, n_largest, f_gro, outcome,
  *   n_fragments, fragments [sizes, descending], n_monomers,
  *   largest [{size, com_velocity [3]}] (up to 3),
- *   steps, time, dt, t_c, wall_seconds, stopped_because,
+ *   steps, time, dt, t_c, wall_seconds, stopped_because, engine (cpu, cuda, gpu-host:
+ *   the engine that ran the last steps),
  *   coordination_initial,
  *   aggregates [target, projectile] (collisions: the CPE reports, §14.6),
  *   energy {initial {...}, final {...}, drift} with the terms of §12,

@@ -81,7 +81,7 @@ enum {
 
 /* Choice lists (FT_CHOICE).  `store` says which typed member receives the
  * value, so that no enum is written through an int pointer. */
-typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_CREATION, CS_NONE } choice_store;
+typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_CREATION, CS_ENGINE, CS_NONE } choice_store;
 
 typedef struct choice_list {
     choice_store store;
@@ -97,6 +97,8 @@ static const choice_list choice_spacing = {CS_SPACING, 2, {"equilibrium", "touch
 static const choice_list choice_method = {CS_NONE, 1, {"cpe"}, {0}};
 static const choice_list choice_creation = {CS_CREATION, 2, {"boundary", "substep"},
                                             {DUST_CREATION_BOUNDARY, DUST_CREATION_SUBSTEP}};
+static const choice_list choice_engine = {CS_ENGINE, 3, {"cpu", "cuda", "gpu-host"},
+                                          {DUST_ENGINE_CPU, DUST_ENGINE_CUDA, DUST_ENGINE_GPU_HOST}};
 
 typedef struct field {
     const char *path;          /* full path below "scene", e.g. "setup.aggregate.filling_factor" */
@@ -180,6 +182,10 @@ static const field fields[] = {
     {"contact_creation", FT_CHOICE, W_ALWAYS, 0, "", 0, 0, OFF(creation), &choice_creation, 0,
      "\"substep\" (the first impulse corrected for the part of the step before detection; \"boundary\": "
      "physics.md §11 as written)"},
+
+    {"engine", FT_CHOICE, W_ALWAYS, 0, "", 0, 0, OFF(engine), &choice_engine, 0,
+     "\"cpu\" (the reference engine; \"cuda\": the GPU engine, docs/gpu.md; \"gpu-host\": the GPU engine's "
+     "algorithms run serially on the CPU, for tests)"},
 
     {"stop", FT_OBJECT, W_ALWAYS, 0, "", 0, 0, 0, NULL, 0, "the rule of physics.md §16"},
     {"stop.max_time", FT_NUMBER, W_ALWAYS, F_LO_OPEN, "s", 0, 1, OFF(stop.max_time), NULL, 0,
@@ -400,6 +406,9 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
             break;
         case CS_CREATION:
             c->w.creation = (dust_creation)cl->values[i];
+            break;
+        case CS_ENGINE:
+            c->w.engine = (dust_engine)cl->values[i];
             break;
         case CS_NONE:
             break;
@@ -759,6 +768,8 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
             value = (int)*(const dust_spacing *)(const void *)at;
         else if (cl->store == CS_CREATION)
             value = (int)s->creation;
+        else if (cl->store == CS_ENGINE)
+            value = (int)s->engine;
         for (int i = 0; i < cl->n; i++)
             if (cl->values[i] == value)
                 return cJSON_AddStringToObject(obj, key, cl->names[i]) != NULL;

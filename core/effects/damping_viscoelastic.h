@@ -12,12 +12,13 @@
  */
 #ifndef DUST_DAMPING_VISCOELASTIC_H
 #define DUST_DAMPING_VISCOELASTIC_H
+#include "../hd.h"
 
 /* The coefficient c' (Pa s) with F = c' a ddelta/dt. */
-static inline double damping_viscoelastic_coefficient(double t_vis, double nu_i, double nu_j, double estar)
+static inline DUST_HD double damping_viscoelastic_coefficient(double t_vis, double nu_i, double nu_j, double estar)
 {
     return 2.0 * t_vis / (nu_i * nu_j) * estar;
 }
 
-static inline double damping_viscoelastic_force(double c, double a, double rate) { return c * a * rate; }
+static inline DUST_HD double damping_viscoelastic_force(double c, double a, double rate) { return c * a * rate; }
 #endif

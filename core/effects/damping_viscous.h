@@ -16,12 +16,14 @@
 #define DUST_DAMPING_VISCOUS_H
 #include <math.h>
 
+#include "../hd.h"
+
 /* The coefficient c (kg/s) from zeta, reduced mass mu (kg) and k_n (N/m). */
-static inline double damping_viscous_coefficient(double zeta, double mu, double kn)
+static inline DUST_HD double damping_viscous_coefficient(double zeta, double mu, double kn)
 {
     return 2.0 * zeta * sqrt(mu * kn);
 }
 
 /* Damping force (N) for the rate ddelta/dt (m/s). */
-static inline double damping_viscous_force(double c, double rate) { return c * rate; }
+static inline DUST_HD double damping_viscous_force(double c, double rate) { return c * rate; }
 #endif

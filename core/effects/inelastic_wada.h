@@ -34,7 +34,7 @@ enum { INELASTIC_NONE = 0, INELASTIC_SLIDING = 1, INELASTIC_ROLLING = 2 };
  * s_pre, the sliding displacement before the correction; s, after it (the
  * same vector when nothing was clipped); and b_num = r_j (n_j.n_c) -
  * r_i (n_i.n_c) after it, the numerator of the factor b of §5 (b = b_num/d). */
-static inline int inelastic_wada_update(double ni[3], double nj[3], const double nc[3], double ri, double rj,
+static inline DUST_HD int inelastic_wada_update(double ni[3], double nj[3], const double nc[3], double ri, double rj,
                                         double s_crit, double xi_crit, double s_pre[3], double s[3],
                                         double *b_num)
 {
@@ -78,7 +78,7 @@ static inline int inelastic_wada_update(double ni[3], double nj[3], const double
 }
 
 /* The correction alone (see inelastic_wada_update). */
-static inline int inelastic_wada_correct(double ni[3], double nj[3], const double nc[3], double ri, double rj,
+static inline DUST_HD int inelastic_wada_correct(double ni[3], double nj[3], const double nc[3], double ri, double rj,
                                          double s_crit, double xi_crit)
 {
     double s_pre[3], s[3], b_num;

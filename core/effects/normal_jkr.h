@@ -30,13 +30,15 @@
 #define DUST_NORMAL_JKR_H
 #include <math.h>
 
+#include "../hd.h"
+
 #define JKR_S_MIN 0.55032120814910446   /* 6^(-1/3) */
 #define JKR_D_MIN (-0.82548181222365669) /* 3 s^4 - 2 s at s_min = -1.5 * 6^(-1/3) */
 #define JKR_CBRT6 1.8171205928321397     /* 6^(1/3) */
 
 /* Root s = sqrt(a/a0) of 3 s^4 - 2 s = D, starting from the guess s0
  * (the previous step's value, or 1). */
-static inline double jkr_solve_s(double D, double s0)
+static inline DUST_HD double jkr_solve_s(double D, double s0)
 {
     if (!(D > JKR_D_MIN))
         return JKR_S_MIN;
@@ -67,14 +69,14 @@ static inline double jkr_solve_s(double D, double s0)
 }
 
 /* F_N / F_c as a function of s = sqrt(q): 4 (s^6 - s^3). */
-static inline double jkr_force_over_fc(double s)
+static inline DUST_HD double jkr_force_over_fc(double s)
 {
     double s3 = s * s * s;
     return 4.0 * (s3 * s3 - s3);
 }
 
 /* U_N / (F_c delta_c) as a function of s: 4 6^(1/3) (4/5 s^10 - 4/3 s^7 + 1/3 s^4). */
-static inline double jkr_energy_over_fcdc(double s)
+static inline DUST_HD double jkr_energy_over_fcdc(double s)
 {
     double s2 = s * s, s4 = s2 * s2, s3 = s2 * s;
     return 4.0 * JKR_CBRT6 * s4 * ((4.0 / 5.0) * s3 * s3 - (4.0 / 3.0) * s3 + 1.0 / 3.0);

@@ -15,7 +15,7 @@
 #include "../vec3.h"
 
 /* Adds the rolling torques on i and j. */
-static inline void rolling_wada_torque(double kr, double R, const double ni[3], const double nj[3], double mi[3],
+static inline DUST_HD void rolling_wada_torque(double kr, double R, const double ni[3], const double nj[3], double mi[3],
                                        double mj[3])
 {
     double c[3];
@@ -29,7 +29,7 @@ static inline void rolling_wada_torque(double kr, double R, const double ni[3], 
     mj[2] += k * c[2];
 }
 
-static inline double rolling_wada_energy(double kr, double R, const double ni[3], const double nj[3])
+static inline DUST_HD double rolling_wada_energy(double kr, double R, const double ni[3], const double nj[3])
 {
     double xi[3] = {R * (ni[0] + nj[0]), R * (ni[1] + nj[1]), R * (ni[2] + nj[2])};
     return 0.5 * kr * v3_norm2(xi);

@@ -21,7 +21,7 @@
 #include "../vec3.h"
 
 /* Sliding displacement s and the factor b for one contact. */
-static inline void sliding_wada_displacement(const double ni[3], const double nj[3], const double nc[3], double ri,
+static inline DUST_HD void sliding_wada_displacement(const double ni[3], const double nj[3], const double nc[3], double ri,
                                              double rj, double d, double s[3], double *b)
 {
     double sum = ri + rj;
@@ -35,7 +35,7 @@ static inline void sliding_wada_displacement(const double ni[3], const double nj
 }
 
 /* Adds the sliding force on i and the torques on i and j. */
-static inline void sliding_wada_force(double ks, const double s[3], double b, const double ni[3], const double nj[3],
+static inline DUST_HD void sliding_wada_force(double ks, const double s[3], double b, const double ni[3], const double nj[3],
                                       double ri, double rj, double fi[3], double mi[3], double mj[3])
 {
     double c[3];
@@ -52,5 +52,5 @@ static inline void sliding_wada_force(double ks, const double s[3], double b, co
     mj[2] += ks * rj * c[2];
 }
 
-static inline double sliding_wada_energy(double ks, const double s[3]) { return 0.5 * ks * v3_norm2(s); }
+static inline DUST_HD double sliding_wada_energy(double ks, const double s[3]) { return 0.5 * ks * v3_norm2(s); }
 #endif

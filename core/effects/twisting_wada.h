@@ -16,7 +16,7 @@
 #include "../vec3.h"
 
 /* Midpoint increment of the twist angle over dt. */
-static inline double twisting_wada_increment(double dt, const double wi[3], const double wj[3],
+static inline DUST_HD double twisting_wada_increment(double dt, const double wi[3], const double wj[3],
                                              const double nc_old[3], const double nc_new[3])
 {
     double m[3] = {nc_old[0] + nc_new[0], nc_old[1] + nc_new[1], nc_old[2] + nc_new[2]};
@@ -28,7 +28,7 @@ static inline double twisting_wada_increment(double dt, const double wi[3], cons
 }
 
 /* Adds the twisting torques. */
-static inline void twisting_wada_torque(double kt, double phi, const double nc[3], double mi[3], double mj[3])
+static inline DUST_HD void twisting_wada_torque(double kt, double phi, const double nc[3], double mi[3], double mj[3])
 {
     double k = kt * phi;
     mi[0] -= k * nc[0];
@@ -39,10 +39,10 @@ static inline void twisting_wada_torque(double kt, double phi, const double nc[3
     mj[2] += k * nc[2];
 }
 
-static inline double twisting_wada_energy(double kt, double phi) { return 0.5 * kt * phi * phi; }
+static inline DUST_HD double twisting_wada_energy(double kt, double phi) { return 0.5 * kt * phi * phi; }
 
 /* Clips |phi| to phi_crit; returns the potential drop (J, >= 0). */
-static inline double twisting_wada_clip(double kt, double phi_crit, double *phi)
+static inline DUST_HD double twisting_wada_clip(double kt, double phi_crit, double *phi)
 {
     double p = *phi;
     if (fabs(p) <= phi_crit)

@@ -243,6 +243,7 @@ static int job_new_status(dust_status st)
     case DUST_ESTABILITY:
     case DUST_EOVERLAP:
     case DUST_ECOINCIDENT:
+    case DUST_EUNSUPPORTED:
         return DUSTDEMD_EXIT_USAGE;
     case DUST_ENOMEM:
         return DUSTDEMD_EXIT_SYSTEM;
@@ -392,11 +393,13 @@ static void announce(runner *r)
         k += (size_t)snprintf(every + k, sizeof every - k, "%severy %g s", k ? ", " : "", r->every_seconds);
     if (k == 0)
         snprintf(every, sizeof every, "at start and end only");
+    dust_engine eng = dust_sim_engine(sim);
     say(r,
-        "%s: %s, N = %s, dt = %.4g s (h = %g t_c), at most %s steps (t_max %.4g s), %d thread%s -> %s/%s; "
-        "checkpoints %s, keep %" PRId64,
+        "%s: %s, N = %s, dt = %.4g s (h = %g t_c), at most %s steps (t_max %.4g s), %s engine (%s), %d thread%s -> "
+        "%s/%s; checkpoints %s, keep %" PRId64,
         r->label, sc->kind == DUST_SETUP_COLLISION ? "collision" : "pair", n, dust_sim_dt(sim), sc->time_step, steps,
-        sc->stop.max_time, r->threads, r->threads == 1 ? "" : "s", r->dir, RUN_RESULT_NAME, every, r->keep);
+        sc->stop.max_time, dust_engine_name(eng), dust_engine_device(eng), r->threads, r->threads == 1 ? "" : "s",
+        r->dir, RUN_RESULT_NAME, every, r->keep);
 }
 
 static void print_summary(const runner *r, const dust_result *res, const dust_scene *sc, double wall)
@@ -602,6 +605,8 @@ static int start_fresh(runner *r)
         return rc;
     merge_options(r);
     r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&scene);
+    if (r->a.engine >= 0)
+        scene.engine = (dust_engine)r->a.engine;
     char err[1024] = "";
     dust_status st = dust_job_new(&r->job, &scene, r->threads, err, sizeof err);
     if (st != DUST_OK) {
@@ -648,8 +653,11 @@ static int start_resumed(runner *r, const char *dir)
         /* --resume-or-start: the checkpoint must be of this scene */
         char err[1024];
         dust_status st = dust_scene_resolve(&file_scene, err, sizeof err);
-        char *a = st == DUST_OK ? scene_json(&file_scene) : NULL;
-        char *b = scene_json(&js.scene);
+        /* the engine is not physics: a checkpoint of one engine continues on another */
+        dust_scene a_scene = file_scene, b_scene = js.scene;
+        a_scene.engine = b_scene.engine = DUST_ENGINE_CPU;
+        char *a = st == DUST_OK ? scene_json(&a_scene) : NULL;
+        char *b = scene_json(&b_scene);
         bool same = a != NULL && b != NULL && strcmp(a, b) == 0;
         free(a);
         free(b);
@@ -665,6 +673,17 @@ static int start_resumed(runner *r, const char *dir)
     }
     merge_options(r);
     r->threads = r->a.threads > 0 ? r->a.threads : default_threads(&js.scene);
+    if (r->a.engine >= 0 || (r->a.scene_path != NULL && file_scene.engine != js.scene.engine)) {
+        /* --engine, or the engine the scene file asks for now */
+        dust_engine e = r->a.engine >= 0 ? (dust_engine)r->a.engine : file_scene.engine;
+        char err[1024] = "";
+        dust_status st = dust_job_set_engine(r->job, e, err, sizeof err);
+        if (st != DUST_OK) {
+            dust_job_state_free(&js);
+            say(r, "cannot continue on the %s engine (%s): %s", dust_engine_name(e), dust_strerror(st), err);
+            return st == DUST_EUNSUPPORTED ? DUSTDEMD_EXIT_USAGE : DUSTDEMD_EXIT_SYSTEM;
+        }
+    }
     r->wall_before = meta.wall_seconds;
     int64_t step = js.sim.step;
     double t = js.sim.time;

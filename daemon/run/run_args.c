@@ -55,6 +55,9 @@ static const char usage_text[] =
     "  --max-wall-seconds S           checkpoint and stop (exit 4) before S seconds\n"
     "                                 of wall time have passed in this process\n"
     "  --stop-at-step N               checkpoint and stop (exit 4) at step N\n"
+    "  --engine cpu|cuda|gpu-host     the engine that runs the steps (default: the\n"
+    "                                 scene's \"engine\", else cpu); a checkpoint of one\n"
+    "                                 engine resumes on another (docs/gpu.md)\n"
     "  --quiet                        no progress or checkpoint lines\n"
     "  --help                         this text and the scene keys\n"
     "\n"
@@ -89,7 +92,8 @@ typedef enum opt_kind {
     OK_DIR,     /* const char *, non-empty */
     OK_INT,     /* int64_t in [min, max] */
     OK_THREADS, /* int in [1, MAX_THREADS] */
-    OK_SECONDS  /* double in [min, max], finite */
+    OK_SECONDS, /* double in [min, max], finite */
+    OK_ENGINE   /* int, a dust_engine by name */
 } opt_kind;
 
 typedef struct opt {
@@ -112,6 +116,7 @@ static const opt options[] = {
     {"--snapshot-every-steps", OK_INT, A(snapshot_every), 0, MAX_COUNT},
     {"--max-wall-seconds", OK_SECONDS, A(max_wall), 0, 1e9},
     {"--stop-at-step", OK_INT, A(stop_at), 0, MAX_COUNT},
+    {"--engine", OK_ENGINE, A(engine), 0, 0},
     {"--quiet", OK_FLAG, A(quiet), 0, 0},
     {"-q", OK_FLAG, A(quiet), 0, 0},
 };
@@ -146,6 +151,13 @@ static int set_value(run_args *a, const opt *o, const char *val)
         memcpy(at, &val, sizeof val);
         return DUSTDEMD_EXIT_OK;
     }
+    if (o->kind == OK_ENGINE) {
+        int e = dust_engine_parse(val);
+        if (e < 0)
+            return usage_error("%s must be cpu, cuda or gpu-host, got '%s'", o->name, val);
+        memcpy(at, &e, sizeof e);
+        return DUSTDEMD_EXIT_OK;
+    }
     char *end = NULL;
     errno = 0;
     double d = strtod(val, &end);
@@ -174,6 +186,7 @@ int run_args_parse(int argc, char **argv, run_args *a)
     memset(a, 0, sizeof *a);
     a->every_steps = a->keep = a->snapshot_every = a->stop_at = -1;
     a->every_seconds = a->max_wall = NAN;
+    a->engine = -1;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {

@@ -34,6 +34,7 @@ typedef struct run_args {
     int64_t snapshot_every;  /* --snapshot-every-steps; -1: unset, 0: off */
     double max_wall;         /* --max-wall-seconds; NaN: unset */
     int64_t stop_at;         /* --stop-at-step; -1: unset */
+    int engine;              /* --engine (a dust_engine); -1: the scene's */
 } run_args;
 
 /* Parses argv (argv[0] is "run").  Returns -1 when --help was printed,

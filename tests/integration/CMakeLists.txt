@@ -7,6 +7,7 @@ set(DUST_INTEGRATION_SCRIPTS
   bad_scene
   run_collision
   threads_identical
+  engines
 )
 foreach(t ${DUST_INTEGRATION_SCRIPTS})
   add_test(NAME integration_${t}

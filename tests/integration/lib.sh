@@ -32,7 +32,7 @@ have_python() {
 }
 
 RESULT_KEYS="version units n_total n_target n_projectile n_largest f_gro outcome fragments n_fragments
-n_monomers largest steps time dt t_c wall_seconds stopped_because coordination_initial energy counters
+n_monomers largest steps time dt t_c wall_seconds stopped_because engine coordination_initial energy counters
 effects scene"
 PAIR_KEYS="relative_velocity_after restitution stuck"
 COLLISION_KEYS="aggregates"

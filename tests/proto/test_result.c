@@ -89,7 +89,7 @@ static cJSON *encode(const dust_result *r, const dust_scene *sc, double wall)
 
 static const char *common_keys[] = {
     "version", "units", "n_total", "n_target", "n_projectile", "n_largest", "f_gro", "outcome", "fragments",
-    "n_fragments", "n_monomers", "largest", "steps", "time", "dt", "t_c", "wall_seconds", "stopped_because",
+    "n_fragments", "n_monomers", "largest", "steps", "time", "dt", "t_c", "wall_seconds", "stopped_because", "engine",
     "coordination_initial", "energy", "counters", "effects", "scene"};
 static const char *energy_keys[] = {"kinetic_translational", "kinetic_rotational", "u_normal", "u_sliding",
                                     "u_rolling", "u_twisting", "formed", "broken", "inelastic_sliding",

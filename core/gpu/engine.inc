@@ -1,0 +1,1322 @@
+/*
+ * engine.inc -- the device engine, written once for every backend (gpu.h).
+ *
+ * Included by engine_host.c (C11, the algorithms executed serially on the
+ * host) and engine_cuda.cu (CUDA C++).  The includer defines the backend
+ * layer first:
+ *
+ *   GPU_SYM(name)            external symbol of this backend (gpu_host_name, ...)
+ *   GPU_DEVFN                qualifiers of a device helper function
+ *   GPU_KERNEL(name)         opens the definition of a per-thread kernel; the
+ *                            body sees `int64_t tid` and `const gdev *d`
+ *   GPU_LAUNCH(g, name, n)   runs kernel `name` for tid = 0 .. n-1 with g->d
+ *   GPU_ATOMIC_ADD(p, v)     integer atomics (long long): exact in any order
+ *   GPU_ATOMIC_MIN(p, v)
+ *   and the host functions dev_alloc, dev_free, dev_h2d, dev_d2h, dev_zero,
+ *   dev_sort_pairs (stable LSD radix sort of (uint64 key, int32 value)),
+ *   dev_scan (exclusive prefix sum of int32), dev_sync, dev_error.
+ *
+ * The code is the common subset of C11 and C++: no designated initialisers,
+ * compound literals or VLAs, and explicit casts of void pointers.
+ *
+ * Every kernel is one thread per particle or per slot and never depends on
+ * the order in which threads run: each writes only its own outputs, reads
+ * what no other thread of the same kernel writes, and combines with other
+ * threads only through integer atomics.  Floating-point sums have a fixed
+ * order (the gather: slot order; booked energies: fixed chunks, reduce_sum).
+ * That is what makes the engine deterministic on a device, and what lets the
+ * host backend stand for the device code in the tests.
+ *
+ * The arithmetic of a slot is the CPU engine's (sim_kernels.c), line for
+ * line, through the same kernel headers (core/effects): the header there
+ * explains the equations, the sub-step creation and the trapezoid booking
+ * of the inelastic and damping work.  SI units throughout.
+ */
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../effects/damping_viscoelastic.h"
+#include "../effects/damping_viscous.h"
+#include "../effects/inelastic_wada.h"
+#include "../effects/normal_jkr.h"
+#include "../effects/rolling_wada.h"
+#include "../effects/sliding_wada.h"
+#include "../effects/twisting_wada.h"
+#include "../sim_internal.h"
+#include "../vec3.h"
+#include "backends.h"
+
+/* This backend's engine object (gpu_host_impl, gpu_cuda_impl). */
+#define gpu_sim GPU_SYM(impl)
+typedef struct gpu_sim gpu_sim;
+
+/* The backend layer, defined by the includer after this file: device
+ * memory (0 or -1), a stable LSD radix sort of (uint64 key, int32 value)
+ * pairs on the low `bits` bits, an exclusive prefix sum of int32, a barrier
+ * that reports earlier asynchronous failures, and the last error's text. */
+static int dev_alloc(void **p, size_t bytes);
+static void dev_free(void *p);
+static int dev_h2d(void *dst, const void *src, size_t bytes);
+static int dev_d2h(void *dst, const void *src, size_t bytes);
+static int dev_zero(void *p, size_t bytes);
+static int dev_sync(gpu_sim *g);
+static const char *dev_error(void);
+static int dev_sort_pairs(gpu_sim *g, const uint64_t *kin, uint64_t *kout, const int32_t *vin, int32_t *vout,
+                          int64_t n, int bits);
+static int dev_scan(gpu_sim *g, const int32_t *in, int32_t *out, int64_t n);
+
+/* Centres closer than this fraction of r_i + r_j are coincident (as in
+ * sim_kernels.c). */
+#define GPU_COINCIDENT_FRACTION 1e-3
+/* Items summed by one thread of a reduction level. */
+#define GPU_CHUNK 64
+/* Cell keys: 21 bits per axis (as nlist.c). */
+#define GPU_KEY_BITS 21
+#define GPU_KEY_OFF (1LL << (GPU_KEY_BITS - 1))
+#define GPU_NO_SLOT 0x7fffffffffffffffLL
+
+/* Channels of the per-slot booked energies, packed: formed and broken
+ * always, then damping, sliding, rolling, twisting when the effect is on. */
+enum { CH_FORMED = 0, CH_BROKEN = 1, CH_MAX = 6 };
+
+/* Counters and flags of the device state, read back in one copy. */
+typedef struct gstat {
+    /* per step, folded into the totals by k_accumulate */
+    long long created, deleted, n_inel_s, n_inel_r, n_inel_t, contacts;
+    /* sticky errors: the first slot with coincident centres (or GPU_NO_SLOT),
+     * a non-finite velocity, a lost contact in a rebuild, a position out of
+     * the cell range; with the step at which each happened */
+    long long bad_slot, bad_slot_step;
+    long long nonfinite, nonfinite_step;
+    long long lost_key; /* (i << 32) | j of the lost contact with the smallest key */
+    long long bad_position;
+    /* the largest squared displacement since the last build (m^2; +inf for
+     * a non-finite position) */
+    double maxd2;
+    /* the neighbour build: occupied cells, the new list's slot count */
+    long long ncells, m_new;
+    /* cumulative bookkeeping (J) and counters */
+    double e_formed, e_broken, e_inel_s, e_inel_r, e_inel_t, e_damp;
+    long long t_created, t_deleted, t_inel_s, t_inel_r, t_inel_t, t_contacts;
+} gstat;
+
+/* What every kernel reads: sizes, constants and device pointers, passed by
+ * value at each launch (well below the 4 KiB of kernel parameters). */
+typedef struct gdev {
+    int64_t n, m, m_old, ncells, step;
+    int nm, pointers, torque, creation, nbook;
+    int ch_damp, ch_s, ch_r, ch_t; /* packed channel of each booking, or -1 */
+    double dt, hdt, dt_book, inv_edge;
+    double inv_mass[DUST_MAX_MATERIALS], inv_inertia[DUST_MAX_MATERIALS];
+    const pair_kernel *pk;
+    /* particles */
+    double *x, *v, *w, *f, *t, *x_ref, *rot, *d2;
+    const uint8_t *mat;
+    /* the current list */
+    int32_t *start, *si, *sj, *rev_start, *rev_slot;
+    uint8_t *inc;
+    double *sq, *ni, *nj, *phi, *ncp, *fdp, *sf, *sti, *stj;
+    double *book; /* nbook channels of m doubles, channel-major */
+    /* the previous list during a rebuild */
+    const int32_t *o_start, *o_sj;
+    const uint8_t *o_inc;
+    const double *o_sq, *o_ni, *o_nj, *o_phi, *o_ncp, *o_fdp;
+    int64_t o_n_contact_slots;
+    /* neighbour-build scratch */
+    uint64_t *key, *skey, *ukey;
+    int32_t *ord_in, *order, *head, *cellpos, *ufirst, *count;
+    uint64_t *rkey, *rskey;
+    int32_t *rval, *rsval;
+    /* reductions: input, output, length per channel, channels */
+    const double *red_in;
+    double *red_out;
+    int64_t red_len, red_out_len;
+    int red_channels;
+    double *sums; /* the step's booked sums, nbook doubles */
+    gstat *st;
+} gdev;
+
+/* One list generation on the device (capacity in slots). */
+typedef struct glist {
+    int64_t cap;
+    int32_t *start, *si, *sj, *rev_slot;
+    uint8_t *inc;
+    double *sq, *ni, *nj, *phi, *ncp, *fdp, *sf, *sti, *stj;
+} glist;
+
+struct gpu_sim {
+    gdev d;
+    unsigned flags;
+    int jkr;
+    int contact_kernel; /* index into the table of contact passes */
+    double half_skin2;
+    int64_t n_builds;        /* neighbour-list builds, CPU's and the device's */
+    glist cur, old;
+    int64_t cap_n; /* particle capacity of the scratch */
+    int64_t cap_red;
+    double *red_a, *red_b;
+    double *pk_dev;
+    gstat host; /* the last copy read back */
+    void *sort_tmp;
+    size_t sort_tmp_bytes;
+};
+
+/* ------------------------------------------------------------ device helpers */
+
+GPU_DEVFN double gpu_approach_rate(const double *v, int64_t i, int64_t j, const double nc[3])
+{
+    return -((v[3 * i] - v[3 * j]) * nc[0] + (v[3 * i + 1] - v[3 * j + 1]) * nc[1] +
+             (v[3 * i + 2] - v[3 * j + 2]) * nc[2]);
+}
+
+GPU_DEVFN int64_t gpu_pack_key(int64_t cx, int64_t cy, int64_t cz)
+{
+    return ((cx + GPU_KEY_OFF) << (2 * GPU_KEY_BITS)) | ((cy + GPU_KEY_OFF) << GPU_KEY_BITS) | (cz + GPU_KEY_OFF);
+}
+
+/* Index of key in the sorted unique keys, or -1. */
+GPU_DEVFN int64_t gpu_find_cell(const uint64_t *ukey, int64_t ncells, uint64_t key)
+{
+    int64_t lo = 0, hi = ncells;
+    while (lo < hi) {
+        int64_t mid = lo + (hi - lo) / 2;
+        if (ukey[mid] < key)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return (lo < ncells && ukey[lo] == key) ? lo : -1;
+}
+
+/* Slot of j in the list of i (slots sorted by j), or -1. */
+GPU_DEVFN int64_t gpu_find_slot(const int32_t *start, const int32_t *sj, int64_t i, int32_t j)
+{
+    int64_t lo = start[i], hi = start[i + 1], end = hi;
+    while (lo < hi) {
+        int64_t mid = lo + (hi - lo) / 2;
+        if (sj[mid] < j)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return (lo < end && sj[lo] == j) ? lo : -1;
+}
+
+/* The j > i within the pair cutoff of i; with out, writes them sorted by j
+ * (the CPU list's order, nlist.c). */
+GPU_DEVFN int32_t gpu_neighbours(const gdev *d, int64_t i, int32_t *out)
+{
+    const double *x = d->x;
+    int64_t c[3];
+    for (int a = 0; a < 3; a++)
+        c[a] = (int64_t)floor(x[3 * i + a] * d->inv_edge);
+    const pair_kernel *row = &d->pk[d->mat[i] * d->nm];
+    int32_t cnt = 0;
+    for (int dx = -1; dx <= 1; dx++)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dz = -1; dz <= 1; dz++) {
+                int64_t cell = gpu_find_cell(d->ukey, d->ncells, (uint64_t)gpu_pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
+                if (cell < 0)
+                    continue;
+                for (int32_t q = d->ufirst[cell]; q < d->ufirst[cell + 1]; q++) {
+                    int64_t j = d->order[q];
+                    if (j <= i)
+                        continue;
+                    double e0 = x[3 * i] - x[3 * j], e1 = x[3 * i + 1] - x[3 * j + 1], e2 = x[3 * i + 2] - x[3 * j + 2];
+                    if (!(e0 * e0 + e1 * e1 + e2 * e2 < row[d->mat[j]].cut2))
+                        continue;
+                    int32_t p = cnt++;
+                    if (!out)
+                        continue;
+                    while (p > 0 && out[p - 1] > (int32_t)j) {
+                        out[p] = out[p - 1];
+                        p--;
+                    }
+                    out[p] = (int32_t)j;
+                }
+            }
+    return cnt;
+}
+
+/* ------------------------------------------------------------ particle passes */
+
+/* Half kick, drift, rotation matrix, squared displacement since the build. */
+GPU_KERNEL(k_kick_drift)
+{
+    int64_t p = tid;
+    int mt = d->mat[p];
+    double a = d->hdt * d->inv_mass[mt];
+    double *x = &d->x[3 * p], *v = &d->v[3 * p];
+    const double *F = &d->f[3 * p];
+    double d2 = 0.0;
+    for (int c = 0; c < 3; c++) {
+        v[c] += a * F[c];
+        x[c] += d->dt * v[c];
+        double u = x[c] - d->x_ref[3 * p + c];
+        d2 += u * u;
+    }
+    if (d->torque) {
+        double b = d->hdt * d->inv_inertia[mt];
+        double *w = &d->w[3 * p];
+        const double *M = &d->t[3 * p];
+        for (int c = 0; c < 3; c++)
+            w[c] += b * M[c];
+    }
+    if (d->pointers) {
+        const double *w = &d->w[3 * p];
+        double th[3] = {w[0] * d->dt, w[1] * d->dt, w[2] * d->dt};
+        m3_rodrigues(th, &d->rot[9 * p]);
+    }
+    d->d2[p] = isfinite(d2) ? d2 : INFINITY;
+}
+
+/* Gathers the slot forces of particle p in slot order, then the closing
+ * half kick (the CPU engine's gather, sim.c). */
+GPU_KERNEL(k_gather)
+{
+    int64_t p = tid;
+    double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
+    for (int32_t k = d->start[p]; k < d->start[p + 1]; k++) {
+        F[0] += d->sf[3 * k];
+        F[1] += d->sf[3 * k + 1];
+        F[2] += d->sf[3 * k + 2];
+    }
+    for (int32_t r = d->rev_start[p]; r < d->rev_start[p + 1]; r++) {
+        int32_t k = d->rev_slot[r];
+        F[0] -= d->sf[3 * k];
+        F[1] -= d->sf[3 * k + 1];
+        F[2] -= d->sf[3 * k + 2];
+    }
+    for (int c = 0; c < 3; c++)
+        d->f[3 * p + c] = F[c];
+    if (d->torque) {
+        for (int32_t k = d->start[p]; k < d->start[p + 1]; k++) {
+            M[0] += d->sti[3 * k];
+            M[1] += d->sti[3 * k + 1];
+            M[2] += d->sti[3 * k + 2];
+        }
+        for (int32_t r = d->rev_start[p]; r < d->rev_start[p + 1]; r++) {
+            int32_t k = d->rev_slot[r];
+            M[0] += d->stj[3 * k];
+            M[1] += d->stj[3 * k + 1];
+            M[2] += d->stj[3 * k + 2];
+        }
+        for (int c = 0; c < 3; c++)
+            d->t[3 * p + c] = M[c];
+    }
+    int mt = d->mat[p];
+    int bad = 0;
+    double a = d->hdt * d->inv_mass[mt];
+    for (int c = 0; c < 3; c++) {
+        d->v[3 * p + c] += a * F[c];
+        bad |= !isfinite(d->v[3 * p + c]);
+    }
+    if (d->torque) {
+        double b = d->hdt * d->inv_inertia[mt];
+        for (int c = 0; c < 3; c++) {
+            d->w[3 * p + c] += b * M[c];
+            bad |= !isfinite(d->w[3 * p + c]);
+        }
+    }
+    if (bad)
+        GPU_ATOMIC_MIN(&d->st->nonfinite_step, (long long)d->step + 1);
+}
+
+/* ------------------------------------------------------------ reductions */
+
+/* One level of a chunked reduction: thread t sums (or maxes) GPU_CHUNK
+ * consecutive items of one channel, in index order. */
+GPU_KERNEL(k_reduce_sum)
+{
+    int64_t c = tid / d->red_out_len, q = tid % d->red_out_len;
+    const double *in = d->red_in + c * d->red_len;
+    int64_t a = q * GPU_CHUNK, b = a + GPU_CHUNK < d->red_len ? a + GPU_CHUNK : d->red_len;
+    double s = 0.0;
+    for (int64_t k = a; k < b; k++)
+        s += in[k];
+    d->red_out[c * d->red_out_len + q] = s;
+}
+
+GPU_KERNEL(k_reduce_max)
+{
+    int64_t q = tid;
+    int64_t a = q * GPU_CHUNK, b = a + GPU_CHUNK < d->red_len ? a + GPU_CHUNK : d->red_len;
+    double s = 0.0;
+    for (int64_t k = a; k < b; k++)
+        s = d->red_in[k] > s ? d->red_in[k] : s;
+    d->red_out[q] = s;
+}
+
+/* Folds the step's sums and counters into the totals (one thread, so the
+ * order of the additions is fixed). */
+GPU_KERNEL(k_accumulate)
+{
+    (void)tid;
+    gstat *st = d->st;
+    const double *s = d->sums;
+    st->e_formed += s[CH_FORMED];
+    st->e_broken += s[CH_BROKEN];
+    if (d->ch_damp >= 0)
+        st->e_damp += s[d->ch_damp];
+    if (d->ch_s >= 0)
+        st->e_inel_s += s[d->ch_s];
+    if (d->ch_r >= 0)
+        st->e_inel_r += s[d->ch_r];
+    if (d->ch_t >= 0)
+        st->e_inel_t += s[d->ch_t];
+    st->t_created += st->created;
+    st->t_deleted += st->deleted;
+    st->t_inel_s += st->n_inel_s;
+    st->t_inel_r += st->n_inel_r;
+    st->t_inel_t += st->n_inel_t;
+    st->t_contacts = st->contacts;
+    st->created = st->deleted = st->n_inel_s = st->n_inel_r = st->n_inel_t = st->contacts = 0;
+}
+
+GPU_KERNEL(k_store_max)
+{
+    (void)tid;
+    d->st->maxd2 = d->red_out[0];
+}
+
+/* ------------------------------------------------------------ the contact pass */
+
+GPU_DEVFN void gpu_zero_outputs(const gdev *d, int64_t k, int TORQUE)
+{
+    d->sf[3 * k] = d->sf[3 * k + 1] = d->sf[3 * k + 2] = 0.0;
+    if (TORQUE)
+        for (int c = 0; c < 3; c++)
+            d->sti[3 * k + c] = d->stj[3 * k + c] = 0.0;
+}
+
+/* Steps 3-6 of the time step for slot k (sim_kernels.c, contact_pass). */
+GPU_DEVFN void gpu_contact_slot(const gdev *d, int64_t k, const int NORMAL, const int DAMP, const int SLIDE,
+                                const int ROLL, const int TWIST)
+{
+    const int PTR = SLIDE || ROLL;
+    const int TORQUE = SLIDE || ROLL || TWIST;
+    const int64_t m = d->m;
+    const double dt_book = d->dt_book;
+    const double *x = d->x, *v = d->v, *w = d->w, *rot = d->rot;
+    double *book = d->book;
+    double b_formed = 0.0, b_broken = 0.0, b_damp = 0.0, b_inel_s = 0.0, b_inel_r = 0.0, b_inel_t = 0.0;
+    const int64_t i = d->si[k], j = d->sj[k];
+    const pair_kernel *pk = &d->pk[d->mat[i] * d->nm + d->mat[j]];
+    double dx[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
+    double d2 = v3_norm2(dx);
+    int state = d->inc[k];
+    int contact_now = 0;
+
+    if (!state && !(d2 < pk->touch2)) {
+        gpu_zero_outputs(d, k, TORQUE);
+        goto book;
+    }
+    {
+        double dd = sqrt(d2);
+        if (!(dd > GPU_COINCIDENT_FRACTION * pk->sumr)) {
+            GPU_ATOMIC_MIN(&d->st->bad_slot, (long long)k);
+            GPU_ATOMIC_MIN(&d->st->bad_slot_step, (long long)d->step + 1);
+            gpu_zero_outputs(d, k, TORQUE);
+            goto book;
+        }
+        double inv_d = 1.0 / dd;
+        double nc[3] = {dx[0] * inv_d, dx[1] * inv_d, dx[2] * inv_d};
+        double delta = pk->sumr - dd;
+        double ni[3] = {0, 0, 0}, nj[3] = {0, 0, 0}, phi = 0.0;
+        double sv[3] = {0, 0, 0}, b_num = pk->sumr;
+        double sqrt_q = 1.0;
+        double fd_prev = 0.0;
+        double sub = 0.0;
+
+        if (state) {
+            if (PTR) {
+                m3_apply(&rot[9 * i], &d->ni[3 * k], ni);
+                m3_apply(&rot[9 * j], &d->nj[3 * k], nj);
+                v3_renormalise_near_unit(ni);
+                v3_renormalise_near_unit(nj);
+            }
+            if (TWIST)
+                phi = d->phi[k] + twisting_wada_increment(dt_book, &w[3 * i], &w[3 * j], &d->ncp[3 * k], nc);
+            if (NORMAL)
+                sqrt_q = d->sq[k];
+            if (DAMP)
+                fd_prev = d->fdp[k];
+            if (dd > pk->break_d) {
+                if (DAMP)
+                    b_damp += 0.5 * fd_prev * gpu_approach_rate(v, i, j, nc) * dt_book;
+                double e = NORMAL ? pk->un_break : 0.0;
+                if (SLIDE) {
+                    double s_at_break[3], bb;
+                    sliding_wada_displacement(ni, nj, nc, pk->ri, pk->rj, dd, s_at_break, &bb);
+                    e += sliding_wada_energy(pk->ks, s_at_break);
+                }
+                if (ROLL)
+                    e += rolling_wada_energy(pk->kr, pk->R, ni, nj);
+                if (TWIST)
+                    e += twisting_wada_energy(pk->kt, phi);
+                b_broken += e;
+                GPU_ATOMIC_ADD(&d->st->deleted, 1LL);
+                d->inc[k] = 0;
+                gpu_zero_outputs(d, k, TORQUE);
+                goto book;
+            }
+            if (TWIST) {
+                double phi_u = phi;
+                double drop = twisting_wada_clip(pk->kt, pk->phit_crit, &phi);
+                if (drop > 0.0) {
+                    b_inel_t += drop - 0.5 * pk->kt * (phi_u - phi) * (phi_u - d->phi[k]);
+                    GPU_ATOMIC_ADD(&d->st->n_inel_t, 1LL);
+                }
+            }
+            if (PTR) {
+                double nio[3] = {ni[0], ni[1], ni[2]}, njo[3] = {nj[0], nj[1], nj[2]}, s_pre[3];
+                int mask = inelastic_wada_update(ni, nj, nc, pk->ri, pk->rj, SLIDE ? pk->s_crit : INFINITY,
+                                                 ROLL ? pk->xi_crit : INFINITY, s_pre, sv, &b_num);
+                if (mask) {
+                    const double *pi_ = &d->ni[3 * k], *pj_ = &d->nj[3 * k];
+                    if (SLIDE) {
+                        double no[3];
+                        for (int c = 0; c < 3; c++)
+                            no[c] = dx[c] - dt_book * (v[3 * i + c] - v[3 * j + c]);
+                        v3_normalise(no);
+                        double ci = v3_dot(pi_, no), cj = v3_dot(pj_, no), ov = 0.0;
+                        for (int c = 0; c < 3; c++) {
+                            double sn = pk->ri * (pi_[c] - ci * no[c]) - pk->rj * (pj_[c] - cj * no[c]);
+                            ov += (s_pre[c] - sv[c]) * (s_pre[c] - sn);
+                        }
+                        b_inel_s += sliding_wada_energy(pk->ks, s_pre) - sliding_wada_energy(pk->ks, sv) -
+                                    0.5 * pk->ks * ov;
+                    }
+                    if (ROLL) {
+                        double ov = 0.0;
+                        for (int c = 0; c < 3; c++) {
+                            double xu = nio[c] + njo[c], xc = ni[c] + nj[c], xn = pi_[c] + pj_[c];
+                            ov += (xu - xc) * (xu - xn);
+                        }
+                        b_inel_r += rolling_wada_energy(pk->kr, pk->R, nio, njo) -
+                                    rolling_wada_energy(pk->kr, pk->R, ni, nj) - 0.5 * pk->kr * pk->R * pk->R * ov;
+                    }
+                    if (mask & INELASTIC_SLIDING)
+                        GPU_ATOMIC_ADD(&d->st->n_inel_s, 1LL);
+                    if (mask & INELASTIC_ROLLING)
+                        GPU_ATOMIC_ADD(&d->st->n_inel_r, 1LL);
+                }
+            }
+        } else {
+            d->inc[k] = 1;
+            GPU_ATOMIC_ADD(&d->st->created, 1LL);
+            if (PTR) {
+                ni[0] = -nc[0], ni[1] = -nc[1], ni[2] = -nc[2];
+                nj[0] = nc[0], nj[1] = nc[1], nj[2] = nc[2];
+            }
+            if (NORMAL) {
+                sqrt_q = jkr_solve_s(delta * pk->inv_delta0, 1.0);
+                b_formed -= pk->fcdc * jkr_energy_over_fcdc(sqrt_q);
+            }
+            if (d->creation == DUST_CREATION_SUBSTEP && dt_book > 0.0) {
+                double u = gpu_approach_rate(v, i, j, nc);
+                double frac = (u > 0.0) ? delta / (u * dt_book) : 0.5;
+                sub = (frac < 1.0 ? frac : 1.0) - 0.5;
+            }
+        }
+
+        double fn = 0.0, a = 0.0;
+        if (NORMAL) {
+            sqrt_q = jkr_solve_s(delta * pk->inv_delta0, sqrt_q);
+            d->sq[k] = sqrt_q;
+            fn = pk->fc * jkr_force_over_fc(sqrt_q);
+            a = pk->a0 * sqrt_q * sqrt_q;
+            if (sub != 0.0) {
+                double fx = sub * fn;
+                fn += fx;
+                b_formed += fx * gpu_approach_rate(v, i, j, nc) * dt_book;
+            }
+        }
+        if (DAMP) {
+            double rate = gpu_approach_rate(v, i, j, nc);
+            double fd = (DAMP == DAMPING_VISCOUS) ? damping_viscous_force(pk->c_damp, rate)
+                                                  : damping_viscoelastic_force(pk->c_damp, a, rate);
+            fn += fd;
+            b_damp += 0.5 * (fd_prev + fd) * rate * dt_book;
+            d->fdp[k] = fd;
+        }
+        double fi[3] = {fn * nc[0], fn * nc[1], fn * nc[2]};
+        double mi[3] = {0, 0, 0}, mj[3] = {0, 0, 0};
+        if (SLIDE)
+            sliding_wada_force(pk->ks, sv, b_num * inv_d, ni, nj, pk->ri, pk->rj, fi, mi, mj);
+        if (ROLL)
+            rolling_wada_torque(pk->kr, pk->R, ni, nj, mi, mj);
+        if (TWIST) {
+            twisting_wada_torque(pk->kt, phi, nc, mi, mj);
+            d->phi[k] = phi;
+            for (int c = 0; c < 3; c++)
+                d->ncp[3 * k + c] = nc[c];
+        }
+        if (PTR)
+            for (int c = 0; c < 3; c++) {
+                d->ni[3 * k + c] = ni[c];
+                d->nj[3 * k + c] = nj[c];
+            }
+        for (int c = 0; c < 3; c++)
+            d->sf[3 * k + c] = fi[c];
+        if (TORQUE)
+            for (int c = 0; c < 3; c++) {
+                d->sti[3 * k + c] = mi[c];
+                d->stj[3 * k + c] = mj[c];
+            }
+        contact_now = 1;
+    }
+book:
+    book[CH_FORMED * m + k] = b_formed;
+    book[CH_BROKEN * m + k] = b_broken;
+    if (DAMP)
+        book[d->ch_damp * m + k] = b_damp;
+    if (SLIDE)
+        book[d->ch_s * m + k] = b_inel_s;
+    if (ROLL)
+        book[d->ch_r * m + k] = b_inel_r;
+    if (TWIST)
+        book[d->ch_t * m + k] = b_inel_t;
+    if (contact_now)
+        GPU_ATOMIC_ADD(&d->st->contacts, 1LL);
+}
+
+/* One kernel per combination of effects (as sim_kernels.c). */
+#define GPU_PASS(N, D, S, R, T)                                                                                  \
+    GPU_KERNEL(k_pass_##N##D##S##R##T) { gpu_contact_slot(d, tid, N, D, S, R, T); }
+#define GPU_PASS_T(N, D, S, R) GPU_PASS(N, D, S, R, 0) GPU_PASS(N, D, S, R, 1)
+#define GPU_PASS_R(N, D, S) GPU_PASS_T(N, D, S, 0) GPU_PASS_T(N, D, S, 1)
+#define GPU_PASS_S(N, D) GPU_PASS_R(N, D, 0) GPU_PASS_R(N, D, 1)
+#define GPU_PASS_D(N) GPU_PASS_S(N, 0) GPU_PASS_S(N, 1) GPU_PASS_S(N, 2)
+GPU_PASS_D(0)
+GPU_PASS_D(1)
+
+typedef void (*gpu_pass_launcher)(gpu_sim *g);
+#define GPU_LAUNCHER(N, D, S, R, T)                                                                              \
+    static void launch_pass_##N##D##S##R##T(gpu_sim *g) { GPU_LAUNCH(g, k_pass_##N##D##S##R##T, g->d.m); }
+#define GPU_LAUNCHER_T(N, D, S, R) GPU_LAUNCHER(N, D, S, R, 0) GPU_LAUNCHER(N, D, S, R, 1)
+#define GPU_LAUNCHER_R(N, D, S) GPU_LAUNCHER_T(N, D, S, 0) GPU_LAUNCHER_T(N, D, S, 1)
+#define GPU_LAUNCHER_S(N, D) GPU_LAUNCHER_R(N, D, 0) GPU_LAUNCHER_R(N, D, 1)
+#define GPU_LAUNCHER_D(N) GPU_LAUNCHER_S(N, 0) GPU_LAUNCHER_S(N, 1) GPU_LAUNCHER_S(N, 2)
+GPU_LAUNCHER_D(0)
+GPU_LAUNCHER_D(1)
+
+#define GPU_ROW(N, D, S, R) launch_pass_##N##D##S##R##0, launch_pass_##N##D##S##R##1
+#define GPU_ROWS_R(N, D, S) GPU_ROW(N, D, S, 0), GPU_ROW(N, D, S, 1)
+#define GPU_ROWS_S(N, D) GPU_ROWS_R(N, D, 0), GPU_ROWS_R(N, D, 1)
+#define GPU_ROWS_D(N) GPU_ROWS_S(N, 0), GPU_ROWS_S(N, 1), GPU_ROWS_S(N, 2)
+/* Flat: index ((((N * DAMPING_COUNT + D) * 2 + S) * 2 + R) * 2 + T). */
+static const gpu_pass_launcher gpu_passes[NORMAL_COUNT * DAMPING_COUNT * 8] = {GPU_ROWS_D(0), GPU_ROWS_D(1)};
+
+/* ------------------------------------------------------------ the neighbour build */
+
+GPU_KERNEL(k_cell_keys)
+{
+    int64_t p = tid;
+    int64_t c[3];
+    for (int a = 0; a < 3; a++) {
+        double q = d->x[3 * p + a] * d->inv_edge;
+        if (!(fabs(q) < (double)(GPU_KEY_OFF - 2))) {
+            GPU_ATOMIC_ADD(&d->st->bad_position, 1LL);
+            q = 0.0;
+        }
+        c[a] = (int64_t)floor(q);
+    }
+    d->key[p] = (uint64_t)gpu_pack_key(c[0], c[1], c[2]);
+    d->ord_in[p] = (int32_t)p;
+}
+
+/* head[t] = 1 where a new cell starts in the sorted keys. */
+GPU_KERNEL(k_cell_heads)
+{
+    d->head[tid] = (tid == 0 || d->skey[tid] != d->skey[tid - 1]) ? 1 : 0;
+}
+
+GPU_KERNEL(k_cell_table)
+{
+    int64_t t = tid;
+    if (t == d->n - 1) {
+        d->st->ncells = (long long)d->cellpos[t] + d->head[t];
+        d->ufirst[d->cellpos[t] + d->head[t]] = (int32_t)d->n;
+    }
+    if (d->head[t]) {
+        d->ukey[d->cellpos[t]] = d->skey[t];
+        d->ufirst[d->cellpos[t]] = (int32_t)t;
+    }
+}
+
+GPU_KERNEL(k_count) { d->count[tid] = gpu_neighbours(d, tid, NULL); }
+
+GPU_KERNEL(k_slot_total)
+{
+    (void)tid;
+    d->start[d->n] = d->start[d->n - 1] + d->count[d->n - 1];
+    d->st->m_new = d->start[d->n];
+}
+
+/* Fills the list of i and moves the history of its contacts from the old
+ * list (a merge of the two lists sorted by j, as nlist.c). */
+GPU_KERNEL(k_fill)
+{
+    int64_t i = tid;
+    int32_t k0 = d->start[i], ke = d->start[i + 1];
+    gpu_neighbours(d, i, &d->sj[k0]);
+    for (int32_t k = k0; k < ke; k++) {
+        d->si[k] = (int32_t)i;
+        d->inc[k] = 0;
+    }
+    if (!d->o_start)
+        return;
+    int32_t k = k0;
+    for (int32_t ko = d->o_start[i]; ko < d->o_start[i + 1]; ko++) {
+        if (!d->o_inc[ko])
+            continue;
+        int32_t j = d->o_sj[ko];
+        while (k < ke && d->sj[k] < j)
+            k++;
+        if (k < ke && d->sj[k] == j) {
+            d->inc[k] = 1;
+            if (d->sq)
+                d->sq[k] = d->o_sq[ko];
+            if (d->ni)
+                for (int c = 0; c < 3; c++) {
+                    d->ni[3 * k + c] = d->o_ni[3 * ko + c];
+                    d->nj[3 * k + c] = d->o_nj[3 * ko + c];
+                }
+            if (d->phi) {
+                d->phi[k] = d->o_phi[ko];
+                for (int c = 0; c < 3; c++)
+                    d->ncp[3 * k + c] = d->o_ncp[3 * ko + c];
+            }
+            if (d->fdp)
+                d->fdp[k] = d->o_fdp[ko];
+        } else {
+            GPU_ATOMIC_MIN(&d->st->lost_key, (long long)((i << 32) | (int64_t)j));
+        }
+    }
+}
+
+GPU_KERNEL(k_rev_keys)
+{
+    d->rkey[tid] = (uint64_t)d->sj[tid];
+    d->rval[tid] = (int32_t)tid;
+}
+
+GPU_KERNEL(k_rev_start)
+{
+    /* rev_start[p] = first position of key p in the sorted keys (p = 0..n) */
+    int64_t p = tid, lo = 0, hi = d->m;
+    while (lo < hi) {
+        int64_t mid = lo + (hi - lo) / 2;
+        if ((int64_t)d->rskey[mid] < p)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    d->rev_start[p] = (int32_t)lo;
+}
+
+GPU_KERNEL(k_copy_xref)
+{
+    for (int c = 0; c < 3; c++)
+        d->x_ref[3 * tid + c] = d->x[3 * tid + c];
+}
+
+/* ------------------------------------------------------------ host side */
+
+#define GPU_ERR(...)                                                                                             \
+    do {                                                                                                         \
+        if (err && errlen)                                                                                       \
+            snprintf(err, errlen, __VA_ARGS__);                                                                  \
+    } while (0)
+
+static void glist_free(glist *l)
+{
+    dev_free(l->start);
+    dev_free(l->si);
+    dev_free(l->sj);
+    dev_free(l->rev_slot);
+    dev_free(l->inc);
+    dev_free(l->sq);
+    dev_free(l->ni);
+    dev_free(l->nj);
+    dev_free(l->phi);
+    dev_free(l->ncp);
+    dev_free(l->fdp);
+    dev_free(l->sf);
+    dev_free(l->sti);
+    dev_free(l->stj);
+    memset(l, 0, sizeof *l);
+}
+
+/* Allocates a list of capacity cap slots for n particles, with the arrays
+ * the effects need (as nlist.c). */
+static int glist_alloc(glist *l, int64_t n, int64_t cap, unsigned flags, int jkr)
+{
+    memset(l, 0, sizeof *l);
+    size_t c = (size_t)cap + 1, d8 = sizeof(double);
+    int bad = dev_alloc((void **)&l->start, ((size_t)n + 1) * sizeof(int32_t)) ||
+              dev_alloc((void **)&l->si, c * sizeof(int32_t)) || dev_alloc((void **)&l->sj, c * sizeof(int32_t)) ||
+              dev_alloc((void **)&l->rev_slot, c * sizeof(int32_t)) || dev_alloc((void **)&l->inc, c) ||
+              dev_alloc((void **)&l->sf, 3 * c * d8);
+    if (!bad && jkr)
+        bad = dev_alloc((void **)&l->sq, c * d8);
+    if (!bad && (flags & EFFECT_NEEDS_POINTERS))
+        bad = dev_alloc((void **)&l->ni, 3 * c * d8) || dev_alloc((void **)&l->nj, 3 * c * d8);
+    if (!bad && (flags & EFFECT_NEEDS_TWIST))
+        bad = dev_alloc((void **)&l->phi, c * d8) || dev_alloc((void **)&l->ncp, 3 * c * d8);
+    if (!bad && (flags & EFFECT_NEEDS_FORCE_HISTORY))
+        bad = dev_alloc((void **)&l->fdp, c * d8);
+    if (!bad && (flags & EFFECT_TORQUE))
+        bad = dev_alloc((void **)&l->sti, 3 * c * d8) || dev_alloc((void **)&l->stj, 3 * c * d8);
+    if (bad) {
+        glist_free(l);
+        return -1;
+    }
+    l->cap = cap;
+    return 0;
+}
+
+/* Points the kernels' view at the current and the old list. */
+static void gpu_bind_lists(gpu_sim *g)
+{
+    gdev *d = &g->d;
+    glist *c = &g->cur, *o = &g->old;
+    d->start = c->start;
+    d->si = c->si;
+    d->sj = c->sj;
+    d->rev_slot = c->rev_slot;
+    d->inc = c->inc;
+    d->sq = c->sq;
+    d->ni = c->ni;
+    d->nj = c->nj;
+    d->phi = c->phi;
+    d->ncp = c->ncp;
+    d->fdp = c->fdp;
+    d->sf = c->sf;
+    d->sti = c->sti;
+    d->stj = c->stj;
+    d->o_start = o->start;
+    d->o_sj = o->sj;
+    d->o_inc = o->inc;
+    d->o_sq = o->sq;
+    d->o_ni = o->ni;
+    d->o_nj = o->nj;
+    d->o_phi = o->phi;
+    d->o_ncp = o->ncp;
+    d->o_fdp = o->fdp;
+}
+
+/* Scratch sized for n particles and m slots: bookings, reductions, the
+ * reverse-index sort. */
+static int gpu_ensure_slot_scratch(gpu_sim *g, int64_t m)
+{
+    gdev *d = &g->d;
+    int64_t mm = m + 1;
+    if (mm <= g->cap_red)
+        return 0;
+    int64_t cap = mm + mm / 4 + 1024;
+    dev_free(d->book);
+    dev_free(g->red_a);
+    dev_free(g->red_b);
+    dev_free(d->rkey);
+    dev_free(d->rskey);
+    dev_free(d->rval);
+    dev_free(d->rsval);
+    d->book = NULL;
+    g->red_a = g->red_b = NULL;
+    d->rkey = d->rskey = NULL;
+    d->rval = d->rsval = NULL;
+    int64_t lvl1 = (cap + GPU_CHUNK - 1) / GPU_CHUNK + 1;
+    if (dev_alloc((void **)&d->book, (size_t)(CH_MAX * cap) * sizeof(double)) ||
+        dev_alloc((void **)&g->red_a, (size_t)(CH_MAX * lvl1) * sizeof(double)) ||
+        dev_alloc((void **)&g->red_b, (size_t)(CH_MAX * lvl1) * sizeof(double)) ||
+        dev_alloc((void **)&d->rkey, (size_t)cap * sizeof(uint64_t)) ||
+        dev_alloc((void **)&d->rskey, (size_t)cap * sizeof(uint64_t)) ||
+        dev_alloc((void **)&d->rval, (size_t)cap * sizeof(int32_t)) ||
+        dev_alloc((void **)&d->rsval, (size_t)cap * sizeof(int32_t)))
+        return -1;
+    g->cap_red = cap;
+    return 0;
+}
+
+/* Reduces `channels` channels of `len` items at `in` to one sum each,
+ * written to g->d.sums (device).  Fixed chunks, fixed order. */
+static int gpu_reduce_sums(gpu_sim *g, const double *in, int64_t len, int channels)
+{
+    gdev *d = &g->d;
+    const double *src = in;
+    double *bufs[2] = {g->red_a, g->red_b};
+    int which = 0;
+    if (len == 0) {
+        return dev_zero(d->sums, (size_t)channels * sizeof(double));
+    }
+    for (;;) {
+        int64_t out_len = (len + GPU_CHUNK - 1) / GPU_CHUNK;
+        d->red_in = src;
+        d->red_out = (out_len == 1) ? d->sums : bufs[which];
+        d->red_len = len;
+        d->red_out_len = out_len;
+        d->red_channels = channels;
+        GPU_LAUNCH(g, k_reduce_sum, out_len * channels);
+        if (out_len == 1)
+            return 0;
+        src = bufs[which];
+        which ^= 1;
+        len = out_len;
+    }
+}
+
+/* The largest squared displacement, into st->maxd2. */
+static void gpu_reduce_max(gpu_sim *g)
+{
+    gdev *d = &g->d;
+    const double *src = d->d2;
+    double *bufs[2] = {g->red_a, g->red_b};
+    int which = 0;
+    int64_t len = d->n;
+    for (;;) {
+        int64_t out_len = (len + GPU_CHUNK - 1) / GPU_CHUNK;
+        d->red_in = src;
+        d->red_out = bufs[which];
+        d->red_len = len;
+        d->red_out_len = out_len;
+        GPU_LAUNCH(g, k_reduce_max, out_len);
+        src = bufs[which];
+        which ^= 1;
+        len = out_len;
+        if (out_len == 1)
+            break;
+    }
+    d->red_out = (double *)src;
+    GPU_LAUNCH(g, k_store_max, 1);
+}
+
+static int gpu_read_stat(gpu_sim *g, char *err, size_t errlen)
+{
+    if (dev_sync(g) || dev_d2h(&g->host, g->d.st, sizeof g->host)) {
+        GPU_ERR("device error: %s", dev_error());
+        return -1;
+    }
+    return 0;
+}
+
+/* Rebuilds the neighbour list on the device from the current positions and
+ * moves the contact history (nlist.c, on the device). */
+static dust_status gpu_rebuild(gpu_sim *g, char *err, size_t errlen)
+{
+    gdev *d = &g->d;
+    int64_t n = d->n, m = 0;
+    GPU_LAUNCH(g, k_cell_keys, n);
+    if (dev_sort_pairs(g, d->key, d->skey, d->ord_in, d->order, n, 3 * GPU_KEY_BITS))
+        goto dev_fail;
+    GPU_LAUNCH(g, k_cell_heads, n);
+    if (dev_scan(g, d->head, d->cellpos, n))
+        goto dev_fail;
+    GPU_LAUNCH(g, k_cell_table, n);
+    if (gpu_read_stat(g, err, errlen))
+        return DUST_EINTERNAL;
+    if (g->host.bad_position) {
+        GPU_ERR("a particle position is non-finite or beyond the cell range at step %lld", (long long)d->step);
+        return DUST_ENONFINITE;
+    }
+    d->ncells = g->host.ncells;
+    GPU_LAUNCH(g, k_count, n);
+    /* the new list goes into `old`'s storage after a swap: cur becomes old */
+    {
+        glist t = g->old;
+        g->old = g->cur;
+        g->cur = t;
+    }
+    /* the starts are needed before the capacity is known: use the old
+     * list's start array of the spare generation if it exists, else allocate */
+    if (!g->cur.start && dev_alloc((void **)&g->cur.start, ((size_t)n + 1) * sizeof(int32_t)))
+        goto oom;
+    if (dev_scan(g, d->count, g->cur.start, n))
+        goto dev_fail;
+    d->start = g->cur.start;
+    GPU_LAUNCH(g, k_slot_total, 1);
+    if (gpu_read_stat(g, err, errlen))
+        return DUST_EINTERNAL;
+    m = g->host.m_new;
+    if (m > (int64_t)INT32_MAX - 1) {
+        GPU_ERR("neighbour list too large (%lld pairs)", (long long)m);
+        return DUST_ENOMEM;
+    }
+    if (m > g->cur.cap) {
+        int32_t *keep = g->cur.start;
+        g->cur.start = NULL;
+        glist_free(&g->cur);
+        glist nl;
+        if (glist_alloc(&nl, n, m + m / 4 + 1024, g->flags, g->jkr)) {
+            dev_free(keep);
+            goto oom;
+        }
+        dev_free(nl.start);
+        nl.start = keep;
+        g->cur = nl;
+    }
+    if (gpu_ensure_slot_scratch(g, m))
+        goto oom;
+    gpu_bind_lists(g);
+    d->m_old = d->m;
+    d->m = m;
+    GPU_LAUNCH(g, k_fill, n);
+    GPU_LAUNCH(g, k_rev_keys, m);
+    if (dev_sort_pairs(g, d->rkey, d->rskey, d->rval, g->cur.rev_slot, m, 32))
+        goto dev_fail;
+    GPU_LAUNCH(g, k_rev_start, n + 1);
+    GPU_LAUNCH(g, k_copy_xref, n);
+    if (gpu_read_stat(g, err, errlen))
+        return DUST_EINTERNAL;
+    if (g->host.lost_key != GPU_NO_SLOT) {
+        long long key = g->host.lost_key;
+        GPU_ERR("contact (%lld, %lld) moved beyond its breaking distance plus the skin within one step at "
+                "step %lld: the time step is too large for these velocities",
+                key >> 32, key & 0xffffffffLL, (long long)d->step);
+        return DUST_ESTABILITY;
+    }
+    d->o_start = NULL; /* the old list is spare storage from now on */
+    return DUST_OK;
+dev_fail:
+    GPU_ERR("device error in the neighbour build: %s", dev_error());
+    return DUST_EINTERNAL;
+oom:
+    GPU_ERR("out of device memory for the neighbour list of %lld particles", (long long)n);
+    return DUST_ENOMEM;
+}
+
+/* Uploads an array of `count` items of `size` bytes when both exist. */
+static int gpu_put(void *dst, const void *src, size_t bytes)
+{
+    if (!dst || !src || bytes == 0)
+        return 0;
+    return dev_h2d(dst, src, bytes);
+}
+
+static int gpu_get(void *dst, const void *src, size_t bytes)
+{
+    if (!dst || !src || bytes == 0)
+        return 0;
+    return dev_d2h(dst, src, bytes);
+}
+
+static void gpu_free_all(gpu_sim *g)
+{
+    gdev *d = &g->d;
+    glist_free(&g->cur);
+    glist_free(&g->old);
+    dev_free(d->x);
+    dev_free(d->v);
+    dev_free(d->w);
+    dev_free(d->f);
+    dev_free(d->t);
+    dev_free(d->x_ref);
+    dev_free(d->rot);
+    dev_free(d->d2);
+    dev_free((void *)d->mat);
+    dev_free(d->rev_start);
+    dev_free(d->key);
+    dev_free(d->skey);
+    dev_free(d->ukey);
+    dev_free(d->ord_in);
+    dev_free(d->order);
+    dev_free(d->head);
+    dev_free(d->cellpos);
+    dev_free(d->ufirst);
+    dev_free(d->count);
+    dev_free(d->rkey);
+    dev_free(d->rskey);
+    dev_free(d->rval);
+    dev_free(d->rsval);
+    dev_free(d->book);
+    dev_free(g->red_a);
+    dev_free(g->red_b);
+    dev_free(d->sums);
+    dev_free(d->st);
+    dev_free((void *)d->pk);
+    dev_free(g->sort_tmp);
+}
+
+dust_status GPU_SYM(sim_upload)(gpu_sim *g, const struct dust_sim *s, char *err, size_t errlen)
+{
+    gdev *d = &g->d;
+    int64_t n = (int64_t)s->n, m = (int64_t)s->n_slots;
+    size_t n3 = 3 * (size_t)n * sizeof(double);
+    size_t c1 = (size_t)m, c3 = 3 * (size_t)m, d8 = sizeof(double);
+    if (!g->cur.start || m > g->cur.cap) {
+        glist_free(&g->cur);
+        if (glist_alloc(&g->cur, n, m + m / 4 + 1024, g->flags, g->jkr))
+            goto oom;
+    }
+    if (gpu_ensure_slot_scratch(g, m))
+        goto oom;
+    gpu_bind_lists(g);
+    d->m = m;
+    d->o_start = NULL;
+    d->step = s->step;
+    if (gpu_put(d->x, s->x, n3) || gpu_put(d->v, s->v, n3) || gpu_put(d->w, s->w, n3) || gpu_put(d->f, s->f, n3) ||
+        gpu_put(d->t, s->t, n3) || gpu_put(d->x_ref, s->x_ref, n3) || gpu_put((void *)d->mat, s->mat, (size_t)n) ||
+        gpu_put(g->cur.start, s->slot_start, ((size_t)n + 1) * sizeof(int32_t)) ||
+        gpu_put(g->cur.si, s->slot_i, c1 * sizeof(int32_t)) || gpu_put(g->cur.sj, s->slot_j, c1 * sizeof(int32_t)) ||
+        gpu_put(g->cur.inc, s->in_contact, c1) || gpu_put(g->cur.sq, s->sq, c1 * d8) ||
+        gpu_put(g->cur.ni, s->ni, c3 * d8) || gpu_put(g->cur.nj, s->nj, c3 * d8) ||
+        gpu_put(g->cur.phi, s->phi, c1 * d8) || gpu_put(g->cur.ncp, s->ncp, c3 * d8) ||
+        gpu_put(g->cur.fdp, s->fdp, c1 * d8) || gpu_put(g->cur.sf, s->sf, c3 * d8) ||
+        gpu_put(g->cur.sti, s->sti, c3 * d8) || gpu_put(g->cur.stj, s->stj, c3 * d8) ||
+        gpu_put(d->rev_start, s->rev_start, ((size_t)n + 1) * sizeof(int32_t)) ||
+        gpu_put(g->cur.rev_slot, s->rev_slot, c1 * sizeof(int32_t)))
+        goto dev_fail;
+    memset(&g->host, 0, sizeof g->host);
+    g->host.bad_slot = GPU_NO_SLOT;
+    g->host.bad_slot_step = GPU_NO_SLOT;
+    g->host.nonfinite_step = GPU_NO_SLOT;
+    g->host.lost_key = GPU_NO_SLOT;
+    g->host.e_formed = s->e_formed;
+    g->host.e_broken = s->e_broken;
+    g->host.e_inel_s = s->e_inel_s;
+    g->host.e_inel_r = s->e_inel_r;
+    g->host.e_inel_t = s->e_inel_t;
+    g->host.e_damp = s->e_damp;
+    g->host.t_created = s->cnt.created;
+    g->host.t_deleted = s->cnt.deleted;
+    g->host.t_inel_s = s->cnt.inel_sliding;
+    g->host.t_inel_r = s->cnt.inel_rolling;
+    g->host.t_inel_t = s->cnt.inel_twisting;
+    g->host.t_contacts = s->cnt.contacts;
+    if (dev_h2d(d->st, &g->host, sizeof g->host) || dev_sync(g))
+        goto dev_fail;
+    g->n_builds = s->cnt.nlist_builds;
+    return DUST_OK;
+oom:
+    GPU_ERR("out of device memory for %lld particles and %lld neighbour slots", (long long)n, (long long)m);
+    return DUST_ENOMEM;
+dev_fail:
+    GPU_ERR("device error while uploading the state: %s", dev_error());
+    return DUST_EINTERNAL;
+}
+
+dust_status GPU_SYM(sim_new)(gpu_sim **out, const struct dust_sim *s, char *err, size_t errlen)
+{
+    *out = NULL;
+    gpu_sim *g = (gpu_sim *)calloc(1, sizeof *g);
+    if (!g)
+        return DUST_ENOMEM;
+    gdev *d = &g->d;
+    int64_t n = (int64_t)s->n;
+    d->n = n;
+    d->nm = s->n_materials;
+    g->flags = s->flags;
+    g->jkr = s->id_normal == NORMAL_JKR;
+    d->pointers = (s->flags & EFFECT_NEEDS_POINTERS) != 0;
+    d->torque = (s->flags & EFFECT_TORQUE) != 0;
+    d->creation = (int)s->creation;
+    d->dt = s->dt;
+    d->hdt = 0.5 * s->dt;
+    d->dt_book = s->dt;
+    for (int a = 0; a < s->n_materials; a++) {
+        d->inv_mass[a] = s->inv_mass[a];
+        d->inv_inertia[a] = s->inv_inertia[a];
+    }
+    double edge2 = 0.0;
+    for (int a = 0; a < d->nm * d->nm; a++)
+        if (s->pk[a].cut2 > edge2)
+            edge2 = s->pk[a].cut2;
+    d->inv_edge = 1.0 / sqrt(edge2);
+    g->half_skin2 = 0.25 * s->skin * s->skin;
+    /* packed booking channels */
+    int ch = 2;
+    d->ch_damp = s->id_damping != DAMPING_NONE ? ch++ : -1;
+    d->ch_s = s->id_sliding != TANGENTIAL_NONE ? ch++ : -1;
+    d->ch_r = s->id_rolling != TANGENTIAL_NONE ? ch++ : -1;
+    d->ch_t = s->id_twisting != TANGENTIAL_NONE ? ch++ : -1;
+    d->nbook = ch;
+    g->contact_kernel =
+        (((s->id_normal * DAMPING_COUNT + s->id_damping) * 2 + s->id_sliding) * 2 + s->id_rolling) * 2 + s->id_twisting;
+    size_t n1 = (size_t)n + 1, n3 = 3 * (size_t)n * sizeof(double);
+    size_t pkb = (size_t)(d->nm * d->nm) * sizeof(pair_kernel);
+    int bad = dev_alloc((void **)&d->x, n3) || dev_alloc((void **)&d->v, n3) || dev_alloc((void **)&d->w, n3) ||
+              dev_alloc((void **)&d->f, n3) || dev_alloc((void **)&d->t, n3) || dev_alloc((void **)&d->x_ref, n3) ||
+              dev_alloc((void **)&d->d2, n1 * sizeof(double)) || dev_alloc((void **)&d->mat, n1) ||
+              dev_alloc((void **)&d->rev_start, (n1 + 1) * sizeof(int32_t)) ||
+              dev_alloc((void **)&d->key, n1 * sizeof(uint64_t)) || dev_alloc((void **)&d->skey, n1 * sizeof(uint64_t)) ||
+              dev_alloc((void **)&d->ukey, n1 * sizeof(uint64_t)) || dev_alloc((void **)&d->ord_in, n1 * sizeof(int32_t)) ||
+              dev_alloc((void **)&d->order, n1 * sizeof(int32_t)) || dev_alloc((void **)&d->head, n1 * sizeof(int32_t)) ||
+              dev_alloc((void **)&d->cellpos, n1 * sizeof(int32_t)) ||
+              dev_alloc((void **)&d->ufirst, (n1 + 1) * sizeof(int32_t)) ||
+              dev_alloc((void **)&d->count, n1 * sizeof(int32_t)) ||
+              dev_alloc((void **)&d->sums, CH_MAX * sizeof(double)) || dev_alloc((void **)&d->st, sizeof(gstat)) ||
+              dev_alloc((void **)&d->pk, pkb);
+    if (!bad && d->pointers)
+        bad = dev_alloc((void **)&d->rot, 9 * (size_t)n * sizeof(double));
+    if (bad) {
+        gpu_free_all(g);
+        free(g);
+        GPU_ERR("out of device memory for %lld particles", (long long)n);
+        return DUST_ENOMEM;
+    }
+    if (dev_h2d((void *)d->pk, s->pk, pkb)) {
+        GPU_ERR("device error: %s", dev_error());
+        gpu_free_all(g);
+        free(g);
+        return DUST_EINTERNAL;
+    }
+    dust_status st = GPU_SYM(sim_upload)(g, s, err, errlen);
+    if (st) {
+        gpu_free_all(g);
+        free(g);
+        return st;
+    }
+    *out = g;
+    return DUST_OK;
+}
+
+void GPU_SYM(sim_destroy)(gpu_sim **gp)
+{
+    if (!gp || !*gp)
+        return;
+    gpu_free_all(*gp);
+    free(*gp);
+    *gp = NULL;
+}
+
+/* The sticky errors of the last copy read back, as the CPU engine reports
+ * them (sim.c, sim_kernels.c). */
+static dust_status gpu_check_errors(gpu_sim *g, char *err, size_t errlen)
+{
+    const gstat *h = &g->host;
+    if (h->bad_slot != GPU_NO_SLOT) {
+        int32_t ij[2] = {-1, -1};
+        if (dev_d2h(&ij[0], &g->cur.si[h->bad_slot], sizeof(int32_t)) ||
+            dev_d2h(&ij[1], &g->cur.sj[h->bad_slot], sizeof(int32_t)))
+            ij[0] = ij[1] = -1;
+        GPU_ERR("particles %d and %d have (nearly) coincident centres at step %lld", ij[0], ij[1], h->bad_slot_step);
+        return DUST_ECOINCIDENT;
+    }
+    if (h->nonfinite_step != GPU_NO_SLOT) {
+        GPU_ERR("non-finite force or velocity at step %lld", h->nonfinite_step);
+        return DUST_ENONFINITE;
+    }
+    return DUST_OK;
+}
+
+dust_status GPU_SYM(sim_step)(gpu_sim *g, int64_t nsteps, char *err, size_t errlen)
+{
+    gdev *d = &g->d;
+    gpu_pass_launcher pass = gpu_passes[g->contact_kernel];
+    for (int64_t it = 0; it < nsteps; it++) {
+        d->dt_book = d->dt;
+        GPU_LAUNCH(g, k_kick_drift, d->n);
+        gpu_reduce_max(g);
+        if (gpu_read_stat(g, err, errlen))
+            return DUST_EINTERNAL;
+        gstat *h = &g->host;
+        dust_status st = gpu_check_errors(g, err, errlen);
+        if (st)
+            return st;
+        if (!(h->maxd2 < INFINITY)) {
+            GPU_ERR("non-finite position or velocity at step %lld", (long long)d->step + 1);
+            return DUST_ENONFINITE;
+        }
+        if (h->maxd2 > g->half_skin2) {
+            if ((st = gpu_rebuild(g, err, errlen)))
+                return st;
+            g->n_builds++;
+        }
+        pass(g);
+        if (gpu_reduce_sums(g, d->book, d->m, d->nbook))
+            goto dev_fail;
+        GPU_LAUNCH(g, k_accumulate, 1);
+        GPU_LAUNCH(g, k_gather, d->n);
+        d->step++;
+    }
+    if (gpu_read_stat(g, err, errlen))
+        return DUST_EINTERNAL;
+    return gpu_check_errors(g, err, errlen);
+dev_fail:
+    GPU_ERR("device error in the step: %s", dev_error());
+    return DUST_EINTERNAL;
+}
+
+/* Resizes a mirror array to count items of size bytes (NULL stays NULL:
+ * the mirror has only the arrays its effects need). */
+static int mirror_resize(void **p, size_t bytes)
+{
+    if (!*p)
+        return 0;
+    void *q = realloc(*p, bytes ? bytes : 1);
+    if (!q)
+        return -1;
+    *p = q;
+    return 0;
+}
+
+dust_status GPU_SYM(sim_download)(gpu_sim *g, struct dust_sim *s, char *err, size_t errlen)
+{
+    gdev *d = &g->d;
+    if (gpu_read_stat(g, err, errlen))
+        return DUST_EINTERNAL;
+    int64_t n = d->n, m = d->m;
+    size_t c = (size_t)m + 1, d8 = sizeof(double);
+    if ((size_t)m != s->n_slots) {
+        if (mirror_resize((void **)&s->slot_i, c * sizeof(int32_t)) ||
+            mirror_resize((void **)&s->slot_j, c * sizeof(int32_t)) || mirror_resize((void **)&s->in_contact, c) ||
+            mirror_resize((void **)&s->sq, c * d8) || mirror_resize((void **)&s->ni, 3 * c * d8) ||
+            mirror_resize((void **)&s->nj, 3 * c * d8) || mirror_resize((void **)&s->phi, c * d8) ||
+            mirror_resize((void **)&s->ncp, 3 * c * d8) || mirror_resize((void **)&s->fdp, c * d8) ||
+            mirror_resize((void **)&s->sf, 3 * c * d8) || mirror_resize((void **)&s->sti, 3 * c * d8) ||
+            mirror_resize((void **)&s->stj, 3 * c * d8) || mirror_resize((void **)&s->rev_slot, c * sizeof(int32_t))) {
+            GPU_ERR("out of host memory for the mirror of %lld neighbour slots", (long long)m);
+            return DUST_ENOMEM;
+        }
+        size_t nb = ((size_t)m + SIM_BLOCK - 1) / SIM_BLOCK + 1;
+        if (nb > s->cap_blocks) {
+            block_acc *b = (block_acc *)realloc(s->blocks, nb * sizeof *b);
+            if (!b) {
+                GPU_ERR("out of host memory for the mirror of %lld neighbour slots", (long long)m);
+                return DUST_ENOMEM;
+            }
+            s->blocks = b;
+            s->cap_blocks = nb;
+        }
+        s->n_slots = (size_t)m;
+    }
+    size_t n3 = 3 * (size_t)n * d8, c1 = (size_t)m, c3 = 3 * (size_t)m;
+    if (gpu_get(s->x, d->x, n3) || gpu_get(s->v, d->v, n3) || gpu_get(s->w, d->w, n3) || gpu_get(s->f, d->f, n3) ||
+        gpu_get(s->t, d->t, n3) || gpu_get(s->x_ref, d->x_ref, n3) ||
+        gpu_get(s->slot_start, g->cur.start, ((size_t)n + 1) * sizeof(int32_t)) ||
+        gpu_get(s->slot_i, g->cur.si, c1 * sizeof(int32_t)) || gpu_get(s->slot_j, g->cur.sj, c1 * sizeof(int32_t)) ||
+        gpu_get(s->in_contact, g->cur.inc, c1) || gpu_get(s->sq, g->cur.sq, c1 * d8) ||
+        gpu_get(s->ni, g->cur.ni, c3 * d8) || gpu_get(s->nj, g->cur.nj, c3 * d8) ||
+        gpu_get(s->phi, g->cur.phi, c1 * d8) || gpu_get(s->ncp, g->cur.ncp, c3 * d8) ||
+        gpu_get(s->fdp, g->cur.fdp, c1 * d8) || gpu_get(s->sf, g->cur.sf, c3 * d8) ||
+        gpu_get(s->sti, g->cur.sti, c3 * d8) || gpu_get(s->stj, g->cur.stj, c3 * d8) ||
+        gpu_get(s->rev_start, d->rev_start, ((size_t)n + 1) * sizeof(int32_t)) ||
+        gpu_get(s->rev_slot, g->cur.rev_slot, c1 * sizeof(int32_t))) {
+        GPU_ERR("device error while reading the state back: %s", dev_error());
+        return DUST_EINTERNAL;
+    }
+    const gstat *h = &g->host;
+    s->step = d->step;
+    s->time = (double)s->step * s->dt;
+    s->e_formed = h->e_formed;
+    s->e_broken = h->e_broken;
+    s->e_inel_s = h->e_inel_s;
+    s->e_inel_r = h->e_inel_r;
+    s->e_inel_t = h->e_inel_t;
+    s->e_damp = h->e_damp;
+    s->cnt.created = h->t_created;
+    s->cnt.deleted = h->t_deleted;
+    s->cnt.inel_sliding = h->t_inel_s;
+    s->cnt.inel_rolling = h->t_inel_r;
+    s->cnt.inel_twisting = h->t_inel_t;
+    s->cnt.contacts = h->t_contacts;
+    s->cnt.nlist_builds = g->n_builds;
+    return DUST_OK;
+}
+
+int64_t GPU_SYM(sim_steps)(const gpu_sim *g) { return g->d.step; }
