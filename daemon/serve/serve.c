@@ -88,6 +88,8 @@ typedef struct serve_config {
     char curve_secret[STORE_PATH_MAX];
     char curve_clients[STORE_PATH_MAX];
     char log_level[16];
+    char engines[64];
+    unsigned engine_mask; /* bit e: jobs may ask for dust_engine e (from engines) */
 } serve_config;
 
 typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_LEVEL } opt_type;
@@ -123,6 +125,8 @@ static const opt_def opts[] = {
     {"curve-secret", OT_PATH, 0, 0, C(curve_secret), "", "server secret key file (dustdem keygen): turns CURVE on"},
     {"curve-clients", OT_PATH, 0, 0, C(curve_clients), "", "directory of allowed client public keys (*.pub)"},
     {"log-level", OT_LEVEL, 0, 0, C(log_level), "info", "error, warning, notice, info or debug"},
+    {"engines", OT_TEXT, 0, 0, C(engines), "cpu",
+     "engines jobs may ask for with the scene key \"engine\", comma-separated: cpu, cuda (a GPU), gpu-host"},
 };
 
 #define N_OPTS (sizeof opts / sizeof opts[0])
@@ -248,6 +252,33 @@ static int read_config_file(serve_config *cfg, const char *path, char *err, size
 }
 
 /* Returns -1 after --help, else an exit status (0: go on). */
+/* The engine list of --engines: each a known engine that can run here. */
+static int parse_engines(serve_config *cfg, char *err, size_t errlen)
+{
+    char list[sizeof cfg->engines];
+    snprintf(list, sizeof list, "%s", cfg->engines);
+    cfg->engine_mask = 0;
+    char *save = NULL;
+    for (char *tok = strtok_r(list, ", ", &save); tok != NULL; tok = strtok_r(NULL, ", ", &save)) {
+        int e = dust_engine_parse(tok);
+        if (e < 0) {
+            snprintf(err, errlen, "engines: unknown engine '%s' (cpu, cuda or gpu-host)", tok);
+            return -1;
+        }
+        char why[256] = "";
+        if (!dust_engine_available((dust_engine)e, why, sizeof why)) {
+            snprintf(err, errlen, "engines: the %s engine cannot run here: %s", tok, why);
+            return -1;
+        }
+        cfg->engine_mask |= 1u << e;
+    }
+    if (cfg->engine_mask == 0) {
+        snprintf(err, errlen, "engines: give at least one engine (cpu, cuda or gpu-host)");
+        return -1;
+    }
+    return 0;
+}
+
 static int parse_args(int argc, char **argv, serve_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -657,6 +688,13 @@ static void on_submit(server *s, const route *r, proto_msg *req)
     dust_status ds = dust_scene_resolve(&resolved, err, sizeof err);
     if (ds != DUST_OK) {
         reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
+        return;
+    }
+    if (!(s->cfg.engine_mask & (1u << resolved.engine))) {
+        reply_error(s, r, PROTO_E_INVALID_SCENE,
+                    "engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd serve "
+                    "--engines)",
+                    dust_engine_name(resolved.engine), s->cfg.engines);
         return;
     }
     proto_run_options run = proto_run_options_default();
@@ -1287,6 +1325,10 @@ int serve_main(int argc, char **argv)
     s->t_start = progress_now();
 
     char err[1024];
+    if (parse_engines(&s->cfg, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
     if (!curve_endpoint_is_local(s->cfg.bind) && s->cfg.curve_secret[0] == '\0') {
         log_msg(LOG_LEVEL_ERROR, "refusing to listen on %s without CURVE: give --curve-secret FILE and "
                                  "--curve-clients DIR (see the README), or bind to 127.0.0.1 or ipc://",
@@ -1332,10 +1374,10 @@ int serve_main(int argc, char **argv)
         return DUSTDEMD_EXIT_SYSTEM;
     }
     log_msg(LOG_LEVEL_NOTICE, "dustdemd %s serving: %d worker%s, threads per job %s, max-queued %d, "
-                              "max-particles %d, checkpoint every %g s",
+                              "max-particles %d, checkpoint every %g s, engines %s",
             DUST_VERSION, s->cfg.workers, s->cfg.workers == 1 ? "" : "s",
             s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued, s->cfg.max_particles,
-            s->cfg.checkpoint_every);
+            s->cfg.checkpoint_every, s->cfg.engines);
     schedule(s);
     notify_systemd("READY=1\nSTATUS=serving");
 

@@ -6,6 +6,7 @@
 #   jobs       idempotent submit, conflicts, queueing and priority, cancel, list
 #   lock       one daemon per state directory; unreachable daemon; config file
 #   curve      CURVE + ZAP: listed key in, unknown key and plain client out
+#   engines    --engines and the scene key engine: refused at submit, gpu-host runs
 #   hostile    thousands of bad messages (hostile.c): all answered, nothing changed
 #   latency    status round-trip times while a job runs (latency.c), printed
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
@@ -26,6 +27,7 @@ dust_daemon_test(roundtrip fast 120)
 dust_daemon_test(jobs fast 180)
 dust_daemon_test(lock fast 60)
 dust_daemon_test(curve fast 60)
+dust_daemon_test(engines fast 180)
 dust_daemon_test(hostile fast 180 $<TARGET_FILE:daemon_hostile>)
 dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
 if(DUST_LONG_TESTS)
