@@ -66,20 +66,29 @@ if(DUST_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# DUST_CORE_ONLY: only core/ (with the CUDA engine when DUST_CUDA finds nvcc),
+# the tests and benchmarks that need nothing else.  For a machine without
+# cJSON, HDF5 and ZeroMQ, such as the GPU machine of deploy/gpu-check.sh.
+option(DUST_CORE_ONLY "Build only core/, its tests and benchmarks (no cJSON, HDF5, ZeroMQ)" OFF)
+
 find_package(OpenMP REQUIRED COMPONENTS C)
-find_package(cJSON REQUIRED)
-# HDF5 (Debian libhdf5-dev 1.10.8, serial) for checkpoints: linked by daemon/ only.
-find_package(HDF5 REQUIRED COMPONENTS C)
-# ZeroMQ (Debian libzmq3-dev 4.3.4; pkg-config only, no CMake config) for the
-# job server and the client; threads for the server's workers.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
-find_package(Threads REQUIRED)
+if(NOT DUST_CORE_ONLY)
+  find_package(cJSON REQUIRED)
+  # HDF5 (Debian libhdf5-dev 1.10.8, serial) for checkpoints: linked by daemon/ only.
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  # ZeroMQ (Debian libzmq3-dev 4.3.4; pkg-config only, no CMake config) for the
+  # job server and the client; threads for the server's workers.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+  find_package(Threads REQUIRED)
+endif()
 
 add_subdirectory(core)
-add_subdirectory(proto)
-add_subdirectory(daemon)
-add_subdirectory(client)
+if(NOT DUST_CORE_ONLY)
+  add_subdirectory(proto)
+  add_subdirectory(daemon)
+  add_subdirectory(client)
+endif()
 add_subdirectory(bench)
 
 include(CTest)

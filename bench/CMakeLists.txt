@@ -11,7 +11,12 @@ target_link_libraries(bench_accuracy PRIVATE dustcore m)
 # Per-step cost of each contact effect (docs/performance.md).
 add_executable(bench_effect_cost effect_cost.c)
 target_link_libraries(bench_effect_cost PRIVATE dustcore m)
+# The device engine against the CPU engine (docs/gpu.md; deploy/gpu-check.sh).
+add_executable(bench_gpu gpu.c)
+target_link_libraries(bench_gpu PRIVATE dustcore m)
 # Checkpoint write/read time, file size and overhead (docs/checkpoint.md);
 # links the daemon's checkpoint writer (and so HDF5).
-add_executable(bench_checkpoint checkpoint.c)
-target_link_libraries(bench_checkpoint PRIVATE duststate)
+if(NOT DUST_CORE_ONLY)
+  add_executable(bench_checkpoint checkpoint.c)
+  target_link_libraries(bench_checkpoint PRIVATE duststate)
+endif()

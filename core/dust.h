@@ -187,6 +187,10 @@ int dust_engine_parse(const char *name);
 int dust_engine_available(dust_engine e, char *err, size_t errlen);
 /* The device an engine runs on ("NVIDIA H100 ..., sm_90"), "host" or "none". */
 const char *dust_engine_device(dust_engine e);
+/* Measured peaks of the engine's device for a roofline (docs/gpu.md): memory
+ * bandwidth in bytes/s and FP64 rate in flop/s; 0, or -1 with NaNs where
+ * there is no device (CPU, gpu-host). */
+int dust_engine_peaks(dust_engine e, double *bytes_per_s, double *flops_per_s);
 
 typedef struct dust_sim_params {
     dust_effects effects;

@@ -507,6 +507,15 @@ const char *dust_engine_device(dust_engine e)
     return gpu_backend_device((gpu_backend)engine_backend(e));
 }
 
+int dust_engine_peaks(dust_engine e, double *bytes_per_s, double *flops_per_s)
+{
+    if (e != DUST_ENGINE_CUDA) {
+        *bytes_per_s = *flops_per_s = NAN;
+        return -1;
+    }
+    return gpu_backend_peaks(GPU_BACKEND_CUDA, bytes_per_s, flops_per_s);
+}
+
 struct dust_sim *sim_host(const struct dust_sim *cs)
 {
     struct dust_sim *s = (struct dust_sim *)cs;

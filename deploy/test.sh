@@ -6,6 +6,7 @@
 #   bash deploy/test.sh            # everything (what CI runs)
 #   DUST_SKIP_SANITIZE=1 DUST_SKIP_FUZZ=1 bash deploy/test.sh   # the Release suite only
 #   DUST_FUZZ_SECONDS=600 bash deploy/test.sh                   # fuzz longer
+#   DUST_SKIP_CUDA=1 bash deploy/test.sh                        # no CUDA compile check
 #   DUST_CTEST_ARGS="-L fast" bash deploy/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,15 @@ cmake -S . -B build-ci -DCMAKE_BUILD_TYPE=Release -DDUST_WERROR=ON >/dev/null
 cmake --build build-ci -j"$jobs"
 # shellcheck disable=SC2086
 ctest --test-dir build-ci --output-on-failure -j"$jobs" $args
+
+# The CUDA engine (docs/gpu.md): compiled wherever nvcc is installed, so that
+# it cannot rot; its tests run where a GPU is visible (skipped otherwise).
+if [ -z "${DUST_SKIP_CUDA:-}" ] && { command -v nvcc >/dev/null || [ -x /usr/local/cuda/bin/nvcc ]; }; then
+  echo "== CUDA engine: build (core only) and the gpu tests =="
+  cmake -S . -B build-cuda -DCMAKE_BUILD_TYPE=Release -DDUST_CORE_ONLY=ON -DDUST_CUDA=ON -DDUST_WERROR=ON >/dev/null
+  cmake --build build-cuda -j"$jobs" --target test_gpu_engine bench_gpu
+  ctest --test-dir build-cuda --output-on-failure -L gpu
+fi
 
 # libFuzzer on the protocol decoder (clang only; the corpus is also replayed
 # by ctest above).  New inputs go to build-fuzz/corpus; a crash input is

@@ -34,6 +34,10 @@ struct dust_sim;
 GPU_BACKEND_DECLARE(gpu_host)
 GPU_BACKEND_DECLARE(gpu_cuda)
 
+/* Measured device memory bandwidth (bytes/s, a device-to-device copy: read
+ * plus write) and FP64 rate (flop/s, independent FMA chains); 0 or -1. */
+int gpu_cuda_peaks(double *bytes_per_s, double *flops_per_s);
+
 #ifdef __cplusplus
 }
 #endif

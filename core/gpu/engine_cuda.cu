@@ -151,3 +151,75 @@ const char *gpu_cuda_device(void)
              p.multiProcessorCount, (double)p.totalGlobalMem / (1024.0 * 1024.0 * 1024.0));
     return device_text;
 }
+
+/* ------------------------------------------------------------ peaks (roofline) */
+
+/* 8 independent chains of explicit FMAs per thread: the FP64 peak. */
+static __global__ void peak_fma(double *out, int iters, double a, double b)
+{
+    double x[8];
+    for (int k = 0; k < 8; k++)
+        x[k] = (double)(threadIdx.x + k);
+    for (int i = 0; i < iters; i++)
+        for (int k = 0; k < 8; k++)
+            x[k] = __fma_rn(x[k], a, b);
+    double s = 0.0;
+    for (int k = 0; k < 8; k++)
+        s += x[k];
+    if (s == 12345.678) /* never: keeps the work alive */
+        out[0] = s;
+}
+
+int gpu_cuda_peaks(double *bytes_per_s, double *flops_per_s)
+{
+    *bytes_per_s = *flops_per_s = NAN;
+    size_t bytes = (size_t)1 << 30;
+    void *a = NULL, *b = NULL;
+    double *out = NULL;
+    cudaEvent_t e0, e1;
+    if (cudaMalloc(&a, bytes) != cudaSuccess || cudaMalloc(&b, bytes) != cudaSuccess ||
+        cudaMalloc((void **)&out, sizeof(double)) != cudaSuccess) {
+        cudaFree(a);
+        cudaFree(b);
+        cudaFree(out);
+        return -1;
+    }
+    cudaEventCreate(&e0);
+    cudaEventCreate(&e1);
+    cudaMemset(a, 1, bytes);
+    float best = 1e30f;
+    for (int r = 0; r < 5; r++) {
+        cudaEventRecord(e0);
+        cudaMemcpy(b, a, bytes, cudaMemcpyDeviceToDevice);
+        cudaEventRecord(e1);
+        cudaEventSynchronize(e1);
+        float ms = 0.0f;
+        cudaEventElapsedTime(&ms, e0, e1);
+        if (ms < best)
+            best = ms;
+    }
+    *bytes_per_s = 2.0 * (double)bytes / (1e-3 * best); /* read + write */
+    int dev = 0;
+    cudaDeviceProp p;
+    cudaGetDevice(&dev);
+    cudaGetDeviceProperties(&p, dev);
+    int blocks = p.multiProcessorCount * 8, threads = 256, iters = 4096;
+    best = 1e30f;
+    for (int r = 0; r < 3; r++) {
+        cudaEventRecord(e0);
+        peak_fma<<<blocks, threads>>>(out, iters, 0.999999, 1e-7);
+        cudaEventRecord(e1);
+        cudaEventSynchronize(e1);
+        float ms = 0.0f;
+        cudaEventElapsedTime(&ms, e0, e1);
+        if (ms < best)
+            best = ms;
+    }
+    *flops_per_s = 2.0 * 8.0 * (double)iters * (double)blocks * (double)threads / (1e-3 * best);
+    cudaEventDestroy(e0);
+    cudaEventDestroy(e1);
+    cudaFree(a);
+    cudaFree(b);
+    cudaFree(out);
+    return cudaGetLastError() == cudaSuccess ? 0 : -1;
+}

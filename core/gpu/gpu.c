@@ -6,6 +6,7 @@
  */
 #include "gpu.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -49,6 +50,17 @@ const char *gpu_backend_device(gpu_backend b)
         return gpu_cuda_device();
 #endif
     return "none";
+}
+
+int gpu_backend_peaks(gpu_backend b, double *bytes_per_s, double *flops_per_s)
+{
+    *bytes_per_s = *flops_per_s = NAN;
+#ifdef DUST_HAVE_CUDA
+    if (b == GPU_BACKEND_CUDA && gpu_cuda_available(NULL, 0))
+        return gpu_cuda_peaks(bytes_per_s, flops_per_s);
+#endif
+    (void)b;
+    return -1;
 }
 
 dust_status gpu_sim_new(gpu_sim **out, gpu_backend b, const struct dust_sim *s, char *err, size_t errlen)

@@ -68,6 +68,11 @@ int gpu_backend_available(gpu_backend b, char *err, size_t errlen);
  * 80GB HBM3, sm_90, 132 SMs"), or "host". */
 const char *gpu_backend_device(gpu_backend b);
 
+/* The device's measured peaks for a roofline: memory bandwidth (bytes/s)
+ * and FP64 rate (flop/s).  -1 (and NaN) for the host backend or without a
+ * device. */
+int gpu_backend_peaks(gpu_backend b, double *bytes_per_s, double *flops_per_s);
+
 /* Creates the device copy of the CPU simulation s (configuration, particles,
  * the neighbour list with its history, the bookkeeping).  s stays the host
  * mirror. */
