@@ -790,7 +790,13 @@ void dust_sim_energy(const dust_sim *cs, dust_energy *e)
                e->broken + e->inel_sliding + e->inel_rolling + e->inel_twisting + e->damping;
 }
 
-void dust_sim_counters(const dust_sim *s, dust_counters *c) { *c = sim_host(s)->cnt; }
+void dust_sim_counters(const dust_sim *s, dust_counters *c)
+{
+    if (s->gpu && s->gpu_sync == SIM_GPU_DEVICE_NEWER)
+        gpu_sim_counters(s->gpu, c); /* cheap: progress lines poll this */
+    else
+        *c = s->cnt;
+}
 
 size_t dust_sim_contacts(const dust_sim *cs, int32_t *pairs, size_t cap)
 {

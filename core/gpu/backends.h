@@ -27,6 +27,7 @@ struct dust_sim;
     dust_status P##_sim_step(struct P##_impl *g, int64_t nsteps, char *err, size_t errlen);                      \
     dust_status P##_sim_download(struct P##_impl *g, struct dust_sim *s, char *err, size_t errlen);              \
     int64_t P##_sim_steps(const struct P##_impl *g);                                                             \
+    void P##_sim_counters(const struct P##_impl *g, dust_counters *c);                                            \
     void P##_sim_destroy(struct P##_impl **g);                                                                   \
     int P##_available(char *err, size_t errlen);                                                                 \
     const char *P##_device(void);

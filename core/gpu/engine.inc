@@ -1320,3 +1320,15 @@ dust_status GPU_SYM(sim_download)(gpu_sim *g, struct dust_sim *s, char *err, siz
 }
 
 int64_t GPU_SYM(sim_steps)(const gpu_sim *g) { return g->d.step; }
+
+void GPU_SYM(sim_counters)(const gpu_sim *g, dust_counters *c)
+{
+    const gstat *h = &g->host; /* read back at every step: no transfer here */
+    c->contacts = h->t_contacts;
+    c->created = h->t_created;
+    c->deleted = h->t_deleted;
+    c->inel_sliding = h->t_inel_s;
+    c->inel_rolling = h->t_inel_r;
+    c->inel_twisting = h->t_inel_t;
+    c->nlist_builds = g->n_builds;
+}

@@ -137,3 +137,14 @@ int64_t gpu_sim_steps(const gpu_sim *g)
 #endif
     return gpu_host_sim_steps(g->host);
 }
+
+void gpu_sim_counters(const gpu_sim *g, dust_counters *c)
+{
+#ifdef DUST_HAVE_CUDA
+    if (g->cuda) {
+        gpu_cuda_sim_counters(g->cuda, c);
+        return;
+    }
+#endif
+    gpu_host_sim_counters(g->host, c);
+}

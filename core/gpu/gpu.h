@@ -94,4 +94,8 @@ dust_status gpu_sim_download(const gpu_sim *g, struct dust_sim *s, char *err, si
 /* Steps taken so far by the device state. */
 int64_t gpu_sim_steps(const gpu_sim *g);
 
+/* The event counters of the device state as of its last step, from the
+ * summary read back at every step (no transfer). */
+void gpu_sim_counters(const gpu_sim *g, dust_counters *c);
+
 #endif
