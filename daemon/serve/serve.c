@@ -95,6 +95,8 @@ typedef struct serve_config {
     char log_level[16];
     char keep_finished[16];
     executor_config exec;
+    char engines[64];
+    unsigned engine_mask; /* bit e: jobs may ask for dust_engine e (from engines) */
 } serve_config;
 
 typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_NUMBER, OT_LEVEL, OT_KEEP } opt_type;
@@ -154,6 +156,8 @@ static const opt_def opts[] = {
      "seconds before the time limit at which Slurm sends USR1 (the run checkpoints, the job requeues itself)"},
     {"slurm-rate", OT_NUMBER, 1, 1e12, C(exec.rate), "3e6",
      "particle-steps per second per CPU, for slurm-time auto (docs/performance.md)"},
+    {"engines", OT_TEXT, 0, 0, C(engines), "cpu",
+     "engines jobs may ask for with the scene key \"engine\", comma-separated: cpu, cuda (a GPU), gpu-host"},
 };
 
 #define N_OPTS (sizeof opts / sizeof opts[0])
@@ -325,6 +329,33 @@ static int check_thread_budget(serve_config *cfg)
     }
     if (cfg->threads_per_job == 0 && cfg->workers > 1)
         cfg->threads_per_job = (int)(cpus / cfg->workers);
+    return 0;
+}
+
+/* The engine list of --engines: each a known engine that can run here. */
+static int parse_engines(serve_config *cfg, char *err, size_t errlen)
+{
+    char list[sizeof cfg->engines];
+    snprintf(list, sizeof list, "%s", cfg->engines);
+    cfg->engine_mask = 0;
+    char *save = NULL;
+    for (char *tok = strtok_r(list, ", ", &save); tok != NULL; tok = strtok_r(NULL, ", ", &save)) {
+        int e = dust_engine_parse(tok);
+        if (e < 0) {
+            snprintf(err, errlen, "engines: unknown engine '%s' (cpu, cuda or gpu-host)", tok);
+            return -1;
+        }
+        char why[256] = "";
+        if (!dust_engine_available((dust_engine)e, why, sizeof why)) {
+            snprintf(err, errlen, "engines: the %s engine cannot run here: %s", tok, why);
+            return -1;
+        }
+        cfg->engine_mask |= 1u << e;
+    }
+    if (cfg->engine_mask == 0) {
+        snprintf(err, errlen, "engines: give at least one engine (cpu, cuda or gpu-host)");
+        return -1;
+    }
     return 0;
 }
 
@@ -685,6 +716,12 @@ static void new_job_id(const jobs *js, char *id, size_t cap)
  * failure); w (may be NULL) is answered when the folder is written; a
  * campaign job names its campaign, so that the campaign learns of it too.
  * NULL with err on failure. */
+/* Whether jobs here may ask for engine e (--engines). */
+static bool engine_served(const server *s, dust_engine e)
+{
+    return (unsigned)e < 32 && (s->cfg.engine_mask & (1u << e)) != 0;
+}
+
 static job *create_job(server *s, const char *id, const dust_scene *scene, char *scene_json, const char *name,
                        int64_t priority, double submitted, waiter *w, const char *campaign_id, const char *note,
                        char *err, size_t errlen)
@@ -802,6 +839,13 @@ static void on_submit(server *s, const route *r, proto_msg *req)
     dust_status ds = dust_scene_resolve(&resolved, err, sizeof err);
     if (ds != DUST_OK) {
         reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
+        return;
+    }
+    if (!engine_served(s, resolved.engine)) {
+        reply_error(s, r, PROTO_E_INVALID_SCENE,
+                    "engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd serve "
+                    "--engines)",
+                    dust_engine_name(resolved.engine), s->cfg.engines);
         return;
     }
     if (req->scene_json == NULL) {
@@ -1140,6 +1184,13 @@ static void on_campaign_submit(server *s, const route *r, proto_msg *req)
             return;
         }
         fresh += j == NULL;
+        if (!engine_served(s, run->scene.engine)) {
+            reply_error(s, r, PROTO_E_INVALID_SCENE,
+                        "run %s: engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd "
+                        "serve --engines)",
+                        run->id, dust_engine_name(run->scene.engine), s->cfg.engines);
+            return;
+        }
         double est = jobs_estimate_particles(&run->scene);
         if (est > (double)s->cfg.max_particles) {
             reply_error(s, r, PROTO_E_LIMIT, "run %s has about %.0f particles, more than this daemon's limit of %d "
@@ -1784,6 +1835,10 @@ int serve_main(int argc, char **argv)
     s->t_start = progress_now();
 
     char err[1024];
+    if (parse_engines(&s->cfg, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
     if (!curve_endpoint_is_local(s->cfg.bind) && s->cfg.curve_secret[0] == '\0') {
         log_msg(LOG_LEVEL_ERROR, "refusing to listen on %s without CURVE: give --curve-secret FILE and "
                                  "--curve-clients DIR (see the README), or bind to 127.0.0.1 or ipc://",
@@ -1851,9 +1906,9 @@ int serve_main(int argc, char **argv)
     char where[1024];
     executor_describe(s->wk, where, sizeof where);
     log_msg(LOG_LEVEL_NOTICE, "dustdemd %s serving: %s, threads per job %s, max-queued %d, "
-                              "max-particles %d, checkpoint every %g s",
+                              "max-particles %d, checkpoint every %g s, engines %s",
             DUST_VERSION, where, s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued,
-            s->cfg.max_particles, s->cfg.checkpoint_every);
+            s->cfg.max_particles, s->cfg.checkpoint_every, s->cfg.engines);
     recover_campaigns(s);
     schedule(s);
     notify_systemd("READY=1\nSTATUS=serving");

@@ -8,6 +8,7 @@ set(DUST_INTEGRATION_SCRIPTS
   run_collision
   threads_identical
   aggregate_files
+  engines
 )
 foreach(t ${DUST_INTEGRATION_SCRIPTS})
   add_test(NAME integration_${t}
