@@ -12,7 +12,7 @@
  *   GPU_LAUNCH(g, name, n)   runs kernel `name` for tid = 0 .. n-1 with g->d
  *   GPU_ATOMIC_ADD(p, v)     integer atomics (long long): exact in any order
  *   GPU_ATOMIC_MIN(p, v)
- *   and the host functions dev_alloc, dev_free, dev_h2d, dev_d2h, dev_zero,
+ *   and the host functions dev_alloc, dev_free, dev_h2d, dev_d2h,
  *   dev_sort_pairs (stable LSD radix sort of (uint64 key, int32 value)),
  *   dev_scan (exclusive prefix sum of int32), dev_sync, dev_error.
  *
@@ -62,7 +62,6 @@ static int dev_alloc(void **p, size_t bytes);
 static void dev_free(void *p);
 static int dev_h2d(void *dst, const void *src, size_t bytes);
 static int dev_d2h(void *dst, const void *src, size_t bytes);
-static int dev_zero(void *p, size_t bytes);
 static int dev_sync(gpu_sim *g);
 static const char *dev_error(void);
 static int dev_sort_pairs(gpu_sim *g, const uint64_t *kin, uint64_t *kout, const int32_t *vin, int32_t *vout,
@@ -79,9 +78,13 @@ static int dev_scan(gpu_sim *g, const int32_t *in, int32_t *out, int64_t n);
 #define GPU_KEY_OFF (1LL << (GPU_KEY_BITS - 1))
 #define GPU_NO_SLOT 0x7fffffffffffffffLL
 
-/* Channels of the per-slot booked energies, packed: formed and broken
- * always, then damping, sliding, rolling, twisting when the effect is on. */
-enum { CH_FORMED = 0, CH_BROKEN = 1, CH_MAX = 6 };
+/* Channels of the per-slot booked energies, packed: formation (its two
+ * terms: the creation energy and the sub-step correction, which the CPU
+ * adds to its sum one after the other) and breaking always, then damping,
+ * sliding, rolling, twisting when the effect is on.  The step's sums
+ * (gdev.sums) have one channel less: the two formation terms sum into one,
+ * so sum channel = book channel - 1 from CH_BROKEN on. */
+enum { CH_FORMED = 0, CH_FORMED_SUB = 1, CH_BROKEN = 2, CH_MAX = 7 };
 
 /* Counters and flags of the device state, read back in one copy. */
 typedef struct gstat {
@@ -329,17 +332,40 @@ GPU_KERNEL(k_gather)
 
 /* ------------------------------------------------------------ reductions */
 
-/* One level of a chunked reduction: thread t sums (or maxes) GPU_CHUNK
- * consecutive items of one channel, in index order. */
-GPU_KERNEL(k_reduce_sum)
+/* The booked energies, summed exactly as the CPU engine sums them (sim.c
+ * block_sum, sim_kernels.c): per block of SIM_BLOCK slots in slot order,
+ * then the block sums in block order, then into the totals.  A slot that
+ * books nothing adds +0.0, which leaves a sum unchanged (a sum that starts
+ * at +0.0 is never -0.0 in round-to-nearest), so the totals are bitwise the
+ * CPU engine's.  Thread t of k_book_blocks: sum channel t / nblocks, block
+ * t % nblocks; k_book_total: one thread per sum channel. */
+GPU_KERNEL(k_book_blocks)
 {
-    int64_t c = tid / d->red_out_len, q = tid % d->red_out_len;
-    const double *in = d->red_in + c * d->red_len;
-    int64_t a = q * GPU_CHUNK, b = a + GPU_CHUNK < d->red_len ? a + GPU_CHUNK : d->red_len;
+    int64_t c = tid / d->red_out_len, b = tid % d->red_out_len, m = d->red_len;
+    int64_t k0 = b * SIM_BLOCK, k1 = k0 + SIM_BLOCK < m ? k0 + SIM_BLOCK : m;
     double s = 0.0;
-    for (int64_t k = a; k < b; k++)
-        s += in[k];
-    d->red_out[c * d->red_out_len + q] = s;
+    if (c == 0) {
+        const double *f = d->red_in + CH_FORMED * m, *fs = d->red_in + CH_FORMED_SUB * m;
+        for (int64_t k = k0; k < k1; k++) {
+            s += f[k];
+            s += fs[k];
+        }
+    } else {
+        const double *in = d->red_in + (c + 1) * m;
+        for (int64_t k = k0; k < k1; k++)
+            s += in[k];
+    }
+    d->red_out[c * d->red_out_len + b] = s;
+}
+
+GPU_KERNEL(k_book_total)
+{
+    int64_t c = tid, nb = d->red_out_len;
+    const double *in = d->red_out + c * nb;
+    double s = 0.0;
+    for (int64_t b = 0; b < nb; b++)
+        s += in[b];
+    d->sums[c] = s;
 }
 
 GPU_KERNEL(k_reduce_max)
@@ -359,16 +385,16 @@ GPU_KERNEL(k_accumulate)
     (void)tid;
     gstat *st = d->st;
     const double *s = d->sums;
-    st->e_formed += s[CH_FORMED];
-    st->e_broken += s[CH_BROKEN];
+    st->e_formed += s[0];
+    st->e_broken += s[CH_BROKEN - 1];
     if (d->ch_damp >= 0)
-        st->e_damp += s[d->ch_damp];
+        st->e_damp += s[d->ch_damp - 1];
     if (d->ch_s >= 0)
-        st->e_inel_s += s[d->ch_s];
+        st->e_inel_s += s[d->ch_s - 1];
     if (d->ch_r >= 0)
-        st->e_inel_r += s[d->ch_r];
+        st->e_inel_r += s[d->ch_r - 1];
     if (d->ch_t >= 0)
-        st->e_inel_t += s[d->ch_t];
+        st->e_inel_t += s[d->ch_t - 1];
     st->t_created += st->created;
     st->t_deleted += st->deleted;
     st->t_inel_s += st->n_inel_s;
@@ -408,7 +434,7 @@ GPU_DEVFN void gpu_contact_slot(const gdev *d, int64_t k, const int NORMAL, cons
     const size_t ss = (size_t)d->ss;
     const double *x = d->x, *v = d->v, *w = d->w;
     double *book = d->book;
-    double b_formed = 0.0, b_broken = 0.0, b_damp = 0.0, b_inel_s = 0.0, b_inel_r = 0.0, b_inel_t = 0.0;
+    double b_formed = 0.0, b_formed_sub = 0.0, b_broken = 0.0, b_damp = 0.0, b_inel_s = 0.0, b_inel_r = 0.0, b_inel_t = 0.0;
     const int64_t i = d->si[k], j = d->sj[k];
     const pair_kernel *pk = &d->pk[d->mat[i] * d->nm + d->mat[j]];
     double dx[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
@@ -549,7 +575,7 @@ GPU_DEVFN void gpu_contact_slot(const gdev *d, int64_t k, const int NORMAL, cons
             if (sub != 0.0) {
                 double fx = sub * fn;
                 fn += fx;
-                b_formed += fx * gpu_approach_rate(v, i, j, nc) * dt_book;
+                b_formed_sub += fx * gpu_approach_rate(v, i, j, nc) * dt_book;
             }
         }
         if (DAMP) {
@@ -584,6 +610,7 @@ GPU_DEVFN void gpu_contact_slot(const gdev *d, int64_t k, const int NORMAL, cons
     }
 book:
     book[CH_FORMED * m + k] = b_formed;
+    book[CH_FORMED_SUB * m + k] = b_formed_sub;
     book[CH_BROKEN * m + k] = b_broken;
     if (DAMP)
         book[d->ch_damp * m + k] = b_damp;
@@ -873,31 +900,18 @@ static int gpu_ensure_slot_scratch(gpu_sim *g, int64_t m)
     return 0;
 }
 
-/* Reduces `channels` channels of `len` items at `in` to one sum each,
- * written to g->d.sums (device).  Fixed chunks, fixed order. */
-static int gpu_reduce_sums(gpu_sim *g, const double *in, int64_t len, int channels)
+/* The step's booked sums into g->d.sums (k_book_blocks, k_book_total). */
+static void gpu_book_sums(gpu_sim *g)
 {
     gdev *d = &g->d;
-    const double *src = in;
-    double *bufs[2] = {g->red_a, g->red_b};
-    int which = 0;
-    if (len == 0) {
-        return dev_zero(d->sums, (size_t)channels * sizeof(double));
-    }
-    for (;;) {
-        int64_t out_len = (len + GPU_CHUNK - 1) / GPU_CHUNK;
-        d->red_in = src;
-        d->red_out = (out_len == 1) ? d->sums : bufs[which];
-        d->red_len = len;
-        d->red_out_len = out_len;
-        d->red_channels = channels;
-        GPU_LAUNCH(g, k_reduce_sum, out_len * channels);
-        if (out_len == 1)
-            return 0;
-        src = bufs[which];
-        which ^= 1;
-        len = out_len;
-    }
+    d->red_in = d->book;
+    d->red_out = g->red_a;
+    d->red_len = d->m;
+    d->red_out_len = (d->m + SIM_BLOCK - 1) / SIM_BLOCK;
+    d->red_channels = d->nbook - 1;
+    if (d->red_out_len > 0)
+        GPU_LAUNCH(g, k_book_blocks, d->red_out_len * d->red_channels);
+    GPU_LAUNCH(g, k_book_total, d->red_channels);
 }
 
 /* The largest squared displacement, into st->maxd2. */
@@ -1176,7 +1190,7 @@ dust_status GPU_SYM(sim_new)(gpu_sim **out, const struct dust_sim *s, char *err,
     d->inv_edge = 1.0 / sqrt(edge2);
     g->half_skin2 = 0.25 * s->skin * s->skin;
     /* packed booking channels */
-    int ch = 2;
+    int ch = CH_BROKEN + 1;
     d->ch_damp = s->id_damping != DAMPING_NONE ? ch++ : -1;
     d->ch_s = s->id_sliding != TANGENTIAL_NONE ? ch++ : -1;
     d->ch_r = s->id_rolling != TANGENTIAL_NONE ? ch++ : -1;
@@ -1273,8 +1287,7 @@ dust_status GPU_SYM(sim_step)(gpu_sim *g, int64_t nsteps, char *err, size_t errl
             g->n_builds++;
         }
         pass(g);
-        if (gpu_reduce_sums(g, d->book, d->m, d->nbook))
-            goto dev_fail;
+        gpu_book_sums(g);
         GPU_LAUNCH(g, k_accumulate, 1);
         GPU_LAUNCH(g, k_gather, d->n);
         d->step++;
@@ -1282,9 +1295,6 @@ dust_status GPU_SYM(sim_step)(gpu_sim *g, int64_t nsteps, char *err, size_t errl
     if (gpu_read_stat(g, err, errlen))
         return DUST_EINTERNAL;
     return gpu_check_errors(g, err, errlen);
-dev_fail:
-    GPU_ERR("device error in the step: %s", dev_error());
-    return DUST_EINTERNAL;
 }
 
 /* Resizes a mirror array to count items of size bytes (NULL stays NULL:

@@ -75,7 +75,6 @@ static int dev_d2h(void *dst, const void *src, size_t bytes)
 {
     return dev_ok(cudaMemcpy(dst, src, bytes, cudaMemcpyDeviceToHost));
 }
-static int dev_zero(void *p, size_t bytes) { return dev_ok(cudaMemset(p, 0, bytes)); }
 static int dev_sync(gpu_sim *g)
 {
     (void)g;

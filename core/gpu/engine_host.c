@@ -48,11 +48,6 @@ static int dev_d2h(void *dst, const void *src, size_t bytes)
     memcpy(dst, src, bytes);
     return 0;
 }
-static int dev_zero(void *p, size_t bytes)
-{
-    memset(p, 0, bytes);
-    return 0;
-}
 static int dev_sync(gpu_sim *g)
 {
     (void)g;

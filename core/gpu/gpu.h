@@ -16,7 +16,7 @@
  * The step, pass by pass (engine.inc; every pass is one thread per particle
  * or per slot, so the same source runs on CUDA and, for the tests, on the
  * host):
- *   kick_drift    half kick, drift, rotation matrices, displacement^2
+ *   kick_drift    half kick, drift, displacement^2
  *   reduce_max    the largest displacement (exact: any order gives the same)
  *   [rebuild]     cell keys -> stable radix sort -> cell table (sorted
  *                 unique keys, binary search) -> per-particle neighbour
@@ -39,11 +39,12 @@
  * per-slot arithmetic are those of the CPU engine; on the host backend
  * (compiled by the same C compiler as sim.c) the trajectory is therefore
  * bitwise the CPU engine's, which the tests check.  On a CUDA device the
- * double-precision sin() of the Rodrigues rotation may differ from the C
- * library's in the last bit (the build disables FMA contraction, and IEEE
- * division and square root are exact on both), so trajectories agree to
- * round-off at first and then as chaos allows: outcomes are compared
- * statistically (docs/gpu.md).
+ * double-precision sin() of the Rodrigues rotation, used only beyond the
+ * range of its series (|omega dt| >= 0.1 rad, vec3.h), may differ from the
+ * C library's in the last bit (the build disables FMA contraction, and IEEE
+ * division and square root are exact on both); until measured on a GPU,
+ * trajectories are compared to a tolerance and outcomes statistically
+ * (docs/gpu.md).
  *
  * Backends: GPU_BACKEND_HOST (engine_host.c, always built: the device
  * algorithms executed one "thread" after the other on the CPU -- a

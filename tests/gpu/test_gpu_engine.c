@@ -7,15 +7,15 @@
  * gpu-host: the device algorithms run serially on the host, compiled by the
  * same compiler as the CPU engine, so every trajectory must be the CPU
  * engine's bit for bit (positions, velocities, spins, forces, torques,
- * contact histories, counters); only the booked energies are summed in
- * another order (chunked reductions) and agree to round-off.  This runs in
+ * contact histories, counters, the booked energies, which the device sums
+ * per block of slots in the CPU engine's order).  This runs in
  * every build and proves the neighbour build, the history carried across
  * rebuilds, the reverse index, the gather, the bookings and the
  * host/device synchronisation.
  *
- * cuda: the same cases on a GPU, where sin() may differ from the C
- * library's in the last bit, so states agree to a tolerance over short
- * runs, and the physics checks of docs/model.md are repeated on the
+ * cuda: the same cases on a GPU, where sin() (the pointer rotation beyond
+ * the range of its series, vec3.h) may differ from the C library's in the
+ * last bit, so states are compared to a tolerance over short runs, and the physics checks of docs/model.md are repeated on the
  * device (restitution of a head-on pair, momentum and the energy balance
  * of a cluster, the outcome of a small aggregate collision); plus
  * run-to-run determinism on the device.  Exits 77 (ctest: skipped) with a
@@ -149,7 +149,7 @@ static int same_state(const dust_sim *a, const dust_sim *b, double rtol, const c
         dust_state_free(&sa);
         dust_state_free(&sb);
     }
-    /* energies: the booked terms are summed in another order */
+    /* energies: the booked terms bitwise on the host backend (the CPU's order of sums) */
     dust_energy ea, eb;
     dust_sim_energy(a, &ea);
     dust_sim_energy(b, &eb);
@@ -157,9 +157,9 @@ static int same_state(const dust_sim *a, const dust_sim *b, double rtol, const c
                    fabs(eb.inel_sliding) + fabs(eb.inel_rolling) + fabs(eb.inel_twisting) + fabs(eb.damping) + 1e-300;
     double terms_a[6] = {ea.formed, ea.broken, ea.inel_sliding, ea.inel_rolling, ea.inel_twisting, ea.damping};
     double terms_b[6] = {eb.formed, eb.broken, eb.inel_sliding, eb.inel_rolling, eb.inel_twisting, eb.damping};
-    double etol = exact ? 1e-12 : fmax(rtol, 1e-12);
+    double etol = exact ? 0.0 : fmax(rtol, 1e-12);
     for (int q = 0; q < 6; q++)
-        if (!(fabs(terms_a[q] - terms_b[q]) <= etol * scale)) {
+        if (exact ? terms_a[q] != terms_b[q] : !(fabs(terms_a[q] - terms_b[q]) <= etol * scale)) {
             fprintf(stderr, "%s: booked energy %d differs: %.17g vs %.17g (scale %.3g)\n", what, q, terms_a[q],
                     terms_b[q], scale);
             ok = 0;
@@ -434,7 +434,7 @@ TEST(run_to_run_determinism)
     exact = saved;
 }
 
-/* Head-on pair at 8 m/s (physics.md §13.3 in docs/model.md): restitution as
+/* Head-on pair at 8 m/s (docs/model.md §13.3): restitution as
  * on the CPU engine and within 0.01 of the analytic 0.6678. */
 static double restitution(dust_engine eng, double v, double h)
 {
