@@ -23,7 +23,7 @@
  * the order in which threads run: each writes only its own outputs, reads
  * what no other thread of the same kernel writes, and combines with other
  * threads only through integer atomics.  Floating-point sums have a fixed
- * order (the gather: slot order; booked energies: fixed chunks, reduce_sum).
+ * order (the gather: slot order; booked energies: the CPU's blocks, k_book_*).
  * That is what makes the engine deterministic on a device, and what lets the
  * host backend stand for the device code in the tests.
  *
@@ -1107,7 +1107,7 @@ dust_status GPU_SYM(sim_upload)(gpu_sim *g, const struct dust_sim *s, char *err,
     gdev *d = &g->d;
     int64_t n = (int64_t)s->n, m = (int64_t)s->n_slots;
     size_t n3 = 3 * (size_t)n * sizeof(double);
-    size_t c1 = (size_t)m, d8 = sizeof(double);
+    size_t c1 = (size_t)m, d8 = sizeof(double), ds, hs; /* the strides, device and host */
     if (!g->cur.start || m > g->cur.cap) {
         glist_free(&g->cur);
         if (glist_alloc(&g->cur, n, m + m / 4 + 1024, g->flags, g->jkr))
@@ -1119,7 +1119,8 @@ dust_status GPU_SYM(sim_upload)(gpu_sim *g, const struct dust_sim *s, char *err,
     d->m = m;
     d->o_start = NULL;
     d->step = s->step;
-    const size_t ds = (size_t)g->cur.stride, hs = s->stride;
+    ds = (size_t)g->cur.stride;
+    hs = s->stride;
     if (gpu_put(d->x, s->x, n3) || gpu_put(d->v, s->v, n3) || gpu_put(d->w, s->w, n3) || gpu_put(d->f, s->f, n3) ||
         gpu_put(d->t, s->t, n3) || gpu_put(d->x_ref, s->x_ref, n3) || gpu_put((void *)d->mat, s->mat, (size_t)n) ||
         gpu_put(g->cur.start, s->slot_start, ((size_t)n + 1) * sizeof(int32_t)) ||

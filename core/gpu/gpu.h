@@ -28,8 +28,9 @@
  *                 per combination of effects (an effect that is off has no
  *                 code in the kernel); per-slot forces, torques and booked
  *                 energies; integer counters by atomics (exact)
- *   reduce_sum    the booked energies in fixed chunks, then chunk sums in
- *                 index order: deterministic, no floating-point atomics
+ *   book sums     the booked energies per block of SIM_BLOCK slots in slot
+ *                 order, then the block sums in order: the CPU engine's
+ *                 sums, bitwise; no floating-point atomics
  *   gather        each particle's slot forces in slot order (own slots, then
  *                 the reverse index) and the closing half kick
  *
