@@ -130,6 +130,7 @@ int main(int argc, char **argv)
             return 1;
         }
         dust_state_free(&s1);
+        dust_sim_set_fixed_threads(cpu, 1); /* all T threads every step: no solo throttle */
         size_t n = dust_sim_n(gpu);
         dust_counters c0;
         dust_sim_counters(cpu, &c0);

@@ -58,7 +58,6 @@ fi
 
 say "== tests: the CUDA engine (label gpu), then its host backend for reference (gpu-host)"
 t1=$(date +%s)
-export OMP_WAIT_POLICY=passive
 "$test_bin" cuda >"$out/gpu-tests.log" 2>&1
 rc_tests=$?
 [ $rc_tests -eq 77 ] && { cat "$out/gpu-tests.log" | tee -a "$log"; say "FAIL: the CUDA engine cannot run here"; }
@@ -75,7 +74,7 @@ if [ -z "${GPU_CHECK_SKIP_THREADS:-}" ]; then
     for r in 30 70; do
         s=400
         [ "$r" = 70 ] && s=120
-        "$thr_bench" --radius "$r" --steps "$s" --threads 1,2,4,8,16 2>&1 |
+        "$thr_bench" --radius "$r" --steps "$s" --threads 1,2,4,8,16 --fixed-threads 2>&1 |
             tee "$out/threads-r$r.txt" | tee -a "$log"
     done
 fi
