@@ -831,6 +831,17 @@ static void energy_chunk(void *ctx, size_t b)
     }
 }
 
+/* The booked terms of the host state into e (the other terms untouched). */
+static void booked_terms(const struct dust_sim *s, dust_energy *e)
+{
+    e->formed = s->e_formed;
+    e->broken = s->e_broken;
+    e->inel_sliding = s->e_inel_s;
+    e->inel_rolling = s->e_inel_r;
+    e->inel_twisting = s->e_inel_t;
+    e->damping = s->e_damp;
+}
+
 void dust_sim_energy(const dust_sim *cs, dust_energy *e)
 {
     const struct dust_sim *s = sim_host(cs);
@@ -854,12 +865,7 @@ void dust_sim_energy(const dust_sim *cs, dust_energy *e)
         e->u_twisting += part[b][5];
     }
     free(part);
-    e->formed = s->e_formed;
-    e->broken = s->e_broken;
-    e->inel_sliding = s->e_inel_s;
-    e->inel_rolling = s->e_inel_r;
-    e->inel_twisting = s->e_inel_t;
-    e->damping = s->e_damp;
+    booked_terms(s, e);
     e->total = e->kin_trans + e->kin_rot + e->u_normal + e->u_sliding + e->u_rolling + e->u_twisting + e->formed +
                e->broken + e->inel_sliding + e->inel_rolling + e->inel_twisting + e->damping;
 }
@@ -871,12 +877,7 @@ void dust_sim_booked(const dust_sim *s, dust_energy *e)
         return;
     }
     memset(e, 0, sizeof *e);
-    e->formed = s->e_formed;
-    e->broken = s->e_broken;
-    e->inel_sliding = s->e_inel_s;
-    e->inel_rolling = s->e_inel_r;
-    e->inel_twisting = s->e_inel_t;
-    e->damping = s->e_damp;
+    booked_terms(s, e);
 }
 
 void dust_sim_counters(const dust_sim *s, dust_counters *c)

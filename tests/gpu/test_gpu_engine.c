@@ -233,6 +233,27 @@ TEST(every_effect_combination)
     dust_system_free(&sys);
 }
 
+/* The system on the CPU engine and on the tested one, compared after each
+ * of `rounds` runs of `steps` steps; the CPU engine's counters into *c. */
+static void compare_runs(const dust_system *sys, const dust_effects *e, int rounds, int64_t steps, const char *what,
+                         dust_counters *c)
+{
+    dust_sim *a = NULL, *b = NULL;
+    memset(c, 0, sizeof *c);
+    CHECK(sim_on(&a, sys, e, 0.05, DUST_ENGINE_CPU, DUST_CREATION_SUBSTEP) == DUST_OK);
+    CHECK(sim_on(&b, sys, e, 0.05, engine, DUST_CREATION_SUBSTEP) == DUST_OK);
+    if (a && b) {
+        for (int r = 0; r < rounds; r++) {
+            CHECK(step(a, steps) == 0);
+            CHECK(step(b, steps) == 0);
+            CHECK(same_state(b, a, 1e-8, what));
+        }
+        dust_sim_counters(a, c);
+    }
+    dust_sim_destroy(&a);
+    dust_sim_destroy(&b);
+}
+
 /* Two materials (scenes of several materials: the pair table
  * pk[mat_i * n + mat_j]): every third particle of a harder, stickier,
  * denser ice whose delta_0 is ice's (E and gamma scaled alike), so the
@@ -250,22 +271,10 @@ TEST(two_materials)
     for (size_t i = 0; i < sys.n; i++)
         sys.material[i] = (uint8_t)(i % 3 == 0);
     dust_effects e = pu_effects("viscous", 0.05);
-    dust_sim *a = NULL, *b = NULL;
-    CHECK(sim_on(&a, &sys, &e, 0.05, DUST_ENGINE_CPU, DUST_CREATION_SUBSTEP) == DUST_OK);
-    CHECK(sim_on(&b, &sys, &e, 0.05, engine, DUST_CREATION_SUBSTEP) == DUST_OK);
-    if (a && b) {
-        for (int r = 0; r < 2; r++) {
-            CHECK(step(a, exact ? 400 : 40) == 0);
-            CHECK(step(b, exact ? 400 : 40) == 0);
-            CHECK(same_state(b, a, 1e-8, "two materials"));
-        }
-        dust_counters c;
-        dust_sim_counters(a, &c);
-        if (exact)
-            CHECK(c.created > 0 && c.nlist_builds > 1);
-    }
-    dust_sim_destroy(&a);
-    dust_sim_destroy(&b);
+    dust_counters c;
+    compare_runs(&sys, &e, 2, exact ? 400 : 40, "two materials", &c);
+    if (exact)
+        CHECK(c.created > 0 && c.nlist_builds > 1);
     dust_system_free(&sys);
 }
 
@@ -275,26 +284,12 @@ TEST(collision_with_rebuilds)
     dust_system sys;
     CHECK(make_collision(&sys, 5.0, 3u, 20.0) == 0);
     dust_effects e = dust_effects_default();
-    dust_sim *a = NULL, *b = NULL;
-    CHECK(sim_on(&a, &sys, &e, 0.05, DUST_ENGINE_CPU, DUST_CREATION_SUBSTEP) == DUST_OK);
-    CHECK(sim_on(&b, &sys, &e, 0.05, engine, DUST_CREATION_SUBSTEP) == DUST_OK);
-    if (a && b) {
-        int rounds = exact ? 4 : 2;
-        for (int r = 0; r < rounds; r++) {
-            CHECK(step(a, exact ? 700 : 40) == 0);
-            CHECK(step(b, exact ? 700 : 40) == 0);
-            CHECK(same_state(b, a, 1e-8, "collision"));
-        }
-        dust_counters c;
-        dust_sim_counters(a, &c);
-        fprintf(stderr, "  collision: %zu particles, %lld contacts, %lld created, %lld deleted, %lld builds\n",
-                dust_sim_n(a), (long long)c.contacts, (long long)c.created, (long long)c.deleted,
-                (long long)c.nlist_builds);
-        if (exact)
-            CHECK(c.deleted > 0 && c.nlist_builds > 3);
-    }
-    dust_sim_destroy(&a);
-    dust_sim_destroy(&b);
+    dust_counters c;
+    compare_runs(&sys, &e, exact ? 4 : 2, exact ? 700 : 40, "collision", &c);
+    fprintf(stderr, "  collision: %lld contacts, %lld created, %lld deleted, %lld builds\n", (long long)c.contacts,
+            (long long)c.created, (long long)c.deleted, (long long)c.nlist_builds);
+    if (exact)
+        CHECK(c.deleted > 0 && c.nlist_builds > 3);
     dust_system_free(&sys);
 }
 
