@@ -1,6 +1,7 @@
 # engines.sh -- the server's engines (dustdemd serve --engines, docs/gpu.md):
 # a job whose scene asks for an engine the server does not offer is refused
-# at submit with a message naming the field, and nothing is queued; a
+# at submit with a message naming the field, and nothing is queued (a
+# campaign with such runs too); a
 # server that offers gpu-host runs such a job to the CPU engine's result;
 # --engines naming an engine that cannot run here stops the server at start.
 . "$(dirname "$0")/lib.sh"
@@ -20,6 +21,17 @@ rc=$?
 grep -q "engine: the scene asks for the cuda engine" "$TMP/sub.err" || fail "unclear refusal: $(cat "$TMP/sub.err")"
 client list --json >"$TMP/list.json" || fail "list failed"
 [ "$(json "$TMP/list.json" 'len(r["jobs"])')" = 0 ] || fail "the refused job was queued"
+# a campaign whose runs ask for it: refused whole, nothing created
+cat >"$TMP/camp.json" <<'J'
+{ "name": "gpucamp",
+  "scene": { "engine": "cuda", "setup": { "kind": "collision", "aggregate": { "radius_over_r1": 5, "filling_factor": 0.4 } } },
+  "vary": { "setup.relative_velocity": [20, 60], "runs": 1 } }
+J
+rc=0
+client campaign submit "$TMP/camp.json" >"$TMP/camp.out" 2>"$TMP/camp.err" || rc=$?
+[ $rc -eq 3 ] || fail "a cuda campaign on a cpu-only server: exit $rc, expected 3 (refused): $(cat "$TMP/camp.err")"
+grep -q "engine: the scene asks for the cuda engine" "$TMP/camp.err" || fail "unclear refusal: $(cat "$TMP/camp.err")"
+[ -z "$(ls "$TMP/s/jobs")" ] && [ -z "$(ls "$TMP/s/campaigns")" ] || fail "a refused campaign left files"
 stop_daemon s
 
 start_daemon g --engines cpu,gpu-host
