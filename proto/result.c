@@ -267,6 +267,7 @@ cJSON *proto_result_to_cjson(const dust_result *r, const dust_scene *resolved, d
               proto_json_add_number(o, "wall_seconds", wall_seconds) &&
               cJSON_AddStringToObject(o, "stopped_because", dust_stop_reason_name(r->stopped_because)) &&
               proto_json_add(o, "decision", decision_json(&r->decision)) &&
+              cJSON_AddStringToObject(o, "engine", dust_engine_name(r->engine) ? dust_engine_name(r->engine) : "?") &&
               proto_json_add_number(o, "coordination_initial", r->coordination_initial);
     if (ok) { /* the particles' materials, by species index (a preset's name when they are its constants) */
         cJSON *mats = proto_json_add(o, "materials", cJSON_CreateArray());

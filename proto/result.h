@@ -13,6 +13,7 @@
  *   decision {step, time, n_largest, n_fragments, f_gro, outcome}: the
  *     first check at which the outcome was decided (dust.h dust_stop),
  *     also when the run went on to max_time; null when never decided,
+ *   engine (cpu, cuda, gpu-host: the engine that ran the last steps),
  *   coordination_initial,
  *   materials [{name, the six constants}] (the particles' species in index
  *     order; name: the preset whose constants they are, else "custom"),

@@ -71,6 +71,9 @@ static const char usage_text[] =
     "                                 message at the end) every S seconds of wall\n"
     "                                 time (default 10; 0: only at the start,\n"
     "                                 after checkpoints and at the end)\n"
+    "  --engine cpu|cuda|gpu-host     the engine that runs the steps (default: the\n"
+    "                                 scene's \"engine\", else cpu); a checkpoint of one\n"
+    "                                 engine resumes on another (docs/gpu.md)\n"
     "  --quiet                        no progress or checkpoint lines\n"
     "  --help                         this text and the scene keys\n"
     "\n"
@@ -107,7 +110,8 @@ typedef enum opt_kind {
     OK_INT,     /* int64_t in [min, max] */
     OK_THREADS, /* int in [1, MAX_THREADS] */
     OK_SECONDS, /* double in [min, max], finite */
-    OK_POLICY   /* int: a final_policy name (final.h) */
+    OK_POLICY,  /* int: a final_policy name (final.h) */
+    OK_ENGINE   /* int, a dust_engine by name */
 } opt_kind;
 
 typedef struct opt {
@@ -133,6 +137,7 @@ static const opt options[] = {
     {"--keep-finished", OK_POLICY, A(keep_finished), 0, 0},
     {"--wait-lock", OK_SECONDS, A(wait_lock), 0, 1e7},
     {"--progress-every", OK_SECONDS, A(progress_every), 0, 1e7},
+    {"--engine", OK_ENGINE, A(engine), 0, 0},
     {"--quiet", OK_FLAG, A(quiet), 0, 0},
     {"-q", OK_FLAG, A(quiet), 0, 0},
 };
@@ -175,6 +180,13 @@ static int set_value(run_args *a, const opt *o, const char *val)
         memcpy(at, &v, sizeof v);
         return DUSTDEMD_EXIT_OK;
     }
+    if (o->kind == OK_ENGINE) {
+        int e = dust_engine_parse(val);
+        if (e < 0)
+            return usage_error("%s must be cpu, cuda or gpu-host, got '%s'", o->name, val);
+        memcpy(at, &e, sizeof e);
+        return DUSTDEMD_EXIT_OK;
+    }
     char *end = NULL;
     errno = 0;
     double d = strtod(val, &end);
@@ -204,6 +216,7 @@ int run_args_parse(int argc, char **argv, run_args *a)
     a->every_steps = a->keep = a->snapshot_every = a->stop_at = -1;
     a->every_seconds = a->max_wall = a->wait_lock = a->progress_every = NAN;
     a->keep_finished = -1;
+    a->engine = -1;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {

@@ -37,6 +37,7 @@ typedef struct run_args {
     int keep_finished;       /* --keep-finished (final.h final_policy); -1: unset (keep as rotated) */
     double wait_lock;        /* --wait-lock; NaN: unset (do not wait) */
     double progress_every;   /* --progress-every; NaN: unset (10 s), 0: off */
+    int engine;              /* --engine (a dust_engine); -1: the scene's */
 } run_args;
 
 /* Parses argv (argv[0] is "run").  Returns -1 when --help was printed,
