@@ -42,10 +42,22 @@ int kernels_isa_supported(kernels_isa isa)
     case KERNELS_BASELINE:
         return 1;
 #if defined(DUST_KERNELS_X86)
+#if defined(__clang__)
+    /* clang 14 knows no "x86-64-vN" here: the features of the levels that it
+     * can test (every CPU with them also has the level's f16c, movbe, lzcnt) */
+    case KERNELS_AVX2:
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+               __builtin_cpu_supports("bmi2");
+    case KERNELS_AVX512:
+        return kernels_isa_supported(KERNELS_AVX2) && __builtin_cpu_supports("avx512f") &&
+               __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+               __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512cd");
+#else
     case KERNELS_AVX2:
         return __builtin_cpu_supports("x86-64-v3") != 0;
     case KERNELS_AVX512:
         return __builtin_cpu_supports("x86-64-v4") != 0;
+#endif
 #endif
     default:
         return 0;
