@@ -152,34 +152,48 @@ static const char *count_or_dash(char *buf, size_t cap, int64_t v)
     return thousands(buf, cap, v);
 }
 
-/* "running  41.7%  step 12,510/30,000  1,820 steps/s  ETA 2m41s  N_lar 800" */
+/* The step a decision can first end a running job at, PROTO_NONE when
+ * there is none to tell (not running, or it does not stop once decided). */
+static int64_t decidable_step_of(const proto_job_status *j)
+{
+    return j->state == PROTO_STATE_RUNNING ? j->decidable_step : PROTO_NONE;
+}
+
+/* "running  41.7%  step 12,510/30,000  1,820 steps/s  decidable from t
+ *  2.1e-07 s (ETA 1m02s), at the latest ETA 2m41s  N_lar 800" */
 static void progress_text(char *buf, size_t cap, const proto_job_status *j)
 {
-    char step[32], maxs[32], rate[32] = "--", eta[32], nlar[32];
+    char step[32], maxs[32], rate[32] = "--", eta[160], nlar[32];
     thousands(step, sizeof step, j->step);
     count_or_dash(maxs, sizeof maxs, j->max_steps);
     if (!isnan(j->steps_per_s))
         thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
-    proto_format_duration(eta, sizeof eta, j->eta_s);
+    proto_format_eta(eta, sizeof eta, j->step, decidable_step_of(j), j->decidable_time, j->eta_decidable_s,
+                     j->eta_s);
     count_or_dash(nlar, sizeof nlar, j->n_largest);
-    snprintf(buf, cap, "%-9s %5.1f%%  step %s/%s  %s steps/s  ETA %s  N_lar %s", proto_state_name(j->state),
+    snprintf(buf, cap, "%-9s %5.1f%%  step %s/%s  %s steps/s  %s  N_lar %s", proto_state_name(j->state),
              100.0 * j->fraction, step, maxs, rate, eta, nlar);
 }
 
 static void print_job_table(const proto_msg *m)
 {
-    printf("%-24s %-9s %6s %14s %10s %8s %8s  %s\n", "JOB", "STATE", "DONE", "STEP", "STEPS/S", "ETA", "N_LAR",
-           "NAME");
+    printf("%-24s %-9s %6s %14s %10s %9s %8s %8s  %s\n", "JOB", "STATE", "DONE", "STEP", "STEPS/S", "DECIDABLE",
+           "ETA", "N_LAR", "NAME");
     for (size_t i = 0; i < m->n_jobs; i++) {
         const proto_job_status *j = &m->jobs[i];
-        char step[32], rate[32] = "--", eta[32], nlar[32];
+        char step[32], rate[32] = "--", first[32] = "--", eta[32], nlar[32];
         thousands(step, sizeof step, j->step);
         if (!isnan(j->steps_per_s))
             thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
+        int64_t at = decidable_step_of(j);
+        if (at != PROTO_NONE && j->step >= at)
+            snprintf(first, sizeof first, "checking");
+        else if (at != PROTO_NONE)
+            proto_format_duration(first, sizeof first, j->eta_decidable_s);
         proto_format_duration(eta, sizeof eta, j->eta_s);
         count_or_dash(nlar, sizeof nlar, j->n_largest);
-        printf("%-24s %-9s %5.1f%% %14s %10s %8s %8s  %s\n", j->job, proto_state_name(j->state), 100.0 * j->fraction,
-               step, rate, eta, nlar, j->name);
+        printf("%-24s %-9s %5.1f%% %14s %10s %9s %8s %8s  %s\n", j->job, proto_state_name(j->state),
+               100.0 * j->fraction, step, rate, first, eta, nlar, j->name);
     }
     if (m->more > 0)
         printf("(%" PRId64 " more)\n", m->more);
@@ -187,13 +201,22 @@ static void print_job_table(const proto_msg *m)
 
 static void print_job_detail(const proto_job_status *j)
 {
-    char line[256], a[48], b[48], c[48];
+    char line[384], a[48], b[48], c[48];
     progress_text(line, sizeof line, j);
     printf("job          %s%s%s%s\n", j->job, j->name[0] ? "  (name \"" : "", j->name, j->name[0] ? "\")" : "");
     printf("state        %s\n", line);
     printf("particles    %s   contacts %s   priority %" PRId64 "\n", count_or_dash(a, sizeof a, j->n_particles),
            thousands(b, sizeof b, j->contacts), j->priority);
     printf("time         %.6g s of %.6g s\n", j->time, j->max_time);
+    if (j->decidable_step != PROTO_NONE) {
+        char tail[64] = "";
+        if (j->state == PROTO_STATE_RUNNING && j->step >= j->decidable_step)
+            snprintf(tail, sizeof tail, "; passed, the rule is checking");
+        else if (j->state == PROTO_STATE_RUNNING)
+            snprintf(tail, sizeof tail, "; ETA %s", proto_format_duration(c, sizeof c, j->eta_decidable_s));
+        printf("decidable    from t %.6g s (step %s), the earliest the stopping rule can decide%s\n",
+               j->decidable_time, thousands(a, sizeof a, j->decidable_step), tail);
+    }
     if (j->checkpoint_step != PROTO_NONE)
         printf("checkpoint   step %s at %s\n", thousands(a, sizeof a, j->checkpoint_step),
                when(b, sizeof b, j->checkpoint_time));
@@ -275,7 +298,7 @@ static int watch_job(dustclient *c, const char *id, double interval, bool quiet)
         double now = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
         bool final = proto_state_final(j->state);
         if (!quiet && (final || now - last_print >= print_every - 1e-3)) {
-            char line[256], bar[32];
+            char line[384], bar[32];
             int filled = (int)floor(20.0 * j->fraction + 1e-9);
             filled = filled < 0 ? 0 : (filled > 20 ? 20 : filled);
             for (int k = 0; k < 20; k++)
@@ -283,7 +306,7 @@ static int watch_job(dustclient *c, const char *id, double interval, bool quiet)
             bar[20] = '\0';
             progress_text(line, sizeof line, j);
             if (tty) {
-                char full[320];
+                char full[448];
                 snprintf(full, sizeof full, "[%s] %s", bar, line);
                 size_t len = strlen(full);
                 int pad = last_len > len ? (int)(last_len - len) : 0;

@@ -682,6 +682,14 @@ typedef enum dust_stop_reason {
 } dust_stop_reason;
 const char *dust_stop_reason_name(dust_stop_reason r);
 
+/* Where a job stands.  The stopping rule cannot decide before
+ * stop.min_time (t_touch + 2 T_R by default) and checks only every
+ * check_interval (and at max_steps), so the earliest step at which the
+ * outcome can be decided is known from the set-up: decidable_step, the
+ * first check step whose time is at least stop.min_time.  A decision may
+ * come later (the rule also waits for a quiet window and receding
+ * fragments), never earlier.  It is reported whatever stop.when_decided
+ * says; only with when_decided does the run end there. */
 typedef struct dust_progress {
     int64_t step, max_steps;
     double time, max_time;   /* s */
@@ -689,6 +697,11 @@ typedef struct dust_progress {
     size_t n_largest;        /* as of the last outcome check */
     size_t n_fragments;
     bool finished;
+    bool when_decided;       /* the run ends at the first decided check (stop.when_decided) */
+    bool decided;            /* the outcome has been decided (dust_decision.reached) */
+    int64_t decidable_step;  /* the earliest step the rule can decide at; -1 when no check
+                                up to max_steps reaches stop.min_time (never decidable) */
+    double decidable_time;   /* its time, decidable_step dt, s; NaN when decidable_step is -1 */
 } dust_progress;
 
 typedef struct dust_fragment_summary {

@@ -467,6 +467,29 @@ const dust_sim *dust_job_sim(const dust_job *j)
     return j->sim;
 }
 
+/* The first check step n (a multiple of check_every, or max_steps) whose
+ * time n dt -- computed as the engine computes it, (double)n * dt -- is at
+ * least stop.min_time, the rule's condition (a) (outcome.c); -1 when even
+ * max_steps falls short.  (double)n * dt does not decrease with n, so the
+ * first n is found from ceil(min_time/dt) by stepping over round-off. */
+static int64_t job_decidable_step(const dust_job *j)
+{
+    const double dt = dust_sim_dt(j->sim), t_min = j->scene.stop.min_time;
+    const int64_t k = j->check_every, last = j->max_steps;
+    if (!((double)last * dt >= t_min))
+        return -1; /* also a NaN min_time */
+    if ((double)k * dt >= t_min)
+        return k;
+    double q = ceil(t_min / dt);
+    int64_t n = q < (double)last ? (int64_t)q : last;
+    while (n > k && (double)(n - 1) * dt >= t_min)
+        n--;
+    while ((double)n * dt < t_min)
+        n++;
+    int64_t m = n % k == 0 ? n : (n / k + 1) * k;
+    return m < last ? m : last;
+}
+
 void dust_job_progress(const dust_job *j, dust_progress *p)
 {
     dust_counters c;
@@ -479,6 +502,10 @@ void dust_job_progress(const dust_job *j, dust_progress *p)
     p->n_largest = j->n_largest;
     p->n_fragments = j->n_fragments;
     p->finished = j->finished;
+    p->when_decided = j->scene.stop.when_decided;
+    p->decided = j->decision.reached;
+    p->decidable_step = job_decidable_step(j);
+    p->decidable_time = p->decidable_step >= 0 ? (double)p->decidable_step * dust_sim_dt(j->sim) : NAN;
 }
 
 void dust_result_free(dust_result *r)

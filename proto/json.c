@@ -178,6 +178,21 @@ char *proto_format_duration(char *buf, size_t cap, double s)
     return buf;
 }
 
+char *proto_format_eta(char *buf, size_t cap, int64_t step, int64_t decidable_step, double decidable_time,
+                       double eta_decidable_s, double eta_s)
+{
+    char latest[32], first[32];
+    proto_format_duration(latest, sizeof latest, eta_s);
+    if (decidable_step < 0)
+        snprintf(buf, cap, "ETA %s", latest);
+    else if (step < decidable_step)
+        snprintf(buf, cap, "decidable from t %.4g s (ETA %s), at the latest ETA %s", decidable_time,
+                 proto_format_duration(first, sizeof first, eta_decidable_s), latest);
+    else
+        snprintf(buf, cap, "rule checking since t %.4g s, at the latest ETA %s", decidable_time, latest);
+    return buf;
+}
+
 /* Replaces every number below item by raw "%.17g" text (in place). */
 static bool exact_numbers(cJSON *item)
 {

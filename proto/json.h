@@ -54,6 +54,21 @@ char *proto_json_format_double(char *buf, size_t cap, double v);
  * unknown (negative or non-finite).  Shared by the daemon and the client. */
 char *proto_format_duration(char *buf, size_t cap, double seconds);
 
+/* The ETA part of a progress line for people, knowing the stopping rule
+ * (dust_progress: the rule cannot decide before decidable_step, at
+ * simulated time decidable_time, s):
+ *   "decidable from t 2.106e-08 s (ETA 3m10s), at the latest ETA 16m05s"
+ *       while step < decidable_step;
+ *   "rule checking since t 2.106e-08 s, at the latest ETA 16m05s"
+ *       once it is passed (the run ends when the rule decides);
+ *   "ETA 16m05s" when decidable_step < 0: the run does not stop once
+ *       decided (or cannot decide before max_time), so nothing is said
+ *       about deciding early.
+ * ETAs in wall seconds (NaN: "--").  Shared by `dustdemd run` and
+ * `dustdem status`/`watch`; returns buf. */
+char *proto_format_eta(char *buf, size_t cap, int64_t step, int64_t decidable_step, double decidable_time,
+                       double eta_decidable_s, double eta_s);
+
 /* The exact text of a value (a subtree or a bare number): every number
  * rewritten as "%.17g", so that the text re-reads to the same doubles
  * (cJSON's own printer keeps 15 digits when they re-read "close enough").

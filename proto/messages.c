@@ -29,6 +29,9 @@
  *
  * Encoding (emit) walks the same rows and checks every value against them
  * before writing it, so the daemon and the client refuse the same things.
+ * An optional nullable row whose value is unknown is left out (absent and
+ * null read the same), so a reply carries newer keys only when they say
+ * something.
  */
 #include "messages.h"
 
@@ -164,6 +167,10 @@ static const mrow rows[] = {
     {JOBS_RP, "jobs[].fraction", MT_NUMBER, M_REQUIRED, "", 0, 1, 0, J(fraction), 0, 0},
     {JOBS_RP, "jobs[].steps_per_s", MT_NUMBER, M_REQUIRED | M_NULLABLE, "1/s", 0, BIG, 0, J(steps_per_s), 0, 0},
     {JOBS_RP, "jobs[].eta_s", MT_NUMBER, M_REQUIRED | M_NULLABLE, "s", 0, BIG, 0, J(eta_s), 0, 0},
+    /* optional (absent = null): status files and daemons from before they existed still read */
+    {JOBS_RP, "jobs[].decidable_step", MT_INT, M_NULLABLE, "", 0, UINT_MAX_JSON, 0, J(decidable_step), 0, 0},
+    {JOBS_RP, "jobs[].decidable_time", MT_NUMBER, M_NULLABLE, "s", 0, BIG, 0, J(decidable_time), 0, 0},
+    {JOBS_RP, "jobs[].eta_decidable_s", MT_NUMBER, M_NULLABLE, "s", 0, BIG, 0, J(eta_decidable_s), 0, 0},
     {JOBS_RP, "jobs[].contacts", MT_INT, M_REQUIRED, "", 0, UINT_MAX_JSON, 0, J(contacts), 0, 0},
     {JOBS_RP, "jobs[].n_largest", MT_INT, M_REQUIRED | M_NULLABLE, "", 0, UINT_MAX_JSON, 0, J(n_largest), 0, 0},
     {JOBS_RP, "jobs[].checkpoint_step", MT_INT, M_REQUIRED | M_NULLABLE, "", 0, UINT_MAX_JSON, 0,
@@ -1235,7 +1242,7 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
         int64_t v;
         memcpy(&v, at, sizeof v);
         if ((f->flags & M_NULLABLE) && v == PROTO_NONE)
-            return add(c, obj, key, cJSON_CreateNull(), where);
+            return (f->flags & M_REQUIRED) ? add(c, obj, key, cJSON_CreateNull(), where) : PROTO_OK;
         proto_status st = check_int(c, f, where, (double)v);
         return st != PROTO_OK ? st : add(c, obj, key, proto_json_int(v), where);
     }
@@ -1243,7 +1250,7 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
         double v;
         memcpy(&v, at, sizeof v);
         if ((f->flags & M_NULLABLE) && isnan(v))
-            return add(c, obj, key, cJSON_CreateNull(), where);
+            return (f->flags & M_REQUIRED) ? add(c, obj, key, cJSON_CreateNull(), where) : PROTO_OK;
         proto_status st = check_number(c, f, where, v);
         return st != PROTO_OK ? st : add(c, obj, key, proto_json_number(v), where);
     }

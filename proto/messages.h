@@ -153,6 +153,12 @@ typedef struct proto_job_status {
     double fraction;          /* time / max_time, in [0, 1] */
     double steps_per_s;       /* moving average; NaN unknown */
     double eta_s;             /* wall seconds to max_time at that rate; NaN unknown */
+    int64_t decidable_step;   /* the earliest step the stopping rule can decide at (first check
+                                 at or after stop.min_time, dust_progress); PROTO_NONE when the
+                                 run does not stop once decided, or cannot decide before max_time */
+    double decidable_time;    /* its simulated time, s; NaN with decidable_step PROTO_NONE */
+    double eta_decidable_s;   /* wall seconds to decidable_step at the rate; NaN unknown, none or
+                                 passed (the rule is checking) */
     int64_t contacts;
     int64_t n_largest;        /* N_lar at the last outcome check; PROTO_NONE before */
     int64_t checkpoint_step;  /* step of the newest checkpoint; PROTO_NONE if none */

@@ -296,9 +296,12 @@ static void write_progress(runner *r, progress_state state, int exit_rc)
         pr.max_time = p.max_time;
         pr.contacts = p.contacts;
         pr.n_largest = (int64_t)p.n_largest;
+        pr.decidable_step = progress_decidable_step(&p);
+        pr.decidable_time = pr.decidable_step >= 0 ? p.decidable_time : NAN;
         if (state == PROGRESS_RUNNING) {
             pr.steps_per_s = r->meter.rate.ema;
             pr.eta_s = progress_eta(&r->meter.rate, &p);
+            pr.eta_decidable_s = progress_eta_decidable(&r->meter.rate, &p);
         }
     }
     pr.checkpoint_step = r->last_ckpt_step;
@@ -436,7 +439,7 @@ static void write_snapshot(runner *r)
 static void meter_print(run_meter *m, const dust_job *job, bool final)
 {
     dust_progress p;
-    char line[256];
+    char line[384];
     dust_job_progress(job, &p);
     progress_line(line, sizeof line, &p, &m->rate);
     size_t len = strlen(line);

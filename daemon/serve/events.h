@@ -26,6 +26,10 @@ typedef struct job_progress {
     double time, max_time;   /* s */
     double steps_per_s;      /* NaN unknown */
     double eta_s;            /* NaN unknown */
+    int64_t decidable_step;  /* earliest step a decision can end the run (progress_decidable_step);
+                                PROTO_NONE none */
+    double decidable_time;   /* its simulated time, s; NaN none */
+    double eta_decidable_s;  /* wall s to it; NaN unknown or passed */
     int64_t checkpoint_step; /* PROTO_NONE none */
     double checkpoint_time;  /* Unix s; NaN none */
     int64_t resumed_step;    /* PROTO_NONE: not resumed in this session */

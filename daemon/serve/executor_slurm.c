@@ -338,6 +338,7 @@ static void end_slot(slurm_exec *x, int i, worker_end end, const char *fmt, ...)
     ev->progress.note[0] = '\0';
     ev->progress.steps_per_s = NAN;
     ev->progress.eta_s = NAN;
+    ev->progress.eta_decidable_s = NAN;
     snprintf(ev->job, sizeof ev->job, "%s", s->w.job);
     if (end == WORKER_FAILED)
         log_job(LOG_LEVEL_ERROR, s->w.dir, "job=%s failed: %s", s->w.job, ev->message);
@@ -368,6 +369,9 @@ static void update_progress(slurm_exec *x, int i, const slurm_job_entry *e)
         p->max_time = isnan(pr.max_time) ? 0.0 : pr.max_time;
         p->steps_per_s = running ? pr.steps_per_s : NAN;
         p->eta_s = running ? pr.eta_s : NAN;
+        p->decidable_step = pr.decidable_step >= 0 ? pr.decidable_step : PROTO_NONE;
+        p->decidable_time = pr.decidable_step >= 0 ? pr.decidable_time : NAN;
+        p->eta_decidable_s = running ? pr.eta_decidable_s : NAN;
         if (pr.checkpoint_step >= 0) {
             p->checkpoint_step = pr.checkpoint_step;
             p->checkpoint_time = pr.checkpoint_time;

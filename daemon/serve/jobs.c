@@ -265,6 +265,7 @@ static bool load_one(jobs *js, const char *id)
     }
     j->st.steps_per_s = NAN;
     j->st.eta_s = NAN;
+    j->st.eta_decidable_s = NAN;
     return true;
 }
 

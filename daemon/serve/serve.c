@@ -556,6 +556,9 @@ static void apply_progress(job *j, const job_progress *p)
     st->fraction = f < 0 ? 0 : (f > 1 ? 1 : f);
     st->steps_per_s = p->steps_per_s;
     st->eta_s = p->eta_s;
+    st->decidable_step = p->decidable_step;
+    st->decidable_time = p->decidable_time;
+    st->eta_decidable_s = p->eta_decidable_s;
     st->contacts = p->contacts;
     st->n_largest = p->n_largest;
     if (p->checkpoint_step != PROTO_NONE) {
@@ -747,6 +750,7 @@ static void cancel_job(server *s, job *j, waiter *w)
     j->st.finished = unix_now();
     j->st.steps_per_s = NAN;
     j->st.eta_s = NAN;
+    j->st.eta_decidable_s = NAN;
     snprintf(j->st.message, sizeof j->st.message, "cancelled at step %" PRId64, j->st.step);
     char line[128];
     snprintf(line, sizeof line, "job=%s cancelled at step %" PRId64, j->st.job, j->st.step);
@@ -1488,6 +1492,7 @@ static void on_worker_end(server *s, const event *ev)
     apply_progress(j, &ev->progress);
     j->st.steps_per_s = NAN;
     j->st.eta_s = NAN;
+    j->st.eta_decidable_s = NAN;
     bool cancelled = j->st.state == PROTO_STATE_CANCELLED;
     char line[PROTO_TEXT_MAX + PROTO_JOB_ID_MAX + 32];
     switch (ev->end) {

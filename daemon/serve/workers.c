@@ -75,6 +75,9 @@ void workers_progress_init(job_progress *p)
     p->n_largest = PROTO_NONE;
     p->steps_per_s = NAN;
     p->eta_s = NAN;
+    p->decidable_step = PROTO_NONE;
+    p->decidable_time = NAN;
+    p->eta_decidable_s = NAN;
     p->checkpoint_step = PROTO_NONE;
     p->checkpoint_time = NAN;
     p->resumed_step = PROTO_NONE;
@@ -137,6 +140,11 @@ static void publish(run_ctx *c, const dust_job *job)
     jp.max_time = p.max_time;
     jp.steps_per_s = c->rate.ema;
     jp.eta_s = progress_eta(&c->rate, &p);
+    if (progress_decidable_step(&p) >= 0) {
+        jp.decidable_step = progress_decidable_step(&p);
+        jp.decidable_time = p.decidable_time;
+        jp.eta_decidable_s = progress_eta_decidable(&c->rate, &p);
+    }
     jp.checkpoint_step = c->ckpt_step;
     jp.checkpoint_time = c->ckpt_time;
     jp.resumed_step = c->resumed_step;

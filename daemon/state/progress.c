@@ -48,6 +48,19 @@ double progress_eta(const progress_rate *r, const dust_progress *p)
     return left > 0 ? (double)left / r->ema : 0.0;
 }
 
+int64_t progress_decidable_step(const dust_progress *p)
+{
+    return p->when_decided ? p->decidable_step : -1;
+}
+
+double progress_eta_decidable(const progress_rate *r, const dust_progress *p)
+{
+    int64_t at = progress_decidable_step(p);
+    if (!(r->ema > 0.0) || at < 0 || p->step >= at)
+        return NAN;
+    return (double)(at - p->step) / r->ema;
+}
+
 char *progress_duration(char *buf, size_t cap, double s)
 {
     return proto_format_duration(buf, cap, s);
@@ -74,7 +87,7 @@ char *progress_thousands(char *buf, size_t cap, int64_t v)
 
 char *progress_line(char *buf, size_t cap, const dust_progress *p, const progress_rate *r)
 {
-    char step[32], rate[32], eta[32], contacts[32], nlar[32], pct[32] = "";
+    char step[32], rate[32], eta[160], contacts[32], nlar[32], pct[32] = "";
     progress_thousands(step, sizeof step, p->step);
     if (isnan(r->ema))
         snprintf(rate, sizeof rate, "-- steps/s");
@@ -82,12 +95,13 @@ char *progress_line(char *buf, size_t cap, const dust_progress *p, const progres
         progress_thousands(rate, sizeof rate, (int64_t)llround(r->ema));
         strncat(rate, " steps/s", sizeof rate - strlen(rate) - 1);
     }
-    progress_duration(eta, sizeof eta, progress_eta(r, p));
+    proto_format_eta(eta, sizeof eta, p->step, progress_decidable_step(p), p->decidable_time,
+                     progress_eta_decidable(r, p), progress_eta(r, p));
     progress_thousands(contacts, sizeof contacts, p->contacts);
     progress_thousands(nlar, sizeof nlar, (int64_t)p->n_largest);
     if (p->max_time > 0 && isfinite(p->max_time))
         snprintf(pct, sizeof pct, " (%.1f%%)", 100.0 * p->time / p->max_time);
-    snprintf(buf, cap, "step %s  t %.4g s%s  %s  ETA %s  contacts %s  N_lar %s", step, p->time, pct, rate, eta,
+    snprintf(buf, cap, "step %s  t %.4g s%s  %s  %s  contacts %s  N_lar %s", step, p->time, pct, rate, eta,
              contacts, nlar);
     return buf;
 }

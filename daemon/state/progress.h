@@ -42,8 +42,18 @@ void progress_rate_sample(progress_rate *r, double now, int64_t step);
  * when the rate or the limit is unknown. */
 double progress_eta(const progress_rate *r, const dust_progress *p);
 
-/* "step 12,510  t 1.234e-07 s (41.7%)  1,820 steps/s  ETA 2m41s  contacts
- *  2,394  N_lar 800"; returns buf. */
+/* The step the run can first end at by a decision: dust_progress
+ * decidable_step when the run stops once decided (when_decided), else -1
+ * (and -1 when it can never decide before max_time). */
+int64_t progress_decidable_step(const dust_progress *p);
+
+/* Remaining wall seconds to progress_decidable_step at the current rate;
+ * NaN when the rate is unknown, there is no such step, or it is passed. */
+double progress_eta_decidable(const progress_rate *r, const dust_progress *p);
+
+/* "step 12,510  t 1.234e-07 s (41.7%)  1,820 steps/s  decidable from t
+ *  2.1e-07 s (ETA 1m02s), at the latest ETA 2m41s  contacts 2,394  N_lar
+ *  800" (the ETA part: proto_format_eta); returns buf. */
 char *progress_line(char *buf, size_t cap, const dust_progress *p, const progress_rate *r);
 
 /* A duration for people: "0.4s", "12s", "2m41s", "3h05m", "2d04h". */

@@ -52,6 +52,9 @@ static const pf_field fields[] = {
     F("n_largest", PF_INT, n_largest),
     F("steps_per_s", PF_NUM, steps_per_s),
     F("eta_s", PF_NUM, eta_s),
+    F("decidable_step", PF_INT, decidable_step),
+    F("decidable_time", PF_NUM, decidable_time),
+    F("eta_decidable_s", PF_NUM, eta_decidable_s),
     F("checkpoint_step", PF_INT, checkpoint_step),
     F("checkpoint_time", PF_NUM, checkpoint_time),
     F("resumed_step", PF_INT, resumed_step),
@@ -95,8 +98,9 @@ void progress_record_init(progress_record *r)
     r->state = PROGRESS_RUNNING;
     r->exit_status = -1;
     r->n_particles = r->step = r->max_steps = r->contacts = r->n_largest = -1;
-    r->checkpoint_step = r->resumed_step = -1;
+    r->checkpoint_step = r->resumed_step = r->decidable_step = -1;
     r->time = r->max_time = r->steps_per_s = r->eta_s = r->checkpoint_time = NAN;
+    r->decidable_time = r->eta_decidable_s = NAN;
     r->wall_seconds = 0.0;
     r->updated = NAN;
     r->pid = (int64_t)getpid();

@@ -21,11 +21,16 @@
  *   {"state": "running", "exit_status": null, "message": "...",
  *    "n_particles": 800, "step": 1200, "max_steps": 40000, "time": 1.2e-8,
  *    "max_time": 4e-7, "contacts": 1500, "n_largest": 800,
- *    "steps_per_s": 2100.5, "eta_s": 18.4, "checkpoint_step": 1000,
+ *    "steps_per_s": 2100.5, "eta_s": 18.4, "decidable_step": 9000,
+ *    "decidable_time": 9e-8, "eta_decidable_s": 3.7, "checkpoint_step": 1000,
  *    "checkpoint_time": 1797000000.1, "resumed_step": null,
  *    "wall_seconds": 12.5, "updated": 1797000003.2, "pid": 4242,
  *    "host": "node7", "slurm_job_id": "123", "slurm_restarts": 1}
  * Unknown numbers are null; SI units; times of day are Unix seconds.
+ * decidable_step/decidable_time: the earliest the stopping rule can decide
+ * (null when the run does not stop once decided); eta_decidable_s: wall
+ * seconds to it, null once passed.  A file without these keys (an older
+ * dustdemd) reads as null.
  */
 #ifndef DAEMON_PROGRESS_FILE_H
 #define DAEMON_PROGRESS_FILE_H
@@ -52,6 +57,10 @@ typedef struct progress_record {
     int64_t n_particles, step, max_steps, contacts, n_largest; /* -1: unknown */
     double time, max_time;                   /* simulated, s */
     double steps_per_s, eta_s;               /* NaN: unknown */
+    int64_t decidable_step;                  /* earliest step the rule can decide at, when the run
+                                                stops once decided (progress_decidable_step); -1 none */
+    double decidable_time;                   /* its simulated time, s; NaN none */
+    double eta_decidable_s;                  /* wall s to decidable_step; NaN unknown or passed */
     int64_t checkpoint_step;                 /* newest checkpoint of this run; -1 none */
     double checkpoint_time;                  /* Unix s it was written; NaN none */
     int64_t resumed_step;                    /* step this process resumed from; -1 started from the scene */

@@ -7,7 +7,10 @@
 # scene the engine refuses (a step beyond the stability limit) in a batch
 # folder (--resume-or-start) ends "failed" with exit 2 and the reason,
 # while the same refusal without --resume-or-start writes nothing.  The
-# Slurm job id and restart count are recorded (digits only).
+# Slurm job id and restart count are recorded (digits only).  The stopping
+# rule's keys (decidable_step, decidable_time, eta_decidable_s): null for a
+# run that does not stop once decided; ahead and passed for one that does,
+# as its progress line says.
 . "$(dirname "$0")/lib.sh"
 
 write_scene "$TMP/s.json" 5e-6 # runs about 7 s on an idle machine: still running when looked at
@@ -52,6 +55,72 @@ steps=$(json_get "$TMP/short/result.json" 'r["steps"]')
     "('done', 0, $steps, $steps, None, None)" ] || fail "done: $(cat "$TMP/short/progress.json")"
 json_get "$TMP/short/progress.json" 'r["message"]' | grep -q "^[a-z]*: N_lar [0-9]* of 274, f_gro .*, $steps steps$" ||
     fail "done message: $(cat "$TMP/short/progress.json")"
+
+# the stopping rule's ETA: a run that stops once decided reports the
+# earliest decidable step (the first check at or after stop.min_time) and
+# the wall time to it while it lies ahead, null once it is passed (the rule
+# is checking); its progress line says the same.  quiet_window 1 s keeps
+# both runs undecided, so they are still running when looked at.
+rule_scene() { # FILE MIN_TIME [WHEN_DECIDED]
+    cat > "$1" <<J
+{ "setup": { "kind": "collision", "relative_velocity": 20, "seed": 3,
+             "aggregate": { "radius_over_r1": 7, "filling_factor": 0.4 } },
+  "time_step": 0.05,
+  "stop": { "max_time": 5e-6, "when_decided": ${3:-true}, "min_time": $2, "quiet_window": 1 } }
+J
+}
+# runs DIR in the background until progress.json has a rate and stderr a
+# progress line, then stops it (SIGUSR1, exit 4)
+watch_rule_run() { # SCENE DIR
+    "$DUSTDEMD" run "$1" --out "$2" --progress-every 0.2 > /dev/null 2> "$2.stderr" &
+    _pid=$!
+    _i=0
+    until [ -f "$2/progress.json" ] && grep -q "^step " "$2.stderr" &&
+        [ "$(json_get "$2/progress.json" 'r["steps_per_s"] is not None')" = True ]; do
+        [ $_i -lt 400 ] || fail "$2: no rate and progress line within 40 s: $(cat "$2.stderr")"
+        sleep 0.1
+        _i=$((_i + 1))
+    done
+    cp "$2/progress.json" "$2.running.json"
+    kill -USR1 "$_pid"
+    _rc=0
+    wait "$_pid" || _rc=$?
+    [ "$_rc" -eq 4 ] || fail "$2: SIGUSR1: exit $_rc"
+}
+[ "$(json_get "$d/progress.json" '[k in r and r[k] is None for k in ("decidable_step", "decidable_time", "eta_decidable_s")]')" = \
+    "[True, True, True]" ] || fail "when_decided false: the decidable keys are not all null: $(cat "$d/progress.json")"
+rule_scene "$TMP/ahead.json" 4.5e-6
+watch_rule_run "$TMP/ahead.json" "$TMP/ahead"
+python3 - "$TMP/ahead.running.json" << 'P' || fail "decidable ahead: $(cat "$TMP/ahead.running.json")"
+import json, math, sys
+r = json.load(open(sys.argv[1]))
+ds, dt, eta = r["decidable_step"], r["decidable_time"], r["eta_decidable_s"]
+assert r["state"] == "running" and r["step"] < ds < r["max_steps"], r
+dt_step = 5e-6 / r["max_steps"]  # max_time / max_steps: dt to within one step
+assert 4.5e-6 <= dt and abs(dt - ds * dt_step) <= 2 * dt_step, (dt, ds, dt_step)
+# the rate's ETA: (decidable_step - step) / steps_per_s, within the rounding of the record's moment
+want = (ds - r["step"]) / r["steps_per_s"]
+assert eta > 0 and abs(eta - want) <= 1e-9 * want + 1e-6, (eta, want)
+assert r["eta_s"] > eta, (r["eta_s"], eta)
+P
+grep "^step " "$TMP/ahead.stderr" | tail -n 1 | grep -q "decidable from t 4.5[0-9]*e-06 s (ETA [^)]*), at the latest ETA" ||
+    fail "progress line, decidable ahead: $(grep "^step " "$TMP/ahead.stderr" | tail -n 1)"
+rule_scene "$TMP/past.json" 1e-9
+watch_rule_run "$TMP/past.json" "$TMP/past"
+[ "$(json_get "$TMP/past.running.json" 'r["state"] == "running" and 0 < r["decidable_step"] < r["step"] and r["eta_decidable_s"] is None and r["eta_s"] is not None')" = True ] ||
+    fail "decidable passed: $(cat "$TMP/past.running.json")"
+grep "^step " "$TMP/past.stderr" | tail -n 1 | grep -q "rule checking since t [0-9.e-]* s, at the latest ETA" ||
+    fail "progress line, decidable passed: $(grep "^step " "$TMP/past.stderr" | tail -n 1)"
+rule_scene "$TMP/full.json" 1e-9 false
+watch_rule_run "$TMP/full.json" "$TMP/full"
+[ "$(json_get "$TMP/full.running.json" '[r[k] for k in ("decidable_step", "decidable_time", "eta_decidable_s")] == [None] * 3 and r["eta_s"] is not None')" = True ] ||
+    fail "when_decided false, running: $(cat "$TMP/full.running.json")"
+line=$(grep "^step " "$TMP/full.stderr" | tail -n 1)
+case "$line" in
+    *decidable* | *"rule checking"*) fail "a when_decided false run talks about deciding early: $line" ;;
+    *" ETA "*) ;;
+    *) fail "progress line of a when_decided false run without its ETA: $line" ;;
+esac
 
 # a simulation that fails for real
 cat > "$TMP/fast.json" << 'J'

@@ -14,6 +14,9 @@
  *   - the encoder refuses what the decoder refuses (a bad job id);
  *   - random bytes and random mutations of valid messages never crash the
  *     decoder and always give a message;
+ *   - the optional keys of the stopping rule's ETA (jobs[].decidable_step,
+ *     decidable_time, eta_decidable_s) read when absent or null, are left
+ *     out when unknown, and are refused with a bad value; the ETA text;
  *   - proto/PROTOCOL.md names every field of the table.
  *
  * Layout: helpers, round trips, exactness, malformed input, fuzz, docs, main.
@@ -25,6 +28,7 @@
 #include <string.h>
 
 #include "campaign.h"
+#include "json.h"
 #include "messages.h"
 #include "result.h"
 #include "scene.h"
@@ -85,6 +89,9 @@ static void fill_status(proto_job_status *s, int i)
     s->fraction = 0.1;
     s->steps_per_s = i == 0 ? NAN : 41234.5;
     s->eta_s = i == 0 ? NAN : 17.25;
+    s->decidable_step = i == 0 ? PROTO_NONE : 4000000 + i;  /* 0: the keys are left out */
+    s->decidable_time = i == 0 ? NAN : 2.0000000000000004e-7;
+    s->eta_decidable_s = i == 1 ? 3.125 : NAN;               /* 2: passed */
     s->contacts = 77;
     s->n_largest = i == 0 ? PROTO_NONE : 26;
     s->checkpoint_step = i == 0 ? PROTO_NONE : 1000;
@@ -110,6 +117,10 @@ static void check_status_equal(const proto_job_status *a, const proto_job_status
     CHECK(a->max_time == b->max_time && a->fraction == b->fraction);
     CHECK((isnan(a->steps_per_s) && isnan(b->steps_per_s)) || a->steps_per_s == b->steps_per_s);
     CHECK((isnan(a->eta_s) && isnan(b->eta_s)) || a->eta_s == b->eta_s);
+    CHECK(a->decidable_step == b->decidable_step);
+    CHECK((isnan(a->decidable_time) && isnan(b->decidable_time)) ||
+          memcmp(&a->decidable_time, &b->decidable_time, sizeof a->decidable_time) == 0);
+    CHECK((isnan(a->eta_decidable_s) && isnan(b->eta_decidable_s)) || a->eta_decidable_s == b->eta_decidable_s);
     CHECK(a->contacts == b->contacts && a->n_largest == b->n_largest);
     CHECK(a->checkpoint_step == b->checkpoint_step);
     CHECK((isnan(a->checkpoint_time) && isnan(b->checkpoint_time)) || a->checkpoint_time == b->checkpoint_time);
@@ -222,6 +233,11 @@ TEST(round_trip_replies)
         m.more = 4;
         t = round_trip(&m, &d);
         CHECK(d.n_jobs == 3 && d.more == 4);
+        /* optional keys: written when known, left out (not null) when not */
+        CHECK(t != NULL && strstr(t, "\"decidable_step\":4000001") != NULL &&
+              strstr(t, "\"eta_decidable_s\":3.125") != NULL);
+        CHECK(t != NULL && strstr(t, "\"decidable_step\":null") == NULL &&
+              strstr(t, "\"eta_decidable_s\":null") == NULL && strstr(t, "\"decidable_time\":null") == NULL);
         for (size_t i = 0; i < d.n_jobs && i < 3; i++)
             check_status_equal(&js[i], &d.jobs[i]);
         check_same_text(t, &d);
@@ -602,6 +618,88 @@ TEST(bad_replies)
     }
 }
 
+/* The optional job-status keys of the stopping rule (decidable_step,
+ * decidable_time, eta_decidable_s): a reply without them (an older daemon,
+ * an older status.json) reads as unknown, null reads as unknown, and a
+ * value of the wrong kind or out of range is refused naming the key. */
+TEST(optional_decidable_keys)
+{
+    const char *head = "{\"v\":1,\"op\":\"status\",\"ok\":true,\"jobs\":[{\"job\":\"a\",\"state\":\"running\","
+                       "\"priority\":0,\"n_particles\":2,\"step\":10,\"max_steps\":100,\"time\":1e-9,"
+                       "\"max_time\":1e-8,\"fraction\":0.1,\"steps_per_s\":null,\"eta_s\":null,\"contacts\":1,"
+                       "\"n_largest\":2,\"checkpoint_step\":null,\"checkpoint_time\":null,\"submitted\":1,"
+                       "\"started\":2,\"finished\":null,\"wall_seconds\":0.5,\"resumed_step\":null";
+    struct {
+        const char *extra;
+        bool ok;
+        int64_t step;
+        double time, eta;
+        const char *names;
+    } c[] = {
+        {"", true, PROTO_NONE, NAN, NAN, NULL},
+        {",\"decidable_step\":null,\"decidable_time\":null,\"eta_decidable_s\":null", true, PROTO_NONE, NAN, NAN, NULL},
+        {",\"decidable_step\":40,\"decidable_time\":4e-9,\"eta_decidable_s\":2.5", true, 40, 4e-9, 2.5, NULL},
+        {",\"decidable_step\":40,\"decidable_time\":4e-9", true, 40, 4e-9, NAN, NULL},
+        {",\"decidable_step\":-1", false, 0, 0, 0, "jobs[0].decidable_step"},
+        {",\"decidable_step\":40.5", false, 0, 0, 0, "jobs[0].decidable_step"},
+        {",\"decidable_step\":\"40\"", false, 0, 0, 0, "jobs[0].decidable_step"},
+        {",\"decidable_step\":9007199254740992", false, 0, 0, 0, "jobs[0].decidable_step"},
+        {",\"decidable_time\":-1e-9", false, 0, 0, 0, "jobs[0].decidable_time"},
+        {",\"decidable_time\":true", false, 0, 0, 0, "jobs[0].decidable_time"},
+        {",\"eta_decidable_s\":-2", false, 0, 0, 0, "jobs[0].eta_decidable_s"},
+        {",\"eta_decidable_s\":[1]", false, 0, 0, 0, "jobs[0].eta_decidable_s"},
+        {",\"decidable_step\":40,\"decidable_step\":41", false, 0, 0, 0, "decidable_step"},
+    };
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        char text[2048], err[512] = "";
+        snprintf(text, sizeof text, "%s%s}],\"more\":0}", head, c[i].extra);
+        proto_msg d;
+        proto_status st = proto_decode(text, strlen(text), true, &d, err, sizeof err);
+        if ((st == PROTO_OK) != c[i].ok)
+            fprintf(stderr, "case %zu (%s): %s\n", i, c[i].extra, st == PROTO_OK ? "decoded" : err);
+        CHECK((st == PROTO_OK) == c[i].ok);
+        if (st == PROTO_OK && d.n_jobs == 1) {
+            const proto_job_status *j = &d.jobs[0];
+            CHECK(j->decidable_step == c[i].step);
+            CHECK((isnan(c[i].time) && isnan(j->decidable_time)) || j->decidable_time == c[i].time);
+            CHECK((isnan(c[i].eta) && isnan(j->eta_decidable_s)) || j->eta_decidable_s == c[i].eta);
+        } else if (st != PROTO_OK) {
+            CHECK(st == PROTO_EBADMSG && strstr(err, c[i].names) != NULL);
+        }
+        proto_msg_free(&d);
+    }
+
+    /* the encoder refuses what the decoder refuses */
+    proto_job_status js;
+    fill_status(&js, 1);
+    proto_msg m;
+    proto_msg_init(&m, PROTO_OP_STATUS, true);
+    m.jobs = &js;
+    m.n_jobs = 1;
+    char err[256];
+    size_t len;
+    js.decidable_step = -7;
+    CHECK(proto_encode(&m, &len, err, sizeof err) == NULL && strstr(err, "decidable_step") != NULL);
+    js.decidable_step = 10;
+    js.eta_decidable_s = -1.0;
+    CHECK(proto_encode(&m, &len, err, sizeof err) == NULL && strstr(err, "eta_decidable_s") != NULL);
+}
+
+/* The ETA text of `dustdem status`/`watch` and `dustdemd run`. */
+TEST(eta_text_knows_the_rule)
+{
+    char buf[160];
+    CHECK(strcmp(proto_format_eta(buf, sizeof buf, 10, PROTO_NONE, NAN, NAN, 965.0), "ETA 16m05s") == 0);
+    CHECK(strcmp(proto_format_eta(buf, sizeof buf, 10, 400, 2.106e-8, 190.0, 965.0),
+                 "decidable from t 2.106e-08 s (ETA 3m10s), at the latest ETA 16m05s") == 0);
+    CHECK(strcmp(proto_format_eta(buf, sizeof buf, 10, 400, 2.106e-8, NAN, NAN),
+                 "decidable from t 2.106e-08 s (ETA --), at the latest ETA --") == 0);
+    CHECK(strcmp(proto_format_eta(buf, sizeof buf, 400, 400, 2.106e-8, NAN, 965.0),
+                 "rule checking since t 2.106e-08 s, at the latest ETA 16m05s") == 0);
+    CHECK(strcmp(proto_format_eta(buf, sizeof buf, 401, 400, 2.106e-8, 5.0, 965.0),
+                 "rule checking since t 2.106e-08 s, at the latest ETA 16m05s") == 0);
+}
+
 /* ----------------------------------------------------------------- fuzz */
 
 static uint64_t rng_state = 0x9e3779b97f4a7c15ULL;
@@ -710,6 +808,8 @@ int main(void)
     RUN(oversized_and_deep);
     RUN(encoder_refuses_bad_fields);
     RUN(bad_replies);
+    RUN(optional_decidable_keys);
+    RUN(eta_text_knows_the_rule);
     RUN(random_input_never_crashes);
     RUN(protocol_md_names_every_field);
     return test_summary();

@@ -19,7 +19,14 @@
  *   - a dissipation event holds a decision back: a small aggregate
  *     collision (R_agg/r1 = 5, 10 m/s) decided under the default rate is
  *     decided at least 0.5 T_R later (or never) with rate 0, since its
- *     contacts still yield after the default decision.
+ *     contacts still yield after the default decision;
+ *   - the earliest decidable step that dust_job_progress reports is the
+ *     first check step (a multiple of the check interval K, or max_steps)
+ *     at or after stop.min_time, exactly: the stuck pair, which is decided
+ *     at the first check past t_min, stops at that very step; min_time 0
+ *     gives K, a min_time just below t_max gives max_steps (and the pair is
+ *     decided there), one beyond t_max gives none (-1, never decided); an
+ *     imported job reports the same step.
  */
 #include <math.h>
 #include <stdio.h>
@@ -198,11 +205,110 @@ TEST(dissipation_event_holds_the_decision)
     dust_result_free(&b);
 }
 
+/* A new job of sc and its progress before the first step. */
+static dust_job *job_at_start(dust_scene sc, dust_progress *p)
+{
+    char err[512];
+    dust_job *j = NULL;
+    CHECK(dust_job_new(&j, &sc, 1, err, sizeof err) == DUST_OK);
+    if (j)
+        dust_job_progress(j, p);
+    else
+        memset(p, 0, sizeof *p);
+    return j;
+}
+
+static void run_out(dust_job *j, dust_progress *p)
+{
+    char err[512];
+    bool fin = false;
+    while (!fin)
+        CHECK(dust_job_advance(j, -1, &fin, err, sizeof err) == DUST_OK);
+    dust_job_progress(j, p);
+}
+
+TEST(decidable_step_is_the_first_check_past_min_time)
+{
+    dust_scene sc = dust_scene_default();
+    sc.pair.relative_velocity = 5.0; /* stuck, decided at the first check past t_min */
+    sc.stop.when_decided = true;
+    dust_progress p0, p1;
+    dust_job *j = job_at_start(sc, &p0);
+    if (!j)
+        return;
+    dust_job_state st;
+    CHECK(dust_job_export(j, &st) == DUST_OK);
+    const int64_t k = st.check_every;
+    const double dt = dust_sim_dt(dust_job_sim(j)), t_min = dust_job_scene(j)->stop.min_time;
+    dust_job_state_free(&st);
+    printf("stuck pair: K = %lld, max_steps %lld, t_min %.6g s, decidable from step %lld (t %.6g s)\n",
+           (long long)k, (long long)p0.max_steps, t_min, (long long)p0.decidable_step, p0.decidable_time);
+    CHECK(p0.when_decided && !p0.decided && p0.step == 0);
+    CHECK(p0.decidable_step > k && p0.decidable_step < p0.max_steps && p0.decidable_step % k == 0);
+    CHECK((double)p0.decidable_step * dt >= t_min && (double)(p0.decidable_step - k) * dt < t_min);
+    CHECK(p0.decidable_time == (double)p0.decidable_step * dt);
+
+    /* half-way there, through a checkpoint: the same step */
+    char err[512];
+    bool fin = false;
+    CHECK(dust_job_advance(j, p0.decidable_step / 2, &fin, err, sizeof err) == DUST_OK && !fin);
+    CHECK(dust_job_export(j, &st) == DUST_OK);
+    dust_job *k2 = NULL;
+    CHECK(dust_job_import(&k2, &st, 1, err, sizeof err) == DUST_OK);
+    dust_job_state_free(&st);
+    if (k2) {
+        dust_job_progress(k2, &p1);
+        CHECK(p1.decidable_step == p0.decidable_step && p1.decidable_time == p0.decidable_time && !p1.decided);
+        dust_job_destroy(&k2);
+    }
+    run_out(j, &p1);
+    CHECK(p1.finished && p1.decided && p1.step == p0.decidable_step);
+    CHECK(p1.decidable_step == p0.decidable_step);
+    dust_job_destroy(&j);
+
+    /* min_time 0: the first check */
+    dust_scene s0 = sc;
+    s0.stop.min_time = 0.0;
+    j = job_at_start(s0, &p1);
+    CHECK(p1.decidable_step == k);
+    dust_job_destroy(&j);
+
+    /* min_time half a step before the last step: only the last step qualifies */
+    dust_scene s1 = sc;
+    s1.stop.min_time = ((double)p0.max_steps - 0.5) * dt;
+    j = job_at_start(s1, &p1);
+    CHECK(p1.decidable_step == p0.max_steps && p1.max_steps == p0.max_steps);
+    if (j) {
+        run_out(j, &p1);
+        CHECK(p1.decided && p1.step == p0.max_steps);
+        dust_job_destroy(&j);
+    }
+
+    /* min_time beyond max_time: never decidable, never decided */
+    dust_scene s2 = sc;
+    s2.stop.min_time = 2.0 * dust_scene_crossing_time(&sc) + (double)p0.max_steps * dt;
+    j = job_at_start(s2, &p1);
+    CHECK(p1.decidable_step == -1 && isnan(p1.decidable_time));
+    if (j) {
+        run_out(j, &p1);
+        CHECK(!p1.decided && p1.step == p0.max_steps && p1.decidable_step == -1);
+        dust_job_destroy(&j);
+    }
+
+    /* when_decided false: reported all the same */
+    dust_scene s3 = sc;
+    s3.stop.when_decided = false;
+    j = job_at_start(s3, &p1);
+    CHECK(!p1.when_decided && p1.decidable_step == p0.decidable_step);
+    dust_job_destroy(&j);
+}
+
 int main(void)
 {
     RUN(origin_separation);
     RUN(every_fragment_must_recede);
     RUN(stretch_event_holds_the_decision);
     RUN(dissipation_event_holds_the_decision);
+    RUN(decidable_step_is_the_first_check_past_min_time);
     return test_summary();
 }
