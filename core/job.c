@@ -24,7 +24,9 @@
  *            run ends there (if stop.when_decided) or after max_steps =
  *            ceil(max_time/dt).  The rule only reads the state, so the
  *            trajectory, and with it the recorded decision, is the same
- *            either way.
+ *            either way.  Since the rule needs t >= min_time, the first
+ *            check step at or after min_time is the earliest decision
+ *            (dust_progress.decidable_step, for progress reports).
  *   result   the state now: fragments, N_lar, f_gro, class, energies,
  *            counters; for pair scenes also the relative velocity along the
  *            line of centres, (v_j - v_i) . unit(x_j - x_i) (> 0 receding),

@@ -10,7 +10,8 @@
 # anything reaches Slurm; extra sbatch arguments are passed as argv (a
 # $(...) in one stays text); options the executor sets itself, words that
 # are not options, and a partition outside the safe alphabet are refused at
-# start (exit 2).  cancel becomes scancel.
+# start (exit 2).  cancel becomes scancel.  The run's decidable step (its
+# progress.json) reaches the job's status.
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/tiny.json" 4
@@ -41,6 +42,10 @@ echo "$s1" | grep -Eq '^[0-9]+$' || fail "no Slurm job id recorded: '$s1'"
 [ "$(sq_state "$s1")" = COMPLETED ] || fail "Slurm job $s1 is $(sq_state "$s1"), not COMPLETED"
 client status tiny-1 --json > "$TMP/st.json" || fail "status"
 [ "$(json "$TMP/st.json" 'r["jobs"][0]["name"]')" = "$hostile" ] || fail "the name did not come back intact"
+# the stopping rule's numbers come through the run's progress.json: the decidable step stays, no ETA to it
+ds=$(json "$TMP/s/jobs/tiny-1/progress.json" 'r["decidable_step"]')
+[ "$(json "$TMP/st.json" "(lambda j: $ds > 0 and j['decidable_step'] == $ds and j['decidable_time'] > 0 and 'eta_decidable_s' not in j)(r['jobs'][0])")" = True ] ||
+    fail "decidable step through Slurm: progress.json $ds, status $(cat "$TMP/st.json")"
 for c in canary-args canary-name canary-tick canary-semi; do
     [ ! -e "$TMP/$c" ] || fail "$c exists: client text reached a shell"
 done
