@@ -339,8 +339,9 @@ static void place_chunk(void *ctx, size_t ch)
     size_t n = sp->s->n, p0 = ch * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < n ? p0 + SIM_PARTICLE_CHUNK : n;
     int64_t lost_i = -1, lost_j = -1;
     for (size_t i = p0; i < p1; i++) {
-        const int32_t *src = sp->buf[(size_t)sp->pos[i] / SIM_PARTICLE_CHUNK] + sp->off[i];
-        memcpy(&nw->sj[nw->start[i]], src, (size_t)sp->count[i] * sizeof *src);
+        const int32_t *src = sp->buf[(size_t)sp->pos[i] / SIM_PARTICLE_CHUNK];
+        if (sp->count[i] > 0) /* an empty chunk has no buffer: memcpy from NULL is undefined even for 0 bytes */
+            memcpy(&nw->sj[nw->start[i]], src + sp->off[i], (size_t)sp->count[i] * sizeof *src);
         for (int32_t k = nw->start[i]; k < nw->start[i + 1]; k++)
             nw->si[k] = (int32_t)i;
         if (!old->start)
