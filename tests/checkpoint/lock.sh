@@ -10,20 +10,34 @@
 # reference one.
 . "$(dirname "$0")/lib.sh"
 
-write_scene "$TMP/s.json" 5e-6 # the holder must outlive the cases below on an idle machine (about 7 s)
+# The holder must outlive the cases below (about 3 s of commands) on any
+# build: a fast Release build runs 1e-6 s of this scene in about 1.5 s, a
+# sanitizer build ten times slower.  So the reference run of 1e-6 s is timed
+# and the scene made long enough for about 8 s (1e-6 to 6e-6 s).
+write_scene "$TMP/s.json" 1e-6
+t0=$(date +%s.%N)
 run_ref "$TMP/ref" "$TMP/s.json"
+t1=$(date +%s.%N)
+len=$(awk -v a="$t0" -v b="$t1" 'BEGIN { k = int(8 / (b - a + 1e-3)) + 1; if (k > 6) k = 6; print k }')
+if [ "$len" -gt 1 ]; then
+    write_scene "$TMP/s.json" "${len}e-6"
+    rm -rf "$TMP/ref"
+    run_ref "$TMP/ref" "$TMP/s.json"
+fi
+note "scene of ${len}e-6 s"
 
-# start_holder DIR: a run of s.json into DIR, once it has written step 0
+# start_holder DIR: a run of s.json into DIR, once it has written a checkpoint
 start_holder() {
     "$DUSTDEMD" run "$TMP/s.json" --out "$1" --resume-or-start --checkpoint-every-steps 500 --quiet \
         > /dev/null 2> "$TMP/holder.stderr" &
     holder=$!
     i=0
-    while [ ! -f "$1/checkpoint-000000000000.h5" ] && [ $i -lt 200 ]; do
+    # any checkpoint: the rotation may already have removed the one of step 0
+    while ! ls "$1"/checkpoint-*.h5 > /dev/null 2>&1 && [ $i -lt 200 ]; do
         sleep 0.05
         i=$((i + 1))
     done
-    [ -f "$1/checkpoint-000000000000.h5" ] || fail "the holder wrote no checkpoint within 10 s"
+    ls "$1"/checkpoint-*.h5 > /dev/null 2>&1 || fail "the holder wrote no checkpoint within 10 s"
 }
 
 stop_holder() {
