@@ -66,6 +66,7 @@
 #include "final.h"
 #include "jobs.h"
 #include "log.h"
+#include "progress.h"
 #include "progress_file.h"
 #include "slurm_cmd.h"
 #include "slurm_script.h" /* generated from deploy/slurm/dustdem-job.sh */
@@ -127,20 +128,6 @@ typedef struct slurm_exec {
     size_t n_forget, cap_forget;
     double last_list_warning;
 } slurm_exec;
-
-static double unix_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double mono_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* ---------------------------------------------------------------- options */
 
@@ -495,7 +482,7 @@ static void submit(slurm_exec *x, int i)
     s->rec.submitted = false;
     s->rec.job_id[0] = '\0';
     s->rec.step_at_submit = newest_checkpoint(s->w.dir);
-    s->rec.submitted_at = unix_now();
+    s->rec.submitted_at = progress_unix_now();
     if (save_record(s) != 0)
         return; /* tried again next round */
     char id[SLURM_ID_MAX];
@@ -708,7 +695,7 @@ static void slot_round(slurm_exec *x, int i, const slurm_listing *L, bool listed
         update_progress(x, i, e);
         return;
     }
-    if (e == NULL && !s->seen && unix_now() - s->rec.submitted_at < 120.0)
+    if (e == NULL && !s->seen && progress_unix_now() - s->rec.submitted_at < 120.0)
         return; /* just submitted and not listed yet */
     judge_end(x, i, e, c.cancel);
 }
@@ -787,8 +774,8 @@ static void *slurm_thread(void *arg)
         if (any || nf > 0) {
             char err[PROC_ERR_MAX + 64];
             listed = slurm_list(x->uid, &L, err, sizeof err) == 0;
-            if (!listed && mono_now() - x->last_list_warning >= SLURM_WARN_EVERY_S) {
-                x->last_list_warning = mono_now();
+            if (!listed && progress_now() - x->last_list_warning >= SLURM_WARN_EVERY_S) {
+                x->last_list_warning = progress_now();
                 log_msg(LOG_LEVEL_WARNING, "cannot list the Slurm jobs (nothing is decided until it works): %s", err);
             }
         }

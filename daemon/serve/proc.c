@@ -20,14 +20,9 @@
 #include <time.h>
 #include <unistd.h>
 
-extern char **environ;
+#include "progress.h"
 
-static double mono_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+extern char **environ;
 
 static void close_pair(int p[2])
 {
@@ -126,11 +121,11 @@ int proc_run(const char *const *argv, double timeout_s, size_t max_out, proc_res
         return -1;
     }
 
-    double deadline = mono_now() + timeout_s;
+    double deadline = progress_now() + timeout_s;
     bool open_o = true, open_e = true;
     size_t olen = 0;
     while (open_o || open_e) {
-        double left = deadline - mono_now();
+        double left = deadline - progress_now();
         if (left <= 0) {
             kill(pid, SIGKILL);
             res->timed_out = true;

@@ -478,13 +478,6 @@ typedef struct server {
     uint64_t requests, bad_requests;
 } server;
 
-static double unix_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* sd_notify(3) without libsystemd: one datagram to $NOTIFY_SOCKET (a no-op
  * when it is unset, as in tests and under Slurm). */
 static void notify_systemd(const char *state)
@@ -654,7 +647,7 @@ static void start_job(server *s, int slot, job *j)
     j->resume = true; /* from now on a restart looks for checkpoints */
     j->st.state = PROTO_STATE_RUNNING;
     if (isnan(j->st.started))
-        j->st.started = unix_now();
+        j->st.started = progress_unix_now();
     j->st.message[0] = '\0';
     char line[128];
     snprintf(line, sizeof line, "job=%s running (%s executor, slot %d)", j->st.job, executor_kind(s->wk), slot);
@@ -784,7 +777,7 @@ static void cancel_job(server *s, job *j, waiter *w)
     if (j->slot >= 0)
         executor_cancel(s->wk, j->slot);
     j->st.state = PROTO_STATE_CANCELLED;
-    j->st.finished = unix_now();
+    j->st.finished = progress_unix_now();
     j->st.steps_per_s = NAN;
     j->st.eta_s = NAN;
     j->st.eta_decidable_s = NAN;
@@ -865,7 +858,7 @@ static void on_submit(server *s, const route *r, proto_msg *req)
     req->scene_json = NULL; /* the job owns it now */
     char extra[64];
     snprintf(extra, sizeof extra, "about %.0f particles", est);
-    if (create_job(s, id, &req->scene, scene_json, req->name, req->priority, unix_now(), w, "", extra, err,
+    if (create_job(s, id, &req->scene, scene_json, req->name, req->priority, progress_unix_now(), w, "", extra, err,
                    sizeof err) == NULL) {
         free(w);
         reply_error(s, r, PROTO_E_INTERNAL, "%s", err);
@@ -1211,7 +1204,7 @@ static void on_campaign_submit(server *s, const route *r, proto_msg *req)
     }
     waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, false);
     req->definition = NULL; /* the campaign owns it now (or campaigns_add destroyed it) */
-    c = w != NULL ? campaigns_add(&s->camps, def, unix_now(), req->priority) : NULL;
+    c = w != NULL ? campaigns_add(&s->camps, def, progress_unix_now(), req->priority) : NULL;
     if (c == NULL) {
         if (w == NULL)
             proto_campaign_destroy(&def);
@@ -1550,7 +1543,7 @@ static void on_worker_end(server *s, const event *ev)
     case WORKER_DONE:
         if (!cancelled) {
             j->st.state = PROTO_STATE_DONE;
-            j->st.finished = unix_now();
+            j->st.finished = progress_unix_now();
             snprintf(j->st.message, sizeof j->st.message, "%s", ev->message);
         }
         snprintf(line, sizeof line, "job=%s done: %s", j->st.job, ev->message);
@@ -1558,7 +1551,7 @@ static void on_worker_end(server *s, const event *ev)
     case WORKER_FAILED:
         if (!cancelled) {
             j->st.state = PROTO_STATE_FAILED;
-            j->st.finished = unix_now();
+            j->st.finished = progress_unix_now();
             snprintf(j->st.message, sizeof j->st.message, "%s", ev->message);
         }
         snprintf(line, sizeof line, "job=%s failed: %s", j->st.job, ev->message);

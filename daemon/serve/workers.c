@@ -83,13 +83,6 @@ void workers_progress_init(job_progress *p)
     p->resumed_step = PROTO_NONE;
 }
 
-static double unix_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* "auto": one thread for small scenes, where OpenMP gains little and loses
  * much on shared CPUs (run.c measured it), else every online CPU. */
 static int auto_threads(const dust_scene *sc)
@@ -205,7 +198,7 @@ static void checkpoint(run_ctx *c, const dust_job *job, const char *why)
         return;
     }
     c->ckpt_step = p.step;
-    c->ckpt_time = unix_now();
+    c->ckpt_time = progress_unix_now();
     log_job(LOG_LEVEL_INFO, c->wj->dir, "job=%s checkpoint step=%" PRId64 " (%s) %.1f MB in %.3f s", c->wj->job,
             p.step, why, (double)stats.bytes / 1e6, stats.seconds);
     prune(c);

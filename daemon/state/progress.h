@@ -32,6 +32,10 @@ typedef struct progress_rate {
 /* Monotonic wall clock, s. */
 double progress_now(void);
 
+/* Calendar time (CLOCK_REALTIME), s since the Unix epoch: the times written
+ * to status and progress files. */
+double progress_unix_now(void);
+
 void progress_rate_init(progress_rate *r, double now, int64_t step);
 
 /* Records that the job is at `step` at wall time `now`; closes the window

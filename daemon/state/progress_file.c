@@ -23,6 +23,7 @@
 
 #include "files.h"
 #include "json.h"
+#include "progress.h"
 
 typedef enum pf_kind {
     PF_STATE, /* progress_state as its name */
@@ -73,13 +74,6 @@ static const char *const state_names[PROGRESS_N_STATES] = {"running", "stopped",
 const char *progress_state_name(progress_state s)
 {
     return s >= 0 && s < PROGRESS_N_STATES ? state_names[s] : "unknown";
-}
-
-static double unix_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Only the safe alphabet of Slurm job ids ("123", "120_7") is kept. */
@@ -147,7 +141,7 @@ static cJSON *encode_field(const progress_record *r, const pf_field *f)
 
 int progress_file_write(const char *dir, progress_record *r, char *err, size_t errlen)
 {
-    r->updated = unix_now();
+    r->updated = progress_unix_now();
     cJSON *o = cJSON_CreateObject();
     bool ok = o != NULL;
     for (size_t i = 0; i < N_FIELDS && ok; i++)
