@@ -29,7 +29,10 @@
 #   ref_run SCENE DIR            DIR/result.json of `dustdemd run` of SCENE on this
 #                                machine (computed once per scene and cluster)
 #   long_job [ARGS]              $TMP/long.json, its reference into $TMP/ref in the
-#                                background (long_ref_wait), daemon s with ARGS
+#                                background (long_ref_wait), daemon s with ARGS;
+#                                with LONG_SECONDS set, the scene of long_scene_for
+#   long_scene_for SECONDS FILE  the long scene, as long as about SECONDS of one
+#                                run of this build here (timed, not assumed)
 #   submit_running ID [SCENE]    submit, wait until it runs with a checkpoint; SID
 # On exit every Slurm job of the user is cancelled and the daemons killed.
 . "$(dirname "$0")/../daemon/lib.sh"
@@ -195,7 +198,11 @@ ref_run() {
 # long_job: the long scene in $TMP/long.json, its reference computed in the
 # background into $TMP/ref (long_ref_wait waits for it), daemon s started
 long_job() {
-    long_scene "$TMP/long.json"
+    if [ -n "${LONG_SECONDS:-}" ]; then
+        long_scene_for "$LONG_SECONDS" "$TMP/long.json"
+    else
+        long_scene "$TMP/long.json"
+    fi
     ref_run "$TMP/long.json" "$TMP/ref" &
     LONG_REF=$!
     start_slurm_daemon s "$@"
@@ -223,4 +230,20 @@ long_scene() {
              "aggregate": { "radius_over_r1": 7, "filling_factor": 0.4 } },
   "stop": { "max_time": ${2:-5e-6}, "when_decided": false } }
 J
+}
+
+# long_scene_for SECONDS FILE: the long scene made long enough for about
+# SECONDS of one run of this build on this machine as loaded now, from a
+# timed run of 1e-7 s (a Release build runs some 40,000 steps a second, a
+# sanitizer build some 1,500: a fixed length is either too short for one
+# or several minutes for the other); between 2e-7 s and 1.5e-5 s
+long_scene_for() {
+    long_scene "$TMP/timing.json" 1e-7
+    _t0=$(t_now)
+    "$DUSTDEMD" run "$TMP/timing.json" --out "$TMP/timing" --quiet > /dev/null 2>&1 || fail "the timing run of the long scene"
+    _t1=$(t_now)
+    rm -rf "$TMP/timing"
+    _len=$(awk -v a="$_t0" -v b="$_t1" -v s="$1" 'BEGIN { x = 1e-7 * s / (b - a + 1e-3); if (x < 2e-7) x = 2e-7; if (x > 1.5e-5) x = 1.5e-5; printf "%.2e", x }')
+    long_scene "$2" "$_len"
+    note "long scene of $_len s (1e-7 s took $(awk -v a="$_t0" -v b="$_t1" 'BEGIN { printf "%.2f", b - a }') s)"
 }

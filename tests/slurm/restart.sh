@@ -13,7 +13,9 @@
 # on this machine; each job is one Slurm job, attempt 1.
 . "$(dirname "$0")/lib.sh"
 
-long_job
+# both runs last about 20 s of this build (timed): r-2 must still run when it
+# is frozen, some 5 s after it started, and r-1 end while the daemon is down
+LONG_SECONDS=20 long_job
 submit_running r-1
 s1=$SID
 wait_until "r-1 past step 5000" 120 running r-1 "" 5000
@@ -24,10 +26,13 @@ kill -9 "$PID_s"
 wait "$PID_s" 2> /dev/null
 t_kill=$(t_now)
 step2=$(pj r-2 step)
-sleep 2
-[ "$(pj r-2 step)" -gt "$step2" ] || fail "r-2 did not go on while the daemon was down"
+r2_moved() { [ "$(pj r-2 step)" -gt "$step2" ] 2> /dev/null; }
+wait_until "r-2 going on while the daemon is down" 30 r2_moved
 run2=$(pj r-2 pid)
-freeze "$run2"
+[ "$(pj r-2 state)" = running ] && [ -n "$run2" ] || fail "r-2 ended before it could be frozen (state $(pj r-2 state)): the scene is too short for this machine"
+freeze "$run2" || fail "SIGSTOP of r-2's run (pid $run2) failed"
+r2_stopped() { case $(ps -o stat= -p "$run2" 2> /dev/null) in *T*) return 0 ;; esac; return 1; }
+wait_until "r-2's run (pid $run2) stopped by SIGSTOP" 10 r2_stopped
 wait_run r-1 'r["state"] == "done"' 180
 # the window between sbatch and the record
 python3 - "$TMP/s/jobs/r-2/slurm.json" << 'PY'
