@@ -13,8 +13,10 @@
  * message can still say what it answers.
  *
  * Decoding (walk): every member of every object is looked up by (message,
- * parent path, key); no row means an unknown key (except inside open
- * objects: the result document, whose full key set is proto/result.h's),
+ * parent path, key); no row means an unknown key, refused in a request and
+ * skipped in a reply (so that a client reads the replies of a newer daemon,
+ * which may carry keys added since; inside open objects -- the result
+ * document, whose full key set is proto/result.h's -- in both),
  * a row seen twice is a duplicate (cJSON keeps duplicates and its look-up
  * returns the first, so they are caught here), and required rows not seen
  * are reported.  The walk only descends into rows, so its depth is the
@@ -612,6 +614,7 @@ typedef struct ctx {
     const char *label; /* "submit" or "submit reply": prefix of messages */
     char *err;
     size_t errlen;
+    bool ignore_unknown; /* decoding a reply: keys without a row are skipped */
 } ctx;
 
 #if defined(__GNUC__)
@@ -1063,7 +1066,7 @@ static proto_status walk(const ctx *c, const cJSON *obj, const char *tpath, cons
         const char *key = m->string != NULL ? m->string : "";
         const mrow *f = find_row(c->kind, tpath, key);
         if (f == NULL) {
-            if (open)
+            if (open || c->ignore_unknown)
                 continue;
             return unknown_key(c, tpath, dpath, key);
         }
@@ -1091,7 +1094,7 @@ static proto_status walk(const ctx *c, const cJSON *obj, const char *tpath, cons
 proto_status proto_decode(const void *buf, size_t len, bool reply, proto_msg *out, char *err, size_t errlen)
 {
     proto_msg_init(out, PROTO_OP_PING, reply);
-    ctx c = {ALL_RQ | ALL_RP, reply ? "reply" : "request", err, errlen};
+    ctx c = {ALL_RQ | ALL_RP, reply ? "reply" : "request", err, errlen, reply};
     if (err != NULL && errlen > 0)
         err[0] = '\0';
     size_t limit = reply ? PROTO_MAX_REPLY : PROTO_MAX_REQUEST;
@@ -1364,7 +1367,7 @@ char *proto_encode(const proto_msg *m, size_t *len, char *err, size_t errlen)
 {
     char label[40];
     snprintf(label, sizeof label, "%s%s", proto_op_name(m->op), m->reply ? " reply" : "");
-    ctx c = {0, label, err, errlen};
+    ctx c = {0, label, err, errlen, false};
     if (err != NULL && errlen > 0)
         err[0] = '\0';
     if ((unsigned)m->op >= PROTO_OP_COUNT || (!m->reply && m->op == PROTO_OP_ERROR)) {

@@ -685,6 +685,40 @@ TEST(optional_decidable_keys)
     CHECK(proto_encode(&m, &len, err, sizeof err) == NULL && strstr(err, "eta_decidable_s") != NULL);
 }
 
+/* Forward compatibility: a reply may carry keys added after this side was
+ * built (a newer daemon); they are skipped and the known ones read, at the
+ * top level and inside nested objects.  A request with an unknown key is
+ * still refused, naming it, and a repeated known key in a reply too. */
+TEST(reply_skips_unknown_keys)
+{
+    const char *reply = "{\"v\":1,\"op\":\"status\",\"ok\":true,\"added_later\":{\"x\":[1,2]},\"jobs\":[{"
+                        "\"job\":\"a\",\"state\":\"running\",\"priority\":0,\"n_particles\":2,\"step\":10,"
+                        "\"max_steps\":100,\"time\":1e-9,\"max_time\":1e-8,\"fraction\":0.1,\"steps_per_s\":null,"
+                        "\"eta_s\":null,\"contacts\":1,\"n_largest\":2,\"checkpoint_step\":null,"
+                        "\"checkpoint_time\":null,\"submitted\":1,\"started\":2,\"finished\":null,"
+                        "\"wall_seconds\":0.5,\"resumed_step\":null,\"gpu_seconds\":3.5}],\"more\":0}";
+    proto_msg d;
+    char err[512] = "";
+    proto_status st = proto_decode(reply, strlen(reply), true, &d, err, sizeof err);
+    if (st != PROTO_OK)
+        fprintf(stderr, "reply with unknown keys: %s\n", err);
+    CHECK(st == PROTO_OK);
+    if (st == PROTO_OK) {
+        CHECK(d.op == PROTO_OP_STATUS && d.n_jobs == 1);
+        CHECK(d.n_jobs == 1 && d.jobs[0].step == 10 && d.jobs[0].n_particles == 2 && d.jobs[0].wall_seconds == 0.5);
+    }
+    proto_msg_free(&d);
+
+    const char *request = "{\"v\":1,\"op\":\"status\",\"added_later\":1}";
+    CHECK(proto_decode(request, strlen(request), false, &d, err, sizeof err) == PROTO_EBADMSG);
+    CHECK(strstr(err, "unknown key 'added_later'") != NULL);
+    proto_msg_free(&d);
+
+    const char *twice = "{\"v\":1,\"op\":\"ping\",\"ok\":true,\"ok\":true,\"version\":\"x\"}";
+    CHECK(proto_decode(twice, strlen(twice), true, &d, err, sizeof err) == PROTO_EBADMSG);
+    proto_msg_free(&d);
+}
+
 /* The ETA text of `dustdem status`/`watch` and `dustdemd run`. */
 TEST(eta_text_knows_the_rule)
 {
@@ -809,6 +843,7 @@ int main(void)
     RUN(encoder_refuses_bad_fields);
     RUN(bad_replies);
     RUN(optional_decidable_keys);
+    RUN(reply_skips_unknown_keys);
     RUN(eta_text_knows_the_rule);
     RUN(random_input_never_crashes);
     RUN(protocol_md_names_every_field);
