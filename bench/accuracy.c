@@ -48,7 +48,7 @@
  *                     stopping rule, h in {0.0125, 0.025, 0.05, 0.1}; row as
  *                     agg plus PHI.  Each run is compared with the same case
  *                     at the case's smallest step with `substep` creation
- *                     (0.0125; 0.025 for the R_agg/r1 = 30 case, regime_runs).
+ *                     (0.0125; 0.025 for the R_agg/r1 = 30 cases, regime_runs).
  *
  * Cost is CPU time of the process (CLOCK_PROCESS_CPUTIME_ID) of
  * single-threaded runs, not wall time: the machines are shared with other
@@ -97,9 +97,10 @@ static const double rest_v[N_REST] = {6.5, 8.0, 10.0};
 #define CLUSTER_TIME_TC 200.0 /* simulated time of the cluster runs, t_c */
 
 /* The study's regime (issue 12): steps and cases.  Every case runs with
- * `substep` creation at every step and with `boundary` at every step but
- * the smallest for the R_agg/r1 = 30 case (the most expensive run of the
- * table); the reference is `substep` at the smallest step. */
+ * `substep` and `boundary` creation at every step, but the R_agg/r1 = 30
+ * cases (the most expensive runs of the table) with `substep` from
+ * h = 0.025 up and `boundary` at h = 0.05 only (regime_runs); the reference
+ * is `substep` at the smallest step a case runs. */
 #define N_RH 4
 static const double rh_list[N_RH] = {0.0125, 0.025, 0.05, 0.1};
 
@@ -110,7 +111,7 @@ typedef struct regime_case {
 
 static const regime_case regime_full[] = {
     {12, 0.55, 5, 1}, {12, 0.60, 5, 1}, {12, 0.65, 5, 1}, {12, 0.60, 10, 1},
-    {12, 0.65, 10, 2}, {14, 0.60, 10, 1}, {30, 0.40, 10, 1},
+    {12, 0.65, 10, 2}, {14, 0.60, 10, 1}, {30, 0.40, 10, 1}, {30, 0.40, 5, 1},
 };
 static const regime_case regime_quick[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
 
@@ -992,21 +993,28 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
                 "bouncing. *regime*: head-on collisions of two equal CPE aggregates, no damping, the default "
                 "stopping rule (docs/stopping.md), at h = 0.0125, 0.025, 0.05, 0.1 with both creation schemes: "
                 "dense aggregates that bounce, stick or sit near the boundary (from the bouncing bed of "
-                "docs/stopping.md) and one collision of the study itself");
-    for (int c = 0; c < pl->n_reg; c++)
-        if (pl->reg[c].radius >= 30)
-            fprintf(md, " (R_agg/r1 = %g, phi = %g, %g m/s, seed %u, %d particles)", pl->reg[c].radius,
-                    pl->reg[c].phi, pl->reg[c].v, pl->reg[c].seed,
+                "docs/stopping.md) and collisions of the study itself");
+    for (int c = 0, first = 1; c < pl->n_reg; c++)
+        if (pl->reg[c].radius >= 30) {
+            fprintf(md, "%sR_agg/r1 = %g, phi = %g, %g m/s, seed %u, %d particles", first ? " (" : "; ",
+                    pl->reg[c].radius, pl->reg[c].phi, pl->reg[c].v, pl->reg[c].seed,
                     2 * (int)floor(pl->reg[c].phi * pow(pl->reg[c].radius, 3.0) + 0.5));
+            first = 0;
+        }
+    for (int c = 0; c < pl->n_reg; c++)
+        if (pl->reg[c].radius >= 30) {
+            fprintf(md, ")");
+            break;
+        }
     fprintf(md, ". Every run is compared with the same case at h = %g with `substep` creation (the "
                 "reference): the outcome class (S sticking, B bouncing, F fragmentation) and |df_gro|. *floor*: "
                 "`boundary` at h = %g against the reference, the difference the creation impulse alone makes at "
                 "the smallest step. *cost*: CPU seconds per simulated microsecond (one thread), for the bed and "
-                "for the large case separately, and the bed's relative to the default (h = %g, %s).",
+                "for the large cases (R_agg/r1 >= 30) separately, and the bed's relative to the default (h = %g, %s).",
             rh_list[0], rh_list[0], def_h, scheme_names[def_s]);
     for (int c = 0; c < pl->n_reg; c++)
         if (pl->reg[c].radius >= 30) {
-            fprintf(md, " The large case runs `substep` at h =");
+            fprintf(md, " The large cases run `substep` at h =");
             for (int k = 0, first = 1; k < N_RH; k++)
                 if (regime_runs(1, k, pl->reg[c].radius)) {
                     fprintf(md, "%s %g", first ? "" : ",", rh_list[k]);
@@ -1018,15 +1026,15 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
                     fprintf(md, "%s %g", first ? "" : ",", rh_list[k]);
                     first = 0;
                 }
-            fprintf(md, " only (its runs are the most expensive of the table; %d particles, the study's "
-                        "smallest size); its reference is `substep` at h = %g, the check at h/2 that docs/model.md "
+            fprintf(md, " only (their runs are the most expensive of the table; %d particles, the study's "
+                        "smallest size); their reference is `substep` at h = %g, the check at h/2 that docs/model.md "
                         "§10 recommends.",
                     2 * (int)floor(pl->reg[c].phi * pow(pl->reg[c].radius, 3.0) + 0.5),
                     rh_list[regime_ref_k(pl->reg[c].radius)]);
             break;
         }
     fprintf(md, "\n\n| scheme | h | runs | class as reference | mean df_gro | max df_gro | decided | bed: CPU s per "
-                "sim. us | cost vs default | large case: CPU s per sim. us |\n"
+                "sim. us | cost vs default | large cases: CPU s per sim. us |\n"
                 "|---|---|---|---|---|---|---|---|---|---|\n");
     for (int sc = 0; sc < N_SCHEMES; sc++)
         for (int k = 0; k < N_RH; k++) {

@@ -20,8 +20,8 @@
 #              run the missing tasks
 #
 # The table without the regime section takes about 30 minutes on 2 cores;
-# the regime section (7 collisions at 4 steps and 2 schemes, one of them
-# R_agg/r1 = 30 at 10 m/s) about 4 CPU hours more.  Needs gnuplot for the
+# the regime section (8 collisions at 4 steps and 2 schemes, two of them
+# R_agg/r1 = 30 at 5 and 10 m/s) about 1-2 CPU hours more.  Needs gnuplot for the
 # plot (the table is written without it).
 set -euo pipefail
 
