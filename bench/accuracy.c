@@ -49,6 +49,14 @@
  *                     agg plus PHI.  Each run is compared with the same case
  *                     at the case's smallest step with `substep` creation
  *                     (0.0125; 0.025 for the R_agg/r1 = 30 cases, regime_runs).
+ *   sens S H R PHI V SEED K  a regime case whose class differed between
+ *                     steps, run again with the velocity V (1 + K 1e-12),
+ *                     K = 1..n: a change far below any step's error.  If
+ *                     the class changes under it at the reference step
+ *                     too, the case sits on the sticking/bouncing boundary
+ *                     and one run's class there is not the step's doing;
+ *                     the section compares the sticking fraction of the
+ *                     n + 1 runs (K = 0 is the regime run) between steps.
  *
  * Cost is CPU time of the process (CLOCK_PROCESS_CPUTIME_ID) of
  * single-threaded runs, not wall time: the machines are shared with other
@@ -114,6 +122,18 @@ static const regime_case regime_full[] = {
     {12, 0.65, 10, 2}, {14, 0.60, 10, 1}, {30, 0.40, 10, 1}, {30, 0.40, 5, 1},
 };
 static const regime_case regime_quick[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
+
+/* The sensitivity runs: the regime cases whose class differed between
+ * steps in the table of 2026-12-17 (R_agg/r1 = 14 at the default step,
+ * R_agg/r1 = 30 at 5 m/s with `boundary` and at h = 0.1), each with n
+ * perturbed copies at the steps its runs used (fewer copies for the
+ * expensive one).  Relative velocity change per copy. */
+#define SENS_EPS 1e-12
+typedef struct sens_case {
+    regime_case c;
+    int n;
+} sens_case;
+static const sens_case sens_full[] = {{{14, 0.60, 10, 1}, 8}, {{30, 0.40, 5, 1}, 3}};
 
 typedef struct plan {
     int quick;
@@ -210,6 +230,13 @@ static int regime_ref_k(double radius)
         if (regime_runs(1, k, radius))
             return k;
     return 0;
+}
+
+/* Whether the sensitivity runs copy (scheme, h) of a case: `substep` at
+ * every step the case runs, `boundary` at the default step. */
+static int sens_runs(int si, int k, double radius)
+{
+    return regime_runs(si, k, radius) && (si == 1 || fabs(rh_list[k] - 0.05) < 1e-9);
 }
 
 /* ------------------------------------------------------------ pair runs */
@@ -432,9 +459,11 @@ static dust_scene collision_scene(int si, double h, double radius, double phi, d
     return sc;
 }
 
-static int task_regime(FILE *out, int si, double h, double radius, double phi, double v, unsigned seed)
+/* A regime run; kp > 0: the sensitivity copy kp (velocity v (1 + kp SENS_EPS)),
+ * written as a "sen" row with kp after the seed. */
+static int task_regime(FILE *out, int si, double h, double radius, double phi, double v, unsigned seed, int kp)
 {
-    dust_scene sc = collision_scene(si, h, radius, phi, v, seed);
+    dust_scene sc = collision_scene(si, h, radius, phi, v * (1.0 + kp * SENS_EPS), seed);
     char err[512];
     double c0 = bench_cpu_seconds();
     dust_job *j = NULL;
@@ -457,8 +486,12 @@ static int task_regime(FILE *out, int si, double h, double radius, double phi, d
     }
     double cpu = bench_cpu_seconds() - c0;
     double ekin0 = r.energy_initial.kin_trans + r.energy_initial.kin_rot;
-    fprintf(out, "reg,%s,%.17g,%.17g,%.17g,%.17g,%u,%zu,%zu,%.17g,%s,%s,%.17g,%lld,%.17g,%.17g\n", scheme_names[si],
-            h, radius, phi, v, seed, r.n_total, r.n_largest, r.f_gro, dust_outcome_name(r.outcome),
+    char kps[24] = "";
+    if (kp > 0)
+        snprintf(kps, sizeof kps, ",%d", kp);
+    fprintf(out, "%s,%s,%.17g,%.17g,%.17g,%.17g,%u%s,%zu,%zu,%.17g,%s,%s,%.17g,%lld,%.17g,%.17g\n",
+            kp > 0 ? "sen" : "reg", scheme_names[si], h, radius, phi, v, seed, kps, r.n_total, r.n_largest, r.f_gro,
+            dust_outcome_name(r.outcome),
             dust_stop_reason_name(r.stopped_because), r.time, (long long)r.steps, cpu,
             (r.energy_final.total - r.energy_initial.total) / ekin0);
     dust_result_free(&r);
@@ -578,6 +611,22 @@ static int cmd_list(const plan *pl)
                     t[n++].cost = 0.07 * rr * rr * rr * rc->phi / 0.4 * (1.0 / rh_list[k]) * (rr * 30.0 / rc->v + 1.0);
                 }
         }
+    if (!pl->no_regime && !pl->quick)
+        for (size_t c = 0; c < sizeof sens_full / sizeof sens_full[0]; c++) {
+            const regime_case *rc = &sens_full[c].c;
+            for (int sc = 0; sc < N_SCHEMES; sc++)
+                for (int k = 0; k < N_RH; k++) {
+                    if (!sens_runs(sc, k, rc->radius))
+                        continue;
+                    double rr = rc->radius / 10.0;
+                    for (int kp = 1; kp <= sens_full[c].n; kp++) {
+                        snprintf(t[n].text, sizeof t[n].text, "sens %s %g %g %g %g %u %d", scheme_names[sc],
+                                 rh_list[k], rc->radius, rc->phi, rc->v, rc->seed, kp);
+                        t[n++].cost =
+                            0.07 * rr * rr * rr * rc->phi / 0.4 * (1.0 / rh_list[k]) * (rr * 30.0 / rc->v + 1.0);
+                    }
+                }
+        }
     qsort(t, (size_t)n, sizeof t[0], by_cost_desc);
     for (int i = 0; i < n; i++)
         printf("%s\n", t[i].text);
@@ -592,7 +641,7 @@ static int cmd_task(const plan *pl, const char *raw, int nw, char **w)
         return -1;
     int si = scheme_index(w[1]);
     double h = atof(w[2]);
-    int regime = strcmp(w[0], "regime") == 0, drift = strcmp(w[0], "drift") == 0;
+    int regime = strcmp(w[0], "regime") == 0 || strcmp(w[0], "sens") == 0, drift = strcmp(w[0], "drift") == 0;
     if (si < 0 || (regime ? rh_index(h) : drift ? (h > 0.0 && h <= 0.2 ? 0 : -1) : h_index(h)) < 0) {
         fprintf(stderr, "task: unknown scheme '%s' or step '%s'\n", w[1], w[2]);
         return -1;
@@ -617,8 +666,10 @@ static int cmd_task(const plan *pl, const char *raw, int nw, char **w)
         rc = task_agg(out, si, h, atof(w[3]), atof(w[4]), (unsigned)atoi(w[5]));
     else if (drift && nw == 6)
         rc = task_drift(out, si, h, atof(w[3]), atof(w[4]), (unsigned)atoi(w[5]));
-    else if (regime && nw == 7)
-        rc = task_regime(out, si, h, atof(w[3]), atof(w[4]), atof(w[5]), (unsigned)atoi(w[6]));
+    else if (regime && w[0][0] == 'r' && nw == 7)
+        rc = task_regime(out, si, h, atof(w[3]), atof(w[4]), atof(w[5]), (unsigned)atoi(w[6]), 0);
+    else if (regime && w[0][0] == 's' && nw == 8 && atoi(w[7]) > 0)
+        rc = task_regime(out, si, h, atof(w[3]), atof(w[4]), atof(w[5]), (unsigned)atoi(w[6]), atoi(w[7]));
     else
         fprintf(stderr, "task: unknown task '%s' with %d words\n", w[0], nw);
     if (fclose(out) != 0)
@@ -665,11 +716,12 @@ typedef struct reg_rec {
     int si, k; /* scheme, index into rh_list */
     double radius, phi, v;
     unsigned seed;
+    int kp; /* 0: the regime run; > 0: sensitivity copy kp */
     size_t n_total, n_largest;
     double f_gro, time, cpu, edrift;
     char outcome[16], stopped[16];
 } reg_rec;
-#define MAX_REG 256
+#define MAX_REG 512
 static reg_rec regs[MAX_REG];
 static int n_regs;
 
@@ -705,7 +757,8 @@ static void read_raw(const char *path)
         int n = bench_split(line, f, 20);
         if (n < 3)
             continue;
-        if (strcmp(f[0], "reg") == 0 && n == 16 && n_regs < MAX_REG) {
+        int sen = strcmp(f[0], "sen") == 0;
+        if ((sen ? n == 17 : strcmp(f[0], "reg") == 0 && n == 16) && n_regs < MAX_REG) {
             reg_rec *g = &regs[n_regs];
             g->si = scheme_index(f[1]);
             g->k = rh_index(atof(f[2]));
@@ -715,14 +768,16 @@ static void read_raw(const char *path)
             g->phi = atof(f[4]);
             g->v = atof(f[5]);
             g->seed = (unsigned)atoi(f[6]);
-            g->n_total = (size_t)atoll(f[7]);
-            g->n_largest = (size_t)atoll(f[8]);
-            g->f_gro = atof(f[9]);
-            snprintf(g->outcome, sizeof g->outcome, "%s", f[10]);
-            snprintf(g->stopped, sizeof g->stopped, "%s", f[11]);
-            g->time = atof(f[12]);
-            g->cpu = atof(f[14]);
-            g->edrift = atof(f[15]);
+            g->kp = sen ? atoi(f[7]) : 0;
+            char **q = f + sen; /* the fields after the seed (and kp) */
+            g->n_total = (size_t)atoll(q[7]);
+            g->n_largest = (size_t)atoll(q[8]);
+            g->f_gro = atof(q[9]);
+            snprintf(g->outcome, sizeof g->outcome, "%s", q[10]);
+            snprintf(g->stopped, sizeof g->stopped, "%s", q[11]);
+            g->time = atof(q[12]);
+            g->cpu = atof(q[14]);
+            g->edrift = atof(q[15]);
             n_regs++;
             continue;
         }
@@ -904,7 +959,8 @@ static const reg_rec *reg_find(int si, int k, double radius, double phi, double 
 {
     for (int i = 0; i < n_regs; i++) {
         const reg_rec *g = &regs[i];
-        if (g->si == si && g->k == k && g->radius == radius && g->phi == phi && g->v == v && g->seed == seed)
+        if (g->si == si && g->k == k && g->radius == radius && g->phi == phi && g->v == v && g->seed == seed &&
+            g->kp == 0)
             return g;
     }
     return NULL;
@@ -958,6 +1014,100 @@ static const char *outcome_short(const char *o)
     return !strcmp(o, "sticking") ? "S" : !strcmp(o, "bouncing") ? "B" : !strcmp(o, "fragmentation") ? "F" : "?";
 }
 
+/* The runs (K = 0 and the sensitivity copies) of a case at (scheme, h):
+ * how many, how many stick, their mean f_gro, and their classes in K
+ * order as letters. */
+typedef struct sens_row {
+    int n, stick;
+    double fgro_mean;
+    char classes[40];
+} sens_row;
+
+static sens_row sens_row_make(int si, int k, const regime_case *rc, int n_copies)
+{
+    sens_row r;
+    memset(&r, 0, sizeof r);
+    size_t at = 0;
+    for (int kp = 0; kp <= n_copies; kp++)
+        for (int i = 0; i < n_regs; i++) {
+            const reg_rec *g = &regs[i];
+            if (g->si != si || g->k != k || g->radius != rc->radius || g->phi != rc->phi || g->v != rc->v ||
+                g->seed != rc->seed || g->kp != kp)
+                continue;
+            r.n++;
+            r.stick += strcmp(g->outcome, "sticking") == 0;
+            r.fgro_mean += g->f_gro;
+            if (at + 1 < sizeof r.classes)
+                r.classes[at++] = outcome_short(g->outcome)[0];
+            break;
+        }
+    r.classes[at] = '\0';
+    r.fgro_mean = r.n ? r.fgro_mean / r.n : NAN;
+    return r;
+}
+
+/* The sensitivity case of this regime case, or NULL. */
+static const sens_case *sens_of(const regime_case *rc)
+{
+    for (size_t c = 0; c < sizeof sens_full / sizeof sens_full[0]; c++)
+        if (sens_full[c].c.radius == rc->radius && sens_full[c].c.phi == rc->phi && sens_full[c].c.v == rc->v &&
+            sens_full[c].c.seed == rc->seed)
+            return &sens_full[c];
+    return NULL;
+}
+
+/* Whether the reference step of a case gives both classes (sticking and
+ * not) over its run and its sensitivity copies; -1 when it has no copies. */
+static int sens_both_at_ref(const regime_case *rc)
+{
+    const sens_case *sc = sens_of(rc);
+    if (!sc)
+        return -1;
+    sens_row r = sens_row_make(1, regime_ref_k(rc->radius), rc, sc->n);
+    if (r.n < 2)
+        return -1;
+    return r.stick > 0 && r.stick < r.n;
+}
+
+/* The sensitivity table (returns whether it printed any row). */
+static int sens_section(FILE *md, const plan *pl)
+{
+    int any = 0;
+    char b[2][40];
+    for (int c = 0; c < pl->n_reg && !pl->quick; c++) {
+        const sens_case *sc = sens_of(&pl->reg[c]);
+        if (!sc)
+            continue;
+        for (int si = 0; si < N_SCHEMES; si++)
+            for (int k = 0; k < N_RH; k++) {
+                if (!sens_runs(si, k, sc->c.radius))
+                    continue;
+                sens_row r = sens_row_make(si, k, &sc->c, sc->n);
+                if (r.n < 2)
+                    continue;
+                if (!any)
+                    fprintf(md, "\n### One run's class near the boundary\n\n"
+                                "The class of a collision near the sticking/bouncing boundary can change with "
+                                "any perturbation, not only with the step. The cases whose class differed "
+                                "between steps above were run again at their steps with the velocity changed "
+                                "by a relative K x %g (K = 1..n; K = 0 is the run above), far below the error of "
+                                "any step: where the reference step itself gives both classes, one run's class "
+                                "there says nothing about the step, and the sticking fraction of the runs is "
+                                "what can be compared between steps. *classes*: K = 0, 1, ..., n (S sticking, "
+                                "B bouncing, F fragmentation).\n\n"
+                                "| case | scheme | h | runs | sticking | mean f_gro | classes |\n"
+                                "|---|---|---|---|---|---|---|\n",
+                            SENS_EPS);
+                any = 1;
+                fprintf(md, "| R_agg/r1 = %g, phi = %g, %g m/s, seed %u | %s | %g%s | %d | %d of %d | %s | %s |\n",
+                        sc->c.radius, sc->c.phi, sc->c.v, sc->c.seed, scheme_names[si], rh_list[k],
+                        si == 1 && k == regime_ref_k(sc->c.radius) ? " (reference)" : "", r.n, r.stick, r.n,
+                        FMT(b[0], "%.3f", r.fgro_mean), r.classes);
+            }
+    }
+    return any;
+}
+
 /* The regime section; returns whether the default (substep, h = 0.05)
  * passes its rule (every compared class as the reference, and mean
  * |df_gro| no larger than the floor or 0.05 whichever is larger); -1 when
@@ -970,12 +1120,13 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
     snprintf(path, sizeof path, "%s/accuracy_regime.csv", outdir);
     FILE *csv = fopen(path, "w");
     if (csv) {
-        fprintf(csv, "scheme,h,radius,phi,v,seed,n_total,n_largest,f_gro,outcome,stopped,time,cpu_s,edrift\n");
+        fprintf(csv, "scheme,h,radius,phi,v,seed,perturbation,n_total,n_largest,f_gro,outcome,stopped,time,cpu_s,"
+                     "edrift\n");
         for (int i = 0; i < n_regs; i++) {
             const reg_rec *g = &regs[i];
-            fprintf(csv, "%s,%g,%g,%g,%g,%u,%zu,%zu,%.6g,%s,%s,%.6g,%.6g,%.6g\n", scheme_names[g->si],
-                    rh_list[g->k], g->radius, g->phi, g->v, g->seed, g->n_total, g->n_largest, g->f_gro, g->outcome,
-                    g->stopped, g->time, g->cpu, g->edrift);
+            fprintf(csv, "%s,%g,%g,%g,%g,%u,%d,%zu,%zu,%.6g,%s,%s,%.6g,%.6g,%.6g\n", scheme_names[g->si],
+                    rh_list[g->k], g->radius, g->phi, g->v, g->seed, g->kp, g->n_total, g->n_largest, g->f_gro,
+                    g->outcome, g->stopped, g->time, g->cpu, g->edrift);
         }
         fclose(csv);
     }
@@ -1084,6 +1235,7 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
             }
         fprintf(md, "\n");
     }
+    sens_section(md, pl);
     /* the verdict */
     const reg_row *fl = &rows[0][0];
     int pass = -1;
@@ -1091,6 +1243,18 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
         const reg_row *d = &rows[def_s][def_k];
         double lim = fmax(isfinite(fl->dfgro_mean) ? fl->dfgro_mean : 0.0, 0.05);
         pass = d->agree == d->compared && d->dfgro_mean <= lim;
+        /* the class differences at the default, and how many of them are
+         * in cases whose reference step gives both classes */
+        int n_diff = 0, n_boundary = 0;
+        for (int c = 0; c < pl->n_reg; c++) {
+            const regime_case *rc = &pl->reg[c];
+            const reg_rec *g = reg_find(def_s, def_k, rc->radius, rc->phi, rc->v, rc->seed);
+            const reg_rec *ref = reg_find(1, regime_ref_k(rc->radius), rc->radius, rc->phi, rc->v, rc->seed);
+            if (!g || !ref || g == ref || strcmp(g->outcome, ref->outcome) == 0)
+                continue;
+            n_diff++;
+            n_boundary += sens_both_at_ref(rc) == 1;
+        }
         fprintf(md, "\n**The default step in this regime.** Rule: at the default (h = %g, `%s`) every run's class "
                     "is the reference's and the mean |df_gro| is no larger than the floor's or 0.05, whichever is "
                     "larger. Measured: class as the reference in %d of %d runs, mean |df_gro| %s, largest %s "
@@ -1100,7 +1264,23 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
                 fl->compared ? (snprintf(b[2], sizeof b[2], "%d", fl->agree), b[2]) : "n/a",
                 fl->compared ? (snprintf(b[3], sizeof b[3], "%d", fl->compared), b[3]) : "n/a",
                 FMT(b[4], "%.4f", fl->dfgro_mean),
-                pass ? "The default passes: it stays." : "The default does NOT pass with these numbers.");
+                pass ? "The default passes: it stays."
+                     : n_diff > 0 && n_boundary == n_diff
+                           ? "The default does not pass this rule as written."
+                           : "The default does NOT pass with these numbers.");
+        if (!pass && n_diff > 0 && n_boundary == n_diff)
+            fprintf(md, "\nEvery one of the %d class difference%s at the default is in a case whose reference step "
+                        "itself gives both classes under a relative velocity change of %g (the table above): "
+                        "there the class of one run is not set by the step, and these runs show no bias of the "
+                        "default; their few copies cannot exclude a bias of the sticking fraction smaller than "
+                        "their resolution. A study's f_gro,mean averages over several aggregates per point, "
+                        "which is what such cases need at any step.\n",
+                    n_diff, n_diff == 1 ? "" : "s", SENS_EPS);
+        else if (!pass && n_diff > 0)
+            fprintf(md, "\n%d of the %d class differences at the default are in cases that the reference step "
+                        "decides the same way under a relative velocity change of %g (or that have no such "
+                        "runs): those are the step's doing.\n",
+                    n_diff - n_boundary, n_diff, SENS_EPS);
     }
     return pass;
 }
@@ -1492,7 +1672,7 @@ static int cmd_table(const plan *pl, const char *raw, const char *outdir, const 
 static void usage(void)
 {
     fprintf(stderr, "usage: bench_accuracy list [--quick]\n"
-                    "       bench_accuracy task --raw DIR [--quick] pair|cluster|agg|drift|regime WORDS...\n"
+                    "       bench_accuracy task --raw DIR [--quick] pair|cluster|agg|drift|regime|sens WORDS...\n"
                     "       bench_accuracy table --raw DIR --out DIR [--quick] [--command TEXT] "
                     "[--machine TEXT] [--revision TEXT]\n");
 }
