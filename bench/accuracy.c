@@ -50,13 +50,15 @@
  *                     at the case's smallest step with `substep` creation
  *                     (0.0125; 0.025 for the R_agg/r1 = 30 cases, regime_runs).
  *   sens S H R PHI V SEED K  a regime case whose class differed between
- *                     steps, run again with the velocity V (1 + K 1e-12),
- *                     K = 1..n: a change far below any step's error.  If
- *                     the class changes under it at the reference step
- *                     too, the case sits on the sticking/bouncing boundary
- *                     and one run's class there is not the step's doing;
- *                     the section compares the sticking fraction of the
- *                     n + 1 runs (K = 0 is the regime run) between steps.
+ *                     steps, run again with the velocity V (1 + K 1e-4),
+ *                     K = 1..n: a change of the size of the default step's
+ *                     own error on the two-particle sticking threshold
+ *                     (0.012 %).  If the class changes under it at the
+ *                     reference step too, the case sits on the sticking/
+ *                     bouncing boundary within the step's error, and one
+ *                     run's class there cannot tell steps apart; the
+ *                     section compares the sticking fraction of the n + 1
+ *                     runs (K = 0 is the regime run) between steps.
  *
  * Cost is CPU time of the process (CLOCK_PROCESS_CPUTIME_ID) of
  * single-threaded runs, not wall time: the machines are shared with other
@@ -127,8 +129,13 @@ static const regime_case regime_quick[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
  * steps in the table of 2026-12-17 (R_agg/r1 = 14 at the default step,
  * R_agg/r1 = 30 at 5 m/s with `boundary` and at h = 0.1), each with n
  * perturbed copies at the steps its runs used (fewer copies for the
- * expensive one).  Relative velocity change per copy. */
-#define SENS_EPS 1e-12
+ * expensive one).  Relative velocity change per copy: 1e-4.  A change of
+ * 1e-12 was tried first and changed nothing (two copies of the R_agg/r1 =
+ * 30 case at its reference step: the same N_lar and decision time, the
+ * energy drift equal to 4e-9 of itself): at these speeds the trajectories
+ * hardly diverge, so a case's class is set by perturbations of the size of
+ * the step's error, and that is the size the copies use. */
+#define SENS_EPS 1e-4
 typedef struct sens_case {
     regime_case c;
     int n;
@@ -1088,12 +1095,14 @@ static int sens_section(FILE *md, const plan *pl)
                 if (!any)
                     fprintf(md, "\n### One run's class near the boundary\n\n"
                                 "The class of a collision near the sticking/bouncing boundary can change with "
-                                "any perturbation, not only with the step. The cases whose class differed "
+                                "a small perturbation, not only with the step. The cases whose class differed "
                                 "between steps above were run again at their steps with the velocity changed "
-                                "by a relative K x %g (K = 1..n; K = 0 is the run above), far below the error of "
-                                "any step: where the reference step itself gives both classes, one run's class "
-                                "there says nothing about the step, and the sticking fraction of the runs is "
-                                "what can be compared between steps. *classes*: K = 0, 1, ..., n (S sticking, "
+                                "by a relative K x %g (K = 1..n; K = 0 is the run above), the size of the "
+                                "default step's own error on the two-particle sticking threshold (0.012 %%, "
+                                "above; a change of 1e-12 changed nothing, bench/accuracy.c): where the "
+                                "reference step itself gives both classes, the case sits on the boundary within "
+                                "that error, one run's class there cannot tell steps apart, and the sticking "
+                                "fraction of the runs is what can be compared between steps. *classes*: K = 0, 1, ..., n (S sticking, "
                                 "B bouncing, F fragmentation).\n\n"
                                 "| case | scheme | h | runs | sticking | mean f_gro | classes |\n"
                                 "|---|---|---|---|---|---|---|\n",
@@ -1270,15 +1279,15 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
                            : "The default does NOT pass with these numbers.");
         if (!pass && n_diff > 0 && n_boundary == n_diff)
             fprintf(md, "\nEvery one of the %d class difference%s at the default is in a case whose reference step "
-                        "itself gives both classes under a relative velocity change of %g (the table above): "
-                        "there the class of one run is not set by the step, and these runs show no bias of the "
-                        "default; their few copies cannot exclude a bias of the sticking fraction smaller than "
-                        "their resolution. A study's f_gro,mean averages over several aggregates per point, "
-                        "which is what such cases need at any step.\n",
+                        "itself gives both classes under relative velocity changes of %g (the table above): "
+                        "there the class of one run is not set by the step, and the sticking fractions above "
+                        "are what compares the steps; their few copies cannot exclude a bias smaller than their "
+                        "resolution. A study's f_gro,mean averages over several aggregates per point, which is "
+                        "what such cases need at any step.\n",
                     n_diff, n_diff == 1 ? "" : "s", SENS_EPS);
         else if (!pass && n_diff > 0)
             fprintf(md, "\n%d of the %d class differences at the default are in cases that the reference step "
-                        "decides the same way under a relative velocity change of %g (or that have no such "
+                        "decides the same way under relative velocity changes of %g (or that have no such "
                         "runs): those are the step's doing.\n",
                     n_diff - n_boundary, n_diff, SENS_EPS);
     }
