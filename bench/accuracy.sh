@@ -19,9 +19,11 @@
 #   --resume   keep the raw results of a previous interrupted run and only
 #              run the missing tasks
 #
-# The table without the regime section takes about 30 minutes on 2 cores;
-# the regime section (8 collisions at 4 steps and 2 schemes, two of them
-# R_agg/r1 = 30 at 5 and 10 m/s) about 1-2 CPU hours more.  Needs gnuplot for the
+# The whole table takes about an hour on 2 cores (2026-12-17, AMD EPYC:
+# 33 minutes for all but the sensitivity copies, 29 for those); the regime
+# section (8 collisions at 4 steps and 2 schemes, two of them R_agg/r1 = 30
+# at 5 and 10 m/s, and the sensitivity copies of the cases near the
+# boundary) is most of it.  Needs gnuplot for the
 # plot (the table is written without it).
 set -euo pipefail
 
