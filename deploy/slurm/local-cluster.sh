@@ -18,7 +18,11 @@
 #
 # Layout of DIR (wiped by `up`, so slurmctld never recovers old jobs):
 #   DIR/etc/slurm.conf     SLURM_CONF for every daemon, client and job
-#   DIR/munge/             munge key, socket, pid, log (mode 711, owner munge)
+#   DIR/munge/             munge key, socket, pid, log (mode 711, owner munge);
+#                          when the user munge cannot reach DIR (a parent of mode
+#                          700, as `mktemp -d` makes), a folder
+#                          /run/dustdem-munge.XXXXXX instead, named in
+#                          DIR/munge.dir and removed by `down`
 #   DIR/state/ DIR/spool/  slurmctld state, slurmd spool
 #   DIR/log/               slurmctld.log slurmd.log jobcomp.log
 #   DIR/run/               pid files
@@ -48,6 +52,12 @@ case "$dir" in
 *) dir=$(pwd)/$dir ;;
 esac
 conf=$dir/etc/slurm.conf
+
+# the folder of munge's key, socket, pid and log (see the layout above)
+munge_dir() {
+    if [ -s "$dir/munge.dir" ]; then cat "$dir/munge.dir"; else echo "$dir/munge"; fi
+}
+mdir=$(munge_dir 2>/dev/null || echo "$dir/munge")
 
 install_packages() {
     local missing=() p
@@ -136,7 +146,7 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$dir/munge/munge.socket,cred_expire=10
+AuthInfo=socket=$mdir/munge.socket,cred_expire=10
 StateSaveLocation=$dir/state
 SlurmdSpoolDir=$dir/spool
 SlurmctldPidFile=$dir/run/slurmctld.pid
@@ -192,17 +202,26 @@ up() {
     fi
     [ ${#dir} -le 80 ] || die "$dir is too long: munge's socket path must stay under 108 bytes"
     install_packages
+    remove_outside_munge_dir
     rm -rf "$dir"
     mkdir -p "$dir/etc" "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge"
-    chown munge: "$dir/munge"
-    chmod 711 "$dir/munge"
+    mdir=$dir/munge
+    if ! runuser -u munge -- test -x "$dir/munge" 2>/dev/null; then
+        # munged runs as munge and must reach its files: not through a
+        # parent it may not enter, so they go to a folder of their own
+        mdir=$(mktemp -d /run/dustdem-munge.XXXXXX)
+        echo "$mdir" >"$dir/munge.dir"
+        say "the user munge cannot reach $dir: munge's files are in $mdir"
+    fi
+    chown munge: "$mdir"
+    chmod 711 "$mdir"
     # a private key: 1024 random bytes, mode 400, owner munge
-    head -c 1024 /dev/urandom >"$dir/munge/munge.key"
-    chown munge: "$dir/munge/munge.key"
-    chmod 400 "$dir/munge/munge.key"
-    runuser -u munge -- munged --key-file="$dir/munge/munge.key" --socket="$dir/munge/munge.socket" \
-        --pid-file="$dir/munge/munged.pid" --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed" ||
-        die "munged did not start (see $dir/munge/munged.log)"
+    head -c 1024 /dev/urandom >"$mdir/munge.key"
+    chown munge: "$mdir/munge.key"
+    chmod 400 "$mdir/munge.key"
+    runuser -u munge -- munged --key-file="$mdir/munge.key" --socket="$mdir/munge.socket" \
+        --pid-file="$mdir/munged.pid" --log-file="$mdir/munged.log" --seed-file="$mdir/munged.seed" ||
+        die "munged did not start (see $mdir/munged.log)"
     pick_ports
     write_conf
     SLURM_CONF=$conf slurmctld -f "$conf" 2>>"$dir/log/slurmctld.start" ||
@@ -210,6 +229,15 @@ up() {
     start_slurmd
     say "up: node localhost idle, $(nproc) CPUs, partition debug, ports $ctl_port/$d_port; stop with: local-cluster.sh down $dir"
     echo "export SLURM_CONF=$conf"
+}
+
+# the /run folder an earlier `up` of DIR gave munge's files, if any
+remove_outside_munge_dir() {
+    local m
+    m=$(cat "$dir/munge.dir" 2>/dev/null || true)
+    case "$m" in
+    /run/dustdem-munge.*) rm -rf "$m" ;;
+    esac
 }
 
 down() {
@@ -225,7 +253,9 @@ down() {
     fi
     stop_pid slurmd "$dir/run/slurmd.pid"
     stop_pid slurmctld "$dir/run/slurmctld.pid"
-    stop_pid munged "$dir/munge/munged.pid"
+    stop_pid munged "$mdir/munged.pid"
+    remove_outside_munge_dir
+    rm -f "$dir/munge.dir"
     say "down: stopped the cluster of $dir"
 }
 
@@ -236,7 +266,7 @@ status() {
         pid=$(pid_of "$f")
         if [ -n "$pid" ] && alive "$pid"; then echo "$n $pid running"; else echo "$n stopped"; fi
     done
-    pid=$(pid_of "$dir/munge/munged.pid")
+    pid=$(pid_of "$mdir/munged.pid")
     if [ -n "$pid" ] && alive "$pid"; then echo "munged $pid running"; else echo "munged stopped"; fi
     SLURM_CONF=$conf sinfo -h -o "node %n %T %E" 2>/dev/null || true
 }
