@@ -751,6 +751,21 @@ static const agg_rec *agg_find(const cell *c, double radius, double v, unsigned 
     return NULL;
 }
 
+/* The fields of a collision row from N_total on (agg, reg and sen rows):
+ * n_total, n_largest, f_gro, outcome, stopped, time, steps, cpu, edrift. */
+static void read_run_fields(char **q, size_t *n_total, size_t *n_largest, double *f_gro, char *outcome, size_t olen,
+                            char *stopped, size_t slen, double *time, double *cpu, double *edrift)
+{
+    *n_total = (size_t)atoll(q[0]);
+    *n_largest = (size_t)atoll(q[1]);
+    *f_gro = atof(q[2]);
+    snprintf(outcome, olen, "%s", q[3]);
+    snprintf(stopped, slen, "%s", q[4]);
+    *time = atof(q[5]);
+    *cpu = atof(q[7]);
+    *edrift = atof(q[8]);
+}
+
 static void read_raw(const char *path)
 {
     FILE *in = fopen(path, "r");
@@ -776,15 +791,8 @@ static void read_raw(const char *path)
             g->v = atof(f[5]);
             g->seed = (unsigned)atoi(f[6]);
             g->kp = sen ? atoi(f[7]) : 0;
-            char **q = f + sen; /* the fields after the seed (and kp) */
-            g->n_total = (size_t)atoll(q[7]);
-            g->n_largest = (size_t)atoll(q[8]);
-            g->f_gro = atof(q[9]);
-            snprintf(g->outcome, sizeof g->outcome, "%s", q[10]);
-            snprintf(g->stopped, sizeof g->stopped, "%s", q[11]);
-            g->time = atof(q[12]);
-            g->cpu = atof(q[14]);
-            g->edrift = atof(q[15]);
+            read_run_fields(f + 7 + sen, &g->n_total, &g->n_largest, &g->f_gro, g->outcome, sizeof g->outcome,
+                            g->stopped, sizeof g->stopped, &g->time, &g->cpu, &g->edrift);
             n_regs++;
             continue;
         }
@@ -830,14 +838,8 @@ static void read_raw(const char *path)
             a->radius = atof(f[3]);
             a->v = atof(f[4]);
             a->seed = (unsigned)atoi(f[5]);
-            a->n_total = (size_t)atoll(f[6]);
-            a->n_largest = (size_t)atoll(f[7]);
-            a->f_gro = atof(f[8]);
-            snprintf(a->outcome, sizeof a->outcome, "%s", f[9]);
-            snprintf(a->stopped, sizeof a->stopped, "%s", f[10]);
-            a->time = atof(f[11]);
-            a->cpu = atof(f[13]);
-            a->edrift = atof(f[14]);
+            read_run_fields(f + 6, &a->n_total, &a->n_largest, &a->f_gro, a->outcome, sizeof a->outcome, a->stopped,
+                            sizeof a->stopped, &a->time, &a->cpu, &a->edrift);
             a->set = 1;
         }
     }
