@@ -648,7 +648,8 @@ static int cmd_task(const plan *pl, const char *raw, int nw, char **w)
         return -1;
     int si = scheme_index(w[1]);
     double h = atof(w[2]);
-    int regime = strcmp(w[0], "regime") == 0 || strcmp(w[0], "sens") == 0, drift = strcmp(w[0], "drift") == 0;
+    int sens = strcmp(w[0], "sens") == 0, drift = strcmp(w[0], "drift") == 0;
+    int regime = sens || strcmp(w[0], "regime") == 0;
     if (si < 0 || (regime ? rh_index(h) : drift ? (h > 0.0 && h <= 0.2 ? 0 : -1) : h_index(h)) < 0) {
         fprintf(stderr, "task: unknown scheme '%s' or step '%s'\n", w[1], w[2]);
         return -1;
@@ -673,9 +674,9 @@ static int cmd_task(const plan *pl, const char *raw, int nw, char **w)
         rc = task_agg(out, si, h, atof(w[3]), atof(w[4]), (unsigned)atoi(w[5]));
     else if (drift && nw == 6)
         rc = task_drift(out, si, h, atof(w[3]), atof(w[4]), (unsigned)atoi(w[5]));
-    else if (regime && w[0][0] == 'r' && nw == 7)
+    else if (regime && !sens && nw == 7)
         rc = task_regime(out, si, h, atof(w[3]), atof(w[4]), atof(w[5]), (unsigned)atoi(w[6]), 0);
-    else if (regime && w[0][0] == 's' && nw == 8 && atoi(w[7]) > 0)
+    else if (sens && nw == 8 && atoi(w[7]) > 0)
         rc = task_regime(out, si, h, atof(w[3]), atof(w[4]), atof(w[5]), (unsigned)atoi(w[6]), atoi(w[7]));
     else
         fprintf(stderr, "task: unknown task '%s' with %d words\n", w[0], nw);
@@ -964,15 +965,21 @@ static int rule_pick(const row *rows, int *first_fail, char *why, size_t cap)
 
 /* -------------------------------------------------- regime and drift */
 
-static const reg_rec *reg_find(int si, int k, double radius, double phi, double v, unsigned seed)
+/* The run of a case at (scheme, step): copy kp (0: the regime run), or NULL. */
+static const reg_rec *reg_find_copy(int si, int k, double radius, double phi, double v, unsigned seed, int kp)
 {
     for (int i = 0; i < n_regs; i++) {
         const reg_rec *g = &regs[i];
         if (g->si == si && g->k == k && g->radius == radius && g->phi == phi && g->v == v && g->seed == seed &&
-            g->kp == 0)
+            g->kp == kp)
             return g;
     }
     return NULL;
+}
+
+static const reg_rec *reg_find(int si, int k, double radius, double phi, double v, unsigned seed)
+{
+    return reg_find_copy(si, k, radius, phi, v, seed, 0);
 }
 
 /* Per-(scheme, step) figures of the regime runs against the reference
@@ -1037,19 +1044,16 @@ static sens_row sens_row_make(int si, int k, const regime_case *rc, int n_copies
     sens_row r;
     memset(&r, 0, sizeof r);
     size_t at = 0;
-    for (int kp = 0; kp <= n_copies; kp++)
-        for (int i = 0; i < n_regs; i++) {
-            const reg_rec *g = &regs[i];
-            if (g->si != si || g->k != k || g->radius != rc->radius || g->phi != rc->phi || g->v != rc->v ||
-                g->seed != rc->seed || g->kp != kp)
-                continue;
-            r.n++;
-            r.stick += strcmp(g->outcome, "sticking") == 0;
-            r.fgro_mean += g->f_gro;
-            if (at + 1 < sizeof r.classes)
-                r.classes[at++] = outcome_short(g->outcome)[0];
-            break;
-        }
+    for (int kp = 0; kp <= n_copies; kp++) {
+        const reg_rec *g = reg_find_copy(si, k, rc->radius, rc->phi, rc->v, rc->seed, kp);
+        if (!g)
+            continue;
+        r.n++;
+        r.stick += strcmp(g->outcome, "sticking") == 0;
+        r.fgro_mean += g->f_gro;
+        if (at + 1 < sizeof r.classes)
+            r.classes[at++] = outcome_short(g->outcome)[0];
+    }
     r.classes[at] = '\0';
     r.fgro_mean = r.n ? r.fgro_mean / r.n : NAN;
     return r;
@@ -1180,18 +1184,14 @@ static int regime_section(FILE *md, const plan *pl, const char *outdir, int def_
                 "stopping rule (docs/stopping.md), at h = 0.0125, 0.025, 0.05, 0.1 with both creation schemes: "
                 "dense aggregates that bounce, stick or sit near the boundary (from the bouncing bed of "
                 "docs/stopping.md) and collisions of the study itself");
-    for (int c = 0, first = 1; c < pl->n_reg; c++)
-        if (pl->reg[c].radius >= 30) {
-            fprintf(md, "%sR_agg/r1 = %g, phi = %g, %g m/s, seed %u, %d particles", first ? " (" : "; ",
+    int n_large = 0;
+    for (int c = 0; c < pl->n_reg; c++)
+        if (pl->reg[c].radius >= 30)
+            fprintf(md, "%sR_agg/r1 = %g, phi = %g, %g m/s, seed %u, %d particles", n_large++ ? "; " : " (",
                     pl->reg[c].radius, pl->reg[c].phi, pl->reg[c].v, pl->reg[c].seed,
                     2 * (int)floor(pl->reg[c].phi * pow(pl->reg[c].radius, 3.0) + 0.5));
-            first = 0;
-        }
-    for (int c = 0; c < pl->n_reg; c++)
-        if (pl->reg[c].radius >= 30) {
-            fprintf(md, ")");
-            break;
-        }
+    if (n_large)
+        fprintf(md, ")");
     fprintf(md, ". Every run is compared with the same case at h = %g with `substep` creation (the "
                 "reference): the outcome class (S sticking, B bouncing, F fragmentation) and |df_gro|. *floor*: "
                 "`boundary` at h = %g against the reference, the difference the creation impulse alone makes at "

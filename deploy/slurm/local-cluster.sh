@@ -57,7 +57,7 @@ conf=$dir/etc/slurm.conf
 munge_dir() {
     if [ -s "$dir/munge.dir" ]; then cat "$dir/munge.dir"; else echo "$dir/munge"; fi
 }
-mdir=$(munge_dir 2>/dev/null || echo "$dir/munge")
+mdir=$(munge_dir)
 
 install_packages() {
     local missing=() p

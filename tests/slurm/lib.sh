@@ -243,7 +243,8 @@ long_scene_for() {
     "$DUSTDEMD" run "$TMP/timing.json" --out "$TMP/timing" --quiet > /dev/null 2>&1 || fail "the timing run of the long scene"
     _t1=$(t_now)
     rm -rf "$TMP/timing"
-    _len=$(awk -v a="$_t0" -v b="$_t1" -v s="$1" 'BEGIN { x = 1e-7 * s / (b - a + 1e-3); if (x < 2e-7) x = 2e-7; if (x > 1.5e-5) x = 1.5e-5; printf "%.2e", x }')
+    _took=$(awk -v a="$_t0" -v b="$_t1" 'BEGIN { printf "%.3f", b - a }')
+    _len=$(awk -v t="$_took" -v s="$1" 'BEGIN { x = 1e-7 * s / (t + 1e-3); if (x < 2e-7) x = 2e-7; if (x > 1.5e-5) x = 1.5e-5; printf "%.2e", x }')
     long_scene "$2" "$_len"
-    note "long scene of $_len s (1e-7 s took $(awk -v a="$_t0" -v b="$_t1" 'BEGIN { printf "%.2f", b - a }') s)"
+    note "long scene of $_len s (1e-7 s took $_took s)"
 }
