@@ -236,7 +236,7 @@ J
 # SECONDS of one run of this build on this machine as loaded now, from a
 # timed run of 1e-7 s (a Release build runs some 40,000 steps a second, a
 # sanitizer build some 1,500: a fixed length is either too short for one
-# or several minutes for the other); between 2e-7 s and 1.5e-5 s
+# or several minutes for the other); between 2e-7 s and 6e-5 s
 long_scene_for() {
     long_scene "$TMP/timing.json" 1e-7
     _t0=$(t_now)
@@ -244,7 +244,7 @@ long_scene_for() {
     _t1=$(t_now)
     rm -rf "$TMP/timing"
     _took=$(awk -v a="$_t0" -v b="$_t1" 'BEGIN { printf "%.3f", b - a }')
-    _len=$(awk -v t="$_took" -v s="$1" 'BEGIN { x = 1e-7 * s / (t + 1e-3); if (x < 2e-7) x = 2e-7; if (x > 1.5e-5) x = 1.5e-5; printf "%.2e", x }')
+    _len=$(awk -v t="$_took" -v s="$1" 'BEGIN { x = 1e-7 * s / (t + 1e-3); if (x < 2e-7) x = 2e-7; if (x > 6e-5) x = 6e-5; printf "%.2e", x }')
     long_scene "$2" "$_len"
     note "long scene of $_len s (1e-7 s took $_took s)"
 }

@@ -18,7 +18,9 @@
 # each, never submitted twice by the server.
 . "$(dirname "$0")/lib.sh"
 
-long_job
+# the run must outlive slurmd's death by more than SlurmdTimeout (the node
+# is DOWN about 30 s later): about 60 s of this build (timed, lib.sh)
+LONG_SECONDS=60 long_job
 
 # -- slurmd SIGKILL
 submit_running sd-1
