@@ -75,6 +75,7 @@
 #include "checkpoint.h"
 #include "dust.h"
 #include "fault.h"
+#include "hold.h"
 #include "files.h"
 #include "final.h"
 #include "json.h"
@@ -423,6 +424,26 @@ static int checkpoint_and_stop(runner *r, const char *why)
     }
     say(r, "stopped at step %" PRId64 " (%s); continue with: dustdemd run --resume %s", job_step(r), why, r->dir);
     return DUSTDEMD_EXIT_STOPPED;
+}
+
+/* A hold point of DUSTDEM_HOLD (hold.h): progress.json says where the run
+ * is, then the run waits for the test.  Returns DUSTDEMD_EXIT_OK to go on,
+ * or the exit status of the stop a signal asked for while held. */
+static int hold_here(runner *r, hold_kind kind)
+{
+    int64_t step = job_step(r);
+    if (!hold_wanted(r->dir, kind, step))
+        return DUSTDEMD_EXIT_OK;
+    write_progress(r, PROGRESS_RUNNING, -1);
+    char err[1024];
+    int h = hold_wait(r->dir, kind, step, &g_stop_signal, err, sizeof err);
+    if (h < 0) {
+        say(r, "DUSTDEM_HOLD: %s", err);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    if (h > 0 && kind != HOLD_END)
+        return checkpoint_and_stop(r, signal_name(g_stop_signal));
+    return DUSTDEMD_EXIT_OK;
 }
 
 static void write_snapshot(runner *r)
@@ -889,6 +910,9 @@ static int run_loop(runner *r)
             n = steps_to_multiple(step, r->snap_every);
         if (r->a.stop_at >= 0 && r->a.stop_at - step < n)
             n = r->a.stop_at - step;
+        int64_t hold_at = hold_next_step(r->dir, step);
+        if (hold_at > 0 && hold_at - step < n)
+            n = hold_at - step;
         double t0 = progress_now();
         dust_status st = dust_job_advance(r->job, n, &finished, err, sizeof err);
         double t1 = progress_now();
@@ -921,6 +945,11 @@ static int run_loop(runner *r)
             return DUSTDEMD_EXIT_SYSTEM;
         }
 
+        if (hold_at == step) {
+            int hr = hold_here(r, HOLD_STEP);
+            if (hr != DUSTDEMD_EXIT_OK)
+                return hr;
+        }
         if (r->progress_every > 0 && t1 >= r->next_progress)
             write_progress(r, PROGRESS_RUNNING, -1);
         if (r->meter.enabled && t1 - r->meter.last >= r->meter.period) {
@@ -1046,6 +1075,10 @@ int run_main(int argc, char **argv)
         fprintf(stderr, "dustdemd run: %s\n", err);
         return DUSTDEMD_EXIT_USAGE;
     }
+    if (hold_check(err, sizeof err) != 0) {
+        fprintf(stderr, "dustdemd run: %s\n", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
     if (install_signals() != 0) {
         fprintf(stderr, "dustdemd run: cannot install signal handlers: %s\n", strerror(errno));
         return DUSTDEMD_EXIT_SYSTEM;
@@ -1081,10 +1114,14 @@ int run_main(int argc, char **argv)
         rc = resume ? start_resumed(&r, r.dir) : start_fresh(&r);
 
     /* ---- loop and epilog */
+    if (rc == DUSTDEMD_EXIT_OK)
+        rc = hold_here(&r, HOLD_START);
     if (rc == DUSTDEMD_EXIT_OK) {
         rc = run_loop(&r);
         if (rc == LOOP_FINISHED)
             rc = finish(&r);
+        if (rc == DUSTDEMD_EXIT_OK)
+            rc = hold_here(&r, HOLD_END);
     }
     /* The last word: from a run that reported before, and from a refused
      * batch run (--resume-or-start: its watcher wants the reason); a plain

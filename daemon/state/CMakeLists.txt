@@ -3,6 +3,7 @@
 add_library(duststate STATIC
   files.c
   fault.c
+  hold.c
   h5io.c
   checkpoint.c
   snapshot.c
