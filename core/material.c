@@ -40,14 +40,20 @@
  *              Tielens & Hollenbach 1993, ApJ 407, 806; xi_crit as for ice,
  *              Dominik & Tielens 1997, ApJ 480, 647).
  *   silicate_0.6um  the micron-sized SiO2 grains of the laboratory
- *              experiments (Blum & Wurm 2008, ARA&A 46, 21) as simulated by
- *              Seizinger, Speith & Kley 2012 (A&A 541, A59) and Seizinger &
- *              Kley 2013 (A&A 551, A65): r1 = 0.6 um, rho = 2650 kg/m^3,
- *              E = 54 GPa, nu = 0.17, gamma = 0.025 J/m^2, xi_crit = 2 nm,
- *              the default "Silicate" of their public simulation code.  The
- *              multipliers of k_r (8) and k_s (2.5) they calibrated against
- *              experiments are not applied: dustdem evaluates every spring
- *              as docs/model.md §2 defines it.
+ *              experiments (Blum & Wurm 2008, ARA&A 46, 21) in the
+ *              simulation code of Seizinger, Speith & Kley 2012 (A&A 541,
+ *              A59) and Seizinger & Kley 2013 (A&A 551, A65): the constants
+ *              of its material file Materials/Silicate.mat (in CGS there;
+ *              read in the public copy github.com/Lumajord/DustSimulation,
+ *              an updated version of Seizinger's code): r1 = 0.6 um,
+ *              rho = 2650 kg/m^3, E = 54 GPa,
+ *              nu = 0.17, gamma = 0.020 J/m^2, xi_crit = 2 nm.  Not taken
+ *              from that file: its spring multipliers (k_r x8, k_s x2.5,
+ *              k_t x1), its viscoelastic damping (T_vis = 1.25e-11 s) --
+ *              dustdem evaluates every spring as docs/model.md §2 defines it
+ *              -- and the code's built-in fallback for a missing file
+ *              (gamma = 0.025 J/m^2, xi_crit = 0.4 nm), which is another
+ *              material.  The papers' own tables were not checked.
  */
 static const dust_material_preset presets[] = {
     {"ice",
@@ -72,10 +78,10 @@ static const dust_material_preset presets[] = {
       .density = 2650.0,
       .youngs_modulus = 5.4e10,
       .poisson_ratio = 0.17,
-      .surface_energy = 0.025,
+      .surface_energy = 0.020,
       .critical_rolling_displacement = 2.0e-9},
-     "the default silicate of the simulation code of Seizinger, Speith & Kley 2012, A&A 541, A59 and Seizinger & "
-     "Kley 2013, A&A 551, A65 (their k_r x8 and k_s x2.5 calibration is not applied)"},
+     "Materials/Silicate.mat of the code of Seizinger, Speith & Kley 2012, A&A 541, A59 and Seizinger & Kley 2013, "
+     "A&A 551, A65 (public copy: github.com/Lumajord/DustSimulation), without its k_r x8, k_s x2.5 multipliers"},
 };
 #define N_PRESETS (sizeof presets / sizeof presets[0])
 
