@@ -28,11 +28,21 @@
  *   3. contacts: the set's contact list when it has one (a checkpoint: the
  *      contacts as the run left them, each within its breaking distance
  *      r_i + r_j + delta_c), else every pair with centre distance
- *      d < r_i + r_j + tol, tol = contact_tolerance (default 1e-3 of the
- *      mean radius of the pair; it must stay below delta_c of the pair, or
- *      such a contact would start past breaking).  Positions written with
- *      few digits put touching grains a little apart; the tolerance takes
- *      them in.  A simulation's state (a snapshot: run_state) has contacts
+ *      d < r_i + r_j + tol, tol = contact_tolerance (it must stay below
+ *      delta_c of the pair, or such a contact would start past breaking).
+ *      Default: 0.1 delta_c of the pair.  Positions written with few digits
+ *      put touching grains a little apart; the tolerance takes them in (a
+ *      contact found at a gap g starts stretched by g: the default keeps it
+ *      within a tenth of its range before breaking; bonds at the
+ *      equilibrium overlap delta_0 need no tolerance).  The default is
+ *      relative to delta_c, not to the radius: delta_c grows only as
+ *      R^(1/3) and is about 1e-3 r1 at r1 = 0.1 um (ice 8.4e-4 r1, silicate
+ *      8.8e-4 r1), so any fixed fraction of the radius is above delta_c for
+ *      some material (1e-3 of the mean radius, the old default, refused
+ *      every file of 0.1 um silicate: 1.0e-10 m > delta_c = 8.76e-11 m).
+ *      0.1 delta_c takes in positions written with 9 significant digits up
+ *      to an extent of about 1e3 r1.  A simulation's state (a snapshot:
+ *      run_state) has contacts
  *      stretched up to delta_c: there the default is 0.99 delta_c of the
  *      pair, which keeps every contact the run had (they break beyond
  *      delta_c) and adds the rare near pair that never touched;
@@ -56,7 +66,7 @@
 #include "aggregate_internal.h"
 
 #define MAX_OVERLAP 3.0        /* delta_0, as sim.c's MAX_INITIAL_OVERLAP */
-#define DEFAULT_TOL_REL 1e-3   /* of the pair's mean radius */
+#define DEFAULT_TOL_REL 0.1    /* of the pair's delta_c */
 #define STATE_TOL_REL 0.99     /* of the pair's delta_c, for a simulation's state */
 
 static bool job_id_ok(const char *s)
@@ -217,12 +227,9 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
         w.radius[i] = mi.radius;
     }
     dust_pair_constants pcs[DUST_MAX_MATERIALS][DUST_MAX_MATERIALS];
-    double rmax = 0.0;
-    for (int i = 0; i < nt; i++) {
-        rmax = fmax(rmax, table[i].radius);
+    for (int i = 0; i < nt; i++)
         for (int j = 0; j < nt; j++)
             dust_pair_constants_compute(&table[i], &table[j], &pcs[i][j]);
-    }
 
     /* 2-3. neighbour pairs, overlaps, contacts by distance */
     const bool tol_set = !isnan(p->contact_tolerance);
@@ -230,7 +237,7 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
     for (int i = 0; i < nt; i++)
         for (int j = 0; j < nt; j++)
             dc_max = fmax(dc_max, pcs[i][j].deltac);
-    const double reach = tol_set ? p->contact_tolerance : s->run_state ? STATE_TOL_REL * dc_max : DEFAULT_TOL_REL * rmax;
+    const double reach = tol_set ? p->contact_tolerance : (s->run_state ? STATE_TOL_REL : DEFAULT_TOL_REL) * dc_max;
     st = agg_pairs_within(n, s->x, w.radius, 0.0, reach, &w.pairs, &w.dist, &w.n_pairs);
     if (st == DUST_ENOMEM)
         FAIL(st, "out of memory finding the neighbours of %zu particles", n);
@@ -281,9 +288,7 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
         for (size_t k = 0; k < w.n_pairs; k++) {
             size_t i = (size_t)w.pairs[2 * k], j = (size_t)w.pairs[2 * k + 1];
             const dust_pair_constants *pc = &pcs[w.mat[i]][w.mat[j]];
-            double tol = tol_set        ? p->contact_tolerance
-                         : s->run_state ? STATE_TOL_REL * pc->deltac
-                                        : DEFAULT_TOL_REL * 0.5 * (w.radius[i] + w.radius[j]);
+            double tol = tol_set ? p->contact_tolerance : (s->run_state ? STATE_TOL_REL : DEFAULT_TOL_REL) * pc->deltac;
             if (!(tol < pc->deltac))
                 FAIL(DUST_EINVAL, "%s: contact_tolerance %g m is not below delta_c = %.4g m of the pair at %s and %s",
                      s->origin, tol, pc->deltac, who_short(b, sizeof b, s, i), who_short(c, sizeof c, s, j));

@@ -470,8 +470,8 @@ typedef struct dust_aggregate_params {
     char job[DUST_JOB_ID_MAX];       /* file: a job of the job server (its final checkpoint) */
     dust_select select;       /* file: all particles or the largest cluster */
     double contact_tolerance; /* file: pairs with d < r_i + r_j + tol are contacts when the file
-                                 has no contact list, m; NaN: 1e-3 (r_i + r_j)/2, or 0.99 delta_c
-                                 for a simulation's state (dust_particle_set.run_state) */
+                                 has no contact list, m; NaN: 0.1 delta_c of the pair, or 0.99
+                                 delta_c for a simulation's state (dust_particle_set.run_state) */
     char method[DUST_AGGREGATE_NAME_MAX];
     bool material_set;        /* false: the scene's material */
     char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" */

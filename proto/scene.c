@@ -171,7 +171,8 @@ typedef struct field {
      "remnant of a collision)"},                                                                          \
     {prefix ".contact_tolerance", FT_NUMBER, W_AGG_FILE, 0, "m", 0, 1e-6,                                 \
      OFF(collision.member.contact_tolerance), NULL, 0,                                                    \
-     "1e-3 (r_i + r_j)/2: pairs nearer than r_i + r_j + tolerance are contacts when the file lists none"},\
+     "0.1 delta_c of the pair (0.99 delta_c for a snapshot): pairs nearer than r_i + r_j + tolerance are " \
+     "contacts when the file lists none"},                                                                \
     {prefix ".material", FT_MATERIAL, W_COLLISION, 0, "", 0, 0, OFF(collision.member.material), NULL, 0,  \
      "the scene's material"},                                                                             \
     MATERIAL_ROWS(prefix ".material", collision.member.material, W_COLLISION)

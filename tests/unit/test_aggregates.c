@@ -519,6 +519,94 @@ TEST(file_refuses_bad_sets)
     dust_system_free(&a);
 }
 
+/* Issue 19, defect 2: the default contact tolerance was 1e-3 of the mean radius = 1e-10 m at r1 = 0.1 um, above
+ * silicate's delta_c = 8.76e-11 m, so every file aggregate of 0.1 um silicate was refused; it is now 0.1 delta_c
+ * of the pair.  A CSV's worth of grains (positions printed with %.9g and read back, as a CSV file holds them): a
+ * chain at the equilibrium spacing 2 r1 - delta_0, a grain touching at 2 r1, one at a gap of 0.05 delta_c (within
+ * the tolerance: a contact) and one at a gap of 0.5 delta_c (beyond it: no contact, so "largest" leaves it out).
+ * Every preset: silicate (0.1 um and 0.6 um, both refused before) and ice. */
+static void file_chain_of(const char *preset)
+{
+    const dust_material m = dust_material_preset_find(preset)->material;
+    dust_pair_constants pc;
+    dust_pair_constants_compute(&m, &m, &pc);
+    const double r1 = m.radius, bond = 2.0 * r1 - pc.delta0;
+    double x[9][3];
+    memset(x, 0, sizeof x);
+    for (int i = 0; i < 6; i++)
+        x[i][0] = bond * i; /* 0-5: a chain at equilibrium */
+    x[6][0] = x[2][0]; /* 6: touching grain 2 */
+    x[6][1] = 2.0 * r1;
+    x[7][0] = x[4][0]; /* 7: 0.05 delta_c from grain 4 */
+    x[7][1] = 2.0 * r1 + 0.05 * pc.deltac;
+    x[8][0] = x[3][0]; /* 8: 0.5 delta_c from grain 3 */
+    x[8][1] = -(2.0 * r1 + 0.5 * pc.deltac);
+    /* the text of a CSV file and its values read back */
+    char csv[2048];
+    size_t len = 0;
+    for (int i = 0; i < 9; i++)
+        len += (size_t)snprintf(csv + len, sizeof csv - len, "%.9g, %.9g, %.9g\n", x[i][0], x[i][1], x[i][2]);
+    dust_particle_set set;
+    memset(&set, 0, sizeof set);
+    set.n = 9;
+    set.x = malloc(27 * sizeof *set.x);
+    set.line = malloc(9 * sizeof *set.line);
+    const char *c = csv;
+    for (int i = 0; i < 27; i++) {
+        char *end;
+        set.x[i] = strtod(c, &end);
+        c = end + (*end == ',' ? 1 : 0);
+    }
+    for (int i = 0; i < 9; i++)
+        set.line[i] = (uint32_t)i + 1;
+    snprintf(set.origin, sizeof set.origin, "%s.csv", preset);
+    dust_aggregate_params f = params("file");
+    snprintf(f.path, sizeof f.path, "%s.csv", preset);
+    char err[512] = "";
+    CHECK(dust_aggregate_check(&f, &m, "setup.aggregate", err, sizeof err) == DUST_OK);
+    dust_system b;
+    dust_aggregate_report r;
+    dust_rng rng;
+    dust_rng_seed(&rng, 1, 0);
+    /* "all": grain 8 is not connected (0.5 delta_c is beyond the tolerance), and the message says so */
+    dust_status st = dust_aggregate_build(&f, &m, &set, &rng, &b, &r, err, sizeof err);
+    CHECK(st == DUST_EINVAL && strstr(err, "the particles form 2 separate clusters") != NULL);
+    if (st != DUST_EINVAL || strstr(err, "separate clusters") == NULL)
+        fprintf(stderr, "%s: %s\n", preset, err);
+    f.select = DUST_SELECT_LARGEST;
+    st = dust_aggregate_build(&f, &m, &set, &rng, &b, &r, err, sizeof err);
+    CHECK(st == DUST_OK);
+    if (st != DUST_OK) {
+        fprintf(stderr, "%s refused: %s\n", preset, err);
+    } else {
+        CHECK(b.n == 8 && r.source_particles == 9 && r.components == 1);
+        /* the contacts: the chain (0-1 .. 4-5), 2-6 touching and 4-7 at the small gap */
+        const int32_t want[7][2] = {{0, 1}, {1, 2}, {2, 3}, {2, 6}, {3, 4}, {4, 5}, {4, 7}};
+        CHECK(b.n_contacts == 7);
+        for (size_t k = 0; k < b.n_contacts && k < 7; k++)
+            CHECK(b.contacts[2 * k] == want[k][0] && b.contacts[2 * k + 1] == want[k][1]);
+        /* the engine takes them as they are */
+        dust_sim_params sp;
+        memset(&sp, 0, sizeof sp);
+        sp.effects = dust_effects_default();
+        sp.time_step = 0.05;
+        dust_sim *sim = NULL;
+        CHECK(dust_sim_new(&sim, &b, &sp, err, sizeof err) == DUST_OK);
+        if (sim != NULL)
+            CHECK(dust_sim_contacts(sim, NULL, 0) == 7);
+        dust_sim_destroy(&sim);
+        dust_system_free(&b);
+    }
+    dust_particle_set_free(&set);
+}
+
+TEST(file_contacts_of_every_preset)
+{
+    file_chain_of("silicate");
+    file_chain_of("silicate_0.6um");
+    file_chain_of("ice");
+}
+
 TEST(file_species_and_radii)
 {
     /* a checkpoint-like set: two species with their own constants and a contact list */
@@ -582,5 +670,6 @@ int main(void)
     RUN(file_from_positions_equals_the_aggregate);
     RUN(file_refuses_bad_sets);
     RUN(file_species_and_radii);
+    RUN(file_contacts_of_every_preset);
     return test_summary();
 }
