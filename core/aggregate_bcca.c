@@ -26,16 +26,23 @@
  *  3. B is moved to the touching point.  With the default equilibrium
  *     spacing it is then moved by D - (2 r1 - delta_0) along the line of
  *     centres of the touching pair, which puts that pair at the JKR
- *     equilibrium distance; no other pair comes nearer than 2 r1 - delta_0,
- *     as all were at >= 2 r1 before the move.  New contacts: the touching
- *     pair and every pair of A and B nearer than 2 r1.
+ *     equilibrium distance.  The one new contact is the touching pair.  If
+ *     the move would bring any other pair of A and B nearer than 2 r1 (all
+ *     were at >= 2 r1 at the touching point; with "touching" only
+ *     round-off can), the trajectory is refused and drawn again (counted
+ *     in `misses` too): such a pair would start as a contact at a partial
+ *     overlap 0 < delta < delta_0, pulled by up to (8/9) F_c, and would add
+ *     a loop to the tree that hit-and-stick makes.  (With equilibrium
+ *     spacing about 1 in 500 collisions has a sticking point refused: 5-12
+ *     of the 4095 of N = 4096, seeds 1-8, mostly of small clusters.)
  *  4. The merged cluster is centred on its centre of mass.  The final
  *     aggregate is at rest with its contacts sorted ascending; every
- *     collision joins two connected clusters by a contact, so it is one
- *     connected cluster.
- * The rng is consumed in that order (seven uniforms per trajectory, three
- * more per collision for the rotation), so a seed reproduces the aggregate
- * bit for bit.  Units SI (m).
+ *     collision joins two trees by one contact, so it is a tree: one
+ *     connected cluster of N - 1 contacts, every contact at the bond length,
+ *     every other pair at >= 2 r1.
+ * The rng is consumed in that order (seven uniforms per trajectory, refused
+ * or not, three more per collision for the rotation), so a seed reproduces
+ * the aggregate bit for bit.  Units SI (m).
  */
 #include <math.h>
 #include <stdio.h>
@@ -97,21 +104,24 @@ static double max_radius(const double *x, size_t lo, size_t n)
     return sqrt(r2);
 }
 
-typedef struct bcca_near {
-    bcca_ctx *c;
-    int32_t b;
-    int32_t skip; /* the touching partner, added separately */
-} bcca_near;
+/* Whether a grain of B at p is clear of A: no grain of A nearer than D but
+ * `skip` (the touching partner, or -1). */
+typedef struct bcca_clear {
+    const double *x;
+    const double *p;
+    double D2;
+    int32_t skip;
+    bool near;
+} bcca_clear;
 
-static void near_pair(int32_t a, void *ctx)
+static void clear_pair(int32_t a, void *ctx)
 {
-    bcca_near *q = ctx;
-    if (a == q->skip)
+    bcca_clear *q = ctx;
+    if (a == q->skip || q->near)
         return;
-    const double *xa = q->c->x + 3 * (size_t)a, *xb = q->c->x + 3 * (size_t)q->b;
-    double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
-    if (dx * dx + dy * dy + dz * dz < q->c->D * q->c->D)
-        add_pair(q->c, a, q->b);
+    const double *xa = q->x + 3 * (size_t)a;
+    double dx = xa[0] - q->p[0], dy = xa[1] - q->p[1], dz = xa[2] - q->p[2];
+    q->near = dx * dx + dy * dy + dz * dz < q->D2;
 }
 
 /* Collides A = [lo, lo + na) with B = [lo + na, lo + na + nb), both centred. */
@@ -139,7 +149,7 @@ static void bcca_collide(bcca_ctx *c, size_t lo, size_t na, size_t nb)
         return;
     }
     const double reach = ra + D, reach2 = reach * reach;
-    double d[3], s[3], best = INFINITY;
+    double d[3], s[3], shift[3], w[3] = {0.0, 0.0, 0.0}, best = INFINITY;
     int32_t hit_a = -1, hit_b = -1;
     for (;;) {
         double e1[3], e2[3];
@@ -168,32 +178,47 @@ static void bcca_collide(bcca_ctx *c, size_t lo, size_t na, size_t nb)
                 hit_b = (int32_t)i;
             }
         }
-        if (hit_a >= 0)
+        if (hit_a < 0) {
+            c->misses++;
+            continue;
+        }
+        /* the move: to the touching point, then (equilibrium spacing) by w along the line of centres of the
+         * touching pair; B is moved only if every other pair of A and B stays at >= D (step 3) */
+        for (int k = 0; k < 3; k++)
+            shift[k] = s[k] + best * d[k];
+        if (c->bond < D) {
+            const double *xa = x + 3 * (size_t)hit_a, *xb = x + 3 * (size_t)hit_b;
+            for (int k = 0; k < 3; k++)
+                w[k] = (xb[k] + shift[k]) - xa[k];
+            double l = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            double by = (c->bond - l) / l; /* the pair ends at exactly bond (to round-off) */
+            for (int k = 0; k < 3; k++)
+                w[k] *= by;
+        }
+        bool clear = true;
+        for (size_t i = b0; i < b0 + nb && clear; i++) {
+            double p[3];
+            for (int k = 0; k < 3; k++) {
+                p[k] = x[3 * i + k] + shift[k];
+                if (c->bond < D)
+                    p[k] += w[k];
+            }
+            bcca_clear q = {x, p, D * D, i == (size_t)hit_b ? hit_a : -1, false};
+            agg_grid_near(&c->g, p, clear_pair, &q);
+            clear = !q.near;
+        }
+        if (clear)
             break;
         c->misses++;
     }
-    double shift[3];
-    for (int k = 0; k < 3; k++)
-        shift[k] = s[k] + best * d[k];
     for (size_t i = b0; i < b0 + nb; i++)
         for (int k = 0; k < 3; k++)
             x[3 * i + k] += shift[k];
-    if (c->bond < D) {
-        const double *xa = x + 3 * (size_t)hit_a, *xb = x + 3 * (size_t)hit_b;
-        double w[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
-        double l = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-        double by = (c->bond - l) / l; /* the pair ends at exactly bond (to round-off) */
-        for (int k = 0; k < 3; k++)
-            w[k] *= by;
+    if (c->bond < D)
         for (size_t i = b0; i < b0 + nb; i++)
             for (int k = 0; k < 3; k++)
                 x[3 * i + k] += w[k];
-    }
     add_pair(c, hit_a, hit_b);
-    for (size_t i = b0; i < b0 + nb; i++) {
-        bcca_near q = {c, (int32_t)i, i == (size_t)hit_b ? hit_a : -1};
-        agg_grid_near(&c->g, x + 3 * i, near_pair, &q);
-    }
     agg_grid_free(&c->g);
     centre_range(x, lo, na + nb);
 }

@@ -21,16 +21,22 @@
  *  3. Where it stops it touches grain j.  With the default equilibrium
  *     spacing it is then moved along the line of centres to the JKR
  *     equilibrium distance 2 r1 - delta_0 of j (a zero-force contact, like
- *     the CPE bonds); with "touching" it stays at 2 r1.  Its contacts are j
- *     and every other grain nearer than 2 r1 (the move by delta_0 can bring
- *     a second neighbour within 2 r1; no grain ends nearer than
- *     2 r1 - delta_0, since before the move all were at >= 2 r1).
+ *     the CPE bonds); with "touching" it stays at 2 r1.  Its one contact is
+ *     j.  If that point is nearer than 2 r1 to any other grain (the move by
+ *     delta_0 can bring a second neighbour within 2 r1; with "touching" only
+ *     round-off can), the trajectory is refused and drawn again (counted in
+ *     `misses` too): such a pair would start as a contact at a partial
+ *     overlap 0 < delta < delta_0, pulled by up to (8/9) F_c, and would add
+ *     a loop to the tree that hit-and-stick makes.  (With equilibrium
+ *     spacing about 1 in 400 sticking points is refused: 3-15 of the 4095
+ *     of N = 4096, seeds 1-8.)
  *  4. After N grains: centred on the centre of mass, at rest; contacts
- *     sorted ascending.  Every grain joined the cluster by a contact, so the
- *     aggregate is one connected cluster with at least N - 1 contacts
- *     (C >= 2 (N - 1)/N; BPCA's C is a little above 2).
- * The rng is consumed in that order, four uniforms per trajectory, so a
- * seed reproduces the aggregate bit for bit.  Units SI (m).
+ *     sorted ascending.  Every grain joined the cluster by exactly one
+ *     contact, so the aggregate is a tree: one connected cluster of N - 1
+ *     contacts (C = 2 (N - 1)/N), every contact at the bond length, every
+ *     other pair at >= 2 r1.
+ * The rng is consumed in that order, four uniforms per trajectory (refused
+ * or not), so a seed reproduces the aggregate bit for bit.  Units SI (m).
  */
 #include <math.h>
 #include <stdio.h>
@@ -121,10 +127,10 @@ dust_status agg_bpca_build(const dust_aggregate_params *p, const dust_material *
     double com[3] = {0.0, 0.0, 0.0}, rb = 0.0;
     size_t misses = 0;
     for (size_t k = 1; k < n && st == DUST_OK; k++) {
-        double o[3], d[3], t = 0.0;
+        double *xk = x + 3 * k;
         int32_t j = -1;
         for (;;) {
-            double e1[3], e2[3];
+            double o[3], d[3], e1[3], e2[3], t = 0.0;
             agg_random_direction(rng, d);
             agg_basis(d, e1, e2);
             double rr = (rb + D) * sqrt(dust_rng_uniform(rng)), ph = two_pi * dust_rng_uniform(rng);
@@ -132,42 +138,42 @@ dust_status agg_bpca_build(const dust_aggregate_params *p, const dust_material *
             for (int c = 0; c < 3; c++)
                 o[c] = com[c] - back * d[c] + a * e1[c] + b * e2[c];
             agg_grid_ray(&g, x, o, d, D, 0.0, 2.0 * back, &t, &j);
-            if (j >= 0)
+            if (j < 0) {
+                misses++;
+                continue;
+            }
+            const double *xj = x + 3 * (size_t)j;
+            for (int c = 0; c < 3; c++)
+                xk[c] = o[c] + t * d[c];
+            if (p->spacing == DUST_SPACING_EQUILIBRIUM) {
+                double u[3] = {xk[0] - xj[0], xk[1] - xj[1], xk[2] - xj[2]};
+                double l = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+                for (int c = 0; c < 3; c++)
+                    xk[c] = xj[c] + bond * u[c] / l;
+            }
+            /* a sticking point nearer than D to a second grain is refused (step 3) */
+            nb.x = x;
+            nb.p = xk;
+            nb.cut2 = D * D;
+            nb.self = (int32_t)k;
+            nb.partner = j;
+            nb.n_found = 0;
+            agg_grid_near(&g, xk, bpca_collect, &nb);
+            if (nb.oom) {
+                st = DUST_ENOMEM;
+                break;
+            }
+            if (nb.n_found == 0)
                 break;
             misses++;
         }
-        double *xk = x + 3 * k;
-        const double *xj = x + 3 * (size_t)j;
-        for (int c = 0; c < 3; c++)
-            xk[c] = o[c] + t * d[c];
-        if (p->spacing == DUST_SPACING_EQUILIBRIUM) {
-            double u[3] = {xk[0] - xj[0], xk[1] - xj[1], xk[2] - xj[2]};
-            double l = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-            for (int c = 0; c < 3; c++)
-                xk[c] = xj[c] + bond * u[c] / l;
-        }
+        if (st != DUST_OK)
+            break;
         if (!pairs_add(&pairs, j, (int32_t)k)) {
             st = DUST_ENOMEM;
             break;
         }
-        nb.x = x;
-        nb.p = xk;
-        nb.cut2 = D * D;
-        nb.self = (int32_t)k;
-        nb.partner = j;
-        nb.n_found = 0;
-        agg_grid_near(&g, xk, bpca_collect, &nb);
-        if (nb.oom) {
-            st = DUST_ENOMEM;
-            break;
-        }
-        for (size_t q = 0; q < nb.n_found; q++)
-            if (!pairs_add(&pairs, nb.found[q], (int32_t)k)) {
-                st = DUST_ENOMEM;
-                break;
-            }
-        if (st == DUST_OK)
-            st = agg_grid_insert(&g, (int32_t)k, xk);
+        st = agg_grid_insert(&g, (int32_t)k, xk);
         /* centre and radius bound of the k + 1 grains */
         double nc[3], shift2 = 0.0, r2 = 0.0;
         for (int c = 0; c < 3; c++) {

@@ -611,7 +611,8 @@ typedef struct dust_aggregate_report {
     double characteristic_radius; /* R_c, m */
     double filling_factor;        /* phi(R_c) */
     double extraction_bias;   /* cpe with a coordination target: the bias beta of the extraction */
-    size_t misses;            /* bpca, bcca: trajectories that missed and were drawn again */
+    size_t misses;            /* bpca, bcca: trajectories drawn again (missed the cluster, or
+                                 their sticking point came within 2 r1 of a second grain) */
     size_t source_particles;  /* file: particles read, before select */
     uint64_t source_hash;     /* file: dust_particle_set_hash of what was read */
 } dust_aggregate_report;

@@ -180,8 +180,10 @@ static void ballistic_case(const char *method, uint64_t n, dust_spacing sp)
     CHECK(same_system(&a, &b) && memcmp(&ra, &rb, sizeof ra) == 0);
     if (n > 1)
         CHECK(!same_system(&a, &c));
-    /* ballistic aggregates are trees but for rare second touches: C just above 2 (N - 1)/N */
-    CHECK(ra.coordination >= 2.0 * (double)(n - 1) / (double)n && ra.coordination < 2.2);
+    /* ballistic aggregates are trees: N - 1 contacts, C = 2 (N - 1)/N (a sticking point within 2 r1 of a second
+     * grain is drawn again, issue 19) */
+    CHECK(a.n_contacts == (size_t)n - 1);
+    CHECK(ra.coordination == 2.0 * (double)(n - 1) / (double)n);
     printf("%s N = %llu (%s): C = %.4f, R_g = %.3f r1, R_c = %.3f r1 (estimate %.3f), phi(R_c) = %.4f, misses %zu\n",
            method, (unsigned long long)n, sp == DUST_SPACING_TOUCHING ? "touching" : "equilibrium", ra.coordination,
            ra.radius_of_gyration / m.radius, ra.characteristic_radius / m.radius,
@@ -228,6 +230,88 @@ TEST(bcca_invariants_and_any_n)
     CHECK(build(&p, NULL, 3, &s, &r, NULL, 0) == DUST_OK);
     CHECK(r.filling_factor < 0.03);
     dust_system_free(&s);
+}
+
+/* Issue 19, defect 4: the delta_0 move of a sticking grain (BPCA) or cluster (BCCA) brought a second pair within
+ * 2 r1, which became a contact at a partial overlap 0 < delta < delta_0, pulled by up to (8/9) F_c, and a loop in
+ * the tree hit-and-stick makes (7 of 4102 contacts at N = 4096).  Now: exactly N - 1 contacts, each at the
+ * equilibrium overlap delta_0 to round-off, every other pair at >= 2 r1, and the engine finds the same contacts at
+ * t = 0, none in tension. */
+static void ballistic_tree_at_rest(const char *method, uint64_t n, uint64_t seed)
+{
+    dust_material m = ice();
+    dust_pair_constants pc;
+    dust_pair_constants_compute(&m, &m, &pc);
+    dust_aggregate_params p = params(method);
+    p.n_particles = n;
+    p.spacing = DUST_SPACING_EQUILIBRIUM;
+    dust_system s;
+    dust_aggregate_report r;
+    char err[256] = "";
+    CHECK(build(&p, NULL, seed, &s, &r, err, sizeof err) == DUST_OK);
+    if (s.n != n)
+        return;
+    CHECK(s.n_contacts == n - 1 && r.contacts == n - 1);
+    /* every contact at 2 r1 - delta_0 (round-off: positions of up to ~100 r1 carry errors of ~1e-20 m) */
+    double worst = 0.0;
+    for (size_t k = 0; k < s.n_contacts; k++) {
+        const double *a = s.x + 3 * (size_t)s.contacts[2 * k], *b = s.x + 3 * (size_t)s.contacts[2 * k + 1];
+        double d = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+        worst = fmax(worst, fabs(2.0 * m.radius - d - pc.delta0));
+    }
+    CHECK(worst <= 1e-6 * pc.delta0);
+    /* no other pair within 2 r1 (all pairs) */
+    size_t close = 0;
+    double dmin = INFINITY;
+    for (size_t i = 0; i < s.n; i++)
+        for (size_t j = i + 1; j < s.n; j++) {
+            const double *a = s.x + 3 * i, *b = s.x + 3 * j;
+            double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+            if (d2 < 4.0 * m.radius * m.radius) {
+                close++;
+                continue;
+            }
+            dmin = fmin(dmin, sqrt(d2));
+        }
+    CHECK(close == n - 1);
+    printf("%s N = %llu seed %llu: %zu contacts, worst |overlap - delta_0| = %.3g delta_0, nearest other pair "
+           "2 r1 + %.3g delta_0, misses %zu\n",
+           method, (unsigned long long)n, (unsigned long long)seed, s.n_contacts, worst / pc.delta0,
+           (dmin - 2.0 * m.radius) / pc.delta0, r.misses);
+    /* the engine at t = 0: the same N - 1 contacts, each at delta_0 with no force */
+    dust_sim_params sp;
+    memset(&sp, 0, sizeof sp);
+    sp.effects = dust_effects_default();
+    sp.time_step = 0.05;
+    dust_sim *sim = NULL;
+    CHECK(dust_sim_new(&sim, &s, &sp, err, sizeof err) == DUST_OK);
+    if (sim != NULL) {
+        CHECK(dust_sim_contacts(sim, NULL, 0) == n - 1);
+        double fmax_c = 0.0, dworst = 0.0;
+        for (size_t k = 0; k < n - 1; k++) {
+            dust_contact_info ci;
+            if (dust_sim_contact_info(sim, k, &ci) != DUST_OK) {
+                CHECK(0);
+                break;
+            }
+            fmax_c = fmax(fmax_c, sqrt(ci.force_i[0] * ci.force_i[0] + ci.force_i[1] * ci.force_i[1] +
+                                       ci.force_i[2] * ci.force_i[2]));
+            dworst = fmax(dworst, fabs(ci.delta - pc.delta0));
+        }
+        CHECK(dworst <= 1e-6 * pc.delta0);
+        CHECK(fmax_c <= 1e-6 * pc.fc);
+        printf("  engine at t = 0: %zu contacts, largest contact force %.3g F_c\n", dust_sim_contacts(sim, NULL, 0),
+               fmax_c / pc.fc);
+        dust_sim_destroy(&sim);
+    }
+    dust_system_free(&s);
+}
+
+TEST(ballistic_trees_start_at_equilibrium)
+{
+    ballistic_tree_at_rest("bpca", 4096, 1);
+    ballistic_tree_at_rest("bcca", 4096, 1);
+    ballistic_tree_at_rest("bcca", 1000, 2); /* quasi-BCCA */
 }
 
 TEST(ballistic_parameters_refused)
@@ -661,6 +745,7 @@ int main(void)
     RUN(registry_lists_the_methods);
     RUN(bpca_invariants);
     RUN(bcca_invariants_and_any_n);
+    RUN(ballistic_trees_start_at_equilibrium);
     RUN(ballistic_parameters_refused);
     RUN(bpca_fractal_dimension_about_3);
     RUN(bcca_fractal_dimension_about_1_9);
