@@ -1,7 +1,8 @@
 /*
  * hold.c -- DUSTDEM_HOLD parsing and the hold points of a run (hold.h).
  *
- * State is process-global and read only by the runner's main thread.
+ * State is process-global: parsed once (pthread_once, so that the job
+ * server's worker threads may ask at the same time), then only read.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -10,6 +11,7 @@
 #include "files.h"
 
 #include <errno.h>
+#include <pthread.h>
 #include <inttypes.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -95,7 +97,7 @@ static int parse_one(const char *s, size_t len, hold_spec *out, char *err, size_
 static int parse(const char *spec, char *err, size_t errlen)
 {
     const char *p = spec;
-    while (*p != '\0') {
+    for (;;) { /* every SPEC, the one after a trailing comma included (empty: refused) */
         const char *comma = strchr(p, ',');
         size_t len = comma ? (size_t)(comma - p) : strlen(p);
         if (len == 0) {
@@ -109,23 +111,29 @@ static int parse(const char *spec, char *err, size_t errlen)
         if (parse_one(p, len, &g_hold.specs[g_hold.n], err, errlen) != 0)
             return -1;
         g_hold.n++;
-        p = comma ? comma + 1 : p + len;
+        if (comma == NULL)
+            return 0;
+        p = comma + 1;
     }
-    return 0;
+}
+
+static pthread_once_t g_hold_once = PTHREAD_ONCE_INIT;
+
+static void hold_parse_env(void)
+{
+    g_hold.parsed = true;
+    g_hold.valid = true;
+    g_hold.n = 0;
+    const char *spec = getenv("DUSTDEM_HOLD");
+    if (spec != NULL && spec[0] != '\0' && parse(spec, g_hold.msg, sizeof g_hold.msg) != 0) {
+        g_hold.valid = false;
+        g_hold.n = 0;
+    }
 }
 
 int hold_check(char *err, size_t errlen)
 {
-    if (!g_hold.parsed) {
-        g_hold.parsed = true;
-        g_hold.valid = true;
-        g_hold.n = 0;
-        const char *spec = getenv("DUSTDEM_HOLD");
-        if (spec != NULL && spec[0] != '\0' && parse(spec, g_hold.msg, sizeof g_hold.msg) != 0) {
-            g_hold.valid = false;
-            g_hold.n = 0;
-        }
-    }
+    pthread_once(&g_hold_once, hold_parse_env);
     if (!g_hold.valid) {
         if (err != NULL && errlen > 0)
             snprintf(err, errlen, "%s", g_hold.msg);
@@ -172,8 +180,20 @@ int hold_wanted(const char *dir, hold_kind kind, int64_t step)
     return 0;
 }
 
+/* hold_wait's stop test: *arg, a sig_atomic_t set by a signal handler */
+static int stopped_by_flag(void *arg)
+{
+    return arg != NULL && *(volatile sig_atomic_t *)arg != 0;
+}
+
 int hold_wait(const char *dir, hold_kind kind, int64_t step, volatile sig_atomic_t *stop, char *err,
               size_t errlen)
+{
+    return hold_wait_until(dir, kind, step, stopped_by_flag, (void *)stop, err, errlen);
+}
+
+int hold_wait_until(const char *dir, hold_kind kind, int64_t step, int (*stopped)(void *), void *arg, char *err,
+                    size_t errlen)
 {
     char name[64], body[64];
     if (kind == HOLD_STEP)
@@ -190,7 +210,7 @@ int hold_wait(const char *dir, hold_kind kind, int64_t step, volatile sig_atomic
     }
     int rc = 0;
     for (;;) {
-        if (stop != NULL && *stop != 0) {
+        if (stopped != NULL && stopped(arg)) {
             rc = 1;
             break;
         }

@@ -26,8 +26,14 @@
  * stops as it would have at that step (a checkpoint, exit 4); at `end` it
  * exits as done.  The hold file is removed when the hold ends.
  *
- * An invalid value is reported by hold_check (the runner refuses to start)
- * rather than ignored, so a mistyped test cannot pass by holding nothing.
+ * An invalid value is reported by hold_check (the runner refuses to start,
+ * a server job fails with the message) rather than ignored, so a mistyped
+ * test cannot pass by holding nothing.
+ *
+ * The job server's local workers (daemon/serve/workers.c, threads of
+ * `dustdemd serve`) hold at the same points of a job as `dustdemd run`; its
+ * Slurm jobs run `dustdemd run` with the server's environment.  Safe to call
+ * from several threads (parsed once).
  */
 #ifndef DAEMON_HOLD_H
 #define DAEMON_HOLD_H
@@ -52,5 +58,10 @@ int hold_wanted(const char *dir, hold_kind kind, int64_t step);
  * -1 when the hold file cannot be written (err says why; no wait). */
 int hold_wait(const char *dir, hold_kind kind, int64_t step, volatile sig_atomic_t *stop, char *err,
               size_t errlen);
+
+/* The same with the stop asked by stopped(arg) (non-zero: stop), polled
+ * while held: the job server's workers pass their cancel and stop flags. */
+int hold_wait_until(const char *dir, hold_kind kind, int64_t step, int (*stopped)(void *), void *arg, char *err,
+                    size_t errlen);
 
 #endif /* DAEMON_HOLD_H */

@@ -21,6 +21,7 @@ set(DUST_CHECKPOINT_SCRIPTS
   random_kill:fast
   corruption:fast
   disk_full:fast
+  hold:fast
   signals:fast
   lock:fast
   progress:fast

@@ -10,34 +10,25 @@
 # reference one.
 . "$(dirname "$0")/lib.sh"
 
-# The holder must outlive the cases below (about 3 s of commands) on any
-# build: a fast Release build runs 1e-6 s of this scene in about 1.5 s, a
-# sanitizer build ten times slower.  So the reference run of 1e-6 s is timed
-# and the scene made long enough for about 8 s (1e-6 to 6e-6 s).
-write_scene "$TMP/s.json" 1e-6
-t0=$(date +%s.%N)
+# The holder is held at step 1000 (DUSTDEM_HOLD, in its environment only)
+# for as long as the cases below need it, on any build; its SIGTERM then
+# stops it there, and the waiting copy resumes from that very step.
+write_scene "$TMP/s.json" # 1462 steps
 run_ref "$TMP/ref" "$TMP/s.json"
-t1=$(date +%s.%N)
-len=$(awk -v a="$t0" -v b="$t1" 'BEGIN { k = int(8 / (b - a + 1e-3)) + 1; if (k > 6) k = 6; print k }')
-if [ "$len" -gt 1 ]; then
-    write_scene "$TMP/s.json" "${len}e-6"
-    rm -rf "$TMP/ref"
-    run_ref "$TMP/ref" "$TMP/s.json"
-fi
-note "scene of ${len}e-6 s"
 
-# start_holder DIR: a run of s.json into DIR, once it has written a checkpoint
+# start_holder DIR: a run of s.json into DIR, held at step 1000 (its
+# checkpoint of step 1000 written)
 start_holder() {
-    "$DUSTDEMD" run "$TMP/s.json" --out "$1" --resume-or-start --checkpoint-every-steps 500 --quiet \
-        > /dev/null 2> "$TMP/holder.stderr" &
+    DUSTDEM_HOLD=step:1000 "$DUSTDEMD" run "$TMP/s.json" --out "$1" --resume-or-start --checkpoint-every-steps 500 \
+        --quiet > /dev/null 2> "$TMP/holder.stderr" &
     holder=$!
-    i=0
-    # any checkpoint: the rotation may already have removed the one of step 0
-    while ! ls "$1"/checkpoint-*.h5 > /dev/null 2>&1 && [ $i -lt 200 ]; do
-        sleep 0.05
-        i=$((i + 1))
-    done
-    ls "$1"/checkpoint-*.h5 > /dev/null 2>&1 || fail "the holder wrote no checkpoint within 10 s"
+    await_hold "$1" step:1000 "$holder"
+    [ -f "$1/checkpoint-000000001000.h5" ] || fail "the held holder has no checkpoint of step 1000"
+}
+
+# waiting_copy STDERR: the copy writing STDERR waits for the lock
+waiting_copy() {
+    grep -q "waiting up to [0-9.]* s for it to end" "$1"
 }
 
 stop_holder() {
@@ -66,7 +57,7 @@ grep -q "waited --wait-lock seconds" "$LAST_ERR" || fail "--wait-lock 1: $(cat "
 # -- a stop signal ends the wait
 "$DUSTDEMD" run "$TMP/s.json" --out "$d" --resume-or-start --wait-lock 60 --quiet > /dev/null 2> "$TMP/w.stderr" &
 waiter=$!
-sleep 0.5
+await "the copy with --wait-lock 60 waiting" waiting_copy "$TMP/w.stderr"
 kill -TERM "$waiter"
 rc=0
 wait "$waiter" || rc=$?
@@ -76,11 +67,10 @@ grep -q "stopped while waiting" "$TMP/w.stderr" || fail "SIGTERM while waiting: 
 # -- the waiting copy continues from the holder's checkpoint
 "$DUSTDEMD" run "$TMP/s.json" --out "$d" --resume-or-start --wait-lock 60 --quiet > /dev/null 2> "$TMP/w.stderr" &
 waiter=$!
-sleep 0.5
-kill -0 "$waiter" 2> /dev/null || fail "the waiting copy did not wait: $(cat "$TMP/w.stderr")"
+await "the copy with --wait-lock 60 waiting" waiting_copy "$TMP/w.stderr"
 stop_holder
 step=$(sed -n 's/.*stopped at step \([0-9]*\) (SIGTERM).*/\1/p' "$TMP/holder.stderr")
-[ -n "$step" ] || fail "the holder did not say where it stopped: $(cat "$TMP/holder.stderr")"
+[ "$step" = 1000 ] || fail "the holder did not say it stopped at its hold, step 1000: $(cat "$TMP/holder.stderr")"
 rc=0
 wait "$waiter" || rc=$?
 [ "$rc" -eq 0 ] || fail "the waiting copy: exit $rc"

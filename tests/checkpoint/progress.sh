@@ -13,32 +13,33 @@
 # as its progress line says.
 . "$(dirname "$0")/lib.sh"
 
-write_scene "$TMP/s.json" 5e-6 # runs about 7 s on an idle machine: still running when looked at
+# The run is held at step 2000 (DUSTDEM_HOLD), kept there a little over the
+# rate's shortest window (0.5 s: so the rate is known from the next sample
+# on), released, and held again at step 4000, where it is stopped: every
+# number read is the one of a known step, on any machine.
+write_scene "$TMP/s.json" 1e-7 # 7310 steps
 d="$TMP/run"
-SLURM_JOB_ID=77 SLURM_RESTART_COUNT=2 "$DUSTDEMD" run "$TMP/s.json" --out "$d" --progress-every 0.2 --quiet \
-    > /dev/null 2> "$TMP/run.stderr" &
+DUSTDEM_HOLD=step:2000,step:4000 SLURM_JOB_ID=77 SLURM_RESTART_COUNT=2 "$DUSTDEMD" run "$TMP/s.json" --out "$d" \
+    --progress-every 0.2 --quiet > /dev/null 2> "$TMP/run.stderr" &
 pid=$!
-i=0
-while [ ! -f "$d/progress.json" ] && [ $i -lt 200 ]; do
-    sleep 0.05
-    i=$((i + 1))
-done
-sleep 1
-s1=$(json_get "$d/progress.json" 'r["step"]')
-[ "$(json_get "$d/progress.json" 'r["state"]')" = running ] || fail "not running: $(cat "$d/progress.json")"
-[ "$(json_get "$d/progress.json" 'r["exit_status"]')" = None ] || fail "exit_status while running"
-[ "$(json_get "$d/progress.json" 'r["steps_per_s"] is not None and r["steps_per_s"] > 0')" = True ] ||
-    fail "no rate after 1 s: $(cat "$d/progress.json")"
+await_hold "$d" step:2000 "$pid"
+[ "$(json_get "$d/progress.json" 'r["state"], r["step"], r["exit_status"]')" = "('running', 2000, None)" ] ||
+    fail "held at step 2000: $(cat "$d/progress.json")"
 [ "$(json_get "$d/progress.json" 'r["slurm_job_id"], r["slurm_restarts"], r["pid"]')" = "('77', 2, $pid)" ] ||
     fail "Slurm variables or pid: $(cat "$d/progress.json")"
-sleep 0.6
-s2=$(json_get "$d/progress.json" 'r["step"]')
-[ "$s2" -gt "$s1" ] || fail "progress.json not rewritten: step $s1 then $s2"
+sleep 0.6 # held: the run cannot move meanwhile
+release "$d" step:2000
+await_hold "$d" step:4000 "$pid"
+[ "$(json_get "$d/progress.json" 'r["state"], r["step"]')" = "('running', 4000)" ] ||
+    fail "progress.json not rewritten at step 4000: $(cat "$d/progress.json")"
+[ "$(json_get "$d/progress.json" 'r["steps_per_s"] is not None and r["steps_per_s"] > 0')" = True ] ||
+    fail "no rate after a sample window of 0.6 s: $(cat "$d/progress.json")"
 kill -USR1 "$pid"
 rc=0
 wait "$pid" || rc=$?
 [ "$rc" -eq 4 ] || fail "SIGUSR1: exit $rc"
 step=$(sed -n 's/.*stopped at step \([0-9]*\) (SIGUSR1).*/\1/p' "$TMP/run.stderr")
+[ "$step" = 4000 ] || fail "SIGUSR1 while held at step 4000: stopped at step '$step'"
 [ "$(json_get "$d/progress.json" 'r["state"], r["exit_status"], r["step"], r["checkpoint_step"]')" = \
     "('stopped', 4, $step, $step)" ] || fail "after SIGUSR1: $(cat "$d/progress.json")"
 json_get "$d/progress.json" 'r["message"]' | grep -q "^stopped at step $step (SIGUSR1)" ||
@@ -60,27 +61,26 @@ json_get "$TMP/short/progress.json" 'r["message"]' | grep -q "^[a-z]*: N_lar [0-
 # earliest decidable step (the first check at or after stop.min_time) and
 # the wall time to it while it lies ahead, null once it is passed (the rule
 # is checking); its progress line says the same.  quiet_window 1 s keeps
-# both runs undecided, so they are still running when looked at.
+# both runs undecided, and max_time 1e-3 s (73 million steps: hours) keeps
+# them running until the test stops them, however fast the machine.
 rule_scene() { # FILE MIN_TIME [WHEN_DECIDED]
     cat > "$1" <<J
 { "setup": { "kind": "collision", "relative_velocity": 20, "seed": 3,
              "aggregate": { "radius_over_r1": 7, "filling_factor": 0.4 } },
   "time_step": 0.05,
-  "stop": { "max_time": 5e-6, "when_decided": ${3:-true}, "min_time": $2, "quiet_window": 1 } }
+  "stop": { "max_time": 1e-3, "when_decided": ${3:-true}, "min_time": $2, "quiet_window": 1 } }
 J
 }
 # runs DIR in the background until progress.json has a rate and stderr a
 # progress line, then stops it (SIGUSR1, exit 4)
+rule_run_seen() { # DIR
+    [ -f "$1/progress.json" ] && grep -q "^step " "$1.stderr" &&
+        [ "$(json_get "$1/progress.json" 'r["steps_per_s"] is not None')" = True ]
+}
 watch_rule_run() { # SCENE DIR
     "$DUSTDEMD" run "$1" --out "$2" --progress-every 0.2 > /dev/null 2> "$2.stderr" &
     _pid=$!
-    _i=0
-    until [ -f "$2/progress.json" ] && grep -q "^step " "$2.stderr" &&
-        [ "$(json_get "$2/progress.json" 'r["steps_per_s"] is not None')" = True ]; do
-        [ $_i -lt 400 ] || fail "$2: no rate and progress line within 40 s: $(cat "$2.stderr")"
-        sleep 0.1
-        _i=$((_i + 1))
-    done
+    await "$2: a rate in progress.json and a progress line" rule_run_seen "$2"
     cp "$2/progress.json" "$2.running.json"
     kill -USR1 "$_pid"
     _rc=0
@@ -89,21 +89,21 @@ watch_rule_run() { # SCENE DIR
 }
 [ "$(json_get "$d/progress.json" '[k in r and r[k] is None for k in ("decidable_step", "decidable_time", "eta_decidable_s")]')" = \
     "[True, True, True]" ] || fail "when_decided false: the decidable keys are not all null: $(cat "$d/progress.json")"
-rule_scene "$TMP/ahead.json" 4.5e-6
+rule_scene "$TMP/ahead.json" 4.5e-4
 watch_rule_run "$TMP/ahead.json" "$TMP/ahead"
 python3 - "$TMP/ahead.running.json" << 'P' || fail "decidable ahead: $(cat "$TMP/ahead.running.json")"
 import json, math, sys
 r = json.load(open(sys.argv[1]))
 ds, dt, eta = r["decidable_step"], r["decidable_time"], r["eta_decidable_s"]
 assert r["state"] == "running" and r["step"] < ds < r["max_steps"], r
-dt_step = 5e-6 / r["max_steps"]  # max_time / max_steps: dt to within one step
-assert 4.5e-6 <= dt and abs(dt - ds * dt_step) <= 2 * dt_step, (dt, ds, dt_step)
+dt_step = 1e-3 / r["max_steps"]  # max_time / max_steps: dt to within one step
+assert 4.5e-4 <= dt and abs(dt - ds * dt_step) <= 2 * dt_step, (dt, ds, dt_step)
 # the rate's ETA: (decidable_step - step) / steps_per_s, within the rounding of the record's moment
 want = (ds - r["step"]) / r["steps_per_s"]
 assert eta > 0 and abs(eta - want) <= 1e-9 * want + 1e-6, (eta, want)
 assert r["eta_s"] > eta, (r["eta_s"], eta)
 P
-grep "^step " "$TMP/ahead.stderr" | tail -n 1 | grep -q "decidable from t 4.5[0-9]*e-06 s (ETA [^)]*), at the latest ETA" ||
+grep "^step " "$TMP/ahead.stderr" | tail -n 1 | grep -q "decidable from t 0.00045[0-9]* s (ETA [^)]*), at the latest ETA" ||
     fail "progress line, decidable ahead: $(grep "^step " "$TMP/ahead.stderr" | tail -n 1)"
 rule_scene "$TMP/past.json" 1e-9
 watch_rule_run "$TMP/past.json" "$TMP/past"

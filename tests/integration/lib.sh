@@ -10,12 +10,16 @@
 #   json_get FILE EXPR       python3 expression on the parsed object `r`
 #   refuse NAME EXPECT       `dustdemd run $TMP/NAME.json` must exit 2 with EXPECT on stderr and
 #                            write nothing (not even its --out directory)
+# and from tests/holdlib.sh: await, await_hold, held, release, hold_file,
+# hold_step, $HOLD_DEADLINE (runs held at named points, waits on conditions).
 set -u
 DUSTDEMD=${1:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
 SRC=${2:?usage: sh SCRIPT DUSTDEMD SOURCE_DIR}
 TMP=$(mktemp -d) || exit 1
 trap 'rm -rf "$TMP"' EXIT
 SCRIPT_NAME=$(basename "$0" .sh)
+unset DUSTDEM_HOLD # only where a test sets it
+. "$(dirname "$0")/../holdlib.sh"
 
 fail() {
     echo "FAIL $SCRIPT_NAME: $*" >&2
