@@ -14,6 +14,9 @@
  *   loop     advance one chunk; publish progress; obey cancel / stop /
  *            checkpoint-now; write periodic checkpoints (every_steps of the
  *            scene, or every_seconds of the scene or the daemon)
+ *   hold     DUSTDEM_HOLD (hold.h), as `dustdemd run`: at start (built, no
+ *            step taken), at step:N (after the checkpoint due there) and at
+ *            end (after result.json); cancel and stop end a hold
  *   end      finished: the final state the disk policy keeps (final.h: a
  *            snapshot or a checkpoint, which a later scene can collide again
  *            as "job": ID), then result.json (atomic), then the checkpoints it
@@ -38,6 +41,7 @@
 
 #include "checkpoint.h"
 #include "files.h"
+#include "hold.h"
 #include "log.h"
 #include "particles.h"
 #include "progress.h"
@@ -361,6 +365,29 @@ static bool write_result(run_ctx *c, const dust_job *job, char *msg, size_t msgl
     return ok;
 }
 
+/* A hold of DUSTDEM_HOLD ends early on cancel or stop (hold.h). */
+static int hold_stopped(void *arg)
+{
+    slot *s = arg;
+    return atomic_load(&s->cancel) || atomic_load(&s->stop);
+}
+
+/* Holds job wj at point kind (step) when DUSTDEM_HOLD asks for it; false
+ * with msg when the hold file cannot be written. */
+static bool hold_point(slot *s, const worker_job *wj, hold_kind kind, int64_t step, char *msg, size_t msglen)
+{
+    if (!hold_wanted(wj->dir, kind, step))
+        return true;
+    char err[512];
+    log_job(LOG_LEVEL_INFO, wj->dir, "job=%s held at %s%" PRId64 " (DUSTDEM_HOLD)", wj->job,
+            kind == HOLD_STEP ? "step " : (kind == HOLD_START ? "start, step " : "end, step "), step);
+    if (hold_wait_until(wj->dir, kind, step, hold_stopped, s, err, sizeof err) < 0) {
+        snprintf(msg, msglen, "DUSTDEM_HOLD: %.400s", err);
+        return false;
+    }
+    return true;
+}
+
 static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msglen, job_progress *final)
 {
     run_ctx c;
@@ -379,6 +406,10 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
                               : wj->checkpoint_every_s;
 
     char err[1024];
+    if (hold_check(err, sizeof err) != 0) {
+        snprintf(msg, msglen, "%.400s", err);
+        return WORKER_FAILED;
+    }
     dust_job *job = wj->resume ? resume(&c) : NULL;
     if (job == NULL) {
         char state_dir[STORE_PATH_MAX];
@@ -412,6 +443,10 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     worker_end end = WORKER_DONE;
     int64_t chunk = 16;
     bool finished = p.finished;
+    if (!finished && !hold_point(s, wj, HOLD_START, p.step, msg, msglen)) {
+        end = WORKER_FAILED;
+        finished = true;
+    }
     while (!finished) {
         if (atomic_load(&s->cancel)) {
             end = WORKER_CANCELLED;
@@ -431,6 +466,9 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         int64_t n = chunk;
         if (c.ckpt_next_step > 0 && c.ckpt_next_step - p.step < n)
             n = c.ckpt_next_step - p.step;
+        int64_t hold_at = hold_next_step(wj->dir, p.step);
+        if (hold_at > 0 && hold_at - p.step < n)
+            n = hold_at - p.step;
         double t0 = progress_now();
         dust_status ds = dust_job_advance(job, n, &finished, err, sizeof err);
         double t1 = progress_now();
@@ -458,6 +496,10 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         } else if (c.every_s > 0 && t1 - c.ckpt_wall >= c.every_s) {
             checkpoint(&c, job, "every_seconds");
         }
+        if (hold_at == p.step && !hold_point(s, wj, HOLD_STEP, p.step, msg, msglen)) {
+            end = WORKER_FAILED;
+            break;
+        }
     }
 
     if (end == WORKER_DONE) {
@@ -465,6 +507,9 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         if (write_result(&c, job, msg, msglen)) {
             log_job(LOG_LEVEL_INFO, wj->dir, "job=%s done: %s (%.3f s wall)", wj->job, msg, wall_total(&c));
             drop_checkpoints(&c);
+            char hmsg[512];
+            if (!hold_point(s, wj, HOLD_END, p.step, hmsg, sizeof hmsg))
+                log_job(LOG_LEVEL_ERROR, wj->dir, "job=%s %s", wj->job, hmsg);
         } else {
             end = WORKER_FAILED;
         }

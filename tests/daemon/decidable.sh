@@ -14,6 +14,8 @@
 #   done    a small collision with the default rule ends decided at or after
 #           its decidable step (result.json's decision), which its status
 #           keeps, without an ETA.
+# The pairs run 10^9 steps (hours: running until cancelled on any machine);
+# every wait is on a condition (300 s deadlines), the watch's line included.
 . "$(dirname "$0")/lib.sh"
 
 pair_scene() { # FILE MIN_TIME WHEN_DECIDED
@@ -33,7 +35,7 @@ passed=$(client submit "$TMP/passed.json" --name passed 2>/dev/null | head -n 1)
 [ -n "$ahead" ] && [ -n "$passed" ] || fail "submit failed"
 
 # ahead: the ETA to the decidable step, while it lies ahead
-wait_for "$ahead" 'j["state"] == "running" and j.get("eta_decidable_s") is not None' 30
+wait_for "$ahead" 'j["state"] == "running" and j.get("eta_decidable_s") is not None' 300
 client status "$ahead" --json >"$TMP/ahead.st" || fail "status --json failed"
 python3 - "$TMP/ahead.st" <<'P' || fail "ahead: $(cat "$TMP/ahead.st")"
 import sys, json
@@ -56,7 +58,7 @@ client watch "$ahead" --interval 0.2 2>"$TMP/watch.err" &
 watch_pid=$!
 
 # passed: the rule is checking, no ETA to it
-wait_for "$passed" 'j["state"] == "running" and j["steps_per_s"] is not None and j["step"] > j["decidable_step"]' 30
+wait_for "$passed" 'j["state"] == "running" and j["steps_per_s"] is not None and j["step"] > j["decidable_step"]' 300
 client status "$passed" --json >"$TMP/passed.st" || fail "status --json failed"
 [ "$(json "$TMP/passed.st" '(lambda j: j["decidable_step"] > 0 and j["decidable_time"] < 1e-9 and "eta_decidable_s" not in j and j["eta_s"] is not None)(r["jobs"][0])')" = True ] ||
     fail "passed: $(cat "$TMP/passed.st")"
@@ -73,13 +75,14 @@ head -n 1 "$TMP/table.txt" | grep -q "STEPS/S  *DECIDABLE  *ETA " || fail "table
 [ "$(col "$passed")" = checking ] || fail "table, passed: $(cat "$TMP/table.txt")"
 col "$ahead" | grep -Eq '^[0-9][0-9dhms.]*$' || fail "table, ahead: $(cat "$TMP/table.txt")"
 
+watch_saw_ahead() { grep -q "^$ahead running .*decidable from t 0.0045" "$TMP/watch.err"; }
+await "watch, ahead: a line with the decidable time" watch_saw_ahead
 for id in "$ahead" "$passed"; do client cancel "$id" >/dev/null || fail "cancel $id failed"; done
 wait "$watch_pid"
-grep -q "^$ahead running .*decidable from t 0.0045" "$TMP/watch.err" || fail "watch, ahead: $(cat "$TMP/watch.err")"
 
 # full: nothing about deciding early
 full=$(client submit "$TMP/full.json" --name full 2>/dev/null | head -n 1)
-wait_for "$full" 'j["state"] == "running" and j["steps_per_s"] is not None' 30
+wait_for "$full" 'j["state"] == "running" and j["steps_per_s"] is not None' 300
 client status "$full" --json >"$TMP/full.st" || fail "status --json failed"
 [ "$(json "$TMP/full.st" '[k for k in r["jobs"][0] if "decidable" in k]')" = "[]" ] ||
     fail "full: decidable keys: $(cat "$TMP/full.st")"

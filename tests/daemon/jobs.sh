@@ -4,12 +4,15 @@
 # of more jobs than workers (one worker: one running, the rest queued, run
 # by priority then submission order); cancel of a queued and of a running
 # job (and again: still cancelled); list with state and name filters and a
-# limit; every finished job's result present.
+# limit; every finished job's result present.  The long job is held at
+# step 200 (DUSTDEM_HOLD=long-1/step:200 in the daemon's environment) until
+# it is cancelled, so it is running, and the others queued, however fast or
+# slow the machine; waits are on conditions (300 s deadlines).
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/a.json" 4
 tiny_scene "$TMP/long.json" 5 3e-5
-start_daemon s --workers 1
+DUSTDEM_HOLD=long-1/step:200 start_daemon s --workers 1
 
 # idempotent submit
 client submit "$TMP/a.json" --id same-1 --name first >/dev/null 2>&1 || fail "first submit failed"
@@ -21,24 +24,26 @@ rc=$?
 grep -q "conflict" "$TMP/conflict.err" || fail "no conflict message"
 client list --json >"$TMP/l1.json" || fail "list failed"
 [ "$(json "$TMP/l1.json" 'len([j for j in r["jobs"] if j["job"] == "same-1"])')" = 1 ] || fail "same-1 is not one job"
-wait_for same-1 'j["state"] == "done"' 60
+wait_for same-1 'j["state"] == "done"' 300
 
 # Lazy Pirate against a stalled daemon: the first try times out (the daemon
 # is stopped), the client reopens its socket and resends; once the daemon
-# continues it sees the submit twice and still makes one job.
+# continues it sees the submit twice and still makes one job.  The many
+# retries leave the daemon all the time it needs to answer once continued.
 kill -STOP "$PID_s"
 ( sleep 1.5; kill -CONT "$PID_s" ) &
 waker=$!
-DD_TIMEOUT=0.6 DD_RETRIES=5 client submit "$TMP/a.json" --id retried >/dev/null 2>"$TMP/retried.err" ||
+DD_TIMEOUT=0.6 DD_RETRIES=100 client submit "$TMP/a.json" --id retried >/dev/null 2>"$TMP/retried.err" ||
     fail "the retried submit failed: $(cat "$TMP/retried.err")"
 wait "$waker"
 client list --json >"$TMP/l2.json" || fail "list failed"
 [ "$(json "$TMP/l2.json" 'len([j for j in r["jobs"] if j["job"] == "retried"])')" = 1 ] || fail "retried is not one job"
-wait_for retried 'j["state"] == "done"' 60
+wait_for retried 'j["state"] == "done"' 300
 
 # queueing: one worker, one long job running, others queued
 client submit "$TMP/long.json" --id long-1 --name sweep-long >/dev/null 2>&1 || fail "submit long-1"
-wait_for long-1 'j["state"] == "running"' 20
+await_hold "$(job_dir long-1)" step:200
+wait_for long-1 'j["state"] == "running" and j["step"] == 200' 300
 client submit "$TMP/a.json" --id q-low --name sweep-low --priority -5 >/dev/null 2>&1 || fail "submit q-low"
 client submit "$TMP/a.json" --id q-high --name sweep-high --priority 5 >/dev/null 2>&1 || fail "submit q-high"
 client submit "$TMP/a.json" --id q-cancel --name other >/dev/null 2>&1 || fail "submit q-cancel"
@@ -57,7 +62,7 @@ client cancel q-cancel >"$TMP/c1.out" || fail "cancel q-cancel"
 grep -q "cancelled" "$TMP/c1.out" || fail "cancel did not say cancelled"
 client cancel q-cancel >/dev/null || fail "a repeated cancel failed"
 client cancel long-1 >/dev/null || fail "cancel long-1"
-wait_for long-1 'j["state"] == "cancelled"' 10
+wait_for long-1 'j["state"] == "cancelled"' 300
 client result long-1 >/dev/null 2>&1
 rc=$?
 [ $rc -eq 5 ] || fail "result of a cancelled job exited $rc, not 5"
@@ -66,7 +71,7 @@ rc=$?
 [ $rc -eq 3 ] || fail "cancel of a done job exited $rc, not 3"
 
 # the queue drains by priority: q-high starts before q-low
-wait_for q-low 'j["state"] == "done"' 60
+wait_for q-low 'j["state"] == "done"' 300
 client status q-high --json >"$TMP/h.json"
 client status q-low --json >"$TMP/lo.json"
 hs=$(json "$TMP/h.json" 'r["jobs"][0]["started"]')

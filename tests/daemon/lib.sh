@@ -19,6 +19,12 @@
 #                              except wall_seconds
 #   tiny_scene FILE R [LONG]   a collision of two CPE aggregates of radius R
 #                              r1; LONG: run to max_time LONG s (no early stop)
+#   job_dir ID [DAEMON]        the folder of job ID of daemon DAEMON (s)
+# and from tests/holdlib.sh: await, await_hold, held, release, hold_file,
+# hold_step, $HOLD_DEADLINE.  A job is held at a named point by starting the
+# daemon with DUSTDEM_HOLD=ID/POINT in its environment (its workers, and the
+# Slurm jobs it submits, inherit it): `DUSTDEM_HOLD=long-1/step:400
+# start_daemon s`, then `await_hold "$(job_dir long-1)" step:400`.
 set -u
 DUSTDEMD=${1:?usage: sh SCRIPT DUSTDEMD DUSTDEM SOURCE_DIR}
 DUSTDEM=${2:?usage: sh SCRIPT DUSTDEMD DUSTDEM SOURCE_DIR}
@@ -28,6 +34,8 @@ TMP=$(mktemp -d) || exit 1
 SCRIPT_NAME=$(basename "$0" .sh)
 DAEMON_PIDS=""
 export OMP_WAIT_POLICY=passive
+unset DUSTDEM_HOLD # only where a test sets it
+. "$(dirname "$0")/../holdlib.sh"
 cleanup() {
     for p in $DAEMON_PIDS; do kill -9 "$p" 2>/dev/null; done
     rm -rf "$TMP"
@@ -127,4 +135,8 @@ tiny_scene() {
 { "setup": { "kind": "collision", "relative_velocity": 5, "seed": 3,
              "aggregate": { "radius_over_r1": $2, "filling_factor": 0.4 } }$stop }
 J
+}
+
+job_dir() {
+    echo "$TMP/${2:-s}/jobs/$1"
 }

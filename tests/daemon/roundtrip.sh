@@ -3,12 +3,13 @@
 # same scene bit for bit (every byte of result.json but wall_seconds), and
 # `result --json` prints exactly the keys of result.json.  Also: the first
 # line of submit is the id alone; status --json parses; result of an
-# unfinished job exits 4; of an unknown job 3; ping answers.
+# unfinished job exits 4 (that job held at step 100 until it is cancelled:
+# DUSTDEM_HOLD); of an unknown job 3; ping answers.
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/tiny.json" 4
 tiny_scene "$TMP/slow.json" 5 3e-5
-start_daemon s
+DUSTDEM_HOLD=slow-1/step:100 start_daemon s
 
 client ping >"$TMP/ping.out" || fail "ping failed"
 grep -q "^dustdemd .* (protocol 1)" "$TMP/ping.out" || fail "ping output: $(cat "$TMP/ping.out")"
@@ -51,8 +52,10 @@ client status "$id" --json >"$TMP/st.json" || fail "status --json failed"
     fail "step is not a positive integer"
 
 # unfinished: exit 4; unknown: exit 3
-slow=$(client submit "$TMP/slow.json" 2>/dev/null | head -n 1)
-wait_for "$slow" 'j["state"] == "running"' 20
+slow=$(client submit "$TMP/slow.json" --id slow-1 2>/dev/null | head -n 1)
+[ "$slow" = slow-1 ] || fail "submit gave '$slow'"
+await_hold "$(job_dir slow-1)" step:100
+wait_for "$slow" 'j["state"] == "running"' 300
 client result "$slow" --json >/dev/null 2>"$TMP/unfinished.err"
 rc=$?
 [ $rc -eq 4 ] || fail "result of a running job exited $rc, not 4"
@@ -61,6 +64,7 @@ client result nosuchjob >/dev/null 2>&1
 rc=$?
 [ $rc -eq 3 ] || fail "result of an unknown job exited $rc, not 3"
 client cancel "$slow" >/dev/null || fail "cancel failed"
+wait_for "$slow" 'j["state"] == "cancelled"' 300
 
 stop_daemon s
 note ok
