@@ -9,7 +9,8 @@
 #     refused by the client with the field named;
 #   - the jobs are ordinary jobs (dustdem list); they start round by round,
 #     the cheapest point first (the order of the daemon's log);
-#   - SIGKILL of the daemon mid-campaign (some runs done, one running),
+#   - SIGKILL of the daemon mid-campaign (the first round done, two runs held
+#     at step 100 by DUSTDEM_HOLD, two queued),
 #     restart on the same state directory: the campaign completes, and the
 #     report through the client has runs.csv equal to the reference but for
 #     wall times; check_report.py recomputes its numbers; campaign status
@@ -43,7 +44,8 @@ grep -q "campaign.vary: 'setup.aggregate.radius' is not a scene key" "$TMP/bad.e
 stop_daemon q
 
 # ---- submit, idempotence, conflict
-start_daemon s --workers 2 --checkpoint-every 0.2
+HOLD2=small-p0-r2/step:100,small-p1-r2/step:100,small-p2-r2/step:100,small-p3-r2/step:100
+DUSTDEM_HOLD=$HOLD2 start_daemon s --workers 2 --checkpoint-every 0.2
 client campaign submit "$HERE/small.json" >"$TMP/sub.out" 2>"$TMP/sub.err" || fail "submit: $(cat "$TMP/sub.err")"
 [ "$(head -n 1 "$TMP/sub.out")" = small ] || fail "submit's first line is '$(head -n 1 "$TMP/sub.out")'"
 client campaign submit "$HERE/small.json" >"$TMP/sub2.out" 2>"$TMP/sub2.err" || fail "second submit"
@@ -58,15 +60,17 @@ client list --name small --json >"$TMP/list.json" || fail "list"
 [ "$(json "$TMP/list.json" 'len(r["jobs"])')" = 8 ] || fail "the campaign has $(json "$TMP/list.json" 'len(r["jobs"])') jobs, not 8"
 [ "$(ls "$TMP/s/campaigns")" = small ] || fail "campaign folders: $(ls "$TMP/s/campaigns")"
 
-# ---- SIGKILL mid-campaign: some done, one running
-t0=$(date +%s)
-while :; do
-    client campaign status small --json >"$TMP/cs.json" 2>/dev/null &&
-        [ "$(json "$TMP/cs.json" 'sum(x["state"] == "done" for x in r["runs"]) >= 2 and any(x["state"] == "running" for x in r["runs"])')" = True ] &&
-        break
-    [ $(($(date +%s) - t0)) -lt 60 ] || fail "no mid-campaign moment within 60 s"
-    sleep 0.05
-done
+# ---- SIGKILL mid-campaign: some done, one running.  The daemon holds every
+# job of the second round at step 100 (DUSTDEM_HOLD): the first round's four
+# end, two of the second start and are held, the last two stay queued -- the
+# moment of the kill is that one on any machine.
+second_round_held() {
+    [ "$(ls "$TMP"/s/jobs/small-p*-r2/hold.step-100 2>/dev/null | wc -l)" -eq 2 ]
+}
+await "two jobs of the second round held at step 100" second_round_held
+client campaign status small --json >"$TMP/cs.json" 2>/dev/null || fail "campaign status"
+[ "$(json "$TMP/cs.json" '[sum(x["state"] == s for x in r["runs"]) for s in ("done", "running", "queued")]')" = "[4, 2, 2]" ] ||
+    fail "held: not 4 done, 2 running, 2 queued: $(json "$TMP/cs.json" '[(x["job"], x["state"]) for x in r["runs"]]')"
 kill -KILL "$PID_s"
 wait "$PID_s" 2>/dev/null
 note "killed with $(json "$TMP/cs.json" 'sum(x["state"] == "done" for x in r["runs"])') of 8 runs done"
@@ -102,7 +106,7 @@ t0=$(date +%s)
 while :; do
     client campaign status small --json >"$TMP/cs.json" 2>/dev/null &&
         [ "$(json "$TMP/cs.json" 'r["state"]')" = done ] && break
-    [ $(($(date +%s) - t0)) -lt 120 ] || fail "the campaign did not finish after the restart"
+    [ $(($(date +%s) - t0)) -lt 300 ] || fail "the campaign did not finish after the restart"
     sleep 0.2
 done
 [ "$(json "$TMP/cs.json" 'all(x["state"] == "done" for x in r["runs"])')" = True ] || fail "not every run is done"
@@ -157,12 +161,17 @@ client campaign list >"$TMP/clist.txt" || fail "campaign list"
 grep -q "^tiny2 *cancelled" "$TMP/clist.txt" && grep -q "^small *done *8 *8" "$TMP/clist.txt" || fail "list: $(cat "$TMP/clist.txt")"
 stop_daemon s
 
-# ---- the other disk policies, on one job each
-tiny_scene "$TMP/one.json" 5
+# ---- the other disk policies, on one job each: a checkpoint every 5,000 of
+# its 19,053 steps (the scene's checkpoint.every_steps, not wall seconds)
+cat >"$TMP/one.json" <<J
+{ "setup": { "kind": "collision", "relative_velocity": 5, "seed": 3,
+             "aggregate": { "radius_over_r1": 5, "filling_factor": 0.4 } },
+  "checkpoint": { "every_steps": 5000 } }
+J
 for policy in checkpoint all; do
-    start_daemon "p$policy" --keep-finished "$policy" --checkpoint-every 0.1
+    start_daemon "p$policy" --keep-finished "$policy"
     id=$(client submit "$TMP/one.json" --id "one-$policy" 2>/dev/null | head -n 1)
-    wait_for "$id" 'j["state"] == "done"' 60
+    wait_for "$id" 'j["state"] == "done"' 300
     d="$TMP/p$policy/jobs/$id"
     steps=$(json "$d/result.json" 'r["steps"]')
     final="checkpoint-$(printf %012d "$steps").h5"
@@ -172,7 +181,9 @@ for policy in checkpoint all; do
         [ "$n" -eq 1 ] || fail "checkpoint: $n checkpoints kept"
         [ ! -e "$d/snapshots.xmf" ] || fail "checkpoint: a snapshot"
     else
+        [ "$steps" -gt 15000 ] || fail "all: the job ran $steps steps, fewer than the 3 checkpoints every 5000 steps"
         [ "$n" -ge 2 ] || fail "all: $n checkpoints kept"
+        ls "$d" | grep -Eq '^checkpoint-0000000[01][05]000\.h5$' || fail "all: no checkpoint of a multiple of 5000: $(ls "$d")"
         [ -s "$d/snapshots.xmf" ] || fail "all: no snapshot"
     fi
     stop_daemon "p$policy"
