@@ -4,8 +4,10 @@
 # layout of `dustdemd campaign expand`; here made by hand, in an order that
 # is not the folders' sorted one, and without runs.txt the folders in C-locale
 # order; one name full of shell syntax).
-# One task gets the time-limit warning (USR1) mid-run: it checkpoints,
-# requeues itself (that task only) and continues.  Every folder ends with the
+# One task gets the time-limit warning (USR1) mid-run, held at step 1000
+# (DUSTDEM_HOLD=run-c/step:1000 in the environment of the submission, which
+# the tasks inherit): it checkpoints at that step, requeues itself (that task
+# only) and continues from there.  Every folder ends with the
 # result of `dustdemd run` of its scene on this machine; campaign.sh status
 # counts them.  The script alone: a window that ends without progress is
 # not requeued.  And a real campaign: `dustdemd campaign expand`, the array
@@ -24,19 +26,20 @@ for r in "$odd" run-a run-c; do
 done
 printf 'run-c\n%s\nrun-a\n' "$odd" > "$runs/runs.txt"
 
-DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" submit "$runs" "--output=$TMP/task-%A_%a.out" \
+DUSTDEM_HOLD=run-c/step:1000 DUSTDEMD=$DUSTDEMD sh "$SRC/deploy/slurm/campaign.sh" submit "$runs" "--output=$TMP/task-%A_%a.out" \
     -- --progress-every 1 > "$TMP/submit.out" 2> "$TMP/submit.err" || fail "campaign.sh submit: $(cat "$TMP/submit.err")"
 a=$(cat "$TMP/submit.out")
 echo "$a" | grep -Eq '^[0-9]+$' || fail "campaign.sh submit printed '$a', not an array job id"
 # the long run is task 0 (the first line of runs.txt)
-wait_until "run-c running" 90 sh -c "grep -q '\"state\":[[:space:]]*\"running\"' '$runs/run-c/progress.json' 2> /dev/null"
-wait_until "run-c under way" 60 sh -c "grep -q '\"step\":[[:space:]]*[1-9]' '$runs/run-c/progress.json'"
+await_hold "$runs/run-c" step:1000
 t0=$(t_now)
 scancel --batch --signal=USR1 "${a}_0" || fail "USR1 to task 0"
-wait_until "run-c requeued and running again" 90 sh -c \
+wait_until "run-c requeued and running again" 300 sh -c \
     "grep -q '\"slurm_restarts\":[[:space:]]*1' '$runs/run-c/progress.json' 2> /dev/null"
+wait_until "run-c resumed from its checkpoint of step 1000" 300 grep -q "resuming .* from checkpoint-000000001000.h5" \
+    "$runs/run-c/slurm.out"
 measured "array task 0: USR1 -> checkpoint, requeue of that task alone, running again $(since "$t0") s after the signal"
-wait_until "every task done" 180 sh -c "[ -z \"\$(squeue -h -j $a -o %i)\" ]"
+wait_until "every task done" 300 sh -c "[ -z \"\$(squeue -h -j $a -o %i)\" ]"
 for r in "$odd" run-a run-c; do
     same_result "$runs/$r/result.json" "$TMP/ref/$r/result.json"
 done

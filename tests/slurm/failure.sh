@@ -1,9 +1,10 @@
 # failure.sh -- jobs that fail for real end failed with the run's own
 # message and are never requeued or submitted again:
 #   f-bad   bad input the server cannot see: its folder holds a checkpoint
-#           of another scene when the Slurm job starts (put there while the
-#           job waits for its --begin time): `dustdemd run --resume-or-start`
-#           refuses to mix them, exit 2
+#           of another scene when the Slurm job starts (put there while
+#           Slurm holds the job: sbatch --hold, released by the test once the
+#           file is in place): `dustdemd run --resume-or-start` refuses to mix
+#           them, exit 2
 #   f-sim   a simulation that fails (a pair at 10 km/s: a contact moves
 #           past breaking within one step), exit 3
 # Their Slurm jobs end FAILED with that exit code, restart count 0, one
@@ -21,14 +22,22 @@ sed -i 's/"seed": 3/"seed": 4/' "$TMP/other.json"
 cat > "$TMP/fast.json" << 'J'
 { "setup": { "kind": "pair", "relative_velocity": 1e4 }, "time_step": 0.05 }
 J
-start_slurm_daemon s --slurm-retries 1 --slurm-sbatch-args=--begin=now+4
+start_slurm_daemon s --slurm-retries 1 --slurm-sbatch-args=--hold
 
+# has_sid ID: the server has recorded the Slurm job id of ID
+has_sid() {
+    sid "$1" 2> /dev/null | grep -Eq '^[0-9]+$'
+}
 t0=$(t_now)
 client submit "$TMP/bad.json" --id f-bad > /dev/null 2>&1 || fail "submit f-bad"
 cp "$TMP/other/checkpoint-000000000100.h5" "$TMP/s/jobs/f-bad/"
 client submit "$TMP/fast.json" --id f-sim > /dev/null 2>&1 || fail "submit f-sim"
-wait_for f-bad 'j["state"] == "failed"' 60
-wait_for f-sim 'j["state"] == "failed"' 60
+for id in f-bad f-sim; do
+    wait_until "$id submitted to Slurm" 300 has_sid "$id"
+    scontrol release "$(sid "$id")" || fail "scontrol release of $id"
+done
+wait_for f-bad 'j["state"] == "failed"' 300
+wait_for f-sim 'j["state"] == "failed"' 300
 t_fail=$(since "$t0")
 client status f-bad --json > "$TMP/bad.st" || fail "status f-bad"
 json "$TMP/bad.st" 'r["jobs"][0]["message"]' | grep -q "holds checkpoints of another scene .*(dustdemd run exit 2 in Slurm job" ||
@@ -38,7 +47,7 @@ json "$TMP/sim.st" 'r["jobs"][0]["message"]' | grep -q "simulation failed at ste
     fail "f-sim message: $(json "$TMP/sim.st" 'r["jobs"][0]["message"]')"
 client result f-sim > /dev/null 2>&1
 [ $? -eq 5 ] || fail "result of a failed job: not exit 5"
-sleep 3 # time for a requeue, were there one
+sleep 3 # time for a requeue, were there one (an absence: nothing to wait for)
 for id in f-bad f-sim; do
     s=$(sid "$id")
     want=2
@@ -56,7 +65,7 @@ stop_daemon s
 start_slurm_daemon t --slurm-retries 1 --slurm-dustdemd /nonexistent/dustdemd
 t0=$(t_now)
 client submit "$TMP/fast.json" --id f-none > /dev/null 2>&1 || fail "submit f-none"
-wait_for f-none 'j["state"] == "failed"' 90
+wait_for f-none 'j["state"] == "failed"' 300
 client status f-none --json > "$TMP/none.st" || fail "status f-none"
 msg=$(json "$TMP/none.st" 'r["jobs"][0]["message"]')
 echo "$msg" | grep -q "ended FAILED (exit 2:0).*2 submissions in a row made no progress (slurm-retries 1).*nothing from the run" ||

@@ -30,10 +30,22 @@
 #                                machine (computed once per scene and cluster)
 #   long_job [ARGS]              $TMP/long.json, its reference into $TMP/ref in the
 #                                background (long_ref_wait), daemon s with ARGS;
-#                                with LONG_SECONDS set, the scene of long_scene_for
-#   long_scene_for SECONDS FILE  the long scene, as long as about SECONDS of one
-#                                run of this build here (timed, not assumed)
+#                                LONG_TIME: its max_time (default 5e-6 s);
+#                                LONG_EVERY: a checkpoint every LONG_EVERY steps
+#                                (the scene's checkpoint.every_steps); LONG_HOLD:
+#                                the daemon's DUSTDEM_HOLD, which its Slurm jobs
+#                                inherit (sbatch's default --export=ALL)
+#   long_scene FILE [MAX_TIME [EVERY_STEPS]]  the long scene (below)
+#   long_scene_for SECONDS FILE  the long scene (SECONDS is ignored: nothing is
+#                                timed any more; hold the run instead)
 #   submit_running ID [SCENE]    submit, wait until it runs with a checkpoint; SID
+#   submit_held ID POINT [SCENE] submit, wait until its run holds at POINT (the
+#                                daemon's DUSTDEM_HOLD names ID/POINT); SID
+#   jdir ID                      job ID's folder under daemon s
+# A run the test must catch still running (slurmd killed, node DOWN, time
+# limit, cancel) is held at a named step (DUSTDEM_HOLD, tests/holdlib.sh)
+# until the event has happened, then released: no scene is sized to this
+# machine's speed.
 # On exit every Slurm job of the user is cancelled and the daemons killed.
 . "$(dirname "$0")/../daemon/lib.sh"
 CLUSTER=$EXTRA
@@ -197,15 +209,16 @@ ref_run() {
 
 # long_job: the long scene in $TMP/long.json, its reference computed in the
 # background into $TMP/ref (long_ref_wait waits for it), daemon s started
+# (with DUSTDEM_HOLD=$LONG_HOLD when that is set)
 long_job() {
-    if [ -n "${LONG_SECONDS:-}" ]; then
-        long_scene_for "$LONG_SECONDS" "$TMP/long.json"
-    else
-        long_scene "$TMP/long.json"
-    fi
+    long_scene "$TMP/long.json" "${LONG_TIME:-5e-6}" "${LONG_EVERY:-}"
     ref_run "$TMP/long.json" "$TMP/ref" &
     LONG_REF=$!
-    start_slurm_daemon s "$@"
+    if [ -n "${LONG_HOLD:-}" ]; then
+        DUSTDEM_HOLD=$LONG_HOLD start_slurm_daemon s "$@"
+    else
+        start_slurm_daemon s "$@"
+    fi
 }
 
 long_ref_wait() {
@@ -216,35 +229,43 @@ long_ref_wait() {
 # and waits until its run runs with a checkpoint; SID is its Slurm job id
 submit_running() {
     client submit "${2:-$TMP/long.json}" --id "$1" > /dev/null 2>&1 || fail "submit $1"
-    wait_until "$1 running with a checkpoint" 120 running "$1"
+    wait_until "$1 running with a checkpoint" 300 running "$1"
     SID=$(sid "$1")
 }
 
-# long_scene FILE [MAX_TIME]: two R/r1 = 7 aggregates (274 particles) at
-# 20 m/s run to MAX_TIME (default 5e-6 s: 365,000 steps, about 7 s on an
-# idle test machine, more when loaded) without stopping early: long enough
-# to be hit mid-run
+jdir() {
+    echo "$TMP/s/jobs/$1"
+}
+
+# submit_held ID POINT [SCENE]: submits SCENE (default the long one) as job
+# ID and waits until its run holds at POINT (step:N, start, end: the daemon
+# was started with DUSTDEM_HOLD naming ID/POINT); SID is its Slurm job id
+submit_held() {
+    client submit "${3:-$TMP/long.json}" --id "$1" > /dev/null 2>&1 || fail "submit $1"
+    await_hold "$(jdir "$1")" "$2"
+    SID=$(sid "$1")
+}
+
+# long_scene FILE [MAX_TIME [EVERY_STEPS]]: two R/r1 = 7 aggregates (274
+# particles) at 20 m/s run to MAX_TIME (default 5e-6 s: 365,000 steps)
+# without stopping early; EVERY_STEPS: a checkpoint every that many steps
+# (checkpoint.every_steps: the steps of the checkpoints are known)
 long_scene() {
+    if [ -n "${3:-}" ]; then
+        _every=", \"checkpoint\": { \"every_steps\": $3 }"
+    else
+        _every=""
+    fi
     cat > "$1" << J
 { "setup": { "kind": "collision", "relative_velocity": 20, "seed": 3,
              "aggregate": { "radius_over_r1": 7, "filling_factor": 0.4 } },
-  "stop": { "max_time": ${2:-5e-6}, "when_decided": false } }
+  "stop": { "max_time": ${2:-5e-6}, "when_decided": false }$_every }
 J
 }
 
-# long_scene_for SECONDS FILE: the long scene made long enough for about
-# SECONDS of one run of this build on this machine as loaded now, from a
-# timed run of 1e-7 s (a Release build runs some 40,000 steps a second, a
-# sanitizer build some 1,500: a fixed length is either too short for one
-# or several minutes for the other); between 2e-7 s and 6e-5 s
+# long_scene_for SECONDS FILE: once the long scene made as long as about
+# SECONDS of a timed run here; now the plain long scene (a test that needs
+# the run still running holds it: DUSTDEM_HOLD)
 long_scene_for() {
-    long_scene "$TMP/timing.json" 1e-7
-    _t0=$(t_now)
-    "$DUSTDEMD" run "$TMP/timing.json" --out "$TMP/timing" --quiet > /dev/null 2>&1 || fail "the timing run of the long scene"
-    _t1=$(t_now)
-    rm -rf "$TMP/timing"
-    _took=$(awk -v a="$_t0" -v b="$_t1" 'BEGIN { printf "%.3f", b - a }')
-    _len=$(awk -v t="$_took" -v s="$1" 'BEGIN { x = 1e-7 * s / (t + 1e-3); if (x < 2e-7) x = 2e-7; if (x > 6e-5) x = 6e-5; printf "%.2e", x }')
-    long_scene "$2" "$_len"
-    note "long scene of $_len s (1e-7 s took $_took s)"
+    long_scene "$2"
 }

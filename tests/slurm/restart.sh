@@ -1,39 +1,38 @@
 # restart.sh -- the daemon killed with SIGKILL while its jobs run on Slurm,
 # and started again: nothing is lost and nothing runs twice.
-#   r-1  finishes on Slurm while the daemon is down: the new daemon finds
-#        its Slurm job COMPLETED and result.json in the folder: done, not
+#   r-1  finishes on Slurm while the daemon is down (held at step 20000
+#        until the daemon is dead, then released): the new daemon finds its
+#        Slurm job COMPLETED and result.json in the folder: done, not
 #        submitted again.
-#   r-2  still running when the daemon comes back (frozen with SIGSTOP while
-#        the daemon is down, so that it is), and its slurm.json is
-#        rewound to what a daemon killed between sbatch and recording the id
-#        leaves ("submitting", no id): re-adopted by its comment token, the
-#        id recorded, not submitted again.
+#   r-2  still running when the daemon comes back (held at step 20000, and
+#        once the daemon is dead released to its next hold, step 40000,
+#        where it stays until the end of the test: it goes on without the
+#        daemon), and its slurm.json is rewound to what a daemon killed
+#        between sbatch and recording the id leaves ("submitting", no id):
+#        re-adopted by its comment token, the id recorded, not submitted
+#        again.
 # Then SIGTERM: the daemon exits 0 at once and leaves r-2 running on Slurm;
-# started once more, it adopts r-2 again.  Both results equal `dustdemd run`
-# on this machine; each job is one Slurm job, attempt 1.
+# started once more, it adopts r-2 again, which is then released.  Both
+# results equal `dustdemd run` on this machine; each job is one Slurm job,
+# attempt 1.  (DUSTDEM_HOLD in the server's environment: its Slurm jobs
+# inherit it.)
 . "$(dirname "$0")/lib.sh"
 
-# both runs last about 20 s of this build (timed): r-2 must still run when it
-# is frozen, some 5 s after it started, and r-1 end while the daemon is down
-LONG_SECONDS=20 long_job
-submit_running r-1
+LONG_TIME=2e-6 LONG_HOLD=r-1/step:20000,r-2/step:20000,r-2/step:40000 long_job
+submit_held r-1 step:20000
 s1=$SID
-wait_until "r-1 past step 5000" 120 running r-1 "" 5000
-submit_running r-2
+submit_held r-2 step:20000
 s2=$SID
 
 kill -9 "$PID_s"
 wait "$PID_s" 2> /dev/null
 t_kill=$(t_now)
-step2=$(pj r-2 step)
-r2_moved() { [ "$(pj r-2 step)" -gt "$step2" ] 2> /dev/null; }
-wait_until "r-2 going on while the daemon is down" 30 r2_moved
 run2=$(pj r-2 pid)
-[ "$(pj r-2 state)" = running ] && [ -n "$run2" ] || fail "r-2 ended before it could be frozen (state $(pj r-2 state)): the scene is too short for this machine"
-freeze "$run2" || fail "SIGSTOP of r-2's run (pid $run2) failed"
-r2_stopped() { case $(ps -o stat= -p "$run2" 2> /dev/null) in *T*) return 0 ;; esac; return 1; }
-wait_until "r-2's run (pid $run2) stopped by SIGSTOP" 10 r2_stopped
-wait_run r-1 'r["state"] == "done"' 180
+release "$(jdir r-1)" step:20000
+release "$(jdir r-2)" step:20000
+await_hold "$(jdir r-2)" step:40000 # r-2 goes on while the daemon is down
+[ "$(pj r-2 state)" = running ] && [ "$(pj r-2 pid)" = "$run2" ] || fail "r-2's run is not the one that was held"
+wait_run r-1 'r["state"] == "done"' 300
 # the window between sbatch and the record
 python3 - "$TMP/s/jobs/r-2/slurm.json" << 'PY'
 import json, sys
@@ -45,19 +44,21 @@ note "daemon killed; r-1 finished meanwhile ($(since "$t_kill") s later), r-2 ru
 
 t0=$(t_now)
 start_slurm_daemon s
-wait_for r-1 'j["state"] == "done"' 30
-wait_until "r-2 re-adopted" 30 grep -q "job=r-2 adopted Slurm job $s2 (RUNNING), found by its comment" "$TMP/s.log"
+wait_for r-1 'j["state"] == "done"' 300
+wait_until "r-2 re-adopted" 300 grep -q "job=r-2 adopted Slurm job $s2 (RUNNING), found by its comment" "$TMP/s.log"
 t_adopt=$(since "$t0")
-wait_for r-2 'j["state"] == "running" and "RUNNING" in j.get("message", "")' 30
-kill -CONT "$run2"
+wait_for r-2 'j["state"] == "running" and "RUNNING" in j.get("message", "")' 300
 [ "$(sid r-2)" = "$s2" ] || fail "r-2's record names $(sid r-2), not $s2"
 measured "daemon SIGKILL and restart: r-1 (finished on Slurm meanwhile) known done at start, r-2 re-adopted by its comment (no record of its id) $(log_gap 'listening on' 'job=r-2 adopted') s after the daemon listened (client saw both within $t_adopt s of launching it)"
 
 stop_daemon s
 measured "SIGTERM with a job on Slurm: the daemon exited 0, $(log_gap 'SIGTERM: stopping' 'stopped cleanly') s after the signal, leaving Slurm job $s2 $(sq_state "$s2")"
-[ "$(sq_state "$s2")" = RUNNING ] || [ "$(sq_state "$s2")" = COMPLETED ] || fail "SIGTERM stopped r-2: $(sq_state "$s2")"
+[ "$(sq_state "$s2")" = RUNNING ] || fail "SIGTERM stopped r-2: $(sq_state "$s2")"
+held "$(jdir r-2)" step:40000 || fail "r-2 is no longer held at step 40000"
 start_slurm_daemon s
-wait_for r-2 'j["state"] == "done"' 180
+wait_until "r-2 adopted again" 300 sh -c "[ \"\$(grep -c 'job=r-2 adopted Slurm job $s2' '$TMP/s.log')\" -ge 2 ]"
+release "$(jdir r-2)" step:40000
+wait_for r-2 'j["state"] == "done"' 300
 
 long_ref_wait
 for id in r-1 r-2; do

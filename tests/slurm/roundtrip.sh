@@ -10,7 +10,8 @@
 # anything reaches Slurm; extra sbatch arguments are passed as argv (a
 # $(...) in one stays text); options the executor sets itself, words that
 # are not options, and a partition outside the safe alphabet are refused at
-# start (exit 2).  cancel becomes scancel.  The run's decidable step (its
+# start (exit 2).  cancel becomes scancel (of a run held at step 1000:
+# DUSTDEM_HOLD in the server's environment, inherited by its Slurm jobs).  The run's decidable step (its
 # progress.json) reaches the job's status.
 . "$(dirname "$0")/lib.sh"
 
@@ -30,11 +31,11 @@ done
 note "refused: reserved sbatch options, positional words, unsafe partition, bad time, relative path, unknown executor"
 
 # -- a hostile but harmless extra argument, passed as one argv word
-start_slurm_daemon s "--slurm-sbatch-args=--mail-type=END --mail-user=\$(touch\${IFS}$TMP/canary-args)"
+DUSTDEM_HOLD=long-1/step:1000 start_slurm_daemon s "--slurm-sbatch-args=--mail-type=END --mail-user=\$(touch\${IFS}$TMP/canary-args)"
 
 hostile='x"y'"'"'z $(touch '"$TMP"'/canary-name) `touch '"$TMP"'/canary-tick`; touch '"$TMP"'/canary-semi'
 client submit "$TMP/tiny.json" --id tiny-1 --name "$hostile" > /dev/null 2> "$TMP/submit.err" || fail "submit: $(cat "$TMP/submit.err")"
-wait_for tiny-1 'j["state"] == "done"' 120
+wait_for tiny-1 'j["state"] == "done"' 300
 client result tiny-1 --json > "$TMP/result.json" || fail "result --json"
 same_result "$TMP/result.json" "$TMP/ref/result.json"
 s1=$(sid tiny-1)
@@ -69,13 +70,14 @@ sleep 1
 
 # -- cancel: scancel, the job ends cancelled, Slurm says CANCELLED
 client submit "$TMP/long.json" --id long-1 > /dev/null 2>&1 || fail "submit long-1"
-wait_for long-1 'j["state"] == "running" and "RUNNING" in j.get("message", "")' 60
+await_hold "$(jdir long-1)" step:1000
+wait_for long-1 'j["state"] == "running" and "RUNNING" in j.get("message", "")' 300
 s2=$(sid long-1)
 t0=$(t_now)
 client cancel long-1 > /dev/null || fail "cancel"
-wait_until "Slurm job $s2 cancelled" 30 sh -c "[ \"\$(squeue -h -t all -j $s2 -o %T)\" = CANCELLED ]"
+wait_until "Slurm job $s2 cancelled" 300 sh -c "[ \"\$(squeue -h -t all -j $s2 -o %T)\" = CANCELLED ]"
 measured "cancel -> Slurm job CANCELLED in $(since "$t0") s"
-wait_for long-1 'j["state"] == "cancelled"' 10
+wait_for long-1 'j["state"] == "cancelled"' 300
 client result long-1 > /dev/null 2>&1 && fail "result of a cancelled job"
 [ "$(slurm_jobs_of long-1)" -eq 1 ] || fail "long-1 has $(slurm_jobs_of long-1) Slurm jobs"
 stop_daemon s
