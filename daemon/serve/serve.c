@@ -60,6 +60,7 @@
 #include "executor.h"
 #include "files.h"
 #include "final.h"
+#include "hold.h"
 #include "jobs.h"
 #include "json.h"
 #include "log.h"
@@ -1834,6 +1835,10 @@ int serve_main(int argc, char **argv)
 
     char err[1024];
     if (parse_engines(&s->cfg, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
+        return DUSTDEMD_EXIT_USAGE;
+    }
+    if (hold_check(err, sizeof err) != 0) { /* parsed here, before the worker threads read it */
         log_msg(LOG_LEVEL_ERROR, "%s", err);
         return DUSTDEMD_EXIT_USAGE;
     }

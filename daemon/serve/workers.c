@@ -18,6 +18,9 @@
  *            snapshot or a checkpoint, which a later scene can collide again
  *            as "job": ID), then result.json (atomic), then the checkpoints it
  *            does not keep removed, and WORKER_DONE; or the reason it stopped.
+ * The hold points of DUSTDEM_HOLD (hold.h, tests only) are at start, at
+ * step N and at the end, as in `dustdemd run`; the loop's cancel and stop
+ * end a hold as a stop signal ends the runner's (at the end: still done).
  * wall_seconds in result.json is the job's wall time over every session.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -38,6 +41,7 @@
 
 #include "checkpoint.h"
 #include "files.h"
+#include "hold.h"
 #include "log.h"
 #include "particles.h"
 #include "progress.h"
@@ -303,6 +307,29 @@ static dust_job *resume(run_ctx *c)
     return job;
 }
 
+static int slot_stopped(void *arg)
+{
+    slot *s = arg;
+    return atomic_load(&s->cancel) || atomic_load(&s->stop);
+}
+
+/* A hold point of DUSTDEM_HOLD (hold.h): the job waits there until the test
+ * removes DIR/hold.<point>, or the loop cancels or stops it (the loop's
+ * checks then act as they would have at this step). */
+static void hold_here(run_ctx *c, const dust_job *job, hold_kind kind)
+{
+    dust_progress p;
+    dust_job_progress(job, &p);
+    if (!hold_wanted(c->wj->dir, kind, p.step))
+        return;
+    if (kind == HOLD_START)
+        checkpoint(c, job, "start"); /* as `dustdemd run`: step 0 is checkpointed when held there */
+    publish(c, job);
+    char err[512];
+    if (hold_wait_fn(c->wj->dir, kind, p.step, slot_stopped, c->s, err, sizeof err) < 0)
+        log_job(LOG_LEVEL_ERROR, c->wj->dir, "job=%s DUSTDEM_HOLD: %s", c->wj->job, err);
+}
+
 /* The final state the disk policy keeps, before result.json (final.h).  A
  * failure is logged and the run still ends with its result: the
  * checkpoints then stay (final_prune keeps them without a snapshot). */
@@ -408,6 +435,7 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     if (c.every_steps > 0)
         c.ckpt_next_step = (p.step / c.every_steps + 1) * c.every_steps;
     publish(&c, job);
+    hold_here(&c, job, HOLD_START);
 
     worker_end end = WORKER_DONE;
     int64_t chunk = 16;
@@ -431,6 +459,9 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         int64_t n = chunk;
         if (c.ckpt_next_step > 0 && c.ckpt_next_step - p.step < n)
             n = c.ckpt_next_step - p.step;
+        int64_t hold_at = hold_next_step(wj->dir, p.step);
+        if (hold_at > 0 && hold_at - p.step < n)
+            n = hold_at - p.step;
         double t0 = progress_now();
         dust_status ds = dust_job_advance(job, n, &finished, err, sizeof err);
         double t1 = progress_now();
@@ -458,6 +489,8 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         } else if (c.every_s > 0 && t1 - c.ckpt_wall >= c.every_s) {
             checkpoint(&c, job, "every_seconds");
         }
+        if (hold_at == p.step)
+            hold_here(&c, job, HOLD_STEP);
     }
 
     if (end == WORKER_DONE) {
@@ -465,6 +498,7 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         if (write_result(&c, job, msg, msglen)) {
             log_job(LOG_LEVEL_INFO, wj->dir, "job=%s done: %s (%.3f s wall)", wj->job, msg, wall_total(&c));
             drop_checkpoints(&c);
+            hold_here(&c, job, HOLD_END); /* a cancel or stop ends it, and the job is still done */
         } else {
             end = WORKER_FAILED;
         }

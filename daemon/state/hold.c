@@ -1,7 +1,9 @@
 /*
  * hold.c -- DUSTDEM_HOLD parsing and the hold points of a run (hold.h).
  *
- * State is process-global and read only by the runner's main thread.
+ * State is process-global: parsed by the first call (hold_check), then only
+ * read, so a program with threads (the server's workers) calls hold_check
+ * once before it starts them.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -172,8 +174,20 @@ int hold_wanted(const char *dir, hold_kind kind, int64_t step)
     return 0;
 }
 
+static int signal_stopped(void *arg)
+{
+    volatile sig_atomic_t *stop = arg;
+    return stop != NULL && *stop != 0;
+}
+
 int hold_wait(const char *dir, hold_kind kind, int64_t step, volatile sig_atomic_t *stop, char *err,
               size_t errlen)
+{
+    return hold_wait_fn(dir, kind, step, signal_stopped, (void *)stop, err, errlen);
+}
+
+int hold_wait_fn(const char *dir, hold_kind kind, int64_t step, int (*stopped)(void *), void *arg, char *err,
+                 size_t errlen)
 {
     char name[64], body[64];
     if (kind == HOLD_STEP)
@@ -190,7 +204,7 @@ int hold_wait(const char *dir, hold_kind kind, int64_t step, volatile sig_atomic
     }
     int rc = 0;
     for (;;) {
-        if (stop != NULL && *stop != 0) {
+        if (stopped != NULL && stopped(arg)) {
             rc = 1;
             break;
         }

@@ -26,8 +26,15 @@
  * stops as it would have at that step (a checkpoint, exit 4); at `end` it
  * exits as done.  The hold file is removed when the hold ends.
  *
- * An invalid value is reported by hold_check (the runner refuses to start)
- * rather than ignored, so a mistyped test cannot pass by holding nothing.
+ * Under `dustdemd serve --executor local` the worker threads hold at the
+ * same points (daemon/serve/workers.c) and the server's cancel and stop end
+ * a hold as the signals do (a cancel held at `end`: the job is done; a
+ * stop: checkpoint, the job queued again).  With --executor slurm each
+ * Slurm job's `dustdemd run` inherits the variable.
+ *
+ * An invalid value is reported by hold_check (the runner and the server
+ * refuse to start) rather than ignored, so a mistyped test cannot pass by
+ * holding nothing.
  */
 #ifndef DAEMON_HOLD_H
 #define DAEMON_HOLD_H
@@ -52,5 +59,11 @@ int hold_wanted(const char *dir, hold_kind kind, int64_t step);
  * -1 when the hold file cannot be written (err says why; no wait). */
 int hold_wait(const char *dir, hold_kind kind, int64_t step, volatile sig_atomic_t *stop, char *err,
               size_t errlen);
+
+/* hold_wait for a caller whose stop is not a signal flag (a worker thread
+ * of the server: its cancel and stop commands): stopped(arg) is asked at
+ * every poll, and a non-zero answer ends the hold (returns 1). */
+int hold_wait_fn(const char *dir, hold_kind kind, int64_t step, int (*stopped)(void *), void *arg, char *err,
+                 size_t errlen);
 
 #endif /* DAEMON_HOLD_H */
