@@ -587,16 +587,18 @@ static void judge_end(slurm_exec *x, int i, const slurm_job_entry *e, bool cance
     bool have = progress_file_read(s->w.dir, &pr, err, sizeof err) == 0;
     bool current = have && strcmp(pr.slurm_job_id, s->slurm_id) == 0;
     update_progress(x, i, NULL);
-    if (cancel) {
-        end_slot(x, i, WORKER_CANCELLED, "cancelled at step %" PRId64 " (Slurm job %s %s)", s->tp.step, s->slurm_id,
-                 state);
-        return;
-    }
+    /* a result first: a run that had finished when the scancel reached it
+     * (at its `end`, a SIGTERM exits as done) is done, not cancelled */
     if (file_exists(s->w.dir, "result.json")) {
         if (have && pr.state == PROGRESS_DONE && pr.message[0])
             end_slot(x, i, WORKER_DONE, "%s", pr.message);
         else
             end_slot(x, i, WORKER_DONE, "finished (Slurm job %s)", s->slurm_id);
+        return;
+    }
+    if (cancel) {
+        end_slot(x, i, WORKER_CANCELLED, "cancelled at step %" PRId64 " (Slurm job %s %s)", s->tp.step, s->slurm_id,
+                 state);
         return;
     }
     if (current && pr.state == PROGRESS_FAILED &&

@@ -1539,15 +1539,19 @@ static void on_worker_end(server *s, const event *ev)
     j->st.eta_s = NAN;
     j->st.eta_decidable_s = NAN;
     bool cancelled = j->st.state == PROTO_STATE_CANCELLED;
-    char line[PROTO_TEXT_MAX + PROTO_JOB_ID_MAX + 32];
+    char line[PROTO_TEXT_MAX + PROTO_JOB_ID_MAX + 128];
     switch (ev->end) {
     case WORKER_DONE:
-        if (!cancelled) {
-            j->st.state = PROTO_STATE_DONE;
-            j->st.finished = progress_unix_now();
-            snprintf(j->st.message, sizeof j->st.message, "%s", ev->message);
-        }
-        snprintf(line, sizeof line, "job=%s done: %s", j->st.job, ev->message);
+        /* A done end has its result on disk: it wins over a cancel that
+         * reached the run after it had finished (the cancel came too late). */
+        j->st.state = PROTO_STATE_DONE;
+        j->st.finished = progress_unix_now();
+        snprintf(j->st.message, sizeof j->st.message, "%.*s%s", cancelled ? PROTO_TEXT_MAX - 64 : PROTO_TEXT_MAX,
+                 ev->message, cancelled ? " (cancel too late: the run had already finished)" : "");
+        snprintf(line, sizeof line, "job=%s done: %s%s", j->st.job, ev->message,
+                 cancelled ? " (the cancel came too late: the run had finished; its result stands)" : "");
+        if (cancelled)
+            log_msg(LOG_LEVEL_NOTICE, "%s", line);
         break;
     case WORKER_FAILED:
         if (!cancelled) {

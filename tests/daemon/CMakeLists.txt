@@ -11,6 +11,7 @@
 #   latency    status round-trip times while a job runs (latency.c), printed
 #   remnant    a finished job's final state collided again ("method": "file", "job": ID)
 #   decidable  the stopping rule's ETA in status --json, status, the job table and watch
+#   cancel_race   a cancel that arrives after the run finished: the job is done, its result served
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
@@ -34,6 +35,7 @@ dust_daemon_test(hostile fast 180 $<TARGET_FILE:daemon_hostile>)
 dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
 dust_daemon_test(remnant fast 120)
 dust_daemon_test(decidable fast 120)
+dust_daemon_test(cancel_race fast 180)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()
