@@ -1009,9 +1009,14 @@ static void campaign_reply(server *s, campaign *c)
     c->waiters = NULL;
     for (waiter *w = ws; w != NULL; w = w->next) {
         if (c->error[0] != '\0') {
-            reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store campaign '%s': %s (submit it again "
-                                                    "to finish)",
-                        c->def->name, c->error);
+            if (w->op == PROTO_OP_CAMPAIGN_CANCEL)
+                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store campaign '%s': %s (its jobs are "
+                                                        "cancelled; cancel it again to record the cancel)",
+                            c->def->name, c->error);
+            else
+                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store campaign '%s': %s (submit it "
+                                                        "again to finish)",
+                            c->def->name, c->error);
             continue;
         }
         proto_msg m;
@@ -1285,10 +1290,16 @@ static void on_campaign_cancel(server *s, const route *r, const proto_msg *req)
     w->next = c->waiters;
     c->waiters = w;
     /* state.json first: the reply waits for it alone, and a restart cancels again whatever job of a
-     * cancelled campaign is still queued (recover_campaigns), so the jobs' own status files may follow */
+     * cancelled campaign is still queued (recover_campaigns), so the jobs' own status files may follow.
+     * A new store forgets the error of the last one (the reply tells of this one's); a campaign whose
+     * last write failed (not stored) is written whole again, so a retried cancel records itself. */
     bool first = !c->cancelled;
     c->cancelled = true;
-    if (first)
+    if (c->pending == 0)
+        c->error[0] = '\0';
+    if (!c->stored)
+        store_campaign(s, c);
+    else if (first)
         write_campaign_file(s, c, "state.json", campaigns_state_json(c));
     size_t n = 0;
     for (size_t i = 0; i < c->def->n_runs; i++) {

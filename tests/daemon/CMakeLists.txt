@@ -12,6 +12,7 @@
 #   remnant    a finished job's final state collided again ("method": "file", "job": ID)
 #   decidable  the stopping rule's ETA in status --json, status, the job table and watch
 #   cancel_race   a cancel that arrives after the run finished: the job is done, its result served
+#   campaign_store  a campaign cancel whose state.json write fails, retried: success, state.json rewritten
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
@@ -36,6 +37,7 @@ dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
 dust_daemon_test(remnant fast 120)
 dust_daemon_test(decidable fast 120)
 dust_daemon_test(cancel_race fast 180)
+dust_daemon_test(campaign_store fast 180)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()
