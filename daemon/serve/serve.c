@@ -8,7 +8,8 @@
  *           signalfd; the state directory locked (before any bind: a second
  *           daemon on an ipc:// path would steal the first one's socket);
  *           a non-loopback endpoint refused without CURVE; jobs recovered
- *           (jobs.h); the ZAP handler, the ROUTER socket (ZMQ_MAXMSGSIZE),
+ *           (jobs.h); the ZAP handler, the ROUTER socket (ZMQ_MAXMSGSIZE,
+ *           ZMQ_SNDHWM with ZMQ_ROUTER_MANDATORY),
  *           the mailbox, the store and the workers; READY=1 to systemd.
  *   loop    zmq_poll on the socket, the signalfd and the mailbox's eventfd,
  *           with a 250 ms tick (cron: periodic status files, the stop
@@ -26,7 +27,9 @@
  * frames, an empty one, or one that fails to decode gets an error reply
  * (proto_decode names the field), and a reply that cannot be encoded is
  * replaced by an internal error.  Only a peer that exceeds ZMQ_MAXMSGSIZE
- * gets no reply: libzmq disconnects it before the daemon sees anything.
+ * gets no reply: libzmq disconnects it before the daemon sees anything; and
+ * a peer that leaves SERVE_SNDHWM replies unread loses the replies beyond
+ * them (dropped, never queued without bound nor waited for).
  */
 #define _GNU_SOURCE
 
@@ -74,6 +77,11 @@
 #define SERVE_TICK_MS 250
 #define SERVE_MAX_SOCKET_MSG (4 << 20) /* ZMQ_MAXMSGSIZE: larger peers are disconnected */
 #define SERVE_BATCH 64                 /* requests handled per poll before looking at events */
+/* Replies queued per peer; beyond them a peer's replies are dropped.  Not
+ * lower: libzmq 4.3's count of a peer's unread messages lags (it learns of
+ * reads in batches of half the mark), and at 8 or 16 a REQ client that reads
+ * every reply at once still saw one dropped in some 20,000 exchanges. */
+#define SERVE_SNDHWM 64
 #define ROUTE_MAX 8                    /* envelope frames kept for a reply */
 #define ROUTE_FRAME_MAX 255
 #define FRAMES_KEPT 12
@@ -477,6 +485,7 @@ typedef struct server {
     double t_start, stop_deadline, next_status, next_extend;
     size_t store_inflight;
     uint64_t requests, bad_requests;
+    uint64_t dropped_replies; /* to peers with SERVE_SNDHWM replies unread */
 } server;
 
 /* sd_notify(3) without libsystemd: one datagram to $NOTIFY_SOCKET (a no-op
@@ -522,8 +531,21 @@ static void send_reply(server *s, const route *r, proto_msg *reply)
         sent = zmq_send(s->router, r->data[i], r->len[i], ZMQ_SNDMORE | ZMQ_DONTWAIT) >= 0;
     if (sent)
         sent = zmq_send(s->router, body, len, ZMQ_DONTWAIT) >= 0;
-    if (!sent)
-        log_msg(LOG_LEVEL_DEBUG, "a %s reply was dropped: %s", proto_op_name(reply->op), zmq_strerror(zmq_errno()));
+    if (!sent) {
+        int e = zmq_errno();
+        if (e == EAGAIN) {
+            /* the peer has SERVE_SNDHWM replies unread: said at 1, 10, 100, ... drops */
+            uint64_t n = ++s->dropped_replies;
+            uint64_t p = 1;
+            while (p <= n / 10)
+                p *= 10;
+            log_msg(n == p ? LOG_LEVEL_WARNING : LOG_LEVEL_DEBUG,
+                    "a %s reply was dropped: its client has %d replies unread (%" PRIu64 " dropped so far)",
+                    proto_op_name(reply->op), SERVE_SNDHWM, n);
+        } else {
+            log_msg(LOG_LEVEL_DEBUG, "a %s reply was dropped: %s", proto_op_name(reply->op), zmq_strerror(e));
+        }
+    }
     free(text);
 }
 
@@ -1725,10 +1747,18 @@ static int open_socket(server *s, char *err, size_t errlen)
         snprintf(err, errlen, "cannot create the socket: %s", zmq_strerror(zmq_errno()));
         return -1;
     }
-    int linger = 1000;
+    int linger = 1000, hwm = SERVE_SNDHWM, mandatory = 1;
     int64_t maxmsg = SERVE_MAX_SOCKET_MSG;
     zmq_setsockopt(s->router, ZMQ_LINGER, &linger, sizeof linger);
     zmq_setsockopt(s->router, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    /* A peer that does not read its replies holds at most SERVE_SNDHWM of them here; with
+     * ROUTER_MANDATORY a send to a full (or gone) peer fails at once (the sends are ZMQ_DONTWAIT)
+     * and the reply is dropped, so such a peer neither grows the daemon nor stalls it. */
+    if (zmq_setsockopt(s->router, ZMQ_SNDHWM, &hwm, sizeof hwm) != 0 ||
+        zmq_setsockopt(s->router, ZMQ_ROUTER_MANDATORY, &mandatory, sizeof mandatory) != 0) {
+        snprintf(err, errlen, "cannot set the socket's send limits: %s", zmq_strerror(zmq_errno()));
+        return -1;
+    }
     if (s->cfg.curve_secret[0] != '\0') {
         char secret[CURVE_KEY_LEN + 1];
         if (curve_read_key(s->cfg.curve_secret, secret, err, errlen) != 0)

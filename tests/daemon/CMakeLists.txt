@@ -13,11 +13,14 @@
 #   decidable  the stopping rule's ETA in status --json, status, the job table and watch
 #   cancel_race   a cancel that arrives after the run finished: the job is done, its result served
 #   campaign_store  a campaign cancel whose state.json write fails, retried: success, state.json rewritten
+#   unread     a client that never reads 800 replies (unread.c): the daemon's memory stays bounded
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
 add_executable(daemon_latency latency.c)
 target_link_libraries(daemon_latency PRIVATE dustclient)
+add_executable(daemon_unread unread.c)
+target_link_libraries(daemon_unread PRIVATE PkgConfig::ZMQ)
 
 function(dust_daemon_test name labels timeout)
   add_test(NAME daemon_${name}
@@ -38,6 +41,7 @@ dust_daemon_test(remnant fast 120)
 dust_daemon_test(decidable fast 120)
 dust_daemon_test(cancel_race fast 180)
 dust_daemon_test(campaign_store fast 180)
+dust_daemon_test(unread fast 600 $<TARGET_FILE:daemon_unread>)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()
