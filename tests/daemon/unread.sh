@@ -15,6 +15,9 @@ cat >"$TMP/many.json" <<'J'
   "vary": { "setup.relative_velocity": [5, 6], "runs": 500 } }
 J
 tiny_scene "$TMP/a.json" 4
+# Under AddressSanitizer freed blocks wait in its quarantine (256 MB), which
+# VmRSS would count as the daemon's: none for this daemon (other builds ignore it)
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0"
 export DUSTDEM_HOLD=start
 start_daemon s --workers 1 --max-queued 2000
 unset DUSTDEM_HOLD
