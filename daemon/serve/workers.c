@@ -21,6 +21,9 @@
  *            snapshot or a checkpoint, which a later scene can collide again
  *            as "job": ID), then result.json (atomic), then the checkpoints it
  *            does not keep removed, and WORKER_DONE; or the reason it stopped.
+ * The hold points of DUSTDEM_HOLD (hold.h, tests only) are at start, at
+ * step N and at the end, as in `dustdemd run`; the loop's cancel and stop
+ * end a hold as a stop signal ends the runner's (at the end: still done).
  * wall_seconds in result.json is the job's wall time over every session.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -438,6 +441,8 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     c.ckpt_wall = progress_now();
     if (c.every_steps > 0)
         c.ckpt_next_step = (p.step / c.every_steps + 1) * c.every_steps;
+    if (!p.finished && hold_wanted(wj->dir, HOLD_START, p.step))
+        checkpoint(&c, job, "start"); /* as `dustdemd run`: step 0 is checkpointed when held there */
     publish(&c, job);
 
     worker_end end = WORKER_DONE;
