@@ -46,21 +46,6 @@ static dust_status csv_fail(const csv_ctx *c, unsigned line, const char *fmt, ..
     return DUST_EINVAL;
 }
 
-/* A field for a message: printable, at most 40 characters. */
-static const char *shown(char *buf, size_t cap, const char *s, size_t n)
-{
-    size_t k = 0;
-    for (size_t i = 0; i < n && k + 4 < cap && i < 40; i++)
-        buf[k++] = isprint((unsigned char)s[i]) ? s[i] : '?';
-    if (n > 40 && k + 4 < cap) {
-        buf[k++] = '.';
-        buf[k++] = '.';
-        buf[k++] = '.';
-    }
-    buf[k] = '\0';
-    return buf;
-}
-
 static bool is_blank(char ch)
 {
     return ch == ' ' || ch == '\t' || ch == '\r';
@@ -142,9 +127,9 @@ dust_status proto_csv_particles(const char *text, size_t len, const char *origin
         for (const char *q = body_b; q < body_e; q++)
             nf += *q == ',';
         if (nf < 3 || nf > 4) {
-            char b[48];
-            st = csv_fail(&c, line, "%d field%s ('%s'); a particle is x, y, z or x, y, z, r", nf, nf == 1 ? "" : "s",
-                          shown(b, sizeof b, body_b, (size_t)(body_e - body_b)));
+            st = csv_fail(&c, line, "%d field%s; expected a particle x, y, z or x, y, z, r (or the header x,y,z or "
+                          "x,y,z,r)",
+                          nf, nf == 1 ? "" : "s");
             break;
         }
         const char *fb[4], *fe[4];
@@ -181,15 +166,15 @@ dust_status proto_csv_particles(const char *text, size_t len, const char *origin
         }
         double v[4];
         for (int k = 0; k < nf && st == DUST_OK; k++) {
-            char buf[PROTO_CSV_FIELD_MAX + 1], b[48];
+            char buf[PROTO_CSV_FIELD_MAX + 1];
             size_t flen = (size_t)(fe[k] - fb[k]);
             if (flen == 0) {
                 st = csv_fail(&c, line, "field %d (%s) is empty", k + 1, col_names[k]);
                 break;
             }
             if (flen > PROTO_CSV_FIELD_MAX) {
-                st = csv_fail(&c, line, "field %d (%s) is %zu characters long, more than %d ('%s')", k + 1,
-                              col_names[k], flen, PROTO_CSV_FIELD_MAX, shown(b, sizeof b, fb[k], flen));
+                st = csv_fail(&c, line, "field %d (%s) is %zu characters long; expected a number of at most %d",
+                              k + 1, col_names[k], flen, PROTO_CSV_FIELD_MAX);
                 break;
             }
             memcpy(buf, fb[k], flen);
@@ -197,17 +182,19 @@ dust_status proto_csv_particles(const char *text, size_t len, const char *origin
             char *stop = NULL;
             double d = strtod(buf, &stop);
             if (stop == buf || *stop != '\0') {
-                st = csv_fail(&c, line, "field %d (%s) is '%s', not a number", k + 1, col_names[k],
-                              shown(b, sizeof b, fb[k], flen));
+                st = csv_fail(&c, line, "field %d (%s) is not a number; expected a decimal or C floating-point "
+                              "number (e.g. 1.5e-7)",
+                              k + 1, col_names[k]);
                 break;
             }
             if (!isfinite(d)) {
-                st = csv_fail(&c, line, "field %d (%s) is '%s', not a finite number", k + 1, col_names[k],
-                              shown(b, sizeof b, fb[k], flen));
+                st = csv_fail(&c, line, "field %d (%s) is not finite; expected a finite number (not nan, inf, or "
+                              "beyond the range of a double)",
+                              k + 1, col_names[k]);
                 break;
             }
             if (k == 3 && !(d > 0.0)) {
-                st = csv_fail(&c, line, "the radius is %s, not > 0", shown(b, sizeof b, fb[k], flen));
+                st = csv_fail(&c, line, "field 4 (r) is not > 0; expected a radius > 0, in m");
                 break;
             }
             v[k] = d;

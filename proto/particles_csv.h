@@ -25,7 +25,10 @@
  *     4);
  *   - at most PROTO_CSV_MAX_PARTICLES particles.
  * The first line that breaks a rule refuses the whole text, with a message
- * naming it: "<origin> line 17: field 3 (z) is 'nan', not a finite number".
+ * naming it, its field and what was expected:
+ * "<origin> line 17: field 3 (z) is not finite; expected a finite number ...".
+ * Messages never quote the text itself (a server user must not be able to
+ * read a file's bytes through an error): they say line, field and rule.
  * The set records the line of every particle (dust_particle_set.line), so
  * that the aggregate's own checks (overlaps, connectivity) name lines too.
  * Like all of proto/, these functions never print and never exit.

@@ -103,7 +103,7 @@ J
 }
 printf 'x,y,z\n0,0,0\n2e-7,0,nan\n' > "$TMP/nonfinite.csv"
 bad_scene nonfinite
-refuse nonfinite "nonfinite.csv line 3: field 3 (z) is 'nan', not a finite number"
+refuse nonfinite "nonfinite.csv line 3: field 3 (z) is not finite; expected a finite number"
 
 printf '0,0,0\n2e-7,0,0\n2.1e-7,0,0\n' > "$TMP/overlap.csv"
 bad_scene overlap

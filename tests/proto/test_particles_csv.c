@@ -6,7 +6,8 @@
  * with the line of every particle; each malformed input is refused with a
  * message naming its line and field (non-finite numbers, words, wrong and
  * changing field counts, empty fields, radii <= 0, NUL bytes, overlong
- * fields, nothing but comments); a million lines of garbage are refused at
+ * fields, nothing but comments) -- and no message quotes the text (a
+ * server user must not read a file's bytes through an error); a million lines of garbage are refused at
  * the first line (and in far less than a second, so the parser does not
  * read on); a million valid lines parse.
  */
@@ -58,21 +59,21 @@ TEST(errors_name_the_line)
     struct {
         const char *text, *want;
     } cases[] = {
-        {"0,0,0\n1,1,nan\n", "agg.csv line 2: field 3 (z) is 'nan', not a finite number"},
-        {"0,0,0\n1,inf,1\n", "agg.csv line 2: field 2 (y) is 'inf', not a finite number"},
-        {"0,0,0\n1e999,0,0\n", "agg.csv line 2: field 1 (x) is '1e999', not a finite number"},
-        {"x,y,z\n0,0,zero\n", "agg.csv line 2: field 3 (z) is 'zero', not a number"},
-        {"0,0\n", "agg.csv line 1: 2 fields ('0,0'); a particle is x, y, z or x, y, z, r"},
+        {"0,0,0\n1,1,nan\n", "agg.csv line 2: field 3 (z) is not finite; expected a finite number"},
+        {"0,0,0\n1,inf,1\n", "agg.csv line 2: field 2 (y) is not finite; expected a finite number"},
+        {"0,0,0\n1e999,0,0\n", "agg.csv line 2: field 1 (x) is not finite; expected a finite number"},
+        {"x,y,z\n0,0,zero\n", "agg.csv line 2: field 3 (z) is not a number; expected a decimal"},
+        {"0,0\n", "agg.csv line 1: 2 fields; expected a particle x, y, z or x, y, z, r"},
         {"0,0,0,1e-7,5\n", "agg.csv line 1: 5 fields"},
         {"0,0,0\n1,1,1,1e-7\n", "agg.csv line 2: 4 fields, but the particles before have 3"},
         {"0,,0\n", "agg.csv line 1: field 2 (y) is empty"},
-        {"0,0,0,0\n", "agg.csv line 1: the radius is 0, not > 0"},
-        {"0,0,0,-1e-7\n", "agg.csv line 1: the radius is -1e-7, not > 0"},
+        {"0,0,0,0\n", "agg.csv line 1: field 4 (r) is not > 0; expected a radius > 0"},
+        {"0,0,0,-1e-7\n", "agg.csv line 1: field 4 (r) is not > 0; expected a radius > 0"},
         {"# nothing\n\n", "agg.csv: no particles"},
         {"x,y,z\n", "agg.csv: no particles"},
         {"0,0,1.00000000000000000000000000000000000000000000000000000000000000001\n",
-         "agg.csv line 1: field 3 (z) is 67 characters long, more than 64"},
-        {"1,2,3\n4,5,6)\n", "agg.csv line 2: field 3 (z) is '6)', not a number"},
+         "agg.csv line 1: field 3 (z) is 67 characters long; expected a number of at most 64"},
+        {"1,2,3\n4,5,6)\n", "agg.csv line 2: field 3 (z) is not a number"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         dust_particle_set s;
@@ -90,6 +91,39 @@ TEST(errors_name_the_line)
     CHECK(strstr(err, "agg.csv line 2: a NUL byte at column 3") != NULL);
     CHECK(proto_csv_particles("", 0, "agg.csv", &s, err, sizeof err) == DUST_EINVAL);
     CHECK(proto_csv_particles(NULL, 0, "agg.csv", &s, NULL, 0) == DUST_EINVAL);
+}
+
+/* No message quotes the text: a file whose first line is a secret (a
+ * password file, a key) named as a scene's particle file must not be
+ * readable through the error.  Each case's bad line holds the marker
+ * "SeCrEt" (or a number that must not be echoed); no message may hold it. */
+TEST(errors_never_quote_the_text)
+{
+    const char *cases[] = {
+        "root:SeCrEt:0:0:root:/root:/bin/bash\n",
+        "SeCrEt\n",
+        "SeCrEt,SeCrEt,SeCrEt\n",
+        "0,0,SeCrEt\n",
+        "0,0,0\n1,SeCrEt,1\n",
+        "0,0,0,SeCrEt\n",
+        "0,0,0,-31415926\n",
+        "0,0,31415926e999\n",
+        "0,0,nan31415926\n",
+        "0,0,SeCrEt000000000000000000000000000000000000000000000000000000000000000000\n",
+        "x,y,SeCrEt\n",
+        "0,0,0,1e-7,SeCrEt\n",
+        "SeCrEt,,\n",
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        dust_particle_set s;
+        char err[512] = "";
+        dust_status st = parse(cases[k], &s, err, sizeof err);
+        int ok = st == DUST_EINVAL && strstr(err, "agg.csv line ") == err && strstr(err, "SeCrEt") == NULL &&
+                 strstr(err, "31415926") == NULL && strstr(err, "root") == NULL;
+        if (!ok)
+            fprintf(stderr, "case %zu: '%s'\n", k, err);
+        CHECK(ok);
+    }
 }
 
 static double now_s(void)
@@ -136,7 +170,7 @@ TEST(million_lines)
     /* garbage on the last of a million good lines: named */
     memcpy(t + 16 * (lines - 1), "1e-7,2e-7,oops\n\n", 16);
     CHECK(proto_csv_particles(t, len, "big.csv", &s, err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "big.csv line 1000000: field 3 (z) is 'oops', not a number") != NULL);
+    CHECK(strstr(err, "big.csv line 1000000: field 3 (z) is not a number") != NULL);
     free(t);
 }
 
@@ -144,6 +178,7 @@ int main(void)
 {
     RUN(valid_files);
     RUN(errors_name_the_line);
+    RUN(errors_never_quote_the_text);
     RUN(million_lines);
     return test_summary();
 }
