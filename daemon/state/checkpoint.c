@@ -892,6 +892,37 @@ static int unpack_run(const double *v, proto_run_options *r, char *err, size_t e
     return 0;
 }
 
+/* The most contacts N spheres of the state's material radii can have
+ * (checkpoint.h, "What a read refuses").  A contact partner j of sphere i
+ * has its centre within r_i + r_j + delta_c of i's, and delta_c (the JKR
+ * breaking stretch, nanometres) is far below the smallest radius r_lo, so
+ * within 2 r_hi + r_lo.  Two partners overlap by less than half the
+ * smallest diameter (the engine's contacts overlap by a small fraction of
+ * a radius), so balls of radius r_lo / 2 around the partners' centres are
+ * disjoint, and all lie within 2 r_hi + 1.5 r_lo of i's centre: by volume,
+ * at most k = (4 r_hi / r_lo + 3)^3 partners (343 for equal spheres, whose
+ * true bound is 12; far above any real state, far below what a crafted
+ * count needs).  Each contact has two ends: at most k N / 2 contacts, and
+ * never more than N (N - 1) / 2. */
+static int contact_cap(const dust_state *st, uint64_t *most, char *err, size_t errlen)
+{
+    double lo = INFINITY, hi = 0;
+    for (int i = 0; i < st->n_materials; i++) {
+        double r = st->materials[i].radius;
+        if (!(isfinite(r) && r > 0)) {
+            snprintf(err, errlen, GRP "/materials row %d: radius %g is not a finite number > 0", i, r);
+            return -1;
+        }
+        lo = fmin(lo, r);
+        hi = fmax(hi, r);
+    }
+    double k = pow(4.0 * hi / lo + 3.0, 3.0);
+    double cap = k * (double)st->n / 2.0;
+    uint64_t all = st->n < 2 ? 0 : (uint64_t)st->n * (uint64_t)(st->n - 1) / 2;
+    *most = cap >= (double)all ? all : (uint64_t)cap; /* all < 2^61: the double compares safely */
+    return 0;
+}
+
 /* The checks that need an open file; *js is filled (arrays owned). */
 static ckpt_status read_open(hid_t file, const char *path, dust_job_state *js, ckpt_meta *meta, ckpt_info *info,
                              char *err, size_t errlen)
@@ -948,6 +979,12 @@ static ckpt_status read_open(hid_t file, const char *path, dust_job_state *js, c
     if (st->n > (size_t)INT32_MAX || st->n_materials < 1 || st->n_materials > DUST_MAX_MATERIALS)
         return bad(err, errlen, CKPT_EBAD, "%s: N = %zu or n_materials = %d out of range", path, st->n,
                    st->n_materials);
+    uint64_t all_pairs = st->n < 2 ? 0 : (uint64_t)st->n * (uint64_t)(st->n - 1) / 2; /* N <= 2^31: no overflow */
+    if ((uint64_t)st->n_contacts > all_pairs)
+        return bad(err, errlen, CKPT_EBAD,
+                   "%s: " GRP "/integers n_contacts = %zu is more than the N (N - 1) / 2 = %" PRIu64
+                   " pairs of N = %zu particles",
+                   path, st->n_contacts, all_pairs, st->n);
 
     double mats[DUST_MAX_MATERIALS][6];
     char names[DUST_KIND_COUNT][DUST_EFFECT_NAME_MAX];
@@ -967,8 +1004,17 @@ static ckpt_status read_open(hid_t file, const char *path, dust_job_state *js, c
     }
     for (int k = 0; k < DUST_KIND_COUNT; k++)
         memcpy(st->effects.name[k], names[k], DUST_EFFECT_NAME_MAX);
+    uint64_t most = 0;
+    if (contact_cap(st, &most, msg, sizeof msg) != 0)
+        return bad(err, errlen, CKPT_EBAD, "%s: %s", path, msg);
+    if ((uint64_t)st->n_contacts > most)
+        return bad(err, errlen, CKPT_EBAD,
+                   "%s: " GRP "/integers n_contacts = %zu is more than the %" PRIu64
+                   " contacts N = %zu spheres of these radii can have (checkpoint.h)",
+                   path, st->n_contacts, most, st->n);
 
-    /* the bulk arrays */
+    /* the bulk arrays: each checked against the bytes the file stores
+       before its buffer is allocated (a crafted file may declare any shape) */
     for (size_t a = 0; a < N_ARRAYS; a++) {
         const array_row *r = &array_rows[a];
         if (r->optional) {
@@ -977,13 +1023,22 @@ static ckpt_status read_open(hid_t file, const char *path, dust_job_state *js, c
                 continue;
         }
         size_t rows = r->per_contact ? st->n_contacts : st->n;
-        size_t count = rows * (r->cols ? r->cols : 1);
-        void *buf = malloc((count ? count : 1) * elem_size(r->type));
+        size_t bytes = 0;
+        if (__builtin_mul_overflow(rows, (r->cols ? r->cols : 1) * elem_size(r->type), &bytes))
+            return bad(err, errlen, CKPT_EBAD, "%s: %s would hold more than 2^64 bytes", path, r->path);
+        if (h5io_check_array(file, r->path, r->type, rows, r->cols, msg, sizeof msg) != 0)
+            return bad(err, errlen, CKPT_EBAD, "%s: %s", path, msg);
+        void *buf = malloc(bytes ? bytes : 1);
         if (buf == NULL)
             return bad(err, errlen, CKPT_ESYS, "%s: out of memory reading %s", path, r->path);
         array_set(st, r, buf);
         if (h5io_read_array(file, r->path, r->type, rows, r->cols, buf, msg, sizeof msg) != 0)
             return bad(err, errlen, CKPT_EBAD, "%s: %s", path, msg);
+    }
+    for (size_t i = 0; i < st->n; i++) {
+        if (st->material[i] >= st->n_materials)
+            return bad(err, errlen, CKPT_EBAD, "%s: /particles/all/species[%zu] is %u, but there are %d materials",
+                       path, i, (unsigned)st->material[i], st->n_materials);
     }
     int32_t *id = malloc((st->n ? st->n : 1) * sizeof *id);
     if (id == NULL)
@@ -1052,6 +1107,19 @@ static ckpt_status read_open(hid_t file, const char *path, dust_job_state *js, c
     return CKPT_OK;
 }
 
+/* read_open, then closes the file; on failure *js is emptied. */
+static ckpt_status read_and_close(hid_t file, const char *path, dust_job_state *js, ckpt_meta *meta,
+                                  ckpt_info *info, char *err, size_t errlen)
+{
+    ckpt_status rc = read_open(file, path, js, meta, info, err, errlen);
+    if (H5Fclose(file) < 0 && rc == CKPT_OK)
+        rc = bad(err, errlen, CKPT_EBAD, "%s: cannot close the file", path);
+    H5Eclear2(H5E_DEFAULT);
+    if (rc != CKPT_OK)
+        dust_job_state_free(js);
+    return rc;
+}
+
 ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckpt_info *info, char *err,
                       size_t errlen)
 {
@@ -1085,13 +1153,30 @@ ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckp
         H5Pclose(fapl);
     if (file < 0)
         return bad(err, errlen, CKPT_EBAD, "%s does not open as HDF5 (truncated, torn or damaged): %s", path, h5);
-    ckpt_status rc = read_open(file, path, js, meta, info, err, errlen);
-    if (H5Fclose(file) < 0 && rc == CKPT_OK)
-        rc = bad(err, errlen, CKPT_EBAD, "%s: cannot close the file", path);
-    H5Eclear2(H5E_DEFAULT);
-    if (rc != CKPT_OK)
-        dust_job_state_free(js);
-    return rc;
+    return read_and_close(file, path, js, meta, info, err, errlen);
+}
+
+ckpt_status ckpt_read_image(const void *image, size_t len, const char *name, dust_job_state *js, ckpt_meta *meta,
+                            ckpt_info *info, char *err, size_t errlen)
+{
+    h5io_init();
+    memset(js, 0, sizeof *js);
+    ckpt_meta meta_local;
+    ckpt_info info_local;
+    if (meta == NULL)
+        meta = &meta_local;
+    if (info == NULL)
+        info = &info_local;
+    memset(meta, 0, sizeof *meta);
+    memset(info, 0, sizeof *info);
+    info->file_bytes = (uint64_t)len;
+    if (image == NULL || len == 0)
+        return bad(err, errlen, CKPT_EBAD, "%s is empty (a torn write)", name);
+    char msg[600];
+    hid_t file = h5io_open_image(image, len, name, msg, sizeof msg);
+    if (file < 0)
+        return bad(err, errlen, CKPT_EBAD, "%s", msg);
+    return read_and_close(file, name, js, meta, info, err, errlen);
 }
 
 /* ---------------------------------------------------------------- dump */

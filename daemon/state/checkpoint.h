@@ -57,6 +57,16 @@
  * hash and job hash recomputed from what was read equal the stored ones.
  * The engine's own import (dust_job_import) is the caller's last check.
  *
+ * What a read refuses before it allocates (a crafted file must not make it
+ * allocate much more than the file's size, nor overflow a product): N >
+ * 2^31 - 1; n_contacts above N (N - 1) / 2 or above k N / 2, where k =
+ * (4 r_hi / r_lo + 3)^3 bounds the contacts of one sphere given the
+ * smallest and largest material radii (343 for equal spheres: contact_cap
+ * in checkpoint.c says why); and any dataset that does not store the bytes
+ * its shape declares (h5io_check_array: layout, filters, every chunk
+ * present, stored bytes within the file and at least the declared ones, or
+ * 1/1032 of them when deflated).  docs/checkpoint.md lists the refusals.
+ *
  * Crash safety of ckpt_write (HDF5 1.10 has no metadata journal): HDF5 builds the file in
  * memory (h5io_create_in_memory), so no HDF5 state depends on the disk;
  * the image is then written to DIR/.checkpoint.h5.tmp, fsynced (HDF5
@@ -143,6 +153,12 @@ ckpt_status ckpt_write(const char *dir, const dust_job_state *js, const ckpt_met
  * NULL.  On failure *js is empty and err says which check failed. */
 ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckpt_info *info, char *err,
                       size_t errlen);
+
+/* ckpt_read of a file image held in memory (len bytes; name names it in
+ * messages): the same checks, for tests and the fuzz target
+ * (tests/fuzz/fuzz_hdf5.c). */
+ckpt_status ckpt_read_image(const void *image, size_t len, const char *name, dust_job_state *js, ckpt_meta *meta,
+                            ckpt_info *info, char *err, size_t errlen);
 
 /* Writes the whole job state as text, one value per line ("name = value",
  * doubles as C99 hex floats, arrays one element per line), in a fixed order:

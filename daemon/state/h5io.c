@@ -131,6 +131,22 @@ hid_t h5io_create_in_memory(const char *name, size_t size_hint, char *err, size_
     return f;
 }
 
+hid_t h5io_open_image(const void *image, size_t len, const char *name, char *err, size_t errlen)
+{
+    hid_t fapl = h5io_fapl();
+    hid_t f = -1;
+    if (fapl >= 0 && H5Pset_fapl_core(fapl, (size_t)1 << 16, 0) >= 0 && H5Pset_file_image(fapl, (void *)image, len) >= 0)
+        f = H5Fopen(name, H5F_ACC_RDONLY, fapl);
+    char h5[400] = "";
+    if (f < 0)
+        h5io_error_text(h5, sizeof h5); /* before the clean-up clears the error stack */
+    if (fapl >= 0)
+        H5Pclose(fapl);
+    if (f < 0)
+        fail_msg(err, errlen, "%s does not open as HDF5 (truncated, torn or damaged): %s", name, h5);
+    return f;
+}
+
 /* Bob Jenkins' lookup3 hashlittle (public domain), the checksum of HDF5's
  * version-2 metadata (HDF5 file format specification, "Checksum"). */
 #define ROT32(x, k) (((x) << (k)) | ((x) >> (32 - (k))))
@@ -637,27 +653,92 @@ static int check_shape(hid_t ds, const char *path, size_t rows, size_t cols, cha
     return rc;
 }
 
-static int check_fletcher(hid_t ds, const char *path, char *err, size_t errlen)
+/* The layout, filters and stored bytes of an open dataset of rows rows of
+ * row_bytes bytes each, checked against what this module writes and
+ * against what the file holds, before anything of that size is allocated
+ * (a crafted file may declare any shape and store nothing):
+ *   - chunked, with chunks of whole rows of at most H5IO_CHUNK_BYTES (or
+ *     one row, when a row is larger), never more rows than the dataset;
+ *   - filters fletcher32 (required), shuffle and deflate only;
+ *   - every chunk stored (a missing chunk would read as fill values);
+ *   - the stored bytes within the file, and, without deflate, at least the
+ *     declared bytes; with deflate, at least the declared bytes divided by
+ *     H5IO_DEFLATE_MAX_RATIO (no deflate stream expands more).
+ * The products are overflow-checked. */
+static int check_stored(hid_t ds, const char *path, uint64_t rows, uint64_t row_bytes, char *err, size_t errlen)
 {
+    uint64_t declared = 0;
+    if (__builtin_mul_overflow(rows, row_bytes, &declared))
+        return fail_msg(err, errlen, "dataset %s declares %llu rows of %llu bytes: more than 2^64 bytes", path,
+                        (unsigned long long)rows, (unsigned long long)row_bytes);
     hid_t dcpl = H5Dget_create_plist(ds);
     if (dcpl < 0)
-        return fail_h5(err, errlen, "cannot read the filters of dataset %s", path);
-    unsigned flags = 0;
-    size_t nelem = 0;
-    htri_t has = H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, &flags, &nelem, NULL, 0, NULL, NULL) >= 0;
+        return fail_h5(err, errlen, "cannot read the layout of dataset %s", path);
+    int rc = 0;
+    hsize_t cdims[H5S_MAX_RANK] = {0};
+    int crank = H5Pget_layout(dcpl) == H5D_CHUNKED ? H5Pget_chunk(dcpl, H5S_MAX_RANK, cdims) : -1;
+    uint64_t chunk_bytes = 0, max_chunk = row_bytes > H5IO_CHUNK_BYTES ? row_bytes : H5IO_CHUNK_BYTES;
+    if (crank < 1 || cdims[0] < 1)
+        rc = fail_msg(err, errlen, "dataset %s is not chunked (dustdem writes every dataset chunked)", path);
+    else if (__builtin_mul_overflow((uint64_t)cdims[0], row_bytes, &chunk_bytes) || chunk_bytes > max_chunk ||
+             (rows > 0 && cdims[0] > rows))
+        rc = fail_msg(err, errlen, "dataset %s has chunks of %llu rows, more than it or dustdem writes", path,
+                      (unsigned long long)cdims[0]);
+    bool fletcher = false, deflate = false;
+    int nf = rc == 0 ? H5Pget_nfilters(dcpl) : 0;
+    if (nf < 0)
+        rc = fail_h5(err, errlen, "cannot read the filters of dataset %s", path);
+    for (int i = 0; rc == 0 && i < nf; i++) {
+        unsigned flags = 0, conf = 0;
+        size_t nelem = 0;
+        H5Z_filter_t id = H5Pget_filter2(dcpl, (unsigned)i, &flags, &nelem, NULL, 0, NULL, &conf);
+        if (id == H5Z_FILTER_FLETCHER32)
+            fletcher = true;
+        else if (id == H5Z_FILTER_DEFLATE)
+            deflate = true;
+        else if (id != H5Z_FILTER_SHUFFLE)
+            rc = fail_msg(err, errlen, "dataset %s uses filter %d, which dustdem does not write", path, (int)id);
+    }
     H5Pclose(dcpl);
     H5Eclear2(H5E_DEFAULT);
-    if (!has)
+    if (rc == 0 && !fletcher)
         return fail_msg(err, errlen, "dataset %s has no fletcher32 checksum", path);
+    if (rc != 0)
+        return rc;
+
+    uint64_t want_chunks = rows == 0 ? 0 : (rows - 1) / cdims[0] + 1;
+    hsize_t nchunks = 0;
+    hid_t space = H5Dget_space(ds);
+    herr_t cst = space >= 0 ? H5Dget_num_chunks(ds, space, &nchunks) : -1;
+    if (space >= 0)
+        H5Sclose(space);
+    if (cst < 0)
+        return fail_h5(err, errlen, "cannot count the chunks of dataset %s", path);
+    if (nchunks != want_chunks)
+        return fail_msg(err, errlen, "dataset %s stores %llu chunks of the %llu its shape needs (data missing)", path,
+                        (unsigned long long)nchunks, (unsigned long long)want_chunks);
+    hid_t file = H5Iget_file_id(ds);
+    hsize_t file_bytes = 0;
+    herr_t fst = file >= 0 ? H5Fget_filesize(file, &file_bytes) : -1;
+    if (file >= 0)
+        H5Fclose(file);
+    if (fst < 0)
+        return fail_h5(err, errlen, "cannot read the size of the file of dataset %s", path);
+    uint64_t stored = H5Dget_storage_size(ds);
+    H5Eclear2(H5E_DEFAULT);
+    if (stored > file_bytes)
+        return fail_msg(err, errlen, "dataset %s claims %llu stored bytes in a file of %llu", path,
+                        (unsigned long long)stored, (unsigned long long)file_bytes);
+    if (deflate ? declared / H5IO_DEFLATE_MAX_RATIO > stored : declared > stored)
+        return fail_msg(err, errlen, "dataset %s declares %llu bytes (%llu rows) but stores %llu%s (data missing)",
+                        path, (unsigned long long)declared, (unsigned long long)rows, (unsigned long long)stored,
+                        deflate ? ", too few for deflate" : "");
     return 0;
 }
 
-int h5io_read_array(hid_t file, const char *path, h5io_type t, size_t rows, size_t cols, void *data, char *err,
-                    size_t errlen)
+/* Shape, type, layout, filters and stored bytes of an open dataset. */
+static int check_array(hid_t ds, const char *path, h5io_type t, size_t rows, size_t cols, char *err, size_t errlen)
 {
-    hid_t ds = open_dataset(file, path, err, errlen);
-    if (ds < 0)
-        return -1;
     int rc = check_shape(ds, path, rows, cols, err, errlen);
     if (rc == 0) {
         hid_t ft = H5Dget_type(ds);
@@ -668,8 +749,31 @@ int h5io_read_array(hid_t file, const char *path, h5io_type t, size_t rows, size
         if (ft >= 0)
             H5Tclose(ft);
     }
+    uint64_t row_bytes = (uint64_t)type_size(t) * (cols ? (uint64_t)cols : 1u);
+    if (rc == 0 && cols != 0 && row_bytes / cols != type_size(t))
+        rc = fail_msg(err, errlen, "dataset %s: rows of %zu columns are too large", path, cols);
     if (rc == 0)
-        rc = check_fletcher(ds, path, err, errlen);
+        rc = check_stored(ds, path, rows, row_bytes, err, errlen);
+    return rc;
+}
+
+int h5io_check_array(hid_t file, const char *path, h5io_type t, size_t rows, size_t cols, char *err, size_t errlen)
+{
+    hid_t ds = open_dataset(file, path, err, errlen);
+    if (ds < 0)
+        return -1;
+    int rc = check_array(ds, path, t, rows, cols, err, errlen);
+    H5Dclose(ds);
+    return rc;
+}
+
+int h5io_read_array(hid_t file, const char *path, h5io_type t, size_t rows, size_t cols, void *data, char *err,
+                    size_t errlen)
+{
+    hid_t ds = open_dataset(file, path, err, errlen);
+    if (ds < 0)
+        return -1;
+    int rc = check_array(ds, path, t, rows, cols, err, errlen);
     if (rc == 0 && rows > 0 && H5Dread(ds, mem_type(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
         rc = fail_h5(err, errlen, "dataset %s cannot be read (damaged: checksum or structure)", path);
     H5Dclose(ds);
@@ -696,7 +800,7 @@ static size_t string_dataset_width(hid_t ds, const char *path, size_t n, size_t 
     else
         w = H5Tget_size(ft);
     H5Tclose(ft);
-    if (w > 0 && check_fletcher(ds, path, err, errlen) != 0)
+    if (w > 0 && check_stored(ds, path, n, w, err, errlen) != 0)
         return 0;
     return w;
 }
@@ -812,6 +916,9 @@ int h5io_read_attr_string(hid_t file, const char *path, const char *name, char *
             H5free_memory(s);
         if (mt >= 0)
             H5Tclose(mt);
+    } else if (H5Tget_size(ft) > H5IO_ATTR_MAX_BYTES) {
+        rc = fail_msg(err, errlen, "attribute %s of %s is a string of %zu bytes, more than %u", name, path,
+                      H5Tget_size(ft), (unsigned)H5IO_ATTR_MAX_BYTES);
     } else {
         size_t w = H5Tget_size(ft);
         char *tmp = calloc(1, w + 1);
@@ -864,6 +971,9 @@ int h5io_read_attr_strings(hid_t file, const char *path, const char *name, size_
     hid_t mt = -1;
     if (ft < 0 || H5Tget_class(ft) != H5T_STRING || H5Tis_variable_str(ft) != 0 || attr_points(a) != (hssize_t)n)
         rc = fail_msg(err, errlen, "attribute %s of %s is not %zu fixed-length strings", name, path, n);
+    else if (w == 0 || w > H5IO_ATTR_MAX_BYTES || n > H5IO_ATTR_MAX_BYTES / w)
+        rc = fail_msg(err, errlen, "attribute %s of %s holds %zu strings of %zu bytes, more than %u bytes", name, path,
+                      n, w, (unsigned)H5IO_ATTR_MAX_BYTES);
     else if ((buf = calloc(n ? n : 1, w)) == NULL)
         rc = fail_msg(err, errlen, "cannot read attribute %s of %s: out of memory", name, path);
     else if ((mt = string_type(w)) < 0 || H5Aread(a, mt, buf) < 0)

@@ -37,6 +37,13 @@
 #include <hdf5.h>
 
 #define H5IO_CHUNK_BYTES (768u * 1024u) /* below the 1 MiB default chunk cache */
+/* No deflate stream expands more than this (zlib's technical details: at
+ * most 1032:1); a deflated dataset that stores fewer bytes than its
+ * declared size over this cannot hold its data. */
+#define H5IO_DEFLATE_MAX_RATIO 1032u
+/* The largest attribute a reader accepts (HDF5 keeps compact attributes
+ * under 64 KiB; dustdem's are a few hundred bytes). */
+#define H5IO_ATTR_MAX_BYTES (64u * 1024u)
 
 /* Element types of datasets and attributes. */
 typedef enum h5io_type { H5IO_F64, H5IO_I64, H5IO_I32, H5IO_U8, H5IO_U64 } h5io_type;
@@ -65,6 +72,11 @@ hid_t h5io_create_in_memory(const char *name, size_t size_hint, char *err, size_
 /* Closes a file of h5io_create_in_memory and returns its complete image in
  * a malloc'd buffer (free it).  The file is closed on every path. */
 int h5io_close_to_image(hid_t file, void **image, size_t *len, char *err, size_t errlen);
+
+/* Opens a file image held in memory, read only (the core driver; HDF5
+ * keeps its own copy of the bytes).  name names the file in messages.
+ * The reader of a file on disk opens it with H5Fopen and h5io_fapl. */
+hid_t h5io_open_image(const void *image, size_t len, const char *name, char *err, size_t errlen);
 
 /* Creates the groups of path ("/a/b/c") that do not exist. */
 int h5io_make_groups(hid_t file, const char *path, char *err, size_t errlen);
@@ -109,9 +121,18 @@ bool h5io_exists(hid_t file, const char *path);
  * missing or not a dataset. */
 int h5io_shape(hid_t file, const char *path, int *rank, uint64_t dims[2], char *err, size_t errlen);
 
+/* Every check of h5io_read_array without reading: call it before
+ * allocating the buffer of a dataset whose shape came from the file. */
+int h5io_check_array(hid_t file, const char *path, h5io_type t, size_t rows, size_t cols, char *err, size_t errlen);
+
 /* Reads the dataset at path into data, which holds rows x cols elements of
  * type t (cols 0: 1-D).  Refuses a missing dataset, another shape, another
- * type class or size, or a dataset without fletcher32. */
+ * type class or size, a dataset without fletcher32, and one that does not
+ * store the bytes it declares: not chunked as h5io writes (chunks of whole
+ * rows, at most H5IO_CHUNK_BYTES or one row), a filter other than
+ * fletcher32, shuffle and deflate, a chunk missing, stored bytes beyond the
+ * file's size, or fewer stored bytes than declared (over
+ * H5IO_DEFLATE_MAX_RATIO when deflated). */
 int h5io_read_array(hid_t file, const char *path, h5io_type t, size_t rows, size_t cols, void *data, char *err,
                     size_t errlen);
 

@@ -107,9 +107,16 @@ static int read_snapshot(hid_t f, const char *path, dust_particle_set *out, char
         return -1;
     }
     size_t n = (size_t)dims[0];
-    out->x = malloc(3 * n * sizeof *out->x);
     bool with_radius = h5io_exists(f, "/particles/all/radius");
     bool with_fragment = h5io_exists(f, "/particles/all/fragment");
+    /* the stored bytes before the buffers: a crafted file may declare any N */
+    if (h5io_check_array(f, "/particles/all/position", H5IO_F64, n, 3, msg, sizeof msg) != 0 ||
+        (with_radius && h5io_check_array(f, "/particles/all/radius", H5IO_F64, n, 0, msg, sizeof msg) != 0) ||
+        (with_fragment && h5io_check_array(f, "/particles/all/fragment", H5IO_I32, n, 0, msg, sizeof msg) != 0)) {
+        snprintf(err, errlen, "%s: %s", path, msg);
+        return -1;
+    }
+    out->x = malloc(3 * n * sizeof *out->x);
     out->radius = with_radius ? malloc(n * sizeof *out->radius) : NULL;
     out->cluster = with_fragment ? malloc(n * sizeof *out->cluster) : NULL;
     if (!out->x || (with_radius && !out->radius) || (with_fragment && !out->cluster)) {
@@ -139,6 +146,40 @@ static int read_snapshot(hid_t f, const char *path, dust_particle_set *out, char
     return 0;
 }
 
+/* The set of an open HDF5 file (closed here): a checkpoint is read again
+ * by ckpt_read (of path, or of the image when image != NULL). */
+static int read_hdf5_open(hid_t f, const char *path, const void *image, size_t len, dust_particle_set *out,
+                          char *err, size_t errlen)
+{
+    int rc;
+    if (h5io_exists(f, "/dustdem/restart")) {
+        H5Fclose(f);
+        H5Eclear2(H5E_DEFAULT);
+        if (image == NULL)
+            return read_checkpoint(path, false, out, err, errlen);
+        dust_job_state js;
+        char msg[1024];
+        if (ckpt_read_image(image, len, path, &js, NULL, NULL, msg, sizeof msg) != CKPT_OK) {
+            snprintf(err, errlen, "%s", msg);
+            return -1;
+        }
+        rc = from_checkpoint(&js, path, out, err, errlen);
+        dust_job_state_free(&js);
+        return rc;
+    }
+    if (h5io_exists(f, "/dustdem/snapshot")) {
+        rc = read_snapshot(f, path, out, err, errlen);
+    } else {
+        snprintf(err, errlen, "%s is HDF5 but neither a dustdem snapshot nor a checkpoint (no /dustdem/snapshot or "
+                              "/dustdem/restart)",
+                 path);
+        rc = -1;
+    }
+    H5Fclose(f);
+    H5Eclear2(H5E_DEFAULT);
+    return rc;
+}
+
 static int read_hdf5(const char *path, dust_particle_set *out, char *err, size_t errlen)
 {
     h5io_init();
@@ -153,23 +194,18 @@ static int read_hdf5(const char *path, dust_particle_set *out, char *err, size_t
         snprintf(err, errlen, "%s does not open as HDF5: %s", path, h5);
         return -1;
     }
-    int rc;
-    if (h5io_exists(f, "/dustdem/restart")) {
-        H5Fclose(f);
-        H5Eclear2(H5E_DEFAULT);
-        return read_checkpoint(path, false, out, err, errlen);
-    }
-    if (h5io_exists(f, "/dustdem/snapshot")) {
-        rc = read_snapshot(f, path, out, err, errlen);
-    } else {
-        snprintf(err, errlen, "%s is HDF5 but neither a dustdem snapshot nor a checkpoint (no /dustdem/snapshot or "
-                              "/dustdem/restart)",
-                 path);
-        rc = -1;
-    }
-    H5Fclose(f);
-    H5Eclear2(H5E_DEFAULT);
-    return rc;
+    return read_hdf5_open(f, path, NULL, 0, out, err, errlen);
+}
+
+int particles_read_hdf5_image(const void *image, size_t len, const char *name, dust_particle_set *out, char *err,
+                              size_t errlen)
+{
+    memset(out, 0, sizeof *out);
+    h5io_init();
+    hid_t f = h5io_open_image(image, len, name, err, errlen);
+    if (f < 0)
+        return -1;
+    return read_hdf5_open(f, name, image, len, out, err, errlen);
 }
 
 /* The newest checkpoint of dir that passes every check. */

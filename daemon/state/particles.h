@@ -52,6 +52,12 @@
  * checkpoint of a directory. */
 int particles_read_path(const char *path, dust_particle_set *out, char *err, size_t errlen);
 
+/* The set of an HDF5 snapshot or checkpoint held in memory (len bytes,
+ * name for messages): what particles_read_path reads from such a file.
+ * For tests and the fuzz target (tests/fuzz/fuzz_hdf5.c). */
+int particles_read_hdf5_image(const void *image, size_t len, const char *name, dust_particle_set *out, char *err,
+                              size_t errlen);
+
 /* Reads the final state of job `job` of the job server's state directory
  * (the newest valid checkpoint of STATE/jobs/<job>, which must be marked
  * finished). */

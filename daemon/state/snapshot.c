@@ -91,6 +91,34 @@ static int series_put(snap_series *s, snap_entry e)
     return 0;
 }
 
+/* Step, time and N of an open snapshot file (closed here).  N is taken
+ * only when /particles/all/position stores its N x 3 doubles (the sidecar
+ * tells viewers to read them). */
+static int read_entry_open(hid_t f, const char *path, snap_entry *e, char *err, size_t errlen)
+{
+    int rank = 0;
+    uint64_t dims[2] = {0, 0};
+    char msg[512] = "";
+    int rc = h5io_read_attr_numbers(f, SNAP_GRP, "step", H5IO_I64, &e->step, 1, msg, sizeof msg) ||
+                     h5io_read_attr_numbers(f, SNAP_GRP, "time", H5IO_F64, &e->time, 1, msg, sizeof msg) ||
+                     h5io_shape(f, "/particles/all/position", &rank, dims, msg, sizeof msg)
+                 ? -1
+                 : 0;
+    if (rc != 0)
+        snprintf(err, errlen, "%s: %s", path, msg);
+    else if (rank != 2 || dims[1] != 3 || dims[0] > (uint64_t)INT32_MAX) {
+        snprintf(err, errlen, "%s: /particles/all/position is not [N][3] with N <= %d", path, INT32_MAX);
+        rc = -1;
+    } else if (h5io_check_array(f, "/particles/all/position", H5IO_F64, (size_t)dims[0], 3, msg, sizeof msg) != 0) {
+        snprintf(err, errlen, "%s: %s", path, msg);
+        rc = -1;
+    }
+    e->n = dims[0];
+    H5Fclose(f);
+    H5Eclear2(H5E_DEFAULT);
+    return rc;
+}
+
 /* Step, time and N of an existing snapshot file. */
 static int read_entry(const char *path, snap_entry *e, char *err, size_t errlen)
 {
@@ -105,20 +133,21 @@ static int read_entry(const char *path, snap_entry *e, char *err, size_t errlen)
         snprintf(err, errlen, "%s does not open: %s", path, h5);
         return -1;
     }
-    int rank = 0;
-    uint64_t dims[2];
-    int rc = h5io_read_attr_numbers(f, SNAP_GRP, "step", H5IO_I64, &e->step, 1, err, errlen) ||
-                     h5io_read_attr_numbers(f, SNAP_GRP, "time", H5IO_F64, &e->time, 1, err, errlen) ||
-                     h5io_shape(f, "/particles/all/position", &rank, dims, err, errlen)
-                 ? -1
-                 : 0;
-    if (rc == 0 && (rank != 2 || dims[1] != 3)) {
-        snprintf(err, errlen, "%s: /particles/all/position is not [N][3]", path);
-        rc = -1;
-    }
-    e->n = dims[0];
-    H5Fclose(f);
-    H5Eclear2(H5E_DEFAULT);
+    return read_entry_open(f, path, e, err, errlen);
+}
+
+int snap_read_image(const void *image, size_t len, const char *name, int64_t *step, double *time, uint64_t *n,
+                    char *err, size_t errlen)
+{
+    h5io_init();
+    hid_t f = h5io_open_image(image, len, name, err, errlen);
+    if (f < 0)
+        return -1;
+    snap_entry e = {0, 0, 0};
+    int rc = read_entry_open(f, name, &e, err, errlen);
+    *step = e.step;
+    *time = e.time;
+    *n = e.n;
     return rc;
 }
 

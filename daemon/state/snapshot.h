@@ -60,6 +60,11 @@ int snap_write(snap_series *s, const dust_sim *sim, uint64_t *bytes, char *err, 
  * step into *step. */
 bool snap_parse_name(const char *name, int64_t *step);
 
+/* Step, time and N of a snapshot file held in memory, as the series reads
+ * them from disk (for tests and tests/fuzz/fuzz_hdf5.c). */
+int snap_read_image(const void *image, size_t len, const char *name, int64_t *step, double *time, uint64_t *n,
+                    char *err, size_t errlen);
+
 /* The step of the latest snapshot in the series, or -1. */
 int64_t snap_last_step(const snap_series *s);
 

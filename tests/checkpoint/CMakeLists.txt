@@ -27,6 +27,7 @@ set(DUST_CHECKPOINT_SCRIPTS
   rotation:fast
   snapshots:fast
   threads:fast
+  crafted:fast
   paraview:long
 )
 foreach(entry ${DUST_CHECKPOINT_SCRIPTS})

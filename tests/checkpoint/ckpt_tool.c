@@ -9,6 +9,20 @@
  *   ckpt_tool delete FILE PATH           unlink an object (a missing dataset)
  *   ckpt_tool set-i32 FILE OBJ ATTR V1 [V2]   replace an int32 attribute
  *   ckpt_tool set-str FILE OBJ ATTR TEXT      replace a string attribute
+ *   ckpt_tool set-column FILE DATASET COLUMN V
+ *                                        set one named column (the
+ *                                        `columns` attribute) of an int64
+ *                                        column dataset such as
+ *                                        /dustdem/restart/integers to V
+ *                                        (decimal, or 2^K), checksums and
+ *                                        filters as written
+ *   ckpt_tool empty-dataset FILE PATH D0 [D1]
+ *                                        replace a dataset by one of the
+ *                                        same type, filters and attributes
+ *                                        declaring shape (D0[, D1]) (each
+ *                                        decimal or 2^K) but storing no
+ *                                        data: a crafted file whose shape
+ *                                        lies about its bytes
  *   ckpt_tool xdmf-check FILE.xmf        every <DataItem> names an HDF5
  *                                        dataset that exists, relative to the
  *                                        .xmf, with the stated Dimensions;
@@ -101,6 +115,112 @@ static int set_attr(const char *file, const char *obj, const char *name, hid_t t
     }
     H5Fclose(f);
     return rc ? die("cannot set the attribute") : 0;
+}
+
+/* "123" or "2^K". */
+static unsigned long long parse_count(const char *s)
+{
+    if (s[0] == '2' && s[1] == '^')
+        return 1ull << strtoul(s + 2, NULL, 10);
+    return strtoull(s, NULL, 10);
+}
+
+static int set_column(const char *file, const char *dataset, const char *column, const char *value)
+{
+    hid_t f = H5Fopen(file, H5F_ACC_RDWR, H5P_DEFAULT);
+    if (f < 0)
+        return die("cannot open the file");
+    int rc = 1;
+    hid_t ds = H5Dopen2(f, dataset, H5P_DEFAULT);
+    hid_t a = ds >= 0 ? H5Aopen(ds, "columns", H5P_DEFAULT) : -1;
+    hid_t at = a >= 0 ? H5Aget_type(a) : -1;
+    hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
+    hssize_t n = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    size_t w = at >= 0 ? H5Tget_size(at) : 0;
+    char *names = n > 0 && w > 0 ? calloc((size_t)n, w) : NULL;
+    long long *v = n > 0 ? calloc((size_t)n, sizeof *v) : NULL;
+    if (names != NULL && v != NULL && H5Aread(a, at, names) >= 0 &&
+        H5Dread(ds, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0) {
+        for (hssize_t c = 0; c < n; c++) {
+            if (strncmp(names + (size_t)c * w, column, w) == 0 && strlen(column) < w) {
+                v[c] = (long long)parse_count(value);
+                rc = H5Dwrite(ds, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0;
+                break;
+            }
+        }
+    }
+    free(names);
+    free(v);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (at >= 0)
+        H5Tclose(at);
+    if (a >= 0)
+        H5Aclose(a);
+    if (ds >= 0)
+        H5Dclose(ds);
+    H5Fclose(f);
+    return rc ? die("cannot set the column") : 0;
+}
+
+/* Copies every attribute of src onto dst. */
+static herr_t copy_attr(hid_t src, const char *name, const H5A_info_t *info, void *dst_p)
+{
+    (void)info;
+    hid_t dst = *(hid_t *)dst_p;
+    hid_t a = H5Aopen(src, name, H5P_DEFAULT);
+    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+    size_t bytes = H5Tget_size(t) * (size_t)H5Sget_simple_extent_npoints(sp);
+    void *buf = calloc(1, bytes ? bytes : 1);
+    hid_t b = H5Acreate2(dst, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = buf != NULL && H5Aread(a, t, buf) >= 0 && b >= 0 && H5Awrite(b, t, buf) >= 0 ? 0 : -1;
+    free(buf);
+    if (b >= 0)
+        H5Aclose(b);
+    H5Tclose(t);
+    H5Sclose(sp);
+    H5Aclose(a);
+    return rc;
+}
+
+static int empty_dataset(const char *file, const char *path, int rank, const char *const *dims_text)
+{
+    hid_t f = H5Fopen(file, H5F_ACC_RDWR, H5P_DEFAULT);
+    if (f < 0)
+        return die("cannot open the file");
+    hid_t old = H5Dopen2(f, path, H5P_DEFAULT);
+    if (old < 0) {
+        H5Fclose(f);
+        return die("cannot open the dataset");
+    }
+    hid_t type = H5Dget_type(old), dcpl = H5Dget_create_plist(old);
+    hsize_t dims[2] = {parse_count(dims_text[0]), rank > 1 ? parse_count(dims_text[1]) : 1};
+    /* chunks as the writer makes them (h5io.c chunk_rows) */
+    hsize_t row = H5Tget_size(type) * (rank > 1 ? dims[1] : 1);
+    hsize_t max_rows = (768u * 1024u) / (row ? row : 1);
+    if (max_rows < 1)
+        max_rows = 1;
+    hsize_t chunks = dims[0] ? (dims[0] + max_rows - 1) / max_rows : 1;
+    hsize_t cdims[2] = {dims[0] ? (dims[0] + chunks - 1) / chunks : 1, dims[1]};
+    H5Pset_chunk(dcpl, rank, cdims);
+    /* the default fill time: a read of the missing chunks writes fill
+       values into the reader's buffer (the writer's NEVER would not) */
+    H5Pset_fill_time(dcpl, H5D_FILL_TIME_IFSET);
+    char tmp[300];
+    snprintf(tmp, sizeof tmp, "%s.crafted", path);
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    hid_t nw = H5Dcreate2(f, tmp, type, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    int rc = nw < 0 || H5Aiterate2(old, H5_INDEX_NAME, H5_ITER_INC, NULL, copy_attr, &nw) < 0;
+    if (nw >= 0)
+        H5Dclose(nw);
+    H5Sclose(sp);
+    H5Pclose(dcpl);
+    H5Tclose(type);
+    H5Dclose(old);
+    if (rc == 0)
+        rc = H5Ldelete(f, path, H5P_DEFAULT) < 0 || H5Lmove(f, tmp, f, path, H5P_DEFAULT, H5P_DEFAULT) < 0;
+    H5Fclose(f);
+    return rc ? die("cannot replace the dataset") : 0;
 }
 
 /* Reads the value of attribute `key` in the tag text [tag, end). */
@@ -223,9 +343,14 @@ int main(int argc, char **argv)
         H5Tclose(t);
         return rc;
     }
+    if (argc == 6 && strcmp(argv[1], "set-column") == 0)
+        return set_column(argv[2], argv[3], argv[4], argv[5]);
+    if ((argc == 5 || argc == 6) && strcmp(argv[1], "empty-dataset") == 0)
+        return empty_dataset(argv[2], argv[3], argc - 4, (const char *const *)&argv[4]);
     if (argc == 3 && strcmp(argv[1], "xdmf-check") == 0)
         return xdmf_check(argv[2]);
     fprintf(stderr, "usage: ckpt_tool flip-chunk FILE DATASET | delete FILE PATH | set-i32 FILE OBJ ATTR V1 [V2] |\n"
-                    "       set-str FILE OBJ ATTR TEXT | xdmf-check FILE.xmf\n");
+                    "       set-str FILE OBJ ATTR TEXT | set-column FILE DATASET COLUMN V |\n"
+                    "       empty-dataset FILE PATH D0 [D1] | xdmf-check FILE.xmf\n");
     return 1;
 }
