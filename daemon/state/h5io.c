@@ -657,15 +657,17 @@ static int check_shape(hid_t ds, const char *path, size_t rows, size_t cols, cha
  * row_bytes bytes each, checked against what this module writes and
  * against what the file holds, before anything of that size is allocated
  * (a crafted file may declare any shape and store nothing):
- *   - chunked, with chunks of whole rows of at most H5IO_CHUNK_BYTES (or
- *     one row, when a row is larger), never more rows than the dataset;
+ *   - chunked, with chunks of whole rows (cols columns; 0: 1-D) of at
+ *     most H5IO_CHUNK_BYTES (or one row, when a row is larger), never more
+ *     rows than the dataset;
  *   - filters fletcher32 (required), shuffle and deflate only;
  *   - every chunk stored (a missing chunk would read as fill values);
  *   - the stored bytes within the file, and, without deflate, at least the
  *     declared bytes; with deflate, at least the declared bytes divided by
  *     H5IO_DEFLATE_MAX_RATIO (no deflate stream expands more).
  * The products are overflow-checked. */
-static int check_stored(hid_t ds, const char *path, uint64_t rows, uint64_t row_bytes, char *err, size_t errlen)
+static int check_stored(hid_t ds, const char *path, uint64_t rows, size_t cols, uint64_t row_bytes, char *err,
+                        size_t errlen)
 {
     uint64_t declared = 0;
     if (__builtin_mul_overflow(rows, row_bytes, &declared))
@@ -680,6 +682,8 @@ static int check_stored(hid_t ds, const char *path, uint64_t rows, uint64_t row_
     uint64_t chunk_bytes = 0, max_chunk = row_bytes > H5IO_CHUNK_BYTES ? row_bytes : H5IO_CHUNK_BYTES;
     if (crank < 1 || cdims[0] < 1)
         rc = fail_msg(err, errlen, "dataset %s is not chunked (dustdem writes every dataset chunked)", path);
+    else if (crank != (cols ? 2 : 1) || (cols && cdims[1] != cols))
+        rc = fail_msg(err, errlen, "dataset %s has chunks of another shape than whole rows", path);
     else if (__builtin_mul_overflow((uint64_t)cdims[0], row_bytes, &chunk_bytes) || chunk_bytes > max_chunk ||
              (rows > 0 && cdims[0] > rows))
         rc = fail_msg(err, errlen, "dataset %s has chunks of %llu rows, more than it or dustdem writes", path,
@@ -753,7 +757,7 @@ static int check_array(hid_t ds, const char *path, h5io_type t, size_t rows, siz
     if (rc == 0 && cols != 0 && row_bytes / cols != type_size(t))
         rc = fail_msg(err, errlen, "dataset %s: rows of %zu columns are too large", path, cols);
     if (rc == 0)
-        rc = check_stored(ds, path, rows, row_bytes, err, errlen);
+        rc = check_stored(ds, path, rows, cols, row_bytes, err, errlen);
     return rc;
 }
 
@@ -800,7 +804,7 @@ static size_t string_dataset_width(hid_t ds, const char *path, size_t n, size_t 
     else
         w = H5Tget_size(ft);
     H5Tclose(ft);
-    if (w > 0 && check_stored(ds, path, n, w, err, errlen) != 0)
+    if (w > 0 && check_stored(ds, path, n, 0, w, err, errlen) != 0)
         return 0;
     return w;
 }

@@ -7,7 +7,9 @@
  *   - a mid-collision job (every effect on, viscous damping, contacts being
  *     created and broken) written and read back has the same state hash, job
  *     hash and dump, and the job imported from it continues exactly like the
- *     job that was never written (memcmp of the final exports);
+ *     job that was never written (memcmp of the final exports); read from
+ *     memory (ckpt_read_image) it is the same state, and half of it is
+ *     refused;
  *   - a pair scene before its contact (M = 0: zero-length datasets) with the
  *     tangential effects off (their history arrays absent) round-trips;
  *   - a checkpoint is never replaced (ckpt_write refuses an existing name);
@@ -144,6 +146,23 @@ TEST(collision_round_trip_and_continuation)
     CHECK(r.t_last_event == w.t_last_event && r.next_check == w.next_check && r.max_steps == w.max_steps);
     CHECK(memcmp(r.aggregates, w.aggregates, sizeof r.aggregates) == 0);
     CHECK(memcmp(&r.energy_initial, &w.energy_initial, sizeof r.energy_initial) == 0);
+
+    /* the same file read from memory (the fuzz target's path) gives the same state */
+    FILE *fp = fopen(path, "rb");
+    CHECK(fp != NULL);
+    void *image = fp ? malloc(stats.bytes) : NULL;
+    size_t got = image ? fread(image, 1, stats.bytes, fp) : 0;
+    if (fp)
+        fclose(fp);
+    CHECK(got == stats.bytes);
+    dust_job_state im;
+    ckpt_info iinfo;
+    CHECK(ckpt_read_image(image, got, "image.h5", &im, NULL, &iinfo, err, sizeof err) == CKPT_OK);
+    CHECK(dumps_equal(&w, &im) && iinfo.state_hash == info.state_hash && iinfo.file_bytes == stats.bytes);
+    dust_job_state_free(&im);
+    CHECK(ckpt_read_image(image, got / 2, "half.h5", &im, NULL, NULL, err, sizeof err) == CKPT_EBAD);
+    CHECK(strstr(err, "half.h5 does not open as HDF5") != NULL && im.sim.x == NULL);
+    free(image);
 
     /* the imported job continues exactly */
     dust_job *b = NULL;

@@ -3,15 +3,15 @@
  * (proto_csv_particles, proto/particles_csv.c).  Properties, checked with
  * abort() so the fuzzer reports them:
  *   - a refused input always comes with a message naming the origin, and
- *     the message quotes no byte of the text: it holds no run of 6 or more
- *     characters of the input other than the fixed words of the messages
- *     (a server user must not read a file through an error; the check is
- *     on every input line's longest field);
+ *     the message is exactly one of the reader's own templates (numbers
+ *     aside), so it quotes no byte of the text (a server user must not read
+ *     a file through an error);
  *   - an accepted input has 1..PROTO_CSV_MAX_PARTICLES particles, finite
  *     coordinates, radii > 0 when present, and increasing line numbers.
  * Built like fuzz_messages (tests/fuzz/CMakeLists.txt).
  */
 #include <math.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -22,30 +22,49 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-/* Whether err holds a run of at least 6 bytes of some field of the text
- * that is not also in the message template words (letters only fields such
- * as "field" or "number" would match those; they are skipped). */
-static int quotes_text(const char *err, const uint8_t *data, size_t size)
+/* The messages the reader may give, with every run of digits written '#'
+ * and the column name in parentheses written "(c)".  A message that is not
+ * exactly one of these quotes something else -- the text. */
+static const char *const templates[] = {
+    "fuzz.csv: empty: no particles",
+    "fuzz.csv: no particles (only comments, blank lines or a header)",
+    "fuzz.csv: no particles (only nothing)",
+    "fuzz.csv: out of memory after # particles",
+    "fuzz.csv line #: a NUL byte at column #: not a text file",
+    "fuzz.csv line #: # field; expected a particle x, y, z or x, y, z, r (or the header x,y,z or x,y,z,r)",
+    "fuzz.csv line #: # fields; expected a particle x, y, z or x, y, z, r (or the header x,y,z or x,y,z,r)",
+    "fuzz.csv line #: # fields, but the particles before have #",
+    "fuzz.csv line #: more than # particles",
+    "fuzz.csv line #: field # (c) is empty",
+    "fuzz.csv line #: field # (c) is # characters long; expected a number of at most #",
+    "fuzz.csv line #: field # (c) is not a number; expected a decimal or C floating-point number (e.g. #.#e-#)",
+    "fuzz.csv line #: field # (c) is not finite; expected a finite number (not nan, inf, or beyond the range of a "
+    "double)",
+    "fuzz.csv line #: field # (c) is not > #; expected a radius > #, in m",
+};
+
+static bool is_template(const char *err)
 {
-    size_t start = 0;
-    for (size_t i = 0; i <= size; i++) {
-        if (i < size && data[i] != ',' && data[i] != '\n' && data[i] != '#')
-            continue;
-        size_t len = i - start;
-        if (len >= 6 && len < 512) {
-            char field[512];
-            memcpy(field, data + start, len);
-            field[len] = '\0';
-            int digits = 0;
-            for (size_t k = 0; k < len; k++)
-                digits += field[k] >= '0' && field[k] <= '9';
-            /* a field with digits and punctuation is not a template word */
-            if (digits > 0 && strlen(field) == len && strstr(err, field) != NULL)
-                return 1;
+    char norm[600];
+    size_t k = 0;
+    for (size_t i = 0; err[i] != '\0' && k + 4 < sizeof norm; i++) {
+        if (err[i] >= '0' && err[i] <= '9') {
+            norm[k++] = '#';
+            while (err[i + 1] >= '0' && err[i + 1] <= '9')
+                i++;
+        } else if (err[i] == '(' && err[i + 1] != '\0' && strchr("xyzr", err[i + 1]) && err[i + 2] == ')') {
+            memcpy(norm + k, "(c)", 3);
+            k += 3;
+            i += 2;
+        } else {
+            norm[k++] = err[i];
         }
-        start = i + 1;
     }
-    return 0;
+    norm[k] = '\0';
+    for (size_t t = 0; t < sizeof templates / sizeof templates[0]; t++)
+        if (strcmp(norm, templates[t]) == 0)
+            return true;
+    return false;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -59,8 +78,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             fprintf(stderr, "refused without a message naming the origin: '%s'\n", err);
             abort();
         }
-        if (quotes_text(err, data, size)) {
-            fprintf(stderr, "the message quotes the text: '%s'\n", err);
+        if (!is_template(err)) {
+            fprintf(stderr, "the message is none of the reader's own (does it quote the text?): '%s'\n", err);
             abort();
         }
         return 0;
