@@ -133,6 +133,10 @@ hid_t h5io_create_in_memory(const char *name, size_t size_hint, char *err, size_
 
 hid_t h5io_open_image(const void *image, size_t len, const char *name, char *err, size_t errlen)
 {
+    if (image == NULL || len == 0) { /* the core driver would then read a file of that name from disk */
+        fail_msg(err, errlen, "%s is empty", name);
+        return -1;
+    }
     hid_t fapl = h5io_fapl();
     hid_t f = -1;
     if (fapl >= 0 && H5Pset_fapl_core(fapl, (size_t)1 << 16, 0) >= 0 && H5Pset_file_image(fapl, (void *)image, len) >= 0)
