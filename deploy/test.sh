@@ -46,7 +46,7 @@ if [ -z "${DUST_SKIP_FUZZ:-}" ] && command -v clang >/dev/null; then
   ./build-fuzz/tests/fuzz/fuzz_messages -max_total_time="$share" -max_len=65536 -timeout=5 -rss_limit_mb=2048 \
     -print_final_stats=1 build-fuzz/corpus tests/fuzz/corpus 2>&1 | tail -n 12
   # HDF5 leaks a little on some corrupt-file error paths (tests/checkpoint/lsan.supp)
-  LSAN_OPTIONS=suppressions=$PWD/tests/checkpoint/lsan.supp \
+  LSAN_OPTIONS=suppressions=$PWD/tests/checkpoint/lsan.supp:print_suppressions=0 \
     ./build-fuzz/tests/fuzz/fuzz_hdf5 -max_total_time="$share" -max_len=131072 -timeout=10 -rss_limit_mb=2048 \
     -malloc_limit_mb=160 -print_final_stats=1 build-fuzz/corpus-hdf5 tests/fuzz/corpus-hdf5 2>&1 | tail -n 12
   ./build-fuzz/tests/fuzz/fuzz_csv -max_total_time="$share" -max_len=65536 -timeout=5 -rss_limit_mb=1024 \
