@@ -233,7 +233,6 @@ static void *apply_recipe(const uint8_t *data, size_t size, size_t *len)
     }
     void *image = NULL;
     char err[256];
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     if (h5io_close_to_image(f, &image, len, err, sizeof err) != 0)
         return NULL;
     return image;
