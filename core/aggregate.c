@@ -310,7 +310,37 @@ dust_status agg_report_structure(const dust_system *sys, dust_aggregate_report *
     rep->characteristic_radius = sqrt(5.0 / 3.0) * rep->radius_of_gyration;
     double rc = rep->characteristic_radius;
     rep->filling_factor = rc > 0.0 ? vol / (rc * rc * rc) : 0.0;
+    agg_report_profile(sys, 0.0, rep);
     return DUST_OK;
+}
+
+void agg_report_profile(const dust_system *sys, double rp, dust_aggregate_report *rep)
+{
+    double c[3];
+    agg_centre_of_mass(sys, c);
+    if (!(rp > 0.0)) {
+        double r2max = 0.0;
+        for (size_t i = 0; i < sys->n; i++) {
+            double dx = sys->x[3 * i] - c[0], dy = sys->x[3 * i + 1] - c[1], dz = sys->x[3 * i + 2] - c[2];
+            r2max = fmax(r2max, dx * dx + dy * dy + dz * dz);
+        }
+        rp = sqrt(r2max);
+    }
+    double vol[5] = {0.0};
+    memset(rep->profile, 0, sizeof rep->profile);
+    rep->profile_radius = rp;
+    double rp3 = rp * rp * rp;
+    for (size_t i = 0; i < sys->n; i++) {
+        double dx = sys->x[3 * i] - c[0], dy = sys->x[3 * i + 1] - c[1], dz = sys->x[3 * i + 2] - c[2];
+        double r2 = dx * dx + dy * dy + dz * dz;
+        int s = rp3 > 0.0 ? (int)floor(5.0 * r2 * sqrt(r2) / rp3) : 4;
+        s = s < 0 ? 0 : (s > 4 ? 4 : s);
+        double ri = sys->materials[sys->material[i]].radius;
+        rep->profile[s]++;
+        vol[s] += ri * ri * ri;
+    }
+    for (int s = 0; s < 5; s++)
+        rep->profile_filling[s] = rp3 > 0.0 ? vol[s] / (rp3 / 5.0) : 0.0;
 }
 
 static int cmp_pair(const void *a, const void *b)

@@ -43,11 +43,17 @@
  * 7. A target coordination number (coordination_number = C*, project
  *    decision).  The filling factor fixes N, so C = 2 E/N is set by how many
  *    bonds E the kept sites share.  The extraction is biased by the current
- *    bond count k of a site: a surviving site is drawn with weight
- *    exp(beta k) (beta > 0 removes well-bonded sites first and lowers C,
- *    beta < 0 removes poorly bonded ones first and raises it), still
- *    skipping removals that would disconnect the graph; a site found to be
- *    a cut vertex is left out of the draws until the next removal changes
+ *    bond count k of a site, in two stages so that the radial profile stays
+ *    that of the random extraction: a cell (a sixth, by cube face, of the
+ *    sites at one distance from the centre) is drawn in proportion to its
+ *    drawable survivors, then a site of that cell with weight exp(beta k)
+ *    (beta > 0 removes well-bonded sites first and lowers C, beta < 0
+ *    removes poorly bonded ones first and raises it), still skipping
+ *    removals that would disconnect the graph; a site found to be a cut
+ *    vertex is left out of the draws until the next removal changes
+ *    the graph.  (A single draw by exp(beta k) over the whole aggregate
+ *    weights by depth, since surface grains have few bonds: it made a
+ *    dense crust at low C* and an eroded surface at high C*; issue 19.)
  *    the graph.  beta = 0 is the random extraction of step 3 in
  *    distribution.  C(beta) falls monotonically up to the noise of one
  *    aggregate; beta is found by bisection on [-CPE_BIAS_MAX, CPE_BIAS_MAX]
@@ -55,8 +61,11 @@
  *    seed only) until |C - C*| <= CPE_COORD_AIM, and the aggregate of the
  *    closest trial is kept; it is refused when that is farther than
  *    CPE_COORD_TOL = 0.1 or C* lies outside [C(CPE_BIAS_MAX),
- *    C(-CPE_BIAS_MAX)], with that reachable range in the message.  Each
- *    trial is a whole extraction (about 20 trials).
+ *    C(-CPE_BIAS_MAX)], with that reachable range in the message: a C* the
+ *    extraction cannot reach without moving grains between shells is
+ *    refused, not met by a radial bias.  Each trial is a whole extraction
+ *    (about 20 trials).  The report carries the radial profile (five
+ *    equal-volume shells of R_agg about the centre of mass).
  *
  * The rng is consumed in a fixed order (extraction draws, then three
  * uniforms for the rotation), so the same seed and stream give the same
@@ -434,16 +443,69 @@ static dust_status cpe_extract(cpe_work *w, size_t n_keep, dust_rng *rng, size_t
     return DUST_OK;
 }
 
-/* The biased extraction of step 7: draw weight exp(beta k) by current bond
- * count k.  Sites live in 13 buckets by k (swap-remove arrays with a
- * position index); a site found to be a cut vertex moves to the blocked
- * list until the next removal, which returns every blocked site to its
- * bucket.  The draw: u = uniform * W over the buckets in order k = 0..12,
- * then dust_rng_below within the bucket. */
+/* The cell of lattice site (i, j, k) for the biased extraction of step 7:
+ * its radial shell -- the sites at one distance from the centre, one value
+ * of n2 = i^2 + j^2 + k^2 (even on this lattice) -- split in six by the
+ * face of the cube its direction points through (the axis of its largest
+ * |coordinate|, ties to the first, and that coordinate's sign; the centre
+ * site is cell 0). */
+static size_t cpe_cell_of(long i, long j, long k)
+{
+    long c[3] = {i, j, k};
+    int a = 0;
+    for (int d = 1; d < 3; d++)
+        if (labs(c[d]) > labs(c[a]))
+            a = d;
+    size_t face = c[a] == 0 ? 0 : (size_t)(2 * a + (c[a] < 0));
+    return (size_t)((i * i + j * j + k * k) / 2) * 6 + face;
+}
+
+/* Fenwick tree over the cells' drawable counts: add, and find the cell
+ * holding the r-th drawable site (0-based) in cell order. */
+static void cpe_fen_add(int64_t *f, size_t n, size_t i, int64_t d)
+{
+    for (size_t x = i + 1; x <= n; x += x & (~x + 1))
+        f[x - 1] += d;
+}
+
+static size_t cpe_fen_find(const int64_t *f, size_t n, int64_t r)
+{
+    size_t pos = 0, step = 1;
+    while (step * 2 <= n)
+        step *= 2;
+    for (; step > 0; step /= 2) {
+        if (pos + step <= n && f[pos + step - 1] <= r) {
+            pos += step;
+            r -= f[pos - 1];
+        }
+    }
+    return pos; /* 0-based cell */
+}
+
+/* The biased extraction of step 7, drawn in two stages so that the bias
+ * sets the bonds and not where the grains are.  Stage 1 picks a cell
+ * (cpe_cell_of: a sixth of one radial shell) in proportion to its drawable
+ * survivors -- the cell a uniform draw over the drawable sites would fall
+ * in, as in the random extraction; stage 2 picks within that cell with
+ * weight exp(beta k) by current bond count k.  Every cell therefore loses
+ * sites at the rate of the random extraction whatever beta is, and beta
+ * only chooses which grains of a cell go: the grains of one cell sit at
+ * one distance from the centre, so the surface's missing bonds cannot
+ * steer the removals inwards or outwards (a draw by k over the whole
+ * aggregate is a draw by depth), and the split by face stops the bias from
+ * emptying one side (which shifts the centre of mass and thins the surface
+ * as seen from it).  Sites live in buckets by (cell, k) (swap-remove arrays
+ * sized by the cell, with a position index); a site found to be a cut
+ * vertex leaves its cell's drawable count and is held until the next
+ * removal, which returns every held site.  The draws: dust_rng_below over
+ * the drawable total (stage 1, a Fenwick tree over the cells), u = uniform
+ * * W over the cell's 13 buckets in order k = 0..12, then dust_rng_below
+ * within the bucket. */
 static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, dust_rng *rng, size_t *skips,
                                       char *err, size_t errlen)
 {
     size_t ns = w->n_sites;
+    size_t D = (size_t)w->D;
     w->list = NULL;
     w->stamp = calloc(ns, sizeof *w->stamp);
     w->owner = malloc(ns * sizeof *w->owner);
@@ -451,19 +513,44 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
     uint8_t *deg = malloc(ns);
     uint8_t *blocked = calloc(ns, 1);
     int32_t *pos = malloc(ns * sizeof *pos);
-    int32_t *bucket[13] = {NULL};
-    size_t cnt[13] = {0};
     int32_t *held = malloc(ns * sizeof *held);
+    uint32_t *shell = malloc(ns * sizeof *shell);
+    int32_t *store = malloc(13 * ns * sizeof *store);
+    size_t n_shells = 0;
+    size_t *base = NULL, *size = NULL, *cnt = NULL;
+    int64_t *fen = NULL;
     dust_status st = DUST_OK;
-    bool ok = w->stamp && w->owner && w->next && deg && blocked && pos && held;
-    for (int k = 0; k < 13 && ok; k++)
-        ok = (bucket[k] = malloc(ns * sizeof **bucket)) != NULL;
+    bool ok = w->stamp && w->owner && w->next && deg && blocked && pos && held && shell && store;
+    if (ok) {
+        for (size_t v = 0; v < ns; v++) {
+            size_t g = w->site_g[v];
+            long li = (long)(g / (D * D)) - w->P, lj = (long)((g / D) % D) - w->P, lk = (long)(g % D) - w->P;
+            size_t sh = cpe_cell_of(li, lj, lk);
+            shell[v] = (uint32_t)sh;
+            if (sh + 1 > n_shells)
+                n_shells = sh + 1;
+        }
+        base = calloc(n_shells, sizeof *base);
+        size = calloc(n_shells, sizeof *size);
+        cnt = calloc(13 * n_shells, sizeof *cnt);
+        fen = calloc(n_shells, sizeof *fen);
+        ok = base && size && cnt && fen;
+    }
     if (!ok) {
         if (err)
             snprintf(err, errlen, "aggregate: out of memory for the extraction of %zu sites", ns);
         st = DUST_ENOMEM;
         goto out;
     }
+    for (size_t v = 0; v < ns; v++)
+        size[shell[v]]++;
+    for (size_t sh = 0, at = 0; sh < n_shells; sh++) {
+        base[sh] = at;
+        at += 13 * size[sh];
+        cpe_fen_add(fen, n_shells, sh, (int64_t)size[sh]);
+    }
+#define BUCKET(sh, k) (store + base[sh] + (size_t)(k) * size[sh])
+#define COUNT(sh, k) cnt[13 * (size_t)(sh) + (size_t)(k)]
     double wk[13];
     for (int k = 0; k < 13; k++)
         wk[k] = exp(beta * (double)k);
@@ -472,37 +559,50 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         for (int q = 0; q < 12; q++)
             k += w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]] >= 0;
         deg[v] = (uint8_t)k;
-        pos[v] = (int32_t)cnt[k];
-        bucket[k][cnt[k]++] = (int32_t)v;
+        pos[v] = (int32_t)COUNT(shell[v], k);
+        BUCKET(shell[v], k)[COUNT(shell[v], k)++] = (int32_t)v;
     }
     w->epoch = 0;
     size_t n_alive = ns, n_held = 0, rejected = 0;
+    int64_t drawable = (int64_t)ns;
     while (n_alive > n_keep) {
-        double total = 0.0;
-        for (int k = 0; k < 13; k++)
-            total += (double)cnt[k] * wk[k];
-        if (!(total > 0.0)) {
+        if (drawable <= 0) {
             if (err)
                 snprintf(err, errlen, "aggregate: biased extraction found no removable site (%zu alive)", n_alive);
             st = DUST_EINTERNAL;
             goto out;
         }
+        /* stage 1: the shell */
+        size_t sh = cpe_fen_find(fen, n_shells, (int64_t)dust_rng_below(rng, (uint64_t)drawable));
+        /* stage 2: the bond count within it, then the site */
+        double total = 0.0;
+        for (int k = 0; k < 13; k++)
+            total += (double)COUNT(sh, k) * wk[k];
         double u = dust_rng_uniform(rng) * total, acc = 0.0;
         int k = -1;
         for (int q = 0; q < 13; q++) {
-            if (cnt[q] == 0)
+            if (COUNT(sh, q) == 0)
                 continue;
             k = q;
-            acc += (double)cnt[q] * wk[q];
+            acc += (double)COUNT(sh, q) * wk[q];
             if (u < acc)
                 break;
         }
-        size_t at = (size_t)dust_rng_below(rng, (uint64_t)cnt[k]);
-        int32_t v = bucket[k][at];
-        /* take v out of its bucket */
-        int32_t last = bucket[k][--cnt[k]];
-        bucket[k][at] = last;
+        if (k < 0) {
+            if (err)
+                snprintf(err, errlen, "aggregate: biased extraction drew an empty shell");
+            st = DUST_EINTERNAL;
+            goto out;
+        }
+        int32_t *bk = BUCKET(sh, k);
+        size_t at = (size_t)dust_rng_below(rng, (uint64_t)COUNT(sh, k));
+        int32_t v = bk[at];
+        /* take v out of its bucket and its shell's drawable count */
+        int32_t last = bk[--COUNT(sh, k)];
+        bk[at] = last;
         pos[last] = (int32_t)at;
+        cpe_fen_add(fen, n_shells, sh, -1);
+        drawable--;
         if (cpe_is_cut_vertex(w, v)) {
             rejected++;
             blocked[v] = 1;
@@ -515,32 +615,42 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
             int32_t x = w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]];
             if (x < 0)
                 continue;
-            if (!blocked[x]) { /* move x from bucket deg to deg - 1 */
+            if (!blocked[x]) { /* move x from bucket deg to deg - 1 of its shell */
                 int d = deg[x];
-                int32_t y = bucket[d][--cnt[d]];
-                bucket[d][pos[x]] = y;
+                uint32_t sx = shell[x];
+                int32_t y = BUCKET(sx, d)[--COUNT(sx, d)];
+                BUCKET(sx, d)[pos[x]] = y;
                 pos[y] = pos[x];
-                pos[x] = (int32_t)cnt[d - 1];
-                bucket[d - 1][cnt[d - 1]++] = x;
+                pos[x] = (int32_t)COUNT(sx, d - 1);
+                BUCKET(sx, d - 1)[COUNT(sx, d - 1)++] = x;
             }
             deg[x]--;
         }
         for (size_t h = 0; h < n_held; h++) { /* the graph changed: draw them again */
             int32_t x = held[h];
+            uint32_t sx = shell[x];
             blocked[x] = 0;
-            pos[x] = (int32_t)cnt[deg[x]];
-            bucket[deg[x]][cnt[deg[x]]++] = x;
+            pos[x] = (int32_t)COUNT(sx, deg[x]);
+            BUCKET(sx, deg[x])[COUNT(sx, deg[x])++] = x;
+            cpe_fen_add(fen, n_shells, sx, 1);
+            drawable++;
         }
         n_held = 0;
     }
+#undef BUCKET
+#undef COUNT
     *skips = rejected;
 out:
     free(deg);
     free(blocked);
     free(pos);
     free(held);
-    for (int k = 0; k < 13; k++)
-        free(bucket[k]);
+    free(shell);
+    free(store);
+    free(base);
+    free(size);
+    free(cnt);
+    free(fen);
     return st;
 }
 
@@ -750,7 +860,9 @@ static dust_status cpe_build_one(const dust_cpe_params *p, const dust_material *
         }
         rep->coordination_interior = n_in ? (double)deg_in / (double)n_in : 0.0;
         rep->extraction_bias = biased ? beta : 0.0;
-        if (comps == 1 && agg_report_structure(sys, rep) != DUST_OK) {
+        if (comps == 1 && agg_report_structure(sys, rep) == DUST_OK)
+            agg_report_profile(sys, p->radius_over_r1 * m->radius, rep);
+        else if (comps == 1) {
             free(deg);
             free(parent);
             free(newidx);
@@ -813,7 +925,8 @@ static dust_status cpe_build_tuned(const dust_cpe_params *p, const dust_material
         if (err)
             snprintf(err, errlen,
                      "aggregate.coordination_number %g is out of reach for radius_over_r1 %g and filling_factor %g: "
-                     "the tuned extraction reaches C in [%.3f, %.3f] (the random extraction gives %.3f)",
+                     "without a radial bias the tuned extraction reaches C in [%.3f, %.3f] (the random extraction "
+                     "gives %.3f)",
                      target, p->radius_over_r1, p->filling_factor, c_at[1], c_at[0], r.coordination);
         return DUST_EINVAL;
     }

@@ -85,6 +85,11 @@ void agg_centre(dust_system *sys);
  * as they are.  DUST_ENOMEM when the component count cannot be computed. */
 dust_status agg_report_structure(const dust_system *sys, dust_aggregate_report *rep);
 
+/* The radial profile of rep (profile_radius, profile, profile_filling) in
+ * five equal-volume shells of radius rp about the centre of mass of sys;
+ * rp <= 0: the largest centre distance (what agg_report_structure uses). */
+void agg_report_profile(const dust_system *sys, double rp, dust_aggregate_report *rep);
+
 /* Sorts n_contacts pairs (2 int32 each, i < j) ascending by (i, j). */
 void agg_sort_contacts(int32_t *pairs, size_t n_contacts);
 

@@ -597,7 +597,10 @@ uint64_t dust_rng_below(dust_rng *r, uint64_t n);  /* [0, n), unbiased */
  *        of mass;
  *   R_c  characteristic radius sqrt(5/3) R_g (the radius of the homogeneous
  *        sphere with the same R_g; Mukai et al. 1992, A&A 262, 315);
- *   phi  filling factor by R_c: sum r_i^3 / R_c^3. */
+ *   phi  filling factor by R_c: sum r_i^3 / R_c^3;
+ *   the radial profile: counts and filling factors in five equal-volume
+ *        shells of radius R_p about X (a uniform sphere of radius R_p has
+ *        equal counts). */
 typedef struct dust_aggregate_report {
     size_t n;                 /* particles */
     size_t sites;             /* cpe: lattice sites inside the cut */
@@ -610,6 +613,11 @@ typedef struct dust_aggregate_report {
     double radius_of_gyration;    /* R_g, m */
     double characteristic_radius; /* R_c, m */
     double filling_factor;        /* phi(R_c) */
+    double profile_radius;        /* R_p of the radial profile: cpe R_agg, else the largest |x_i - X|, m */
+    size_t profile[5];            /* particles in five equal-volume shells of radius R_p about X,
+                                     inner to outer (|x_i - X| in [R_p ((s)/5)^(1/3), R_p ((s+1)/5)^(1/3));
+                                     beyond R_p: the outer one) */
+    double profile_filling[5];    /* the shells' filling factors: sum r_i^3 / (R_p^3 / 5) */
     double extraction_bias;   /* cpe with a coordination target: the bias beta of the extraction */
     size_t misses;            /* bpca, bcca: trajectories drawn again (missed the cluster, or
                                  their sticking point came within 2 r1 of a second grain) */

@@ -80,7 +80,10 @@ static cJSON *aggregate_json(const dust_scene *sc, int which, const dust_aggrega
               proto_json_add_number(o, "characteristic_radius", c->characteristic_radius) &&
               proto_json_add_number(o, "filling_factor", c->filling_factor) &&
               proto_json_add(o, "histogram", proto_json_size_array(c->histogram, 13)) &&
-              proto_json_add_uint(o, "components", c->components);
+              proto_json_add_uint(o, "components", c->components) &&
+              proto_json_add_number(o, "profile_radius", c->profile_radius) &&
+              proto_json_add(o, "profile", proto_json_size_array(c->profile, 5)) &&
+              proto_json_add(o, "profile_filling_factor", proto_json_number_array(c->profile_filling, 5));
     if (ok && strcmp(method, "cpe") == 0) {
         ok = proto_json_add_uint(o, "sites", c->sites) &&
              proto_json_add_number(o, "coordination_interior", c->coordination_interior) &&

@@ -20,7 +20,11 @@
  *   aggregates [target, projectile] (collisions): role, method, material
  *     {name, the six constants}, n, contacts, coordination,
  *     radius_of_gyration, characteristic_radius (sqrt(5/3) R_g),
- *     filling_factor (by the characteristic radius), histogram, components;
+ *     filling_factor (by the characteristic radius), histogram, components,
+ *     the radial profile: profile_radius R_p (cpe R_agg, else the largest
+ *     centre distance), profile [5] (particles in five equal-volume shells
+ *     of R_p about the centre of mass, inner to outer) and
+ *     profile_filling_factor [5] (their filling factors);
  *     cpe also sites, coordination_interior, removal_skips (§14.6) and, with
  *     a coordination target, coordination_target and extraction_bias;
  *     bpca and bcca misses; file path or job, select, source_particles and

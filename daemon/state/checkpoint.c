@@ -156,6 +156,11 @@ typedef struct real_col {
         HIST(k, p, 2), HIST(k, p, 3), HIST(k, p, 4), HIST(k, p, 5), HIST(k, p, 6), HIST(k, p, 7), HIST(k, p, 8),   \
         HIST(k, p, 9), HIST(k, p, 10), HIST(k, p, 11), HIST(k, p, 12),                                             \
         {p ".misses", C_SIZE, JS(aggregates[k].misses)},                                                           \
+        {p ".profile.0", C_SIZE, JS(aggregates[k].profile[0])},                                                    \
+        {p ".profile.1", C_SIZE, JS(aggregates[k].profile[1])},                                                    \
+        {p ".profile.2", C_SIZE, JS(aggregates[k].profile[2])},                                                    \
+        {p ".profile.3", C_SIZE, JS(aggregates[k].profile[3])},                                                    \
+        {p ".profile.4", C_SIZE, JS(aggregates[k].profile[4])},                                                    \
         {p ".source_particles", C_SIZE, JS(aggregates[k].source_particles)},                                       \
         {p ".source_hash", C_U64, JS(aggregates[k].source_hash)}
 #define AGG_REALS(k, p)                                                                                            \
@@ -164,7 +169,13 @@ typedef struct real_col {
         {p ".radius_of_gyration", JS(aggregates[k].radius_of_gyration)},                                           \
         {p ".characteristic_radius", JS(aggregates[k].characteristic_radius)},                                     \
         {p ".filling_factor", JS(aggregates[k].filling_factor)},                                                   \
-        {p ".extraction_bias", JS(aggregates[k].extraction_bias)}
+        {p ".extraction_bias", JS(aggregates[k].extraction_bias)},                                                 \
+        {p ".profile_radius", JS(aggregates[k].profile_radius)},                                                   \
+        {p ".profile_filling_factor.0", JS(aggregates[k].profile_filling[0])},                                     \
+        {p ".profile_filling_factor.1", JS(aggregates[k].profile_filling[1])},                                     \
+        {p ".profile_filling_factor.2", JS(aggregates[k].profile_filling[2])},                                     \
+        {p ".profile_filling_factor.3", JS(aggregates[k].profile_filling[3])},                                     \
+        {p ".profile_filling_factor.4", JS(aggregates[k].profile_filling[4])}
 
 static const int_col int_cols[] = {
     {"step", C_I64, JS(sim.step)},

@@ -144,6 +144,8 @@ TEST(collision_keys_and_values)
     CHECK(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(a0, "histogram")) == 13);
     CHECK(cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(a0, "histogram"), 6)->valuedouble == 123.0);
     CHECK(has(a0, "coordination_interior") && has(a0, "components") && has(a0, "sites") && has(a0, "contacts"));
+    CHECK(has(a0, "profile_radius") && cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(a0, "profile")) == 5 &&
+          cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(a0, "profile_filling_factor")) == 5);
 
     /* Exact doubles, exact strings, arrays. */
     const cJSON *lg = cJSON_GetObjectItemCaseSensitive(j, "largest");

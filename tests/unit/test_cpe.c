@@ -9,7 +9,9 @@
  * order; coordination in the expected range; bitwise reproducibility per
  * (seed, stream) and independence across seeds; centre of mass at the
  * origin; isotropy of the random orientation; parameter checks with messages
- * naming the field.  Also times the builds of R_agg/r1 = 30 and 70.
+ * naming the field; with a coordination target, the radial profile (five
+ * equal-volume shells) and phi(R_c) of the random extraction, and the
+ * target met (issue 19).  Also times the builds of R_agg/r1 = 30 and 70.
  */
 #include <math.h>
 #include <stdint.h>
@@ -431,6 +433,110 @@ TEST(parameter_checks)
     CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, NULL, 0) == DUST_EINVAL);
 }
 
+/* ------------------------------------------- coordination target, profile */
+
+/* Particles of s in five equal-volume shells of radius R about the origin
+ * (the centre of mass), computed here from the positions. */
+static void shell_counts(const dust_system *s, double R, double q[5])
+{
+    for (int k = 0; k < 5; k++)
+        q[k] = 0.0;
+    for (size_t i = 0; i < s->n; i++) {
+        const double *x = s->x + 3 * i;
+        double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        int b = (int)floor(5.0 * r2 * sqrt(r2) / (R * R * R));
+        q[b > 4 ? 4 : b] += 1.0;
+    }
+}
+
+/* Issue 19, set-up defect 1: a coordination target must not change the
+ * radial profile.  At R_agg/r1 = 12, phi = 0.4 (N = 691), 32 seeds: the mean
+ * count in each of five equal-volume shells with a target at either end of
+ * the reachable range agrees with the mean without a target.  Tolerance:
+ * a shell holds about N/5 grains; its count over aggregates spreads at most
+ * binomially, sigma_1 = sqrt(N (1/5)(4/5)) = 10.5 (measured 7-10), so the
+ * difference of two means over S = 32 seeds has sigma = sigma_1 sqrt(2/S)
+ * = 2.6; 4 sigma = 10.5 grains (10 comparisons: a false alarm about 1 in
+ * 1600).  The extraction biased by k over the whole aggregate missed this
+ * by 40-90 grains (outer shell 182 at C* = 4.9, 48 at C* = 7.3, against
+ * 141).  Also phi(R_c) within 0.02 of phi and C within 0.1 of C*. */
+TEST(coordination_target_keeps_radial_profile)
+{
+    dust_material m = dust_material_ice();
+    const double radius = 12.0, phi = 0.4;
+    const int S = 32;
+    const double targets[2] = {4.9, 7.3};
+    const double R = radius * m.radius;
+    dust_cpe_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = DUST_SPACING_EQUILIBRIUM,
+                         .coordination_number = NAN};
+    const double n = (double)dust_cpe_target_n(&p);
+    const double tol = 4.0 * sqrt(n * 0.2 * 0.8) * sqrt(2.0 / S);
+
+    /* the reachable range (seed 1): the targets sit near its two ends */
+    char err[512] = "";
+    double c_lo = NAN, c_hi = NAN;
+    {
+        dust_cpe_params q = p;
+        q.coordination_number = 12.0;
+        dust_rng rng;
+        dust_rng_seed(&rng, 1, 0);
+        dust_system s;
+        CHECK(dust_cpe_build(&q, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
+        const char *at = strstr(err, "reaches C in [");
+        CHECK(strstr(err, "aggregate.coordination_number 12 is out of reach") != NULL);
+        CHECK(strstr(err, "without a radial bias") != NULL);
+        CHECK(at != NULL && sscanf(at, "reaches C in [%lf, %lf]", &c_lo, &c_hi) == 2);
+        printf("R = 12 r1, phi = 0.4: reachable C in [%.3f, %.3f]\n", c_lo, c_hi);
+        CHECK(targets[0] - c_lo < 0.4 && c_hi - targets[1] < 0.6);
+    }
+
+    double ref[5] = {0}, rc_ref = 0.0, phi_ref = 0.0;
+    for (int t = -1; t < 2; t++) {
+        double mean[5] = {0}, rc = 0.0, phic = 0.0;
+        p.coordination_number = t < 0 ? NAN : targets[t];
+        for (int seed = 1; seed <= S; seed++) {
+            dust_rng rng;
+            dust_rng_seed(&rng, (uint64_t)seed, 0);
+            dust_system s;
+            dust_cpe_report rep;
+            dust_status st = dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err);
+            CHECK(st == DUST_OK);
+            if (st != DUST_OK) {
+                fprintf(stderr, "seed %d target %g: %s\n", seed, p.coordination_number, err);
+                return;
+            }
+            double q[5];
+            shell_counts(&s, R, q);
+            size_t sum = 0;
+            for (int k = 0; k < 5; k++) {
+                mean[k] += q[k] / S;
+                CHECK(rep.profile[k] == (size_t)q[k]); /* the report's profile is this one */
+                CHECK_CLOSE(rep.profile_filling[k], q[k] * pow(m.radius, 3) / (R * R * R / 5.0), 1e-12);
+                sum += rep.profile[k];
+            }
+            CHECK(sum == rep.n && rep.profile_radius == R);
+            rc += rep.characteristic_radius / R / S;
+            phic += rep.filling_factor / S;
+            if (t >= 0)
+                CHECK(fabs(rep.coordination - targets[t]) <= 0.1);
+            dust_system_free(&s);
+        }
+        printf("C* %-4s: R_c/R_agg %.3f, phi(R_c) %.3f, shells %.1f %.1f %.1f %.1f %.1f (tolerance %.1f)\n",
+               t < 0 ? "none" : (t == 0 ? "4.9" : "7.3"), rc, phic, mean[0], mean[1], mean[2], mean[3], mean[4],
+               tol);
+        if (t < 0) {
+            memcpy(ref, mean, sizeof ref);
+            rc_ref = rc;
+            phi_ref = phic;
+            continue;
+        }
+        for (int k = 0; k < 5; k++)
+            CHECK(fabs(mean[k] - ref[k]) <= tol);
+        CHECK(fabs(phic - phi) <= 0.02);
+        CHECK(fabs(rc - rc_ref) <= 0.02 && fabs(phic - phi_ref) <= 0.02);
+    }
+}
+
 TEST(build_times)
 {
     dust_material m = dust_material_ice();
@@ -469,6 +575,7 @@ int main(void)
     RUN(aggregate_reproducible_bitwise);
     RUN(orientation_isotropic);
     RUN(parameter_checks);
+    RUN(coordination_target_keeps_radial_profile);
     RUN(build_times);
     return test_summary();
 }
