@@ -925,7 +925,7 @@ static dust_status cpe_build_tuned(const dust_cpe_params *p, const dust_material
         if (err)
             snprintf(err, errlen,
                      "aggregate.coordination_number %g is out of reach for radius_over_r1 %g and filling_factor %g: "
-                     "without a radial bias the tuned extraction reaches C in [%.3f, %.3f] (the random extraction "
+                     "the tuned extraction reaches C in [%.3f, %.3f] without a radial bias (the random extraction "
                      "gives %.3f)",
                      target, p->radius_over_r1, p->filling_factor, c_at[1], c_at[0], r.coordination);
         return DUST_EINVAL;

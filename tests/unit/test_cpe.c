@@ -484,7 +484,7 @@ TEST(coordination_target_keeps_radial_profile)
         CHECK(dust_cpe_build(&q, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
         const char *at = strstr(err, "reaches C in [");
         CHECK(strstr(err, "aggregate.coordination_number 12 is out of reach") != NULL);
-        CHECK(strstr(err, "without a radial bias") != NULL);
+        CHECK(strstr(err, "] without a radial bias") != NULL);
         CHECK(at != NULL && sscanf(at, "reaches C in [%lf, %lf]", &c_lo, &c_hi) == 2);
         printf("R = 12 r1, phi = 0.4: reachable C in [%.3f, %.3f]\n", c_lo, c_hi);
         CHECK(targets[0] - c_lo < 0.4 && c_hi - targets[1] < 0.6);
