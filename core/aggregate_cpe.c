@@ -514,26 +514,26 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
     uint8_t *blocked = calloc(ns, 1);
     int32_t *pos = malloc(ns * sizeof *pos);
     int32_t *held = malloc(ns * sizeof *held);
-    uint32_t *shell = malloc(ns * sizeof *shell);
+    uint32_t *cell = malloc(ns * sizeof *cell);
     int32_t *store = malloc(13 * ns * sizeof *store);
-    size_t n_shells = 0;
+    size_t n_cells = 0;
     size_t *base = NULL, *size = NULL, *cnt = NULL;
     int64_t *fen = NULL;
     dust_status st = DUST_OK;
-    bool ok = w->stamp && w->owner && w->next && deg && blocked && pos && held && shell && store;
+    bool ok = w->stamp && w->owner && w->next && deg && blocked && pos && held && cell && store;
     if (ok) {
         for (size_t v = 0; v < ns; v++) {
             size_t g = w->site_g[v];
             long li = (long)(g / (D * D)) - w->P, lj = (long)((g / D) % D) - w->P, lk = (long)(g % D) - w->P;
             size_t sh = cpe_cell_of(li, lj, lk);
-            shell[v] = (uint32_t)sh;
-            if (sh + 1 > n_shells)
-                n_shells = sh + 1;
+            cell[v] = (uint32_t)sh;
+            if (sh + 1 > n_cells)
+                n_cells = sh + 1;
         }
-        base = calloc(n_shells, sizeof *base);
-        size = calloc(n_shells, sizeof *size);
-        cnt = calloc(13 * n_shells, sizeof *cnt);
-        fen = calloc(n_shells, sizeof *fen);
+        base = calloc(n_cells, sizeof *base);
+        size = calloc(n_cells, sizeof *size);
+        cnt = calloc(13 * n_cells, sizeof *cnt);
+        fen = calloc(n_cells, sizeof *fen);
         ok = base && size && cnt && fen;
     }
     if (!ok) {
@@ -543,11 +543,11 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         goto out;
     }
     for (size_t v = 0; v < ns; v++)
-        size[shell[v]]++;
-    for (size_t sh = 0, at = 0; sh < n_shells; sh++) {
+        size[cell[v]]++;
+    for (size_t sh = 0, at = 0; sh < n_cells; sh++) {
         base[sh] = at;
         at += 13 * size[sh];
-        cpe_fen_add(fen, n_shells, sh, (int64_t)size[sh]);
+        cpe_fen_add(fen, n_cells, sh, (int64_t)size[sh]);
     }
 #define BUCKET(sh, k) (store + base[sh] + (size_t)(k) * size[sh])
 #define COUNT(sh, k) cnt[13 * (size_t)(sh) + (size_t)(k)]
@@ -559,8 +559,8 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         for (int q = 0; q < 12; q++)
             k += w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]] >= 0;
         deg[v] = (uint8_t)k;
-        pos[v] = (int32_t)COUNT(shell[v], k);
-        BUCKET(shell[v], k)[COUNT(shell[v], k)++] = (int32_t)v;
+        pos[v] = (int32_t)COUNT(cell[v], k);
+        BUCKET(cell[v], k)[COUNT(cell[v], k)++] = (int32_t)v;
     }
     w->epoch = 0;
     size_t n_alive = ns, n_held = 0, rejected = 0;
@@ -572,8 +572,8 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
             st = DUST_EINTERNAL;
             goto out;
         }
-        /* stage 1: the shell */
-        size_t sh = cpe_fen_find(fen, n_shells, (int64_t)dust_rng_below(rng, (uint64_t)drawable));
+        /* stage 1: the cell */
+        size_t sh = cpe_fen_find(fen, n_cells, (int64_t)dust_rng_below(rng, (uint64_t)drawable));
         /* stage 2: the bond count within it, then the site */
         double total = 0.0;
         for (int k = 0; k < 13; k++)
@@ -590,18 +590,18 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         }
         if (k < 0) {
             if (err)
-                snprintf(err, errlen, "aggregate: biased extraction drew an empty shell");
+                snprintf(err, errlen, "aggregate: biased extraction drew an empty cell");
             st = DUST_EINTERNAL;
             goto out;
         }
         int32_t *bk = BUCKET(sh, k);
         size_t at = (size_t)dust_rng_below(rng, (uint64_t)COUNT(sh, k));
         int32_t v = bk[at];
-        /* take v out of its bucket and its shell's drawable count */
+        /* take v out of its bucket and its cell's drawable count */
         int32_t last = bk[--COUNT(sh, k)];
         bk[at] = last;
         pos[last] = (int32_t)at;
-        cpe_fen_add(fen, n_shells, sh, -1);
+        cpe_fen_add(fen, n_cells, sh, -1);
         drawable--;
         if (cpe_is_cut_vertex(w, v)) {
             rejected++;
@@ -615,9 +615,9 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
             int32_t x = w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]];
             if (x < 0)
                 continue;
-            if (!blocked[x]) { /* move x from bucket deg to deg - 1 of its shell */
+            if (!blocked[x]) { /* move x from bucket deg to deg - 1 of its cell */
                 int d = deg[x];
-                uint32_t sx = shell[x];
+                uint32_t sx = cell[x];
                 int32_t y = BUCKET(sx, d)[--COUNT(sx, d)];
                 BUCKET(sx, d)[pos[x]] = y;
                 pos[y] = pos[x];
@@ -628,11 +628,11 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         }
         for (size_t h = 0; h < n_held; h++) { /* the graph changed: draw them again */
             int32_t x = held[h];
-            uint32_t sx = shell[x];
+            uint32_t sx = cell[x];
             blocked[x] = 0;
             pos[x] = (int32_t)COUNT(sx, deg[x]);
             BUCKET(sx, deg[x])[COUNT(sx, deg[x])++] = x;
-            cpe_fen_add(fen, n_shells, sx, 1);
+            cpe_fen_add(fen, n_cells, sx, 1);
             drawable++;
         }
         n_held = 0;
@@ -645,7 +645,7 @@ out:
     free(blocked);
     free(pos);
     free(held);
-    free(shell);
+    free(cell);
     free(store);
     free(base);
     free(size);
