@@ -155,7 +155,7 @@ typedef struct field {
     {prefix ".coordination_number", FT_NUMBER, W_AGG_CPE, F_LO_OPEN, "", 0, 12,                          \
      OFF(collision.member.coordination_number), NULL, 0,                                                  \
      "none: random extraction (C about 6 at filling factor 0.4); set: the extraction is tuned to this "    \
-     "mean C within 0.1, or refused with the reachable range"},                                           \
+     "mean C within 0.1 keeping its radial profile, or refused with the range reachable so"},             \
     {prefix ".n_particles", FT_INTEGER, W_AGG_BALLISTIC, F_REQUIRED, "", 1, 1048576,                     \
      OFF(collision.member.n_particles), NULL, 0, ""},                                                     \
     {prefix ".spacing", FT_CHOICE, W_AGG_BUILT, 0, "", 0, 0, OFF(collision.member.spacing),               \
