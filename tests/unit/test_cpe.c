@@ -458,7 +458,7 @@ static void shell_counts(const dust_system *s, double R, double q[5])
  * difference of two means over S = 32 seeds has sigma = sigma_1 sqrt(2/S)
  * = 2.6; 4 sigma = 10.5 grains (10 comparisons: a false alarm about 1 in
  * 1600).  The extraction biased by k over the whole aggregate missed this
- * by 40-90 grains (outer shell 182 at C* = 4.9, 48 at C* = 7.3, against
+ * by 40-90 grains (outer shell 182 at C* = 4.9, 56 at C* = 7.3, against
  * 141).  Also phi(R_c) within 0.02 of phi and C within 0.1 of C*. */
 TEST(coordination_target_keeps_radial_profile)
 {
