@@ -578,6 +578,13 @@ const dust_material *dust_scene_unit_material(const dust_scene *sc);
  * it is read). */
 double dust_scene_particle_estimate(const dust_scene *sc);
 
+/* The same, with what the caller knows of the "file" aggregates: file_n[k]
+ * particles for the target (k = 0) and the projectile (1) when it is a
+ * file aggregate (a projectile that is the target again takes file_n[0]);
+ * NaN, 0 or a negative count: unknown, counts 0.  file_n NULL: none known.
+ * The job server fills it from the source job of a "job" remnant. */
+double dust_scene_particle_estimate_files(const dust_scene *sc, const double file_n[2]);
+
 /* ---------------------------------------------------- builders (set-up) */
 
 /* Deterministic random numbers (xoshiro256**, seeded by splitmix64); streams

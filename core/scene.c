@@ -122,13 +122,23 @@ const dust_material *dust_scene_unit_material(const dust_scene *sc)
 
 double dust_scene_particle_estimate(const dust_scene *sc)
 {
+    return dust_scene_particle_estimate_files(sc, NULL);
+}
+
+double dust_scene_particle_estimate_files(const dust_scene *sc, const double file_n[2])
+{
     if (sc->kind != DUST_SETUP_COLLISION)
         return 2.0;
     double n = 0.0;
     for (int k = 0; k < 2; k++) {
         const dust_aggregate_params *p = dust_scene_aggregate(sc, k);
-        if (dust_aggregate_needs_file(p))
+        if (dust_aggregate_needs_file(p)) {
+            /* a projectile that is the target again brings the target's N */
+            double f = file_n != NULL ? file_n[sc->collision.projectile_differs ? k : 0] : NAN;
+            if (isfinite(f) && f > 0)
+                n += f;
             continue;
+        }
         if (strcmp(p->method, "bpca") == 0 || strcmp(p->method, "bcca") == 0)
             n += (double)p->n_particles;
         else

@@ -725,10 +725,13 @@ static int open_snapshots(runner *r, int64_t up_to_step)
 }
 
 /* The particle sets of the scene's "file" aggregates, their paths relative
- * to the scene file's directory (particles.h). */
-static int load_sets(const char *scene_path, const dust_scene *sc, dust_particle_set sets[2],
+ * to the scene file's directory; with --state (the job server's mode) "job"
+ * ids from the server's state folder and no paths (particles.h). */
+static int load_sets(const runner *r, const char *scene_path, const dust_scene *sc, dust_particle_set sets[2],
                      const dust_particle_set *loaded[2], char *err, size_t errlen)
 {
+    if (r->a.state_dir != NULL)
+        return particles_load_scene(sc, NULL, r->a.state_dir, sets, loaded, err, errlen);
     char *base = strdup(scene_path);
     if (base == NULL) {
         snprintf(err, errlen, "out of memory");
@@ -754,9 +757,15 @@ static int start_fresh(runner *r)
     if (r->a.engine >= 0)
         scene.engine = (dust_engine)r->a.engine;
     char err[2048] = "";
+    double est = dust_scene_particle_estimate(&scene);
+    if (r->a.max_particles > 0 && est > (double)r->a.max_particles) {
+        say(r, "%s: scene refused: the scene has about %.0f particles, more than the limit of %lld (max-particles)",
+            r->a.scene_path, est, (long long)r->a.max_particles);
+        return DUSTDEMD_EXIT_USAGE;
+    }
     dust_particle_set sets[2];
     const dust_particle_set *loaded[2];
-    if (load_sets(r->a.scene_path, &scene, sets, loaded, err, sizeof err) != 0) {
+    if (load_sets(r, r->a.scene_path, &scene, sets, loaded, err, sizeof err) != 0) {
         say(r, "%s: scene refused: %s", r->a.scene_path, err);
         return DUSTDEMD_EXIT_USAGE;
     }
@@ -765,6 +774,11 @@ static int start_fresh(runner *r)
     if (st != DUST_OK) {
         say(r, "%s: scene refused (%s): %s", r->a.scene_path, dust_strerror(st), err);
         return job_new_status(st);
+    }
+    /* a "file" aggregate's N is known only now: before any step or file */
+    if (particles_check_limit(dust_sim_n(dust_job_sim(r->job)), r->a.max_particles, err, sizeof err) != 0) {
+        say(r, "%s: scene refused: %s", r->a.scene_path, err);
+        return DUSTDEMD_EXIT_USAGE;
     }
     if (files_mkdir_p(r->dir, err, sizeof err) != 0) {
         say(r, "%s", err);
@@ -804,12 +818,20 @@ static int start_resumed(runner *r, const char *dir)
     rc = pick_checkpoint(r, dir, r->a.threads, true, &r->job, &meta, &js, name, sizeof name, &found);
     if (rc != DUSTDEMD_EXIT_OK)
         return rc;
+    {
+        char err[256];
+        if (particles_check_limit(dust_sim_n(dust_job_sim(r->job)), r->a.max_particles, err, sizeof err) != 0) {
+            dust_job_state_free(&js);
+            say(r, "%s: %s", dir, err);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+    }
     if (r->a.scene_path != NULL) {
         /* --resume-or-start: the checkpoint must be of this scene */
         char err[2048];
         dust_particle_set sets[2];
         const dust_particle_set *loaded[2];
-        dust_status st = load_sets(r->a.scene_path, &file_scene, sets, loaded, err, sizeof err) == 0
+        dust_status st = load_sets(r, r->a.scene_path, &file_scene, sets, loaded, err, sizeof err) == 0
                              ? dust_scene_resolve_loaded(&file_scene, loaded, err, sizeof err)
                              : DUST_EINVAL;
         particles_free_scene(sets);

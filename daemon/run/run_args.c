@@ -74,6 +74,13 @@ static const char usage_text[] =
     "  --engine cpu|cuda|gpu-host     the engine that runs the steps (default: the\n"
     "                                 scene's \"engine\", else cpu); a checkpoint of one\n"
     "                                 engine resumes on another (docs/gpu.md)\n"
+    "  --max-particles N              refuse the scene (exit 2, nothing simulated)\n"
+    "                                 when it has more than N particles once its\n"
+    "                                 aggregates are built (default: no limit)\n"
+    "  --state STATE                  server mode, as the job server's Slurm jobs\n"
+    "                                 run: \"job\": ID aggregates are read from\n"
+    "                                 STATE/jobs/ID (STATE: the server's --state)\n"
+    "                                 and \"path\" aggregates are refused\n"
     "  --quiet                        no progress or checkpoint lines\n"
     "  --help                         this text and the scene keys\n"
     "\n"
@@ -138,6 +145,8 @@ static const opt options[] = {
     {"--wait-lock", OK_SECONDS, A(wait_lock), 0, 1e7},
     {"--progress-every", OK_SECONDS, A(progress_every), 0, 1e7},
     {"--engine", OK_ENGINE, A(engine), 0, 0},
+    {"--max-particles", OK_INT, A(max_particles), 1, MAX_COUNT},
+    {"--state", OK_DIR, A(state_dir), 0, 0},
     {"--quiet", OK_FLAG, A(quiet), 0, 0},
     {"-q", OK_FLAG, A(quiet), 0, 0},
 };
@@ -213,7 +222,7 @@ static int set_value(run_args *a, const opt *o, const char *val)
 int run_args_parse(int argc, char **argv, run_args *a)
 {
     memset(a, 0, sizeof *a);
-    a->every_steps = a->keep = a->snapshot_every = a->stop_at = -1;
+    a->every_steps = a->keep = a->snapshot_every = a->stop_at = a->max_particles = -1;
     a->every_seconds = a->max_wall = a->wait_lock = a->progress_every = NAN;
     a->keep_finished = -1;
     a->engine = -1;

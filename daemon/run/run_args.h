@@ -9,6 +9,10 @@
  *                                                   checkpoints of this scene,
  *                                                   else start (batch jobs)
  *
+ * --state STATE is the job server's mode (its Slurm jobs): scene files are
+ * the server's clients', so "job" aggregates are resolved in STATE/jobs
+ * and "path" ones refused (daemon/state/particles.h).
+ *
  * Options are one declarative table (name, kind, bounds, where the value
  * goes); `--opt value` and `--opt=value` are both accepted.  Values that
  * are not given stay "unset" (-1 or NaN) so that the scene's run options or
@@ -38,6 +42,8 @@ typedef struct run_args {
     double wait_lock;        /* --wait-lock; NaN: unset (do not wait) */
     double progress_every;   /* --progress-every; NaN: unset (10 s), 0: off */
     int engine;              /* --engine (a dust_engine); -1: the scene's */
+    int64_t max_particles;   /* --max-particles; -1: no limit */
+    const char *state_dir;   /* --state: the job server's state folder ("job" read there, "path" refused) */
 } run_args;
 
 /* Parses argv (argv[0] is "run").  Returns -1 when --help was printed,

@@ -475,6 +475,15 @@ static void submit(slurm_exec *x, int i)
     argv[n++] = keepf;
     snprintf(prog, sizeof prog, "--progress-every=%g", x->cfg.poll < 1.0 ? 1.0 : (x->cfg.poll > 10 ? 10 : x->cfg.poll));
     argv[n++] = prog;
+    /* the server's mode of the run (as the local workers): "job" remnants
+     * from STATE/jobs, no "path" read, N checked once built */
+    char state_arg[PATH_MAX + 16], maxp[48];
+    snprintf(state_arg, sizeof state_arg, "--state=%s", x->state);
+    argv[n++] = state_arg;
+    if (s->w.max_particles > 0) {
+        snprintf(maxp, sizeof maxp, "--max-particles=%lld", (long long)s->w.max_particles);
+        argv[n++] = maxp;
+    }
     argv[n] = NULL;
 
     /* the record first: a daemon killed during sbatch finds the job by its token */

@@ -64,6 +64,7 @@
 #include "json.h"
 #include "log.h"
 #include "messages.h"
+#include "particles.h"
 #include "progress.h"
 #include "exit_status.h"
 #include "scene.h"
@@ -637,6 +638,7 @@ static void start_job(server *s, int slot, job *j)
     wj.checkpoint_keep = s->cfg.checkpoint_keep;
     wj.wall_before = j->st.wall_seconds;
     final_policy_parse(s->cfg.keep_finished, &wj.keep_finished);
+    wj.max_particles = s->cfg.max_particles;
     char err[256];
     if (executor_start(s->wk, slot, &wj, err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "job=%s cannot start: %s", j->st.job, err);
@@ -788,6 +790,34 @@ static void cancel_job(server *s, job *j, waiter *w)
     write_status(s, j, w, line);
 }
 
+/* The particles a "job" remnant brings, from what this server knows of the
+ * source job: its N once built (a final state has the N it started with),
+ * for "select": "largest" the N_lar of a done job; NaN when unknown (the
+ * run checks N once built, particles_check_limit). */
+static double remnant_n(const server *s, const dust_aggregate_params *p)
+{
+    const job *src = p->job[0] != '\0' ? jobs_find(&s->jobs, p->job) : NULL;
+    if (src == NULL || src->st.n_particles <= 0)
+        return NAN;
+    if (p->select != DUST_SELECT_LARGEST)
+        return (double)src->st.n_particles;
+    if (src->st.state == PROTO_STATE_DONE && src->st.n_largest > 0 && src->st.n_largest <= src->st.n_particles)
+        return (double)src->st.n_largest;
+    return NAN;
+}
+
+/* The submit-time particle estimate, "job" remnants included. */
+static double submit_estimate(const server *s, const dust_scene *sc)
+{
+    double file_n[2] = {NAN, NAN};
+    for (int k = 0; sc->kind == DUST_SETUP_COLLISION && k < 2; k++) {
+        const dust_aggregate_params *p = dust_scene_aggregate(sc, k);
+        if (dust_aggregate_needs_file(p))
+            file_n[k] = remnant_n(s, p);
+    }
+    return dust_scene_particle_estimate_files(sc, file_n);
+}
+
 static void on_submit(server *s, const route *r, proto_msg *req)
 {
     if (s->stopping) {
@@ -825,14 +855,19 @@ static void on_submit(server *s, const route *r, proto_msg *req)
                     s->cfg.max_queued);
         return;
     }
-    double est = jobs_estimate_particles(&req->scene);
+    char err[PROTO_TEXT_MAX];
+    /* the server reads no file a scene names, whatever runs the job */
+    if (particles_refuse_paths(&req->scene, err, sizeof err) != 0) {
+        reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused: %s", err);
+        return;
+    }
+    double est = submit_estimate(s, &req->scene);
     if (est > (double)s->cfg.max_particles) {
         reply_error(s, r, PROTO_E_LIMIT, "the scene has about %.0f particles, more than this daemon's limit of %d "
                                          "(max-particles)", est, s->cfg.max_particles);
         return;
     }
     dust_scene resolved = req->scene;
-    char err[PROTO_TEXT_MAX];
     dust_status ds = dust_scene_resolve(&resolved, err, sizeof err);
     if (ds != DUST_OK) {
         reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
@@ -1188,7 +1223,13 @@ static void on_campaign_submit(server *s, const route *r, proto_msg *req)
                         run->id, dust_engine_name(run->scene.engine), s->cfg.engines);
             return;
         }
-        double est = jobs_estimate_particles(&run->scene);
+        char perr[PROTO_TEXT_MAX];
+        if (particles_refuse_paths(&run->scene, perr, sizeof perr) != 0) {
+            reply_error(s, r, PROTO_E_INVALID_SCENE, "run %s (run %zu of the campaign): scene refused: %s", run->id, i,
+                        perr);
+            return;
+        }
+        double est = submit_estimate(s, &run->scene);
         if (est > (double)s->cfg.max_particles) {
             reply_error(s, r, PROTO_E_LIMIT, "run %s has about %.0f particles, more than this daemon's limit of %d "
                                              "(max-particles)",

@@ -401,6 +401,12 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
                 wj->resume ? " from its scene" : "", dust_sim_n(dust_job_sim(job)), c.threads,
                 c.threads == 1 ? "" : "s");
     }
+    /* a "job" remnant's N is known only once built: checked before any step */
+    if (particles_check_limit(dust_sim_n(dust_job_sim(job)), wj->max_particles, err, sizeof err) != 0) {
+        snprintf(msg, msglen, "the scene was refused: %.400s", err);
+        dust_job_destroy(&job);
+        return WORKER_FAILED;
+    }
     dust_progress p;
     dust_job_progress(job, &p);
     progress_rate_init(&c.rate, progress_now(), p.step);

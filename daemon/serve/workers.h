@@ -34,6 +34,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "dust.h"
 #include "events.h"
@@ -54,6 +55,7 @@ typedef struct worker_job {
     int checkpoint_keep;          /* default number of checkpoints kept */
     double wall_before;           /* wall seconds of earlier sessions */
     final_policy keep_finished;   /* what a finished job keeps (final.h) */
+    int64_t max_particles;        /* the built scene's N may not exceed it (max-particles; 0: no limit) */
 } worker_job;
 
 typedef struct workers workers;

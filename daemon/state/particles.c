@@ -263,10 +263,14 @@ static int read_final_snapshot(const char *dir, dust_particle_set *out)
         closedir(d);
     int rc = -1;
     if (best >= 0) {
+        /* the server's own HDF5 file, read as nothing else (never as CSV,
+         * whose messages could quote a line of it) */
         char name[64], msg[1024];
         snprintf(name, sizeof name, "snapshot-%012lld.h5", (long long)best);
         char *path = files_join(sub, name);
-        rc = path ? particles_read_path(path, out, msg, sizeof msg) : -1;
+        bool h5 = false;
+        rc = path != NULL && is_hdf5(path, &h5, msg, sizeof msg) == 0 && h5 ? read_hdf5(path, out, msg, sizeof msg)
+                                                                           : -1;
         free(path);
     }
     free(sub);
@@ -310,6 +314,34 @@ int particles_read_job(const char *state_dir, const char *job, dust_particle_set
     return rc;
 }
 
+int particles_refuse_paths(const dust_scene *sc, char *err, size_t errlen)
+{
+    if (sc->kind != DUST_SETUP_COLLISION)
+        return 0;
+    for (int k = 0; k < 2; k++) {
+        if (k == 1 && !sc->collision.projectile_differs)
+            break;
+        const dust_aggregate_params *p = dust_scene_aggregate(sc, k);
+        if (dust_aggregate_needs_file(p) && p->job[0] == '\0') {
+            snprintf(err, errlen, "%s.path: the job server reads no file a scene names; give \"job\": the id of a "
+                                  "finished job of this server, or run the scene with dustdemd run",
+                     k == 0 ? "scene.setup.aggregate" : "scene.setup.projectile");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int particles_check_limit(size_t n, int64_t max, char *err, size_t errlen)
+{
+    if (max <= 0 || (uint64_t)n <= (uint64_t)max)
+        return 0;
+    snprintf(err, errlen, "the scene has %zu particles once its aggregates are built, more than the limit of %lld "
+                          "(max-particles); nothing was simulated",
+             n, (long long)max);
+    return -1;
+}
+
 void particles_free_scene(dust_particle_set sets[2])
 {
     dust_particle_set_free(&sets[0]);
@@ -334,8 +366,8 @@ int particles_load_scene(const dust_scene *sc, const char *base_dir, const char 
         int rc;
         if (p->job[0] != '\0') {
             if (state_dir == NULL) {
-                snprintf(err, errlen, "%s.job: only the job server (dustdemd serve) resolves job ids; here give "
-                                      "\"path\": the job's folder <state>/jobs/%s",
+                snprintf(err, errlen, "%s.job: only the job server (dustdemd serve, or dustdemd run --state STATE) "
+                                      "resolves job ids; here give \"path\": the job's folder STATE/jobs/%s",
                          field, p->job);
                 particles_free_scene(sets);
                 return -1;
@@ -345,9 +377,7 @@ int particles_load_scene(const dust_scene *sc, const char *base_dir, const char 
                 snprintf(err, errlen, "%s.job: %s", field, msg);
         } else {
             if (state_dir != NULL) {
-                snprintf(err, errlen, "%s.path: the job server reads no file a scene names; give \"job\": the id of "
-                                      "a finished job of this server, or run the scene with dustdemd run",
-                         field);
+                particles_refuse_paths(sc, err, errlen);
                 particles_free_scene(sets);
                 return -1;
             }

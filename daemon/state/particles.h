@@ -31,10 +31,14 @@
  * distances are the aggregate method's (core), so every source gets them.
  *
  * Security: a scene submitted to the job server comes from another user;
- * the server reads no file a scene names ("path" is refused there) and
- * resolves "job" only inside its own state directory (job ids cannot name
- * a path outside it).  `dustdemd run` reads the paths of the scene it was
- * given, relative to the scene file's directory.
+ * the server reads no file a scene names ("path" is refused at submit,
+ * particles_refuse_paths, and again by whatever runs the job: the local
+ * workers and `dustdemd run --state STATE`, the server mode its Slurm jobs
+ * use) and resolves "job" only inside its own state directory (job ids
+ * cannot name a path outside it; only its HDF5 checkpoints and snapshots
+ * are read there, so no message quotes a line of any file).  A plain
+ * `dustdemd run` reads the paths of the scene it was given, relative to the
+ * scene file's directory.
  *
  * All functions return 0 on success or -1 with a message in err; on
  * failure the sets are empty.
@@ -43,6 +47,7 @@
 #define DAEMON_PARTICLES_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "dust.h"
 
@@ -67,6 +72,18 @@ int particles_read_job(const char *state_dir, const char *job, dust_particle_set
  * Messages start with the scene field ("scene.setup.aggregate.path: ..."). */
 int particles_load_scene(const dust_scene *sc, const char *base_dir, const char *state_dir,
                          dust_particle_set sets[2], const dust_particle_set *loaded[2], char *err, size_t errlen);
+
+/* -1 with a message naming the field ("scene.setup.aggregate.path: the job
+ * server reads no file a scene names; ...") when an aggregate of sc reads
+ * a file by "path"; 0 otherwise.  The job server's refusal of such scenes
+ * at submit and when it runs them. */
+int particles_refuse_paths(const dust_scene *sc, char *err, size_t errlen);
+
+/* -1 with a message when a scene built to n particles exceeds max (the
+ * server's max-particles; max <= 0: no limit), 0 otherwise.  Checked once
+ * the aggregates are built -- a "job" remnant's N is known only then --
+ * and before any step. */
+int particles_check_limit(size_t n, int64_t max, char *err, size_t errlen);
 
 /* Frees what particles_load_scene filled (both sets). */
 void particles_free_scene(dust_particle_set sets[2]);

@@ -10,6 +10,8 @@
 #   hostile    thousands of bad messages (hostile.c): all answered, nothing changed
 #   latency    status round-trip times while a job runs (latency.c), printed
 #   remnant    a finished job's final state collided again ("method": "file", "job": ID)
+#   paths      "path" scenes refused at submit (jobs, campaigns; no file byte comes
+#              back), dustdemd run --state, --max-particles for remnants
 #   decidable  the stopping rule's ETA in status --json, status, the job table and watch
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
@@ -33,6 +35,7 @@ dust_daemon_test(engines fast 180)
 dust_daemon_test(hostile fast 180 $<TARGET_FILE:daemon_hostile>)
 dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
 dust_daemon_test(remnant fast 120)
+dust_daemon_test(paths fast 120)
 dust_daemon_test(decidable fast 120)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)

@@ -3,8 +3,9 @@
 # --keep-finished), a second job names it with
 # "method": "file", "job": X and collides that remnant (exactly X's N_lar
 # particles) with a BPCA aggregate; a scene that names a file path is
-# refused (the server reads no file a scene names), and so is an unknown
-# job (the job fails with the reason; nothing else changes).
+# refused at submit (the server reads no file a scene names; more in
+# paths.sh), and a scene naming an unknown job fails with the reason
+# (nothing else changes).
 . "$(dirname "$0")/lib.sh"
 
 tiny_scene "$TMP/first.json" 4
@@ -34,11 +35,10 @@ cat > "$TMP/path.json" <<J
 { "setup": { "kind": "collision", "relative_velocity": 5,
              "aggregate": { "method": "file", "path": "$TMP/s/jobs/first" } } }
 J
-client submit "$TMP/path.json" --id bypath >/dev/null 2>&1 || fail "submit bypath was refused at the door"
-client watch bypath --interval 0.2 2>"$TMP/bypath.err" && fail "a scene naming a file ran"
-client status bypath --json >"$TMP/bypath.json" || fail "status bypath failed"
-json "$TMP/bypath.json" 'r["jobs"][0]["state"] + " " + r["jobs"][0].get("message", "")' |
-    grep -q "^failed .*the job server reads no file a scene names" || fail "bypath: $(cat "$TMP/bypath.json")"
+client submit "$TMP/path.json" --id bypath >/dev/null 2>"$TMP/bypath.err" && fail "a scene naming a file was accepted"
+grep -q "scene.setup.aggregate.path: the job server reads no file a scene names" "$TMP/bypath.err" ||
+    fail "bypath: $(cat "$TMP/bypath.err")"
+[ ! -e "$TMP/s/jobs/bypath" ] || fail "a refused scene left a job folder"
 
 sed 's/"job": "first"/"job": "nosuchjob"/' "$TMP/again.json" > "$TMP/unknown.json"
 client submit "$TMP/unknown.json" --id unknown >/dev/null 2>&1 || fail "submit unknown failed"
