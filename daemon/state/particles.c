@@ -268,9 +268,12 @@ static int read_final_snapshot(const char *dir, dust_particle_set *out)
         char name[64], msg[1024];
         snprintf(name, sizeof name, "snapshot-%012lld.h5", (long long)best);
         char *path = files_join(sub, name);
+        struct stat fb;
         bool h5 = false;
-        rc = path != NULL && is_hdf5(path, &h5, msg, sizeof msg) == 0 && h5 ? read_hdf5(path, out, msg, sizeof msg)
-                                                                           : -1;
+        rc = path != NULL && stat(path, &fb) == 0 && S_ISREG(fb.st_mode) && is_hdf5(path, &h5, msg, sizeof msg) == 0 &&
+                     h5
+                 ? read_hdf5(path, out, msg, sizeof msg)
+                 : -1;
         free(path);
     }
     free(sub);

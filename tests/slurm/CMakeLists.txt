@@ -20,6 +20,9 @@
 #               duplicated; same results
 #   array       deploy/slurm/campaign.sh: an array job over run folders, one
 #               task requeued by USR1; same results; status; report
+#   remnant     a "job": ID remnant runs to done (dustdemd run --state); "path"
+#               refused at submit and by the run, no byte of the file shown;
+#               --max-particles checked by the run once the remnant is read
 #   failure     bad input and a failing simulation end failed with the run's
 #               message, never requeued; a job that cannot run is retried
 #               --slurm-retries times, then failed
@@ -63,4 +66,5 @@ dust_slurm_test(nodefail 400 LONG)
 dust_slurm_test(slurmd 600 LONG)
 dust_slurm_test(restart 400)
 dust_slurm_test(failure 300)
+dust_slurm_test(remnant 300)
 dust_slurm_test(array 300 LONG)
