@@ -369,8 +369,9 @@ int particles_load_scene(const dust_scene *sc, const char *base_dir, const char 
         int rc;
         if (p->job[0] != '\0') {
             if (state_dir == NULL) {
-                snprintf(err, errlen, "%s.job: only the job server (dustdemd serve, or dustdemd run --state STATE) "
-                                      "resolves job ids; here give \"path\": the job's folder STATE/jobs/%s",
+                snprintf(err, errlen, "%s.job: only the job server (dustdemd serve) resolves job ids; here give "
+                                      "\"path\": the job's folder <state>/jobs/%s (or --state <state>: the "
+                                      "server's mode)",
                          field, p->job);
                 particles_free_scene(sets);
                 return -1;
