@@ -79,6 +79,7 @@
 #define SLURM_MAX_ARGS 96
 #define SLURM_WARN_EVERY_S 60.0   /* a failing squeue is logged at most this often */
 #define SLURM_MIN_LIMIT_MIN 5     /* "auto" never asks for less, minutes */
+#define SLURM_DUP_MEMORY 4        /* extra Slurm jobs of one job whose scancel a slot remembers */
 
 typedef enum sphase {
     SP_IDLE = 0, /* no job */
@@ -103,8 +104,12 @@ typedef struct sslot {
     char slurm_id[SLURM_ID_MAX];
     bool seen;              /* slurm_id was in a listing since it was submitted or adopted */
     int ended_rounds;       /* listings in a row showing it ended without an explanation */
+    int unlisted_rounds;    /* SP_NEW: listings in a row without a job a "submitting" record may have */
+    bool unlisted_warned;   /* said once that squeue misses slurm_id while scontrol has it */
     int refusals;
     bool cancel_sent;
+    char dup_sent[SLURM_DUP_MEMORY][SLURM_ID_MAX]; /* extra copies already sent scancel */
+    int n_dup;
     int64_t reported_ckpt;
     job_progress tp;
 } sslot;
@@ -124,10 +129,18 @@ typedef struct slurm_exec {
     pthread_mutex_t lock;
     pthread_cond_t cond;
     bool quit, wake;
-    char (*forget)[PROTO_JOB_ID_MAX + 1];
+    struct forget_entry *forget;
     size_t n_forget, cap_forget;
-    double last_list_warning;
+    double last_list_warning, last_show_warning;
 } slurm_exec;
+
+/* A job the server will not run again: its live Slurm jobs are cancelled,
+ * round after round, until two listings in a row show none. */
+typedef struct forget_entry {
+    char job[PROTO_JOB_ID_MAX + 1];
+    char dir[PATH_MAX];
+    int clean; /* rounds in a row that found nothing alive of it */
+} forget_entry;
 
 /* ---------------------------------------------------------------- options */
 
@@ -137,64 +150,6 @@ static bool word_ok(const char *s, const char *alphabet)
 }
 
 #define NAME_CHARS "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.,-"
-
-/* Options that the executor sets itself and an extra argument must not
- * change (the contract of the job script and of re-adoption). */
-static const char *const reserved[] = {
-    "--parsable", "--job-name", "-J", "--comment", "--chdir", "-D", "--output", "-o", "--error", "-e",
-    "--open-mode", "--signal", "--requeue", "--no-requeue", "--array", "-a", "--wrap", "--time", "-t",
-    "--cpus-per-task", "-c", "--ntasks", "-n", "--nodes", "-N", "--partition", "-p", "--account", "-A",
-    "--wait", "-W", "--input", "-i",
-};
-
-static const char *reserved_option(const char *word)
-{
-    for (size_t i = 0; i < sizeof reserved / sizeof reserved[0]; i++) {
-        size_t n = strlen(reserved[i]);
-        if (strncmp(word, reserved[i], n) == 0 && (word[n] == '\0' || word[n] == '=' ||
-                                                   (reserved[i][1] != '-' && word[n] != '\0')))
-            return reserved[i];
-    }
-    return NULL;
-}
-
-/* Splits the extra sbatch arguments at blanks into words[] (pointers into
- * buf).  -1 with err when a word is not an option or is reserved. */
-static int split_args(char *buf, const char **words, int cap, int *n, char *err, size_t errlen)
-{
-    *n = 0;
-    for (char *p = buf; *p;) {
-        while (*p == ' ' || *p == '\t')
-            *p++ = '\0';
-        if (*p == '\0')
-            break;
-        char *w = p;
-        while (*p && *p != ' ' && *p != '\t')
-            p++;
-        if (*p)
-            *p++ = '\0';
-        for (const char *c = w; *c; c++)
-            if ((unsigned char)*c < 32 || *c == 127) {
-                snprintf(err, errlen, "slurm-sbatch-args: control characters are not allowed");
-                return -1;
-            }
-        if (w[0] != '-') {
-            snprintf(err, errlen, "slurm-sbatch-args: '%.60s' is not an option (each word must start with -)", w);
-            return -1;
-        }
-        const char *r = reserved_option(w);
-        if (r != NULL) {
-            snprintf(err, errlen, "slurm-sbatch-args: %s is set by dustdemd itself (see dustdemd serve --help)", r);
-            return -1;
-        }
-        if (*n >= cap) {
-            snprintf(err, errlen, "slurm-sbatch-args: more than %d words", cap);
-            return -1;
-        }
-        words[(*n)++] = w;
-    }
-    return 0;
-}
 
 int executor_slurm_check(const executor_config *c, char *err, size_t errlen)
 {
@@ -230,7 +185,7 @@ int executor_slurm_check(const executor_config *c, char *err, size_t errlen)
     memcpy(buf, c->sbatch_args, sizeof buf);
     const char *words[SLURM_MAX_ARGS];
     int n;
-    return split_args(buf, words, SLURM_MAX_ARGS, &n, err, errlen);
+    return slurm_sbatch_args_split(buf, words, SLURM_MAX_ARGS, &n, err, errlen);
 }
 
 /* ------------------------------------------------------------- time limit */
@@ -301,7 +256,11 @@ static void publish(slurm_exec *x, sslot *s)
     pthread_mutex_unlock(&x->lock);
 }
 
-/* Ends the slot's job: exactly one EV_WORKER_END. */
+static void forget_add(slurm_exec *x, const char *job_id, const char *dir, int clean, bool now);
+
+/* Ends the slot's job: exactly one EV_WORKER_END.  A cancelled job is also
+ * forgotten (forget_round): whatever Slurm job of it a listing missed is
+ * cancelled when one shows it. */
 static void end_slot(slurm_exec *x, int i, worker_end end, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 static void end_slot(slurm_exec *x, int i, worker_end end, const char *fmt, ...)
 {
@@ -333,6 +292,8 @@ static void end_slot(slurm_exec *x, int i, worker_end end, const char *fmt, ...)
         log_job(LOG_LEVEL_INFO, s->w.dir, "job=%s %s: %s", s->w.job,
                 end == WORKER_DONE ? "done" : end == WORKER_CANCELLED ? "cancelled" : "left", ev->message);
     events_push(x->ev, ev);
+    if (end == WORKER_CANCELLED)
+        forget_add(x, s->w.job, s->w.dir, 0, false);
 }
 
 /* The run's progress.json (any attempt's numbers; its rate only while
@@ -395,6 +356,86 @@ static void cancel_job(const sslot *s, const char *id, const char *why)
         log_job(LOG_LEVEL_INFO, s->w.dir, "job=%s scancel %s: %s", s->w.job, id, why);
 }
 
+typedef enum confirm {
+    CONFIRM_UNKNOWN = 0, /* scontrol did not answer: conclude nothing */
+    CONFIRM_LIVE,        /* this job's (its comment, our user), not in a terminal state */
+    CONFIRM_ENDED,       /* this job's, in a terminal state (d says how) */
+    CONFIRM_GONE         /* Slurm does not know the id, or knows it as another job's */
+} confirm;
+
+/* What scontrol says of Slurm job id, asked before anything is concluded
+ * from its absence in a listing (squeue may print a blank or partial one)
+ * and before a job missing from it is cancelled.  An id Slurm has given to
+ * a job without this token (ids are reused) is GONE, d cleared. */
+static confirm confirm_job(slurm_exec *x, const char *id, const char *token, slurm_job_detail *d)
+{
+    char err[PROC_ERR_MAX + 64];
+    int rc = slurm_show(id, d, err, sizeof err);
+    if (rc < 0) {
+        if (progress_now() - x->last_show_warning >= SLURM_WARN_EVERY_S) {
+            x->last_show_warning = progress_now();
+            log_msg(LOG_LEVEL_WARNING, "cannot ask Slurm about job %s (nothing is decided until it works): %s", id,
+                    err);
+        }
+        return CONFIRM_UNKNOWN;
+    }
+    if (rc == 0 && strcmp(d->id, id) == 0 && strcmp(d->comment, token) == 0 &&
+        (d->uid[0] == '\0' || strcmp(d->uid, x->uid) == 0))
+        return slurm_state_terminal(d->state) ? CONFIRM_ENDED : CONFIRM_LIVE;
+    memset(d, 0, sizeof *d);
+    d->restarts = -1;
+    return CONFIRM_GONE;
+}
+
+/* A listing entry made of what scontrol said, for update_progress. */
+static void entry_of(const slurm_job_detail *d, slurm_job_entry *e)
+{
+    memset(e, 0, sizeof *e);
+    snprintf(e->id, sizeof e->id, "%s", d->id);
+    snprintf(e->state, sizeof e->state, "%s", d->state);
+    snprintf(e->host, sizeof e->host, "%s", d->host[0] && strcmp(d->host, "(null)") != 0 ? d->host : "n/a");
+    snprintf(e->comment, sizeof e->comment, "%s", d->comment);
+    snprintf(e->reason, sizeof e->reason, "%s", d->reason);
+}
+
+/* Any other live Slurm job in L carrying this job's token is cancelled
+ * (once each).  The one kept is the one the server follows, slurm_id,
+ * which slurm.json names: a restarted server adopts that one too, nothing
+ * is rewritten, and cancelling the other is safe even while it runs -- on
+ * scancel's SIGTERM its run checkpoints and exits and its script does not
+ * requeue it; the folder lock kept the two from ever writing at once, and
+ * the kept one resumes from the newest checkpoint (a copy that waited for
+ * the folder in vain requeues itself). */
+static void cancel_duplicates(sslot *s, const slurm_listing *L)
+{
+    for (size_t k = 0; k < L->n; k++) {
+        const slurm_job_entry *o = &L->v[k];
+        if (strcmp(o->comment, s->rec.token) != 0 || strcmp(o->id, s->slurm_id) == 0 || slurm_state_terminal(o->state))
+            continue;
+        bool sent = false;
+        for (int d = 0; d < s->n_dup && d < SLURM_DUP_MEMORY && !sent; d++)
+            sent = strcmp(s->dup_sent[d], o->id) == 0;
+        if (sent)
+            continue;
+        char why[SLURM_ID_MAX + 96];
+        snprintf(why, sizeof why, "a second live Slurm job of this job (%s); Slurm job %s is kept", o->state,
+                 s->slurm_id);
+        cancel_job(s, o->id, why);
+        snprintf(s->dup_sent[s->n_dup % SLURM_DUP_MEMORY], SLURM_ID_MAX, "%s", o->id);
+        s->n_dup++;
+    }
+}
+
+/* The first live Slurm job in L with this job's token other than slurm_id. */
+static const slurm_job_entry *other_live(const sslot *s, const slurm_listing *L)
+{
+    for (size_t k = 0; k < L->n; k++)
+        if (strcmp(L->v[k].comment, s->rec.token) == 0 && strcmp(L->v[k].id, s->slurm_id) != 0 &&
+            !slurm_state_terminal(L->v[k].state))
+            return &L->v[k];
+    return NULL;
+}
+
 static int save_record(sslot *s)
 {
     char err[1024];
@@ -448,7 +489,7 @@ static void submit(slurm_exec *x, int i)
     memcpy(extra, x->cfg.sbatch_args, sizeof extra);
     int nx = 0;
     char err[PROC_ERR_MAX + 256];
-    if (split_args(extra, argv + n, SLURM_MAX_ARGS, &nx, err, sizeof err) != 0) { /* checked at start */
+    if (slurm_sbatch_args_split(extra, argv + n, SLURM_MAX_ARGS, &nx, err, sizeof err) != 0) { /* checked at start */
         end_slot(x, i, WORKER_FAILED, "%s", err);
         return;
     }
@@ -540,11 +581,9 @@ static void adopt_or_submit(slurm_exec *x, int i, const slurm_listing *L, bool c
     for (size_t k = 0; k < L->n && pick == NULL; k++)
         if (strcmp(L->v[k].comment, token) == 0 && !slurm_state_terminal(L->v[k].state))
             pick = &L->v[k];
-    for (size_t k = 0; k < L->n; k++) /* never two live copies */
-        if (&L->v[k] != pick && strcmp(L->v[k].comment, token) == 0 && !slurm_state_terminal(L->v[k].state))
-            cancel_job(s, L->v[k].id, "a second live Slurm job of this job");
     if (pick != NULL) {
         snprintf(s->slurm_id, sizeof s->slurm_id, "%s", pick->id);
+        cancel_duplicates(s, L); /* never two live copies */
         s->phase = SP_ACTIVE;
         s->seen = true;
         s->ended_rounds = 0;
@@ -560,7 +599,9 @@ static void adopt_or_submit(slurm_exec *x, int i, const slurm_listing *L, bool c
         return;
     }
     if (rec.job_id[0] != '\0' && rec.submitted) {
-        /* it ended while nobody watched (or Slurm forgot it): judge the folder */
+        /* it ended while nobody watched, Slurm forgot it (or gave its id to
+         * another job), or the listing missed it: the next round asks
+         * scontrol, then judges the folder */
         snprintf(s->slurm_id, sizeof s->slurm_id, "%s", rec.job_id);
         s->phase = SP_ACTIVE;
         s->seen = recorded != NULL;
@@ -571,14 +612,20 @@ static void adopt_or_submit(slurm_exec *x, int i, const slurm_listing *L, bool c
         end_slot(x, i, WORKER_CANCELLED, "cancelled before it reached Slurm");
         return;
     }
+    /* "submitting" with no id: an sbatch whose answer was lost may have
+     * been accepted; its token must be missing from two listings in a row
+     * (one may be blank or partial) before the job is submitted */
+    if (rr == 0 && !rec.submitted && ++s->unlisted_rounds < 2)
+        return;
     s->phase = SP_SUBMIT;
 }
 
 /* -------------------------------------------------------------- ending */
 
-/* The slot's Slurm job is no longer alive (e: its entry, NULL when Slurm
- * has forgotten it).  Done, failed, or submitted again. */
-static void judge_end(slurm_exec *x, int i, const slurm_job_entry *e, bool cancel)
+/* The slot's Slurm job is not alive in this round's listing L (e: its
+ * entry, NULL when not listed with its token).  Done, failed, or -- once
+ * scontrol confirms that it has ended or is gone -- submitted again. */
+static void judge_end(slurm_exec *x, int i, const slurm_listing *L, const slurm_job_entry *e, bool cancel)
 {
     sslot *s = &x->slots[i];
     const char *state = e != NULL ? e->state : "(no longer listed)";
@@ -605,15 +652,47 @@ static void judge_end(slurm_exec *x, int i, const slurm_job_entry *e, bool cance
                  s->slurm_id);
         return;
     }
-    /* An unexpected end: seen twice before it counts (a requeue in passing). */
+    /* An unexpected end: seen twice before it counts (a requeue in passing),
+     * then confirmed by scontrol (squeue may have printed a blank or
+     * partial listing) */
     if (++s->ended_rounds < 2)
         return;
     slurm_job_detail d;
-    memset(&d, 0, sizeof d);
-    char derr[PROC_ERR_MAX + 64];
-    if (e != NULL && slurm_show(s->slurm_id, &d, derr, sizeof derr) == 0 && d.state[0] &&
-        !slurm_state_terminal(d.state)) {
-        s->ended_rounds = 0; /* scontrol sees it alive again: wait */
+    confirm k = confirm_job(x, s->slurm_id, s->rec.token, &d);
+    if (k == CONFIRM_UNKNOWN) {
+        s->ended_rounds = 1; /* asked again next round */
+        return;
+    }
+    if (k == CONFIRM_LIVE) {
+        s->ended_rounds = 0; /* alive: followed on, never submitted again */
+        if (e == NULL && !s->unlisted_warned) {
+            s->unlisted_warned = true;
+            log_job(LOG_LEVEL_WARNING, s->w.dir, "job=%s Slurm job %s is %s to scontrol but missing from squeue's "
+                                                 "listing: followed on, not submitted again", s->w.job, s->slurm_id,
+                    d.state);
+        }
+        slurm_job_entry pe;
+        entry_of(&d, &pe);
+        cancel_duplicates(s, L);
+        update_progress(x, i, &pe);
+        return;
+    }
+    if (e == NULL && d.state[0])
+        state = d.state;
+    /* another live Slurm job of it (submitted while a listing missed the
+     * first): adopted rather than a third one submitted */
+    const slurm_job_entry *o = other_live(s, L);
+    if (o != NULL) {
+        log_job(LOG_LEVEL_NOTICE, s->w.dir, "job=%s Slurm job %s %s; adopted Slurm job %s (%s), found by its comment",
+                s->w.job, s->slurm_id, state, o->id, o->state);
+        snprintf(s->slurm_id, sizeof s->slurm_id, "%s", o->id);
+        snprintf(s->rec.job_id, sizeof s->rec.job_id, "%s", o->id);
+        s->rec.submitted = true;
+        save_record(s);
+        s->seen = true;
+        s->ended_rounds = 0;
+        cancel_duplicates(s, L);
+        update_progress(x, i, o);
         return;
     }
     char why[PROTO_TEXT_MAX];
@@ -679,46 +758,87 @@ static void slot_round(slurm_exec *x, int i, const slurm_listing *L, bool listed
         submit(x, i);
         return; /* this round's listing predates the submission */
     }
-    if (s->phase != SP_ACTIVE)
-        return;
-    if (c.cancel && !s->cancel_sent) {
-        cancel_job(s, s->slurm_id, "cancelled by a client");
-        s->cancel_sent = true;
-    }
-    if (!listed)
-        return;
-    const slurm_job_entry *e = slurm_listing_find(L, s->slurm_id);
-    if (e != NULL)
+    if (s->phase != SP_ACTIVE || !listed)
+        return; /* nothing is decided, nor cancelled, without a listing */
+    /* its entry only under its id and with its token: an id Slurm has
+     * given to another job since counts as not listed */
+    const slurm_job_entry *e = slurm_listing_find_ours(L, s->slurm_id, s->rec.token);
+    if (e != NULL) {
         s->seen = true;
-    if (e != NULL && !slurm_state_terminal(e->state)) {
+        s->unlisted_warned = false;
+    }
+    bool live = e != NULL && !slurm_state_terminal(e->state);
+    if (c.cancel && !s->cancel_sent) {
+        /* scancel what is ours: the followed job when the listing or
+         * scontrol says it is (never an id another job holds now), and any
+         * other live Slurm job with its token */
+        slurm_job_detail d;
+        confirm k = live ? CONFIRM_LIVE : confirm_job(x, s->slurm_id, s->rec.token, &d);
+        if (k == CONFIRM_UNKNOWN)
+            return; /* asked again next round */
+        if (k == CONFIRM_LIVE)
+            cancel_job(s, s->slurm_id, "cancelled by a client");
+        for (size_t j = 0; j < L->n; j++)
+            if (strcmp(L->v[j].comment, s->rec.token) == 0 && strcmp(L->v[j].id, s->slurm_id) != 0 &&
+                !slurm_state_terminal(L->v[j].state))
+                cancel_job(s, L->v[j].id, "cancelled by a client (another Slurm job of it)");
+        s->cancel_sent = true;
+        if (k != CONFIRM_LIVE) {
+            judge_end(x, i, L, e, true);
+            return;
+        }
+    }
+    if (live) {
         s->ended_rounds = 0;
+        if (!c.cancel)
+            cancel_duplicates(s, L);
         update_progress(x, i, e);
         return;
     }
-    if (e == NULL && !s->seen && progress_unix_now() - s->rec.submitted_at < 120.0)
+    if (e == NULL && !s->seen && !c.cancel && progress_unix_now() - s->rec.submitted_at < 120.0)
         return; /* just submitted and not listed yet */
-    judge_end(x, i, e, c.cancel);
+    judge_end(x, i, L, e, c.cancel);
 }
 
-/* Cancels live Slurm jobs of forgotten (cancelled) dustdem jobs. */
-static void forget_round(slurm_exec *x, char (*ids)[PROTO_JOB_ID_MAX + 1], size_t n, const slurm_listing *L)
+/* Cancels the live Slurm jobs of forgotten (cancelled) dustdem jobs: any
+ * listed with the job's token, and the one its slurm.json names when
+ * scontrol says it is the job's and alive (a listing may miss it; an id
+ * another job holds now is left alone).  An entry stays until two rounds in
+ * a row found nothing alive of it. */
+static void forget_round(slurm_exec *x, forget_entry *f, size_t n, const slurm_listing *L)
 {
     for (size_t k = 0; k < n; k++) {
-        char token[SLURM_TOKEN_MAX];
-        make_token(x, ids[k], token, sizeof token);
+        char token[SLURM_TOKEN_MAX], err[PROC_ERR_MAX + 64];
+        make_token(x, f[k].job, token, sizeof token);
+        bool found = false;
         for (size_t j = 0; j < L->n; j++)
             if (strcmp(L->v[j].comment, token) == 0 && !slurm_state_terminal(L->v[j].state)) {
-                char err[PROC_ERR_MAX + 64];
+                found = true;
                 int rc = slurm_cancel(L->v[j].id, err, sizeof err);
                 log_msg(rc == 0 ? LOG_LEVEL_NOTICE : LOG_LEVEL_WARNING,
-                        "job=%s is cancelled but its Slurm job %s was still %s: scancel %s%s", ids[k], L->v[j].id,
+                        "job=%s is cancelled but its Slurm job %s was still %s: scancel %s%s", f[k].job, L->v[j].id,
                         L->v[j].state, rc == 0 ? "sent" : "failed: ", rc == 0 ? "" : err);
             }
+        slurm_record rec;
+        if (f[k].dir[0] && slurm_record_read(f[k].dir, &rec, err, sizeof err) == 0 && rec.job_id[0] &&
+            slurm_listing_find_ours(L, rec.job_id, token) == NULL) {
+            slurm_job_detail d;
+            confirm c = confirm_job(x, rec.job_id, token, &d);
+            found = found || c == CONFIRM_LIVE || c == CONFIRM_UNKNOWN;
+            if (c == CONFIRM_LIVE) {
+                int rc = slurm_cancel(rec.job_id, err, sizeof err);
+                log_msg(rc == 0 ? LOG_LEVEL_NOTICE : LOG_LEVEL_WARNING,
+                        "job=%s is cancelled but its Slurm job %s was still %s: scancel %s%s", f[k].job, rec.job_id,
+                        d.state, rc == 0 ? "sent" : "failed: ", rc == 0 ? "" : err);
+            }
+        }
+        f[k].clean = found ? 0 : f[k].clean + 1;
     }
 }
 
-/* Queues a job id for forget_round (takes the lock). */
-static void forget_add(slurm_exec *x, const char *job_id)
+/* Queues a job for forget_round (takes the lock); dir may be NULL; now:
+ * a round at once (else at the next poll). */
+static void forget_add(slurm_exec *x, const char *job_id, const char *dir, int clean, bool now)
 {
     pthread_mutex_lock(&x->lock);
     if (x->n_forget == x->cap_forget) {
@@ -732,9 +852,14 @@ static void forget_add(slurm_exec *x, const char *job_id)
         x->forget = nv;
         x->cap_forget = cap;
     }
-    snprintf(x->forget[x->n_forget++], PROTO_JOB_ID_MAX + 1, "%s", job_id);
-    x->wake = true;
-    pthread_cond_signal(&x->cond);
+    forget_entry *f = &x->forget[x->n_forget++];
+    snprintf(f->job, sizeof f->job, "%s", job_id);
+    snprintf(f->dir, sizeof f->dir, "%s", dir != NULL ? dir : "");
+    f->clean = clean;
+    if (now) {
+        x->wake = true;
+        pthread_cond_signal(&x->cond);
+    }
     pthread_mutex_unlock(&x->lock);
 }
 
@@ -752,8 +877,8 @@ static void *slurm_thread(void *arg)
                 s->w = s->job;
                 s->phase = SP_NEW;
                 s->slurm_id[0] = '\0';
-                s->seen = s->cancel_sent = false;
-                s->ended_rounds = s->refusals = 0;
+                s->seen = s->cancel_sent = s->unlisted_warned = false;
+                s->ended_rounds = s->refusals = s->unlisted_rounds = s->n_dup = 0;
                 s->reported_ckpt = PROTO_NONE;
                 workers_progress_init(&s->tp);
                 memset(&s->rec, 0, sizeof s->rec);
@@ -764,7 +889,7 @@ static void *slurm_thread(void *arg)
             any = any || s->busy;
         }
         size_t nf = x->n_forget;
-        char(*forget)[PROTO_JOB_ID_MAX + 1] = x->forget;
+        forget_entry *forget = x->forget;
         x->forget = NULL;
         x->n_forget = x->cap_forget = 0;
         pthread_mutex_unlock(&x->lock);
@@ -781,9 +906,9 @@ static void *slurm_thread(void *arg)
         }
         if (listed && nf > 0)
             forget_round(x, forget, nf, &L);
-        else
-            for (size_t k = 0; k < nf; k++) /* try again next round */
-                forget_add(x, forget[k]);
+        for (size_t k = 0; k < nf; k++) /* again next round, until nothing of it is found twice */
+            if (forget[k].clean < 2)
+                forget_add(x, forget[k].job, forget[k].dir, forget[k].clean, false);
         free(forget);
         for (int i = 0; i < x->n; i++)
             if (cmd[i].busy)
@@ -923,8 +1048,7 @@ static bool slurm_progress(void *self, int i, job_progress *out)
 
 static void slurm_forget(void *self, const char *job_id, const char *dir)
 {
-    (void)dir;
-    forget_add(self, job_id);
+    forget_add(self, job_id, dir, 0, true);
 }
 
 const executor_ops executor_slurm_ops = {
@@ -983,7 +1107,7 @@ void *executor_slurm_new(const executor_config *cfg, const char *state_dir, even
     x->cfg = *cfg;
     x->ev = ev;
     x->n = cfg->max_jobs;
-    x->last_list_warning = -1e9;
+    x->last_list_warning = x->last_show_warning = -1e9;
     pthread_mutex_init(&x->lock, NULL);
     pthread_cond_init(&x->cond, NULL);
     snprintf(x->uid, sizeof x->uid, "%ld", (long)getuid());

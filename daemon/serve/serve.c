@@ -776,6 +776,8 @@ static void cancel_job(server *s, job *j, waiter *w)
     refresh(s, j);
     if (j->slot >= 0)
         executor_cancel(s->wk, j->slot);
+    else /* queued: slurm still cancels a Slurm job of it (left running while the daemon was down) */
+        executor_forget(s->wk, j->st.job, j->dir);
     j->st.state = PROTO_STATE_CANCELLED;
     j->st.finished = progress_unix_now();
     j->st.steps_per_s = NAN;

@@ -23,6 +23,15 @@
 #   failure     bad input and a failing simulation end failed with the run's
 #               message, never requeued; a job that cannot run is retried
 #               --slurm-retries times, then failed
+#   foreign     a Slurm job id that now belongs to another job (another
+#               comment) is not followed, and never scancelled (fake squeue
+#               and scontrol on PATH in front of the real ones: fake.sh)
+#   queued      cancelling a queued job whose Slurm job runs (left by a
+#               stopped server) scancels that Slurm job
+#   listing     a blank squeue listing submits nothing twice (scontrol
+#               confirms); a second live Slurm job of a job is cancelled
+# Without a cluster (label fast): test_slurm_cmd, the checker of
+# --slurm-sbatch-args and the reading of squeue and scontrol output.
 set(DUST_SLURM_CLUSTER ${CMAKE_BINARY_DIR}/slurm-cluster)
 set(DUST_LOCAL_CLUSTER ${PROJECT_SOURCE_DIR}/deploy/slurm/local-cluster.sh)
 
@@ -64,3 +73,9 @@ dust_slurm_test(slurmd 600 LONG)
 dust_slurm_test(restart 400)
 dust_slurm_test(failure 300)
 dust_slurm_test(array 300 LONG)
+dust_slurm_test(foreign 300)
+dust_slurm_test(queued 300)
+dust_slurm_test(listing 300)
+
+dust_add_test(test_slurm_cmd test_slurm_cmd.c LABELS "fast;daemon" LIBS dustserve TIMEOUT 60)
+target_include_directories(test_slurm_cmd PRIVATE ${PROJECT_SOURCE_DIR}/daemon/serve)
