@@ -23,9 +23,9 @@
  *               limit).
  *   progress    local: the worker's snapshot.  slurm: Slurm's state of the
  *               job and the run's own DIR/progress.json.
- *   forget      a job the server will not run again (cancelled while the
- *               daemon was down): slurm cancels a Slurm job of it still
- *               alive; local has nothing to do.
+ *   forget      a job the server will not run again (cancelled while queued
+ *               or while the daemon was down): slurm cancels a Slurm job of
+ *               it still alive; local has nothing to do.
  */
 #ifndef DAEMON_EXECUTOR_H
 #define DAEMON_EXECUTOR_H

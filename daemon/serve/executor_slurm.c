@@ -21,15 +21,20 @@
  * again, even after SIGKILL) first adopts what Slurm already runs: the
  * recorded id if Slurm still has it, else a live job with the token (the
  * daemon died between sbatch and the record), and only then submits.  Two
- * live Slurm jobs of one dustdem job are never kept: the extra one is
- * cancelled.
+ * live Slurm jobs of one dustdem job are never kept: every round the extra
+ * one is cancelled, the followed (recorded) one kept (cancel_duplicates).
+ * Slurm reuses ids: a listed id is the job's only with its token as the
+ * comment (slurm_listing_find_ours); one with another comment counts as not
+ * listed and is never scancelled.  squeue may print a blank or partial
+ * listing: nothing is taken for gone, resubmitted or left uncancelled on
+ * its word before scontrol show job has confirmed it (confirm_job).
  *
  * One thread does all of it, every --slurm-poll seconds (at once on a
  * command): one squeue listing of the user's jobs, then per slot
  *   new      adopt, or submit
  *   active   Slurm's state and the run's DIR/progress.json become the
  *            slot's progress (EV_CHECKPOINT when the run wrote a newer
- *            checkpoint); a cancel sends scancel
+ *            checkpoint); a cancel sends scancel (to a job confirmed ours)
  *   ended    (a terminal state, or no longer listed) result.json: done;
  *            the run recorded exit 2 or 3 (bad input, simulation failed):
  *            failed with its message, never again; anything else (the
@@ -37,9 +42,13 @@
  *            purged job) is submitted again -- it resumes from its newest
  *            checkpoint -- until --slurm-retries submissions in a row have
  *            made no progress, then failed.  An unexpected end must be
- *            seen in two listings in a row before anything is resubmitted
- *            (a job Slurm is requeueing may pass through a state that
- *            looks final).
+ *            seen in two listings in a row, and confirmed by scontrol,
+ *            before anything is resubmitted (a job Slurm is requeueing may
+ *            pass through a state that looks final).
+ *   forget   a job the server will not run again (cancelled while queued,
+ *            while the daemon was down, or in a slot): its live Slurm jobs
+ *            (by token, and the recorded id confirmed ours) are cancelled
+ *            until two rounds find none (forget_round).
  * The loop never waits for Slurm: commands are flags, progress a copy
  * under the mutex, ends one preallocated event each (as in workers.c).
  */
@@ -80,6 +89,7 @@
 #define SLURM_WARN_EVERY_S 60.0   /* a failing squeue is logged at most this often */
 #define SLURM_MIN_LIMIT_MIN 5     /* "auto" never asks for less, minutes */
 #define SLURM_DUP_MEMORY 4        /* extra Slurm jobs of one job whose scancel a slot remembers */
+#define SLURM_FORGET_ASK 8        /* scontrol look-ups of forgotten jobs a round */
 
 typedef enum sphase {
     SP_IDLE = 0, /* no job */
@@ -139,7 +149,8 @@ typedef struct slurm_exec {
 typedef struct forget_entry {
     char job[PROTO_JOB_ID_MAX + 1];
     char dir[PATH_MAX];
-    int clean; /* rounds in a row that found nothing alive of it */
+    int clean;    /* rounds in a row that found nothing alive of it */
+    bool id_done; /* scontrol said its recorded Slurm job has ended, is gone or is not its own */
 } forget_entry;
 
 /* ---------------------------------------------------------------- options */
@@ -256,7 +267,7 @@ static void publish(slurm_exec *x, sslot *s)
     pthread_mutex_unlock(&x->lock);
 }
 
-static void forget_add(slurm_exec *x, const char *job_id, const char *dir, int clean, bool now);
+static void forget_add(slurm_exec *x, const forget_entry *from, const char *job_id, const char *dir, bool now);
 
 /* Ends the slot's job: exactly one EV_WORKER_END.  A cancelled job is also
  * forgotten (forget_round): whatever Slurm job of it a listing missed is
@@ -293,7 +304,7 @@ static void end_slot(slurm_exec *x, int i, worker_end end, const char *fmt, ...)
                 end == WORKER_DONE ? "done" : end == WORKER_CANCELLED ? "cancelled" : "left", ev->message);
     events_push(x->ev, ev);
     if (end == WORKER_CANCELLED)
-        forget_add(x, s->w.job, s->w.dir, 0, false);
+        forget_add(x, NULL, s->w.job, s->w.dir, false);
 }
 
 /* The run's progress.json (any attempt's numbers; its rate only while
@@ -804,9 +815,13 @@ static void slot_round(slurm_exec *x, int i, const slurm_listing *L, bool listed
  * listed with the job's token, and the one its slurm.json names when
  * scontrol says it is the job's and alive (a listing may miss it; an id
  * another job holds now is left alone).  An entry stays until two rounds in
- * a row found nothing alive of it. */
+ * a row found nothing alive of it.  scontrol is asked at most
+ * SLURM_FORGET_ASK times a round (a daemon starting on a state with
+ * thousands of cancelled jobs forgets them all), once per recorded id that
+ * it says is over. */
 static void forget_round(slurm_exec *x, forget_entry *f, size_t n, const slurm_listing *L)
 {
+    int ask = SLURM_FORGET_ASK;
     for (size_t k = 0; k < n; k++) {
         char token[SLURM_TOKEN_MAX], err[PROC_ERR_MAX + 64];
         make_token(x, f[k].job, token, sizeof token);
@@ -820,11 +835,17 @@ static void forget_round(slurm_exec *x, forget_entry *f, size_t n, const slurm_l
                         L->v[j].state, rc == 0 ? "sent" : "failed: ", rc == 0 ? "" : err);
             }
         slurm_record rec;
-        if (f[k].dir[0] && slurm_record_read(f[k].dir, &rec, err, sizeof err) == 0 && rec.job_id[0] &&
-            slurm_listing_find_ours(L, rec.job_id, token) == NULL) {
+        if (!f[k].id_done && f[k].dir[0] && slurm_record_read(f[k].dir, &rec, err, sizeof err) == 0 &&
+            rec.job_id[0] && slurm_listing_find_ours(L, rec.job_id, token) == NULL) {
+            if (ask <= 0) {
+                f[k].clean = 0; /* asked in a later round */
+                continue;
+            }
+            ask--;
             slurm_job_detail d;
             confirm c = confirm_job(x, rec.job_id, token, &d);
             found = found || c == CONFIRM_LIVE || c == CONFIRM_UNKNOWN;
+            f[k].id_done = c == CONFIRM_GONE || c == CONFIRM_ENDED;
             if (c == CONFIRM_LIVE) {
                 int rc = slurm_cancel(rec.job_id, err, sizeof err);
                 log_msg(rc == 0 ? LOG_LEVEL_NOTICE : LOG_LEVEL_WARNING,
@@ -836,9 +857,10 @@ static void forget_round(slurm_exec *x, forget_entry *f, size_t n, const slurm_l
     }
 }
 
-/* Queues a job for forget_round (takes the lock); dir may be NULL; now:
- * a round at once (else at the next poll). */
-static void forget_add(slurm_exec *x, const char *job_id, const char *dir, int clean, bool now)
+/* Queues a job for forget_round (takes the lock): from (an entry of a
+ * round, queued again), else job_id and dir (may be NULL); now: a round at
+ * once (else at the next poll). */
+static void forget_add(slurm_exec *x, const forget_entry *from, const char *job_id, const char *dir, bool now)
 {
     pthread_mutex_lock(&x->lock);
     if (x->n_forget == x->cap_forget) {
@@ -846,16 +868,21 @@ static void forget_add(slurm_exec *x, const char *job_id, const char *dir, int c
         void *nv = realloc(x->forget, cap * sizeof *x->forget);
         if (nv == NULL) {
             pthread_mutex_unlock(&x->lock);
-            log_msg(LOG_LEVEL_ERROR, "job=%s: out of memory; a Slurm job of it may still run", job_id);
+            log_msg(LOG_LEVEL_ERROR, "job=%s: out of memory; a Slurm job of it may still run",
+                    from != NULL ? from->job : job_id);
             return;
         }
         x->forget = nv;
         x->cap_forget = cap;
     }
     forget_entry *f = &x->forget[x->n_forget++];
-    snprintf(f->job, sizeof f->job, "%s", job_id);
-    snprintf(f->dir, sizeof f->dir, "%s", dir != NULL ? dir : "");
-    f->clean = clean;
+    if (from != NULL) {
+        *f = *from;
+    } else {
+        memset(f, 0, sizeof *f);
+        snprintf(f->job, sizeof f->job, "%s", job_id);
+        snprintf(f->dir, sizeof f->dir, "%s", dir != NULL ? dir : "");
+    }
     if (now) {
         x->wake = true;
         pthread_cond_signal(&x->cond);
@@ -908,7 +935,7 @@ static void *slurm_thread(void *arg)
             forget_round(x, forget, nf, &L);
         for (size_t k = 0; k < nf; k++) /* again next round, until nothing of it is found twice */
             if (forget[k].clean < 2)
-                forget_add(x, forget[k].job, forget[k].dir, forget[k].clean, false);
+                forget_add(x, &forget[k], NULL, NULL, false);
         free(forget);
         for (int i = 0; i < x->n; i++)
             if (cmd[i].busy)
@@ -1048,7 +1075,7 @@ static bool slurm_progress(void *self, int i, job_progress *out)
 
 static void slurm_forget(void *self, const char *job_id, const char *dir)
 {
-    forget_add(self, job_id, dir, 0, true);
+    forget_add(self, NULL, job_id, dir, true);
 }
 
 const executor_ops executor_slurm_ops = {

@@ -146,7 +146,8 @@ static const opt_def opts[] = {
     {"slurm-time-max", OT_INT, 1, 5256000, C(exec.time_max), "1440", "cap of an auto time limit, minutes"},
     {"slurm-cpus", OT_INT, 1, 1024, C(exec.cpus), "1", "sbatch --cpus-per-task, and the run's --threads"},
     {"slurm-sbatch-args", OT_TEXT, 0, 0, C(exec.sbatch_args), "",
-     "more sbatch options, split at blanks, passed as they are (no shell), e.g. \"--qos=long --mem=4G\""},
+     "more sbatch long options, written out in full, split at blanks, passed as they are (no shell), e.g. "
+     "\"--qos=long --mem=4G\"; only resource, scheduling, mail and environment options (README)"},
     {"slurm-dustdemd", OT_PATH, 0, 0, C(exec.dustdemd), "", "absolute path of dustdemd on the nodes (default: this program)"},
     {"slurm-max-jobs", OT_INT, 1, 100000, C(exec.max_jobs), "1000", "jobs handed to Slurm at once"},
     {"slurm-poll", OT_SECONDS, 0.1, 3600, C(exec.poll), "10", "seconds between looks at squeue and the runs' progress"},
