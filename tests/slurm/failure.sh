@@ -2,8 +2,9 @@
 # message and are never requeued or submitted again:
 #   f-bad   bad input the server cannot see: its folder holds a checkpoint
 #           of another scene when the Slurm job starts (put there while
-#           Slurm holds the job: sbatch --hold, released by the test once the
-#           file is in place): `dustdemd run --resume-or-start` refuses to mix
+#           the partition is DOWN, so Slurm queues the job and starts nothing;
+#           set UP by the test once the file is in place; the server's
+#           --slurm-sbatch-args refuses --hold): `dustdemd run --resume-or-start` refuses to mix
 #           them, exit 2
 #   f-sim   a simulation that fails (a pair at 10 km/s: a contact moves
 #           past breaking within one step), exit 3
@@ -22,7 +23,8 @@ sed -i 's/"seed": 3/"seed": 4/' "$TMP/other.json"
 cat > "$TMP/fast.json" << 'J'
 { "setup": { "kind": "pair", "relative_velocity": 1e4 }, "time_step": 0.05 }
 J
-start_slurm_daemon s --slurm-retries 1 --slurm-sbatch-args=--hold
+scontrol update PartitionName=debug State=DOWN || fail "partition debug DOWN"
+start_slurm_daemon s --slurm-retries 1
 
 # has_sid ID: the server has recorded the Slurm job id of ID
 has_sid() {
@@ -34,8 +36,8 @@ cp "$TMP/other/checkpoint-000000000100.h5" "$TMP/s/jobs/f-bad/"
 client submit "$TMP/fast.json" --id f-sim > /dev/null 2>&1 || fail "submit f-sim"
 for id in f-bad f-sim; do
     wait_until "$id submitted to Slurm" 300 has_sid "$id"
-    scontrol release "$(sid "$id")" || fail "scontrol release of $id"
 done
+scontrol update PartitionName=debug State=UP || fail "partition debug UP"
 wait_for f-bad 'j["state"] == "failed"' 300
 wait_for f-sim 'j["state"] == "failed"' 300
 t_fail=$(since "$t0")

@@ -88,8 +88,9 @@ slurm_cleanup() {
         sleep 0.2
         i=$((i + 1))
     done
-    # a node a test left down comes back for the next test
+    # a node or partition a test left down comes back for the next test
     scontrol update NodeName=localhost State=RESUME > /dev/null 2>&1
+    scontrol update PartitionName=debug State=UP > /dev/null 2>&1
     cleanup
 }
 trap slurm_cleanup EXIT
