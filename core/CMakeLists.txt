@@ -20,6 +20,7 @@ add_library(dustcore STATIC
   scene.c
   analysis.c
   outcome.c
+  diagnostics.c
   job.c
   gpu/gpu.c
   gpu/engine_host.c

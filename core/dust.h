@@ -417,6 +417,28 @@ double dust_fragment_origin_separation(const dust_sim *s, const dust_fragments *
 /* Coordination number C = 2 N_contacts / N (§14). */
 double dust_coordination(size_t n, size_t n_contacts);
 
+/* One sample of a run's diagnostics time series (docs/diagnostics.md).
+ * The collision axis is x: both set-ups (pair and collision) place the
+ * projectile along +x and launch it along -x. */
+typedef struct dust_diag {
+    int64_t step;
+    double time;               /* s */
+    size_t n, contacts;
+    double coordination;       /* 2 contacts / N */
+    double compression_length; /* m: max(0, W_T + W_P - W), W_T, W_P the extents along x (centre
+                                  +- radius) of the target's and the projectile's grains, W that of
+                                  all grains; 0 while apart, 2 r - d for two spheres; NaN when
+                                  one origin has no grains */
+    double separation;         /* m: distance of the target's and the projectile's centres of
+                                  mass (every grain, by origin); NaN when one has none */
+    dust_energy energy;        /* dust_sim_energy, as a result's energy_final */
+} dust_diag;
+
+/* The sample of the simulation as it stands; particles [0, n_target) are
+ * the target's.  One serial O(N) pass in index order: the same for any
+ * thread count or engine.  DUST_EINVAL when n_target > N. */
+dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *out);
+
 /* ------------------------------------------------------------ scenes */
 
 typedef enum dust_setup_kind { DUST_SETUP_PAIR = 0, DUST_SETUP_COLLISION = 1 } dust_setup_kind;
@@ -819,6 +841,8 @@ dust_status dust_job_set_engine(dust_job *j, dust_engine e, char *err, size_t er
 
 const dust_scene *dust_job_scene(const dust_job *j); /* resolved */
 const dust_sim *dust_job_sim(const dust_job *j);
+size_t dust_job_n_target(const dust_job *j); /* particles [0, n_target) came from the target */
+dust_status dust_job_diagnostics(const dust_job *j, dust_diag *out); /* dust_sim_diagnostics of the job */
 void dust_job_progress(const dust_job *j, dust_progress *p);
 
 /* The whole job for a checkpoint: its resolved scene, set-up reports, the

@@ -478,6 +478,11 @@ const dust_sim *dust_job_sim(const dust_job *j)
     return j->sim;
 }
 
+size_t dust_job_n_target(const dust_job *j)
+{
+    return j->n_target;
+}
+
 /* The first check step n (a multiple of check_every, or max_steps) whose
  * time n dt -- computed as the engine computes it, (double)n * dt -- is at
  * least stop.min_time, the rule's condition (a) (outcome.c); -1 when even

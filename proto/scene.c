@@ -25,7 +25,7 @@
  * out).  Doubles are written with 17 significant digits (json.h), so a
  * decode of the encoding is bitwise the same scene.
  *
- * Run options ("checkpoint", "snapshots"; rows flagged F_RUN) are decoded
+ * Run options ("checkpoint", "snapshots", "diagnostics"; rows flagged F_RUN) are decoded
  * the same way but stored in a proto_run_options working copy; the encoder
  * skips them, since they are not part of the scene.
  *
@@ -258,6 +258,10 @@ static const field fields[] = {
     {"snapshots", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0, "none"},
     {"snapshots.every_steps", FT_INTEGER, W_ALWAYS, F_RUN, "", 0, MAX_SAFE_INTEGER, ROFF(snapshot_every_steps), NULL,
      0, "0 (off)"},
+    {"diagnostics", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0,
+     "collisions: about 400 rows over stop.max_time; pairs: off"},
+    {"diagnostics.every_steps", FT_INTEGER, W_ALWAYS, F_RUN, "", 0, MAX_SAFE_INTEGER,
+     ROFF(diagnostics_every_steps), NULL, 0, "collisions: ceil(max_steps / 400); pairs: 0 (off); 0: off"},
 };
 
 #define N_FIELDS (sizeof fields / sizeof fields[0])
@@ -788,6 +792,7 @@ proto_run_options proto_run_options_default(void)
     proto_run_options r;
     memset(&r, 0, sizeof r);
     r.checkpoint_every_seconds = NAN;
+    r.diagnostics_every_steps = PROTO_DIAG_UNSET;
     return r;
 }
 

@@ -34,6 +34,7 @@
  *                quiet_window?, separation_gap? }
  *   checkpoint { every_steps?, every_seconds?, keep?, stop_on_error? }  (run option)
  *   snapshots  { every_steps? }                                         (run option)
+ *   diagnostics { every_steps? }                                        (run option)
  *
  * Run options say how a run is driven (checkpoints, snapshots), not what it
  * simulates: they are decoded into proto_run_options, never into dust_scene,
@@ -79,7 +80,8 @@ extern "C" {
  * leaves *out unchanged. */
 dust_status proto_scene_parse(const char *json, size_t len, dust_scene *out, char *err, size_t errlen);
 
-/* The run options of a scene file (keys "checkpoint" and "snapshots"; ranges
+/* The run options of a scene file (keys "checkpoint", "snapshots" and
+ * "diagnostics"; ranges
  * in the field table of scene.c).  Unset values keep the defaults of
  * proto_run_options_default, which the runner (daemon/run/run.c) interprets. */
 typedef struct proto_run_options {
@@ -88,7 +90,12 @@ typedef struct proto_run_options {
     uint64_t checkpoint_keep;         /* checkpoint.keep, >= 1; 0: unset */
     bool checkpoint_stop_on_error;    /* checkpoint.stop_on_error (default false) */
     uint64_t snapshot_every_steps;    /* snapshots.every_steps; 0: off (default) */
+    uint64_t diagnostics_every_steps; /* diagnostics.every_steps (DIR/diagnostics.csv); 0: off;
+                                         PROTO_DIAG_UNSET: the runner's default (docs/diagnostics.md) */
 } proto_run_options;
+
+/* diagnostics.every_steps not given (no parsed value can be this large). */
+#define PROTO_DIAG_UNSET UINT64_MAX
 
 /* Every run option unset. */
 proto_run_options proto_run_options_default(void);
@@ -119,7 +126,7 @@ typedef enum proto_scene_key_type {
 
 typedef struct proto_scene_key {
     proto_scene_key_type type;
-    bool run_option;      /* checkpoint.*, snapshots.*: how a run is driven, not what it simulates */
+    bool run_option;      /* checkpoint.*, snapshots.*, diagnostics.*: how a run is driven, not what it simulates */
     const char *unit;     /* SI unit of numbers; "" dimensionless or not a number */
     double min, max;      /* range of numbers and integers */
 } proto_scene_key;

@@ -73,6 +73,7 @@
 #include <cjson/cJSON.h>
 
 #include "checkpoint.h"
+#include "diagnostics.h"
 #include "dust.h"
 #include "fault.h"
 #include "hold.h"
@@ -158,6 +159,8 @@ typedef struct runner {
     double every_seconds;       /* 0: off */
     int64_t keep;
     int64_t snap_every;         /* 0: off */
+    int64_t diag_every;         /* diagnostics.csv rows every this many steps; 0: off */
+    diag_file *diag;            /* DIR/diagnostics.csv, NULL when off */
     int threads;
     dust_job *job;
     snap_series *snaps;
@@ -235,6 +238,30 @@ static void merge_options(runner *r)
     r->every_seconds = isnan(o->checkpoint_every_seconds) ? RUN_DEFAULT_EVERY_SECONDS : o->checkpoint_every_seconds;
     r->keep = o->checkpoint_keep ? (int64_t)o->checkpoint_keep : RUN_DEFAULT_KEEP;
     r->snap_every = (int64_t)o->snapshot_every_steps;
+}
+
+/* DIR/diagnostics.csv (diagnostics.h), once the job exists; up_to_step as
+ * diag_open.  The row of the start step when it is due and not there. */
+static int open_diagnostics(runner *r, int64_t up_to_step)
+{
+    r->diag_every = diag_every_steps(&r->opts, dust_job_scene(r->job), dust_sim_dt(dust_job_sim(r->job)));
+    if (r->diag_every <= 0)
+        return DUSTDEMD_EXIT_OK;
+    char err[2048];
+    if (diag_open(&r->diag, r->dir, up_to_step, err, sizeof err) != 0) {
+        say(r, "%s", err);
+        return DUSTDEMD_EXIT_SYSTEM;
+    }
+    return DUSTDEMD_EXIT_OK;
+}
+
+static void write_diagnostics(runner *r)
+{
+    char err[2048];
+    if (r->diag != NULL && diag_sample(r->diag, r->job, err, sizeof err) != 0) {
+        say(r, "%s (no more diagnostics rows)", err);
+        diag_close(&r->diag);
+    }
 }
 
 /* Reads and decodes the scene file and its run options. */
@@ -771,8 +798,9 @@ static int start_fresh(runner *r)
         return DUSTDEMD_EXIT_SYSTEM;
     }
     if ((rc = lock_dir(r)) != DUSTDEMD_EXIT_OK || (rc = check_existing(r)) != DUSTDEMD_EXIT_OK ||
-        (rc = open_snapshots(r, -1)) != DUSTDEMD_EXIT_OK)
+        (rc = open_snapshots(r, -1)) != DUSTDEMD_EXIT_OK || (rc = open_diagnostics(r, -1)) != DUSTDEMD_EXIT_OK)
         return rc;
+    write_diagnostics(r);
     if (!r->a.quiet)
         announce(r);
     write_snapshot(r);
@@ -859,8 +887,10 @@ static int start_resumed(runner *r, const char *dir)
         r->last_ckpt_unix = path != NULL && stat(path, &cs) == 0 ? (double)cs.st_mtime : NAN;
         free(path);
     }
-    if ((rc = open_snapshots(r, step)) != DUSTDEMD_EXIT_OK)
+    if ((rc = open_snapshots(r, step)) != DUSTDEMD_EXIT_OK || (rc = open_diagnostics(r, step)) != DUSTDEMD_EXIT_OK)
         return rc;
+    if (r->diag_every > 0 && step % r->diag_every == 0)
+        write_diagnostics(r); /* the checkpoint's row, if a kill lost it */
     say(r, "resuming %s from %s (step %" PRId64 ", t = %.6g s)", dir, name, step, t);
     if (!r->a.quiet)
         announce(r);
@@ -908,6 +938,8 @@ static int run_loop(runner *r)
             n = steps_to_multiple(step, r->every_steps);
         if (r->snap_every > 0 && steps_to_multiple(step, r->snap_every) < n)
             n = steps_to_multiple(step, r->snap_every);
+        if (r->diag != NULL && steps_to_multiple(step, r->diag_every) < n)
+            n = steps_to_multiple(step, r->diag_every);
         if (r->a.stop_at >= 0 && r->a.stop_at - step < n)
             n = r->a.stop_at - step;
         int64_t hold_at = hold_next_step(r->dir, step);
@@ -934,6 +966,9 @@ static int run_loop(runner *r)
         if (finished)
             break;
 
+        /* before the checkpoint of this step: a resume from it keeps the row */
+        if (r->diag != NULL && step % r->diag_every == 0)
+            write_diagnostics(r);
         if (r->snap_every > 0 && step % r->snap_every == 0)
             write_snapshot(r);
         bool due = (r->every_steps > 0 && step % r->every_steps == 0) ||
@@ -989,6 +1024,7 @@ static void drop_checkpoints(runner *r)
 static int finish(runner *r)
 {
     char err[1024] = "";
+    write_diagnostics(r); /* the last row: the state result.json reports */
     write_snapshot(r);
     final_state(r);
     int ck = write_checkpoint(r, "end");
@@ -1132,6 +1168,7 @@ int run_main(int argc, char **argv)
                                                          : PROGRESS_FAILED,
                        rc);
     snap_series_destroy(&r.snaps);
+    diag_close(&r.diag);
     dust_job_destroy(&r.job);
     if (r.lock_fd >= 0)
         close(r.lock_fd);

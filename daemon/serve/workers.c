@@ -43,6 +43,7 @@
 #include <unistd.h>
 
 #include "checkpoint.h"
+#include "diagnostics.h"
 #include "files.h"
 #include "hold.h"
 #include "log.h"
@@ -329,6 +330,16 @@ static void keep_final_state(run_ctx *c, const dust_job *job)
     }
 }
 
+/* A row of DIR/diagnostics.csv; a failed write is logged and ends the file. */
+static void worker_diag(run_ctx *c, diag_file **diag, const dust_job *job)
+{
+    char err[1024];
+    if (*diag != NULL && diag_sample(*diag, job, err, sizeof err) != 0) {
+        log_job(LOG_LEVEL_ERROR, c->wj->dir, "job=%s no more diagnostics rows: %s", c->wj->job, err);
+        diag_close(diag);
+    }
+}
+
 /* After result.json: the checkpoints the policy does not keep. */
 static void drop_checkpoints(const run_ctx *c)
 {
@@ -414,6 +425,7 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         return WORKER_FAILED;
     }
     dust_job *job = wj->resume ? resume(&c) : NULL;
+    bool resumed_from_scene = false;
     if (job == NULL) {
         char state_dir[STORE_PATH_MAX];
         job_state_dir(wj, state_dir, sizeof state_dir);
@@ -431,12 +443,23 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         }
         if (wj->resume)
             c.resumed_step = 0;
+        resumed_from_scene = true;
         log_job(LOG_LEVEL_INFO, wj->dir, "job=%s started%s: N = %zu, %d thread%s", wj->job,
                 wj->resume ? " from its scene" : "", dust_sim_n(dust_job_sim(job)), c.threads,
                 c.threads == 1 ? "" : "s");
     }
     dust_progress p;
     dust_job_progress(job, &p);
+    /* DIR/diagnostics.csv (diagnostics.h): resumed from a checkpoint, the
+     * rows up to its step are kept; a failure costs the file, not the job */
+    diag_file *diag = NULL;
+    const int64_t diag_every = diag_every_steps(&wj->run, dust_job_scene(job), dust_sim_dt(dust_job_sim(job)));
+    if (diag_every > 0) {
+        if (diag_open(&diag, wj->dir, resumed_from_scene ? -1 : p.step, err, sizeof err) != 0)
+            log_job(LOG_LEVEL_ERROR, wj->dir, "job=%s no diagnostics: %s", wj->job, err);
+        else if (p.step % diag_every == 0)
+            worker_diag(&c, &diag, job);
+    }
     progress_rate_init(&c.rate, progress_now(), p.step);
     c.ckpt_wall = progress_now();
     if (c.every_steps > 0)
@@ -471,6 +494,8 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
         int64_t n = chunk;
         if (c.ckpt_next_step > 0 && c.ckpt_next_step - p.step < n)
             n = c.ckpt_next_step - p.step;
+        if (diag != NULL && diag_every - p.step % diag_every < n)
+            n = diag_every - p.step % diag_every;
         int64_t hold_at = hold_next_step(wj->dir, p.step);
         if (hold_at > 0 && hold_at - p.step < n)
             n = hold_at - p.step;
@@ -495,6 +520,8 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
 
         if (finished)
             break;
+        if (diag != NULL && p.step % diag_every == 0)
+            worker_diag(&c, &diag, job); /* before this step's checkpoint, as `dustdemd run` */
         if (c.ckpt_next_step > 0 && p.step >= c.ckpt_next_step) {
             checkpoint(&c, job, "every_steps");
             c.ckpt_next_step = (p.step / c.every_steps + 1) * c.every_steps;
@@ -508,6 +535,7 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     }
 
     if (end == WORKER_DONE) {
+        worker_diag(&c, &diag, job); /* the last row: the state result.json reports */
         keep_final_state(&c, job);
         if (write_result(&c, job, msg, msglen)) {
             log_job(LOG_LEVEL_INFO, wj->dir, "job=%s done: %s (%.3f s wall)", wj->job, msg, wall_total(&c));
@@ -523,6 +551,7 @@ static worker_end run_job(slot *s, const worker_job *wj, char *msg, size_t msgle
     pthread_mutex_lock(&s->lock);
     *final = s->progress;
     pthread_mutex_unlock(&s->lock);
+    diag_close(&diag);
     dust_job_destroy(&job);
     return end;
 }

@@ -11,6 +11,7 @@ add_library(duststate STATIC
   progress.c
   progress_file.c
   particles.c
+  diagnostics.c
 )
 target_include_directories(duststate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(duststate PUBLIC dustproto dustcore hdf5::hdf5 Threads::Threads)

@@ -430,6 +430,11 @@ uint64_t ckpt_job_hash(const dust_job_state *js, const char *scene_json, size_t 
     h = fnv(h, names, sizeof names);
     pack_run(run, runv);
     h = fnv(h, runv, sizeof runv);
+    if (run->diagnostics_every_steps != PROTO_DIAG_UNSET) {
+        /* only when set: checkpoints written before the option hash as before */
+        double dv = (double)run->diagnostics_every_steps;
+        h = fnv(h, &dv, sizeof dv);
+    }
     return h;
 }
 
@@ -542,6 +547,9 @@ static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta 
     pack_ints(js, ints);
     pack_reals(js, reals);
     pack_run(&meta->run, runv);
+    const double diagv = meta->run.diagnostics_every_steps == PROTO_DIAG_UNSET
+                             ? NAN
+                             : (double)meta->run.diagnostics_every_steps;
     for (size_t c = 0; c < N_INT_COLS; c++)
         int_names[c] = int_cols[c].name;
     for (size_t c = 0; c < N_REAL_COLS; c++)
@@ -580,6 +588,7 @@ static int write_contents(hid_t file, const dust_job_state *js, const ckpt_meta 
         h5io_attr_strings(file, GRP "/effects", "kinds", kinds, DUST_KIND_COUNT, err, errlen) ||
         h5io_write_array(file, GRP "/run_options", H5IO_F64, 5, 0, runv, false, NULL, err, errlen) ||
         h5io_attr_strings(file, GRP "/run_options", "columns", run_cols, 5, err, errlen) ||
+        h5io_write_array(file, GRP "/diagnostics_every_steps", H5IO_F64, 1, 0, &diagv, false, NULL, err, errlen) ||
         h5io_attr_numbers(file, GRP, "schema_version", H5IO_I32, schema, 2, err, errlen) ||
         h5io_attr_string(file, GRP, "dust_version", DUST_VERSION, err, errlen) ||
         h5io_attr_string(file, GRP, "model_id", ckpt_model_id(), err, errlen) ||
@@ -984,6 +993,15 @@ static ckpt_status read_open(hid_t file, const char *path, dust_job_state *js, c
         check_columns(file, GRP "/run_options", run_cols, 5, msg, sizeof msg) != 0 ||
         unpack_ints(js, ints, has, msg, sizeof msg) != 0 || unpack_run(runv, &meta->run, msg, sizeof msg) != 0)
         return bad(err, errlen, CKPT_EBAD, "%s: %s", path, msg);
+    if (h5io_exists(file, GRP "/diagnostics_every_steps")) {
+        /* absent in checkpoints written before the option: unset */
+        double dv;
+        if (h5io_read_array(file, GRP "/diagnostics_every_steps", H5IO_F64, 1, 0, &dv, msg, sizeof msg) != 0)
+            return bad(err, errlen, CKPT_EBAD, "%s: %s", path, msg);
+        if (!(isnan(dv) || (dv >= 0 && dv <= 9007199254740991.0 && dv == floor(dv))))
+            return bad(err, errlen, CKPT_EBAD, "%s: " GRP "/diagnostics_every_steps is out of range (%g)", path, dv);
+        meta->run.diagnostics_every_steps = isnan(dv) ? PROTO_DIAG_UNSET : (uint64_t)dv;
+    }
     for (size_t c = 0; c < N_REAL_COLS; c++)
         memcpy((char *)js + real_cols[c].off, &reals[c], sizeof(double));
     dust_state *st = &js->sim;

@@ -40,6 +40,8 @@
  *     materials     f64 [n_materials][6]  attr `columns`, `units`
  *     effects       string [5]     effect names by kind (attr `kinds`)
  *     run_options   f64 [5]        named columns (proto_run_options)
+ *     diagnostics_every_steps f64 [1]  the run option; NaN unset (absent in
+ *                                  older checkpoints: unset)
  *     x_ref         f64 [N][3]     positions at the last neighbour-list build
  *     contacts/     row-aligned with /connectivity/contacts, present only when
  *                   the effect that needs them is on:

@@ -21,3 +21,4 @@ dust_add_test(physics_determinism test_determinism.c LABELS physics fast TIMEOUT
 # jobs (one test machine: 30 s instead of 0.4 s); sleeping waits keep it fast.
 set_tests_properties(physics_determinism PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 dust_add_test(physics_silicate test_silicate.c LABELS physics fast TIMEOUT 120)
+dust_add_test(physics_diagnostics test_diagnostics.c LABELS physics fast TIMEOUT 120)
