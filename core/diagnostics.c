@@ -2,7 +2,8 @@
  * diagnostics.c -- a time-series sample of a running collision (dust.h,
  * dust_sim_diagnostics; definitions in docs/diagnostics.md).
  *
- * One serial pass over the particles in index order (O(N), no allocation),
+ * One serial pass over the particles in index order and one over the
+ * contact slots (O(N + slots), no allocation),
  * so the numbers are the same for any thread count; the energies are
  * dust_sim_energy's, the very call a result's energy_final comes from.
  */
@@ -10,6 +11,7 @@
 #include <string.h>
 
 #include "dust.h"
+#include "sim_internal.h"
 
 dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *out)
 {
@@ -45,6 +47,11 @@ dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *
         if (b > hi[o])
             hi[o] = b;
     }
+    /* contacts between a target and a projectile grain, slot order */
+    const struct dust_sim *h = sim_host(s);
+    for (size_t k = 0; k < h->n_slots; k++)
+        if (h->in_contact[k] && ((size_t)h->slot_i[k] < n_target) != ((size_t)h->slot_j[k] < n_target))
+            d.contacts_between++;
     if (m[0] > 0.0 && m[1] > 0.0) {
         double d2 = 0.0;
         for (int k = 0; k < 3; k++) {
@@ -55,7 +62,7 @@ dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *
         /* the span the two would have just touching, less the span they cover */
         const double l0 = (hi[0] - lo[0]) + (hi[1] - lo[1]);
         const double l = (hi[0] > hi[1] ? hi[0] : hi[1]) - (lo[0] < lo[1] ? lo[0] : lo[1]);
-        d.compression_length = l0 > l ? l0 - l : 0.0;
+        d.compression_length = d.contacts_between > 0 && l0 > l ? l0 - l : 0.0;
     } else {
         d.separation = NAN;
         d.compression_length = NAN;

@@ -424,19 +424,20 @@ typedef struct dust_diag {
     int64_t step;
     double time;               /* s */
     size_t n, contacts;
+    size_t contacts_between;   /* contacts of a target grain with a projectile grain */
     double coordination;       /* 2 contacts / N */
-    double compression_length; /* m: max(0, W_T + W_P - W), W_T, W_P the extents along x (centre
-                                  +- radius) of the target's and the projectile's grains, W that of
-                                  all grains; 0 while apart, 2 r - d for two spheres; NaN when
-                                  one origin has no grains */
+    double compression_length; /* m: while contacts_between > 0, max(0, W_T + W_P - W), W_T and
+                                  W_P the extents along x (centre +- radius) of the target's and
+                                  the projectile's grains, W that of all grains; else 0.  2 r - d
+                                  for two spheres.  NaN when one origin has no grains */
     double separation;         /* m: distance of the target's and the projectile's centres of
                                   mass (every grain, by origin); NaN when one has none */
     dust_energy energy;        /* dust_sim_energy, as a result's energy_final */
 } dust_diag;
 
 /* The sample of the simulation as it stands; particles [0, n_target) are
- * the target's.  One serial O(N) pass in index order: the same for any
- * thread count or engine.  DUST_EINVAL when n_target > N. */
+ * the target's.  Serial O(N + contacts) passes in a fixed order: the same
+ * for any thread count or engine.  DUST_EINVAL when n_target > N. */
 dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *out);
 
 /* ------------------------------------------------------------ scenes */

@@ -16,7 +16,7 @@
 #include "files.h"
 
 #define DIAG_HEADER                                                                                              \
-    "step,t,contacts,coordination,compression_length,separation,e_kin,e_normal,e_sliding,e_rolling,e_twisting," \
+    "step,t,contacts,contacts_between,coordination,compression_length,separation,e_kin,e_normal,e_sliding,e_rolling,e_twisting," \
     "e_damping,e_total\n"
 
 struct diag_file {
@@ -154,8 +154,8 @@ int diag_write(diag_file *f, const dust_diag *d, char *err, size_t errlen)
     /* one line per fprintf and a flush: a reader (dustdem result
      * --diagnostics) sees whole rows, a kill leaves at most a torn last one */
     int w = fprintf(f->fp,
-                    "%" PRId64 ",%.17g,%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                    d->step, d->time, d->contacts, d->coordination, d->compression_length, d->separation,
+                    "%" PRId64 ",%.17g,%zu,%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                    d->step, d->time, d->contacts, d->contacts_between, d->coordination, d->compression_length, d->separation,
                     e->kin_trans + e->kin_rot, e->formed + e->broken, e->inel_sliding, e->inel_rolling,
                     e->inel_twisting, e->damping, e->total);
     if (w < 0 || fflush(f->fp) != 0) {

@@ -29,6 +29,7 @@ set(DUST_CHECKPOINT_SCRIPTS
   snapshots:fast
   threads:fast
   crafted:fast
+  diagnostics:fast
   paraview:long
 )
 foreach(entry ${DUST_CHECKPOINT_SCRIPTS})

@@ -60,7 +60,7 @@ static void run_pair(double v, int threads, double *max_comp, dust_diag *at_max)
             CHECK(d.compression_length == 0.0);
         } else {
             CHECK_NEAR(d.compression_length, 2.0 * r - dist, 1e-12 * r);
-            CHECK(d.contacts == 1 && d.coordination == 1.0);
+            CHECK(d.contacts == 1 && d.contacts_between == 1 && d.coordination == 1.0);
         }
         dust_energy en;
         dust_sim_energy(s, &en);
