@@ -259,9 +259,9 @@ static const field fields[] = {
     {"snapshots.every_steps", FT_INTEGER, W_ALWAYS, F_RUN, "", 0, MAX_SAFE_INTEGER, ROFF(snapshot_every_steps), NULL,
      0, "0 (off)"},
     {"diagnostics", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0,
-     "collisions: about 400 rows over stop.max_time; pairs: off"},
+     "collisions: about 400 rows over stop.max_time, at least 50 steps apart; pairs: off"},
     {"diagnostics.every_steps", FT_INTEGER, W_ALWAYS, F_RUN, "", 0, MAX_SAFE_INTEGER,
-     ROFF(diagnostics_every_steps), NULL, 0, "collisions: ceil(max_steps / 400); pairs: 0 (off); 0: off"},
+     ROFF(diagnostics_every_steps), NULL, 0, "collisions: max(ceil(max_steps / 400), 50); pairs: 0 (off); 0: off"},
 };
 
 #define N_FIELDS (sizeof fields / sizeof fields[0])

@@ -32,8 +32,8 @@ int64_t diag_every_steps(const proto_run_options *o, const dust_scene *sc, doubl
     if (sc == NULL || sc->kind != DUST_SETUP_COLLISION || !(dt > 0.0) || !(sc->stop.max_time > 0.0))
         return 0;
     double steps = ceil(sc->stop.max_time / dt / DIAG_DEFAULT_ROWS);
-    if (!(steps >= 1.0))
-        return 1;
+    if (!(steps >= DIAG_MIN_EVERY))
+        return DIAG_MIN_EVERY;
     return steps > 1e15 ? (int64_t)1e15 : (int64_t)steps;
 }
 

@@ -24,14 +24,19 @@
 
 #define DIAG_FILE_NAME "diagnostics.csv"
 
-/* Rows over stop.max_time by default for collisions. */
+/* Rows over stop.max_time by default for collisions, at least
+ * DIAG_MIN_EVERY steps apart: a sample (an O(N) pass, dust_sim_energy and
+ * a flushed line) costs about 0.7 of a step (measured: 274 grains, 1 thread),
+ * so the default costs at most 1.4 % of the stepping, and about 0.3 % or
+ * less where max_time spans 10^5 steps or more. */
 #define DIAG_DEFAULT_ROWS 400
+#define DIAG_MIN_EVERY 50
 
 typedef struct diag_file diag_file;
 
 /* The cadence in force: the option when set (0: off), else for collisions
- * ceil(max_steps / DIAG_DEFAULT_ROWS), max_steps = stop.max_time / dt, and
- * 0 (off) for pairs. */
+ * max(ceil(max_steps / DIAG_DEFAULT_ROWS), DIAG_MIN_EVERY), max_steps =
+ * stop.max_time / dt, and 0 (off) for pairs. */
 int64_t diag_every_steps(const proto_run_options *o, const dust_scene *resolved, double dt);
 
 /* Opens DIR/diagnostics.csv.  up_to_step < 0: a fresh run (the file is

@@ -1,7 +1,7 @@
 # diagnostics.sh -- DIR/diagnostics.csv (docs/diagnostics.md,
 # daemon/state/diagnostics.h):
 #   - on by default for collisions: a header, a row every
-#     ceil(max_steps / 400) steps from step 0, and the last step's row,
+#     max(ceil(max_steps / 400), 50) steps from step 0, and the last step's row,
 #     whose energies are result.json's energy.final exactly;
 #   - "diagnostics": {"every_steps": 0} writes no file and changes no result;
 #   - continuity: a run stopped by SIGTERM while held (checkpoint at the hold
@@ -29,10 +29,10 @@ want = ["step", "t", "contacts", "contacts_between", "coordination", "compressio
         "e_sliding", "e_rolling", "e_twisting", "e_damping", "e_total"]
 assert head == want, head
 steps = [int(r["step"]) for r in rows]
-every = math.ceil(res["steps"] / 400)
+every = max(math.ceil(res["steps"] / 400), 50)
 assert steps[0] == 0 and steps[-1] == res["steps"], (steps[:3], steps[-3:], res["steps"])
 assert steps[:-1] == list(range(0, res["steps"], every)) or steps == list(range(0, res["steps"] + 1, every)), steps
-assert 300 <= len(rows) <= 500, len(rows)
+assert len(rows) == len(range(0, res["steps"], every)) + 1, len(rows)
 last = {k: float(v) for k, v in rows[-1].items()}
 e = res["energy"]["final"]
 checks = [("e_kin", e["kinetic_translational"] + e["kinetic_rotational"]),
@@ -78,7 +78,7 @@ await_hold "$d" step:750 "$pid"
 kill -KILL "$pid"
 wait "$pid" 2> /dev/null || true
 rm -f "$d/hold.step-750"
-tail -1 "$d/diagnostics.csv" | grep -q '^748,' || fail "killed at 750: the last row is not step 748"
+tail -1 "$d/diagnostics.csv" | grep -q '^750,' || fail "killed at 750: the last row is not step 750"
 printf '75' >> "$d/diagnostics.csv"
 expect_rc 0 "resumed after SIGKILL" "$DUSTDEMD" run --resume "$d" --quiet
 grep -q "step 700" "$LAST_ERR" || fail "did not resume from step 700: $(cat "$LAST_ERR")"
