@@ -31,6 +31,7 @@ function(dust_daemon_test name labels timeout)
 endfunction()
 
 dust_daemon_test(roundtrip fast 120)
+dust_daemon_test(diagnostics fast 180)
 dust_daemon_test(jobs fast 180)
 dust_daemon_test(lock fast 60)
 dust_daemon_test(curve fast 60)

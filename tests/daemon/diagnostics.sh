@@ -1,0 +1,35 @@
+# diagnostics.sh -- the job server's workers write DIR/diagnostics.csv
+# (docs/diagnostics.md) as `dustdemd run` does, byte for byte, also for a
+# job whose daemon was killed (SIGKILL) after rows past its last checkpoint
+# were written: the restarted daemon resumes the job from that checkpoint,
+# drops those rows and writes them again.
+. "$(dirname "$0")/lib.sh"
+
+cat >"$TMP/scene.json" <<J
+{ "setup": { "kind": "collision", "relative_velocity": 5, "seed": 3,
+             "aggregate": { "radius_over_r1": 4, "filling_factor": 0.4 } },
+  "stop": { "when_decided": false, "max_time": 2e-7 }, "checkpoint": { "every_steps": 500 },
+  "diagnostics": { "every_steps": 100 } }
+J
+"$DUSTDEMD" run "$TMP/scene.json" --out "$TMP/ref" --quiet >/dev/null 2>&1 || fail "dustdemd run failed"
+[ -f "$TMP/ref/diagnostics.csv" ] || fail "dustdemd run wrote no diagnostics.csv"
+
+DUSTDEM_HOLD=job-k/step:1200 start_daemon s --checkpoint-every 0
+id=$(client submit "$TMP/scene.json" --id job-k 2>/dev/null | head -n 1)
+[ "$id" = job-k ] || fail "submit gave '$id'"
+d=$(job_dir "$id")
+await_hold "$d" step:1200
+tail -n 1 "$d/diagnostics.csv" | grep -q '^1200,' || fail "held at 1200: last row $(tail -n 1 "$d/diagnostics.csv")"
+kill -KILL "$PID_s"
+wait "$PID_s" 2>/dev/null
+rm -f "$d/hold.step-1200"
+start_daemon s --checkpoint-every 0
+wait_for "$id" 'j["state"] in ("done", "failed", "cancelled")' 300
+client status "$id" --json >"$TMP/after.json"
+[ "$(json "$TMP/after.json" '(lambda j: (j["state"], j["resumed_step"]))(r["jobs"][0])')" = "('done', 1000)" ] ||
+    fail "the job did not finish resumed from step 1000: $(cat "$TMP/after.json")"
+cmp "$TMP/ref/diagnostics.csv" "$d/diagnostics.csv" ||
+    fail "the job's diagnostics.csv differs from dustdemd run's"
+stop_daemon s
+note "killed after rows past its checkpoint, resumed: diagnostics.csv byte-equal to dustdemd run's"
+note ok
