@@ -410,6 +410,22 @@ dustclient_status dustclient_result(dustclient *c, const char *job, proto_msg *r
     return job_call(c, PROTO_OP_RESULT, job, reply, err, errlen);
 }
 
+dustclient_status dustclient_result_diagnostics(dustclient *c, const char *job, proto_msg *reply, char *err,
+                                                size_t errlen)
+{
+    proto_msg req;
+    proto_msg_init(&req, PROTO_OP_RESULT, false);
+    if (!proto_job_id_valid(job, err, errlen)) {
+        proto_msg_init(reply, PROTO_OP_RESULT, true);
+        return DUSTCLIENT_EINVAL;
+    }
+    snprintf(req.job, sizeof req.job, "%s", job);
+    req.diagnostics = true;
+    dustclient_status st = dustclient_call(c, &req, reply, err, errlen);
+    proto_msg_free(&req);
+    return st;
+}
+
 dustclient_status dustclient_cancel(dustclient *c, const char *job, proto_msg *reply, char *err, size_t errlen)
 {
     return job_call(c, PROTO_OP_CANCEL, job, reply, err, errlen);

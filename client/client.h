@@ -86,6 +86,10 @@ dustclient_status dustclient_submit(dustclient *c, const char *scene_json, size_
 /* status of one job (job) or of all (job NULL). */
 dustclient_status dustclient_status_of(dustclient *c, const char *job, proto_msg *reply, char *err, size_t errlen);
 dustclient_status dustclient_result(dustclient *c, const char *job, proto_msg *reply, char *err, size_t errlen);
+/* The result and the job's diagnostics.csv (reply->diagnostics_csv; NULL
+ * when the job wrote none, e.g. diagnostics off). */
+dustclient_status dustclient_result_diagnostics(dustclient *c, const char *job, proto_msg *reply, char *err,
+                                                size_t errlen);
 dustclient_status dustclient_cancel(dustclient *c, const char *job, proto_msg *reply, char *err, size_t errlen);
 dustclient_status dustclient_ping(dustclient *c, proto_msg *reply, char *err, size_t errlen);
 

@@ -5,7 +5,7 @@
  *   dustdem [GLOBAL OPTIONS] VERB [ARGS]
  *     submit SCENE.json [--name N] [--priority P] [--id ID] [--wait]
  *     status [ID] [--json]        watch ID [--interval S]
- *     result ID [--json]          cancel ID
+ *     result ID [--json | --diagnostics]   cancel ID
  *     list [--state S,...] [--name PREFIX] [--limit N] [--json]
  *     ping [--json]               keygen NAME
  *     campaign submit FILE.json [--priority P]
@@ -71,7 +71,7 @@ typedef struct args {
     const char *verb;             /* the verb's name, for messages */
     const char *operand[MAX_OPERANDS];
     int n_operands;
-    bool json, wait, no_figures;
+    bool json, wait, no_figures, diagnostics;
     const char *out;              /* campaign report --out */
     const char *name;             /* submit: label; list: name prefix */
     const char *id;               /* submit --id */
@@ -367,11 +367,20 @@ static int verb_result(const args *a)
         return rc;
     proto_msg rep;
     char err[1024];
-    dustclient_status st = dustclient_result(c, id, &rep, err, sizeof err);
+    dustclient_status st = a->diagnostics ? dustclient_result_diagnostics(c, id, &rep, err, sizeof err)
+                                          : dustclient_result(c, id, &rep, err, sizeof err);
     if (st != DUSTCLIENT_OK) {
         rc = report(a->verb, st, &rep, err);
         if (st == DUSTCLIENT_ESERVER && rep.code == PROTO_E_CONFLICT)
             rc = EXIT_ENDED;
+    } else if (a->diagnostics) {
+        if (rep.diagnostics_csv == NULL) {
+            fprintf(stderr, "dustdem result: job '%s' has no diagnostics.csv (diagnostics off, or a daemon too old "
+                            "to send it)\n", id);
+            rc = EXIT_REFUSED;
+        } else {
+            fputs(rep.diagnostics_csv, stdout);
+        }
     } else if (a->json) {
         fputs(rep.result_json, stdout);
         fputc('\n', stdout);
@@ -849,6 +858,7 @@ typedef struct opt {
 
 static const opt verb_options[] = {
     {"--json", OPT_FLAG, 0, 0, A(json), "", NULL},
+    {"--diagnostics", OPT_FLAG, 0, 0, A(diagnostics), "", NULL},
     {"--wait", OPT_FLAG, 0, 0, A(wait), "", NULL},
     {"--name", OPT_TEXT, 0, 0, A(name), "N", NULL},
     {"--id", OPT_TEXT, 0, 0, A(id), "ID", NULL},
@@ -893,7 +903,8 @@ static const verb verbs[] = {
     {"submit", verb_submit, "SCENE.json", 1, 1, "--name --priority --id --wait", "queue a job, print its id"},
     {"status", verb_status, "[ID]", 0, 1, "--json", "one job in detail, or a table of all"},
     {"watch", verb_watch, "ID", 1, 1, "--interval", "a live progress bar until the job ends"},
-    {"result", verb_result, "ID", 1, 1, "--json", "the result (--json: the job's result.json)"},
+    {"result", verb_result, "ID", 1, 1, "--json --diagnostics",
+     "the result (--json: the job's result.json; --diagnostics: its diagnostics.csv)"},
     {"cancel", verb_cancel, "ID", 1, 1, "", "cancel a queued or running job"},
     {"list", verb_list, "", 0, 0, "--state --name --limit --json", "jobs, newest first (--name: a name prefix)"},
     {"ping", verb_ping, "", 0, 0, "--json", "is the daemon there, and how loaded"},

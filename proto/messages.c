@@ -66,6 +66,7 @@ typedef enum mtype {
     MT_SCENE,   /* a scene object (proto/scene.h), numbers exact */
     MT_RESULT,  /* the result document (open object), kept verbatim */
     MT_ENERGY,  /* an energy book of the result document (proto/result.h), stored as dust_energy */
+    MT_BLOB,    /* a string of at most max bytes, malloc'd (char * at off); absent: NULL */
     MT_CAMPAIGN /* a campaign document (proto/campaign.h): parsed (proto_campaign * at off), exact text at aux */
 } mtype;
 
@@ -73,7 +74,8 @@ enum {
     M_REQUIRED = 1 << 0,
     M_NULLABLE = 1 << 1, /* null allowed: PROTO_NONE / NaN */
     M_OPEN = 1 << 2,     /* object: keys without a row are allowed (and ignored) */
-    M_TEXT = 1 << 3      /* MT_SCENE: also keep the exact text (char * at aux) */
+    M_TEXT = 1 << 3,     /* MT_SCENE: also keep the exact text (char * at aux) */
+    M_IF_TRUE = 1 << 4   /* MT_BOOL: sent only when true */
 };
 
 typedef enum sclass { SC_ID, SC_TEXT, SC_ASCII } sclass;
@@ -131,6 +133,8 @@ static const mrow rows[] = {
      0, 0},
     {RQ(PROTO_OP_RESULT) | RQ(PROTO_OP_CANCEL) | RP(PROTO_OP_SUBMIT) | RP(PROTO_OP_RESULT) | RP(PROTO_OP_CANCEL),
      "job", MT_STRING, M_REQUIRED, "", 1, PROTO_JOB_ID_MAX, 0, M(job), 0, SC_ID},
+    {RQ(PROTO_OP_RESULT), "diagnostics", MT_BOOL, M_IF_TRUE, "", 0, 0, 0, M(diagnostics), 0, 0},
+    {RP(PROTO_OP_RESULT), "diagnostics", MT_BLOB, 0, "", 0, PROTO_DIAGNOSTICS_MAX, 0, M(diagnostics_csv), 0, 0},
     {RP(PROTO_OP_SUBMIT) | RP(CS), "existing", MT_BOOL, M_REQUIRED, "", 0, 0, 0, M(existing), 0, 0},
     {RP(PROTO_OP_SUBMIT) | RP(PROTO_OP_CANCEL) | RP(CS) | RP(CST) | RP(CC), "state", MT_CHOICE, M_REQUIRED, "", 0, 0,
      0, M(state), 0, CH_STATE},
@@ -569,6 +573,8 @@ void proto_msg_free(proto_msg *m)
     m->n_jobs = 0;
     free(m->result_json);
     m->result_json = NULL;
+    free(m->diagnostics_csv);
+    m->diagnostics_csv = NULL;
     free(m->definition_json);
     m->definition_json = NULL;
     proto_campaign_destroy(&m->definition);
@@ -937,6 +943,23 @@ static proto_status apply(const ctx *c, const mrow *f, const cJSON *v, const cha
         return PROTO_OK;
     }
 
+    case MT_BLOB: {
+        if (!cJSON_IsString(v) || v->valuestring == NULL)
+            return fail(c, PROTO_EBADMSG, "%s must be a string, got %s", dpath, proto_json_type_name(v));
+        size_t len = strlen(v->valuestring);
+        if ((double)len > f->max)
+            return fail(c, PROTO_EBADMSG, "%s is %zu bytes, more than %.0f", dpath, len, f->max);
+        char *text = malloc(len + 1);
+        if (text == NULL)
+            return fail(c, PROTO_ENOMEM, "out of memory reading %s", dpath);
+        memcpy(text, v->valuestring, len + 1);
+        char *old;
+        memcpy(&old, at, sizeof old);
+        free(old);
+        memcpy(at, &text, sizeof text);
+        return PROTO_OK;
+    }
+
     case MT_INTS: {
         if (!cJSON_IsArray(v))
             return fail(c, PROTO_EBADMSG, "%s must be an array of integers, got %s", dpath, proto_json_type_name(v));
@@ -1260,7 +1283,18 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
     case MT_BOOL: {
         bool b;
         memcpy(&b, at, sizeof b);
+        if (!b && (f->flags & M_IF_TRUE))
+            return PROTO_OK;
         return add(c, obj, key, cJSON_CreateBool(b), where);
+    }
+    case MT_BLOB: {
+        const char *text;
+        memcpy(&text, at, sizeof text);
+        if (text == NULL)
+            return PROTO_OK;
+        if ((double)strlen(text) > f->max)
+            return fail(c, PROTO_EBADMSG, "%s is longer than %.0f bytes", where, f->max);
+        return add(c, obj, key, cJSON_CreateString(text), where);
     }
     case MT_INTS: {
         const int64_t *v;

@@ -50,6 +50,10 @@ extern "C" {
 #define PROTO_MAX_REQUEST (1u << 20)
 #define PROTO_MAX_REPLY (64u << 20)
 
+/* Largest diagnostics.csv a result reply carries, bytes (32 MiB: some
+ * 100 000 rows, far beyond the default of about 400). */
+#define PROTO_DIAGNOSTICS_MAX (32u << 20)
+
 #define PROTO_JOB_ID_MAX 64   /* [A-Za-z0-9_-]{1,64}, first a letter or digit */
 #define PROTO_NAME_MAX 128    /* printable UTF-8 */
 #define PROTO_REQ_ID_MAX 64   /* printable ASCII */
@@ -248,8 +252,13 @@ typedef struct proto_msg {
     size_t n_jobs;
     int64_t more;                    /* jobs left out (PROTO_MAX_JOBS or the limit) */
 
+    bool diagnostics;                /* result request: also send the job's diagnostics.csv (sent
+                                        only when true, so older servers see the request unchanged) */
+
     /* result reply */
     char *result_json;               /* the result.json document, exact */
+    char *diagnostics_csv;           /* result reply to a request with diagnostics: the job's
+                                        DIR/diagnostics.csv, exact; NULL when it has none */
     proto_result_summary result;
 
     /* campaigns */

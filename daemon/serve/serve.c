@@ -984,6 +984,7 @@ static void on_result(server *s, const route *r, const proto_msg *req)
         reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
+    t->want_diagnostics = req->diagnostics;
     t->waiters = w;
     store_push(s->st, t);
     s->store_inflight++;
@@ -1546,8 +1547,10 @@ static void on_store_done(server *s, store_task *t)
             proto_msg_init(&m, PROTO_OP_RESULT, true);
             snprintf(m.job, sizeof m.job, "%s", t->job);
             m.result_json = t->result_json;
+            m.diagnostics_csv = t->diagnostics_csv;
             send_reply(s, &w->r, &m);
             m.result_json = NULL;
+            m.diagnostics_csv = NULL;
         }
         break;
     }

@@ -53,6 +53,7 @@ void store_task_free(store_task *t)
     free(t->status_json);
     free(t->log_line);
     free(t->result_json);
+    free(t->diagnostics_csv);
     free(t->data);
     free(t);
 }
@@ -126,6 +127,18 @@ static int read_result(store_task *t)
         free(t->result_json);
         t->result_json = NULL;
         return -1;
+    }
+    if (t->want_diagnostics) {
+        /* optional: a job without diagnostics has no file */
+        snprintf(path, sizeof path, "%s/diagnostics.csv", t->dir);
+        size_t dlen;
+        char derr[256];
+        if (files_read_all(path, PROTO_DIAGNOSTICS_MAX, &t->diagnostics_csv, &dlen, derr, sizeof derr) != 0) {
+            t->diagnostics_csv = NULL;
+        } else if (memchr(t->diagnostics_csv, '\0', dlen) != NULL) {
+            free(t->diagnostics_csv);
+            t->diagnostics_csv = NULL;
+        }
     }
     return 0;
 }

@@ -43,6 +43,8 @@ typedef struct store_task {
     char *status_json; /* CREATE, WRITE_STATUS: owned by the task */
     char *log_line;    /* optional line for job.log, owned by the task */
     char *result_json; /* READ_RESULT: filled by the store thread, owned by the task */
+    bool want_diagnostics; /* READ_RESULT: also read diagnostics.csv into diagnostics_csv */
+    char *diagnostics_csv; /* READ_RESULT: NULL when the job has none; owned by the task */
     struct {           /* READ_RESULT: the numbers a campaign's status shows, when rc == 0 */
         int64_t n_largest;
         double f_gro;  /* NaN for pair scenes */

@@ -2,7 +2,8 @@
 # (docs/diagnostics.md) as `dustdemd run` does, byte for byte, also for a
 # job whose daemon was killed (SIGKILL) after rows past its last checkpoint
 # were written: the restarted daemon resumes the job from that checkpoint,
-# drops those rows and writes them again.
+# drops those rows and writes them again.  `dustdem result ID --diagnostics`
+# prints the file; a job without one (a pair: off by default) exits 3.
 . "$(dirname "$0")/lib.sh"
 
 cat >"$TMP/scene.json" <<J
@@ -30,6 +31,21 @@ client status "$id" --json >"$TMP/after.json"
     fail "the job did not finish resumed from step 1000: $(cat "$TMP/after.json")"
 cmp "$TMP/ref/diagnostics.csv" "$d/diagnostics.csv" ||
     fail "the job's diagnostics.csv differs from dustdemd run's"
+client result "$id" --diagnostics >"$TMP/served.csv" || fail "result --diagnostics failed"
+cmp "$TMP/ref/diagnostics.csv" "$TMP/served.csv" || fail "result --diagnostics does not print the job's diagnostics.csv"
+client result "$id" --json >"$TMP/served.json" || fail "result --json failed"
+grep -q '"diagnostics"' "$TMP/served.json" && fail "result --json carries diagnostics it did not ask for"
+# a pair scene: diagnostics off by default, no file
+echo '{ "setup": { "kind": "pair", "relative_velocity": 1 } }' >"$TMP/pair.json"
+pid2=$(client submit "$TMP/pair.json" --id pair-1 2>/dev/null | head -n 1)
+[ "$pid2" = pair-1 ] || fail "submit pair gave '$pid2'"
+wait_for pair-1 'j["state"] in ("done", "failed", "cancelled")' 300
+[ ! -e "$(job_dir pair-1)/diagnostics.csv" ] || fail "a pair wrote diagnostics.csv (off by default)"
+rc=0
+client result pair-1 --diagnostics >"$TMP/none.csv" 2>"$TMP/none.err" || rc=$?
+[ $rc -eq 3 ] || fail "result --diagnostics of a job without them: exit $rc, expected 3"
+grep -q "no diagnostics.csv" "$TMP/none.err" || fail "no diagnostics: $(cat "$TMP/none.err")"
 stop_daemon s
+note "result --diagnostics prints the file; a pair has none (exit 3)"
 note "killed after rows past its checkpoint, resumed: diagnostics.csv byte-equal to dustdemd run's"
 note ok

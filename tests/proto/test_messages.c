@@ -404,6 +404,46 @@ TEST(result_verbatim)
     proto_msg_free(&d);
 }
 
+/* result request "diagnostics": sent only when true (a plain request is
+ * an earlier client's), must be a boolean; the reply's diagnostics text
+ * travels exactly and is absent unless set. */
+TEST(result_diagnostics)
+{
+    proto_msg m, d;
+    proto_msg_init(&m, PROTO_OP_RESULT, false);
+    snprintf(m.job, sizeof m.job, "r");
+    char *t = round_trip(&m, &d);
+    CHECK(t != NULL && strstr(t, "diagnostics") == NULL && !d.diagnostics);
+    free(t);
+    proto_msg_free(&d);
+    m.diagnostics = true;
+    t = round_trip(&m, &d);
+    CHECK(t != NULL && strstr(t, "\"diagnostics\":true") != NULL && d.diagnostics);
+    free(t);
+    proto_msg_free(&d);
+    char err[512];
+    const char *bad = "{\"v\":1,\"op\":\"result\",\"job\":\"r\",\"diagnostics\":1}";
+    CHECK(proto_decode(bad, strlen(bad), false, &d, err, sizeof err) != PROTO_OK && strstr(err, "diagnostics"));
+    proto_msg_free(&d);
+
+    const char *doc = "{\"n_total\":2,\"n_largest\":2,\"f_gro\":null,\"outcome\":\"sticking\",\"n_fragments\":1,"
+                      "\"fragments\":[2],\"steps\":10,\"time\":1e-9,\"wall_seconds\":0.5,"
+                      "\"energy\":{\"drift\":0},\"scene\":{\"setup\":{\"kind\":\"pair\",\"relative_velocity\":8}}}";
+    const char *csv = "step,t\n0,0\n10,1.0000000000000001e-09\n";
+    proto_msg_init(&m, PROTO_OP_RESULT, true);
+    snprintf(m.job, sizeof m.job, "r");
+    m.result_json = (char *)doc;
+    t = round_trip(&m, &d);
+    CHECK(t != NULL && d.diagnostics_csv == NULL);
+    free(t);
+    proto_msg_free(&d);
+    m.diagnostics_csv = (char *)csv;
+    t = round_trip(&m, &d);
+    CHECK(d.diagnostics_csv != NULL && strcmp(d.diagnostics_csv, csv) == 0);
+    free(t);
+    proto_msg_free(&d);
+}
+
 /* ------------------------------------------------------------ exactness */
 
 TEST(scene_numbers_exact)
@@ -847,5 +887,6 @@ int main(void)
     RUN(eta_text_knows_the_rule);
     RUN(random_input_never_crashes);
     RUN(protocol_md_names_every_field);
+    RUN(result_diagnostics);
     return test_summary();
 }
