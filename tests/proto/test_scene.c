@@ -375,7 +375,7 @@ static const bad_case bad_cases[] = {
      "scene.material.surface_energy is required"},
     /* unknown keys, keys that do not apply */
     {"{" PAIR ", \"foo\": 1}",
-     "scene: unknown key 'foo' (known: material, effects, setup, time_step, contact_creation, engine, stop, checkpoint, snapshots)"},
+     "scene: unknown key 'foo' (known: material, effects, setup, time_step, contact_creation, engine, stop, checkpoint, snapshots, diagnostics)"},
     {"{" PAIR ", \"effects\": {\"gravity\": \"on\"}}", "scene.effects: unknown key 'gravity'"},
     {"{" PAIR ", \"stop\": {\"max_steps\": 10}}", "scene.stop: unknown key 'max_steps'"},
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"radius\": 10,"
