@@ -1,10 +1,10 @@
 /*
  * jobs.c -- the job table and its recovery from disk (jobs.h).
  *
- * Layout: table operations (find, add, remove, next, count), the status
- * file (encode here; decode in load_one), recovery.  Look-ups are linear:
- * a daemon holds thousands of jobs, not millions, and a scan of 10,000 ids
- * costs tens of microseconds.
+ * Layout: the id index, table operations (find, add, remove, next,
+ * count), the status file (encode here; decode in load_one), recovery.
+ * Look-ups by id use the index (jobs.h); jobs_next and jobs_count scan the
+ * table, once per scheduling decision or request, not once per job.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -13,6 +13,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,74 @@ int jobs_init(jobs *js, const char *state_dir, char *err, size_t errlen)
     return files_mkdir_p(js->root, err, errlen);
 }
 
+/* ------------------------------------------------------------ the index */
+
+static job gone_slot;
+#define JOBS_GONE (&gone_slot) /* a removed entry: probing goes on past it */
+
+static size_t id_hash(const char *id)
+{
+    uint64_t h = 1469598103934665603ULL; /* FNV-1a */
+    for (const unsigned char *p = (const unsigned char *)id; *p != '\0'; p++)
+        h = (h ^ *p) * 1099511628211ULL;
+    return (size_t)(h ^ (h >> 29));
+}
+
+/* The slot holding id, or (when absent) the first free or removed slot on
+ * its probe path; cap is a power of two and never full (load <= 1/2). */
+static size_t idx_slot(job *const *idx, size_t cap, const char *id, bool *found)
+{
+    size_t mask = cap - 1, at = id_hash(id) & mask, first_gone = SIZE_MAX;
+    for (;;) {
+        job *e = idx[at];
+        if (e == NULL) {
+            *found = false;
+            return first_gone != SIZE_MAX ? first_gone : at;
+        }
+        if (e == JOBS_GONE) {
+            if (first_gone == SIZE_MAX)
+                first_gone = at;
+        } else if (strcmp(e->st.job, id) == 0) {
+            *found = true;
+            return at;
+        }
+        at = (at + 1) & mask;
+    }
+}
+
+/* Rebuilds the index with room for n live jobs at load <= 1/2; -1 when out
+ * of memory (the old index stays). */
+static int idx_rebuild(jobs *js, size_t n)
+{
+    size_t cap = 64;
+    while (cap < 2 * (n + 1))
+        cap *= 2;
+    job **idx = calloc(cap, sizeof *idx);
+    if (idx == NULL)
+        return -1;
+    for (size_t i = 0; i < js->n; i++) {
+        bool found;
+        idx[idx_slot(idx, cap, js->v[i]->st.job, &found)] = js->v[i];
+    }
+    free(js->idx);
+    js->idx = idx;
+    js->idx_cap = cap;
+    js->idx_used = js->n;
+    return 0;
+}
+
+static void idx_delete(jobs *js, const job *j)
+{
+    if (js->idx == NULL)
+        return;
+    bool found;
+    size_t at = idx_slot(js->idx, js->idx_cap, j->st.job, &found);
+    if (found && js->idx[at] == j)
+        js->idx[at] = JOBS_GONE; /* still counted in idx_used until the next rebuild */
+}
+
+/* ------------------------------------------------------------ the table */
+
 static void job_free(job *j)
 {
     if (j == NULL)
@@ -46,16 +115,19 @@ void jobs_free(jobs *js)
     for (size_t i = 0; i < js->n; i++)
         job_free(js->v[i]);
     free(js->v);
+    free(js->idx);
     js->v = NULL;
-    js->n = js->cap = 0;
+    js->idx = NULL;
+    js->n = js->cap = js->idx_cap = js->idx_used = 0;
 }
 
 job *jobs_find(const jobs *js, const char *id)
 {
-    for (size_t i = 0; i < js->n; i++)
-        if (strcmp(js->v[i]->st.job, id) == 0)
-            return js->v[i];
-    return NULL;
+    if (js->idx == NULL || id == NULL)
+        return NULL;
+    bool found;
+    size_t at = idx_slot(js->idx, js->idx_cap, id, &found);
+    return found ? js->idx[at] : NULL;
 }
 
 job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_json, const proto_run_options *run)
@@ -68,6 +140,9 @@ job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_jso
         js->v = nv;
         js->cap = cap;
     }
+    /* a slot in the index first: nothing to undo when it fails */
+    if ((js->idx_used + 1) * 2 > js->idx_cap && idx_rebuild(js, js->n + 1) != 0)
+        return NULL;
     job *j = calloc(1, sizeof *j);
     if (j == NULL)
         return NULL;
@@ -78,6 +153,15 @@ job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_jso
     j->run = run != NULL ? *run : proto_run_options_default();
     snprintf(j->dir, sizeof j->dir, "%s/%s", js->root, id);
     j->slot = -1;
+    bool found;
+    size_t at = idx_slot(js->idx, js->idx_cap, j->st.job, &found);
+    if (found) { /* the caller broke the rule: keep the table consistent all the same */
+        free(j);
+        return NULL;
+    }
+    if (js->idx[at] == NULL)
+        js->idx_used++;
+    js->idx[at] = j;
     js->v[js->n++] = j;
     return j;
 }
@@ -86,11 +170,32 @@ void jobs_remove(jobs *js, job *j)
 {
     for (size_t i = 0; i < js->n; i++)
         if (js->v[i] == j) {
+            idx_delete(js, j);
             memmove(&js->v[i], &js->v[i + 1], (js->n - i - 1) * sizeof *js->v);
             js->n--;
             job_free(j);
             return;
         }
+}
+
+size_t jobs_remove_marked(jobs *js)
+{
+    size_t kept = 0, removed = 0;
+    for (size_t i = 0; i < js->n; i++) {
+        job *j = js->v[i];
+        if (j->doomed) {
+            idx_delete(js, j);
+            job_free(j);
+            removed++;
+        } else {
+            js->v[kept++] = j;
+        }
+    }
+    js->n = kept;
+    /* many removed entries slow the probes down: start afresh (a failure keeps the old, still correct, index) */
+    if (removed > 0 && js->idx_used > 2 * js->n + 64)
+        idx_rebuild(js, js->n);
+    return removed;
 }
 
 bool jobs_before(const job *a, const job *b)

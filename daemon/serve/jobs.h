@@ -16,6 +16,15 @@
  * makes it done, failed, cancelled, or queued again (a shutdown).  Each
  * change of state is written to status.json.
  *
+ * Retention (--retain-finished-count/-seconds, serve.c): a finished job
+ * (done, failed, cancelled) beyond the limit is purged: taken out of the
+ * table, and its folder moved to STATE/archive/<id>/ by the store
+ * (store.h), where a restart no longer finds it.
+ *
+ * Look-ups by id go through a hash index (open addressing, linear probing,
+ * FNV-1a of the id), so that a campaign submit of R runs into a table of N
+ * jobs costs R look-ups, not R x N comparisons.
+ *
  * Recovery (jobs_load, at start, before the socket is bound): every folder
  * of STATE/jobs whose name is a valid id and holds a readable scene.json is
  * a job.  status.json gives its state (a missing or unreadable one counts
@@ -51,11 +60,15 @@ typedef struct job {
     size_t run_index;           /* index of that run in the campaign */
     unsigned round;             /* the run's index k: round k of a campaign runs before round k + 1 */
     double cost;                /* predicted work, particles x steps: cheapest first within a round */
+    unsigned tasks;             /* store tasks for it in flight (serve.c): it is not purged meanwhile */
+    bool doomed;                /* marked for jobs_remove_marked */
 } job;
 
 typedef struct jobs {
     job **v;                    /* in submission order */
     size_t n, cap;
+    job **idx;                  /* hash index by id: NULL free, JOBS_GONE a removed entry */
+    size_t idx_cap, idx_used;   /* slots (a power of two), slots not free (live + removed) */
     char root[STORE_PATH_MAX - PROTO_JOB_ID_MAX - 2]; /* STATE/jobs (so that root/<id> fits) */
 } jobs;
 
@@ -63,13 +76,20 @@ typedef struct jobs {
 int jobs_init(jobs *js, const char *state_dir, char *err, size_t errlen);
 void jobs_free(jobs *js);
 
+/* The job with this id, or NULL (the index: constant time). */
 job *jobs_find(const jobs *js, const char *id);
 
 /* A new queued job with this id (not yet persisted), appended; NULL when
- * out of memory.  Takes ownership of scene_json. */
+ * out of memory (then scene_json stays the caller's).  Takes ownership of
+ * scene_json.  The id must not be in the table yet. */
 job *jobs_add(jobs *js, const char *id, const dust_scene *scene, char *scene_json, const proto_run_options *run);
 
+/* Removes and frees j (the order of the others is kept). */
 void jobs_remove(jobs *js, job *j);
+
+/* Removes and frees every job with doomed set, in one pass; returns how
+ * many. */
+size_t jobs_remove_marked(jobs *js);
 
 /* Whether a runs before b: higher priority, then earlier submission, then
  * the lower round, then the lower cost (ties: the table's order). */

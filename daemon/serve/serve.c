@@ -94,6 +94,8 @@ typedef struct serve_config {
     char curve_clients[STORE_PATH_MAX];
     char log_level[16];
     char keep_finished[16];
+    int retain_count;      /* finished jobs kept (retain-finished-count); 0: every one */
+    double retain_seconds; /* seconds a finished job is kept (retain-finished-seconds); 0: forever */
     executor_config exec;
     char engines[64];
     unsigned engine_mask; /* bit e: jobs may ask for dust_engine e (from engines) */
@@ -136,6 +138,12 @@ static const opt_def opts[] = {
     {"keep-finished", OT_KEEP, 0, 0, C(keep_finished), "snapshot",
      "what a finished job keeps: snapshot (its final state for ParaView; checkpoints removed), checkpoint (the "
      "final one only) or all (the final checkpoint and snapshot, and the intermediate checkpoints)"},
+    {"retain-finished-count", OT_INT, 0, 100000000, C(retain_count), "0",
+     "finished jobs (done, failed, cancelled) kept in the job table; beyond it the longest finished are purged: "
+     "moved to STATE/archive/<id>/ with their scene, status, result and log (checkpoints and snapshots deleted); "
+     "jobs of campaigns are never purged; 0: keep every one"},
+    {"retain-finished-seconds", OT_SECONDS, 0, 1e10, C(retain_seconds), "0",
+     "seconds a finished job is kept before it is purged likewise; 0: forever"},
     {"executor", OT_TEXT, 0, 0, C(exec.kind), "local",
      "where jobs run: local (worker threads here) or slurm (one Slurm batch job each; the slurm-* options)"},
     {"slurm-partition", OT_TEXT, 0, 0, C(exec.partition), "", "sbatch --partition (default: the cluster's)"},
@@ -473,7 +481,7 @@ typedef struct server {
     int sigfd, lock_fd;
     bool stopping, done;
     int exit_code;
-    double t_start, stop_deadline, next_status, next_extend;
+    double t_start, stop_deadline, next_status, next_extend, next_purge;
     size_t store_inflight;
     uint64_t requests, bad_requests;
 } server;
@@ -619,6 +627,9 @@ static void write_status(server *s, job *j, waiter *w, const char *log_line)
     t->status_json = text;
     t->log_line = log_line != NULL ? strdup(log_line) : NULL;
     t->waiters = w;
+    if (j->creating != NULL)
+        store_promote(s->st, j->creating); /* its folder first, and soon (store.h) */
+    j->tasks++;
     store_push(s->st, t);
     s->store_inflight++;
 }
@@ -764,7 +775,11 @@ static job *create_job(server *s, const char *id, const dust_scene *scene, char 
     t->log_line = strdup(line);
     t->waiters = w;
     j->creating = t;
-    store_push(s->st, t);
+    j->tasks++;
+    if (campaign_id[0] != '\0')
+        store_push_bulk(s->st, t); /* a campaign's folders: behind every other write (store.h) */
+    else
+        store_push(s->st, t);
     s->store_inflight++;
     return j;
 }
@@ -814,6 +829,7 @@ static void on_submit(server *s, const route *r, proto_msg *req)
             }
             w->next = j->creating->waiters;
             j->creating->waiters = w;
+            store_promote(s->st, j->creating); /* a run of a campaign being written: answer soon */
             return;
         }
         reply_submit(s, r, j, true);
@@ -962,6 +978,7 @@ static void on_result(server *s, const route *r, const proto_msg *req)
         return;
     }
     t->waiters = w;
+    j->tasks++;
     store_push(s->st, t);
     s->store_inflight++;
 }
@@ -1127,12 +1144,13 @@ static void ensure_jobs(server *s, campaign *c)
 }
 
 /* Asks the store for the numbers of a done campaign job's result. */
-static void read_summary(server *s, const job *j)
+static void read_summary(server *s, job *j)
 {
     store_task *t = store_task_new(STORE_READ_RESULT, j->dir, j->st.job);
     if (t == NULL)
         return;
     snprintf(t->campaign, sizeof t->campaign, "%s", j->campaign->def->name);
+    j->tasks++;
     store_push(s->st, t);
     s->store_inflight++;
 }
@@ -1463,8 +1481,17 @@ static void on_store_done(server *s, store_task *t)
         campaign_task_done(s, t);
     waiter *ws = t->waiters;
     t->waiters = NULL;
-    job *j = jobs_find(&s->jobs, t->job);
+    job *j = t->op != STORE_ARCHIVE_JOB ? jobs_find(&s->jobs, t->job) : NULL;
+    if (j != NULL && j->tasks > 0)
+        j->tasks--;
     switch (t->op) {
+    case STORE_ARCHIVE_JOB:
+        if (t->rc == 0)
+            log_msg(LOG_LEVEL_INFO, "job=%s purged: archived in %s", t->job, t->archive_dir);
+        else
+            log_msg(LOG_LEVEL_ERROR, "job=%s purged from the table, but its folder stays (a restart purges it "
+                                     "again): %s", t->job, t->err);
+        break;
     case STORE_WRITE_FILE:
         if (t->rc != 0)
             log_msg(LOG_LEVEL_ERROR, "%s/%s: %s", t->dir, t->file_name, t->err);
@@ -1649,9 +1676,102 @@ static void on_signal(server *s)
     }
 }
 
+/* ------------------------------------------------------------ retention */
+
+static bool finished_state(proto_job_state st)
+{
+    return st == PROTO_STATE_DONE || st == PROTO_STATE_FAILED || st == PROTO_STATE_CANCELLED;
+}
+
+/* When a job finished, for retention: its finish time, else (a status file
+ * without one) its submission. */
+static double finished_at(const job *j)
+{
+    return isfinite(j->st.finished) ? j->st.finished : j->st.submitted;
+}
+
+static int by_finished(const void *a, const void *b)
+{
+    const job *x = *(job *const *)a, *y = *(job *const *)b;
+    double fx = finished_at(x), fy = finished_at(y);
+    if (fx != fy)
+        return fx < fy ? -1 : 1;
+    return strcmp(x->st.job, y->st.job);
+}
+
+/* Purges the finished jobs beyond --retain-finished-count or older than
+ * --retain-finished-seconds: out of the table now, their folders moved to
+ * STATE/archive/<id>/ by the store (a restart no longer loads them).  A job
+ * of a campaign is never purged (its campaign's status, report and restart
+ * read it), nor one with a store task in flight (a status write, a result
+ * read) or still on a worker: those go at a later pass. */
+static void purge_finished(server *s)
+{
+    if (s->cfg.retain_count <= 0 && !(s->cfg.retain_seconds > 0))
+        return;
+    size_t n = 0;
+    for (size_t i = 0; i < s->jobs.n; i++)
+        n += finished_state(s->jobs.v[i]->st.state) && s->jobs.v[i]->campaign == NULL;
+    size_t over = s->cfg.retain_count > 0 && n > (size_t)s->cfg.retain_count ? n - (size_t)s->cfg.retain_count : 0;
+    double now = progress_unix_now(), cutoff = s->cfg.retain_seconds > 0 ? now - s->cfg.retain_seconds : -INFINITY;
+    job **fin = NULL;
+    if (over > 0) { /* the longest finished first */
+        fin = malloc((n + 1) * sizeof *fin);
+        if (fin == NULL) {
+            log_msg(LOG_LEVEL_WARNING, "retention: out of memory; trying again later");
+            return;
+        }
+        size_t k = 0;
+        for (size_t i = 0; i < s->jobs.n; i++)
+            if (finished_state(s->jobs.v[i]->st.state) && s->jobs.v[i]->campaign == NULL)
+                fin[k++] = s->jobs.v[i];
+        qsort(fin, n, sizeof *fin, by_finished);
+        for (size_t k2 = 0; k2 < over; k2++)
+            fin[k2]->doomed = true; /* wanted; whether it can go now is looked at below */
+    }
+    size_t purged = 0, busy = 0;
+    for (size_t i = 0; i < s->jobs.n; i++) {
+        job *j = s->jobs.v[i];
+        bool want = j->doomed || (finished_state(j->st.state) && j->campaign == NULL && finished_at(j) < cutoff);
+        j->doomed = false;
+        if (!want || j->campaign != NULL || !finished_state(j->st.state))
+            continue;
+        if (j->slot >= 0 || j->tasks > 0 || j->creating != NULL || !j->persisted) {
+            busy++;
+            continue;
+        }
+        store_task *t = store_task_new(STORE_ARCHIVE_JOB, j->dir, j->st.job);
+        if (t == NULL)
+            break;
+        if ((size_t)snprintf(t->archive_dir, sizeof t->archive_dir, "%s/archive/%s", s->cfg.state, j->st.job) >=
+            sizeof t->archive_dir) {
+            store_task_free(t);
+            continue; /* cannot happen: the state path fits STATE/jobs/<id> with room to spare */
+        }
+        store_push(s->st, t);
+        s->store_inflight++;
+        if (j->st.state == PROTO_STATE_CANCELLED)
+            executor_forget(s->wk, j->st.job, j->dir);
+        log_msg(LOG_LEVEL_DEBUG, "job=%s purged (%s, finished %.0f s ago)", j->st.job, proto_state_name(j->st.state),
+                now - finished_at(j));
+        j->doomed = true;
+        purged++;
+    }
+    free(fin);
+    if (purged > 0) {
+        jobs_remove_marked(&s->jobs);
+        log_msg(LOG_LEVEL_INFO, "retention: %zu finished job(s) purged to %s/archive%s", purged, s->cfg.state,
+                busy > 0 ? " (more once their writes end)" : "");
+    }
+}
+
 static void cron(server *s)
 {
     double now = progress_now();
+    if (now >= s->next_purge) {
+        s->next_purge = now + 1.0;
+        purge_finished(s);
+    }
     if (now >= s->next_status) {
         s->next_status = now + s->cfg.status_every;
         for (int i = 0; i < executor_count(s->wk); i++) {
@@ -1833,7 +1953,7 @@ int serve_main(int argc, char **argv)
     s->t_start = progress_now();
 
     char err[1024];
-    if (parse_engines(&s->cfg, err, sizeof err) != 0) {
+    if (parse_engines(&s->cfg, err, sizeof err) != 0 || store_hold_check(err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "%s", err);
         return DUSTDEMD_EXIT_USAGE;
     }
@@ -1896,7 +2016,7 @@ int serve_main(int argc, char **argv)
         teardown(s, true);
         return DUSTDEMD_EXIT_SYSTEM;
     }
-    if (open_socket(s, err, sizeof err) != 0 || (s->st = store_new(s->ev, err, sizeof err)) == NULL) {
+    if (open_socket(s, err, sizeof err) != 0 || (s->st = store_new(s->ev, s->cfg.state, err, sizeof err)) == NULL) {
         log_msg(LOG_LEVEL_ERROR, "%s", err);
         teardown(s, true);
         return DUSTDEMD_EXIT_SYSTEM;
@@ -1908,11 +2028,13 @@ int serve_main(int argc, char **argv)
             DUST_VERSION, where, s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued,
             s->cfg.max_particles, s->cfg.checkpoint_every, s->cfg.engines);
     recover_campaigns(s);
+    purge_finished(s); /* what the retention drops of the jobs recovered */
     schedule(s);
     notify_systemd("READY=1\nSTATUS=serving");
 
     /* ---- loop */
     s->next_status = progress_now() + s->cfg.status_every;
+    s->next_purge = progress_now() + 1.0;
     while (!s->done) {
         zmq_pollitem_t items[3] = {
             {s->router, 0, ZMQ_POLLIN, 0},

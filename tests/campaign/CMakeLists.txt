@@ -11,6 +11,9 @@
 #                  order, SIGKILL mid-campaign and restart, runs.csv equal to
 #                  expand_report's path but for wall times, status, disk policy,
 #                  cancel
+#   bulk           a campaign of 1 000 runs written in group commits while the
+#                  daemon answers (the store's bulk lane held half-way);
+#                  SIGKILL mid-write loses no acknowledged job
 function(dust_campaign_test name labels timeout)
   add_test(NAME campaign_${name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdemd> $<TARGET_FILE:dustdem>
@@ -21,3 +24,4 @@ endfunction()
 
 dust_campaign_test(expand_report "integration;fast" 180)
 dust_campaign_test(daemon "daemon;fast" 600)
+dust_campaign_test(bulk "daemon;fast" 600)
