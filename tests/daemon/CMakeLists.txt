@@ -11,10 +11,17 @@
 #   latency    status round-trip times while a job runs (latency.c), printed
 #   remnant    a finished job's final state collided again ("method": "file", "job": ID)
 #   decidable  the stopping rule's ETA in status --json, status, the job table and watch
+#   retention  --retain-finished-count/-seconds: finished jobs beyond the limit
+#              archived, a campaign's kept, the table bounded, a restart agrees
+#   jobs_index the job table's index by id (jobs_index.c, a unit test)
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
 add_executable(daemon_latency latency.c)
+add_executable(daemon_jobs_index jobs_index.c)
+target_link_libraries(daemon_jobs_index PRIVATE dustserve)
+add_test(NAME daemon_jobs_index COMMAND daemon_jobs_index)
+set_tests_properties(daemon_jobs_index PROPERTIES LABELS "daemon;fast;unit" TIMEOUT 60)
 target_link_libraries(daemon_latency PRIVATE dustclient)
 
 function(dust_daemon_test name labels timeout)
@@ -34,6 +41,7 @@ dust_daemon_test(hostile fast 180 $<TARGET_FILE:daemon_hostile>)
 dust_daemon_test(latency fast 120 $<TARGET_FILE:daemon_latency>)
 dust_daemon_test(remnant fast 120)
 dust_daemon_test(decidable fast 120)
+dust_daemon_test(retention fast 300)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()
