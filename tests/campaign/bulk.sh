@@ -66,9 +66,14 @@ wait_for long 'j["state"] == "running"' 120
 client submit "$TMP/p.json" --id plain >/dev/null || fail "submit plain"
 DD_TIMEOUT=120 client campaign submit "$TMP/big.json" >"$TMP/sub.out" 2>"$TMP/sub.err" ||
     fail "campaign submit: $(cat "$TMP/sub.err")"
-client cancel plain >"$TMP/cancel.out" 2>&1 || fail "cancel while the campaign is written: $(cat "$TMP/cancel.out")"
+# one try, however long it takes (a retry of a cancel is answered from memory): the reply comes once the
+# cancel is on disk, and that must not wait for the campaign's folders
+DD_TIMEOUT=120 DD_RETRIES=0 client cancel plain >"$TMP/cancel.out" 2>&1 ||
+    fail "cancel while the campaign is written: $(cat "$TMP/cancel.out")"
 n=$(folders "$TMP/h")
 [ "$n" -lt 1000 ] || fail "the cancel was answered only after all $n folders of the campaign were written"
+[ "$(json "$TMP/h/jobs/plain/status.json" 'r["jobs"][0]["state"]')" = cancelled ] ||
+    fail "the cancel was answered before it was on disk"
 wait_file "$TMP/h/hold.store-bulk-2" 120
 n=$(folders "$TMP/h")
 [ "$n" -ge 1 ] && [ "$n" -lt 1000 ] || fail "held: $n folders of the campaign"
@@ -81,7 +86,7 @@ client status big-p3-r250 --json >"$TMP/st2.json" || fail "status of an unwritte
 client submit "$TMP/p.json" --id plain2 >/dev/null || fail "a plain submit while held"
 [ -f "$TMP/h/jobs/plain2/scene.json" ] || fail "plain2 acknowledged without its folder"
 [ ! -e "$TMP/h/jobs/big-p3-r250" ] || fail "big-p3-r250 written already: pick a later run"
-client cancel big-p3-r250 >"$TMP/cancel2.out" 2>&1 || fail "cancel of an unwritten run: $(cat "$TMP/cancel2.out")"
+DD_TIMEOUT=120 DD_RETRIES=0 client cancel big-p3-r250 >"$TMP/cancel2.out" 2>&1 || fail "cancel of an unwritten run: $(cat "$TMP/cancel2.out")"
 [ "$(json "$TMP/h/jobs/big-p3-r250/status.json" 'r["jobs"][0]["state"]')" = cancelled ] ||
     fail "big-p3-r250's folder does not say cancelled"
 [ -e "$TMP/h/hold.store-bulk-2" ] && [ "$(folders "$TMP/h")" -lt 1000 ] || fail "the hold ended by itself"
