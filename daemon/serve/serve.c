@@ -12,7 +12,7 @@
  *           the mailbox, the store and the workers; READY=1 to systemd.
  *   loop    zmq_poll on the socket, the signalfd and the mailbox's eventfd,
  *           with a 250 ms tick (cron: periodic status files, the stop
- *           deadline).  Requests are answered at once from the loop's own
+ *           deadline, the retention purge once a second).  Requests are answered at once from the loop's own
  *           state, except those that must reach the disk first (submit,
  *           cancel) or read it (result): they wait as "waiters" on a store
  *           task and are answered when its EV_STORE event arrives.
@@ -1746,7 +1746,7 @@ static void purge_finished(server *s)
         if ((size_t)snprintf(t->archive_dir, sizeof t->archive_dir, "%s/archive/%s", s->cfg.state, j->st.job) >=
             sizeof t->archive_dir) {
             store_task_free(t);
-            continue; /* cannot happen: the state path fits STATE/jobs/<id> with room to spare */
+            continue; /* a state path within a byte of the limit: the job stays */
         }
         store_push(s->st, t);
         s->store_inflight++;
