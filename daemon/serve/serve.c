@@ -1743,11 +1743,13 @@ static void purge_finished(server *s)
         store_task *t = store_task_new(STORE_ARCHIVE_JOB, j->dir, j->st.job);
         if (t == NULL)
             break;
-        if ((size_t)snprintf(t->archive_dir, sizeof t->archive_dir, "%s/archive/%s", s->cfg.state, j->st.job) >=
-            sizeof t->archive_dir) {
+        size_t need = strlen(s->cfg.state) + strlen(j->st.job) + 16;
+        t->archive_dir = malloc(need);
+        if (t->archive_dir == NULL) {
             store_task_free(t);
-            continue; /* a state path within a byte of the limit: the job stays */
+            break;
         }
+        snprintf(t->archive_dir, need, "%s/archive/%s", s->cfg.state, j->st.job);
         store_push(s->st, t);
         s->store_inflight++;
         if (j->st.state == PROTO_STATE_CANCELLED)

@@ -77,6 +77,7 @@ void store_task_free(store_task *t)
     free(t->log_line);
     free(t->result_json);
     free(t->data);
+    free(t->archive_dir);
     free(t);
 }
 
@@ -326,6 +327,10 @@ static int archive_job(group *g, size_t k)
 {
     store_task *t = g->t[k];
     char parent[STORE_PATH_MAX];
+    if (t->archive_dir == NULL || strlen(t->archive_dir) + 16 > sizeof parent) {
+        snprintf(t->err, sizeof t->err, "no archive folder given, or its path is too long");
+        return -1;
+    }
     parent_of(t->archive_dir, parent, sizeof parent);
     if (files_mkdir_p(parent, t->err, sizeof t->err) != 0)
         return -1;
@@ -338,7 +343,11 @@ static int archive_job(group *g, size_t k)
         snprintf(t->err, sizeof t->err, "cannot move %.200s to %.200s: %s", t->dir, target, strerror(errno));
         return -1;
     }
-    snprintf(t->archive_dir, sizeof t->archive_dir, "%s", target);
+    char *moved = strdup(target);
+    if (moved != NULL) {
+        free(t->archive_dir);
+        t->archive_dir = moved;
+    }
     remove_tree(target, false, true);
     char jobs_dir[STORE_PATH_MAX];
     parent_of(t->dir, jobs_dir, sizeof jobs_dir);

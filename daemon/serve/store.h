@@ -80,7 +80,7 @@ typedef struct store_task {
     char campaign[PROTO_JOB_ID_MAX + 1]; /* the campaign the task works for, "" none */
     char file_name[64];                  /* WRITE_FILE */
     char *data;                          /* WRITE_FILE: owned by the task */
-    char archive_dir[STORE_PATH_MAX];    /* ARCHIVE: STATE/archive/<id> (".N" appended when taken) */
+    char *archive_dir;                   /* ARCHIVE: STATE/archive/<id> (".N" appended when taken), owned */
     int bulk;                            /* queued on the bulk lane (store.c's) */
     int rc;            /* 0 ok, -1 failed (err says why) */
     char err[512];
