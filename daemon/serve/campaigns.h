@@ -14,7 +14,9 @@
  *
  * Life: campaign_submit writes campaign.json and state.json, then creates
  * one job per run (the campaign's priority, its submission time, name
- * "<campaign> p<point> r<k>") and answers once all of it is on disk.  A
+ * "<campaign> p<point> r<k>"), and answers once the two files are on disk;
+ * the job folders follow on the store's bulk lane (store.h), in group
+ * commits behind every other write, so the server keeps answering.  A
  * repeated submit of the same document answers with the same campaign and
  * creates only jobs that are missing (none, normally); another document
  * under the same name is a conflict.  On start (campaigns_load, after

@@ -1096,7 +1096,8 @@ static void run_name(const campaign *c, size_t i, char *buf, size_t cap)
  * reply to a submit does not wait for the job folders: once campaign.json
  * is on disk the campaign is safe, since a restart creates the jobs still
  * missing from it (recover_campaigns); a job folder that cannot be written
- * is logged and its run waits for that. */
+ * is logged and its run waits for that.  The folders go to the store's
+ * bulk lane (create_job), written in groups behind every other write. */
 static void ensure_jobs(server *s, campaign *c)
 {
     /* in the order the runs are to run (round, then cost): each job is
