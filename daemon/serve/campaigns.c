@@ -43,6 +43,7 @@ static void campaign_free(campaign *c)
         if (c->jobs[i] != NULL)
             c->jobs[i]->campaign = NULL;
     free(c->jobs);
+    free(c->create_order);
     free(c->results);
     free(c->n_est);
     free(c->steps_est);

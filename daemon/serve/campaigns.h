@@ -71,6 +71,9 @@ typedef struct campaign {
     job **jobs;                /* per run: its job, NULL while it has none */
     campaign_result *results;  /* per run */
     int64_t *n_est, *steps_est; /* per run: particles and max_steps from the resolved scene */
+    size_t *create_order;      /* while its jobs are being created (serve.c's ensure_jobs, a chunk per loop
+                                * turn): the runs in order, NULL otherwise */
+    size_t create_at, create_made; /* the next index into create_order; jobs made in this pass */
 } campaign;
 
 typedef struct campaigns {

@@ -73,6 +73,7 @@
 #define SERVE_TICK_MS 250
 #define SERVE_MAX_SOCKET_MSG (4 << 20) /* ZMQ_MAXMSGSIZE: larger peers are disconnected */
 #define SERVE_BATCH 64                 /* requests handled per poll before looking at events */
+#define SERVE_CREATE_CHUNK 256         /* campaign jobs created per turn of the loop */
 #define ROUTE_MAX 8                    /* envelope frames kept for a reply */
 #define ROUTE_FRAME_MAX 255
 #define FRAMES_KEPT 12
@@ -1103,15 +1104,20 @@ static void ensure_jobs(server *s, campaign *c)
     /* in the order the runs are to run (round, then cost): each job is
      * scheduled as soon as its folder is written, so the first written must
      * be the first due */
-    size_t *order = campaigns_order(c);
-    if (order == NULL) {
-        if (c->error[0] == '\0')
-            snprintf(c->error, sizeof c->error, "out of memory");
-        return;
+    if (c->create_order == NULL) {
+        c->create_order = campaigns_order(c);
+        c->create_at = c->create_made = 0;
+        if (c->create_order == NULL) {
+            if (c->error[0] == '\0')
+                snprintf(c->error, sizeof c->error, "out of memory");
+            return;
+        }
     }
+    /* a chunk per call, so that a campaign of 10 000 runs does not hold the loop for seconds: the loop
+     * calls again at once (more_jobs) until every run has its job */
     size_t made = 0;
-    for (size_t oi = 0; oi < c->def->n_runs; oi++) {
-        size_t i = order[oi];
+    while (c->create_at < c->def->n_runs && made < SERVE_CREATE_CHUNK && !c->cancelled && !s->stopping) {
+        size_t i = c->create_order[c->create_at++];
         if (c->jobs[i] != NULL)
             continue;
         const proto_campaign_run *r = &c->def->runs[i];
@@ -1131,17 +1137,38 @@ static void ensure_jobs(server *s, campaign *c)
         j = text != NULL ? create_job(s, r->id, &r->scene, text, name, c->priority, c->submitted, NULL, c->def->name,
                                       note, err, sizeof err)
                          : NULL;
+        made++;
         if (j == NULL) {
             if (c->error[0] == '\0')
                 snprintf(c->error, sizeof c->error, "job %s: %.400s", r->id, text != NULL ? err : "out of memory");
             continue;
         }
         campaigns_tie(c, i, j);
-        made++;
+        c->create_made++;
     }
-    free(order);
-    if (made > 0)
-        log_msg(LOG_LEVEL_INFO, "campaign=%s: %zu job%s created", c->def->name, made, made == 1 ? "" : "s");
+    if (c->create_at < c->def->n_runs && !c->cancelled && !s->stopping)
+        return; /* more at the next turn of the loop */
+    /* the pass is over (or cut short: a cancel, a stop; a restart creates what is missing) */
+    free(c->create_order);
+    c->create_order = NULL;
+    if (c->create_made > 0)
+        log_msg(LOG_LEVEL_INFO, "campaign=%s: %zu job%s created", c->def->name, c->create_made,
+                c->create_made == 1 ? "" : "s");
+}
+
+/* Goes on creating the jobs of campaigns that still lack some (a chunk
+ * each); whether any is left for the next turn. */
+static bool more_jobs(server *s)
+{
+    bool left = false;
+    for (size_t i = 0; i < s->camps.n; i++) {
+        campaign *c = s->camps.v[i];
+        if (c->create_order == NULL)
+            continue;
+        ensure_jobs(s, c);
+        left |= c->create_order != NULL;
+    }
+    return left;
 }
 
 /* Asks the store for the numbers of a done campaign job's result. */
@@ -2038,13 +2065,14 @@ int serve_main(int argc, char **argv)
     /* ---- loop */
     s->next_status = progress_now() + s->cfg.status_every;
     s->next_purge = progress_now() + 1.0;
+    bool creating = false; /* a campaign's jobs are still being created: do not sleep in the poll */
     while (!s->done) {
         zmq_pollitem_t items[3] = {
             {s->router, 0, ZMQ_POLLIN, 0},
             {NULL, s->sigfd, ZMQ_POLLIN, 0},
             {NULL, events_fd(s->ev), ZMQ_POLLIN, 0},
         };
-        int p = zmq_poll(items, 3, SERVE_TICK_MS);
+        int p = zmq_poll(items, 3, creating ? 0 : SERVE_TICK_MS);
         if (p < 0 && zmq_errno() != EINTR) {
             log_msg(LOG_LEVEL_ERROR, "zmq_poll: %s", zmq_strerror(zmq_errno()));
             s->exit_code = DUSTDEMD_EXIT_SYSTEM;
@@ -2057,6 +2085,7 @@ int serve_main(int argc, char **argv)
         if (items[0].revents & ZMQ_POLLIN)
             for (int k = 0; k < SERVE_BATCH && handle_one(s); k++)
                 ;
+        creating = more_jobs(s);
         cron(s);
     }
 

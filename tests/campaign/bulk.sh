@@ -81,8 +81,8 @@ note "bulk lane held with $n of 1000 folders written"
 client status plain --json >"$TMP/st.json" || fail "status while held"
 [ "$(json "$TMP/st.json" 'r["jobs"][0]["state"]')" = cancelled ] || fail "plain is not cancelled"
 client ping >/dev/null || fail "ping while held"
-client status big-p3-r250 --json >"$TMP/st2.json" || fail "status of an unwritten run while held"
-[ "$(json "$TMP/st2.json" 'r["jobs"][0]["state"]')" = queued ] || fail "big-p3-r250 is not queued"
+# the server creates a big campaign's jobs a chunk per turn of its loop: wait for this one's
+wait_for big-p3-r250 'j["state"] == "queued"' 120
 client submit "$TMP/p.json" --id plain2 >/dev/null || fail "a plain submit while held"
 [ -f "$TMP/h/jobs/plain2/scene.json" ] || fail "plain2 acknowledged without its folder"
 [ ! -e "$TMP/h/jobs/big-p3-r250" ] || fail "big-p3-r250 written already: pick a later run"
