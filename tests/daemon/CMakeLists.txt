@@ -16,10 +16,17 @@
 #   cancel_race   a cancel that arrives after the run finished: the job is done, its result served
 #   campaign_store  a campaign cancel whose state.json write fails, retried: success, state.json rewritten
 #   unread     a client that never reads 800 replies (unread.c): the daemon's memory stays bounded
+#   retention  --retain-finished-count/-seconds: finished jobs beyond the limit
+#              archived, a campaign's kept, the table bounded, a restart agrees
+#   jobs_index the job table's index by id (jobs_index.c, a unit test)
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
 add_executable(daemon_latency latency.c)
+add_executable(daemon_jobs_index jobs_index.c)
+target_link_libraries(daemon_jobs_index PRIVATE dustserve)
+add_test(NAME daemon_jobs_index COMMAND daemon_jobs_index)
+set_tests_properties(daemon_jobs_index PROPERTIES LABELS "daemon;fast;unit" TIMEOUT 60)
 target_link_libraries(daemon_latency PRIVATE dustclient)
 add_executable(daemon_unread unread.c)
 target_link_libraries(daemon_unread PRIVATE PkgConfig::ZMQ)
@@ -46,6 +53,7 @@ dust_daemon_test(decidable fast 120)
 dust_daemon_test(cancel_race fast 180)
 dust_daemon_test(campaign_store fast 180)
 dust_daemon_test(unread fast 600 $<TARGET_FILE:daemon_unread>)
+dust_daemon_test(retention fast 300)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()
