@@ -1149,19 +1149,27 @@ static ckpt_status read_and_close(hid_t file, const char *path, dust_job_state *
     return rc;
 }
 
-ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckpt_info *info, char *err,
-                      size_t errlen)
+/* The common start of ckpt_read and ckpt_read_image: everything zeroed, and
+ * the caller's NULL meta/info pointed at its locals. */
+static void read_begin(dust_job_state *js, ckpt_meta **meta, ckpt_info **info, ckpt_meta *meta_local,
+                       ckpt_info *info_local)
 {
     h5io_init();
     memset(js, 0, sizeof *js);
+    if (*meta == NULL)
+        *meta = meta_local;
+    if (*info == NULL)
+        *info = info_local;
+    memset(*meta, 0, sizeof **meta);
+    memset(*info, 0, sizeof **info);
+}
+
+ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckpt_info *info, char *err,
+                      size_t errlen)
+{
     ckpt_meta meta_local;
     ckpt_info info_local;
-    if (meta == NULL)
-        meta = &meta_local;
-    if (info == NULL)
-        info = &info_local;
-    memset(meta, 0, sizeof *meta);
-    memset(info, 0, sizeof *info);
+    read_begin(js, &meta, &info, &meta_local, &info_local);
     struct stat sb;
     if (stat(path, &sb) != 0) {
         int e = errno;
@@ -1188,16 +1196,9 @@ ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckp
 ckpt_status ckpt_read_image(const void *image, size_t len, const char *name, dust_job_state *js, ckpt_meta *meta,
                             ckpt_info *info, char *err, size_t errlen)
 {
-    h5io_init();
-    memset(js, 0, sizeof *js);
     ckpt_meta meta_local;
     ckpt_info info_local;
-    if (meta == NULL)
-        meta = &meta_local;
-    if (info == NULL)
-        info = &info_local;
-    memset(meta, 0, sizeof *meta);
-    memset(info, 0, sizeof *info);
+    read_begin(js, &meta, &info, &meta_local, &info_local);
     info->file_bytes = (uint64_t)len;
     if (image == NULL || len == 0)
         return bad(err, errlen, CKPT_EBAD, "%s is empty (a torn write)", name);
