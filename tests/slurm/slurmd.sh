@@ -75,8 +75,9 @@ wait_until "the orphan stopped" 300 sh -c "! kill -0 $orphan 2> /dev/null"
 wait_until "the new copy took the folder" 300 grep -q "is free after" "$TMP/s/jobs/sd-2/slurm.out"
 stopped=$(sed -n 's/.*stopped at step \([0-9]*\) (SIGTERM).*/\1/p' "$TMP/s/jobs/sd-2/slurm.out" | tail -n 1)
 [ "$stopped" = 20000 ] || fail "the orphan did not checkpoint its step 20000 on SIGTERM: $(cat "$TMP/s/jobs/sd-2/slurm.out")"
-grep -q "this copy is restart 0 and the job is at restart 1: not requeued" "$TMP/s/jobs/sd-2/slurm.out" ||
-    fail "the orphan's script did not stand down: $(cat "$TMP/s/jobs/sd-2/slurm.out")"
+# the orphan's script writes its word after its run has exited: waited for, not assumed
+wait_until "the orphan's script stood down" 300 grep -q "this copy is restart 0 and the job is at restart 1: not requeued" \
+    "$TMP/s/jobs/sd-2/slurm.out"
 wait_until "the new copy resumed" 300 grep -q "resuming .* from checkpoint-$(printf %012d "$stopped").h5" \
     "$TMP/s/jobs/sd-2/slurm.out"
 measured "slurmstepd SIGKILL: requeued after $t_requeue s while the orphan held the folder; the new copy waited for the lock (from $t_wait s); orphan stopped with SIGTERM at step $stopped; the new copy resumed from that checkpoint"
