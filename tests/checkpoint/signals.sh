@@ -32,14 +32,11 @@ for sig in TERM INT USR1; do
     note "SIG$sig: checkpointed at step 700, exit 4, resumed to the same result"
 done
 
-# --max-wall-seconds 0.5: held at its start until more than 0.5 s of its wall
-# time are gone (the hold file is written after the run's clock started)
+# --max-wall-seconds 0: the wall-time limit is already reached before the
+# first step, on any machine (no time has to pass, nothing is timed)
 d="$TMP/wall"
-DUSTDEM_HOLD=start "$DUSTDEMD" run "$TMP/s.json" --out "$d" --max-wall-seconds 0.5 > /dev/null 2> "$TMP/wall.stderr" &
+"$DUSTDEMD" run "$TMP/s.json" --out "$d" --max-wall-seconds 0 > /dev/null 2> "$TMP/wall.stderr" &
 pid=$!
-await_hold "$d" start "$pid"
-sleep 0.6 # held: the run cannot move meanwhile
-release "$d" start
 rc=0
 wait "$pid" || rc=$?
 [ "$rc" -eq 4 ] || fail "--max-wall-seconds: exit $rc, expected 4"

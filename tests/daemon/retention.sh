@@ -50,7 +50,7 @@ for i in 1 2 3 4 5 6; do
 done
 # six cancelled, three kept: p1 p2 p3 purged (the longest finished)
 wait_until '[ "$(archived)" -ge 3 ]' 60 "p1..p3 not archived"
-sleep 1.5 # two more purge passes (every second) must change nothing
+# exactly three: the pass purged no more (the loop below shows later passes purge no more either)
 [ "$(archived)" = 3 ] || fail "archive: $(ls "$TMP/r/archive")"
 [ "$(ids)" = "keep-p0-r1 keep-p1-r1 long p4 p5 p6 p7 p8" ] || fail "after the purge: $(ids)"
 for i in 1 2 3; do

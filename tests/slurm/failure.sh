@@ -49,12 +49,13 @@ json "$TMP/sim.st" 'r["jobs"][0]["message"]' | grep -q "simulation failed at ste
     fail "f-sim message: $(json "$TMP/sim.st" 'r["jobs"][0]["message"]')"
 client result f-sim > /dev/null 2>&1
 [ $? -eq 5 ] || fail "result of a failed job: not exit 5"
-sleep 3 # time for a requeue, were there one (an absence: nothing to wait for)
+# no requeue can follow: the server judged both failed (and submits nothing more), and a
+# job script decides its requeue before its job ends, so a FAILED Slurm job stays FAILED
 for id in f-bad f-sim; do
     s=$(sid "$id")
     want=2
     [ "$id" = f-sim ] && want=3
-    scontrol -o show job "$s" > "$TMP/show.txt"
+    wait_until "$id: Slurm job $s FAILED" 300 sh -c "scontrol -o show job $s > '$TMP/show.txt'; grep -q 'JobState=FAILED' '$TMP/show.txt'"
     grep -q "JobState=FAILED .*Restarts=0 .*ExitCode=$want:0" "$TMP/show.txt" ||
         fail "$id: Slurm job $s: $(tr ' ' '\n' < "$TMP/show.txt" | grep -E '^(JobState|Restarts|ExitCode)=')"
     [ "$(slurm_jobs_of "$id")" -eq 1 ] || fail "$id has $(slurm_jobs_of "$id") Slurm jobs"

@@ -39,7 +39,7 @@ note "8 blank listings: Slurm job $s1 followed on (scontrol), b-1 not submitted 
 
 # a second live Slurm job of b-1
 inst=$(cat "$TMP/s/slurm/instance")
-dup=$(sbatch --parsable --comment="dustdem:$inst:b-1" --job-name=dustdem-b-1 --output=/dev/null --wrap "sleep 300") ||
+dup=$(sbatch --parsable --comment="dustdem:$inst:b-1" --job-name=dustdem-b-1 --output=/dev/null --wrap "exec tail -f /dev/null") ||
     fail "sbatch of the second Slurm job"
 wait_until "the second Slurm job $dup of b-1 cancelled" 60 gone_or "$dup" CANCELLED
 grep -q "job=b-1 scancel $dup: a second live Slurm job of this job" "$TMP/s.log" || fail "no word of the scancel of $dup"

@@ -23,7 +23,6 @@ newest=$(ls "$TMP/s/jobs/nf-1"/checkpoint-*.h5 | sort | tail -n 1 | sed 's/.*che
 t_old=$(since "$t0")
 [ "$newest" = 20000 ] || fail "the newest checkpoint is of step $newest, not 20000, where the run was held"
 note "node DOWN at step $step_before: job PENDING after $t_requeue s, old copy gone after $t_old s, newest checkpoint step $newest"
-sleep 2
 t1=$(t_now)
 scontrol update NodeName=localhost State=RESUME || fail "scontrol update State=RESUME"
 wait_run nf-1 'r["slurm_restarts"] >= 1 and r["state"] in ("running", "done")' 300

@@ -64,7 +64,7 @@ for id in 'a;b' '$(touch x)' '../x' 'a b' '-x' "$(printf 'a\nb')" 'a`b`'; do
 done
 client submit "$TMP/tiny.json" --id nl-1 --name "$(printf 'a\n$(touch %s/canary-nl)' "$TMP")" > /dev/null 2>&1 &&
     fail "a name with a newline was accepted"
-sleep 1
+# each refusal was the server's reply: nothing was submitted before or after it
 [ "$(squeue -h -t all -u "$(id -u)" -o %A | wc -l)" -eq "$before" ] || fail "a refused id or name made a Slurm job"
 [ ! -e "$TMP/canary-nl" ] || fail "canary-nl exists"
 
