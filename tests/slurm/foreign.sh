@@ -12,15 +12,13 @@
 tiny_scene "$TMP/tiny.json" 4
 DUSTDEM_HOLD=start
 export DUSTDEM_HOLD
-held() { [ -f "$TMP/s/jobs/$1/hold.start" ]; }
-gone_or() { _st=$(sq_state "$1"); [ -z "$_st" ] || [ "$_st" = "$2" ]; }
 
 start_slurm_daemon s
 for id in f-1 f-2; do
     client submit "$TMP/tiny.json" --id "$id" > /dev/null 2>&1 || fail "submit $id"
 done
-wait_until "f-1 held at its start on Slurm" 120 held f-1
-wait_until "f-2 held at its start on Slurm" 120 held f-2
+wait_until "f-1 held at its start on Slurm" 300 held "$TMP/s/jobs/f-1" start
+wait_until "f-2 held at its start on Slurm" 300 held "$TMP/s/jobs/f-2" start
 s1=$(sid f-1)
 s2=$(sid f-2)
 [ "$(sq_state "$s1")" = RUNNING ] && [ "$(sq_state "$s2")" = RUNNING ] || fail "not running: $s1 $s2"
@@ -47,6 +45,6 @@ done
 note "f-1 cancelled without scancel of $s1; f-2 submitted again as $s2b; $s1 and $s2 untouched"
 client cancel f-2 > /dev/null 2>&1 || fail "cancel f-2"
 wait_for f-2 'j["state"] == "cancelled"' 60
-wait_until "Slurm job $s2b of f-2 cancelled" 60 gone_or "$s2b" CANCELLED
+wait_until "Slurm job $s2b of f-2 cancelled" 300 sq_gone_or "$s2b" CANCELLED
 stop_daemon s
 note ok

@@ -109,6 +109,12 @@ sq_state() {
     squeue -h -t all -j "$1" -o %T 2> /dev/null | head -n 1
 }
 
+# sq_gone_or SID STATE: Slurm job SID has left squeue or is in STATE
+sq_gone_or() {
+    _st=$(sq_state "$1")
+    [ -z "$_st" ] || [ "$_st" = "$2" ]
+}
+
 restarts() {
     scontrol -o show job "$1" 2> /dev/null | tr ' ' '\n' | sed -n 's/^Restarts=//p'
 }

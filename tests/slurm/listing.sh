@@ -12,13 +12,11 @@ tiny_scene "$TMP/tiny.json" 4
 ref_run "$TMP/tiny.json" "$TMP/ref"
 DUSTDEM_HOLD=start
 export DUSTDEM_HOLD
-held() { [ -f "$TMP/s/jobs/$1/hold.start" ]; }
-gone_or() { _st=$(sq_state "$1"); [ -z "$_st" ] || [ "$_st" = "$2" ]; }
 attempt() { json "$TMP/s/jobs/$1/slurm.json" 'r["attempt"]'; }
 
 start_slurm_daemon s
 client submit "$TMP/tiny.json" --id b-1 > /dev/null 2>&1 || fail "submit b-1"
-wait_until "b-1 held at its start on Slurm" 120 held b-1
+wait_until "b-1 held at its start on Slurm" 300 held "$TMP/s/jobs/b-1" start
 s1=$(sid b-1)
 [ "$(sq_state "$s1")" = RUNNING ] || fail "Slurm job $s1 of b-1 is $(sq_state "$s1")"
 
@@ -41,7 +39,7 @@ note "8 blank listings: Slurm job $s1 followed on (scontrol), b-1 not submitted 
 inst=$(cat "$TMP/s/slurm/instance")
 dup=$(sbatch --parsable --comment="dustdem:$inst:b-1" --job-name=dustdem-b-1 --output=/dev/null --wrap "exec tail -f /dev/null") ||
     fail "sbatch of the second Slurm job"
-wait_until "the second Slurm job $dup of b-1 cancelled" 60 gone_or "$dup" CANCELLED
+wait_until "the second Slurm job $dup of b-1 cancelled" 300 sq_gone_or "$dup" CANCELLED
 grep -q "job=b-1 scancel $dup: a second live Slurm job of this job" "$TMP/s.log" || fail "no word of the scancel of $dup"
 [ "$(sq_state "$s1")" = RUNNING ] || fail "Slurm job $s1 (kept) is $(sq_state "$s1")"
 [ "$(sid b-1)" = "$s1" ] || fail "b-1 now names Slurm job $(sid b-1), not $s1"

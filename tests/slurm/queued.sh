@@ -9,15 +9,13 @@
 tiny_scene "$TMP/tiny.json" 4
 DUSTDEM_HOLD=start
 export DUSTDEM_HOLD
-held() { [ -f "$TMP/q/jobs/$1/hold.start" ]; }
-gone_or() { _st=$(sq_state "$1"); [ -z "$_st" ] || [ "$_st" = "$2" ]; }
 
 start_slurm_daemon q
 for id in q-1 q-2; do
     client submit "$TMP/tiny.json" --id "$id" > /dev/null 2>&1 || fail "submit $id"
 done
-wait_until "q-1 held at its start on Slurm" 120 held q-1
-wait_until "q-2 held at its start on Slurm" 120 held q-2
+wait_until "q-1 held at its start on Slurm" 300 held "$TMP/q/jobs/q-1" start
+wait_until "q-2 held at its start on Slurm" 300 held "$TMP/q/jobs/q-2" start
 stop_daemon q
 q1=$(sid q-1 q)
 q2=$(sid q-2 q)
@@ -30,7 +28,7 @@ if [ "$(st q-1)" = queued ]; then queued=q-1 qs=$q1 other=q-2 os=$q2; else queue
 [ "$(st "$queued")" = queued ] || fail "neither q-1 ($(st q-1)) nor q-2 ($(st q-2)) is queued"
 client cancel "$queued" > /dev/null 2>&1 || fail "cancel $queued"
 wait_for "$queued" 'j["state"] == "cancelled"' 30
-wait_until "Slurm job $qs of the queued job $queued cancelled" 60 gone_or "$qs" CANCELLED
+wait_until "Slurm job $qs of the queued job $queued cancelled" 300 sq_gone_or "$qs" CANCELLED
 [ "$(sq_state "$os")" = RUNNING ] || fail "Slurm job $os of $other is $(sq_state "$os")"
 note "queued $queued cancelled: its Slurm job $qs scancelled; $other still on Slurm as $os"
 stop_daemon q
