@@ -38,7 +38,7 @@
 
 #define SEED_MASK ((UINT64_C(1) << 53) - 1)
 
-static const char *const top_keys[] = {"name", "base_seed", "description", "scene", "vary", "report"};
+static const char *const top_keys[] = {"name", "base_seed", "description", "scene", "vary", "report", "search"};
 #define N_TOP_KEYS (sizeof top_keys / sizeof top_keys[0])
 
 #if defined(__GNUC__)
@@ -52,6 +52,8 @@ typedef struct ctx {
     char *err;
     size_t errlen;
     dust_status st; /* EINVAL, or ENOMEM once memory ran out */
+    bool runs_given; /* vary.runs was in the file */
+    bool searching;  /* the file has a search block */
 } ctx;
 
 static dust_status fail(ctx *x, const char *fmt, ...) PRINTF_LIKE(2, 3);
@@ -159,6 +161,9 @@ void proto_campaign_destroy(proto_campaign **cp)
     for (size_t i = 0; c->runs != NULL && i < c->n_runs; i++)
         free(c->runs[i].scene_json);
     free(c->runs);
+    for (size_t p = 0; c->point_scenes != NULL && p < c->n_points; p++)
+        free(c->point_scenes[p]);
+    free(c->point_scenes);
     free(c->point_values);
     free(c->text);
     free(c);
@@ -409,6 +414,11 @@ static dust_status read_key(ctx *x, const cJSON *m)
 static dust_status read_vary(ctx *x, const cJSON *v)
 {
     proto_campaign *c = x->c;
+    if (v == NULL && x->searching) { /* one group */
+        c->runs_per_point = 1;
+        c->n_points = c->n_runs = 1;
+        return DUST_OK;
+    }
     if (v == NULL)
         return fail(x, "campaign.vary is required (an object of scene paths and \"runs\")");
     if (!cJSON_IsObject(v))
@@ -421,6 +431,7 @@ static dust_status read_vary(ctx *x, const cJSON *v)
             if (runs_seen)
                 return fail(x, "campaign.vary: duplicate key 'runs'");
             runs_seen = true;
+            x->runs_given = true;
             if (!cJSON_IsNumber(m) || !isfinite(m->valuedouble) || m->valuedouble != floor(m->valuedouble) ||
                 m->valuedouble < 1 || m->valuedouble > PROTO_CAMPAIGN_MAX_RUNS_PER_POINT)
                 return fail(x, "campaign.vary.runs must be an integer in [1, %d], got %s",
@@ -445,6 +456,260 @@ static dust_status read_vary(ctx *x, const cJSON *v)
     c->n_points = (size_t)points;
     c->n_runs = (size_t)runs;
     return DUST_OK;
+}
+
+/* --------------------------------------------------------------- search */
+
+static const char *const search_keys[] = {"key", "range", "target", "budget", "batch", "precision", "success",
+                                          "pooled"};
+#define N_SEARCH_KEYS (sizeof search_keys / sizeof search_keys[0])
+#define SEARCH_KNOWN "key, range, target, budget, batch, precision, success, pooled"
+
+static const char *const outcome_names[] = {"sticking", "bouncing", "fragmentation"}; /* dust_outcome order */
+#define N_OUTCOMES (sizeof outcome_names / sizeof outcome_names[0])
+
+static const char *number_or_type(char *buf, size_t cap, const cJSON *v)
+{
+    if (cJSON_IsNumber(v))
+        return proto_json_format_double(buf, cap, v->valuedouble);
+    snprintf(buf, cap, "%s", proto_json_type_name(v));
+    return buf;
+}
+
+/* An integer member in [lo, hi]; absent: *out = dflt, or an error when required. */
+static dust_status search_integer(ctx *x, const cJSON *v, const char *name, size_t lo, size_t hi, bool required,
+                                  size_t dflt, const char *why, size_t *out)
+{
+    char num[40];
+    if (v == NULL) {
+        if (required)
+            return fail(x, "campaign.search.%s is required (%s)", name, why);
+        *out = dflt;
+        return DUST_OK;
+    }
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || v->valuedouble != floor(v->valuedouble) ||
+        v->valuedouble < (double)lo || v->valuedouble > (double)hi)
+        return fail(x, "campaign.search.%s: must be an integer in [%zu, %zu], got %s", name, lo, hi,
+                    number_or_type(num, sizeof num, v));
+    *out = (size_t)v->valuedouble;
+    return DUST_OK;
+}
+
+static dust_status search_key(ctx *x, const cJSON *v)
+{
+    proto_campaign *c = x->c;
+    proto_campaign_search *s = &c->search;
+    char q[48];
+    if (v == NULL)
+        return fail(x, "campaign.search.key is required (the real-valued scene key along which the threshold is "
+                       "searched, e.g. \"setup.relative_velocity\")");
+    if (!cJSON_IsString(v) || v->valuestring == NULL)
+        return fail(x, "campaign.search.key must be a string (a scene key), got %s", proto_json_type_name(v));
+    const char *path = v->valuestring;
+    proto_json_quote(q, sizeof q, path);
+    if (strlen(path) == 0 || strlen(path) > PROTO_CAMPAIGN_PATH_MAX || !proto_scene_key_find(path, &s->info))
+        return fail(x, "campaign.search.key: '%s' is not a scene key (docs/scene.md lists them)", q);
+    if (strcmp(path, "setup.seed") == 0)
+        return fail(x, "campaign.search.key: 'setup.seed' cannot be searched: each run's seed is derived from the "
+                       "campaign");
+    if (s->info.run_option)
+        return fail(x, "campaign.search.key: '%s' is a run option (how a run is driven, not what it simulates)", q);
+    if (s->info.type != PROTO_KEY_NUMBER)
+        return fail(x, "campaign.search.key: '%s' is not a real-valued key (it takes %s); search a numeric scene key "
+                       "such as setup.relative_velocity",
+                    q,
+                    s->info.type == PROTO_KEY_INTEGER ? "integers"
+                    : s->info.type == PROTO_KEY_OBJECT ? "an object"
+                    : s->info.type == PROTO_KEY_BOOL   ? "true or false"
+                    : s->info.type == PROTO_KEY_VEC3   ? "3 numbers"
+                                                       : "names");
+    for (size_t i = 0; i < c->n_keys; i++) {
+        const char *o = c->keys[i].path;
+        size_t lo = strlen(o), lp = strlen(path);
+        if (strcmp(o, path) == 0)
+            return fail(x, "campaign.search.key: '%s' is also varied (campaign.vary.%s); a key is either varied (it "
+                           "makes the groups) or searched",
+                        q, o);
+        if ((lo < lp && strncmp(path, o, lo) == 0 && path[lo] == '.') ||
+            (lp < lo && strncmp(o, path, lp) == 0 && o[lp] == '.'))
+            return fail(x, "campaign.search.key: '%s' and campaign.vary.%s overlap (one is inside the other)", q, o);
+    }
+    snprintf(s->key, sizeof s->key, "%s", path);
+    return DUST_OK;
+}
+
+static dust_status search_range(ctx *x, const cJSON *v)
+{
+    proto_campaign_search *s = &x->c->search;
+    char a[40], b[40], mn[40], mx[40];
+    if (v == NULL)
+        return fail(x, "campaign.search.range is required ([lo, hi]: where to look)");
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 || !cJSON_IsNumber(v->child) ||
+        !cJSON_IsNumber(v->child->next) || !isfinite(v->child->valuedouble) ||
+        !isfinite(v->child->next->valuedouble))
+        return fail(x, "campaign.search.range must be [lo, hi], two finite numbers, got %s%s",
+                    cJSON_IsArray(v) ? "a list of " : "", cJSON_IsArray(v) ? "other values" : proto_json_type_name(v));
+    s->lo = v->child->valuedouble;
+    s->hi = v->child->next->valuedouble;
+    proto_json_format_double(a, sizeof a, s->lo);
+    proto_json_format_double(b, sizeof b, s->hi);
+    if (!(s->lo < s->hi))
+        return fail(x, "campaign.search.range: lo must be below hi, got [%s, %s]", a, b);
+    if (s->lo < s->info.min || s->hi > s->info.max)
+        return fail(x, "campaign.search.range: [%s, %s] is outside the limits of %s, [%s, %s]%s%s", a, b, s->key,
+                    proto_json_format_double(mn, sizeof mn, s->info.min),
+                    proto_json_format_double(mx, sizeof mx, s->info.max), s->info.unit[0] ? " " : "", s->info.unit);
+    return DUST_OK;
+}
+
+static dust_status search_success(ctx *x, const cJSON *v)
+{
+    proto_campaign_search *s = &x->c->search;
+    s->success = 1u << DUST_OUTCOME_STICKING;
+    if (v == NULL)
+        return DUST_OK;
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) == 0)
+        return fail(x, "campaign.search.success must be a non-empty list of outcome classes (sticking, bouncing, "
+                       "fragmentation), got %s",
+                    cJSON_IsArray(v) ? "an empty list" : proto_json_type_name(v));
+    s->success = 0;
+    size_t i = 0;
+    for (const cJSON *e = v->child; e != NULL; e = e->next, i++) {
+        char q[48];
+        size_t o = 0;
+        if (!cJSON_IsString(e) || e->valuestring == NULL)
+            return fail(x, "campaign.search.success[%zu] must be an outcome class name, got %s", i,
+                        proto_json_type_name(e));
+        while (o < N_OUTCOMES && strcmp(outcome_names[o], e->valuestring) != 0)
+            o++;
+        if (o == N_OUTCOMES)
+            return fail(x, "campaign.search.success[%zu]: '%s' is not an outcome class (sticking, bouncing, "
+                           "fragmentation)",
+                        i, proto_json_quote(q, sizeof q, e->valuestring));
+        if (s->success & (1u << o))
+            return fail(x, "campaign.search.success[%zu]: '%s' appears twice", i, outcome_names[o]);
+        s->success |= 1u << o;
+    }
+    if (s->success == (1u << N_OUTCOMES) - 1)
+        return fail(x, "campaign.search.success: every outcome class counts as a success, so there is no threshold; "
+                       "leave one out");
+    return DUST_OK;
+}
+
+static dust_status search_pooled(ctx *x, const cJSON *v)
+{
+    proto_campaign *c = x->c;
+    c->search.pooled = false;
+    if (v == NULL)
+        return DUST_OK;
+    if (!cJSON_IsBool(v))
+        return fail(x, "campaign.search.pooled must be true or false, got %s", proto_json_type_name(v));
+    c->search.pooled = cJSON_IsTrue(v) != 0;
+    if (!c->search.pooled)
+        return DUST_OK;
+    if (c->n_keys != 1)
+        return fail(x, "campaign.search.pooled: the pooled fit x_c(g) = a + b ln g needs exactly one varied key (g), "
+                       "got %zu",
+                    c->n_keys);
+    const proto_campaign_key *k = &c->keys[0];
+    if (k->n_values < 2)
+        return fail(x, "campaign.search.pooled: the pooled fit needs at least two values of campaign.vary.%s",
+                    k->path);
+    for (size_t i = 0; i < k->n_values; i++)
+        if (!(k->numbers[i] > 0))
+            return fail(x, "campaign.search.pooled: the pooled fit takes ln of campaign.vary.%s, whose value %zu (%s) "
+                           "is not a positive number",
+                        k->path, i, k->values[i]);
+    return DUST_OK;
+}
+
+static dust_status read_search(ctx *x, const cJSON *v)
+{
+    proto_campaign *c = x->c;
+    proto_campaign_search *s = &c->search;
+    if (v == NULL)
+        return DUST_OK;
+    if (!cJSON_IsObject(v))
+        return fail(x, "campaign.search must be an object, got %s", proto_json_type_name(v));
+    for (const cJSON *m = v->child; m != NULL; m = m->next) {
+        char q[48];
+        const char *key = m->string != NULL ? m->string : "";
+        size_t i = 0;
+        while (i < N_SEARCH_KEYS && strcmp(search_keys[i], key) != 0)
+            i++;
+        if (i == N_SEARCH_KEYS)
+            return fail(x, "campaign.search: unknown key '%s' (known: " SEARCH_KNOWN ")",
+                        proto_json_quote(q, sizeof q, key));
+        for (const cJSON *o = v->child; o != m; o = o->next)
+            if (o->string != NULL && strcmp(o->string, key) == 0)
+                return fail(x, "campaign.search: duplicate key '%s'", key);
+    }
+    if (x->runs_given)
+        return fail(x, "campaign.vary.runs cannot be used with campaign.search: a group's runs are the search's "
+                       "(campaign.search.budget)");
+    s->on = true;
+    char num[40], w[40];
+    dust_status st;
+    if ((st = search_key(x, cJSON_GetObjectItemCaseSensitive(v, "key"))) != DUST_OK ||
+        (st = search_range(x, cJSON_GetObjectItemCaseSensitive(v, "range"))) != DUST_OK)
+        return st;
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(v, "target");
+    s->target = 0.5;
+    if (t != NULL) {
+        if (!cJSON_IsNumber(t) || !(t->valuedouble > 0 && t->valuedouble < 1))
+            return fail(x, "campaign.search.target: must be a number in (0, 1), got %s",
+                        number_or_type(num, sizeof num, t));
+        s->target = t->valuedouble;
+    }
+    if ((st = search_integer(x, cJSON_GetObjectItemCaseSensitive(v, "budget"), "budget", 1,
+                             PROTO_CAMPAIGN_SEARCH_MAX_BUDGET, true, 0, "the most runs per group", &s->budget)) !=
+            DUST_OK ||
+        (st = search_integer(x, cJSON_GetObjectItemCaseSensitive(v, "batch"), "batch", 1, s->budget, false, 1, "",
+                             &s->batch)) != DUST_OK)
+        return st;
+    const cJSON *p = cJSON_GetObjectItemCaseSensitive(v, "precision");
+    if (p == NULL)
+        return fail(x, "campaign.search.precision is required (a group stops once the posterior sd of its threshold "
+                       "is at or below it)");
+    double width = s->hi - s->lo;
+    if (!cJSON_IsNumber(p) || !(p->valuedouble > 0 && p->valuedouble < width))
+        return fail(x, "campaign.search.precision: must be a number in (0, %s) (0 to the width of the range), got %s",
+                    proto_json_format_double(w, sizeof w, width), number_or_type(num, sizeof num, p));
+    s->precision = p->valuedouble;
+    if ((st = search_success(x, cJSON_GetObjectItemCaseSensitive(v, "success"))) != DUST_OK ||
+        (st = search_pooled(x, cJSON_GetObjectItemCaseSensitive(v, "pooled"))) != DUST_OK)
+        return st;
+    /* the size: groups x budget slots */
+    double runs = (double)c->n_points * (double)s->budget;
+    if (runs > PROTO_CAMPAIGN_MAX_RUNS)
+        return fail(x, "campaign.search.budget: %zu groups x %zu runs = %.0f runs, more than the limit of %d",
+                    c->n_points, s->budget, runs, PROTO_CAMPAIGN_MAX_RUNS);
+    c->runs_per_point = s->budget;
+    c->n_runs = c->n_points * s->budget;
+    return DUST_OK;
+}
+
+double proto_campaign_search_round(const proto_campaign *c, double x)
+{
+    const proto_campaign_search *s = &c->search;
+    if (isnan(x))
+        return x;
+    if (x <= s->lo)
+        return s->lo;
+    if (x >= s->hi)
+        return s->hi;
+    double step = (s->hi - s->lo) / PROTO_CAMPAIGN_SEARCH_GRID;
+    double i = nearbyint((x - s->lo) / step);
+    double r = i >= PROTO_CAMPAIGN_SEARCH_GRID ? s->hi : s->lo + i * step;
+    return r > s->hi ? s->hi : r;
+}
+
+int proto_campaign_search_outcome(const proto_campaign *c, const char *outcome)
+{
+    for (size_t o = 0; outcome != NULL && o < N_OUTCOMES; o++)
+        if (strcmp(outcome, outcome_names[o]) == 0)
+            return (c->search.success & (1u << o)) ? 1 : 0;
+    return -1;
 }
 
 /* --------------------------------------------------------------- scene */
@@ -516,6 +781,9 @@ static dust_status check_scene(ctx *x, cJSON *scene)
         if (path_get(scene, x->c->keys[k].path) != NULL)
             return fail(x, "campaign.scene.%s is varied (campaign.vary.%s); leave it out of the scene",
                         x->c->keys[k].path, x->c->keys[k].path);
+    if (x->c->search.on && path_get(scene, x->c->search.key) != NULL)
+        return fail(x, "campaign.scene.%s is searched (campaign.search.key); leave it out of the scene",
+                    x->c->search.key);
     return DUST_OK;
 }
 
@@ -598,46 +866,120 @@ static int digits(size_t v)
     return d;
 }
 
+/* A run's scene from its point's scene ps: the search key set to x (when
+ * key is not NULL) and setup.seed to seed (when collision), printed exactly
+ * into r->scene_json, parsed back into r->scene and resolved into
+ * r->resolved.  The message (err) names the scene field, without a prefix;
+ * *refused says whether the resolve (not the parse) refused it. */
+static dust_status build_scene(const cJSON *ps, const char *key, double x, bool collision, uint64_t seed,
+                               proto_campaign_run *r, bool *refused, char *err, size_t errlen)
+{
+    *refused = false;
+    cJSON *sc = cJSON_Duplicate(ps, 1);
+    if (sc == NULL)
+        return DUST_ENOMEM;
+    if (key != NULL) {
+        cJSON *xv = proto_json_number(x);
+        if (xv == NULL || !path_set(sc, key, xv, err, errlen)) {
+            cJSON_Delete(sc);
+            return xv == NULL ? DUST_ENOMEM : DUST_EINVAL;
+        }
+    }
+    if (collision && !path_set(sc, "setup.seed", proto_json_uint(seed), err, errlen)) {
+        cJSON_Delete(sc);
+        return DUST_ENOMEM;
+    }
+    r->scene_json = proto_json_exact_text(sc, false);
+    cJSON_Delete(sc);
+    if (r->scene_json == NULL)
+        return DUST_ENOMEM;
+    dust_status st = proto_scene_parse(r->scene_json, strlen(r->scene_json), &r->scene, err, errlen);
+    if (st != DUST_OK)
+        return st;
+    r->resolved = r->scene;
+    st = dust_scene_resolve(&r->resolved, err, errlen);
+    if (st != DUST_OK) {
+        *refused = true;
+        char why[PROTO_TEXT_MAX];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, errlen, "the scene is refused (%s): %.400s", dust_strerror(st), why);
+        return st == DUST_ENOMEM ? st : DUST_EINVAL;
+    }
+    return DUST_OK;
+}
+
+static void run_id(const proto_campaign *c, size_t p, unsigned k, proto_campaign_run *r)
+{
+    r->point = p;
+    r->run = k;
+    r->x = NAN;
+    /* at most 40 + 2 + 5 + 2 + 4 bytes: the limits of campaign.h keep it below PROTO_JOB_ID_MAX */
+    char pt[24];
+    snprintf(pt, sizeof pt, "%0*zu", digits(c->n_points - 1) % 8, p);
+    snprintf(r->id, sizeof r->id, "%.*s-p%.12s-r%u", PROTO_CAMPAIGN_NAME_MAX, c->name, pt, k % 100000u);
+}
+
+static uint64_t run_seed(const proto_campaign *c, const char *identity, unsigned k)
+{
+    uint64_t base = c->base_seed_set ? c->base_seed : proto_campaign_hash(c->name);
+    return proto_campaign_seed(base, identity, k);
+}
+
 /* The scene of one run: builds, prints exactly, parses back, resolves. */
 static dust_status expand_run(ctx *x, const cJSON *point_scene, size_t p, unsigned k, const char *identity,
                               bool collision)
 {
     proto_campaign *c = x->c;
     proto_campaign_run *r = &c->runs[p * c->runs_per_point + (k - 1)];
-    r->point = p;
-    r->run = k;
-    /* at most 40 + 2 + 5 + 2 + 4 bytes: the limits of campaign.h keep it below PROTO_JOB_ID_MAX */
-    char pt[24];
-    snprintf(pt, sizeof pt, "%0*zu", digits(c->n_points - 1) % 8, p);
-    snprintf(r->id, sizeof r->id, "%.*s-p%.12s-r%u", PROTO_CAMPAIGN_NAME_MAX, c->name, pt, k % 100000u);
-    cJSON *sc = cJSON_Duplicate(point_scene, 1);
-    if (sc == NULL)
-        return no_memory(x, "expanding the campaign");
-    char err[PROTO_TEXT_MAX];
-    if (collision) {
-        uint64_t base = c->base_seed_set ? c->base_seed : proto_campaign_hash(c->name);
-        r->seed = proto_campaign_seed(base, identity, k);
-        if (!path_set(sc, "setup.seed", proto_json_uint(r->seed), err, sizeof err)) {
-            cJSON_Delete(sc);
-            return no_memory(x, "expanding the campaign");
-        }
-    }
-    r->scene_json = proto_json_exact_text(sc, false);
-    cJSON_Delete(sc);
-    if (r->scene_json == NULL)
-        return no_memory(x, "expanding the campaign");
-    char where[600];
-    proto_campaign_point_text(c, p, where, sizeof where);
-    dust_status st = proto_scene_parse(r->scene_json, strlen(r->scene_json), &r->scene, err, sizeof err);
+    run_id(c, p, k, r);
+    r->seed = collision ? run_seed(c, identity, k) : 0;
+    char err[PROTO_TEXT_MAX], where[600];
+    bool refused = false;
+    dust_status st = build_scene(point_scene, NULL, NAN, collision, r->seed, r, &refused, err, sizeof err);
     if (st == DUST_ENOMEM)
         return no_memory(x, "expanding the campaign");
+    proto_campaign_point_text(c, p, where, sizeof where);
     if (st != DUST_OK)
         return fail(x, "campaign point %zu (%s): %s", p, where, err);
-    r->resolved = r->scene;
-    st = dust_scene_resolve(&r->resolved, err, sizeof err);
-    if (st != DUST_OK)
-        return fail(x, "campaign point %zu (%s): the scene is refused (%s): %s", p, where, dust_strerror(st), err);
     return DUST_OK;
+}
+
+/* The slots of a search group: ids and seeds; the group's scene validated
+ * at lo and hi (the slots keep the one at lo, for estimates). */
+static dust_status expand_search(ctx *x, const cJSON *ps, size_t p, const char *identity, bool collision)
+{
+    proto_campaign *c = x->c;
+    const proto_campaign_search *s = &c->search;
+    c->point_scenes[p] = proto_json_exact_text(ps, false);
+    if (c->point_scenes[p] == NULL)
+        return no_memory(x, "expanding the campaign");
+    proto_campaign_run at[2];
+    memset(at, 0, sizeof at);
+    dust_status st = DUST_OK;
+    for (int e = 0; e < 2 && st == DUST_OK; e++) {
+        char err[PROTO_TEXT_MAX], where[600], num[40];
+        bool refused = false;
+        double v = e == 0 ? s->lo : s->hi;
+        st = build_scene(ps, s->key, v, collision, 1, &at[e], &refused, err, sizeof err);
+        if (st == DUST_ENOMEM)
+            st = no_memory(x, "expanding the campaign");
+        else if (st != DUST_OK)
+            st = fail(x, "campaign.search.range: group %zu (%s) at %s = %s (range %s): %s", p,
+                      proto_campaign_point_text(c, p, where, sizeof where), s->key,
+                      proto_json_format_double(num, sizeof num, v), e == 0 ? "lo" : "hi", err);
+    }
+    for (unsigned k = 1; k <= s->budget && st == DUST_OK; k++) {
+        proto_campaign_run *r = &c->runs[p * c->runs_per_point + (k - 1)];
+        run_id(c, p, k, r);
+        r->seed = collision ? run_seed(c, identity, k) : 0;
+        r->scene = at[0].scene;
+        r->resolved = at[0].resolved;
+        if (collision)
+            r->scene.collision.seed = r->resolved.collision.seed = r->seed;
+    }
+    free(at[0].scene_json);
+    free(at[1].scene_json);
+    return st;
 }
 
 static dust_status expand(ctx *x, const cJSON *scene)
@@ -645,7 +987,9 @@ static dust_status expand(ctx *x, const cJSON *scene)
     proto_campaign *c = x->c;
     c->point_values = calloc(c->n_points * (c->n_keys ? c->n_keys : 1), sizeof *c->point_values);
     c->runs = calloc(c->n_runs, sizeof *c->runs);
-    if (c->point_values == NULL || c->runs == NULL)
+    if (c->search.on)
+        c->point_scenes = calloc(c->n_points, sizeof *c->point_scenes);
+    if (c->point_values == NULL || c->runs == NULL || (c->search.on && c->point_scenes == NULL))
         return no_memory(x, "expanding the campaign");
     for (size_t p = 0; p < c->n_points; p++)
         point_values(c, p, &c->point_values[p * c->n_keys]);
@@ -668,7 +1012,7 @@ static dust_status expand(ctx *x, const cJSON *scene)
          * scene's own rules judge it (an unknown kind is refused there, naming setup.kind) */
         const cJSON *kind = path_get(ps, "setup.kind");
         bool collision = !(cJSON_IsString(kind) && strcmp(kind->valuestring, "pair") == 0);
-        if (!collision && c->runs_per_point > 1) {
+        if (!collision && c->runs_per_point > 1 && !c->search.on) {
             cJSON_Delete(ps);
             return fail(x, "campaign.vary.runs must be 1 for pair scenes (they draw no random numbers, so their "
                            "runs would be identical)");
@@ -679,7 +1023,9 @@ static dust_status expand(ctx *x, const cJSON *scene)
             return no_memory(x, "expanding the campaign");
         }
         dust_status st = DUST_OK;
-        for (unsigned k = 1; k <= c->runs_per_point && st == DUST_OK; k++)
+        if (c->search.on)
+            st = expand_search(x, ps, p, identity, collision);
+        for (unsigned k = 1; !c->search.on && k <= c->runs_per_point && st == DUST_OK; k++)
             st = expand_run(x, ps, p, k, identity, collision);
         free(identity);
         cJSON_Delete(ps);
@@ -726,7 +1072,8 @@ static dust_status parse_root(ctx *x, cJSON *root)
         while (i < N_TOP_KEYS && strcmp(top_keys[i], key) != 0)
             i++;
         if (i == N_TOP_KEYS)
-            return fail(x, "campaign: unknown key '%s' (known: name, base_seed, description, scene, vary, report)",
+            return fail(x, "campaign: unknown key '%s' (known: name, base_seed, description, scene, vary, report, "
+                           "search)",
                         proto_json_quote(q, sizeof q, key));
         for (const cJSON *o = root->child; o != m; o = o->next)
             if (o->string != NULL && strcmp(o->string, key) == 0)
@@ -734,10 +1081,12 @@ static dust_status parse_root(ctx *x, cJSON *root)
     }
     dust_status st;
     cJSON *scene = cJSON_GetObjectItemCaseSensitive(root, "scene");
+    x->searching = cJSON_GetObjectItemCaseSensitive(root, "search") != NULL;
     if ((st = read_name(x, cJSON_GetObjectItemCaseSensitive(root, "name"))) != DUST_OK ||
         (st = read_base_seed(x, cJSON_GetObjectItemCaseSensitive(root, "base_seed"))) != DUST_OK ||
         (st = read_description(x, cJSON_GetObjectItemCaseSensitive(root, "description"))) != DUST_OK ||
         (st = read_vary(x, cJSON_GetObjectItemCaseSensitive(root, "vary"))) != DUST_OK ||
+        (st = read_search(x, cJSON_GetObjectItemCaseSensitive(root, "search"))) != DUST_OK ||
         (st = check_scene(x, scene)) != DUST_OK ||
         (st = read_report(x, cJSON_GetObjectItemCaseSensitive(root, "report"))) != DUST_OK ||
         (st = expand(x, scene)) != DUST_OK || (st = check_seeds(x)) != DUST_OK)
@@ -748,7 +1097,7 @@ static dust_status parse_root(ctx *x, cJSON *root)
 
 dust_status proto_campaign_parse(const char *json, size_t len, proto_campaign **out, char *err, size_t errlen)
 {
-    ctx x = {NULL, err, errlen, DUST_OK};
+    ctx x = {NULL, err, errlen, DUST_OK, false, false};
     if (err != NULL && errlen > 0)
         err[0] = '\0';
     if (len > PROTO_CAMPAIGN_MAX_BYTES)
@@ -769,5 +1118,67 @@ dust_status proto_campaign_parse(const char *json, size_t len, proto_campaign **
         return st;
     }
     *out = x.c;
+    return DUST_OK;
+}
+
+/* -------------------------------------------------------- search slots */
+
+void proto_campaign_run_clear(proto_campaign_run *r)
+{
+    if (r == NULL)
+        return;
+    free(r->scene_json);
+    memset(r, 0, sizeof *r);
+    r->x = NAN;
+}
+
+dust_status proto_campaign_slot(const proto_campaign *c, size_t run, double x, proto_campaign_run *out, char *err,
+                                size_t errlen)
+{
+    memset(out, 0, sizeof *out);
+    out->x = NAN;
+    if (err != NULL && errlen > 0)
+        err[0] = '\0';
+    char num[40], where[600], why[PROTO_TEXT_MAX];
+    if (!c->search.on || c->point_scenes == NULL) {
+        snprintf(err, errlen, "campaign '%s' is not a search (it has no campaign.search)", c->name);
+        return DUST_EINVAL;
+    }
+    if (run >= c->n_runs) {
+        snprintf(err, errlen, "campaign '%s' has %zu search slots, not %zu", c->name, c->n_runs, run + 1);
+        return DUST_EINVAL;
+    }
+    if (!isfinite(x)) {
+        snprintf(err, errlen, "campaign.search: x = %s is not a finite number", proto_json_format_double(num, sizeof num, x));
+        return DUST_EINVAL;
+    }
+    const proto_campaign_run *slot = &c->runs[run];
+    double v = proto_campaign_search_round(c, x);
+    cJSON *ps = cJSON_Parse(c->point_scenes[slot->point]);
+    if (ps == NULL)
+        return DUST_ENOMEM; /* the text was printed by proto_json_exact_text: only memory can fail */
+    const cJSON *kind = path_get(ps, "setup.kind");
+    bool collision = !(cJSON_IsString(kind) && strcmp(kind->valuestring, "pair") == 0);
+    proto_campaign_run r;
+    memset(&r, 0, sizeof r);
+    snprintf(r.id, sizeof r.id, "%s", slot->id);
+    r.point = slot->point;
+    r.run = slot->run;
+    r.seed = slot->seed;
+    bool refused = false;
+    dust_status st = build_scene(ps, c->search.key, v, collision, slot->seed, &r, &refused, why, sizeof why);
+    cJSON_Delete(ps);
+    if (st != DUST_OK) {
+        free(r.scene_json);
+        if (st != DUST_ENOMEM)
+            snprintf(err, errlen, "campaign group %zu (%s) at %s = %s: %s", slot->point,
+                     proto_campaign_point_text(c, slot->point, where, sizeof where), c->search.key,
+                     proto_json_format_double(num, sizeof num, v), why);
+        else
+            snprintf(err, errlen, "out of memory building search slot %s", slot->id);
+        return st;
+    }
+    r.x = v;
+    *out = r;
     return DUST_OK;
 }

@@ -60,6 +60,54 @@
  * canonical texts (compact, every number "%.17g") are equal, i.e. the same
  * JSON up to whitespace and the spelling of numbers.
  *
+ * Threshold search (issue 20, docs/campaigns.md "Threshold search").  A
+ * campaign may carry "search" beside "vary":
+ *
+ *   "search": { "key": "setup.aggregate.filling_factor", "range": [0.40, 0.70],
+ *               "target": 0.5, "budget": 40, "batch": 2, "precision": 0.02,
+ *               "success": ["sticking"],                    (optional)
+ *               "pooled": false }                           (optional)
+ *
+ * key       a real-valued scene key (PROTO_KEY_NUMBER of the field table;
+ *           not setup.seed, not a run option, not varied, not set in
+ *           campaign.scene): the one key along which each group's threshold
+ *           is located.
+ * range     [lo, hi], finite, lo < hi, inside the key's limits in the field
+ *           table; every group's scene is parsed and resolved at lo and at
+ *           hi before the campaign is accepted (validation stays total).
+ * target    the success probability that defines the threshold, in (0, 1);
+ *           default 0.5.
+ * budget    the most runs per group, an integer in [1,
+ *           PROTO_CAMPAIGN_SEARCH_MAX_BUDGET] (required); groups x budget is
+ *           at most PROTO_CAMPAIGN_MAX_RUNS.
+ * batch     runs of a group in flight at once, an integer in [1, budget];
+ *           default 1.
+ * precision stop a group once the posterior sd of its threshold is at or
+ *           below it: a number in (0, hi - lo) (required).
+ * success   the outcome classes counted as a success (1), a non-empty list
+ *           of distinct names from "sticking", "bouncing", "fragmentation",
+ *           not all three; default ["sticking"] (a fragmentation is then not
+ *           a success).
+ * pooled    true: also fit x_c(g) = a + b ln g across the groups (the
+ *           report's); needs exactly one varied key, numeric, every value
+ *           > 0, at least two values.  Default false.
+ * With search, "vary" is optional (absent: one group), "vary.runs" is
+ * refused (a group's runs are the search's budget), and the groups are the
+ * points of vary.
+ *
+ * Slots.  A search campaign pre-declares, per group (point) p, budget run
+ * slots k = 1..budget: c->runs holds n_points x budget entries with the ids
+ * ("<name>-p<point>-r<k>") and seeds of a grid campaign with runs = budget
+ * (the seed from the base, the group's point text and k, as above), but a
+ * slot's value x of the search key is only known once the search chooses
+ * it (SEARCH_DESIGN: the slot rule of search/search.h, dust_search_plan).
+ * So a slot in c->runs has scene_json NULL and x NaN; its scene and
+ * resolved hold the group's scene at x = lo (for cost estimates only).
+ * proto_campaign_slot builds slot i's scene for a chosen x: x is rounded
+ * to the grid of PROTO_CAMPAIGN_SEARCH_GRID steps over the range
+ * (proto_campaign_search_round) and written as "%.17g", so the same x
+ * always gives the same scene text, hence the same job.
+ *
  * Like all of proto/, nothing here prints, exits or touches files.
  * Objects: proto_campaign_parse / proto_campaign_destroy(&c).
  */
@@ -85,6 +133,8 @@ extern "C" {
 #define PROTO_CAMPAIGN_MAX_RUNS_PER_POINT 1000
 #define PROTO_CAMPAIGN_PATH_MAX 96           /* a dotted scene path */
 #define PROTO_CAMPAIGN_TEXT_MAX 512          /* description */
+#define PROTO_CAMPAIGN_SEARCH_MAX_BUDGET PROTO_CAMPAIGN_MAX_RUNS_PER_POINT /* runs per group of a search */
+#define PROTO_CAMPAIGN_SEARCH_GRID 1000000000.0 /* a chosen x is rounded to (hi - lo) / this */
 
 /* One varied key and its values. */
 typedef struct proto_campaign_key {
@@ -101,10 +151,26 @@ typedef struct proto_campaign_run {
     size_t point;                  /* index of its point */
     unsigned run;                  /* k, 1 ... runs */
     uint64_t seed;                 /* setup.seed of its scene (0 for pair scenes, which draw none) */
-    char *scene_json;              /* its scene: exact compact text, seed included */
+    double x;                      /* a search slot's value of the search key; NaN otherwise and while
+                                      not chosen */
+    char *scene_json;              /* its scene: exact compact text, seed included (NULL: a search slot
+                                      in proto_campaign.runs, not chosen yet) */
     dust_scene scene;              /* the same, decoded (not resolved) */
     dust_scene resolved;           /* resolved (every default filled in) */
 } proto_campaign_run;
+
+/* The search block (above); on is false for a grid campaign. */
+typedef struct proto_campaign_search {
+    bool on;
+    char key[PROTO_CAMPAIGN_PATH_MAX + 1];
+    proto_scene_key info;          /* what the scene table says of the key */
+    double lo, hi;                 /* range */
+    double target;
+    size_t budget, batch;
+    double precision;
+    unsigned success;              /* bit (1u << dust_outcome) per outcome class counted as a success */
+    bool pooled;
+} proto_campaign_search;
 
 typedef struct proto_campaign {
     char name[PROTO_CAMPAIGN_NAME_MAX + 1];
@@ -121,6 +187,9 @@ typedef struct proto_campaign {
     int group_key;                 /* index into keys of report.group_by; -1 none (one group) */
     int x_key;                     /* index into keys of report.x; -1 none */
     char *text;                    /* canonical text of the document (identity) */
+    proto_campaign_search search;  /* search.on: a threshold search (runs_per_point = budget) */
+    char **point_scenes;           /* search: per point, the exact text of its scene without the
+                                      search key and the seed; NULL for a grid campaign */
 } proto_campaign;
 
 /* Parses, validates and expands a campaign document (len bytes, need not be
@@ -150,6 +219,29 @@ uint64_t proto_campaign_seed(uint64_t base, const char *point_text, unsigned k);
 /* FNV-1a, 64 bits, of a NUL-terminated string (the default base is this of
  * the name). */
 uint64_t proto_campaign_hash(const char *s);
+
+/* Search campaigns.  x clamped to [lo, hi] and rounded to the grid
+ * lo + i (hi - lo) / PROTO_CAMPAIGN_SEARCH_GRID (idempotent); NaN stays NaN. */
+double proto_campaign_search_round(const proto_campaign *c, double x);
+
+/* The search value of a result's outcome class: 1 when it is one of
+ * search.success, 0 when it is another class ("sticking", "bouncing",
+ * "fragmentation"), -1 when it is none of them (e.g. "" or unknown). */
+int proto_campaign_search_outcome(const proto_campaign *c, const char *outcome);
+
+/* Slot `run` (an index into c->runs) of a search campaign with the search
+ * key set to x (rounded as above): *out gets the slot's id, point, run,
+ * seed, x (rounded), scene_json (malloc'd: free with
+ * proto_campaign_run_clear), scene and resolved.  DUST_EINVAL with err
+ * naming the field ("campaign.search: x = nan is not a number", "campaign
+ * group 2 (...) at setup.relative_velocity = 3: scene...") when x is not
+ * finite, the campaign is no search, run is out of range, or the scene is
+ * refused; DUST_ENOMEM; *out is then cleared. */
+dust_status proto_campaign_slot(const proto_campaign *c, size_t run, double x, proto_campaign_run *out, char *err,
+                                size_t errlen);
+
+/* Frees what proto_campaign_slot put into r (scene_json) and clears it. */
+void proto_campaign_run_clear(proto_campaign_run *r);
 
 #ifdef __cplusplus
 }
