@@ -664,8 +664,9 @@ static dust_status read_search(ctx *x, const cJSON *v)
     if ((st = search_integer(x, cJSON_GetObjectItemCaseSensitive(v, "budget"), "budget", 1,
                              PROTO_CAMPAIGN_SEARCH_MAX_BUDGET, true, 0, "the most runs per group", &s->budget)) !=
             DUST_OK ||
-        (st = search_integer(x, cJSON_GetObjectItemCaseSensitive(v, "batch"), "batch", 1, s->budget, false, 1, "",
-                             &s->batch)) != DUST_OK)
+        (st = search_integer(x, cJSON_GetObjectItemCaseSensitive(v, "batch"), "batch", 1,
+                             s->budget < PROTO_CAMPAIGN_SEARCH_MAX_BATCH ? s->budget : PROTO_CAMPAIGN_SEARCH_MAX_BATCH,
+                             false, 1, "", &s->batch)) != DUST_OK)
         return st;
     const cJSON *p = cJSON_GetObjectItemCaseSensitive(v, "precision");
     if (p == NULL)
@@ -691,16 +692,16 @@ static dust_status read_search(ctx *x, const cJSON *v)
 
 double proto_campaign_search_round(const proto_campaign *c, double x)
 {
+    /* the same arithmetic as dust_search_round (search/search.c), so that both give the same double */
     const proto_campaign_search *s = &c->search;
     if (isnan(x))
         return x;
-    if (x <= s->lo)
+    double q = (s->hi - s->lo) * PROTO_CAMPAIGN_SEARCH_QUANTUM;
+    if (!(x > s->lo))
         return s->lo;
-    if (x >= s->hi)
+    if (!(x < s->hi))
         return s->hi;
-    double step = (s->hi - s->lo) / PROTO_CAMPAIGN_SEARCH_GRID;
-    double i = nearbyint((x - s->lo) / step);
-    double r = i >= PROTO_CAMPAIGN_SEARCH_GRID ? s->hi : s->lo + i * step;
+    double r = s->lo + nearbyint((x - s->lo) / q) * q;
     return r > s->hi ? s->hi : r;
 }
 

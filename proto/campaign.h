@@ -80,8 +80,8 @@
  * budget    the most runs per group, an integer in [1,
  *           PROTO_CAMPAIGN_SEARCH_MAX_BUDGET] (required); groups x budget is
  *           at most PROTO_CAMPAIGN_MAX_RUNS.
- * batch     runs of a group in flight at once, an integer in [1, budget];
- *           default 1.
+ * batch     runs of a group in flight at once, an integer in [1,
+ *           min(budget, PROTO_CAMPAIGN_SEARCH_MAX_BATCH)]; default 1.
  * precision stop a group once the posterior sd of its threshold is at or
  *           below it: a number in (0, hi - lo) (required).
  * success   the outcome classes counted as a success (1), a non-empty list
@@ -104,8 +104,9 @@
  * So a slot in c->runs has scene_json NULL and x NaN; its scene and
  * resolved hold the group's scene at x = lo (for cost estimates only).
  * proto_campaign_slot builds slot i's scene for a chosen x: x is rounded
- * to the grid of PROTO_CAMPAIGN_SEARCH_GRID steps over the range
- * (proto_campaign_search_round) and written as "%.17g", so the same x
+ * to the grid lo + n (hi - lo) PROTO_CAMPAIGN_SEARCH_QUANTUM (as
+ * dust_search_round does, bit for bit: proto_campaign_search_round) and
+ * written as "%.17g", so the same x
  * always gives the same scene text, hence the same job.
  *
  * Like all of proto/, nothing here prints, exits or touches files.
@@ -134,7 +135,8 @@ extern "C" {
 #define PROTO_CAMPAIGN_PATH_MAX 96           /* a dotted scene path */
 #define PROTO_CAMPAIGN_TEXT_MAX 512          /* description */
 #define PROTO_CAMPAIGN_SEARCH_MAX_BUDGET PROTO_CAMPAIGN_MAX_RUNS_PER_POINT /* runs per group of a search */
-#define PROTO_CAMPAIGN_SEARCH_GRID 1000000000.0 /* a chosen x is rounded to (hi - lo) / this */
+#define PROTO_CAMPAIGN_SEARCH_MAX_BATCH 32 /* search slots of a group in flight (DUST_SEARCH_MAX_BATCH) */
+#define PROTO_CAMPAIGN_SEARCH_QUANTUM 1e-9 /* a chosen x is rounded to lo + n (hi - lo) this */
 
 /* One varied key and its values. */
 typedef struct proto_campaign_key {
@@ -221,7 +223,7 @@ uint64_t proto_campaign_seed(uint64_t base, const char *point_text, unsigned k);
 uint64_t proto_campaign_hash(const char *s);
 
 /* Search campaigns.  x clamped to [lo, hi] and rounded to the grid
- * lo + i (hi - lo) / PROTO_CAMPAIGN_SEARCH_GRID (idempotent); NaN stays NaN. */
+ * lo + n (hi - lo) PROTO_CAMPAIGN_SEARCH_QUANTUM (idempotent); NaN stays NaN. */
 double proto_campaign_search_round(const proto_campaign *c, double x);
 
 /* The search value of a result's outcome class: 1 when it is one of

@@ -123,6 +123,8 @@ TEST(issue_example_parses)
     double y = 0.4 + 0.3 * 0.123456789123;
     double ry = proto_campaign_search_round(c, y);
     CHECK(ry == proto_campaign_search_round(c, ry) && fabs(ry - y) <= 0.3e-9);
+    double q = (0.70 - 0.40) * 1e-9; /* dust_search_round's arithmetic (search/search.c) */
+    CHECK(ry == 0.4 + nearbyint((y - 0.4) / q) * q);
     CHECK(proto_campaign_search_round(c, 0.1) == 0.40 && proto_campaign_search_round(c, 0.9) == 0.70);
     CHECK(isnan(proto_campaign_search_round(c, NAN)));
     CHECK(proto_campaign_slot(c, 0, NAN, &again, err, sizeof err) == DUST_EINVAL && strstr(err, "campaign.search"));
@@ -215,6 +217,8 @@ TEST(bad_blocks_are_refused)
             "campaign.search.budget is required", NULL);
     refused(S(OKS ",\"batch\":11"), "campaign.search.batch: must be an integer in [1, 10], got 11", NULL);
     refused(S(OKS ",\"batch\":0"), "campaign.search.batch: must be an integer in [1, 10], got 0", NULL);
+    refused(S("\"key\":\"setup.relative_velocity\",\"range\":[1,50],\"budget\":100,\"precision\":1,\"batch\":33"),
+            "campaign.search.batch: must be an integer in [1, 32], got 33", NULL);
     /* target, precision */
     refused(S(OKS ",\"target\":1"), "campaign.search.target: must be a number in (0, 1), got 1", NULL);
     refused(S(OKS ",\"target\":\"half\""), "campaign.search.target: must be a number in (0, 1), got a string", NULL);
