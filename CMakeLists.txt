@@ -90,6 +90,8 @@ if(NOT DUST_CORE_ONLY)
 endif()
 
 add_subdirectory(core)
+# libdustsearch: the threshold search (libc + libm only), docs/search.md
+add_subdirectory(search)
 if(NOT DUST_CORE_ONLY)
   add_subdirectory(proto)
   add_subdirectory(report)
