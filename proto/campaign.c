@@ -1183,3 +1183,20 @@ dust_status proto_campaign_slot(const proto_campaign *c, size_t run, double x, p
     *out = r;
     return DUST_OK;
 }
+
+double proto_campaign_search_cost(const proto_campaign *c, size_t point, double x)
+{
+    if (!c->search.on || point >= c->n_points)
+        return 1.0;
+    proto_campaign_run r;
+    char err[PROTO_TEXT_MAX];
+    if (proto_campaign_slot(c, point * c->runs_per_point, x, &r, err, sizeof err) != DUST_OK)
+        return 1.0;
+    const dust_scene *sc = &r.resolved;
+    double n = dust_scene_particle_estimate(sc);
+    double dt = sc->time_step * dust_time_unit(&sc->material);
+    double steps = dt > 0 ? ceil(sc->stop.max_time / dt) : 1.0;
+    proto_campaign_run_clear(&r);
+    double cost = n * (steps >= 1 ? steps : 1.0);
+    return isfinite(cost) && cost > 0 ? cost : 1.0;
+}

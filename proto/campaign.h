@@ -242,6 +242,13 @@ int proto_campaign_search_outcome(const proto_campaign *c, const char *outcome);
 dust_status proto_campaign_slot(const proto_campaign *c, size_t run, double x, proto_campaign_run *out, char *err,
                                 size_t errlen);
 
+/* The expected cost of a run of group `point` at x, for the search's
+ * information-per-cost chooser: N x steps of the slot's resolved scene
+ * (dust_scene_particle_estimate, ceil(stop.max_time / dt)), as the job
+ * server's cost model predicts work (daemon/serve/campaigns.h); a pure
+ * function of (campaign, point, x).  1 when the scene cannot be built. */
+double proto_campaign_search_cost(const proto_campaign *c, size_t point, double x);
+
 /* Frees what proto_campaign_slot put into r (scene_json) and clears it. */
 void proto_campaign_run_clear(proto_campaign_run *r);
 

@@ -15,7 +15,8 @@
  *     seed, the group's varied value; the same x gives the same text; a pair
  *     search has no seeds and no "seed" in its scenes; x outside the range is
  *     clamped; NaN refused;
- *   - proto_campaign_search_outcome: the success classes;
+ *   - proto_campaign_search_outcome: the success classes; proto_campaign_search_cost
+ *     grows with the filling factor and the size and is a pure function;
  *   - every bad block refused with DUST_EINVAL, *out untouched, and a message
  *     naming the field: unknown key, non-numeric key, setup.seed, a run
  *     option, range outside the key's limits, lo >= hi, budget 0 (and too
@@ -130,6 +131,10 @@ TEST(issue_example_parses)
     CHECK(proto_campaign_slot(c, 0, NAN, &again, err, sizeof err) == DUST_EINVAL && strstr(err, "campaign.search"));
     CHECK(proto_campaign_slot(c, 160, 0.5, &again, err, sizeof err) == DUST_EINVAL);
     proto_campaign_run_clear(&r);
+    /* the chooser's cost: N x steps, more particles at a higher filling factor and a larger size; pure */
+    double c_lo = proto_campaign_search_cost(c, 3, 0.40), c_hi = proto_campaign_search_cost(c, 3, 0.70);
+    CHECK(c_lo > 1 && c_hi > c_lo && proto_campaign_search_cost(c, 0, 0.40) < c_lo);
+    CHECK(proto_campaign_search_cost(c, 3, 0.40) == c_lo);
     proto_campaign_destroy(&c);
 }
 
