@@ -95,7 +95,7 @@ typedef struct mrow {
 } mrow;
 
 /* The element kinds of MT_OBJECTS arrays: their struct and the path of their rows. */
-typedef enum elem_id { EL_JOB, EL_RUN, EL_CAMPAIGN } elem_id;
+typedef enum elem_id { EL_JOB, EL_RUN, EL_CAMPAIGN, EL_GROUP } elem_id;
 
 #define RQ(op) (1u << (2 * (op)))
 #define RP(op) (1u << (2 * (op) + 1))
@@ -115,6 +115,7 @@ typedef enum elem_id { EL_JOB, EL_RUN, EL_CAMPAIGN } elem_id;
 #define J(member) offsetof(proto_job_status, member)
 #define R(member) offsetof(proto_run_status, member)
 #define S(member) offsetof(proto_campaign_summary, member)
+#define G(member) offsetof(proto_search_group, member)
 #define BIG DBL_MAX
 #define UINT_MAX_JSON PROTO_MAX_INT
 
@@ -242,6 +243,23 @@ static const mrow rows[] = {
     {RP(CST), "runs[].outcome", MT_STRING, 0, "", 0, PROTO_OUTCOME_MAX, 0, R(outcome), 0, SC_ASCII},
     {RP(CST), "runs[].wall_seconds", MT_NUMBER, M_REQUIRED, "s", 0, BIG, 0, R(wall_seconds), 0, 0},
     {RP(CST), "runs[].predicted_s", MT_NUMBER, M_REQUIRED | M_NULLABLE, "s", 0, BIG, 0, R(predicted_s), 0, 0},
+    {RP(CST), "runs[].x", MT_NUMBER, M_NULLABLE, "", -BIG, BIG, 0, R(x), 0, 0},
+    /* a threshold search: its groups (sent only for one) */
+    {RP(CST), "groups", MT_OBJECTS, 0, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, M(groups), M(n_groups), EL_GROUP},
+    {RP(CST), "groups[].point", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, G(point), 0, 0},
+    {RP(CST), "groups[].runs", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, G(runs), 0, 0},
+    {RP(CST), "groups[].finished", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, G(finished), 0, 0},
+    {RP(CST), "groups[].successes", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, G(successes), 0, 0},
+    {RP(CST), "groups[].failures", MT_INT, M_REQUIRED, "", 0, PROTO_MAX_CAMPAIGN_RUNS, 0, G(failures), 0, 0},
+    {RP(CST), "groups[].x_c", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", -BIG, BIG, 0, G(x_c), 0, 0},
+    {RP(CST), "groups[].x_sd", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", 0, BIG, 0, G(x_sd), 0, 0},
+    {RP(CST), "groups[].ci68_lo", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", -BIG, BIG, 0, G(ci68_lo), 0, 0},
+    {RP(CST), "groups[].ci68_hi", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", -BIG, BIG, 0, G(ci68_hi), 0, 0},
+    {RP(CST), "groups[].ci95_lo", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", -BIG, BIG, 0, G(ci95_lo), 0, 0},
+    {RP(CST), "groups[].ci95_hi", MT_NUMBER, M_REQUIRED | M_NULLABLE, "", -BIG, BIG, 0, G(ci95_hi), 0, 0},
+    {RP(CST), "groups[].phase", MT_STRING, M_REQUIRED, "", 1, PROTO_SEARCH_PHASE_MAX, 0, G(phase), 0, SC_ASCII},
+    {RP(CST), "groups[].stopped", MT_BOOL, M_REQUIRED, "", 0, 0, 0, G(stopped), 0, 0},
+    {RP(CST), "groups[].done", MT_BOOL, M_REQUIRED, "", 0, 0, 0, G(done), 0, 0},
 
     /* campaigns: list reply */
     {RP(CL), "campaigns", MT_OBJECTS, M_REQUIRED, "", 0, PROTO_MAX_JOBS, 0, M(campaigns), M(n_campaigns), EL_CAMPAIGN},
@@ -516,6 +534,12 @@ void proto_run_status_init(proto_run_status *r)
     r->state = PROTO_STATE_QUEUED;
 }
 
+void proto_search_group_init(proto_search_group *g)
+{
+    memset(g, 0, sizeof *g);
+    init_rows(RP(CST), "groups[]", g);
+}
+
 void proto_campaign_summary_init(proto_campaign_summary *s)
 {
     memset(s, 0, sizeof *s);
@@ -532,6 +556,8 @@ static size_t elem_size(elem_id id)
         return sizeof(proto_run_status);
     case EL_CAMPAIGN:
         return sizeof(proto_campaign_summary);
+    case EL_GROUP:
+        return sizeof(proto_search_group);
     }
     return 1;
 }
@@ -547,6 +573,9 @@ static void elem_init(elem_id id, void *el)
         break;
     case EL_CAMPAIGN:
         proto_campaign_summary_init(el);
+        break;
+    case EL_GROUP:
+        proto_search_group_init(el);
         break;
     }
 }
@@ -581,6 +610,9 @@ void proto_msg_free(proto_msg *m)
     free(m->runs);
     m->runs = NULL;
     m->n_runs = 0;
+    free(m->groups);
+    m->groups = NULL;
+    m->n_groups = 0;
     free(m->campaigns);
     m->campaigns = NULL;
     m->n_campaigns = 0;
@@ -1320,6 +1352,8 @@ static proto_status emit_row(const ctx *c, cJSON *obj, const mrow *f, const char
             return fail(c, PROTO_EBADMSG, "%s has %zu entries, more than %.0f", where, n, f->max);
         if (n > 0 && v == NULL)
             return fail(c, PROTO_EBADMSG, "%s: missing array", where);
+        if (n == 0 && !(f->flags & M_REQUIRED))
+            return PROTO_OK; /* an optional array (groups) is sent only when it has entries */
         cJSON *arr = cJSON_CreateArray();
         if (arr == NULL)
             return fail(c, PROTO_ENOMEM, "out of memory writing %s", where);

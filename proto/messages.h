@@ -202,7 +202,24 @@ typedef struct proto_run_status {
     char outcome[PROTO_OUTCOME_MAX + 1]; /* the result's, once done; "" before */
     double wall_seconds;             /* s, so far */
     double predicted_s;              /* the cost model's wall time of the whole run, s; NaN uncalibrated */
+    double x;                        /* a threshold search's run: its value of the search key; NaN otherwise */
 } proto_run_status;
+
+/* One group of a threshold search in a campaign_status reply (proto/campaign.h
+ * "Threshold search"; absent for other campaigns). */
+#define PROTO_SEARCH_PHASE_MAX 16
+typedef struct proto_search_group {
+    int64_t point;                   /* the group: its point of vary (0-based) */
+    int64_t runs;                    /* slots chosen so far (runs used of the budget) */
+    int64_t finished;                /* of them finished (done, failed or cancelled) */
+    int64_t successes, failures;     /* outcomes in the posterior */
+    double x_c, x_sd;                /* posterior mean and sd of the threshold; NaN before any outcome */
+    double ci68_lo, ci68_hi;         /* its 68 % credible interval */
+    double ci95_lo, ci95_hi;         /* its 95 % credible interval */
+    char phase[PROTO_SEARCH_PHASE_MAX + 1]; /* "searching", "precision" (stopped: sd <= precision), "budget" */
+    bool stopped;                    /* no more slots will be chosen */
+    bool done;                       /* stopped and every chosen run finished */
+} proto_search_group;
 
 /* One campaign in a campaign_list reply. */
 typedef struct proto_campaign_summary {
@@ -270,6 +287,8 @@ typedef struct proto_msg {
     int64_t n_campaign_runs;               /* campaign_submit, campaign_cancel reply: runs */
     proto_run_status *runs;                /* campaign_status reply */
     size_t n_runs;
+    proto_search_group *groups;            /* campaign_status reply of a threshold search: one per group */
+    size_t n_groups;
     proto_campaign_summary *campaigns;     /* campaign_list reply */
     size_t n_campaigns;
     double submitted;                      /* campaign_status reply: Unix s */
@@ -316,6 +335,7 @@ void proto_job_status_init(proto_job_status *s);
 /* A campaign run status / summary with every field at its default. */
 void proto_run_status_init(proto_run_status *r);
 void proto_campaign_summary_init(proto_campaign_summary *s);
+void proto_search_group_init(proto_search_group *g);
 
 /* Walks the table: calls fn for each row with the messages it belongs to
  * (e.g. "submit request, status request") and its path ("jobs[].step"). */
