@@ -177,19 +177,46 @@ void print_result_summary(const proto_msg *m)
     printf("wall time     %s\n", proto_format_duration(wall, sizeof wall, r->wall_seconds));
 }
 
-void print_campaign_status(const proto_msg *m)
+/* The groups of a threshold search: runs used, x_c with its 68 % interval, stopped or not. */
+static void print_search_groups(const proto_msg *m)
 {
     const proto_campaign *d = m->definition;
-    int64_t n[PROTO_STATE_COUNT] = {0};
-    for (size_t i = 0; i < m->n_runs; i++)
-        n[m->runs[i].state]++;
-    char when_s[48], label[96];
-    printf("campaign %s  %s  submitted %s\n", m->campaign, proto_state_name(m->state),
-           when(when_s, sizeof when_s, m->submitted));
-    printf("%zu runs: %" PRId64 " done, %" PRId64 " running, %" PRId64 " queued, %" PRId64 " failed, %" PRId64
-           " cancelled\n\n",
-           m->n_runs, n[PROTO_STATE_DONE], n[PROTO_STATE_RUNNING], n[PROTO_STATE_QUEUED], n[PROTO_STATE_FAILED],
-           n[PROTO_STATE_CANCELLED]);
+    const proto_campaign_search *s = &d->search;
+    char lo[40], hi[40], tg[40], pr[40];
+    printf("search %s in [%s, %s]: threshold at P(success) = %s, budget %zu runs per group, batch %zu, precision "
+           "%s\n\n",
+           s->key, proto_json_format_double(lo, sizeof lo, s->lo), proto_json_format_double(hi, sizeof hi, s->hi),
+           proto_json_format_double(tg, sizeof tg, s->target), s->budget, s->batch,
+           proto_json_format_double(pr, sizeof pr, s->precision));
+    printf("%-5s %-28s %7s %8s %10s %20s %8s  %s\n", "group", "point", "runs", "finished", "x_c", "68 % interval",
+           "sd", "state");
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const proto_search_group *o = &m->groups[g];
+        char pt[600], used[32], xc[40] = "--", ci[96] = "--", sd[40] = "--", a[40], b[40];
+        proto_campaign_point_text(d, (size_t)o->point, pt, sizeof pt);
+        snprintf(used, sizeof used, "%" PRId64 "/%zu", o->runs, s->budget);
+        if (!isnan(o->x_c)) {
+            snprintf(xc, sizeof xc, "%.5g", o->x_c);
+            snprintf(a, sizeof a, "%.4g", o->ci68_lo);
+            snprintf(b, sizeof b, "%.4g", o->ci68_hi);
+            snprintf(ci, sizeof ci, "[%s, %s]", a, b);
+            snprintf(sd, sizeof sd, "%.3g", o->x_sd);
+        }
+        const char *state = !o->stopped ? "searching"
+                            : strcmp(o->phase, "precision") == 0 ? (o->done ? "stopped: precision reached"
+                                                                            : "stopping: precision reached")
+                                                                 : (o->done ? "stopped: budget spent"
+                                                                            : "stopping: budget spent");
+        printf("p%-4" PRId64 " %-28.28s %7s %8" PRId64 " %10s %20s %8s  %s\n", o->point, pt, used, o->finished, xc,
+               ci, sd, state);
+    }
+}
+
+/* The groups of a grid campaign: runs per state, f_gro,mean so far. */
+static void print_grid_groups(const proto_msg *m)
+{
+    const proto_campaign *d = m->definition;
+    char label[96];
     if (d->group_key >= 0)
         report_key_label(&d->keys[d->group_key], false, label, sizeof label);
     else
@@ -234,6 +261,25 @@ void print_campaign_status(const proto_msg *m)
     }
     free(f);
     free(stuck);
+}
+
+void print_campaign_status(const proto_msg *m)
+{
+    const proto_campaign *d = m->definition;
+    int64_t n[PROTO_STATE_COUNT] = {0};
+    for (size_t i = 0; i < m->n_runs; i++)
+        n[m->runs[i].state]++;
+    char when_s[48];
+    printf("campaign %s  %s  submitted %s\n", m->campaign, proto_state_name(m->state),
+           when(when_s, sizeof when_s, m->submitted));
+    printf("%zu runs: %" PRId64 " done, %" PRId64 " running, %" PRId64 " queued, %" PRId64 " failed, %" PRId64
+           " cancelled\n\n",
+           m->n_runs, n[PROTO_STATE_DONE], n[PROTO_STATE_RUNNING], n[PROTO_STATE_QUEUED], n[PROTO_STATE_FAILED],
+           n[PROTO_STATE_CANCELLED]);
+    if (d->search.on)
+        print_search_groups(m);
+    else
+        print_grid_groups(m);
     char eta[32], left[32];
     if (isnan(m->cost_per_particle_step))
         printf("\nETA          -- (no job has finished on this server yet: the cost model is not calibrated)\n");

@@ -51,6 +51,19 @@ int verb_campaign_submit(const args *a)
 static bool runs_match(const proto_msg *m)
 {
     const proto_campaign *d = m->definition;
+    if (d != NULL && d->search.on) { /* a threshold search lists its chosen slots, each a run of the file */
+        if (m->n_runs > d->n_runs || m->n_groups > d->n_points)
+            return false;
+        for (size_t i = 0; i < m->n_runs; i++) {
+            const proto_campaign_run *r = proto_campaign_find_run(d, m->runs[i].job);
+            if (r == NULL || (int64_t)r->point != m->runs[i].point || (int64_t)r->run != m->runs[i].run)
+                return false;
+        }
+        for (size_t g = 0; g < m->n_groups; g++)
+            if (m->groups[g].point < 0 || (size_t)m->groups[g].point >= d->n_points)
+                return false;
+        return true;
+    }
     if (d == NULL || m->n_runs != d->n_runs)
         return false;
     for (size_t i = 0; i < m->n_runs; i++)

@@ -47,6 +47,7 @@ static void campaign_free(campaign *c)
     free(c->results);
     free(c->n_est);
     free(c->steps_est);
+    search_state_free(c->search);
     proto_campaign_destroy(&c->def);
     free(c);
 }
@@ -88,8 +89,11 @@ campaign *campaigns_add(campaigns *cs, proto_campaign *def, double submitted, in
         c->results = calloc(n, sizeof *c->results);
         c->n_est = calloc(n, sizeof *c->n_est);
         c->steps_est = calloc(n, sizeof *c->steps_est);
+        if (def->search.on)
+            c->search = search_state_new(def);
     }
-    if (c == NULL || c->jobs == NULL || c->results == NULL || c->n_est == NULL || c->steps_est == NULL) {
+    if (c == NULL || c->jobs == NULL || c->results == NULL || c->n_est == NULL || c->steps_est == NULL ||
+        (def->search.on && c->search == NULL)) {
         if (c != NULL)
             campaign_free(c);
         else
@@ -251,8 +255,8 @@ static bool load_one(campaigns *cs, jobs *js, const char *id)
     }
     c->cancelled = cancelled;
     c->stored = true;
-    size_t tied = 0;
-    for (size_t i = 0; i < c->def->n_runs; i++) {
+    size_t tied = c->search != NULL ? search_tie_loaded(c, js) : 0;
+    for (size_t i = 0; c->search == NULL && i < c->def->n_runs; i++) {
         const proto_campaign_run *r = &c->def->runs[i];
         job *j = jobs_find(js, r->id);
         if (j == NULL)
@@ -319,7 +323,8 @@ static void counts(const campaign *c, int64_t n[PROTO_STATE_COUNT])
 {
     memset(n, 0, PROTO_STATE_COUNT * sizeof *n);
     for (size_t i = 0; i < c->def->n_runs; i++)
-        n[campaigns_run_state(c, i)]++;
+        if (search_run_chosen(c, i))
+            n[campaigns_run_state(c, i)]++;
 }
 
 proto_job_state campaigns_state(const campaign *c)
@@ -328,7 +333,7 @@ proto_job_state campaigns_state(const campaign *c)
         return PROTO_STATE_CANCELLED;
     int64_t n[PROTO_STATE_COUNT];
     counts(c, n);
-    if (n[PROTO_STATE_QUEUED] == 0 && n[PROTO_STATE_RUNNING] == 0)
+    if (n[PROTO_STATE_QUEUED] == 0 && n[PROTO_STATE_RUNNING] == 0 && (c->search == NULL || search_done(c)))
         return PROTO_STATE_DONE;
     return n[PROTO_STATE_RUNNING] > 0 ? PROTO_STATE_RUNNING : PROTO_STATE_QUEUED;
 }
@@ -341,7 +346,9 @@ void campaigns_summary(const campaign *c, proto_campaign_summary *out)
     out->submitted = c->submitted;
     int64_t n[PROTO_STATE_COUNT];
     counts(c, n);
-    out->runs = (int64_t)c->def->n_runs;
+    out->runs = 0;
+    for (size_t i = 0; i < c->def->n_runs; i++)
+        out->runs += search_run_chosen(c, i);
     out->queued = n[PROTO_STATE_QUEUED];
     out->running = n[PROTO_STATE_RUNNING];
     out->done = n[PROTO_STATE_DONE];
@@ -396,11 +403,15 @@ int campaigns_status(const campaign *c, const jobs *js, int workers, proto_msg *
     calibrate(js, c, &m);
     double left = 0, longest = 0;
     bool open = false;
+    size_t n_out = 0;
     for (size_t i = 0; i < def->n_runs; i++) {
         const proto_campaign_run *r = &def->runs[i];
         const job *j = c->jobs[i];
-        proto_run_status *o = &runs[i];
+        if (!search_run_chosen(c, i))
+            continue; /* a search's slot not chosen (yet) */
+        proto_run_status *o = &runs[n_out++];
         proto_run_status_init(o);
+        o->x = search_run_x(c, i);
         snprintf(o->job, sizeof o->job, "%s", r->id);
         o->point = (int64_t)r->point;
         o->run = (int64_t)r->run;
@@ -435,7 +446,13 @@ int campaigns_status(const campaign *c, const jobs *js, int workers, proto_msg *
         }
     }
     reply->runs = runs;
-    reply->n_runs = def->n_runs;
+    reply->n_runs = n_out;
+    if (search_status_groups(c, reply) != 0) {
+        free(runs);
+        reply->runs = NULL;
+        reply->n_runs = 0;
+        return -1;
+    }
     reply->workers = workers;
     reply->calibrated_on = (int64_t)m.n;
     reply->cost_per_particle_step = m.k;

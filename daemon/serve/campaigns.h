@@ -47,12 +47,14 @@
 
 #include "campaign.h"
 #include "jobs.h"
+#include "search_campaigns.h"
 #include "messages.h"
 #include "store.h"
 
 /* What the status shows of a finished run, read once from its result.json. */
 typedef struct campaign_result {
     bool known;
+    bool unreadable;           /* its result.json could not be read */
     int64_t n_largest;
     double f_gro;
     char outcome[PROTO_OUTCOME_MAX + 1];
@@ -74,6 +76,8 @@ typedef struct campaign {
     size_t *create_order;      /* while its jobs are being created (ensure_jobs, on_campaigns.c, a chunk per loop
                                 * turn): the runs in order, NULL otherwise */
     size_t create_at, create_made; /* the next index into create_order; jobs made in this pass */
+    struct search_state *search;   /* a threshold search's slots and groups (search_campaigns.h); NULL for a
+                                    * grid campaign */
 } campaign;
 
 typedef struct campaigns {
@@ -117,8 +121,10 @@ size_t campaigns_load(campaigns *cs, jobs *js);
  * campaign) while it has none. */
 proto_job_state campaigns_run_state(const campaign *c, size_t run);
 
-/* The campaign's state: cancelled; done once every run has ended; running
- * while one runs; else queued. */
+/* The campaign's state: cancelled; done once every run has ended (a
+ * search: every group done); running while one runs; else queued.  The
+ * runs of a search are its chosen slots (search_run_chosen), here and in
+ * the summary and the status. */
 proto_job_state campaigns_state(const campaign *c);
 
 /* One line of campaign_list. */

@@ -52,7 +52,7 @@ static void campaign_reply(server *s, campaign *c)
         m.existing = w->existing;
         m.n_campaign_runs = (int64_t)c->def->n_runs;
         for (size_t i = 0; i < c->def->n_runs; i++)
-            m.cancelled += campaigns_run_state(c, i) == PROTO_STATE_CANCELLED;
+            m.cancelled += search_run_chosen(c, i) && campaigns_run_state(c, i) == PROTO_STATE_CANCELLED;
         send_reply(s, &w->r, &m);
     }
     waiters_free(ws);
@@ -115,6 +115,10 @@ static void run_name(const campaign *c, size_t i, char *buf, size_t cap)
  * bulk lane (create_job), written in groups behind every other write. */
 void ensure_jobs(server *s, campaign *c)
 {
+    if (c->search != NULL) { /* a threshold search makes its jobs as it chooses them */
+        search_advance(s, c, true);
+        return;
+    }
     /* in the order the runs are to run (round, then cost): each job is
      * scheduled as soon as its folder is written, so the first written must
      * be the first due */
@@ -177,6 +181,8 @@ bool more_jobs(server *s)
     bool left = false;
     for (size_t i = 0; i < s->camps.n; i++) {
         campaign *c = s->camps.v[i];
+        if (c->search != NULL)
+            search_advance(s, c, false); /* a search's groups whose runs ended are planned again */
         if (c->create_order == NULL)
             continue;
         ensure_jobs(s, c);
@@ -231,8 +237,14 @@ void on_campaign_submit(server *s, const route *r, proto_msg *req)
         return;
     }
     /* every check before anything is created */
+    proto_error_code code = PROTO_E_INTERNAL;
+    char serr[PROTO_TEXT_MAX];
+    if (def->search.on && search_check_submit(s, def, &code, serr, sizeof serr) != 0) {
+        reply_error(s, r, code, "%s", serr);
+        return;
+    }
     size_t fresh = 0;
-    for (size_t i = 0; i < def->n_runs; i++) {
+    for (size_t i = 0; !def->search.on && i < def->n_runs; i++) {
         const proto_campaign_run *run = &def->runs[i];
         job *j = jobs_find(&s->jobs, run->id);
         if (j != NULL && (j->scene_json == NULL || strcmp(j->scene_json, run->scene_json) != 0)) {
@@ -390,6 +402,8 @@ void campaign_task_done(server *s, const store_task *t)
             res->f_gro = t->summary.f_gro;
             snprintf(res->outcome, sizeof res->outcome, "%s", t->summary.outcome);
         } else if (t->rc != 0) {
+            if (j != NULL && j->campaign == c)
+                c->results[j->run_index].unreadable = true;
             log_msg(LOG_LEVEL_WARNING, "campaign=%s: the result of %s cannot be read: %s", c->def->name, t->job,
                     t->err);
         }

@@ -19,6 +19,8 @@
 #   retention  --retain-finished-count/-seconds: finished jobs beyond the limit
 #              archived, a campaign's kept, the table bounded, a restart agrees
 #   jobs_index the job table's index by id (jobs_index.c, a unit test)
+#   search     a threshold-search campaign (issue 20) to done; SIGKILL mid-search, restart: the same runs,
+#              x and outcomes; cancel; bad search blocks refused naming the field
 #   restart    SIGKILL and SIGTERM while a job runs; resume; same result (long)
 add_executable(daemon_hostile hostile.c)
 target_link_libraries(daemon_hostile PRIVATE dustproto PkgConfig::ZMQ)
@@ -54,6 +56,7 @@ dust_daemon_test(cancel_race fast 180)
 dust_daemon_test(campaign_store fast 180)
 dust_daemon_test(unread fast 600 $<TARGET_FILE:daemon_unread>)
 dust_daemon_test(retention fast 300)
+dust_daemon_test(search fast 300)
 if(DUST_LONG_TESTS)
   dust_daemon_test(restart long 300)
 endif()
