@@ -27,3 +27,7 @@ target_link_libraries(bench_stopping PRIVATE dustcore m)
 # docs/performance.md (x86-64 vectors through target attributes, no -march).
 add_executable(bench_roofline roofline.c)
 target_link_libraries(bench_roofline PRIVATE Threads::Threads)
+# The threshold search on a synthetic probit of known x_c (docs/search.md):
+# pure library, no DEM.
+add_executable(bench_search_synthetic search_synthetic.c)
+target_link_libraries(bench_search_synthetic PRIVATE dustsearch m)

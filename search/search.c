@@ -12,7 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define QUANTUM 1e-9          /* rounding of chosen x, relative to the range */
+#define QUANTUM_STEPS 1000000000.0 /* chosen x are rounded to (hi - lo) / this */
+#define QUANTUM 1e-9          /* the same, relative to the range (lattice tolerance) */
 #define PROB_FLOOR 1e-300     /* a probability is never below this (log finite) */
 #define ACTIVE_REL 1e-12      /* cells lighter than this x the heaviest are left out of the chooser */
 #define EXACT_PENDING 6       /* up to this many pending points: exact sum over outcomes */
@@ -75,9 +76,8 @@ dust_search_status dust_search_check(const dust_search_spec *s, char *msg, size_
         set_msg(msg, cap, "search.lapse: must be in [0, 0.5), got %.17g", s->lapse);
         return DUST_SEARCH_EINVAL;
     }
-    if (!(s->target > s->lapse / 2 + 1e-6 && s->target < 1.0 - s->lapse / 2 - 1e-6)) {
-        set_msg(msg, cap, "search.target: must be inside (%.17g, %.17g) (lapse/2 .. 1 - lapse/2), got %.17g",
-                s->lapse / 2, 1.0 - s->lapse / 2, s->target);
+    if (!(s->target > 0.0 && s->target < 1.0)) {
+        set_msg(msg, cap, "search.target: must be in (0, 1), got %.17g", s->target);
         return DUST_SEARCH_EINVAL;
     }
     if (s->budget < 1 || s->budget > DUST_SEARCH_MAX_BUDGET) {
@@ -130,16 +130,17 @@ double dust_search_xc_at(const dust_search_spec *s, unsigned i)
 
 double dust_search_round(const dust_search_spec *s, double x)
 {
-    double range = s->hi - s->lo, q = range * QUANTUM;
-    if (!(x > s->lo))
+    if (isnan(x))
+        return x;
+    if (x <= s->lo)
         return s->lo;
-    if (!(x < s->hi))
+    if (x >= s->hi)
         return s->hi;
-    double n = nearbyint((x - s->lo) / q);
-    double r = s->lo + n * q;
-    if (r > s->hi)
-        r = s->hi;
-    return r;
+    /* the same arithmetic as proto_campaign_search_round: the same double */
+    double step = (s->hi - s->lo) / QUANTUM_STEPS;
+    double n = nearbyint((x - s->lo) / step);
+    double r = n >= QUANTUM_STEPS ? s->hi : s->lo + n * step;
+    return r > s->hi ? s->hi : r;
 }
 
 const char *dust_search_phase_name(dust_search_phase p)
@@ -171,6 +172,7 @@ typedef struct model {
     unsigned nx, ns;
     size_t ncell;   /* 2 ns nx; cell (s, j, i) at (s ns + j) nx + i; s = 0: +1 (falling), 1: -1 */
     double h, zt, range;
+    double lapse;   /* min(spec lapse, target, 1 - target) */
     double *sig;    /* ns */
     double *xc;     /* nx */
     size_t nd;      /* 2 nx - 1 */
@@ -192,7 +194,7 @@ static void model_free(model *m)
 static double prob1(const model *m, unsigned s, unsigned j, double xc_minus_x)
 {
     double sgn = s == 0 ? 1.0 : -1.0;
-    double l = m->spec->lapse;
+    double l = m->lapse;
     double p = l / 2 + (1.0 - l) * phi_cdf(m->zt + sgn * xc_minus_x / m->sig[j]);
     if (p < PROB_FLOOR)
         p = PROB_FLOOR;
@@ -231,7 +233,12 @@ static dust_search_status model_init(model *m, const dust_search_spec *s, char *
         m->sig[j] = m->ns == 1 ? smin : exp(log(smin) + (log(smax) - log(smin)) * (double)j / (double)(m->ns - 1));
     for (unsigned i = 0; i < m->nx; i++)
         m->xc[i] = dust_search_xc_at(s, i);
-    m->zt = phi_inv((s->target - s->lapse / 2) / (1.0 - s->lapse));
+    m->lapse = s->lapse;
+    if (m->lapse > s->target)
+        m->lapse = s->target;
+    if (m->lapse > 1.0 - s->target)
+        m->lapse = 1.0 - s->target;
+    m->zt = phi_inv((s->target - m->lapse / 2) / (1.0 - m->lapse));
     m->logprior[0] = log(s->p_falling);
     m->logprior[1] = log(1.0 - s->p_falling);
     for (unsigned sd = 0; sd < 2; sd++)
@@ -494,75 +501,62 @@ static dust_search_status choose(const model *m, const double *w, const double *
 
     size_t ncombo = np <= EXACT_PENDING ? ((size_t)1 << np) : FANTASIES;
     double *u = malloc(ncombo * nrow * nb * sizeof *u);  /* u_c over the box */
-    double *pp = malloc((np ? np : 1) * ncell * sizeof *pp);
+    double *pp = malloc(ncell * sizeof *pp);             /* P(y = 1 | pending x, cell) */
     double *mc = malloc(ncombo * nb * sizeof *mc);       /* marginal of x_c per combination */
     double *m1 = malloc(nb * sizeof *m1), *m0 = malloc(nb * sizeof *m0);
     double *score = malloc(nx * sizeof *score);
-    if (!u || !pp || !mc || !m1 || !m0 || !score) {
-        free(u), free(pp), free(mc), free(m1), free(m0), free(score);
+    size_t *drawn = malloc(ncombo * sizeof *drawn);
+    if (!u || !pp || !mc || !m1 || !m0 || !score || !drawn) {
+        free(u), free(pp), free(mc), free(m1), free(m0), free(score), free(drawn);
         set_msg(msg, cap, "search: out of memory");
         return DUST_SEARCH_ENOMEM;
     }
-    for (size_t p = 0; p < np; p++)
-        prob1_all(m, pend[p], pp + p * ncell);
-
-    if (np <= EXACT_PENDING) {
-        for (size_t c = 0; c < ncombo; c++)
-            for (size_t r = 0; r < nrow; r++)
-                for (size_t i = 0; i < nb; i++) {
-                    size_t cell = r * nx + ia + i;
-                    double v = w[cell];
-                    for (size_t p = 0; p < np; p++) {
-                        double q = pp[p * ncell + cell];
-                        v *= ((c >> p) & 1u) ? q : 1.0 - q;
-                    }
-                    u[(c * nrow + r) * nb + i] = v;
-                }
-    } else {
-        /* seeded joint draws (cell from w, then the pending outcomes), each a
-         * fantasised data set of weight 1 / FANTASIES */
-        uint64_t rs = 0x5EA2C4D15EA2C4D1ULL ^ ((uint64_t)(slot + 1) * 0x9E3779B97F4A7C15ULL) ^ (uint64_t)np;
-        double *cum = malloc(ncell * sizeof *cum);
-        unsigned char *y = malloc(np);
-        if (!cum || !y) {
-            free(cum), free(y);
-            free(u), free(pp), free(mc), free(m1), free(m0), free(score);
-            set_msg(msg, cap, "search: out of memory");
-            return DUST_SEARCH_ENOMEM;
-        }
+    const bool exact = np <= EXACT_PENDING;
+    uint64_t rs = 0x5EA2C4D15EA2C4D1ULL ^ ((uint64_t)(slot + 1) * 0x9E3779B97F4A7C15ULL) ^ (uint64_t)np;
+    if (!exact) {
+        /* fantasies: a cell drawn from w for each, then (below) the pending
+         * outcomes drawn from that cell's model, in a fixed order */
         double acc = 0;
         for (size_t c = 0; c < ncell; c++)
-            cum[c] = (acc += w[c]);
+            acc += w[c];
         for (size_t c = 0; c < ncombo; c++) {
-            double t = unif01(&rs) * acc;
-            size_t lo = 0, hi = ncell - 1;
-            while (lo < hi) {
-                size_t mid = (lo + hi) / 2;
-                if (cum[mid] < t)
-                    lo = mid + 1;
-                else
-                    hi = mid;
+            double t = unif01(&rs) * acc, run = 0;
+            size_t pick = ncell - 1;
+            for (size_t q = 0; q < ncell; q++) {
+                run += w[q];
+                if (run >= t && w[q] > 0) {
+                    pick = q;
+                    break;
+                }
             }
-            for (size_t p = 0; p < np; p++)
-                y[p] = unif01(&rs) < pp[p * ncell + lo];
-            double tot = 0;
+            drawn[c] = pick;
+        }
+    }
+    for (size_t c = 0; c < ncombo; c++)
+        for (size_t r = 0; r < nrow; r++)
+            for (size_t i = 0; i < nb; i++)
+                u[(c * nrow + r) * nb + i] = w[r * nx + ia + i];
+    for (size_t p = 0; p < np; p++) {
+        prob1_all(m, pend[p], pp);
+        for (size_t c = 0; c < ncombo; c++) {
+            bool y = exact ? ((c >> p) & 1u) != 0 : unif01(&rs) < pp[drawn[c]];
+            double *uc = u + c * nrow * nb;
             for (size_t r = 0; r < nrow; r++)
                 for (size_t i = 0; i < nb; i++) {
-                    size_t cell = r * nx + ia + i;
-                    double v = w[cell];
-                    for (size_t p = 0; p < np; p++) {
-                        double q = pp[p * ncell + cell];
-                        v *= y[p] ? q : 1.0 - q;
-                    }
-                    u[(c * nrow + r) * nb + i] = v;
-                    tot += v;
+                    double q = pp[r * nx + ia + i];
+                    uc[r * nb + i] *= y ? q : 1.0 - q;
                 }
-            for (size_t k = 0; k < nrow * nb; k++)
-                u[c * nrow * nb + k] = tot > 0 ? u[c * nrow * nb + k] / (tot * FANTASIES) : 0;
         }
-        free(cum);
-        free(y);
     }
+    if (!exact)
+        for (size_t c = 0; c < ncombo; c++) {
+            /* each fantasised data set weighs 1 / FANTASIES */
+            double *uc = u + c * nrow * nb, tot = 0;
+            for (size_t k = 0; k < nrow * nb; k++)
+                tot += uc[k];
+            for (size_t k = 0; k < nrow * nb; k++)
+                uc[k] = tot > 0 ? uc[k] / (tot * FANTASIES) : 0;
+        }
     double base = 0;
     for (size_t c = 0; c < ncombo; c++) {
         double *mm = mc + c * nb;
@@ -600,7 +594,7 @@ static dust_search_status choose(const model *m, const double *w, const double *
         if (m->spec->cost) {
             cst = m->spec->cost(xr, m->spec->cost_ctx);
             if (!(cst > 0) || !isfinite(cst)) {
-                free(u), free(pp), free(mc), free(m1), free(m0), free(score);
+                free(u), free(pp), free(mc), free(m1), free(m0), free(score), free(drawn);
                 set_msg(msg, cap, "search.cost: cost(%.17g) must be > 0 and finite, got %.17g", xr, cst);
                 return DUST_SEARCH_EINVAL;
             }
@@ -612,7 +606,7 @@ static dust_search_status choose(const model *m, const double *w, const double *
         if (score[j] > score[best])
             best = j;
     *x_out = dust_search_round(m->spec, m->xc[best]);
-    free(u), free(pp), free(mc), free(m1), free(m0), free(score);
+    free(u), free(pp), free(mc), free(m1), free(m0), free(score), free(drawn);
     return DUST_SEARCH_OK;
 }
 

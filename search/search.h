@@ -41,8 +41,8 @@
  * A "void" slot (a run that failed or was cancelled) is finished without
  * an outcome: it contributes nothing and still uses budget.
  *
- * Chosen x are rounded to lo + n (hi - lo) 1e-9 (dust_search_round) so
- * that a caller printing them "%.17g" writes the same text everywhere.
+ * Chosen x are rounded to lo + n (hi - lo) / 1e9 (dust_search_round, the
+ * arithmetic of proto_campaign_search_round) so that a caller printing them "%.17g" writes the same text everywhere.
  * An observation within (hi - lo) 1e-9 of a grid centre is evaluated at
  * that centre (precomputed table), any other exactly.
  *
@@ -68,7 +68,7 @@ extern "C" {
 #endif
 
 #define DUST_SEARCH_MAX_BUDGET 1000   /* slots per group */
-#define DUST_SEARCH_MAX_BATCH 32      /* slots in flight per group */
+#define DUST_SEARCH_MAX_BATCH DUST_SEARCH_MAX_BUDGET /* slots in flight per group */
 #define DUST_SEARCH_MAX_NXC 4001      /* x_c grid */
 #define DUST_SEARCH_MAX_NSIGMA 200    /* sigma grid */
 #define DUST_SEARCH_MAX_GROUPS 1000   /* groups of a pooled fit */
@@ -93,12 +93,12 @@ typedef double (*dust_search_cost_fn)(double x, void *ctx);
  * lo, hi, budget, batch, precision (the campaign file's search block). */
 typedef struct dust_search_spec {
     double lo, hi;        /* "search.range": lo < hi, finite */
-    double target;        /* "search.target": P(success) that defines x_c; default 0.5;
-                             lapse/2 < target < 1 - lapse/2 */
+    double target;        /* "search.target": P(success) that defines x_c, (0, 1); default 0.5 */
     unsigned budget;      /* "search.budget": slots, 1 .. DUST_SEARCH_MAX_BUDGET */
     unsigned batch;       /* "search.batch": slots in flight, 1 .. min(budget, DUST_SEARCH_MAX_BATCH); default 1 */
     double precision;     /* "search.precision": stop at sd(x_c) <= precision; > 0 */
-    double lapse;         /* "search.lapse": [0, 0.5); default 0.02 */
+    double lapse;         /* "search.lapse": [0, 0.5); default 0.02; the model uses
+                             min(lapse, target, 1 - target) */
     double p_falling;     /* "search.p_falling": prior P(s = +1, success below x_c), (0, 1); default 0.5 */
     double sigma_min;     /* "search.sigma_min": 0 = default (hi - lo) / 100 */
     double sigma_max;     /* "search.sigma_max": 0 = default (hi - lo) / 2; sigma_min <= sigma_max */
@@ -180,7 +180,7 @@ dust_search_status dust_search_check(const dust_search_spec *spec, char *msg, si
 /* The centre of x_c cell i (0 .. n_xc - 1): lo + (i + 1/2)(hi - lo)/n_xc. */
 double dust_search_xc_at(const dust_search_spec *spec, unsigned i);
 
-/* x clamped to [lo, hi] and rounded to lo + n (hi - lo) 1e-9. */
+/* x clamped to [lo, hi] and rounded to lo + n (hi - lo) / 1e9 (NaN stays NaN). */
 double dust_search_round(const dust_search_spec *spec, double x);
 
 /* The slot rule above.  slots[0 .. n_slots-1] (n_slots <= budget; slots
