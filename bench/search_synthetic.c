@@ -16,7 +16,9 @@
  *
  * Prints per case and design: coverage of the 95 % and 68 % credible
  * intervals, bias and RMSE of the posterior mean, mean posterior sd, mean
- * runs, the fraction of replications that reached the precision, and the
+ * runs (and the most), the fraction of searches stopped by the precision
+ * rule (the rest spent the budget), the fraction whose final posterior
+ * (the runs in flight at the stop included) has sd <= precision, and the
  * CPU seconds.  Not a test (nothing is asserted); docs/search.md shows it.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -71,13 +73,17 @@ static double cost_pow(double x, void *ctx) { return pow(x, *(const double *)ctx
 
 typedef struct tally {
     unsigned n;
-    unsigned in95, in68, reached;
+    unsigned in95, in68, reached, stopped;
+    unsigned max_runs;
     double bias, sq, sd, runs;
 } tally;
 
-static void add(tally *t, const dust_search_summary *s, double xc, unsigned runs, double precision)
+static void add(tally *t, const dust_search_summary *s, double xc, unsigned runs, double precision, int stopped)
 {
     t->n++;
+    t->stopped += stopped;
+    if (runs > t->max_runs)
+        t->max_runs = runs;
     t->in95 += s->ci95[0] <= xc && xc <= s->ci95[1];
     t->in68 += s->ci68[0] <= xc && xc <= s->ci68[1];
     t->reached += s->sd <= precision;
@@ -90,13 +96,18 @@ static void add(tally *t, const dust_search_summary *s, double xc, unsigned runs
 static void row(const char *cname, const char *design, const tally *t, double secs, int md)
 {
     double n = t->n;
+    char stop[16] = "-";
+    if (strcmp(design, "search") == 0)
+        snprintf(stop, sizeof stop, "%.3f", t->stopped / n);
     if (md)
-        printf("| %s | %s | %.3f | %.3f | %+.4f | %.4f | %.4f | %.1f | %.2f | %.1f |\n", cname, design, t->in95 / n,
-               t->in68 / n, t->bias / n, sqrt(t->sq / n), t->sd / n, t->runs / n, t->reached / n, secs);
+        printf("| %s | %s | %.3f | %.3f | %+.4f | %.4f | %.4f | %.1f (%u) | %s | %.2f | %.1f |\n", cname, design,
+               t->in95 / n, t->in68 / n, t->bias / n, sqrt(t->sq / n), t->sd / n, t->runs / n, t->max_runs, stop, t->reached / n,
+               secs);
     else
-        printf("%-26s %-7s cov95 %.3f cov68 %.3f bias %+.4f rmse %.4f sd %.4f runs %.1f reached %.2f cpu %.1f s\n",
+        printf("%-26s %-7s cov95 %.3f cov68 %.3f bias %+.4f rmse %.4f sd %.4f runs %.1f (max %u) stopped %s "
+               "sd<=precision %.2f cpu %.1f s\n",
                cname, design, t->in95 / n, t->in68 / n, t->bias / n, sqrt(t->sq / n), t->sd / n, t->runs / n,
-               t->reached / n, secs);
+               t->max_runs, stop, t->reached / n, secs);
 }
 
 static double cpu_now(void)
@@ -124,8 +135,9 @@ int main(int argc, char **argv)
         }
     }
     if (md) {
-        printf("| case | design | cover 95 %% | cover 68 %% | bias | RMSE | mean sd | mean runs | reached | CPU s |\n");
-        printf("|---|---|---|---|---|---|---|---|---|---|\n");
+        printf("| case | design | cover 95 %% | cover 68 %% | bias | RMSE | mean sd | mean runs (max) | stopped by precision | "
+               "final sd <= precision | CPU s |\n");
+        printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     }
     char msg[512];
     for (unsigned cs = 0; cs < sizeof CASES / sizeof CASES[0]; cs++) {
@@ -177,7 +189,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "posterior: %s\n", msg);
                 return 1;
             }
-            add(&ts, &s, c->xc, o.n_chosen, sp.precision);
+            add(&ts, &s, c->xc, o.n_chosen, sp.precision, o.phase == DUST_SEARCH_STOP_PRECISION);
             for (unsigned k = 0; k < o.n_chosen; k++)
                 cost_s += pw != 0 ? pow(sl[k].x, pw) : 1;
             double t1 = cpu_now();
@@ -193,7 +205,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "posterior: %s\n", msg);
                 return 1;
             }
-            add(&tg, &s, c->xc, n, sp.precision);
+            add(&tg, &s, c->xc, n, sp.precision, 0);
             double t2 = cpu_now();
             t_search += t1 - t0;
             t_grid += t2 - t1;
@@ -207,7 +219,7 @@ int main(int argc, char **argv)
             printf("%-26s cost per replication: search %.2f, grid %.2f (sum of x^%g)\n", "", cost_s / reps,
                    cost_g / reps, pw);
         else if (pw != 0)
-            printf("| | cost (sum of x^%g) per replication | search %.2f, grid %.2f | | | | | | | |\n", pw,
+            printf("| | cost (sum of x^%g) per replication | search %.2f, grid %.2f | | | | | | | | |\n", pw,
                    cost_s / reps, cost_g / reps);
         fflush(stdout);
     }

@@ -12,8 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define QUANTUM_STEPS 1000000000.0 /* chosen x are rounded to (hi - lo) / this */
-#define QUANTUM 1e-9          /* the same, relative to the range (lattice tolerance) */
+#define QUANTUM 1e-9          /* chosen x are rounded to lo + n (hi - lo) QUANTUM */
 #define PROB_FLOOR 1e-300     /* a probability is never below this (log finite) */
 #define ACTIVE_REL 1e-12      /* cells lighter than this x the heaviest are left out of the chooser */
 #define EXACT_PENDING 6       /* up to this many pending points: exact sum over outcomes */
@@ -130,16 +129,15 @@ double dust_search_xc_at(const dust_search_spec *s, unsigned i)
 
 double dust_search_round(const dust_search_spec *s, double x)
 {
+    /* the arithmetic of proto_campaign_search_round (proto/campaign.c), bit for bit */
     if (isnan(x))
         return x;
-    if (x <= s->lo)
+    double q = (s->hi - s->lo) * QUANTUM;
+    if (!(x > s->lo))
         return s->lo;
-    if (x >= s->hi)
+    if (!(x < s->hi))
         return s->hi;
-    /* the same arithmetic as proto_campaign_search_round: the same double */
-    double step = (s->hi - s->lo) / QUANTUM_STEPS;
-    double n = nearbyint((x - s->lo) / step);
-    double r = n >= QUANTUM_STEPS ? s->hi : s->lo + n * step;
+    double r = s->lo + nearbyint((x - s->lo) / q) * q;
     return r > s->hi ? s->hi : r;
 }
 

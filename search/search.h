@@ -41,8 +41,8 @@
  * A "void" slot (a run that failed or was cancelled) is finished without
  * an outcome: it contributes nothing and still uses budget.
  *
- * Chosen x are rounded to lo + n (hi - lo) / 1e9 (dust_search_round, the
- * arithmetic of proto_campaign_search_round) so that a caller printing them "%.17g" writes the same text everywhere.
+ * Chosen x are rounded to lo + n (hi - lo) 1e-9 (dust_search_round, the
+ * arithmetic of proto_campaign_search_round, bit for bit) so that a caller printing them "%.17g" writes the same text everywhere.
  * An observation within (hi - lo) 1e-9 of a grid centre is evaluated at
  * that centre (precomputed table), any other exactly.
  *
@@ -68,7 +68,7 @@ extern "C" {
 #endif
 
 #define DUST_SEARCH_MAX_BUDGET 1000   /* slots per group */
-#define DUST_SEARCH_MAX_BATCH DUST_SEARCH_MAX_BUDGET /* slots in flight per group */
+#define DUST_SEARCH_MAX_BATCH 32      /* slots in flight per group (PROTO_CAMPAIGN_SEARCH_MAX_BATCH) */
 #define DUST_SEARCH_MAX_NXC 4001      /* x_c grid */
 #define DUST_SEARCH_MAX_NSIGMA 200    /* sigma grid */
 #define DUST_SEARCH_MAX_GROUPS 1000   /* groups of a pooled fit */
@@ -180,7 +180,7 @@ dust_search_status dust_search_check(const dust_search_spec *spec, char *msg, si
 /* The centre of x_c cell i (0 .. n_xc - 1): lo + (i + 1/2)(hi - lo)/n_xc. */
 double dust_search_xc_at(const dust_search_spec *spec, unsigned i);
 
-/* x clamped to [lo, hi] and rounded to lo + n (hi - lo) / 1e9 (NaN stays NaN). */
+/* x clamped to [lo, hi] and rounded to lo + n (hi - lo) 1e-9 (NaN stays NaN). */
 double dust_search_round(const dust_search_spec *spec, double x);
 
 /* The slot rule above.  slots[0 .. n_slots-1] (n_slots <= budget; slots

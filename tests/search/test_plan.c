@@ -88,7 +88,10 @@ static unsigned run_search(const dust_search_spec *sp, int order, int voids, dou
 
 TEST(finish_order_does_not_matter)
 {
-    for (unsigned batch = 1; batch <= 4; batch++) {
+    /* batch 9: more than 6 pending, the seeded fantasies */
+    const unsigned batches[] = {1, 2, 3, 4, 9};
+    for (unsigned bi = 0; bi < 5; bi++) {
+        unsigned batch = batches[bi];
         dust_search_spec sp = spec(30, batch, 0.012);
         double ref[30], xs[30];
         dust_search_plan_out o0, o;

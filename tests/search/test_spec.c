@@ -89,7 +89,8 @@ TEST(each_field)
     BAD("search.budget", sp.budget = 0);
     BAD("search.budget", sp.budget = DUST_SEARCH_MAX_BUDGET + 1);
     BAD("search.batch", sp.batch = 0);
-    BAD("search.batch", sp.batch = 41);
+    BAD("search.batch", sp.batch = 41); /* above budget */
+    BAD("search.batch", (sp.budget = 100, sp.batch = DUST_SEARCH_MAX_BATCH + 1));
     BAD("search.precision", sp.precision = 0);
     BAD("search.precision", sp.precision = -0.01);
     BAD("search.precision", sp.precision = NAN);
@@ -111,7 +112,7 @@ TEST(each_field)
 #undef BAD
     /* the edges that are allowed */
     sp = good();
-    sp.batch = 40;
+    sp.batch = DUST_SEARCH_MAX_BATCH;
     sp.lapse = 0;
     sp.target = 0.01; /* the lapse shrinks to the target */
     sp.n_xc = 3;
@@ -121,7 +122,7 @@ TEST(each_field)
     CHECK(dust_search_check(&sp, NULL, 0) == DUST_SEARCH_OK);
     dust_search_plan_out o;
     CHECK(dust_search_plan(&sp, NULL, 0, &o, NULL, 0) == DUST_SEARCH_OK);
-    CHECK(o.n_new == 40);
+    CHECK(o.n_new == DUST_SEARCH_MAX_BATCH);
     /* a short message buffer is cut, not overrun */
     sp = good();
     sp.budget = 0;
