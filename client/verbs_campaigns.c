@@ -106,19 +106,26 @@ int verb_campaign_report(const args *a)
         dustclient_destroy(&c);
         return rc;
     }
-    size_t n = rep.n_runs, done = 0;
+    /* report_write takes one entry per run of the definition: a threshold search's status lists its chosen
+     * slots only, each put at its slot (the others "unchosen") */
+    const proto_campaign *d = rep.definition;
+    size_t n = d->n_runs, done = 0;
     report_run *runs = calloc(n + 1, sizeof *runs);
     char **texts = calloc(n + 1, sizeof *texts);
     if (runs == NULL || texts == NULL) {
         fprintf(stderr, "dustdem %s: out of memory\n", a->verb);
         rc = EXIT_UNREACHABLE;
     }
-    for (size_t i = 0; rc == EXIT_OKAY && i < n; i++) {
-        runs[i].state = proto_state_name(rep.runs[i].state);
-        if (rep.runs[i].state != PROTO_STATE_DONE)
+    for (size_t i = 0; rc == EXIT_OKAY && i < n; i++)
+        runs[i].state = "unchosen";
+    for (size_t k = 0; rc == EXIT_OKAY && k < rep.n_runs; k++) {
+        const proto_campaign_run *slot = d->search.on ? proto_campaign_find_run(d, rep.runs[k].job) : &d->runs[k];
+        size_t i = (size_t)(slot - d->runs); /* runs_match checked every id */
+        runs[i].state = proto_state_name(rep.runs[k].state);
+        if (rep.runs[k].state != PROTO_STATE_DONE)
             continue;
         proto_msg res;
-        st = dustclient_result(c, rep.runs[i].job, &res, err, sizeof err);
+        st = dustclient_result(c, rep.runs[k].job, &res, err, sizeof err);
         if (st != DUSTCLIENT_OK) {
             rc = report(a->verb, st, &res, err);
         } else {
@@ -136,7 +143,7 @@ int verb_campaign_report(const args *a)
         report_status rs = report_write(rep.definition, runs, a->out, &o, err, sizeof err);
         if (rs == REPORT_OK || rs == REPORT_ENOPLOT)
             printf("campaign %s: %zu of %zu runs finished; report in %s (report.md, runs.csv, summary.csv%s)\n",
-                   rep.campaign, done, n, a->out,
+                   rep.campaign, done, rep.n_runs, a->out,
                    rs == REPORT_OK && o.figures ? ", f_gro_vs_v.png, f_gro_mean_vs_R.png" : "");
         if (rs != REPORT_OK) {
             fprintf(stderr, "dustdem %s: %s\n", a->verb, err);
