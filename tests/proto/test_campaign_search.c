@@ -5,6 +5,7 @@
  * the field.
  *
  * What it proves:
+ *   - examples/campaigns/pair-stick-search.json parses (two groups of 16 slots);
  *   - the example of issue 20 parses: four groups (the points of vary),
  *     budget 40 slots each with the ids "<name>-p<g>-r<k>" and the seeds of a
  *     grid campaign with runs = budget (proto_campaign_seed of the group's
@@ -34,6 +35,10 @@
 
 #include "campaign.h"
 #include "testlib.h"
+
+#ifndef DUST_EXAMPLES_DIR
+#error "DUST_EXAMPLES_DIR must point at the examples/ folder"
+#endif
 
 static proto_campaign *parse_ok(const char *text)
 {
@@ -264,8 +269,24 @@ TEST(bad_blocks_are_refused)
             "scene.setup");
 }
 
+TEST(example_parses)
+{
+    FILE *f = fopen(DUST_EXAMPLES_DIR "/campaigns/pair-stick-search.json", "rb");
+    CHECK(f != NULL);
+    if (f == NULL)
+        return;
+    static char buf[1 << 14];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    proto_campaign *c = parse_ok(buf);
+    CHECK(c != NULL && c->search.on && c->n_points == 2 && c->n_runs == 32);
+    proto_campaign_destroy(&c);
+}
+
 int main(void)
 {
+    RUN(example_parses);
     RUN(issue_example_parses);
     RUN(pair_search_without_vary);
     RUN(bad_blocks_are_refused);
