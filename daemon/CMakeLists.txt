@@ -9,8 +9,10 @@
 #           is a dependency of this room only (core/ and proto/ never see it).
 #   run/    the foreground runner: `dustdemd run` (run.c, run_args.c) and
 #           `dustdemd inspect` (inspect.c).
-#   serve/  the job server `dustdemd serve`: event loop (serve.c), job table
-#           (jobs.c), workers (workers.c), disk writer (store.c), mailbox
+#   serve/  the job server `dustdemd serve`: event loop and dispatch
+#           (serve.c), options (config.c), request handlers (on_jobs.c,
+#           on_campaigns.c), events (on_events.c), signals, retention and
+#           the tick (cron.c), job table (jobs.c), workers (workers.c), disk writer (store.c), mailbox
 #           (events.c), log (log.c), CURVE keys and ZAP handler (curve.c).
 #           Adds ZeroMQ and threads.
 #   campaign/  campaigns without a daemon: `dustdemd campaign expand`

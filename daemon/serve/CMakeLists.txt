@@ -1,6 +1,11 @@
 # libdustserve: `dustdemd serve`, the job server (see ../CMakeLists.txt).
 add_library(dustserve STATIC
   serve.c
+  config.c
+  on_jobs.c
+  on_campaigns.c
+  on_events.c
+  cron.c
   jobs.c
   campaigns.c
   workers.c

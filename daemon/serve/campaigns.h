@@ -67,11 +67,11 @@ typedef struct campaign {
     bool stored;               /* campaign.json and state.json were written (or read back) */
     size_t pending;            /* store tasks of its creation (or cancel) in flight */
     char error[PROTO_TEXT_MAX + 1]; /* the first of them that failed; "" none */
-    void *waiters;             /* replies waiting for those tasks (serve.c's) */
+    void *waiters;             /* replies waiting for those tasks (on_campaigns.c's) */
     job **jobs;                /* per run: its job, NULL while it has none */
     campaign_result *results;  /* per run */
     int64_t *n_est, *steps_est; /* per run: particles and max_steps from the resolved scene */
-    size_t *create_order;      /* while its jobs are being created (serve.c's ensure_jobs, a chunk per loop
+    size_t *create_order;      /* while its jobs are being created (ensure_jobs, on_campaigns.c, a chunk per loop
                                 * turn): the runs in order, NULL otherwise */
     size_t create_at, create_made; /* the next index into create_order; jobs made in this pass */
 } campaign;

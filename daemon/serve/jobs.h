@@ -16,7 +16,7 @@
  * makes it done, failed, cancelled, or queued again (a shutdown).  Each
  * change of state is written to status.json.
  *
- * Retention (--retain-finished-count/-seconds, serve.c): a finished job
+ * Retention (--retain-finished-count/-seconds, cron.c): a finished job
  * (done, failed, cancelled) beyond the limit is purged: taken out of the
  * table, and its folder moved to STATE/archive/<id>/ by the store
  * (store.h), where a restart no longer finds it.
@@ -60,7 +60,7 @@ typedef struct job {
     size_t run_index;           /* index of that run in the campaign */
     unsigned round;             /* the run's index k: round k of a campaign runs before round k + 1 */
     double cost;                /* predicted work, particles x steps: cheapest first within a round */
-    unsigned tasks;             /* store tasks for it in flight (serve.c): it is not purged meanwhile */
+    unsigned tasks;             /* store tasks for it in flight (on_jobs.c): it is not purged meanwhile */
     bool doomed;                /* marked for jobs_remove_marked */
 } job;
 

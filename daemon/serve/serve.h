@@ -7,7 +7,7 @@
  * campaigns (campaigns.h: a study whose runs are ordinary jobs); worker
  * threads run the simulations (workers.h), a store thread writes the job
  * folders (store.h), and with CURVE a ZAP thread admits clients (curve.h).
- * The protocol is proto/PROTOCOL.md; the options are the table in serve.c
+ * The protocol is proto/PROTOCOL.md; the options are the table in config.c
  * (`dustdemd serve --help` prints it).
  *
  * Exit status: 0 after a clean stop (SIGTERM/SIGINT: running jobs are
