@@ -182,7 +182,7 @@ bool more_jobs(server *s)
     for (size_t i = 0; i < s->camps.n; i++) {
         campaign *c = s->camps.v[i];
         if (c->search != NULL)
-            search_advance(s, c, false); /* a search's groups whose runs ended are planned again */
+            left |= search_advance(s, c, false); /* a search's groups whose runs ended are planned again */
         if (c->create_order == NULL)
             continue;
         ensure_jobs(s, c);

@@ -27,6 +27,11 @@
 #include "particles.h"
 #include "search.h"
 
+/* Groups planned per call (a plan takes milliseconds): a search of many
+ * groups is planned over several turns of the loop, which goes on answering
+ * requests in between. */
+#define SEARCH_GROUPS_PER_TURN 8
+
 /* One group: its chosen prefix and what the last plan said. */
 typedef struct search_group {
     unsigned n_chosen;       /* slots 1..n_chosen have their x (chosen by the plan in this server's life) */
@@ -459,11 +464,12 @@ static void advance_group(server *s, campaign *c, size_t g)
     free(slots);
 }
 
-void search_advance(server *s, campaign *c, bool recreate)
+bool search_advance(server *s, campaign *c, bool recreate)
 {
     search_state *ss = c->search;
     if (ss == NULL || s->stopping)
-        return;
+        return false;
+    size_t planned = 0;
     for (size_t g = 0; g < c->def->n_points; g++) {
         search_group *sg = &ss->groups[g];
         if (sg->failed)
@@ -476,6 +482,10 @@ void search_advance(server *s, campaign *c, bool recreate)
         }
         if (sg->planned && finished == sg->last_finished)
             continue;
+        if (planned == SEARCH_GROUPS_PER_TURN)
+            return true; /* the rest at the next turn of the loop */
         advance_group(s, c, g);
+        planned++;
     }
+    return false;
 }

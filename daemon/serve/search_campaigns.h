@@ -98,7 +98,8 @@ int search_check_submit(struct server *s, const proto_campaign *def, proto_error
  * recreate: also makes again the job of a chosen slot that lost it (its
  * folder could not be written; on a repeated submit and at start).
  * A cancelled campaign is planned (its status) but gets no new job; a
- * stopping server plans nothing. */
-void search_advance(struct server *s, struct campaign *c, bool recreate);
+ * stopping server plans nothing.  At most a few groups are planned per
+ * call: true when some are left for the next turn of the loop. */
+bool search_advance(struct server *s, struct campaign *c, bool recreate);
 
 #endif /* DAEMON_SEARCH_CAMPAIGNS_H */
