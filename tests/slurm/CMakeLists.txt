@@ -33,6 +33,8 @@
 #               stopped server) scancels that Slurm job
 #   listing     a blank squeue listing submits nothing twice (scontrol
 #               confirms); a second live Slurm job of a job is cancelled
+#   search      a threshold-search campaign: each chosen run a Slurm job, the
+#               same runs, x and outcomes as through the local executor
 # Without a cluster (label fast): test_slurm_cmd, the checker of
 # --slurm-sbatch-args and the reading of squeue and scontrol output.
 set(DUST_SLURM_CLUSTER ${CMAKE_BINARY_DIR}/slurm-cluster)
@@ -80,6 +82,7 @@ dust_slurm_test(array 300 LONG)
 dust_slurm_test(foreign 300)
 dust_slurm_test(queued 300)
 dust_slurm_test(listing 300)
+dust_slurm_test(search 300)
 
 dust_add_test(test_slurm_cmd test_slurm_cmd.c LABELS "fast;daemon" LIBS dustserve TIMEOUT 60)
 target_include_directories(test_slurm_cmd PRIVATE ${PROJECT_SOURCE_DIR}/daemon/serve)
