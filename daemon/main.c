@@ -8,6 +8,7 @@
  *   dustdemd serve [--state DIR] [--bind ENDPOINT]  (serve.h)
  *   dustdemd campaign expand FILE --out DIR         (campaign_cmd.h)
  *   dustdemd campaign report DIR --out REPORT
+ *   dustdemd campaign next FILE --runs DIR [--out OUT]  (search_next.h)
  *   dustdemd --version | --help
  *   dustdemd VERB --help
  *
@@ -40,7 +41,7 @@ static const verb verbs[] = {
     {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
     {"materials", materials_main, "the material presets, their sources and derived pair constants (Markdown)"},
     {"serve", serve_main, "the job server: clients submit, watch and fetch jobs over ZeroMQ (serve.h)"},
-    {"campaign", campaign_main, "campaigns without a daemon: expand FILE --out DIR (a scene per run), report DIR"},
+    {"campaign", campaign_main, "campaigns without a daemon: expand FILE --out DIR (a scene per run), report DIR, next FILE --runs DIR (a threshold search, a round)"},
 };
 
 #define N_VERBS (sizeof verbs / sizeof verbs[0])

@@ -34,6 +34,7 @@
 #include <cjson/cJSON.h>
 
 #include "json.h"
+#include "report_search.h"
 #include "scene.h"
 
 extern char **environ;
@@ -943,6 +944,8 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
 report_status report_write(const proto_campaign *c, const report_run *runs, const char *out_dir,
                            const report_options *o, char *err, size_t errlen)
 {
+    if (c->search.on) /* a threshold search: report_search.c */
+        return report_search_write(c, runs, out_dir, o, err, errlen);
     report_options def = report_options_default();
     if (o == NULL)
         o = &def;

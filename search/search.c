@@ -239,16 +239,23 @@ static dust_search_status model_init(model *m, const dust_search_spec *s, char *
     m->zt = phi_inv((s->target - m->lapse / 2) / (1.0 - m->lapse));
     m->logprior[0] = log(s->p_falling);
     m->logprior[1] = log(1.0 - s->p_falling);
-    for (unsigned sd = 0; sd < 2; sd++)
-        for (unsigned j = 0; j < m->ns; j++)
-            for (size_t d = 0; d < m->nd; d++) {
-                size_t t = ((size_t)sd * m->ns + j) * m->nd + d;
-                double diff = ((double)d - (double)(m->nx - 1)) * m->h;
-                double p = prob1(m, sd, j, diff);
-                m->p1[t] = p;
-                m->lp1[t] = log(p);
-                m->lp0[t] = log1p(-p);
-            }
+    for (unsigned j = 0; j < m->ns; j++)
+        for (size_t d = 0; d < m->nd; d++) {
+            size_t t = (size_t)j * m->nd + d;
+            double diff = ((double)d - (double)(m->nx - 1)) * m->h;
+            double p = prob1(m, 0, j, diff);
+            m->p1[t] = p;
+            m->lp1[t] = log(p);
+            m->lp0[t] = log1p(-p);
+        }
+    /* s = -1 at d is s = +1 at -d (the same double: the argument is negated exactly) */
+    for (unsigned j = 0; j < m->ns; j++)
+        for (size_t d = 0; d < m->nd; d++) {
+            size_t t = ((size_t)m->ns + j) * m->nd + d, u = (size_t)j * m->nd + (m->nd - 1 - d);
+            m->p1[t] = m->p1[u];
+            m->lp1[t] = m->lp1[u];
+            m->lp0[t] = m->lp0[u];
+        }
     return DUST_SEARCH_OK;
 }
 
@@ -500,8 +507,9 @@ static dust_search_status choose(const model *m, const double *w, const double *
     size_t ncombo = np <= EXACT_PENDING ? ((size_t)1 << np) : FANTASIES;
     double *u = malloc(ncombo * nrow * nb * sizeof *u);  /* u_c over the box */
     double *pp = malloc(ncell * sizeof *pp);             /* P(y = 1 | pending x, cell) */
-    double *mc = malloc(ncombo * nb * sizeof *mc);       /* marginal of x_c per combination */
-    double *m1 = malloc(nb * sizeof *m1), *m0 = malloc(nb * sizeof *m0);
+    const size_t nt = 2 * nb;                            /* the target (s, x_c) over the box */
+    double *mc = malloc(ncombo * nt * sizeof *mc);       /* marginal of (s, x_c) per combination */
+    double *m1 = malloc(nt * sizeof *m1), *m0 = malloc(nt * sizeof *m0);
     double *score = malloc(nx * sizeof *score);
     size_t *drawn = malloc(ncombo * sizeof *drawn);
     if (!u || !pp || !mc || !m1 || !m0 || !score || !drawn) {
@@ -557,33 +565,38 @@ static dust_search_status choose(const model *m, const double *w, const double *
         }
     double base = 0;
     for (size_t c = 0; c < ncombo; c++) {
-        double *mm = mc + c * nb;
-        for (size_t i = 0; i < nb; i++)
+        double *mm = mc + c * nt;
+        for (size_t i = 0; i < nt; i++)
             mm[i] = 0;
         for (size_t r = 0; r < nrow; r++)
             for (size_t i = 0; i < nb; i++)
-                mm[i] += u[(c * nrow + r) * nb + i];
-        base += fterm(mm, nb);
+                mm[(r / m->ns) * nb + i] += u[(c * nrow + r) * nb + i];
+        base += fterm(mm, nt);
     }
 
-    for (size_t j = 0; j < nx; j++) {
+    /* candidates: every cs-th grid centre (at most about 101), centred on the range */
+    const size_t cs = (nx + 100) / 101, j0 = ((nx - 1) - ((nx - 1) / cs) * cs) / 2;
+    for (size_t j = 0; j < nx; j++)
+        score[j] = -1;
+    for (size_t j = j0; j < nx; j += cs) {
         double gain = base;
         for (size_t c = 0; c < ncombo; c++) {
-            for (size_t i = 0; i < nb; i++)
+            for (size_t i = 0; i < nt; i++)
                 m1[i] = 0;
             for (size_t r = 0; r < nrow; r++) {
                 const double *uc = u + (c * nrow + r) * nb;
                 /* P(y = 1 | x = xc[j]) at cells ia.. of row r: d = i - j */
                 const double *t = m->p1 + r * m->nd + ((nx - 1 + ia) - j);
+                double *o = m1 + (r / m->ns) * nb;
                 for (size_t i = 0; i < nb; i++)
-                    m1[i] += uc[i] * t[i];
+                    o[i] += uc[i] * t[i];
             }
-            const double *mm = mc + c * nb;
-            for (size_t i = 0; i < nb; i++) {
+            const double *mm = mc + c * nt;
+            for (size_t i = 0; i < nt; i++) {
                 double d = mm[i] - m1[i];
                 m0[i] = d > 0 ? d : 0;
             }
-            gain -= fterm(m1, nb) + fterm(m0, nb);
+            gain -= fterm(m1, nt) + fterm(m0, nt);
         }
         if (gain < 0)
             gain = 0;
@@ -599,8 +612,8 @@ static dust_search_status choose(const model *m, const double *w, const double *
         }
         score[j] = gain / cst;
     }
-    size_t best = 0;
-    for (size_t j = 1; j < nx; j++)
+    size_t best = j0;
+    for (size_t j = j0 + cs; j < nx; j += cs)
         if (score[j] > score[best])
             best = j;
     *x_out = dust_search_round(m->spec, m->xc[best]);

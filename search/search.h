@@ -15,10 +15,13 @@
  * sigma_max] (uniform prior in ln sigma), s in {+1, -1} (prior p_falling for
  * +1).  Summaries of x_c treat its density as constant within each cell.
  *
- * The chooser.  The next x is the candidate (every x_c grid centre) with
- * the largest expected information gain about x_c (sigma and s
- * marginalised: the "psi-marginal" criterion of the QUEST+/Psi family) per
- * unit of expected cost (cost(x) from the caller; 1 when none).  Points
+ * The chooser.  The next x is the candidate (every ceil(n_xc / 101)-th
+ * x_c grid centre, centred on the range: 101 of the default 201) with the
+ * largest expected information gain about the threshold -- (x_c, s), sigma
+ * marginalised: the "psi-marginal" criterion of the QUEST+/Psi family; the
+ * direction s is kept in the target because with it unknown a single
+ * outcome tells nothing about x_c alone -- per unit of expected cost
+ * (cost(x) from the caller; 1 when none).  Ties go to the lowest x.  Points
  * chosen but not yet finished ("pending") enter by their unknown outcomes:
  * the gain is the mutual information of x_c and y(x) *given* the pending
  * outcomes (exact sum over their 2^p outcome combinations for p <= 6,

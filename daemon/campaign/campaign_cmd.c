@@ -26,6 +26,7 @@
 #include "files.h"
 #include "json.h"
 #include "report.h"
+#include "search_next.h"
 
 #define CAMPAIGN_FILE "campaign.json"
 #define RUNS_FILE "runs.txt"
@@ -33,11 +34,17 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: dustdemd campaign expand FILE.json --out DIR\n"
-               "       dustdemd campaign report DIR --out REPORT [--no-figures]\n\n"
+               "       dustdemd campaign report DIR --out REPORT [--no-figures]\n"
+               "       dustdemd campaign next FILE.json --runs DIR [--out OUT]\n\n"
                "expand: one scene per run, DIR/<run-id>/scene.json (and DIR/campaign.json, DIR/runs.txt);\n"
                "        run each with: dustdemd run DIR/<id>/scene.json --out DIR/<id> --resume-or-start\n"
                "report: runs.csv, summary.csv, report.md and the figures f_gro_vs_v.png and\n"
-               "        f_gro_mean_vs_R.png (gnuplot) from DIR/<id>/result.json, into REPORT\n\n"
+               "        f_gro_mean_vs_R.png (gnuplot) from DIR/<id>/result.json, into REPORT; of a threshold\n"
+               "        search: runs.csv, threshold.csv, report.md, search_p<group>.png, threshold.png\n"
+               "next:   a threshold search (\"search\" block) one round at a time: reads DIR/<id>/result.json\n"
+               "        (and DIR/<id>/void: a run given up on), writes the next runs' OUT/<id>/scene.json\n"
+               "        (OUT = DIR by default; their ids in OUT/next.txt), or says the search is done\n"
+               "        (docs/search.md)\n\n"
                "Campaign files: examples/campaigns/; the format and the report: docs/campaigns.md.\n"
                "exit status: 0 done, 1 system error or no figures (gnuplot missing; the tables are written),\n"
                "2 usage error, campaign refused, or a result that is not its run's\n");
@@ -103,6 +110,14 @@ static int expand(const char *file, const char *out)
     int rc = load(file, &text, &len, &c);
     if (rc != DUSTDEMD_EXIT_OK)
         return rc;
+    if (c->search.on) {
+        fprintf(stderr, "dustdemd campaign expand: %s is a threshold search: its runs are chosen as results come "
+                        "in; write each round with: dustdemd campaign next %s --runs %s\n",
+                file, file, out);
+        free(text);
+        proto_campaign_destroy(&c);
+        return DUSTDEMD_EXIT_USAGE;
+    }
     char err[2048];
     char **scenes = calloc(c->n_runs + 1, sizeof *scenes);
     char *dirs = NULL;
@@ -217,6 +232,8 @@ static int report(const char *dir, const char *out, bool figures)
         struct stat sb;
         if (rpath == NULL) {
             rc = DUSTDEMD_EXIT_SYSTEM;
+        } else if (c->search.on && strcmp(campaign_search_slot_state(c, dir, i), "done") != 0) {
+            runs[i].state = campaign_search_slot_state(c, dir, i); /* static strings */
         } else if (stat(rpath, &sb) == 0) {
             size_t rl = 0;
             if (files_read_all(rpath, 64u << 20, &results[i], &rl, err, sizeof err) != 0) {
@@ -243,9 +260,11 @@ static int report(const char *dir, const char *out, bool figures)
         o.figures = figures;
         report_status st = report_write(c, runs, out, &o, err, sizeof err);
         if (st == REPORT_OK || st == REPORT_ENOPLOT)
-            printf("campaign %s: %zu of %zu runs finished; report in %s (report.md, runs.csv, summary.csv%s)\n",
-                   c->name, done, c->n_runs, out, st == REPORT_OK && figures ? ", f_gro_vs_v.png, f_gro_mean_vs_R.png"
-                                                                             : "");
+            printf("campaign %s: %zu of %zu runs finished; report in %s (report.md, runs.csv, %s%s)\n", c->name, done,
+                   c->n_runs, out, c->search.on ? "threshold.csv" : "summary.csv",
+                   st == REPORT_OK && figures
+                       ? (c->search.on ? ", search_p<group>.png, threshold.png" : ", f_gro_vs_v.png, f_gro_mean_vs_R.png")
+                       : "");
         if (st != REPORT_OK) {
             fprintf(stderr, "dustdemd campaign report: %s\n", err);
             rc = st == REPORT_EINVAL ? DUSTDEMD_EXIT_USAGE : DUSTDEMD_EXIT_SYSTEM;
@@ -270,7 +289,7 @@ int campaign_main(int argc, char **argv)
         usage(stderr);
         return DUSTDEMD_EXIT_USAGE;
     }
-    const char *sub = argv[1], *operand = NULL, *out = NULL;
+    const char *sub = argv[1], *operand = NULL, *out = NULL, *runs_dir = NULL;
     bool figures = true;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
@@ -281,11 +300,16 @@ int campaign_main(int argc, char **argv)
             out = argv[++i];
         } else if (strncmp(a, "--out=", 6) == 0) {
             out = a + 6;
+        } else if (strcmp(a, "--runs") == 0 && i + 1 < argc && strcmp(sub, "next") == 0) {
+            runs_dir = argv[++i];
+        } else if (strncmp(a, "--runs=", 7) == 0 && strcmp(sub, "next") == 0) {
+            runs_dir = a + 7;
         } else if (strcmp(a, "--no-figures") == 0 && strcmp(sub, "report") == 0) {
             figures = false;
         } else if (a[0] == '-') {
-            fprintf(stderr, "dustdemd campaign %s: %s '%s'\n", sub, strcmp(a, "--out") == 0 ? "a value is needed after"
-                                                                                             : "unknown option", a);
+            fprintf(stderr, "dustdemd campaign %s: %s '%s'\n", sub,
+                    strcmp(a, "--out") == 0 || strcmp(a, "--runs") == 0 ? "a value is needed after" : "unknown option",
+                    a);
             usage(stderr);
             return DUSTDEMD_EXIT_USAGE;
         } else if (operand == NULL) {
@@ -295,10 +319,17 @@ int campaign_main(int argc, char **argv)
             return DUSTDEMD_EXIT_USAGE;
         }
     }
-    bool known = strcmp(sub, "expand") == 0 || strcmp(sub, "report") == 0;
+    bool known = strcmp(sub, "expand") == 0 || strcmp(sub, "report") == 0 || strcmp(sub, "next") == 0;
+    if (known && strcmp(sub, "next") == 0) {
+        if (operand == NULL || runs_dir == NULL) {
+            usage(stderr);
+            return DUSTDEMD_EXIT_USAGE;
+        }
+        return campaign_search_next(operand, runs_dir, out);
+    }
     if (!known || operand == NULL || out == NULL) {
         if (!known)
-            fprintf(stderr, "dustdemd campaign: unknown sub-command '%s' (expand, report)\n", sub);
+            fprintf(stderr, "dustdemd campaign: unknown sub-command '%s' (expand, report, next)\n", sub);
         usage(stderr);
         return DUSTDEMD_EXIT_USAGE;
     }
