@@ -291,8 +291,8 @@ static double cost_bad(double x, void *ctx)
 
 TEST(cost_weight_moves_points)
 {
-    /* the first point goes to the low end (it tells the direction; ties go low);
-     * a cost falling steeply with x moves it up, one rising keeps it there */
+    /* the first point goes to an end of the range (where one outcome tells the
+     * direction): a cost rising steeply with x takes the low end, one falling the high end */
     dust_search_spec sp = spec(10, 1, 0.01);
     dust_search_plan_out plain, up, down;
     CHECK(dust_search_plan(&sp, NULL, 0, &plain, NULL, 0) == DUST_SEARCH_OK);
@@ -303,7 +303,7 @@ TEST(cost_weight_moves_points)
     CHECK(dust_search_plan(&sp, NULL, 0, &down, NULL, 0) == DUST_SEARCH_OK);
     pw = -12;
     CHECK(dust_search_plan(&sp, NULL, 0, &up, NULL, 0) == DUST_SEARCH_OK);
-    CHECK(down.x[0] <= plain.x[0] && plain.x[0] < up.x[0] && up.x[0] > 0.55);
+    CHECK(down.x[0] < 0.45 && up.x[0] > 0.65);
     /* a bad cost is refused naming the field */
     sp.cost = cost_bad;
     char msg[256];
