@@ -141,7 +141,11 @@ int verb_campaign_report(const args *a)
         report_options o = report_options_default();
         o.figures = !a->no_figures;
         report_status rs = report_write(rep.definition, runs, a->out, &o, err, sizeof err);
-        if (rs == REPORT_OK || rs == REPORT_ENOPLOT)
+        if ((rs == REPORT_OK || rs == REPORT_ENOPLOT) && d->search.on)
+            printf("campaign %s: %zu of %zu runs finished; report in %s (report.md, runs.csv, threshold.csv%s%s)\n",
+                   rep.campaign, done, rep.n_runs, a->out, d->search.pooled ? ", pooled.csv" : "",
+                   rs == REPORT_OK && o.figures ? ", search_p<group>.png, threshold.png" : "");
+        else if (rs == REPORT_OK || rs == REPORT_ENOPLOT)
             printf("campaign %s: %zu of %zu runs finished; report in %s (report.md, runs.csv, summary.csv%s)\n",
                    rep.campaign, done, rep.n_runs, a->out,
                    rs == REPORT_OK && o.figures ? ", f_gro_vs_v.png, f_gro_mean_vs_R.png" : "");

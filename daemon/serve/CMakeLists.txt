@@ -36,4 +36,4 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/slurm_script.h.tmp
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/slurm_script.h.tmp ${CMAKE_CURRENT_BINARY_DIR}/slurm_script.h COPYONLY)
 
 target_include_directories(dustserve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(dustserve PUBLIC duststate dustsearch PkgConfig::ZMQ Threads::Threads)
+target_link_libraries(dustserve PUBLIC duststate dustsearch dustreport PkgConfig::ZMQ Threads::Threads)

@@ -25,6 +25,7 @@
 #include "json.h"
 #include "log.h"
 #include "particles.h"
+#include "report_search.h"
 #include "search.h"
 
 /* Groups planned per call (a plan takes milliseconds): a search of many
@@ -53,34 +54,16 @@ struct search_state {
     bool *bad;               /* per run: chosen, but void for the rule (no job could be made, another scene) */
 };
 
-typedef struct cost_ctx {
-    const proto_campaign *def;
-    size_t point;
-} cost_ctx;
-
-static double slot_cost(double x, void *ctx)
-{
-    const cost_ctx *cc = ctx;
-    return proto_campaign_search_cost(cc->def, cc->point, x);
-}
-
-static void fill_spec(dust_search_spec *spec, const proto_campaign *def)
-{
-    dust_search_spec_init(spec);
-    spec->lo = def->search.lo;
-    spec->hi = def->search.hi;
-    spec->target = def->search.target;
-    spec->budget = (unsigned)def->search.budget;
-    spec->batch = (unsigned)def->search.batch;
-    spec->precision = def->search.precision;
-}
+/* The spec of a group is report_search_spec's, the one every driver of a
+ * search builds (`dustdemd campaign next`, the report): the same outcomes
+ * choose the same points everywhere. */
 
 search_state *search_state_new(const proto_campaign *def)
 {
     search_state *ss = calloc(1, sizeof *ss);
     if (ss == NULL)
         return NULL;
-    fill_spec(&ss->spec, def);
+    report_search_spec(def, 0, NULL, &ss->spec); /* without the cost: the posterior's spec */
     ss->groups = calloc(def->n_points + 1, sizeof *ss->groups);
     ss->x = malloc((def->n_runs + 1) * sizeof *ss->x);
     ss->x_loaded = malloc((def->n_runs + 1) * sizeof *ss->x_loaded);
@@ -267,7 +250,7 @@ int search_status_groups(const campaign *c, proto_msg *reply)
 int search_check_submit(server *s, const proto_campaign *def, proto_error_code *code, char *err, size_t errlen)
 {
     dust_search_spec spec;
-    fill_spec(&spec, def);
+    report_search_spec(def, 0, NULL, &spec);
     char msg[PROTO_TEXT_MAX];
     if (dust_search_check(&spec, msg, sizeof msg) != DUST_SEARCH_OK) {
         *code = PROTO_E_INVALID_SCENE;
@@ -421,10 +404,9 @@ static void advance_group(server *s, campaign *c, size_t g)
         log_msg(LOG_LEVEL_ERROR, "campaign=%s: out of memory planning group %zu", c->def->name, g);
         return;
     }
-    cost_ctx cc = {c->def, g};
-    dust_search_spec spec = ss->spec;
-    spec.cost = slot_cost;
-    spec.cost_ctx = &cc;
+    report_search_cost cc;
+    dust_search_spec spec;
+    report_search_spec(c->def, g, &cc, &spec);
     char msg[PROTO_TEXT_MAX];
     for (;;) {
         size_t finished = 0;

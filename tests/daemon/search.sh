@@ -5,8 +5,9 @@
 #   - uninterrupted: the search runs to done; every group stopped and done,
 #     its runs the slots 1..n with ids <name>-p<g>-r<k>, every x inside the
 #     range, the x_c of each group inside its 68 % interval, the text status
-#     shows the search's table; the campaign_list counts only the chosen
-#     runs;
+#     shows the search's table; campaign report's threshold.csv has the
+#     status's x_c, sd and intervals; the campaign_list counts only the
+#     chosen runs;
 #   - SIGKILL mid-search: a fresh daemon holds slot 5 of group 0 at its start
 #     (DUSTDEM_HOLD), is killed there, restarted on its state directory
 #     without the hold, and the search ends with the same run ids, the same x
@@ -74,6 +75,19 @@ PY
 client campaign status pv >"$TMP/ref-status.txt" || fail "campaign status (text)"
 grep -q "^search setup.relative_velocity in \[0.05, 20\]" "$TMP/ref-status.txt" || fail "$(cat "$TMP/ref-status.txt")"
 grep -q '^p1 .*material = "silicate".*stopped: ' "$TMP/ref-status.txt" || fail "$(cat "$TMP/ref-status.txt")"
+# the report (report/report_search.h) from the daemon's results: threshold.csv's x_c and sd those of the status
+client campaign report pv --out "$TMP/rep" --no-figures >"$TMP/rep.out" 2>"$TMP/rep.err" ||
+    fail "campaign report: $(cat "$TMP/rep.err")"
+python3 - "$TMP/ref.json" "$TMP/rep/threshold.csv" <<'PY' || fail "threshold.csv: $(cat "$TMP/rep/threshold.csv")"
+import csv, json, sys
+groups = json.load(open(sys.argv[1]))["groups"]
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == len(groups) == 2, rows
+for g, row in zip(groups, rows):
+    assert int(row["point"]) == g["point"] and int(row["runs_used"]) == g["runs"], (g, row)
+    assert float(row["x_c"]) == g["x_c"] and float(row["sd"]) == g["x_sd"], (g, row)
+    assert float(row["ci68_lo"]) == g["ci68_lo"] and float(row["ci95_hi"]) == g["ci95_hi"], (g, row)
+PY
 client campaign list --json >"$TMP/list.json" || fail "campaign list"
 [ "$(json "$TMP/list.json" 'r["campaigns"][0]["runs"]')" = "$(json "$TMP/ref.json" 'len(r["runs"])')" ] ||
     fail "campaign list counts other runs than the chosen ones: $(cat "$TMP/list.json")"
