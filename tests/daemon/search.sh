@@ -8,6 +8,9 @@
 #     shows the search's table; campaign report's threshold.csv has the
 #     status's x_c, sd and intervals; the campaign_list counts only the
 #     chosen runs;
+#   - the same file driven without a server (dustdemd campaign next, then
+#     dustdemd run of what it chose, round by round) makes the same runs,
+#     x and outcomes (one spec, report_search_spec, in both drivers);
 #   - SIGKILL mid-search: a fresh daemon holds slot 5 of group 0 at its start
 #     (DUSTDEM_HOLD), is killed there, restarted on its state directory
 #     without the hold, and the search ends with the same run ids, the same x
@@ -99,6 +102,32 @@ client list --json >"$TMP/jobs2.json" || fail "list"
     fail "a repeated submit made jobs"
 stop_daemon ref
 note "uninterrupted: $(wc -l <"$TMP/ref.txt") runs"
+
+# ---- the same search without a server (dustdemd campaign next + dustdemd run, round by round): the same runs
+mkdir "$TMP/off"
+i=0
+while :; do
+    "$DUSTDEMD" campaign next "$TMP/pv.json" --runs "$TMP/off" >"$TMP/next.out" 2>&1 || fail "campaign next: $(cat "$TMP/next.out")"
+    grep -q "search done" "$TMP/next.out" && break
+    [ -s "$TMP/off/next.txt" ] || fail "campaign next chose nothing and is not done: $(cat "$TMP/next.out")"
+    for id in $(cat "$TMP/off/next.txt"); do
+        "$DUSTDEMD" run "$TMP/off/$id/scene.json" --out "$TMP/off/$id" --quiet >/dev/null 2>&1 || fail "run $id"
+    done
+    i=$((i + 1))
+    [ $i -lt 40 ] || fail "campaign next did not end in 40 rounds"
+done
+python3 - "$TMP/off" >"$TMP/off.txt" <<'PY' || fail "reading the offline runs"
+import json, os, sys
+d = sys.argv[1]
+for job in sorted(open(os.path.join(d, "runs.txt")).read().split()):
+    x = json.load(open(os.path.join(d, job, "scene.json")))["setup"]["relative_velocity"]
+    print(job, "%.17g" % x, json.load(open(os.path.join(d, job, "result.json")))["outcome"], "done")
+PY
+cmp -s "$TMP/ref.txt" "$TMP/off.txt" || {
+    diff "$TMP/ref.txt" "$TMP/off.txt" >&2
+    fail "campaign next made other runs than the server"
+}
+note "without a server: the same $(wc -l <"$TMP/off.txt") runs in $i rounds"
 
 # ---- SIGKILL mid-search, restart, the same search
 DUSTDEM_HOLD=pv-p0-r5/start start_daemon kill --workers 2
