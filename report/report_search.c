@@ -730,6 +730,13 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
                     st = write_file(absdir, nm, &rd[p], err, errlen);
             }
         }
+        if (st == REPORT_OK && !pooled_ok) { /* none from an earlier report of this folder */
+            char stale[PATH_MAX + 16];
+            snprintf(stale, sizeof stale, "%s/pooled.csv", absdir);
+            unlink(stale);
+            snprintf(stale, sizeof stale, "%s/pooled.dat", absdir);
+            unlink(stale);
+        }
         /* figures */
         report_status fig = REPORT_OK;
         char note[700] = "";

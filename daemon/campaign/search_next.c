@@ -331,13 +331,11 @@ int campaign_search_next(const char *file, const char *runs, const char *out)
             const dust_search_plan_out *o = &plans[p];
             const dust_search_summary *s = &sums[p];
             char pt[300];
-            printf("group p%zu (%s): %u runs, %u finished, x_c = %.4g +- %.2g (95 %% [%.4g, %.4g]), %s\n", p,
+            printf("group p%zu (%s): %u runs, %u finished, x_c = %.4g +- %.2g (95 %% [%.4g, %.4g]), %s%s%s\n", p,
                    proto_campaign_point_text(c, p, pt, sizeof pt), o->n_chosen, o->n_finished, s->mean, s->sd,
-                   s->ci95[0], s->ci95[1],
-                   o->done                               ? "done"
-                   : o->phase == DUST_SEARCH_SEARCHING   ? "searching"
-                   : o->phase == DUST_SEARCH_STOP_BUDGET ? "stopped (budget), runs in flight"
-                                                         : "stopped (precision), runs in flight");
+                   s->ci95[0], s->ci95[1], o->phase == DUST_SEARCH_SEARCHING ? "searching" : "stopped (",
+                   o->phase == DUST_SEARCH_SEARCHING ? "" : dust_search_phase_name(o->phase),
+                   o->phase == DUST_SEARCH_SEARCHING ? "" : o->done ? "), done" : "), runs in flight");
             for (unsigned j = 0; j < o->n_new; j++)
                 printf("  new %s: %s = %.17g\n", c->runs[p * budget + o->first_new + j].id, c->search.key, o->x[j]);
             waiting += o->n_chosen - o->n_finished - o->n_new;

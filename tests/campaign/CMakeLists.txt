@@ -11,6 +11,9 @@
 #                  order, SIGKILL mid-campaign and restart, runs.csv equal to
 #                  expand_report's path but for wall times, status, disk policy,
 #                  cancel
+#   search_offline a threshold search without a server (`campaign next` rounds
+#                  with known outcomes: finish orders, lost folders, void
+#                  slots, refusals) and its report recomputed by check_search.py
 #   bulk           a campaign of 1 000 runs written in group commits while the
 #                  daemon answers (the store's bulk lane held half-way);
 #                  SIGKILL mid-write loses no acknowledged job
@@ -23,5 +26,6 @@ function(dust_campaign_test name labels timeout)
 endfunction()
 
 dust_campaign_test(expand_report "integration;fast" 180)
+dust_campaign_test(search_offline "integration;fast" 300)
 dust_campaign_test(daemon "daemon;fast" 600)
 dust_campaign_test(bulk "daemon;fast" 600)
