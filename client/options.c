@@ -76,9 +76,11 @@ const verb_def verbs[] = {
     {"ping", verb_ping, NULL, NULL, "", 0, 0, "--json", "is the daemon there, and how loaded"},
     {"keygen", verb_keygen, NULL, NULL, "NAME", 1, 1, "", "a CURVE key pair, NAME.key and NAME.pub"},
     {"campaign submit", verb_campaign_submit, NULL, NULL, "FILE.json", 1, 1, "--priority",
-     "queue a campaign (one job per run), print its id; the same file again changes nothing"},
+     "queue a campaign (one job per run; a threshold search: each run when the search chooses it), print its id; "
+     "the same file again changes nothing"},
     {"campaign status", NULL, send_campaign_status, show_campaign_status, "ID", 1, 1, "--json",
-     "runs done, running, queued and failed per group, f_gro,mean so far, ETA"},
+     "runs done, running, queued and failed per group, f_gro,mean so far, ETA (a threshold search: per group the "
+     "runs used, x_c and its 68 % interval, stopped or not)"},
     {"campaign report", verb_campaign_report, NULL, NULL, "ID", 1, 1, "!--out --no-figures",
      "runs.csv, summary.csv, report.md and the figures into DIR (finished runs so far)"},
     {"campaign list", NULL, send_campaign_list, show_campaign_list, "", 0, 0, "--json", "every campaign, newest first"},
