@@ -18,7 +18,8 @@
 #     the slots chosen before the kill kept (logged "chosen again");
 #   - a repeated submit of the same file changes nothing;
 #   - cancel: a search cancelled while its first run is held ends cancelled
-#     and makes no job after the cancel;
+#     and makes no job after the cancel; one run cancelled on its own counts
+#     as a run without an outcome and the search goes on to done;
 #   - bad search blocks are refused through the client, exit 2, naming the
 #     field, and leave no file: unknown key, a non-numeric key, range outside
 #     the key's limits, budget 0, search.key also in vary.
@@ -169,6 +170,23 @@ await "every run of the cancelled search cancelled" cancel_settled
     fail "a cancelled search made jobs: $(cat "$TMP/cs.json")"
 [ ! -d "$TMP/can/jobs/pv-p0-r3" ] || fail "a job folder after the cancel"
 stop_daemon can
+
+# ---- one run cancelled on its own: a run without an outcome, the search goes on to done
+DUSTDEM_HOLD=pv-p0-r1/start start_daemon one --workers 2
+client campaign submit "$TMP/pv.json" >/dev/null 2>&1 || fail "submit (one cancelled)"
+await_hold "$(job_dir pv-p0-r1 one)" start "$PID_one"
+client cancel pv-p0-r1 >/dev/null 2>"$TMP/cancel1.err" || fail "cancel pv-p0-r1: $(cat "$TMP/cancel1.err")"
+await "the search with a cancelled run done" campaign_done pv
+python3 - "$TMP/cs-pv.json" <<'PY' || fail "a cancelled run of a search: $(cat "$TMP/cs-pv.json")"
+import json, sys
+r = json.load(open(sys.argv[1]))
+runs = {x["job"]: x for x in r["runs"]}
+assert runs["pv-p0-r1"]["state"] == "cancelled", runs["pv-p0-r1"]
+g = r["groups"][0]
+assert g["done"] and g["finished"] == g["runs"] and g["successes"] + g["failures"] == g["runs"] - 1, g
+assert "pv-p0-r3" in runs, runs  # chosen after the cancel: the search went on
+PY
+stop_daemon one
 
 # ---- bad search blocks, refused through the client naming the field
 start_daemon bad
