@@ -13,6 +13,8 @@
 #           (jobs.c), workers (workers.c), disk writer (store.c), mailbox
 #           (events.c), log (log.c), CURVE keys and ZAP handler (curve.c).
 #           Adds ZeroMQ and threads.
+#   watch/  pictures of a run folder: `dustdemd plot` (diagnostics figures)
+#           and `dustdemd render` (cross-sections of its states).
 #   campaign/  campaigns without a daemon: `dustdemd campaign expand`
 #           (one scene per run) and `dustdemd campaign report` (the report
 #           of libdustreport from the runs' result.json files).
@@ -23,7 +25,8 @@ add_subdirectory(state)
 add_subdirectory(run)
 add_subdirectory(serve)
 add_subdirectory(campaign)
+add_subdirectory(watch)
 
 add_executable(dustdemd main.c)
 target_include_directories(dustdemd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dustdemd PRIVATE dustrun dustserve dustcampaigncmd)
+target_link_libraries(dustdemd PRIVATE dustrun dustserve dustcampaigncmd dustwatchcmd)

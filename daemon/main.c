@@ -8,6 +8,8 @@
  *   dustdemd serve [--state DIR] [--bind ENDPOINT]  (serve.h)
  *   dustdemd campaign expand FILE --out DIR         (campaign_cmd.h)
  *   dustdemd campaign report DIR --out REPORT
+ *   dustdemd plot DIR --out OUT                   (watch_cmd.h)
+ *   dustdemd render DIR --out OUT [--at T1,...]
  *   dustdemd --version | --help
  *   dustdemd VERB --help
  *
@@ -28,6 +30,7 @@
 #include "materials.h"
 #include "run.h"
 #include "serve.h"
+#include "watch_cmd.h"
 
 typedef struct verb {
     const char *name;
@@ -40,6 +43,8 @@ static const verb verbs[] = {
     {"inspect", inspect_main, "check a checkpoint file and summarise it (--dump: the whole state)"},
     {"materials", materials_main, "the material presets, their sources and derived pair constants (Markdown)"},
     {"serve", serve_main, "the job server: clients submit, watch and fetch jobs over ZeroMQ (serve.h)"},
+    {"plot", plot_main, "figures of a run's diagnostics.csv: energy.png, compression.png, coordination.png"},
+    {"render", render_main, "cross-sections of a run's states through the collision axis (PNG per time, grid)"},
     {"campaign", campaign_main, "campaigns without a daemon: expand FILE --out DIR (a scene per run), report DIR"},
 };
 
