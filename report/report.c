@@ -35,6 +35,7 @@
 
 #include "json.h"
 #include "scene.h"
+#include "watch.h"
 
 extern char **environ;
 
@@ -290,7 +291,14 @@ typedef struct run_data {
     int64_t n_total, n_target, n_projectile, n_largest, steps;
     double f_gro, time, wall;
     char outcome[16];
+    bool watched; /* w holds the summary of its diagnostics.csv */
+    report_watch_summary w;
 } run_data;
+
+static void read_watch(const report_run *in, const cJSON *doc, run_data *d);
+static void watch_csv(const run_data *d, sbuf *b, bool header);
+struct model;
+static void md_watch_tables(const struct model *m, sbuf *b);
 
 static bool get_int(const cJSON *o, const char *key, int64_t *out)
 {
@@ -354,6 +362,8 @@ static report_status read_run(const proto_campaign_run *r, const report_run *in,
         free(got);
         free(want);
         d->finished = st == REPORT_OK;
+        if (d->finished)
+            read_watch(in, doc, d);
     }
     cJSON_Delete(doc);
     return st;
@@ -468,7 +478,8 @@ static void write_runs_csv(const model *m, sbuf *b)
     sb_printf(b, "job,point,");
     for (size_t k = 0; k < c->n_keys; k++)
         csv_field(b, c->keys[k].path, false);
-    sb_printf(b, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,steps,time,wall_seconds\n");
+    sb_printf(b, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,steps,time,wall_seconds");
+    watch_csv(NULL, b, true);
     for (size_t i = 0; i < c->n_runs; i++) {
         const proto_campaign_run *r = &c->runs[i];
         const run_data *d = &m->runs[i];
@@ -479,12 +490,13 @@ static void write_runs_csv(const model *m, sbuf *b)
         csv_field(b, m->in[i].state != NULL ? m->in[i].state : "", false);
         if (d->finished) {
             char a1[40], a2[40], a3[40];
-            sb_printf(b, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%" PRId64 ",%s,%s\n", d->n_total, d->n_target,
+            sb_printf(b, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%" PRId64 ",%s,%s", d->n_total, d->n_target,
                       d->n_largest, num(a1, sizeof a1, d->f_gro), d->outcome, d->steps, num(a2, sizeof a2, d->time),
                       num(a3, sizeof a3, d->wall));
         } else {
-            sb_printf(b, ",,,,,,,\n");
+            sb_printf(b, ",,,,,,,");
         }
+        watch_csv(d, b, false);
     }
 }
 
@@ -920,6 +932,8 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
         sb_printf(b, "\n");
     }
 
+    md_watch_tables(m, b);
+
     /* figures */
     sb_printf(b, "## Figures\n\n");
     if (figures_note != NULL) {
@@ -936,6 +950,103 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
     sb_printf(b, "\nWall time of the finished runs, summed: %s. Every run's numbers are in runs.csv, these tables "
                  "in summary.csv.\n",
               proto_format_duration(w, sizeof w, wall));
+}
+
+/* ------------------------------------------- compression and energies */
+
+/* The summary of the run's diagnostics.csv at its decision (result.json's
+ * decision.step; never decided: the last row).  A missing or unreadable
+ * file leaves the columns empty; it never fails the report. */
+static void read_watch(const report_run *in, const cJSON *doc, run_data *d)
+{
+    d->watched = false;
+    if (in->diagnostics_csv == NULL)
+        return;
+    int64_t step = -1;
+    const cJSON *dec = cJSON_GetObjectItemCaseSensitive(doc, "decision");
+    if (cJSON_IsObject(dec) && !get_int(dec, "step", &step))
+        return;
+    report_diag dg;
+    char e[200];
+    if (report_diag_parse(in->diagnostics_csv, in->diagnostics_len, &dg, e, sizeof e) != REPORT_OK)
+        return;
+    d->watched = report_watch_summarize(&dg, step, &d->w, e, sizeof e) == REPORT_OK;
+    report_diag_free(&dg);
+}
+
+/* The diagnostics columns of runs.csv (header, or the fields of d), with the line's end. */
+static void watch_csv(const run_data *d, sbuf *b, bool header)
+{
+    if (header) {
+        sb_printf(b, ",max_compression_length,partition_step,kin_share,normal_share,sliding_share,rolling_share,"
+                     "twisting_share,damping_share\n");
+        return;
+    }
+    if (!d->finished || !d->watched) {
+        sb_printf(b, ",,,,,,,,\n");
+        return;
+    }
+    const double v[7] = {d->w.kin, d->w.normal, d->w.sliding, d->w.rolling, d->w.twisting, d->w.damping,
+                         d->w.max_compression};
+    char a[40];
+    sb_printf(b, ",%s,%" PRId64, num(a, sizeof a, v[6]), d->w.step);
+    for (int i = 0; i < 6; i++)
+        sb_printf(b, ",%s", num(a, sizeof a, v[i]));
+    sb_printf(b, "\n");
+}
+
+/* Per group: each finished run with a diagnostics.csv, its maximum
+ * compression length and where the impact energy is at the decision. */
+static void md_watch_tables(const model *m, sbuf *b)
+{
+    const proto_campaign *c = m->c;
+    char t[200], t2[120];
+    for (size_t g = 0; g < m->n_groups; g++) {
+        const group *gr = &m->groups[g];
+        size_t n = 0;
+        for (size_t i = 0; i < gr->n_points; i++)
+            for (size_t k = 0; k < c->runs_per_point; k++)
+                n += m->runs[gr->points[i] * c->runs_per_point + k].watched;
+        if (n == 0)
+            continue;
+        sb_printf(b, "## Compression and energy partition: %s\n\n", group_title(m, gr, t, sizeof t));
+        sb_printf(b, "Maximum compression length over the run (docs/diagnostics.md); energies at the decision "
+                     "(the last diagnostics row at or before it; the run's end when never decided) as shares of "
+                     "the initial kinetic energy.\n\n|");
+        size_t cols = 0;
+        for (size_t k = 0; k < c->n_keys; k++)
+            if ((int)k != c->group_key) {
+                sb_printf(b, " %s |", report_key_label(&c->keys[k], true, t2, sizeof t2));
+                cols++;
+            }
+        sb_printf(b, " run | outcome | max compression (µm) | kinetic | normal | sliding | rolling | twisting | "
+                     "damping |\n|");
+        for (size_t k = 0; k < cols + 9; k++)
+            sb_printf(b, "---:|");
+        sb_printf(b, "\n");
+        for (size_t i = 0; i < gr->n_points; i++)
+            for (size_t k = 0; k < c->runs_per_point; k++) {
+                size_t p = gr->points[i];
+                const run_data *d = &m->runs[p * c->runs_per_point + k];
+                if (!d->watched)
+                    continue;
+                sb_printf(b, "|");
+                for (size_t q = 0; q < c->n_keys; q++)
+                    if ((int)q != c->group_key) {
+                        char v[64];
+                        double x = proto_campaign_number(c, p, q);
+                        if (!isnan(x))
+                            snprintf(v, sizeof v, "%.4g", x);
+                        else
+                            value_text(c, p, q, v, sizeof v);
+                        sb_printf(b, " %s |", v);
+                    }
+                sb_printf(b, " %zu | %s | %.4g | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", k + 1, d->outcome,
+                          d->w.max_compression * 1e6, d->w.kin, d->w.normal, d->w.sliding, d->w.rolling, d->w.twisting,
+                          d->w.damping);
+            }
+        sb_printf(b, "\n");
+    }
 }
 
 /* ---------------------------------------------------------------- main */

@@ -9,7 +9,14 @@
  *   runs.csv           one row per run: job (the run id), point, the value of
  *                      every varied key, run (k), seed, state, n_total,
  *                      n_target, n_largest, f_gro, outcome, steps, time (s),
- *                      wall_seconds (s); fields of unfinished runs empty.
+ *                      wall_seconds (s), then from the run's diagnostics.csv
+ *                      (report_watch_summarize, watch.h):
+ *                      max_compression_length (m), partition_step (the
+ *                      step of the row at the decision, or of the last
+ *                      row when never decided), kin_share, normal_share,
+ *                      sliding_share, rolling_share, twisting_share,
+ *                      damping_share (energy / E_kin(0) at that row);
+ *                      fields of unfinished runs empty.
  *                      Numbers are the shortest text that reads back as the
  *                      same double, so the file is a function of the runs'
  *                      results alone (wall_seconds is the only column that
@@ -23,8 +30,10 @@
  *                      the study's appendix tables (rows: the x key, columns:
  *                      N_lar of run 1..k, then the mean f_gro), then the
  *                      statistics per group, the counts of unfinished runs
- *                      (shown as such and left out of the statistics), and
- *                      the figures.
+ *                      (shown as such and left out of the statistics), per
+ *                      group a table of the maximum compression length and
+ *                      the energy partition at the decision (runs with a
+ *                      diagnostics.csv), and the figures.
  *   f_gro_vs_v.png     per-point mean f_gro (and each run's f_gro) against
  *                      the x key, one curve per group, f_gro,mean of the group
  *                      as a dashed line; log axis for positive x spanning a
@@ -76,6 +85,9 @@ typedef struct report_run {
                                  an expanded campaign: "done", "started", "pending") */
     const char *result_json;  /* its result.json when done, else NULL */
     size_t result_len;
+    const char *diagnostics_csv; /* its diagnostics.csv when there is one, else NULL (the columns
+                                    max_compression_length .. damping_share stay empty) */
+    size_t diagnostics_len;
 } report_run;
 
 /* Statistics of a set of finished runs. */

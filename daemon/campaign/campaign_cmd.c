@@ -23,6 +23,7 @@
 
 #include "campaign.h"
 #include "checkpoint.h"
+#include "diagnostics.h"
 #include "files.h"
 #include "json.h"
 #include "report.h"
@@ -193,6 +194,20 @@ static int expand(const char *file, const char *out)
     return rc;
 }
 
+/* rdir/diagnostics.csv into *text and the run's report entry, when it reads
+ * (the report leaves its columns empty otherwise). */
+static void read_diagnostics(const char *rdir, char **text, report_run *run)
+{
+    char *p = files_join(rdir, DIAG_FILE_NAME);
+    size_t len = 0;
+    char err[512];
+    if (p != NULL && files_read_all(p, 1u << 30, text, &len, err, sizeof err) == 0) {
+        run->diagnostics_csv = *text;
+        run->diagnostics_len = len;
+    }
+    free(p);
+}
+
 static int report(const char *dir, const char *out, bool figures)
 {
     char *cpath = files_join(dir, CAMPAIGN_FILE);
@@ -207,9 +222,10 @@ static int report(const char *dir, const char *out, bool figures)
         return rc;
     report_run *runs = calloc(c->n_runs + 1, sizeof *runs);
     char **results = calloc(c->n_runs + 1, sizeof *results);
+    char **diags = calloc(c->n_runs + 1, sizeof *diags);
     char err[2048];
     size_t done = 0;
-    if (runs == NULL || results == NULL)
+    if (runs == NULL || results == NULL || diags == NULL)
         rc = DUSTDEMD_EXIT_SYSTEM;
     for (size_t i = 0; rc == DUSTDEMD_EXIT_OK && i < c->n_runs; i++) {
         char *rdir = files_join(dir, c->runs[i].id);
@@ -227,6 +243,7 @@ static int report(const char *dir, const char *out, bool figures)
                 runs[i].result_json = results[i];
                 runs[i].result_len = rl;
                 done++;
+                read_diagnostics(rdir, &diags[i], &runs[i]);
             }
         } else {
             ckpt_entry *list = NULL;
@@ -254,6 +271,9 @@ static int report(const char *dir, const char *out, bool figures)
     for (size_t i = 0; results != NULL && i < c->n_runs; i++)
         free(results[i]);
     free(results);
+    for (size_t i = 0; diags != NULL && i < c->n_runs; i++)
+        free(diags[i]);
+    free(diags);
     free(runs);
     free(text);
     proto_campaign_destroy(&c);

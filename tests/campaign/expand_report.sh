@@ -5,7 +5,8 @@
 # campaign into the same folder is refused; `dustdemd campaign report`
 # builds the report from the result.json files it finds -- partial (the
 # unfinished runs counted and left out) and complete -- and every number in
-# it is recomputed by check_report.py; without gnuplot the tables are still
+# it is recomputed by check_report.py (check_watch.py: the maximum compression
+# length and energy partition columns from each run's diagnostics.csv); without gnuplot the tables are still
 # written (exit 1); a result copied into the wrong run's folder is refused.
 . "$(dirname "$0")/lib.sh"
 
@@ -59,11 +60,13 @@ grep -q "5 not finished and left out of the statistics (5 pending)" "$TMP/rep1/r
     fail "report.md does not count the unfinished runs"
 grep -q "| (pending) |" "$TMP/rep1/report.md" || fail "report.md does not show unfinished runs as such"
 python3 "$HERE/check_report.py" "$TMP/rep1" "$TMP/exp" || fail "partial report"
+python3 "$HERE/check_watch.py" "$TMP/rep1" "$TMP/exp" >/dev/null || fail "partial report: the diagnostics columns"
 
 # ---- the whole campaign
 run_expanded "$TMP/exp"
 "$DUSTDEMD" campaign report "$TMP/exp" --out "$TMP/rep" >"$TMP/rep.out" 2>&1 || fail "report: $(cat "$TMP/rep.out")"
 python3 "$HERE/check_report.py" "$TMP/rep" "$TMP/exp" || fail "report"
+python3 "$HERE/check_watch.py" "$TMP/rep" "$TMP/exp" >/dev/null || fail "report: the diagnostics columns"
 "$DUSTDEMD" campaign report "$TMP/exp" --out "$TMP/rep-again" >/dev/null 2>&1 || fail "second report"
 cmp -s "$TMP/rep/runs.csv" "$TMP/rep-again/runs.csv" || fail "two reports of the same runs differ"
 
