@@ -27,3 +27,9 @@ target_link_libraries(bench_stopping PRIVATE dustcore m)
 # docs/performance.md (x86-64 vectors through target attributes, no -march).
 add_executable(bench_roofline roofline.c)
 target_link_libraries(bench_roofline PRIVATE Threads::Threads)
+# The cost of DIR/diagnostics.csv at the default cadence, as a share of the
+# time step (docs/diagnostics.md, "Cost"); links the daemon's diagnostics writer.
+if(NOT DUST_CORE_ONLY)
+  add_executable(bench_diagnostics_cost diagnostics_cost.c)
+  target_link_libraries(bench_diagnostics_cost PRIVATE duststate m)
+endif()

@@ -9,6 +9,7 @@ set(DUST_INTEGRATION_SCRIPTS
   threads_identical
   aggregate_files
   engines
+  watch
 )
 foreach(t ${DUST_INTEGRATION_SCRIPTS})
   add_test(NAME integration_${t}
