@@ -387,7 +387,8 @@ static int write_render_script(const char *absdir, const state *sel, size_t n, c
         gp_panel(f, &sel[i], t_r, false);
     }
     /* the grid: all side by side, in time order */
-    size_t cols = n <= 3 ? n : n <= 8 ? 4 : n <= 15 ? 5 : 6;
+    size_t cols = (size_t)ceil(sqrt(1.5 * (double)n)); /* about 3:2 panels across to down */
+    cols = cols > n ? n : cols < 1 ? 1 : cols;
     size_t rows = (n + cols - 1) / cols;
     int pw = 380, ph = (int)lround(70 + 300.0 * yr / xr);
     ph = ph < 160 ? 160 : ph > 600 ? 600 : ph;
