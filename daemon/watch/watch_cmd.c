@@ -357,8 +357,8 @@ static void gp_panel(FILE *f, const state *s, double t_r, bool small)
         fprintf(f, "%.4g µs (%.2f T_R)", s->time * 1e6, s->time / t_r);
     else
         fprintf(f, "t = %.4g µs = %.2f T_R   (step %" PRId64 ")", s->time * 1e6, s->time / t_r, s->step);
-    fprintf(f, "\"\nplot 'render-%012" PRId64 ".dat' using 1:($4 == 0 ? $2 : NaN):3 with circles lc rgb '" COLOUR_TARGET
-               "' title 'target', \\\n     '' using 1:($4 == 1 ? $2 : NaN):3 with circles lc rgb '" COLOUR_PROJECTILE
+    fprintf(f, "\"\nplot 'render-%012" PRId64 ".dat' using 1:($4 == 0 ? $2 : NaN):3 with circles lw 0.6 lc rgb '" COLOUR_TARGET
+               "' title 'target', \\\n     '' using 1:($4 == 1 ? $2 : NaN):3 with circles lw 0.6 lc rgb '" COLOUR_PROJECTILE
                "' title 'projectile'\n",
             s->step);
 }
@@ -381,7 +381,16 @@ static int write_render_script(const char *absdir, const state *sel, size_t n, c
     fprintf(f, "set terminal pngcairo size %d,%d noenhanced font 'sans,11'\n", w, h);
     fprintf(f, "set size ratio -1\nset xrange [%.6f:%.6f]\nset yrange [%.6f:%.6f]\n", fr->xlo, fr->xhi, fr->ylo, fr->yhi);
     fprintf(f, "set xlabel 'x, along the collision axis (µm)'\nset ylabel 'y (µm)'\n"
-               "set style fill solid 1.0 border lc rgb '#303030'\nset key outside top right\nset tics out\n");
+               "set key outside top right\nset tics out\n");
+    /* outlines separate the grains; where they are many and small they would hide the colours */
+    size_t most = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t k = 0;
+        for (size_t g = 0; g < sel[i].n; g++)
+            k += in_slice(&sel[i], g, fr);
+        most = k > most ? k : most;
+    }
+    fprintf(f, "set style fill solid 1.0 %s\n", most <= 3000 ? "border lc rgb '#303030'" : "noborder");
     for (size_t i = 0; i < n; i++) {
         fprintf(f, "set output 'render-%012" PRId64 ".png'\n", sel[i].step);
         gp_panel(f, &sel[i], t_r, false);
@@ -394,6 +403,8 @@ static int write_render_script(const char *absdir, const state *sel, size_t n, c
     ph = ph < 160 ? 160 : ph > 600 ? 600 : ph;
     fprintf(f, "set terminal pngcairo size %zu,%zu noenhanced font 'sans,9'\nset output 'render-grid.png'\n",
             cols * (size_t)pw, rows * (size_t)ph + 40);
+    if (most > 600)
+        fprintf(f, "set style fill solid 1.0 noborder\n");
     fprintf(f, "unset key\nset xlabel 'x (µm)'\nset ylabel 'y (µm)'\n"
                "set multiplot layout %zu,%zu title \"%s: target (blue) and projectile (orange), grains within one "
                "radius of the plane through the collision axis\"\n",
