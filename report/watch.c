@@ -348,7 +348,7 @@ static void write_script(FILE *f, const report_diag *d, const report_watch_info 
 {
     fprintf(f, "# figures of one collision's diagnostics (libdustreport; run: gnuplot plots.gp)\n"
                "set terminal pngcairo size 1000,620 noenhanced font 'sans,11'\n"
-               "set grid\nset key below maxrows 2\nset xrange [0:*]\nset autoscale xfixmax\nD = 'diagnostics.dat'\n");
+               "set grid\nset key bmargin center horizontal maxrows 2 width 2\nset bmargin 7\nset xrange [0:*]\nset autoscale xfixmax\nD = 'diagnostics.dat'\n");
     /* energy */
     char what[200];
     snprintf(what, sizeof what, "Energy (E0 = E_kin(0) = %.3g J)", d->row[0][RW_E_KIN]);
