@@ -7,3 +7,4 @@ target_compile_definitions(test_messages PRIVATE DUST_SOURCE_DIR="${PROJECT_SOUR
 dust_add_test(test_campaign test_campaign.c LABELS fast proto LIBS dustproto)
 target_compile_definitions(test_campaign PRIVATE DUST_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 dust_add_test(test_particles_csv test_particles_csv.c LABELS fast proto LIBS dustproto)
+dust_add_test(test_watch test_watch.c LABELS fast proto LIBS dustreport)
