@@ -1,9 +1,9 @@
 # libdustclient (client.c: Lazy Pirate requests, CURVE keys) and the dustdem
-# command (main.c).  Dependencies: proto/, report/ (campaign reports) and
+# command (main.c; plot.c: `dustdem plot`, figures of a job).  Dependencies: proto/, report/ (campaign reports) and
 # ZeroMQ only.
 add_library(dustclient STATIC client.c)
 target_include_directories(dustclient PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dustclient PUBLIC dustproto PkgConfig::ZMQ)
 
-add_executable(dustdem main.c)
+add_executable(dustdem main.c plot.c)
 target_link_libraries(dustdem PRIVATE dustclient dustreport)
