@@ -118,6 +118,9 @@ int plot_main(int argc, char **argv)
         fprintf(stderr, "dustdemd plot: %s (diagnostics off for this run?)\n", err);
         return DUSTDEMD_EXIT_USAGE;
     }
+    /* a running job may be writing its last line: plot the complete ones */
+    while (len > 0 && csv[len - 1] != '\n')
+        len--;
     report_watch_info info;
     snprintf(path, sizeof path, "%s/result.json", dir);
     if (files_read_all(path, MAX_TEXT, &res, &rlen, err, sizeof err) == 0) {

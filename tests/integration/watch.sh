@@ -2,7 +2,8 @@
 #   - `dustdemd plot DIR --out OUT` of a short real collision writes
 #     energy.png, compression.png and coordination.png (PNGs that decode, of
 #     the terminal's size, not blank) and its data, whose columns are the
-#     diagnostics.csv rows rescaled (t/T_R with T_R from result.json);
+#     diagnostics.csv rows rescaled (t/T_R with T_R from result.json); a
+#     torn last line (a run writing it) is left out;
 #   - `dustdemd render DIR --out OUT` draws one PNG per state (each snapshot,
 #     the first and the last checkpoint) and a grid; in the render of step
 #     0, two aggregates apart along x (target at -x, projectile at +x by
@@ -50,6 +51,10 @@ for d, r in zip(dat, diag):
     assert abs(float(d[14]) - dis) <= 1e-8, (d[14], dis)
 P
 note "plot: three PNGs, the data equal to diagnostics.csv rescaled"
+# a run still writing its last line: the complete rows are plotted
+mkdir "$TMP/torn" && cp "$TMP/run/diagnostics.csv" "$TMP/run/result.json" "$TMP/torn/" && printf '1500,2.0e-8,6' >> "$TMP/torn/diagnostics.csv"
+"$DUSTDEMD" plot "$TMP/torn" --out "$TMP/tornplot" > "$TMP/torn.stdout" 2> "$TMP/torn.stderr" || fail "plot of a torn last line failed"
+cmp -s "$TMP/plot/diagnostics.dat" "$TMP/tornplot/diagnostics.dat" || fail "plot of a torn last line: other data"
 
 # ---- render: every state, then the colours of step 0
 "$DUSTDEMD" render "$TMP/run" --out "$TMP/ren" > "$TMP/ren.stdout" 2> "$TMP/ren.stderr" || fail "render failed"
