@@ -9,6 +9,7 @@
  *     submit SCENE.json [--name N] [--priority P] [--id ID] [--wait]
  *     status [ID] [--json]        watch ID [--interval S]
  *     result ID [--json | --diagnostics]   cancel ID
+ *     plot ID --out DIR           (plot.c: the figures of a job)
  *     list [--state S,...] [--name PREFIX] [--limit N] [--json]
  *     ping [--json]               keygen NAME
  *     campaign submit FILE.json [--priority P]

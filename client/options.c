@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "plot.h"
 
 typedef enum opt_kind {
     OPT_FLAG,    /* no value: sets a bool */
@@ -70,6 +71,8 @@ const verb_def verbs[] = {
     {"watch", verb_watch, NULL, NULL, "ID", 1, 1, "--interval", "a live progress bar until the job ends"},
     {"result", verb_result, NULL, NULL, "ID", 1, 1, "--json --diagnostics",
      "the result (--json: the job's result.json; --diagnostics: its diagnostics.csv)"},
+    {"plot", verb_plot, NULL, NULL, "ID", 1, 1, "!--out",
+     "energy.png, compression.png, coordination.png of a finished job's diagnostics.csv into DIR"},
     {"cancel", NULL, send_cancel, show_cancel, "ID", 1, 1, "", "cancel a queued or running job"},
     {"list", NULL, send_list, show_list, "", 0, 0, "--state --name --limit --json",
      "jobs, newest first (--name: a name prefix)"},

@@ -96,7 +96,8 @@ int verb_campaign_report(const args *a)
     size_t n = rep.n_runs, done = 0;
     report_run *runs = calloc(n + 1, sizeof *runs);
     char **texts = calloc(n + 1, sizeof *texts);
-    if (runs == NULL || texts == NULL) {
+    char **diags = calloc(n + 1, sizeof *diags); /* each run's diagnostics.csv (report columns) */
+    if (runs == NULL || texts == NULL || diags == NULL) {
         fprintf(stderr, "dustdem %s: out of memory\n", a->verb);
         rc = EXIT_UNREACHABLE;
     }
@@ -105,7 +106,7 @@ int verb_campaign_report(const args *a)
         if (rep.runs[i].state != PROTO_STATE_DONE)
             continue;
         proto_msg res;
-        st = dustclient_result(c, rep.runs[i].job, &res, err, sizeof err);
+        st = dustclient_result_diagnostics(c, rep.runs[i].job, &res, err, sizeof err);
         if (st != DUSTCLIENT_OK) {
             rc = report(a->verb, st, &res, err);
         } else {
@@ -113,6 +114,10 @@ int verb_campaign_report(const args *a)
             res.result_json = NULL;
             runs[i].result_json = texts[i];
             runs[i].result_len = strlen(texts[i]);
+            diags[i] = res.diagnostics_csv; /* NULL: none */
+            res.diagnostics_csv = NULL;
+            runs[i].diagnostics_csv = diags[i];
+            runs[i].diagnostics_len = diags[i] != NULL ? strlen(diags[i]) : 0;
             done++;
         }
         proto_msg_free(&res);
@@ -133,6 +138,9 @@ int verb_campaign_report(const args *a)
     for (size_t i = 0; texts != NULL && i < n; i++)
         free(texts[i]);
     free(texts);
+    for (size_t i = 0; diags != NULL && i < n; i++)
+        free(diags[i]);
+    free(diags);
     free(runs);
     proto_msg_free(&rep);
     dustclient_destroy(&c);

@@ -120,6 +120,10 @@ args=""
 for d in "$TMP"/s/jobs/small-*; do args="$args $(basename "$d")=$d/result.json"; done
 # shellcheck disable=SC2086
 python3 "$HERE/check_report.py" "$TMP/rep" --results $args || fail "daemon report"
+dirs=""
+for d in "$TMP"/s/jobs/small-*; do dirs="$dirs $(basename "$d")=$d"; done
+# shellcheck disable=SC2086
+python3 "$HERE/check_watch.py" "$TMP/rep" --dirs $dirs >/dev/null || fail "daemon report: the diagnostics columns"
 # status per group: f_gro,mean so far of the finished runs, as printed
 client campaign status small >"$TMP/status.txt" || fail "campaign status"
 python3 - "$TMP/status.txt" "$TMP/cs.json" <<'PY' || fail "campaign status: $(cat "$TMP/status.txt")"

@@ -4,6 +4,8 @@
 # were written: the restarted daemon resumes the job from that checkpoint,
 # drops those rows and writes them again.  `dustdem result ID --diagnostics`
 # prints the file; a job without one (a pair: off by default) exits 3.
+# `dustdem plot ID --out DIR` draws the figures of `dustdemd plot` from the
+# same data; without diagnostics it exits 3, without --out 2.
 . "$(dirname "$0")/lib.sh"
 
 cat >"$TMP/scene.json" <<J
@@ -34,6 +36,11 @@ cmp "$TMP/ref/diagnostics.csv" "$d/diagnostics.csv" ||
 client result "$id" --diagnostics >"$TMP/served.csv" || fail "result --diagnostics failed"
 cmp "$TMP/ref/diagnostics.csv" "$TMP/served.csv" || fail "result --diagnostics does not print the job's diagnostics.csv"
 client result "$id" --json >"$TMP/served.json" || fail "result --json failed"
+# dustdem plot: the figures of the job, from the same data as dustdemd plot of the reference run
+client plot "$id" --out "$TMP/cplot" >"$TMP/cplot.out" 2>"$TMP/cplot.err" || fail "dustdem plot: $(cat "$TMP/cplot.err")"
+"$DUSTDEMD" plot "$TMP/ref" --out "$TMP/dplot" >/dev/null 2>&1 || fail "dustdemd plot failed"
+for f in energy.png compression.png coordination.png; do [ -s "$TMP/cplot/$f" ] || fail "dustdem plot wrote no $f"; done
+cmp "$TMP/cplot/diagnostics.dat" "$TMP/dplot/diagnostics.dat" || fail "dustdem plot and dustdemd plot drew other data"
 grep -q '"diagnostics"' "$TMP/served.json" && fail "result --json carries diagnostics it did not ask for"
 # a pair scene: diagnostics off by default, no file
 echo '{ "setup": { "kind": "pair", "relative_velocity": 1 } }' >"$TMP/pair.json"
@@ -45,7 +52,15 @@ rc=0
 client result pair-1 --diagnostics >"$TMP/none.csv" 2>"$TMP/none.err" || rc=$?
 [ $rc -eq 3 ] || fail "result --diagnostics of a job without them: exit $rc, expected 3"
 grep -q "no diagnostics.csv" "$TMP/none.err" || fail "no diagnostics: $(cat "$TMP/none.err")"
+rc=0
+client plot pair-1 --out "$TMP/pplot" >/dev/null 2>"$TMP/pnone.err" || rc=$?
+[ $rc -eq 3 ] || fail "plot of a job without diagnostics: exit $rc, expected 3"
+grep -q "no diagnostics.csv" "$TMP/pnone.err" || fail "plot, no diagnostics: $(cat "$TMP/pnone.err")"
+rc=0
+client plot "$id" >/dev/null 2>"$TMP/pout.err" || rc=$?
+[ $rc -eq 2 ] || fail "plot without --out: exit $rc, expected 2"
+grep -q -- "--out" "$TMP/pout.err" || fail "plot without --out: $(cat "$TMP/pout.err")"
 stop_daemon s
-note "result --diagnostics prints the file; a pair has none (exit 3)"
+note "result --diagnostics prints the file, plot draws it; a pair has none (exit 3)"
 note "killed after rows past its checkpoint, resumed: diagnostics.csv byte-equal to dustdemd run's"
 note ok
