@@ -11,7 +11,8 @@
  *                      n_target, n_largest, f_gro, outcome, steps, time (s),
  *                      wall_seconds (s), then from the run's diagnostics.csv
  *                      (report_watch_summarize, watch.h):
- *                      max_compression_length (m), partition_step (the
+ *                      max_compression_length (m, up to the closest
+ *                      approach: report_diag_closest), partition_step (the
  *                      step of the row at the decision, or of the last
  *                      row when never decided), kin_share, normal_share,
  *                      sliding_share, rolling_share, twisting_share,

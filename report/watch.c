@@ -219,6 +219,15 @@ report_status report_watch_info_from_result(const char *result_json, size_t len,
 
 /* ------------------------------------------------------------- summary */
 
+size_t report_diag_closest(const report_diag *d)
+{
+    size_t best = 0;
+    for (size_t i = 1; i < d->n; i++)
+        if (d->row[i][RW_SEPARATION] < d->row[best][RW_SEPARATION] || isnan(d->row[best][RW_SEPARATION]))
+            best = i;
+    return best;
+}
+
 report_status report_watch_summarize(const report_diag *d, int64_t decision_step, report_watch_summary *out,
                                      char *err, size_t errlen)
 {
@@ -229,10 +238,11 @@ report_status report_watch_summarize(const report_diag *d, int64_t decision_step
     if (!(e0 > 0))
         return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv: the first row's e_kin is not positive");
     out->max_compression = 0.0;
-    size_t at = 0;
+    size_t at = 0, approach = report_diag_closest(d);
+    out->closest_step = (int64_t)d->row[approach][RW_STEP];
     for (size_t i = 0; i < d->n; i++) {
         double c = d->row[i][RW_COMPRESSION];
-        if (c > out->max_compression)
+        if (i <= approach && c > out->max_compression)
             out->max_compression = c;
         if (decision_step < 0 || d->row[i][RW_STEP] <= (double)decision_step)
             at = i;
@@ -316,16 +326,19 @@ static void write_data(FILE *f, const report_diag *d, const report_watch_info *i
 {
     double e0 = d->row[0][RW_E_KIN];
     fprintf(f, "# t/T_R t(us) step contacts contacts_between coordination compression_length(µm) separation(µm) "
-               "e_kin/E0 e_normal/E0 e_sliding/E0 e_rolling/E0 e_twisting/E0 e_damping/E0 dissipated/E0  "
+               "e_kin/E0 e_normal/E0 e_sliding/E0 e_rolling/E0 e_twisting/E0 e_damping/E0 dissipated/E0 approach(1: up to "
+               "the closest approach)  "
                "(E0 = %.6g J, T_R = %.6g s)\n",
             e0, in->t_r);
+    size_t ca = report_diag_closest(d);
     for (size_t i = 0; i < d->n; i++) {
         const double *r = d->row[i];
         double dis = r[RW_E_NORMAL] + r[RW_E_SLIDING] + r[RW_E_ROLLING] + r[RW_E_TWISTING] + r[RW_E_DAMPING];
-        fprintf(f, "%.9g %.9g %.0f %.0f %.0f %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", r[RW_T] / in->t_r,
+        fprintf(f, "%.9g %.9g %.0f %.0f %.0f %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %s\n", r[RW_T] / in->t_r,
                 r[RW_T] * 1e6, r[RW_STEP], r[RW_CONTACTS], r[RW_CONTACTS_BETWEEN], r[RW_COORDINATION],
                 r[RW_COMPRESSION] * 1e6, r[RW_SEPARATION] * 1e6, r[RW_E_KIN] / e0, r[RW_E_NORMAL] / e0,
-                r[RW_E_SLIDING] / e0, r[RW_E_ROLLING] / e0, r[RW_E_TWISTING] / e0, r[RW_E_DAMPING] / e0, dis / e0);
+                r[RW_E_SLIDING] / e0, r[RW_E_ROLLING] / e0, r[RW_E_TWISTING] / e0, r[RW_E_DAMPING] / e0, dis / e0,
+                i <= ca ? "1" : "0");
     }
 }
 
@@ -363,13 +376,29 @@ static void write_script(FILE *f, const report_diag *d, const report_watch_info 
                "     D using 1:14 with lines lw 2 lc rgb '#ff7f0e' title 'damping'\n");
     /* compression */
     fig(f, "compression.png", "Compression and separation", in, "compression length (µm)");
-    fprintf(f, "set yrange [0:*]\nset y2range [0:*]\nset y2label 'separation of the centres of mass (µm)'\n"
+    double cmax = 0.0;
+    for (size_t i = 0; i <= report_diag_closest(d); i++)
+        cmax = d->row[i][RW_COMPRESSION] > cmax ? d->row[i][RW_COMPRESSION] : cmax;
+    /* the scale of the compression up to the closest approach (what follows may leave it) */
+    if (cmax > 0)
+        fprintf(f, "set yrange [0:%.9g]\n", 1.5e6 * cmax);
+    else
+        fprintf(f, "set yrange [0:*]\n");
+    fprintf(f, "set y2range [*:*]\nset y2label 'separation of the centres of mass (µm)'\n"
                "set ytics nomirror\nset y2tics\n");
     if (isfinite(in->r1))
-        fprintf(f, "set label 1 'r1 = %.3g µm' at graph 0.02, graph 0.95\n", in->r1 * 1e6);
-    fprintf(f, "plot D using 1:7 axes x1y1 with lines lw 2.5 lc rgb '#d62728' title 'compression length', \\\n"
+        fprintf(f, "set ylabel 'compression length (µm; r1 = %.3g µm)'\n", in->r1 * 1e6);
+    size_t ca = report_diag_closest(d);
+    fprintf(f, "set arrow 1 from %.9g, graph 0 to %.9g, graph 1 nohead dt 3 lc rgb '#777777'\n"
+               "set label 2 'closest approach' at %.9g, graph 0.03 offset 0.5, 0 tc rgb '#555555'\n",
+            d->row[ca][RW_T] / in->t_r, d->row[ca][RW_T] / in->t_r, d->row[ca][RW_T] / in->t_r);
+    fprintf(f, "plot D using 1:($16 == 1 ? $7 : NaN) axes x1y1 with lines lw 2.5 lc rgb '#d62728' title "
+               "'compression length', \\\n"
+               "     D using 1:($16 == 0 || $0 == %zu ? $7 : NaN) axes x1y1 with lines lw 1 dt 2 lc rgb '#d62728' "
+               "title 'the same after the closest approach (grows with the gap once grains are exchanged)', \\\n"
                "     D using 1:8 axes x1y2 with lines lw 2 lc rgb '#1f77b4' title 'separation'\n"
-               "unset label 1\n");
+               "unset label 2\nunset arrow 1\n",
+            ca);
     /* coordination */
     fig(f, "coordination.png", "Contacts", in, "mean coordination number");
     fprintf(f, "set yrange [*:*]\nset y2range [0:*]\nset y2label 'contacts between target and projectile'\n"

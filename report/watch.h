@@ -10,7 +10,8 @@
  *                     each channel (normal, sliding, rolling, twisting,
  *                     damping) and in all, in units of the initial kinetic
  *                     energy, against t/T_R
- *   compression.png   the compression length and the separation of the
+ *   compression.png   the compression length (solid up to the closest
+ *                     approach, dashed after it) and the separation of the
  *                     target's and projectile's centres of mass, um, against
  *                     t/T_R
  *   coordination.png  the mean coordination number and the contacts
@@ -86,13 +87,22 @@ report_status report_watch_info_from_result(const char *result_json, size_t len,
 report_status report_watch_plot(const char *csv, size_t len, const report_watch_info *info, const char *out_dir,
                                 const report_options *o, char *err, size_t errlen);
 
+/* The row of the closest approach: the smallest separation (the first
+ * such row).  Past it compression_length stops measuring a compression
+ * when grains have changed sides: a projectile grain left on the target
+ * stretches the projectile's extent across the gap, so W_T + W_P - W grows
+ * with the distance between the receding aggregates. */
+size_t report_diag_closest(const report_diag *d);
+
 /* The summary of a run for the campaign report: the largest compression
- * length and the energy partition at the row of the decision (the last
+ * length up to the closest approach (report_diag_closest) and the energy
+ * partition at the row of the decision (the last
  * row with step <= decision_step; decision_step < 0: the last row), each
  * channel's dissipation and the kinetic energy as a share of the first
  * row's kinetic energy. */
 typedef struct report_watch_summary {
-    double max_compression;   /* m */
+    double max_compression;   /* m, over the rows up to the closest approach */
+    int64_t closest_step;     /* the step of the closest approach */
     int64_t step;             /* the step of the partition's row */
     double kin, normal, sliding, rolling, twisting, damping; /* / E_kin(0) */
 } report_watch_summary;

@@ -7,7 +7,7 @@ diagnostics.csv and result.json independently of libdustreport.
     python3 check_watch.py REPORT_DIR --dirs ID=DIR ...
 
 The maximum compression length is the largest compression_length of the
-file; the partition row is the last with step <= result.json's
+rows up to the closest approach (the first row of smallest separation); the partition row is the last with step <= result.json's
 decision.step (the last row when decision is null); each share is that
 row's energy over the first row's e_kin.  The report prints every number
 as the shortest text that reads back as the same double, so the check is
@@ -34,7 +34,10 @@ def expect(rid, res, diag_path):
     if dec is not None:
         at = [r for r in rows if int(r["step"]) <= dec["step"]][-1]
     e0 = float(rows[0]["e_kin"])
-    want = {"max_compression_length": max([0.0] + [float(r["compression_length"]) for r in rows]),
+    # the closest approach: the first row of the smallest separation
+    seps = [float(r["separation"]) for r in rows]
+    ca = min(range(len(rows)), key=lambda i: (seps[i], i))
+    want = {"max_compression_length": max([0.0] + [float(r["compression_length"]) for r in rows[:ca + 1]]),
             "partition_step": int(at["step"])}
     for k, c in (("kin_share", "e_kin"), ("normal_share", "e_normal"), ("sliding_share", "e_sliding"),
                  ("rolling_share", "e_rolling"), ("twisting_share", "e_twisting"), ("damping_share", "e_damping")):

@@ -94,6 +94,15 @@ TEST(summary)
     CHECK(s.step == 100 && s.kin == 0.25 && s.sliding == 0.375);
     CHECK(report_watch_summarize(&d, 0, &s, err, sizeof err) == REPORT_OK && s.step == 0 && s.kin == 1);
     report_diag_free(&d);
+    /* past the closest approach (the smallest separation) compression_length is no compression */
+    const char *apart = HEAD "0,0,10,0,2,0,1e-06,4,0,0,0,0,0,1\n"
+                             "50,1e-09,12,2,2.4,2e-08,8e-07,3,0,0,0,0,0,1\n"
+                             "100,2e-09,12,2,2.4,5e-08,2e-06,1,0,0,0,0,0,1\n";
+    CHECK(parse(apart, &d, err) == REPORT_OK);
+    CHECK(report_diag_closest(&d) == 1);
+    CHECK(report_watch_summarize(&d, -1, &s, err, sizeof err) == REPORT_OK);
+    CHECK(s.max_compression == 2e-08 && s.closest_step == 50 && s.step == 100);
+    report_diag_free(&d);
     report_diag e = {0, NULL};
     CHECK(report_watch_summarize(&e, -1, &s, err, sizeof err) == REPORT_EINVAL);
 }
