@@ -395,7 +395,7 @@ static void write_script(FILE *f, const report_diag *d, const report_watch_info 
     fprintf(f, "plot D using 1:($16 == 1 ? $7 : NaN) axes x1y1 with lines lw 2.5 lc rgb '#d62728' title "
                "'compression length', \\\n"
                "     D using 1:($16 == 0 || $0 == %zu ? $7 : NaN) axes x1y1 with lines lw 1 dt 2 lc rgb '#d62728' "
-               "title 'the same after the closest approach (grows with the gap once grains are exchanged)', \\\n"
+               "title 'after the closest approach (no compression once they recede)', \\\n"
                "     D using 1:8 axes x1y2 with lines lw 2 lc rgb '#1f77b4' title 'separation'\n"
                "unset label 2\nunset arrow 1\n",
             ca);
