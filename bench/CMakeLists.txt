@@ -31,3 +31,9 @@ target_link_libraries(bench_roofline PRIVATE Threads::Threads)
 # pure library, no DEM.
 add_executable(bench_search_synthetic search_synthetic.c)
 target_link_libraries(bench_search_synthetic PRIVATE dustsearch m)
+# The cost of DIR/diagnostics.csv at the default cadence, as a share of the
+# time step (docs/diagnostics.md, "Cost"); links the daemon's diagnostics writer.
+if(NOT DUST_CORE_ONLY)
+  add_executable(bench_diagnostics_cost diagnostics_cost.c)
+  target_link_libraries(bench_diagnostics_cost PRIVATE duststate m)
+endif()
