@@ -2,28 +2,28 @@
 # its threads are its own team (pool.c), not OpenMP.
 add_library(dustcore STATIC
   errors.c
-  material.c
   system.c
-  effects/registry.c
-  pool.c
-  nlist.c
-  sim.c
-  kernels.c
-  state.c
   rng.c
-  aggregate.c
-  aggregate_cpe.c
-  aggregate_bpca.c
-  aggregate_bcca.c
-  aggregate_file.c
-  collision.c
-  scene.c
-  analysis.c
-  outcome.c
-  diagnostics.c
-  job.c
-  gpu/gpu.c
-  gpu/engine_host.c
+  fragments.c
+  effects/material.c
+  effects/registry.c
+  engine/pool.c
+  engine/nlist.c
+  engine/sim.c
+  engine/isa.c
+  engine/state.c
+  engine/diagnostics.c
+  engine/gpu/gpu.c
+  engine/gpu/engine_host.c
+  aggregates/registry.c
+  aggregates/cpe.c
+  aggregates/bpca.c
+  aggregates/bcca.c
+  aggregates/file.c
+  job/collision.c
+  job/scene.c
+  job/outcome.c
+  job/job.c
 )
 target_include_directories(dustcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dustcore PUBLIC Threads::Threads m)
@@ -31,13 +31,13 @@ target_link_libraries(dustcore PUBLIC Threads::Threads m)
 target_compile_options(dustcore PRIVATE -fno-math-errno)
 # The kernels also assume no floating-point traps (none are ever enabled):
 # the compiler may then evaluate both sides of a selection in vector lanes.
-# Neither option changes a computed value (kernels.h: all levels agree).
+# Neither option changes a computed value (engine/isa.h: all levels agree).
 
-# The contact pass, compiled once per instruction-set level (kernels.h): the
+# The contact pass, compiled once per instruction-set level (engine/isa.h): the
 # baseline everywhere; AVX2 and AVX-512 on x86-64, chosen at run time from
 # the CPU.  All levels give the same bits.
 function(dust_kernels isa)
-  add_library(dustkernels_${isa} OBJECT sim_kernels.c)
+  add_library(dustkernels_${isa} OBJECT engine/contact_pass.c)
   target_include_directories(dustkernels_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(dustkernels_${isa} PRIVATE KERNELS_ISA=${isa} ${ARGN})
   target_compile_options(dustkernels_${isa} PRIVATE -fno-math-errno -fno-trapping-math ${DUST_KERNELS_FLAGS_${isa}})
@@ -54,7 +54,7 @@ endif()
 
 # The CUDA backend of the device engine (see the top-level DUST_CUDA).
 if(DUST_HAVE_CUDA)
-  add_library(dustcuda STATIC gpu/engine_cuda.cu)
+  add_library(dustcuda STATIC engine/gpu/engine_cuda.cu)
   target_include_directories(dustcuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # -fmad=false: no fused multiply-add, as -ffp-contract=off on the CPU.
   target_compile_options(dustcuda PRIVATE -fmad=false -Xcompiler=-Wall,-Wextra)

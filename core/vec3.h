@@ -6,7 +6,7 @@
 #define DUST_VEC3_H
 #include <math.h>
 
-#include "hd.h"
+#include "hostdev.h"
 
 static inline DUST_HD double v3_dot(const double a[3], const double b[3])
 {

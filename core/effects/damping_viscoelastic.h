@@ -12,7 +12,7 @@
  */
 #ifndef DUST_DAMPING_VISCOELASTIC_H
 #define DUST_DAMPING_VISCOELASTIC_H
-#include "../hd.h"
+#include "hostdev.h"
 
 /* The coefficient c' (Pa s) with F = c' a ddelta/dt. */
 static inline DUST_HD double damping_viscoelastic_coefficient(double t_vis, double nu_i, double nu_j, double estar)

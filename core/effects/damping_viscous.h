@@ -16,7 +16,7 @@
 #define DUST_DAMPING_VISCOUS_H
 #include <math.h>
 
-#include "../hd.h"
+#include "hostdev.h"
 
 /* The coefficient c (kg/s) from zeta, reduced mass mu (kg) and k_n (N/m). */
 static inline DUST_HD double damping_viscous_coefficient(double zeta, double mu, double kn)

@@ -17,7 +17,7 @@
  */
 #ifndef DUST_EFFECT_H
 #define DUST_EFFECT_H
-#include "../dust.h"
+#include "dust.h"
 
 enum {
     EFFECT_NEEDS_POINTERS = 1u << 0,

@@ -51,7 +51,7 @@
  */
 #ifndef DUST_INELASTIC_WADA_H
 #define DUST_INELASTIC_WADA_H
-#include "../vec3.h"
+#include "vec3.h"
 
 enum { INELASTIC_NONE = 0, INELASTIC_SLIDING = 1, INELASTIC_ROLLING = 2 };
 

@@ -30,7 +30,7 @@
 #define DUST_NORMAL_JKR_H
 #include <math.h>
 
-#include "../hd.h"
+#include "hostdev.h"
 
 #define JKR_S_MIN 0.55032120814910446   /* 6^(-1/3) */
 #define JKR_D_MIN (-0.82548181222365669) /* 3 s^4 - 2 s at s_min = -1.5 * 6^(-1/3) */

@@ -3,7 +3,7 @@
  * means: a kernel header in this folder, a row here, and a branch of the
  * compile-time specialisation in sim_kernels.c.
  */
-#include "effect.h"
+#include "effects/effect.h"
 
 #include <math.h>
 #include <stdio.h>

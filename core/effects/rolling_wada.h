@@ -12,7 +12,7 @@
  */
 #ifndef DUST_ROLLING_WADA_H
 #define DUST_ROLLING_WADA_H
-#include "../vec3.h"
+#include "vec3.h"
 
 /* Adds the rolling torques on i and j. */
 static inline DUST_HD void rolling_wada_torque(double kr, double R, const double ni[3], const double nj[3], double mi[3],

@@ -18,7 +18,7 @@
  */
 #ifndef DUST_SLIDING_WADA_H
 #define DUST_SLIDING_WADA_H
-#include "../vec3.h"
+#include "vec3.h"
 
 /* Sliding displacement s and the factor b for one contact. */
 static inline DUST_HD void sliding_wada_displacement(const double ni[3], const double nj[3], const double nc[3], double ri,

@@ -13,7 +13,7 @@
  */
 #ifndef DUST_TWISTING_WADA_H
 #define DUST_TWISTING_WADA_H
-#include "../vec3.h"
+#include "vec3.h"
 
 /* Midpoint increment of the twist angle over dt.  Branch-free (the quotient
  * is formed and then discarded when the axis is undefined) so that the

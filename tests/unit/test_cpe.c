@@ -21,7 +21,7 @@
 #include <time.h>
 
 #include "dust.h"
-#include "job_internal.h"
+#include "job/outcome.h"
 #include "testlib.h"
 
 static double now_s(void)

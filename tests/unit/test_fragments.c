@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "dust.h"
-#include "job_internal.h"
+#include "job/outcome.h"
 #include "testlib.h"
 
 TEST(empty_and_isolated)

@@ -33,7 +33,7 @@
 #include <string.h>
 
 #include "dust.h"
-#include "job_internal.h"
+#include "job/outcome.h"
 #include "testlib.h"
 
 /* Five ice spheres: 0-1 bonded (C1, target 0, projectile 1 by index with

@@ -17,7 +17,7 @@
 
 #include "cluster_util.h"
 #include "pair_util.h"
-#include "sim_internal.h"
+#include "engine/layout.h"
 #include "testlib.h"
 
 typedef struct final_state {

@@ -4,13 +4,13 @@
  * The CUDA backend exists only in builds with DUST_HAVE_CUDA (CMake option
  * DUST_CUDA); without it, asking for it is refused with that reason.
  */
-#include "gpu.h"
+#include "engine/gpu/gpu.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "backends.h"
+#include "engine/gpu/backends.h"
 
 struct gpu_sim {
     gpu_backend backend;

@@ -98,8 +98,8 @@
 #include "effects/rolling_wada.h"
 #include "effects/sliding_wada.h"
 #include "effects/twisting_wada.h"
-#include "kernels.h"
-#include "sim_internal.h"
+#include "engine/isa.h"
+#include "engine/layout.h"
 #include "vec3.h"
 
 /* Centres closer than this fraction of r_i + r_j are treated as coincident:

@@ -30,7 +30,7 @@
             *(p) = v_;                                                                                           \
     } while (0)
 
-#include "engine.inc"
+#include "engine/gpu/engine.inc"
 
 static int dev_alloc(void **p, size_t bytes)
 {

@@ -41,8 +41,8 @@
 #include "effects/rolling_wada.h"
 #include "effects/sliding_wada.h"
 #include "effects/twisting_wada.h"
-#include "gpu/gpu.h"
-#include "sim_internal.h"
+#include "engine/gpu/gpu.h"
+#include "engine/layout.h"
 #include "vec3.h"
 
 /* Initial overlaps beyond this many delta_0 are refused (EOVERLAP): the

@@ -39,16 +39,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../effects/damping_viscoelastic.h"
-#include "../effects/damping_viscous.h"
-#include "../effects/inelastic_wada.h"
-#include "../effects/normal_jkr.h"
-#include "../effects/rolling_wada.h"
-#include "../effects/sliding_wada.h"
-#include "../effects/twisting_wada.h"
-#include "../sim_internal.h"
-#include "../vec3.h"
-#include "backends.h"
+#include "effects/damping_viscoelastic.h"
+#include "effects/damping_viscous.h"
+#include "effects/inelastic_wada.h"
+#include "effects/normal_jkr.h"
+#include "effects/rolling_wada.h"
+#include "effects/sliding_wada.h"
+#include "effects/twisting_wada.h"
+#include "engine/layout.h"
+#include "vec3.h"
+#include "engine/gpu/backends.h"
 
 /* This backend's engine object (gpu_host_impl, gpu_cuda_impl). */
 #define gpu_sim GPU_SYM(impl)

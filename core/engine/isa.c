@@ -2,7 +2,7 @@
  * kernels.c -- the choice of the contact pass's instruction-set level
  * (kernels.h).
  */
-#include "kernels.h"
+#include "engine/isa.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -49,8 +49,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
-#include "job_internal.h"
+#include "aggregates/aggregates.h"
+#include "job/outcome.h"
 
 /* ------------------------------------------------------------ gap search */
 

@@ -36,9 +36,9 @@
 #define DUST_SIM_INTERNAL_H
 #include "dust.h"
 #include "effects/effect.h"
-#include "hd.h"
-#include "kernels.h"
-#include "pool.h"
+#include "hostdev.h"
+#include "engine/isa.h"
+#include "engine/pool.h"
 
 #define SIM_BLOCK 1024
 

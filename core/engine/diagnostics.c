@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "dust.h"
-#include "sim_internal.h"
+#include "engine/layout.h"
 
 dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *out)
 {

@@ -63,7 +63,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
+#include "aggregates/aggregates.h"
 
 #define MAX_OVERLAP 3.0        /* delta_0, as sim.c's MAX_INITIAL_OVERLAP */
 #define DEFAULT_TOL_REL 0.1    /* of the pair's delta_c */

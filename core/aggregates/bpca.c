@@ -43,7 +43,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
+#include "aggregates/aggregates.h"
 
 typedef struct bpca_near {
     const double *x;

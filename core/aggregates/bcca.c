@@ -49,7 +49,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
+#include "aggregates/aggregates.h"
 
 typedef struct bcca_ctx {
     double *x;       /* 3 N positions */

@@ -19,7 +19,7 @@
  * sleeper's futex sees the new value.
  */
 #define _GNU_SOURCE /* syscall() */
-#include "pool.h"
+#include "engine/pool.h"
 
 #include <limits.h>
 #include <pthread.h>

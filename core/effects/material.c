@@ -21,7 +21,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
+#include "aggregates/aggregates.h"
 #include "effects/normal_jkr.h"
 
 /* Presets.  Each row is one monomer kind as the literature simulates it;

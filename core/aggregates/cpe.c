@@ -77,8 +77,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
-#include "job_internal.h"
+#include "aggregates/aggregates.h"
+#include "job/outcome.h"
 
 #define CPE_CUT_TOL 1e-9
 #define CPE_OWNER_BLOCKED 255u

@@ -42,7 +42,7 @@
 #define GPU_ATOMIC_ADD(p, v) atomicAdd((unsigned long long *)(p), (unsigned long long)(v))
 #define GPU_ATOMIC_MIN(p, v) atomicMin((long long *)(p), (long long)(v))
 
-#include "engine.inc"
+#include "engine/gpu/engine.inc"
 
 static cudaError_t last_error = cudaSuccess;
 

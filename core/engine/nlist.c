@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim_internal.h"
+#include "engine/layout.h"
 
 #define KEY_BITS 21
 #define KEY_OFF (1LL << (KEY_BITS - 1))

@@ -12,7 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "../dust.h"
+#include "dust.h"
 
 #ifdef __cplusplus
 extern "C" {

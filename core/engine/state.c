@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim_internal.h"
+#include "engine/layout.h"
 
 #define SET_ERR(...)                                                                                             \
     do {                                                                                                         \

@@ -34,8 +34,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "aggregate_internal.h"
-#include "job_internal.h"
+#include "aggregates/aggregates.h"
+#include "job/outcome.h"
 
 /* ------------------------------------------------------------ registry */
 

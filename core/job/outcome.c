@@ -44,7 +44,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "job_internal.h"
+#include "job/outcome.h"
 
 dust_outcome dust_outcome_classify(size_t n_largest, size_t n_target, size_t n_projectile)
 {

@@ -54,7 +54,7 @@
  */
 #ifndef DUST_GPU_H
 #define DUST_GPU_H
-#include "../dust.h"
+#include "dust.h"
 
 struct dust_sim;
 

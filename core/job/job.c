@@ -40,7 +40,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "job_internal.h"
+#include "job/outcome.h"
 
 struct dust_job {
     dust_scene scene; /* resolved */
