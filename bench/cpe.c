@@ -47,11 +47,11 @@ int main(int argc, char **argv)
     for (char *tok = strtok_r(radii, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         double sumc = 0;
         for (int seed = 1; seed <= seeds; seed++) {
-            dust_cpe_params p = {.radius_over_r1 = atof(tok), .filling_factor = phi, .spacing = spacing};
+            dust_aggregate_params p = {.radius_over_r1 = atof(tok), .filling_factor = phi, .spacing = spacing};
             dust_rng rng;
             dust_rng_seed(&rng, (uint64_t)seed, 0);
             dust_system sys;
-            dust_cpe_report rep;
+            dust_aggregate_report rep;
             char err[256];
             double t0 = now();
             if (dust_cpe_build(&p, &m, &rng, &sys, &rep, err, sizeof err)) {

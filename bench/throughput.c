@@ -208,7 +208,7 @@ int main(int argc, char **argv)
         return 1;
     }
     dust_system sys;
-    dust_cpe_report ra, rb;
+    dust_aggregate_report ra, rb;
     double t0 = now();
     if (dust_collision_build(&sc, &sys, &ra, &rb, err, sizeof err)) {
         fprintf(stderr, "build: %s\n", err);

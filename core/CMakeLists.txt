@@ -5,6 +5,7 @@ add_library(dustcore STATIC
   system.c
   rng.c
   fragments.c
+  hash.c
   effects/material.c
   effects/registry.c
   engine/pool.c

@@ -59,6 +59,14 @@ typedef enum dust_status {
 /* A static, human-readable name for a status code. */
 const char *dust_strerror(dust_status st);
 
+/* ----------------------------------------------------------------- hashing */
+
+/* 64-bit FNV-1a: folds len bytes of data into h; a hash starts from
+ * DUST_FNV1A_BASIS.  The one copy behind dust_state_hash,
+ * dust_particle_set_hash and the checkpoint's identities (hash.c). */
+#define DUST_FNV1A_BASIS 0xcbf29ce484222325ull
+uint64_t dust_fnv1a(uint64_t h, const void *data, size_t len);
+
 /* ---------------------------------------------------------------- material */
 
 /* One kind of monomer: its radius and material constants (docs/model.md §2). */
@@ -93,6 +101,15 @@ const dust_material_preset *dust_material_preset_find(const char *name);
 
 /* Whether m equals the preset's constants bit for bit. */
 bool dust_material_is_preset(const dust_material *m, const dust_material_preset *p);
+
+/* The constants of m in one fixed order: radius, density, youngs_modulus,
+ * poisson_ratio, surface_energy, critical_rolling_displacement.  The one
+ * list by which materials are compared and hashed. */
+#define DUST_MATERIAL_FIELDS 6
+void dust_material_values(const dust_material *m, double v[DUST_MATERIAL_FIELDS]);
+
+/* Whether a and b are the same material, constant for constant (bit for bit). */
+bool dust_material_same(const dust_material *a, const dust_material *b);
 
 /* Checks every field; names the bad one in err (prefix: field path). */
 dust_status dust_material_check(const dust_material *m, const char *path, char *err, size_t errlen);
@@ -501,9 +518,6 @@ typedef struct dust_aggregate_params {
     dust_material material;
 } dust_aggregate_params;
 
-/* The CPE parameters are the aggregate parameters (historical name). */
-typedef dust_aggregate_params dust_cpe_params;
-
 typedef struct dust_collision_setup {
     double relative_velocity; /* v_col, m/s (> 0) */
     double impact_parameter;  /* b_imp along +y, m */
@@ -655,9 +669,6 @@ typedef struct dust_aggregate_report {
     uint64_t source_hash;     /* file: dust_particle_set_hash of what was read */
 } dust_aggregate_report;
 
-/* The CPE report is the aggregate report (historical name). */
-typedef dust_aggregate_report dust_cpe_report;
-
 /* A particle set read from a file, for the "file" aggregate method.
  * core/ reads no files: the caller fills this (daemon/state/particles.c
  * reads CSV through proto/particles_csv.c, and dustdem's HDF5 snapshots
@@ -729,15 +740,15 @@ double dust_aggregate_radius_estimate(const dust_aggregate_params *p, double r1)
 
 /* Builds one CPE aggregate of material m centred on its centre of mass,
  * randomly oriented, into sys (allocated here; contacts i < j). */
-dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
-                           dust_cpe_report *rep, char *err, size_t errlen);
+dust_status dust_cpe_build(const dust_aggregate_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                           dust_aggregate_report *rep, char *err, size_t errlen);
 
 /* Two-aggregate collision of §15 / two-particle scene; sys is allocated.
  * dust_collision_build_loaded takes the particle sets of "file"
  * aggregates: loaded[0] the target's, loaded[1] the projectile's (NULL when
  * its method reads none, or when the projectile is the target's again). */
-dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cpe_report *rep_a,
-                                 dust_cpe_report *rep_b, char *err, size_t errlen);
+dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_aggregate_report *rep_a,
+                                 dust_aggregate_report *rep_b, char *err, size_t errlen);
 dust_status dust_collision_build_loaded(const dust_scene *sc, const dust_particle_set *const loaded[2],
                                         dust_system *sys, dust_aggregate_report *rep_a,
                                         dust_aggregate_report *rep_b, char *err, size_t errlen);

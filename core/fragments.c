@@ -128,23 +128,3 @@ nomem:
     memset(out, 0, sizeof *out);
     return DUST_ENOMEM;
 }
-
-dust_status dust_sim_fragments(const dust_sim *s, dust_fragments *out)
-{
-    if (!s || !out)
-        return DUST_EINVAL;
-    memset(out, 0, sizeof *out);
-    size_t n = dust_sim_n(s);
-    size_t nc = dust_sim_contacts(s, NULL, 0);
-    int32_t *pairs = malloc((nc ? 2 * nc : 2) * sizeof *pairs);
-    if (!pairs)
-        return DUST_ENOMEM;
-    size_t got = dust_sim_contacts(s, pairs, nc);
-    if (got != nc) {
-        free(pairs);
-        return DUST_EINTERNAL;
-    }
-    dust_status st = dust_fragments_compute(n, pairs, nc, out);
-    free(pairs);
-    return st;
-}

@@ -63,9 +63,6 @@ dust_status agg_ballistic_finish(const char *method, dust_status st, size_t n, d
                                  size_t n_pairs, const dust_material *m, size_t misses, dust_system *sys,
                                  dust_aggregate_report *rep, char *err, size_t errlen);
 
-/* Whether two materials are the same, constant for constant (bit for bit). */
-bool agg_same_material(const dust_material *a, const dust_material *b);
-
 /* The bond length of two touching monomers of material m: 2 r1 - delta_0
  * (DUST_SPACING_EQUILIBRIUM, JKR equilibrium, zero force) or 2 r1. */
 double agg_bond_length(const dust_material *m, dust_spacing spacing);

@@ -78,7 +78,7 @@
 #include <string.h>
 
 #include "aggregates/aggregates.h"
-#include "job/outcome.h"
+#include "aggregates/cpe.h"
 
 #define CPE_CUT_TOL 1e-9
 #define CPE_OWNER_BLOCKED 255u
@@ -89,13 +89,13 @@
 
 /* ---------------------------------------------------------- parameters */
 
-int64_t dust_cpe_target_n(const dust_cpe_params *p)
+int64_t dust_cpe_target_n(const dust_aggregate_params *p)
 {
     double r = p->radius_over_r1;
     return (int64_t)llround(p->filling_factor * r * r * r);
 }
 
-dust_status dust_cpe_params_check(const dust_cpe_params *p, const char *path, char *err, size_t errlen)
+dust_status dust_cpe_params_check(const dust_aggregate_params *p, const char *path, char *err, size_t errlen)
 {
     if (!(p->radius_over_r1 >= 1.0 && p->radius_over_r1 <= 500.0)) {
         if (err)
@@ -132,7 +132,7 @@ dust_status dust_cpe_params_check(const dust_cpe_params *p, const char *path, ch
 }
 
 /* Whether p asks for a coordination target (NaN and 0: no). */
-static bool cpe_has_target(const dust_cpe_params *p)
+static bool cpe_has_target(const dust_aggregate_params *p)
 {
     return isfinite(p->coordination_number) && p->coordination_number > 0.0;
 }
@@ -173,7 +173,7 @@ typedef struct cpe_lattice {
     long L;     /* |i|, |j|, |k| <= L for every site inside the cut */
 } cpe_lattice;
 
-static void cpe_lattice_init(const dust_cpe_params *p, const dust_material *m, cpe_lattice *lat)
+static void cpe_lattice_init(const dust_aggregate_params *p, const dust_material *m, cpe_lattice *lat)
 {
     double dnn = agg_bond_length(m, p->spacing);
     double rc = p->radius_over_r1 * m->radius * (1.0 + CPE_CUT_TOL);
@@ -203,7 +203,7 @@ static long cpe_kmax(const cpe_lattice *lat, long n2)
     return k;
 }
 
-size_t dust_cpe_count_sites(const dust_cpe_params *p, const dust_material *m)
+size_t dust_cpe_count_sites(const dust_aggregate_params *p, const dust_material *m)
 {
     cpe_lattice lat;
     cpe_lattice_init(p, m, &lat);
@@ -696,8 +696,8 @@ static void cpe_mean_position(const double *x, size_t n, double c[3])
 
 /* One CPE build: the random extraction of step 3 (biased = false) or the
  * biased one of step 7 with this beta. */
-static dust_status cpe_build_one(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
-                                 dust_cpe_report *rep, bool biased, double beta, char *err, size_t errlen)
+static dust_status cpe_build_one(const dust_aggregate_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                                 dust_aggregate_report *rep, bool biased, double beta, char *err, size_t errlen)
 {
     dust_status st;
 
@@ -894,15 +894,15 @@ fail:
 }
 
 /* Step 7: the extraction bias that gives the target coordination number. */
-static dust_status cpe_build_tuned(const dust_cpe_params *p, const dust_material *m, dust_rng *rng,
-                                   dust_system *sys, dust_cpe_report *rep, char *err, size_t errlen)
+static dust_status cpe_build_tuned(const dust_aggregate_params *p, const dust_material *m, dust_rng *rng,
+                                   dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen)
 {
     const double target = p->coordination_number;
     const dust_rng start = *rng;
     double best_beta = 0.0, best_c = NAN;
     double c_at[2];
     const double ends[2] = {-CPE_BIAS_MAX, CPE_BIAS_MAX};
-    dust_cpe_report r;
+    dust_aggregate_report r;
     dust_system trial;
     for (int e = 0; e < 2; e++) {
         dust_rng t = start;
@@ -962,8 +962,8 @@ static dust_status cpe_build_tuned(const dust_cpe_params *p, const dust_material
     return st;
 }
 
-dust_status dust_cpe_build(const dust_cpe_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
-                           dust_cpe_report *rep, char *err, size_t errlen)
+dust_status dust_cpe_build(const dust_aggregate_params *p, const dust_material *m, dust_rng *rng, dust_system *sys,
+                           dust_aggregate_report *rep, char *err, size_t errlen)
 {
     if (err && errlen)
         err[0] = '\0';

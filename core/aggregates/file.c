@@ -211,7 +211,7 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
         if (!(isfinite(mi.radius) && mi.radius > 0.0))
             FAIL(DUST_EINVAL, "%s: the radius %g is not a finite number > 0", who(a, sizeof a, s, i), mi.radius);
         int k = 0;
-        while (k < nt && !agg_same_material(&table[k], &mi))
+        while (k < nt && !dust_material_same(&table[k], &mi))
             k++;
         if (k == nt) {
             if (nt == DUST_MAX_MATERIALS)

@@ -35,7 +35,6 @@
 #include <string.h>
 
 #include "aggregates/aggregates.h"
-#include "job/outcome.h"
 
 /* ------------------------------------------------------------ registry */
 
@@ -230,15 +229,6 @@ dust_status agg_ballistic_finish(const char *method, dust_status st, size_t n, d
     if (st != DUST_OK)
         dust_system_free(sys);
     return st;
-}
-
-bool agg_same_material(const dust_material *a, const dust_material *b)
-{
-    const double x[6] = {a->radius, a->density, a->youngs_modulus, a->poisson_ratio, a->surface_energy,
-                         a->critical_rolling_displacement};
-    const double y[6] = {b->radius, b->density, b->youngs_modulus, b->poisson_ratio, b->surface_energy,
-                         b->critical_rolling_displacement};
-    return memcmp(x, y, sizeof x) == 0;
 }
 
 /* ----------------------------------------------------------- structure */
@@ -793,39 +783,29 @@ void dust_particle_set_free(dust_particle_set *s)
     memset(s, 0, sizeof *s);
 }
 
-static uint64_t fnv(uint64_t h, const void *p, size_t len)
-{
-    const unsigned char *c = p;
-    for (size_t k = 0; k < len; k++) {
-        h ^= c[k];
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
-
 uint64_t dust_particle_set_hash(const dust_particle_set *s)
 {
-    uint64_t h = fnv(0xcbf29ce484222325ull, "dustdem particle set 1", 22);
+    uint64_t h = dust_fnv1a(DUST_FNV1A_BASIS, "dustdem particle set 1", 22);
     uint64_t n = s->n, nc = s->has_contacts ? s->n_contacts : 0;
     const unsigned char present[4] = {s->x != NULL, s->radius != NULL, s->species != NULL, s->has_contacts};
-    h = fnv(h, &n, sizeof n);
-    h = fnv(h, present, sizeof present);
+    h = dust_fnv1a(h, &n, sizeof n);
+    h = dust_fnv1a(h, present, sizeof present);
     if (s->x)
-        h = fnv(h, s->x, 3 * s->n * sizeof *s->x);
+        h = dust_fnv1a(h, s->x, 3 * s->n * sizeof *s->x);
     if (s->radius)
-        h = fnv(h, s->radius, s->n * sizeof *s->radius);
+        h = dust_fnv1a(h, s->radius, s->n * sizeof *s->radius);
     if (s->species)
-        h = fnv(h, s->species, s->n);
+        h = dust_fnv1a(h, s->species, s->n);
     if (s->has_materials) {
         for (int a = 0; a < s->n_species && a < DUST_MAX_MATERIALS; a++) {
             const dust_material *m = &s->materials[a];
-            const double v[6] = {m->radius, m->density, m->youngs_modulus, m->poisson_ratio, m->surface_energy,
-                                 m->critical_rolling_displacement};
-            h = fnv(h, v, sizeof v);
+            double v[DUST_MATERIAL_FIELDS];
+            dust_material_values(m, v);
+            h = dust_fnv1a(h, v, sizeof v);
         }
     }
-    h = fnv(h, &nc, sizeof nc);
+    h = dust_fnv1a(h, &nc, sizeof nc);
     if (nc && s->contacts)
-        h = fnv(h, s->contacts, 2 * nc * sizeof *s->contacts);
+        h = dust_fnv1a(h, s->contacts, 2 * nc * sizeof *s->contacts);
     return h;
 }

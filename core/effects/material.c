@@ -21,7 +21,6 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "aggregates/aggregates.h"
 #include "effects/normal_jkr.h"
 
 /* Presets.  Each row is one monomer kind as the literature simulates it;
@@ -98,9 +97,27 @@ const dust_material_preset *dust_material_preset_find(const char *name)
     return NULL;
 }
 
+void dust_material_values(const dust_material *m, double v[DUST_MATERIAL_FIELDS])
+{
+    v[0] = m->radius;
+    v[1] = m->density;
+    v[2] = m->youngs_modulus;
+    v[3] = m->poisson_ratio;
+    v[4] = m->surface_energy;
+    v[5] = m->critical_rolling_displacement;
+}
+
+bool dust_material_same(const dust_material *a, const dust_material *b)
+{
+    double x[DUST_MATERIAL_FIELDS], y[DUST_MATERIAL_FIELDS];
+    dust_material_values(a, x);
+    dust_material_values(b, y);
+    return memcmp(x, y, sizeof x) == 0;
+}
+
 bool dust_material_is_preset(const dust_material *m, const dust_material_preset *p)
 {
-    return agg_same_material(m, &p->material);
+    return dust_material_same(m, &p->material);
 }
 
 dust_material dust_material_ice(void)

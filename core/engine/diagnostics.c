@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "dust.h"
-#include "engine/layout.h"
+#include "engine/sim.h"
 
 dust_status dust_sim_diagnostics(const dust_sim *s, size_t n_target, dust_diag *out)
 {

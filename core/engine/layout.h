@@ -1,5 +1,8 @@
 /*
- * sim_internal.h -- the layout of a simulation (private to core/).
+ * layout.h -- the layout of a simulation, struct dust_sim (private to
+ * core/engine/: sim, contact_pass, nlist, state, diagnostics and gpu/ read
+ * it; nothing outside the engine may include it, tests/unit/test_throttle.c
+ * aside).  The engine's functions are declared by sim.h and nlist.h.
  *
  * Particles: structure of arrays, one array per quantity, each element a
  * packed 3-vector (x[3i+0..2]).  A particle's index is its id and never
@@ -32,8 +35,8 @@
  * Scalar sums over contacts (booked energies, counters) go through fixed
  * blocks of SIM_BLOCK slots, summed serially in block order.
  */
-#ifndef DUST_SIM_INTERNAL_H
-#define DUST_SIM_INTERNAL_H
+#ifndef DUST_ENGINE_LAYOUT_H
+#define DUST_ENGINE_LAYOUT_H
 #include "dust.h"
 #include "effects/effect.h"
 #include "hostdev.h"
@@ -180,16 +183,4 @@ static inline DUST_HD void slot_store3(double *a, size_t stride, size_t k, const
 
 enum { SIM_GPU_IN_SYNC = 0, SIM_GPU_DEVICE_NEWER = 1, SIM_GPU_HOST_NEWER = 2 };
 
-/* The host mirror, brought up to date with the device state (a no-op for
- * the CPU engine).  Refreshing a cache is logically const. */
-struct dust_sim *sim_host(const struct dust_sim *s);
-
-/* sim.c */
-dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust_sim_params *p, char *err,
-                       size_t errlen);
-
-/* nlist.c */
-dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen);
-/* The slot of the pair (i, j), i < j, or -1 if it is not in the list. */
-int64_t nlist_find_slot(const struct dust_sim *s, int32_t i, int32_t j);
 #endif

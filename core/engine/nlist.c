@@ -1,6 +1,6 @@
 /*
  * nlist.c -- the O(N) neighbour search: a hashed cell list and the half
- * neighbour list whose slots carry the contacts (layout in sim_internal.h).
+ * neighbour list whose slots carry the contacts (layout in layout.h).
  *
  * Algorithm of one build:
  *   1. Cell edge = the largest pair cutoff r_i + r_j + delta_c + skin.  Each
@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/layout.h"
+#include "engine/nlist.h"
 
 #define KEY_BITS 21
 #define KEY_OFF (1LL << (KEY_BITS - 1))

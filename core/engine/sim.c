@@ -42,7 +42,8 @@
 #include "effects/sliding_wada.h"
 #include "effects/twisting_wada.h"
 #include "engine/gpu/gpu.h"
-#include "engine/layout.h"
+#include "engine/nlist.h"
+#include "engine/sim.h"
 #include "vec3.h"
 
 /* Initial overlaps beyond this many delta_0 are refused (EOVERLAP): the
@@ -938,4 +939,25 @@ dust_status dust_sim_contact_info(const dust_sim *cs, size_t idx, dust_contact_i
         return DUST_OK;
     }
     return DUST_EINVAL;
+}
+
+/* The fragments of s (core/fragments.c) from its current contact list. */
+dust_status dust_sim_fragments(const dust_sim *s, dust_fragments *out)
+{
+    if (!s || !out)
+        return DUST_EINVAL;
+    memset(out, 0, sizeof *out);
+    size_t n = dust_sim_n(s);
+    size_t nc = dust_sim_contacts(s, NULL, 0);
+    int32_t *pairs = malloc((nc ? 2 * nc : 2) * sizeof *pairs);
+    if (!pairs)
+        return DUST_ENOMEM;
+    size_t got = dust_sim_contacts(s, pairs, nc);
+    if (got != nc) {
+        free(pairs);
+        return DUST_EINTERNAL;
+    }
+    dust_status st = dust_fragments_compute(n, pairs, nc, out);
+    free(pairs);
+    return st;
 }

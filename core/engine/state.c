@@ -21,7 +21,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/layout.h"
+#include "engine/nlist.h"
+#include "engine/sim.h"
 
 #define SET_ERR(...)                                                                                             \
     do {                                                                                                         \
@@ -253,17 +254,6 @@ dust_status dust_sim_import(dust_sim **out, const dust_state *st, int threads, c
     return DUST_OK;
 }
 
-/* FNV-1a, 64 bit */
-static uint64_t fnv(uint64_t h, const void *data, size_t len)
-{
-    const unsigned char *p = data;
-    for (size_t k = 0; k < len; k++) {
-        h ^= p[k];
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
-
 static size_t name_len(const char *s)
 {
     size_t k = 0;
@@ -272,32 +262,28 @@ static size_t name_len(const char *s)
     return k;
 }
 
-#define HASH_VAL(h, v) ((h) = fnv((h), &(v), sizeof(v)))
+#define HASH_VAL(h, v) ((h) = dust_fnv1a((h), &(v), sizeof(v)))
 #define HASH_ARR(h, a, count)                                                                                    \
     do {                                                                                                         \
         uint64_t present_ = (a) != NULL;                                                                         \
         HASH_VAL(h, present_);                                                                                   \
         if (a)                                                                                                   \
-            (h) = fnv((h), (a), (count) * sizeof *(a));                                                          \
+            (h) = dust_fnv1a((h), (a), (count) * sizeof *(a));                                                   \
     } while (0)
 
 uint64_t dust_state_hash(const dust_state *st)
 {
-    uint64_t h = 0xcbf29ce484222325ull;
+    uint64_t h = DUST_FNV1A_BASIS;
     for (int k = 0; k < DUST_KIND_COUNT; k++)
-        h = fnv(h, st->effects.name[k], name_len(st->effects.name[k]));
+        h = dust_fnv1a(h, st->effects.name[k], name_len(st->effects.name[k]));
     HASH_VAL(h, st->effects.damping_ratio);
     HASH_VAL(h, st->effects.t_vis);
     int32_t nm = st->n_materials;
     HASH_VAL(h, nm);
     for (int a = 0; a < st->n_materials && a < DUST_MAX_MATERIALS; a++) {
-        const dust_material *m = &st->materials[a];
-        HASH_VAL(h, m->radius);
-        HASH_VAL(h, m->density);
-        HASH_VAL(h, m->youngs_modulus);
-        HASH_VAL(h, m->poisson_ratio);
-        HASH_VAL(h, m->surface_energy);
-        HASH_VAL(h, m->critical_rolling_displacement);
+        double v[DUST_MATERIAL_FIELDS];
+        dust_material_values(&st->materials[a], v);
+        HASH_VAL(h, v);
     }
     int32_t cr = (int32_t)st->creation;
     HASH_VAL(h, st->time_step);

@@ -50,7 +50,6 @@
 #include <string.h>
 
 #include "aggregates/aggregates.h"
-#include "job/outcome.h"
 
 /* ------------------------------------------------------------ gap search */
 
@@ -202,8 +201,8 @@ static double coll_mass(const dust_system *s)
     return m;
 }
 
-dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_cpe_report *rep_a,
-                                 dust_cpe_report *rep_b, char *err, size_t errlen)
+dust_status dust_collision_build(const dust_scene *sc, dust_system *sys, dust_aggregate_report *rep_a,
+                                 dust_aggregate_report *rep_b, char *err, size_t errlen)
 {
     return dust_collision_build_loaded(sc, NULL, sys, rep_a, rep_b, err, errlen);
 }
@@ -275,7 +274,7 @@ dust_status dust_collision_build_loaded(const dust_scene *sc, const dust_particl
     memcpy(table, ag[0].materials, (size_t)nt * sizeof table[0]);
     for (int q = 0; q < ag[1].n_materials; q++) {
         int k = 0;
-        while (k < nt && !agg_same_material(&table[k], &ag[1].materials[q]))
+        while (k < nt && !dust_material_same(&table[k], &ag[1].materials[q]))
             k++;
         if (k == nt) {
             if (nt == DUST_MAX_MATERIALS) {

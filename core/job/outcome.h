@@ -1,35 +1,17 @@
 /*
- * job_internal.h -- helpers shared by the set-up and job modules of
- * libdustcore (aggregate_cpe.c, collision.c, scene.c, outcome.c, job.c).
- * Not part of the public API (dust.h); every symbol keeps the dust_ prefix.
- * Units SI, as in dust.h.
+ * outcome.h -- the outcome test of a collision (job/outcome.c,
+ * docs/model.md §16), private to core/job/: job.c calls it; the unit tests
+ * test_fragments and test_outcome reach it too.  Not part of the public API
+ * (dust.h); every symbol keeps the dust_ prefix.  Units SI, as in dust.h.
  */
-#ifndef DUST_JOB_INTERNAL_H
-#define DUST_JOB_INTERNAL_H
+#ifndef DUST_JOB_OUTCOME_H
+#define DUST_JOB_OUTCOME_H
 
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "dust.h"
-
-/* ------------------------------------------------------ aggregate_cpe.c */
-
-/* Checks the ranges of a CPE parameter set (docs/model.md §14): radius_over_r1
- * in [1, 500], filling_factor in (0, 0.74], a known spacing, and
- * N = round(phi (R_agg/r1)^3) >= 1.  Messages name the field as
- * "<path>.<field>". */
-dust_status dust_cpe_params_check(const dust_cpe_params *p, const char *path, char *err, size_t errlen);
-
-/* N = round(phi (R_agg/r1)^3), the particle count after extraction (§14.3). */
-int64_t dust_cpe_target_n(const dust_cpe_params *p);
-
-/* Number of fcc sites inside the cut |x| <= R_agg (1 + 1e-9) (§14.1-2) for
- * material m (its radius r1, and delta_0 for the equilibrium spacing);
- * O((R_agg/r1)^2) work, no allocation. */
-size_t dust_cpe_count_sites(const dust_cpe_params *p, const dust_material *m);
-
-/* ----------------------------------------------------------- outcome.c */
 
 /* Classification of §16 from N_lar, N_tar and N_pro. */
 dust_outcome dust_outcome_classify(size_t n_largest, size_t n_target, size_t n_projectile);
@@ -58,4 +40,4 @@ dust_status dust_fragment_gap(const dust_sim *s, const dust_fragments *f, int32_
 dust_status dust_outcome_decided(const dust_sim *s, const dust_fragments *f, const dust_stop *stop,
                                  double t_last_event, bool *decided);
 
-#endif /* DUST_JOB_INTERNAL_H */
+#endif /* DUST_JOB_OUTCOME_H */

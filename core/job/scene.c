@@ -47,7 +47,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "job/outcome.h"
+#include "aggregates/cpe.h"
 
 /* The default step and creation scheme are chosen from the measured
  * accuracy-cost table (docs/accuracy.md, bench/accuracy.sh): the largest h

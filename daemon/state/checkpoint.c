@@ -62,33 +62,21 @@
 
 /* ------------------------------------------------- identity and names */
 
-static uint64_t fnv(uint64_t h, const void *data, size_t len)
-{
-    const unsigned char *p = data;
-    for (size_t k = 0; k < len; k++) {
-        h ^= p[k];
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
-
-#define FNV_BASIS 0xcbf29ce484222325ull
-
 static char g_model_id[24];
 
 static void make_model_id(void)
 {
-    uint64_t h = fnv(FNV_BASIS, "dustdem model", 13);
+    uint64_t h = dust_fnv1a(DUST_FNV1A_BASIS, "dustdem model", 13);
     for (int k = 0; k < DUST_KIND_COUNT; k++) {
         const char *kind = dust_effect_kind_name((dust_effect_kind)k);
-        h = fnv(h, kind, strlen(kind) + 1);
+        h = dust_fnv1a(h, kind, strlen(kind) + 1);
         for (int i = 0; dust_effect_registered((dust_effect_kind)k, i) != NULL; i++) {
             const char *name = dust_effect_registered((dust_effect_kind)k, i);
-            h = fnv(h, name, strlen(name) + 1);
+            h = dust_fnv1a(h, name, strlen(name) + 1);
         }
     }
     const uint64_t sizes[4] = {CKPT_SCHEMA_MAJOR, sizeof(dust_state), sizeof(dust_job_state), sizeof(dust_scene)};
-    h = fnv(h, sizes, sizeof sizes);
+    h = dust_fnv1a(h, sizes, sizeof sizes);
     snprintf(g_model_id, sizeof g_model_id, "m%016" PRIx64, h);
 }
 
@@ -254,7 +242,7 @@ static const real_col real_cols[] = {
 };
 #define N_REAL_COLS (sizeof real_cols / sizeof real_cols[0])
 
-static const char *const material_cols[6] = {"radius", "density", "youngs_modulus", "poisson_ratio",
+static const char *const material_cols[DUST_MATERIAL_FIELDS] = {"radius", "density", "youngs_modulus", "poisson_ratio",
                                              "surface_energy", "critical_rolling_displacement"};
 static const char *const material_units[6] = {"m", "kg m-3", "kg m-1 s-2", "", "kg s-2", "m"};
 
@@ -408,32 +396,31 @@ static void pack_effects(const dust_effects *e, char out[DUST_KIND_COUNT][DUST_E
 
 uint64_t ckpt_job_hash(const dust_job_state *js, const char *scene_json, size_t len, const proto_run_options *run)
 {
-    uint64_t h = fnv(FNV_BASIS, "dustdem job 1", 13);
+    uint64_t h = dust_fnv1a(DUST_FNV1A_BASIS, "dustdem job 1", 13);
     uint64_t l = len;
-    h = fnv(h, &l, sizeof l);
-    h = fnv(h, scene_json, len);
+    h = dust_fnv1a(h, &l, sizeof l);
+    h = dust_fnv1a(h, scene_json, len);
     int64_t ints[N_INT_COLS];
     double reals[N_REAL_COLS], runv[5];
     pack_ints(js, ints);
     pack_reals(js, reals);
-    h = fnv(h, ints, sizeof ints);
-    h = fnv(h, reals, sizeof reals);
+    h = dust_fnv1a(h, ints, sizeof ints);
+    h = dust_fnv1a(h, reals, sizeof reals);
     int nm = js->sim.n_materials;
     for (int a = 0; a < nm && a < DUST_MAX_MATERIALS; a++) {
-        const dust_material *m = &js->sim.materials[a];
-        const double v[6] = {m->radius, m->density, m->youngs_modulus, m->poisson_ratio, m->surface_energy,
-                             m->critical_rolling_displacement};
-        h = fnv(h, v, sizeof v);
+        double v[DUST_MATERIAL_FIELDS];
+        dust_material_values(&js->sim.materials[a], v);
+        h = dust_fnv1a(h, v, sizeof v);
     }
     char names[DUST_KIND_COUNT][DUST_EFFECT_NAME_MAX];
     pack_effects(&js->sim.effects, names);
-    h = fnv(h, names, sizeof names);
+    h = dust_fnv1a(h, names, sizeof names);
     pack_run(run, runv);
-    h = fnv(h, runv, sizeof runv);
+    h = dust_fnv1a(h, runv, sizeof runv);
     if (run->diagnostics_every_steps != PROTO_DIAG_UNSET) {
         /* only when set: checkpoints written before the option hash as before */
         double dv = (double)run->diagnostics_every_steps;
-        h = fnv(h, &dv, sizeof dv);
+        h = dust_fnv1a(h, &dv, sizeof dv);
     }
     return h;
 }
@@ -1231,10 +1218,9 @@ int ckpt_dump(FILE *out, const dust_job_state *js)
         fprintf(out, "effects.%s = %.*s\n", dust_effect_kind_name((dust_effect_kind)k), DUST_EFFECT_NAME_MAX,
                 st->effects.name[k]);
     for (int i = 0; i < st->n_materials && i < DUST_MAX_MATERIALS; i++) {
-        const dust_material *m = &st->materials[i];
-        const double v[6] = {m->radius, m->density, m->youngs_modulus, m->poisson_ratio, m->surface_energy,
-                             m->critical_rolling_displacement};
-        for (int c = 0; c < 6; c++)
+        double v[DUST_MATERIAL_FIELDS];
+        dust_material_values(&st->materials[i], v);
+        for (int c = 0; c < DUST_MATERIAL_FIELDS; c++)
             fprintf(out, "materials[%d].%s = %a\n", i, material_cols[c], v[c]);
     }
     for (size_t a = 0; a < N_ARRAYS; a++) {

@@ -23,12 +23,12 @@
 
 static inline int pu_cluster(dust_system *sys, double radius_over_r1, uint64_t seed, double vscale, double wscale)
 {
-    dust_cpe_params p = {.radius_over_r1 = radius_over_r1, .filling_factor = 0.4,
+    dust_aggregate_params p = {.radius_over_r1 = radius_over_r1, .filling_factor = 0.4,
                          .spacing = DUST_SPACING_EQUILIBRIUM};
     dust_material ice = dust_material_ice();
     dust_rng r;
     dust_rng_seed(&r, seed, 0u);
-    dust_cpe_report rep;
+    dust_aggregate_report rep;
     char err[256] = "";
     if (dust_cpe_build(&p, &ice, &r, sys, &rep, err, sizeof err) != DUST_OK) {
         fprintf(stderr, "dust_cpe_build: %s\n", err);

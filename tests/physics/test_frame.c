@@ -141,11 +141,11 @@ TEST(kernels_rotate)
 /* A small CPE cluster with random velocities and spins. */
 static int build_cluster(dust_system *sys)
 {
-    dust_cpe_params p = {.radius_over_r1 = 3.0, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
+    dust_aggregate_params p = {.radius_over_r1 = 3.0, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
     dust_material ice = dust_material_ice();
     dust_rng r;
     dust_rng_seed(&r, 11u, 0u);
-    dust_cpe_report rep;
+    dust_aggregate_report rep;
     char err[256] = "";
     dust_status st = dust_cpe_build(&p, &ice, &r, sys, &rep, err, sizeof err);
     if (st != DUST_OK) {

@@ -44,7 +44,7 @@ static int same_double(double a, double b)
     return memcmp(&a, &b, sizeof a) == 0;
 }
 
-static int same_cpe(const dust_cpe_params *a, const dust_cpe_params *b)
+static int same_cpe(const dust_aggregate_params *a, const dust_aggregate_params *b)
 {
     return same_double(a->radius_over_r1, b->radius_over_r1) && same_double(a->filling_factor, b->filling_factor) &&
            a->spacing == b->spacing;

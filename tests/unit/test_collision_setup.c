@@ -65,7 +65,7 @@ static void check_collision(double radius, double b_over_r1, double gap_over_r1,
     char err[256];
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_OK);
     dust_system s;
-    dust_cpe_report ra, rb;
+    dust_aggregate_report ra, rb;
     dust_status st = dust_collision_build(&sc, &s, &ra, &rb, err, sizeof err);
     CHECK(st == DUST_OK);
     if (st != DUST_OK) {

@@ -21,7 +21,7 @@
 #include <time.h>
 
 #include "dust.h"
-#include "job/outcome.h"
+#include "aggregates/cpe.h"
 #include "testlib.h"
 
 static double now_s(void)
@@ -123,7 +123,7 @@ TEST(site_counts_regression)
     const size_t eq[5] = {20377, 48149, 94155, 162631, 258221};
     const size_t touch[5] = {20113, 47453, 92739, 160063, 254285};
     for (int k = 0; k < 5; k++) {
-        dust_cpe_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
+        dust_aggregate_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
         CHECK(dust_cpe_count_sites(&p, &m) == eq[k]);
         p.spacing = DUST_SPACING_TOUCHING;
         CHECK(dust_cpe_count_sites(&p, &m) == touch[k]);
@@ -132,14 +132,14 @@ TEST(site_counts_regression)
 
 /* Full structural checks of one aggregate. */
 static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t seed, size_t want_sites,
-                            dust_cpe_report *rep_out)
+                            dust_aggregate_report *rep_out)
 {
     dust_material m = dust_material_ice();
-    dust_cpe_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = sp};
+    dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = sp};
     dust_rng rng;
     dust_rng_seed(&rng, seed, 0);
     dust_system s;
-    dust_cpe_report rep;
+    dust_aggregate_report rep;
     char err[256];
     dust_status st = dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err);
     CHECK(st == DUST_OK);
@@ -256,7 +256,7 @@ static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t
 
 TEST(aggregate_r30_equilibrium)
 {
-    dust_cpe_report rep;
+    dust_aggregate_report rep;
     memset(&rep, 0, sizeof rep);
     check_aggregate(30, 0.4, DUST_SPACING_EQUILIBRIUM, 1, 20377, &rep);
     printf("R/r1 = 30, phi 0.4, spacing 2 r1 - delta_0, seed 1: N %zu, sites %zu, contacts %zu, C %.4f, "
@@ -269,7 +269,7 @@ TEST(aggregate_r30_equilibrium)
 
 TEST(aggregate_r30_touching)
 {
-    dust_cpe_report rep;
+    dust_aggregate_report rep;
     memset(&rep, 0, sizeof rep);
     check_aggregate(30, 0.4, DUST_SPACING_TOUCHING, 1, 20113, &rep);
     printf("R/r1 = 30, phi 0.4, spacing 2 r1, seed 1: N %zu, sites %zu, contacts %zu, C %.4f, C_interior %.4f\n",
@@ -282,11 +282,11 @@ TEST(aggregate_r40_both_spacings)
 {
     dust_material m = dust_material_ice();
     for (int sp = 0; sp < 2; sp++) {
-        dust_cpe_params p = {.radius_over_r1 = 40, .filling_factor = 0.4, .spacing = (dust_spacing)sp};
+        dust_aggregate_params p = {.radius_over_r1 = 40, .filling_factor = 0.4, .spacing = (dust_spacing)sp};
         dust_rng rng;
         dust_rng_seed(&rng, 5, 1);
         dust_system s;
-        dust_cpe_report rep;
+        dust_aggregate_report rep;
         char err[256];
         CHECK(dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err) == DUST_OK);
         CHECK(rep.sites == (sp == 0 ? 48149u : 47453u));
@@ -309,10 +309,10 @@ TEST(aggregate_small_and_dense_cases)
     check_aggregate(12, 0.4, DUST_SPACING_TOUCHING, 5, 0, NULL);
 }
 
-static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system *s, dust_cpe_report *rep)
+static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system *s, dust_aggregate_report *rep)
 {
     dust_material m = dust_material_ice();
-    dust_cpe_params p = {.radius_over_r1 = radius, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
+    dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
     dust_rng rng;
     dust_rng_seed(&rng, seed, stream);
     return dust_cpe_build(&p, &m, &rng, s, rep, NULL, 0) == DUST_OK;
@@ -321,7 +321,7 @@ static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system
 TEST(aggregate_reproducible_bitwise)
 {
     dust_system a, b, c;
-    dust_cpe_report ra, rb, rc;
+    dust_aggregate_report ra, rb, rc;
     CHECK(build_seed(9, 0, 15, &a, &ra));
     CHECK(build_seed(9, 0, 15, &b, &rb));
     CHECK(build_seed(10, 0, 15, &c, &rc));
@@ -336,7 +336,7 @@ TEST(aggregate_reproducible_bitwise)
           memcmp(a.contacts, c.contacts, 2 * a.n_contacts * sizeof *a.contacts) != 0);
     /* the rng state after the build is reproducible as well */
     dust_material m = dust_material_ice();
-    dust_cpe_params p = {.radius_over_r1 = 15, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
+    dust_aggregate_params p = {.radius_over_r1 = 15, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
     dust_rng r1, r2;
     dust_rng_seed(&r1, 9, 0);
     dust_rng_seed(&r2, 9, 0);
@@ -398,7 +398,7 @@ TEST(parameter_checks)
     dust_rng_seed(&rng, 1, 0);
     dust_system s;
     char err[256];
-    dust_cpe_params p = {.radius_over_r1 = 10, .filling_factor = 1.2, .spacing = DUST_SPACING_EQUILIBRIUM};
+    dust_aggregate_params p = {.radius_over_r1 = 10, .filling_factor = 1.2, .spacing = DUST_SPACING_EQUILIBRIUM};
     CHECK(dust_cpe_build(&p, &m, &rng, &s, NULL, err, sizeof err) == DUST_EINVAL);
     CHECK(strstr(err, "aggregate.filling_factor must be in (0, 0.74], got 1.2") != NULL);
     p.filling_factor = 0.0;
@@ -467,7 +467,7 @@ TEST(coordination_target_keeps_radial_profile)
     const int S = 32;
     const double targets[2] = {4.9, 7.3};
     const double R = radius * m.radius;
-    dust_cpe_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = DUST_SPACING_EQUILIBRIUM,
+    dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = DUST_SPACING_EQUILIBRIUM,
                          .coordination_number = NAN};
     const double n = (double)dust_cpe_target_n(&p);
     const double tol = 4.0 * sqrt(n * 0.2 * 0.8) * sqrt(2.0 / S);
@@ -476,7 +476,7 @@ TEST(coordination_target_keeps_radial_profile)
     char err[512] = "";
     double c_lo = NAN, c_hi = NAN;
     {
-        dust_cpe_params q = p;
+        dust_aggregate_params q = p;
         q.coordination_number = 12.0;
         dust_rng rng;
         dust_rng_seed(&rng, 1, 0);
@@ -498,7 +498,7 @@ TEST(coordination_target_keeps_radial_profile)
             dust_rng rng;
             dust_rng_seed(&rng, (uint64_t)seed, 0);
             dust_system s;
-            dust_cpe_report rep;
+            dust_aggregate_report rep;
             dust_status st = dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err);
             CHECK(st == DUST_OK);
             if (st != DUST_OK) {
@@ -542,11 +542,11 @@ TEST(build_times)
     dust_material m = dust_material_ice();
     const double radii[2] = {30, 70};
     for (int k = 0; k < 2; k++) {
-        dust_cpe_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
+        dust_aggregate_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
         dust_rng rng;
         dust_rng_seed(&rng, 1, 0);
         dust_system s;
-        dust_cpe_report rep;
+        dust_aggregate_report rep;
         double t0 = now_s();
         dust_status st = dust_cpe_build(&p, &m, &rng, &s, &rep, NULL, 0);
         double t1 = now_s();

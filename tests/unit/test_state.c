@@ -32,7 +32,7 @@ static dust_status make_sim(dust_sim **s, int threads, const char *damping)
     if (dust_scene_resolve(&sc, err, sizeof err))
         return DUST_EINVAL;
     dust_system sys;
-    dust_cpe_report ra, rb;
+    dust_aggregate_report ra, rb;
     dust_status st = dust_collision_build(&sc, &sys, &ra, &rb, err, sizeof err);
     if (st)
         return st;
@@ -214,7 +214,7 @@ TEST(trajectory_independent_of_skin)
     char err[256];
     CHECK(dust_scene_resolve(&sc, err, sizeof err) == DUST_OK);
     dust_system sys;
-    dust_cpe_report ra, rb;
+    dust_aggregate_report ra, rb;
     CHECK(dust_collision_build(&sc, &sys, &ra, &rb, err, sizeof err) == DUST_OK);
     double skins[2] = {0.05e-7, 0.6e-7};
     dust_sim *s[2] = {NULL, NULL};
