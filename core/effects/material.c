@@ -1,19 +1,10 @@
 /*
- * material.c -- material constants and the derived pair constants of
- * docs/model.md §2 (Wada et al. 2007, ApJ 661, 320; Johnson, Kendall & Roberts
- * 1971).  All SI.
- *
- *   R      = r_i r_j/(r_i + r_j)                      reduced radius, m
- *   mu     = m_i m_j/(m_i + m_j)                      reduced mass, kg
- *   1/E*   = (1 - nu_i^2)/E_i + (1 - nu_j^2)/E_j      Pa
- *   G      = E/(2(1 + nu));  1/G* = (2 - nu_i)/G_i + (2 - nu_j)/G_j;  G_tw = G_i G_j/(G_i + G_j)
- *   a0     = (9 pi gamma R^2/E*)^(1/3),  delta_0 = a0^2/(3R),  delta_c = a0^2/(2 6^(1/3) R)
- *   F_c    = 3 pi gamma R
- *   k_n    = 1.2 E* a0;  k_s = 8 G* a0;  k_r = 4 F_c/R;  k_t = (16/3) G_tw a0^3
- *   s_crit = (2 - nu) a0/(16 pi) with nu -> (nu_i + nu_j)/2;  phi_t,crit = 1/(16 pi)
- *
- * Mixing of unlike surfaces (project decisions, docs/model.md does not fix them):
- * gamma_ij = sqrt(gamma_i gamma_j) (Berthelot), xi_crit,ij = (xi_i + xi_j)/2.
+ * material.c -- materials (dust.h): the presets with their sources, the
+ * range check of a material, its one list of fields (dust_material_values,
+ * by which materials are compared and hashed), and the derived pair
+ * constants of docs/model.md §2 (the formulas and the mixing rules of
+ * unlike surfaces are there; the presets and their sources are
+ * docs/materials.md).  All SI.
  */
 #include "dust.h"
 
@@ -23,37 +14,10 @@
 
 #include "effects/normal_jkr.h"
 
-/* Presets.  Each row is one monomer kind as the literature simulates it;
- * docs/materials.md lists them with their derived pair constants
- * (dustdemd materials prints that table from this code).
- *
- *   ice        docs/model.md §2: r1 = 0.1 um, rho = 1000 kg/m^3, E = 7 GPa,
- *              nu = 0.25, gamma = 0.1 J/m^2, xi_crit = 0.8 nm -- the ice of
- *              Wada et al. 2007 (ApJ 661, 320), 2009 (ApJ 702, 1490) and
- *              Arakawa et al. 2023 (ApJL, arXiv 2306.04070).
- *   silicate   the silicate (quartz) monomer of the same group's silicate
- *              runs, Wada et al. 2009 (ApJ 702, 1490, Table 1) and Wada et
- *              al. 2011 (ApJ 737, 36): r1 = 0.1 um, rho = 2650 kg/m^3,
- *              E = 54 GPa, nu = 0.17, gamma = 0.025 J/m^2, xi_crit = 0.8 nm
- *              (the E, nu, rho and gamma of quartz as tabulated by Chokshi,
- *              Tielens & Hollenbach 1993, ApJ 407, 806; xi_crit as for ice,
- *              Dominik & Tielens 1997, ApJ 480, 647).
- *   silicate_0.6um  the micron-sized SiO2 grains of the laboratory
- *              experiments (Blum & Wurm 2008, ARA&A 46, 21) in the
- *              simulation code of Seizinger, Speith & Kley 2012 (A&A 541,
- *              A59) and Seizinger & Kley 2013 (A&A 551, A65): the constants
- *              of its material file Materials/Silicate.mat (in CGS there;
- *              read in the public copy github.com/Lumajord/DustSimulation,
- *              an updated version of Seizinger's code): r1 = 0.6 um,
- *              rho = 2650 kg/m^3, E = 54 GPa,
- *              nu = 0.17, gamma = 0.020 J/m^2, xi_crit = 2 nm.  Not taken
- *              from that file: its spring multipliers (k_r x8, k_s x2.5,
- *              k_t x1), its viscoelastic damping (T_vis = 1.25e-11 s) --
- *              dustdem evaluates every spring as docs/model.md §2 defines it
- *              -- and the code's built-in fallback for a missing file
- *              (gamma = 0.025 J/m^2, xi_crit = 0.4 nm), which is another
- *              material.  The papers' own tables were not checked.
- */
+/* Presets: one monomer kind per row as the literature simulates it, with
+ * its source.  docs/materials.md ("Notes on the presets") says what each is
+ * and what was left out of it; dustdemd materials prints its table from
+ * these rows, and tests/unit/test_presets.c pins them. */
 static const dust_material_preset presets[] = {
     {"ice",
      {.radius = 1.0e-7,

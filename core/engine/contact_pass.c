@@ -1,39 +1,27 @@
 /*
- * sim_kernels.c -- the contact pass: steps 3-6 of the time step
- * (docs/model.md §11) for every neighbour slot, specialised at compile time
- * for each combination of effects.
+ * contact_pass.c -- the contact pass of the CPU engine: steps 3-6 of the
+ * time step (docs/model.md §11) for every neighbour slot, specialised at
+ * compile time for each combination of effects, and compiled once per
+ * instruction-set level (engine/isa.h).
  *
  * For a slot (i, j), with positions already drifted to step n+1 and the
  * particles' velocities and spins at the half step:
- *   3. pointers: rotate n_i, n_j by this step's rotation of their particle,
- *      theta = omega_half dt (Rodrigues, vec3.h v3_rotate), renormalise; twist angle
- *      phi_t += dt (omega_i - omega_j) . unit(n_c,old + n_c,new)  (§4, §7)
- *   4. lifecycle: an existing contact with d > r_i + r_j + delta_c is deleted,
- *      booking E_break += U_N(-delta_c) + U_s + U_r + U_t; a free pair with
- *      d < r_i + r_j becomes a contact (pointers along the line of centres,
- *      phi_t = 0), booking E_form += -U_N(delta)  (§3, §12)
- *   5. inelastic: twist clip and the exact sliding/rolling correction,
- *      booking the exact potential drop  (§8)
- *   6. forces: JKR F_N, damping (rate from the half-step velocities), sliding
- *      force, all torques; store n_c (§3, §5-7, §9)
- *
- * Damping work.  docs/model.md §9 books E_damp += F_damp rate dt with the force
- * of the new step.  That force acts over the closing half kick of this step
- * and the opening one of the next, so the §9 rule lags by half a step and
- * the balance closes only to first order in dt.  We book the trapezoid
- *     E_damp += (F_damp(n) + F_damp(n+1))/2 * rate(n+1/2) * dt,
- * the same quadrature velocity Verlet applies to the conservative forces
- * (the work over the drift rate(n+1/2) dt under the mean of the forces at
- * both ends), which makes the damped balance second order like the
- * undamped one.  F_damp(n) is kept per contact (0 for a new contact; at
- * deletion the half of F_damp(n) that acted in this step is booked).  The
- * limit dt -> 0 is the §9 integral.
+ *   3. pointers and twist angle (§4, §7)
+ *   4. lifecycle: deletion beyond r_i + r_j + delta_c, creation below
+ *      r_i + r_j, with their bookings (§3, §12)
+ *   5. inelastic: twist clip and the exact sliding/rolling correction (§8)
+ *   6. forces: JKR F_N, damping, sliding force, all torques; store n_c
+ * The equations are the effect headers' (core/effects/).  What this pass
+ * books and why: the trapezoid work of the inelastic corrections (§8), the
+ * trapezoid damping work with the force of the last step kept per contact
+ * (§9), and the sub-step creation impulse and its work, booked into E_form
+ * (§10); docs/model.md derives each.
  *
  * contact_pass() is written once with the effect choices as parameters and
  * forced inline into one function per combination, so the compiler removes
  * every branch on an effect that is off: a scene that turns rolling off runs
  * code with no rolling in it.  Bookings go into the
- * partial sums of fixed blocks of SIM_BLOCK slots (sim_internal.h).
+ * partial sums of fixed blocks of SIM_BLOCK slots (engine/layout.h).
  *
  * Two paths, one result.  slot_update() is the whole of steps 3-6 for one
  * slot, every event included.  Most slots in most steps are an existing
@@ -50,38 +38,13 @@
  * The loops use the same inline helpers in the same order as slot_update(),
  * with every quotient formed and then selected rather than branched around,
  * so a slot gets bitwise the same numbers on either path and at any vector
- * width (SSE2, AVX2, AVX-512: kernels_select in kernels.c, and
+ * width (SSE2, AVX2, AVX-512: kernels_select in engine/isa.c, and
  * tests/unit/test_kernels.c, which compares every level with the scalar
  * reference).  Scenes with more than one material take the per-slot path
- * for every slot.
- *
- * Work of the inelastic corrections.  docs/model.md §8 books the exact drop
- * W_before - W_after.  That drop includes the elastic energy of the step's
- * overshoot, (1/2) k |s_u - s_c|^2 in steady sliding, which the particles
- * never paid: velocity Verlet moves them with the (clipped) force at both
- * ends of the step, doing the trapezoid work (1/2) k (s_n + s_c).(s_u - s_n)
- * on the spring.  Booking the exact drop therefore makes the balance drift
- * by O(dt) wherever a mode is saturated (16 % of E_kin(0) in a collision at
- * h = 0.05).  We book the trapezoid-consistent work instead,
- *     E_inel += (W_before - W_after) - (1/2) k (x_u - x_c).(x_u - x_n)
- * for x = s (sliding), xi (rolling, full vector) and phi_t (twisting), with
- * u = this step before the correction, c = after it, n = the previous step
- * (corrected).  In steady sliding it is exactly F_crit u dt; when nothing is
- * clipped it is zero; the dt -> 0 limit is the §8 drop.  For sliding, x_n
- * is recovered from the stored pointers and the previous normal, itself
- * recovered from the positions before the drift (x - dt v_half): no
+ * for every slot.  For sliding, the previous displacement the trapezoid
+ * needs is recovered from the stored pointers and the previous normal,
+ * itself recovered from the positions before the drift (x - dt v_half): no
  * storage, and only on the rare steps that clip.
- *
- * Sub-step creation (dust_creation SUBSTEP, a per-event branch, not per
- * contact): a contact detected with overlap delta at approach rate u > 0
- * touched a fraction f = min(1, delta/(u dt)) of the step earlier.  Velocity
- * Verlet gives the new force the impulse F_N dt centred on the detection
- * time; the true impulse from the touch on is F_N (f + 1/2) dt, so the first
- * force gets F_N (f - 1/2) extra (applied in this closing and the next
- * opening half kick).  Its work, F_x u dt, is booked into E_form so the
- * balance stays as closed as without the correction.  This removes the
- * first-order, phase-dependent error of the sticking threshold (docs/model.md
- * §10 table: +2.3 % at h = 0.05 for a touch right after a step boundary).
  *
  * dt_book is dt in a normal step and 0 in the force evaluation at set-up
  * (no twist increment, no damping work booked for a step that did not
