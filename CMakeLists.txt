@@ -23,7 +23,7 @@ option(DUST_FUZZ "Build the libFuzzer target of the protocol decoder (clang only
 add_compile_options("$<$<COMPILE_LANGUAGE:C>:-Wall;-Wextra;-Wshadow;-Wpointer-arith;-Wstrict-prototypes>"
                     "$<$<COMPILE_LANGUAGE:C>:-Wmissing-prototypes;-Wvla;-Wformat=2;-ffp-contract=off>")
 if(CMAKE_C_COMPILER_ID MATCHES "Clang")
-  # a vectorisation hint (core/sim_kernels.c VEC_LOOP) that an -O1 build does not honour is no defect
+  # a vectorisation hint (core/engine/contact_pass.c VEC_LOOP) that an -O1 build does not honour is no defect
   add_compile_options("$<$<COMPILE_LANGUAGE:C>:-Wno-pass-failed>")
 endif()
 if(DUST_WERROR)
@@ -77,7 +77,7 @@ option(DUST_CORE_ONLY "Build only core/, its tests and benchmarks (no cJSON, HDF
 
 # OpenMP: only tests that run several simulations at once (the engine has its own threads).
 find_package(OpenMP REQUIRED COMPONENTS C)
-# Threads: the engine's own team (core/pool.c) and the server's workers.
+# Threads: the engine's own team (core/engine/pool.c) and the server's workers.
 find_package(Threads REQUIRED)
 if(NOT DUST_CORE_ONLY)
   find_package(cJSON REQUIRED)

@@ -5,7 +5,7 @@
 # Rounds alternate 1 and 2 threads; each line carries the load average
 # before it; the closing lines give the medians and the ratio 2/1 (target:
 # >= 1, never slower).  No OMP_WAIT_POLICY or other setting is needed: the
-# engine's threads spin briefly and then sleep (core/pool.h), and by default
+# engine's threads spin briefly and then sleep (core/engine/pool.h), and by default
 # it runs on one thread while that is faster (the throttle, dust.h
 # fixed_threads); --fixed-threads measures the team alone.
 #

@@ -635,7 +635,7 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             n, def.time_step, def.creation == DUST_CREATION_SUBSTEP ? "substep" : "boundary", n_class[0],
             n_class[1], n_class[2]);
     fprintf(md,
-            "**The rule (dust.h `dust_stop`, core/outcome.c).** At every check (every %g T_R) the outcome is "
+            "**The rule (dust.h `dust_stop`, core/job/outcome.c).** At every check (every %g T_R) the outcome is "
             "decided when (a) t >= t_touch + 2 T_R, (b) the last 0.5 T_R saw no *event*, and (c) one fragment "
             "remains, or every other fragment recedes from the largest, C1, and none is within %g r1 of it. "
             "Events: a contact created or deleted (**contact**); a rise by more than %g r1, since its last low, "

@@ -217,7 +217,7 @@ typedef enum dust_creation { DUST_CREATION_BOUNDARY = 0, DUST_CREATION_SUBSTEP =
 
 /* Engines that run the time step (physics is the same: docs/gpu.md).
  * CPU: the reference engine (sim.c), its own thread team.  CUDA: the device
- * engine (core/gpu/) on an NVIDIA GPU, in builds configured with
+ * engine (core/engine/gpu/) on an NVIDIA GPU, in builds configured with
  * DUST_CUDA.  GPU_HOST: the device engine's algorithms executed serially
  * on the host -- slow; for tests and debugging of the device code, and
  * bitwise identical to CPU in its trajectory. */
@@ -259,7 +259,7 @@ typedef struct dust_energy {
     double formed;        /* E_form: sum of -U_N(delta_form) over created contacts */
     double broken;        /* E_break: U_N(-delta_c) + U_s + U_r + U_t at deletion */
     double inel_sliding;  /* work dissipated by the sliding correction (§8; booked as the
-                             step's trapezoid work, sim_kernels.c) */
+                             step's trapezoid work, engine/contact_pass.c) */
     double inel_rolling;  /* ... by the rolling correction */
     double inel_twisting; /* ... by the twist clip */
     double damping;       /* E_damp, work of the normal damping */
@@ -530,7 +530,7 @@ typedef struct dust_collision_setup {
     dust_aggregate_params projectile;     /* projectile B when projectile_differs */
 } dust_collision_setup;
 
-/* The stopping rule (§16, strengthened; core/outcome.c).  At every check
+/* The stopping rule (§16, strengthened; core/job/outcome.c).  At every check
  * the outcome is decided when (a) t >= min_time, (b) the last quiet_window
  * saw no event, and (c) one fragment remains, or every other fragment
  * recedes from the largest and none comes closer to it than
@@ -710,7 +710,7 @@ uint64_t dust_particle_set_hash(const dust_particle_set *s);
  * contacts with i < j in ascending (i, j) order, pointers along the bonds
  * (the engine sets them), reproducible bit for bit from (params, rng
  * state).  `loaded` is the particle set of the "file" method (NULL for
- * the others).  Methods are registered in aggregate.c, like the effects. */
+ * the others).  Methods are registered in aggregates/registry.c, like the effects. */
 typedef dust_status (*dust_aggregate_build_fn)(const dust_aggregate_params *p, const dust_material *m,
                                                const dust_particle_set *loaded, dust_rng *rng, dust_system *sys,
                                                dust_aggregate_report *rep, char *err, size_t errlen);
@@ -734,7 +734,7 @@ dust_status dust_aggregate_build(const dust_aggregate_params *p, const dust_mate
 
 /* The characteristic radius R_c expected for N grains of radius r1 by a
  * method, m: cpe R_agg; bpca and bcca from the fits of their measured
- * R_g (aggregate_bpca.c, aggregate_bcca.c); 0 for file.  Used for the
+ * R_g (aggregates/bpca.c, aggregates/bcca.c); 0 for file.  Used for the
  * default stopping windows (T_R) before anything is built. */
 double dust_aggregate_radius_estimate(const dust_aggregate_params *p, double r1);
 

@@ -1,5 +1,5 @@
 /*
- * analysis.c -- fragments (connected components of the contact graph) and
+ * fragments.c -- fragments (connected components of the contact graph) and
  * the coordination number (docs/model.md §14.6, §16).
  *
  * Fragments: union-find with path halving over the contact pairs (each

@@ -1,7 +1,7 @@
 /*
- * hd.h -- DUST_HD marks a pure kernel function (vec3.h, the effect headers) as
+ * hostdev.h -- DUST_HD marks a pure kernel function (vec3.h, the effect headers) as
  * callable from both the host and a CUDA device.  It is empty in every C
- * build; nvcc (the CUDA engine, core/gpu/) sees __host__ __device__, so the
+ * build; nvcc (the CUDA engine, core/engine/gpu/) sees __host__ __device__, so the
  * device runs the very same equations as the CPU engine.
  */
 #ifndef DUST_HD_H

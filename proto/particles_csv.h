@@ -1,7 +1,7 @@
 /*
  * particles_csv.h -- particle positions as CSV text -> dust_particle_set.
  *
- * Why here: the "file" aggregate method (core/aggregate_file.c) takes a
+ * Why here: the "file" aggregate method (core/aggregates/file.c) takes a
  * particle set in memory, because core/ reads no files; reading is the
  * daemon's (daemon/state/particles.c), which also reads dustdem's HDF5
  * files.  CSV is a text format like the scene format, so its parser lives

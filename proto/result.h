@@ -41,7 +41,7 @@
  *     damping books (F_d(n) + F_d(n+1))/2 times the half-step rate times
  *     dt instead of F_d(n+1) rate dt.  Both have the §8/§12 quantities as
  *     their dt -> 0 limit, and with them drift closes to O(dt) at
- *     contact events (core/sim_kernels.c, docs/model.md),
+ *     contact events (core/engine/contact_pass.c, docs/model.md),
  *   counters {contacts, created, deleted, inelastic_*, neighbour_builds},
  *   relative_velocity_after, restitution, stuck (pair scenes).
  *

@@ -1,5 +1,5 @@
 /*
- * aggregate_internal.h -- what the aggregate methods share (aggregate.c):
+ * aggregates/aggregates.h -- what the aggregate methods share (registry.c):
  * the registry row of a method, the structure report, centring, a hash grid
  * of spheres with a ray cast (the ballistic methods), the neighbour pairs of
  * a particle set within a cut-off (the file method), random rotations and
@@ -35,7 +35,7 @@ typedef struct agg_method {
 /* The registry row of a method name ("" is "cpe"), or NULL. */
 const agg_method *agg_method_find(const char *name);
 
-/* The methods' entry points (aggregate_<name>.c). */
+/* The methods' entry points (aggregates/<name>.c). */
 dust_status agg_cpe_build(const dust_aggregate_params *p, const dust_material *m, const dust_particle_set *loaded,
                           dust_rng *rng, dust_system *sys, dust_aggregate_report *rep, char *err, size_t errlen);
 dust_status agg_cpe_check(const dust_aggregate_params *p, const dust_material *m, const char *path, char *err,
@@ -51,7 +51,7 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
 dust_status agg_file_check(const dust_aggregate_params *p, const dust_material *m, const char *path, char *err,
                            size_t errlen);
 
-/* Largest N a ballistic method builds (aggregate.c checks it). */
+/* Largest N a ballistic method builds (registry.c checks it). */
 #define AGG_BALLISTIC_MAX_N (1u << 20)
 
 /* The end of a ballistic build (bpca, bcca): takes the n positions x and

@@ -1,5 +1,5 @@
 /*
- * aggregate_bcca.c -- ballistic cluster-cluster aggregation (BCCA): clusters
+ * aggregates/bcca.c -- ballistic cluster-cluster aggregation (BCCA): clusters
  * of equal size collide on straight lines from random directions and stick
  * where they first touch (Meakin 1984; as in Mukai et al. 1992, A&A 262, 315
  * and Okuzumi et al. 2009, ApJ 707, 1247, whose BCCA has fractal dimension

@@ -1,5 +1,5 @@
 /*
- * aggregate_bpca.c -- ballistic particle-cluster aggregation (BPCA): the
+ * aggregates/bpca.c -- ballistic particle-cluster aggregation (BPCA): the
  * aggregate grows by single grains that arrive on straight lines from random
  * directions and stick where they first touch (Meakin 1983, J. Colloid
  * Interface Sci. 96, 415; as in Mukai et al. 1992, A&A 262, 315 and Kozasa,
@@ -16,7 +16,7 @@
  *     agg_basis(d)), D = 2 r1 the contact distance.  The grain starts at
  *     o = X - (R_b + 2 D) d + offset and moves along +d; it stops at the
  *     first t with |o + t d - x_j| = D for some grain j of the cluster (the
- *     ray cast of aggregate.c over a hash grid of cell edge D).  A line that
+ *     ray cast of registry.c over a hash grid of cell edge D).  A line that
  *     misses the cluster is drawn again (counted in `misses`).
  *  3. Where it stops it touches grain j.  With the default equilibrium
  *     spacing it is then moved along the line of centres to the JKR

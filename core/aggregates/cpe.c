@@ -1,5 +1,5 @@
 /*
- * aggregate_cpe.c -- CPE aggregates: close packing and particle extraction
+ * aggregates/cpe.c -- CPE aggregates: close packing and particle extraction
  * (docs/model.md §14; the recipe follows Wada et al. 2011, ApJ 737, 36, with the
  * project decisions of §14).
  *
@@ -39,7 +39,7 @@
  * 6. Report (§14.6): N, sites, contacts, C = 2 contacts / N, C over
  *    |x| < R_agg - 4 r1 (0 when no particle is that deep), the histogram of
  *    contacts per particle, the number of connected components (1), and the
- *    structure numbers of every method (R_g, R_c, phi(R_c); aggregate.c).
+ *    structure numbers of every method (R_g, R_c, phi(R_c); registry.c).
  * 7. A target coordination number (coordination_number = C*, project
  *    decision).  The filling factor fixes N, so C = 2 E/N is set by how many
  *    bonds E the kept sites share.  The extraction is biased by the current

@@ -1,5 +1,5 @@
 /*
- * aggregate_file.c -- the "file" aggregate method: an aggregate made of a
+ * aggregates/file.c -- the "file" aggregate method: an aggregate made of a
  * particle set read from a file (dust_particle_set, dust.h).
  *
  * Where the reading happens (dependencies point down): core/ reads no

@@ -1,10 +1,10 @@
 /*
- * aggregate.c -- the registry of aggregate methods (like effects/registry.c
- * for the contact effects) and what the methods share (aggregate_internal.h).
+ * aggregates/registry.c -- the registry of aggregate methods (like effects/registry.c
+ * for the contact effects) and what the methods share (aggregates/aggregates.h).
  *
  * Registry.  One row per method: its name, build function, check function,
  * whether it reads a particle set, and a one-line description.  Adding a
- * method is a file aggregate_<name>.c with its build and check functions and
+ * method is a file aggregates/<name>.c with its build and check functions and
  * a row here; the scene format (proto/scene.c) lists the registered names
  * and the result records the name (proto/result.c).  Every build function
  * has the signature dust_aggregate_build_fn (dust.h).
@@ -20,7 +20,7 @@
  *   C    = 2 N_contacts / N                             coordination number (§14)
  * with m_i = (4/3) pi rho r_i^3 of the particle's material.
  *
- * Hash grid and ray cast: see aggregate_internal.h.  The cell edge is at
+ * Hash grid and ray cast: see aggregates/aggregates.h.  The cell edge is at
  * least the contact distance D, so a sphere centre within D of a point lies
  * in one of the 27 cells around the point's cell; the ray walk uses the
  * 3-D DDA of Amanatides & Woo (1987, Eurographics, "A fast voxel traversal

@@ -8,7 +8,7 @@
  * damping of the linearised contact at equilibrium, k_n = 1.2 E* a0.  For ice
  * 2 sqrt(mu k_n) = 2.1548e-8 kg/s.  The rate ddelta/dt = -(v_i - v_j).n_c uses
  * the half-step velocities of the integrator.  The work is booked per step
- * with the trapezoid of sim_kernels.c (the §9 rule F_damp ddelta/dt dt made
+ * with the trapezoid of engine/contact_pass.c (the §9 rule F_damp ddelta/dt dt made
  * second order).  Whether the target study used a
  * damping force is unknown (docs/model.md §18.1); the default scene uses none.
  */

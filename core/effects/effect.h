@@ -13,7 +13,7 @@
  * The simulation sizes its per-contact storage from these flags and refuses
  * combinations whose needs are not met, before the first step.  The id of
  * each chosen effect selects a kernel specialised at compile time
- * (sim_kernels.c): an effect that is off has no code in the step loop.
+ * (engine/contact_pass.c): an effect that is off has no code in the step loop.
  */
 #ifndef DUST_EFFECT_H
 #define DUST_EFFECT_H

@@ -19,14 +19,14 @@
  * |xi_t'| = xi_crit to round-off, and a displacement within its limit is
  * unchanged.  The caller books the exact potential drop W_before - W_after
  * with W = U_s + U_r (U_r with the full xi = R (n_i + n_j)), or the work
- * of the step's trapezoid (core/sim_kernels.c).
+ * of the step's trapezoid (core/engine/contact_pass.c).
  *
  * Bound on the tilt.  The rebuild needs |tau'| < 1 (§8), and it puts n_i'
  * on the -n_c side and n_j' on the +n_c side, so it is right only for
  * pointers within 90 degrees of -n_c and +n_c.  The clipped displacements
  * give |tau_i'| <= s_crit/(r_i + r_j) + xi_crit/r_i (and the same with r_j):
  * 0.0102 for ice (§8).  dust_sim_new refuses a material pair whose bound
- * is 1 or more (core/sim.c, pointer_tilt_bound).
+ * is 1 or more (core/engine/sim.c, pointer_tilt_bound).
  *
  * Partial effect sets (the guard).  With one of the two springs off, say
  * sliding on and rolling off, nothing resists the free mode: the spheres

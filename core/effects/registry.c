@@ -1,7 +1,7 @@
 /*
  * registry.c -- the table of named effects (see effect.h).  Adding an effect
  * means: a kernel header in this folder, a row here, and a branch of the
- * compile-time specialisation in sim_kernels.c.
+ * compile-time specialisation in engine/contact_pass.c.
  */
 #include "effects/effect.h"
 

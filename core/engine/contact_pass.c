@@ -543,7 +543,7 @@ static inline __attribute__((always_inline)) void gather_range(struct dust_sim *
 static NO_VECTORISE void gather_range_force(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 0); }
 static NO_VECTORISE void gather_range_torque(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 1); }
 
-/* One chunk of a particle pass (the modes: sim_internal.h).  The gather sums
+/* One chunk of a particle pass (the modes: engine/layout.h).  The gather sums
  * each particle's slots in fixed order (its own slots, then those where it is
  * j, each in slot order); the kicks and the drift are a loop over the chunk's
  * particles that the compiler vectorises; it also flags a particle that moved

@@ -1,6 +1,6 @@
 /*
- * kernels.c -- the choice of the contact pass's instruction-set level
- * (kernels.h).
+ * engine/isa.c -- the choice of the contact pass's instruction-set level
+ * (engine/isa.h).
  */
 #include "engine/isa.h"
 

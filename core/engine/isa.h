@@ -1,13 +1,13 @@
 /*
- * kernels.h -- which compilation of the contact pass a simulation runs
+ * engine/isa.h -- which compilation of the contact pass a simulation runs
  * (private to core/).
  *
- * sim_kernels.c is compiled once per instruction-set level: the x86-64
+ * engine/contact_pass.c is compiled once per instruction-set level: the x86-64
  * baseline (SSE2) everywhere, and on x86-64 also x86-64-v3 (AVX2) and
  * x86-64-v4 (AVX-512), each with -ffp-contract=off like the rest.  One
  * binary thus runs on any x86-64 and uses the widest vectors the CPU has,
  * without -march=native.  Every level does the same IEEE operations in the
- * same order on each slot (sim_kernels.c), so all levels give bitwise the
+ * same order on each slot (engine/contact_pass.c), so all levels give bitwise the
  * same results; tests/unit/test_kernels.c checks this on the machine it runs
  * on against the per-slot reference.  That is why a checkpoint does not
  * record the level: a resume may cross it.
@@ -23,7 +23,7 @@
 struct dust_sim;
 struct block_acc;
 typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc);
-/* One chunk of a particle pass of the given mode (sim_internal.h). */
+/* One chunk of a particle pass of the given mode (engine/layout.h). */
 typedef void (*particle_chunk_fn)(struct dust_sim *s, size_t chunk, int mode);
 
 typedef enum kernels_isa {

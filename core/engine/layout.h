@@ -118,7 +118,7 @@ struct dust_sim {
     pair_kernel pk[DUST_MAX_MATERIALS * DUST_MAX_MATERIALS];
     contact_pass_fn contact_pass;
     particle_chunk_fn particle_chunk; /* the particle passes at the same level */
-    kernels_isa isa;          /* the compilation of the contact pass it runs (kernels.h) */
+    kernels_isa isa;          /* the compilation of the contact pass it runs (engine/isa.h) */
 
     /* clock */
     int64_t step;
@@ -158,7 +158,7 @@ struct dust_sim {
     int64_t *cell_key;        /* n */
     int32_t *cell_order;      /* n */
 
-    /* the device engine (gpu/gpu.h): with engine != CPU, this structure is
+    /* the device engine (engine/gpu/gpu.h): with engine != CPU, this structure is
      * the host mirror of the device state */
     dust_engine engine;
     struct gpu_sim *gpu;

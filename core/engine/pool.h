@@ -18,7 +18,7 @@
  *     fixed share of the pass.  The result of a chunk does not depend on which
  *     thread runs it, and every sum across chunks is taken by the caller in
  *     chunk order afterwards: results stay bitwise identical for any number of
- *     threads (sim_internal.h);
+ *     threads (engine/layout.h);
  *   - a waiting thread spins for at most POOL_SPIN_NS (about the cost of a
  *     sleep and wake-up, the classic 2-competitive choice) and then sleeps on
  *     a futex, so it gives its core away when the wait is long;

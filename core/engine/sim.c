@@ -9,7 +9,7 @@
  *                          displacement since the neighbour build
  *   [neighbour rebuild when a particle moved more than skin/2]
  *   contact pass        3.-6. pointers, lifecycle, inelastic corrections,
- *                          forces into per-slot outputs (sim_kernels.c)
+ *                          forces into per-slot outputs (engine/contact_pass.c)
  *   pass C (particles)  gather each particle's slot forces in fixed order
  *                       7. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
  *
@@ -51,7 +51,7 @@
  * store energies that explode the configuration on the first steps. */
 #define MAX_INITIAL_OVERLAP 3.0
 
-/* The throttle (sim_internal.h, throttle_step) */
+/* The throttle (engine/layout.h, throttle_step) */
 #define THROTTLE_WINDOW 16       /* steps per measurement */
 #define THROTTLE_PERIOD_MIN 32   /* windows between probes: 512 steps ... */
 #define THROTTLE_PERIOD_MAX 1024 /* ... up to 16384 steps while the choice holds */
@@ -219,8 +219,8 @@ static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *er
     return DUST_OK;
 }
 
-/* The particle passes (modes in sim_internal.h; the chunk kernels in
- * sim_kernels.c).  Within dust_sim_step the closing pass of one step and the
+/* The particle passes (modes in engine/layout.h; the chunk kernels in
+ * engine/contact_pass.c).  Within dust_sim_step the closing pass of one step and the
  * opening pass of the next are one pass over the particles: the same
  * operations in the same order as two passes, as nothing reads the state in
  * between. */

@@ -14,7 +14,7 @@
  *     build (x_ref), so the import builds the list from x_ref, exactly as the
  *     original run did, then puts the current positions back;
  *   - the clock, the energy bookings and the counters.
- * The thread count is free: results do not depend on it (sim_internal.h).
+ * The thread count is free: results do not depend on it (engine/layout.h).
  */
 #include <math.h>
 #include <stdio.h>

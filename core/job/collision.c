@@ -6,7 +6,7 @@
  * collision.aggregate, B (projectile) with stream (seed, 1) from
  * collision.projectile when projectile_differs, else from
  * collision.aggregate (§14.5), each by its method (dust_aggregate_build,
- * the registry of aggregate.c) and of its material
+ * the registry of aggregates/registry.c) and of its material
  * (dust_scene_aggregate_material); a "file" aggregate takes the particle
  * set the caller read (loaded[0], loaded[1]; the projectile reuses the
  * target's set when it has none of its own).  Each comes centred on its

@@ -1,5 +1,5 @@
 /*
- * materials.h -- `dustdemd materials`: the material presets (core/material.c)
+ * materials.h -- `dustdemd materials`: the material presets (core/effects/material.c)
  * with their constants, sources and the derived constants of a monomer pair,
  * as Markdown tables.  docs/materials.md holds this output
  * (docs/generate.sh writes it; a test checks it is current), so the numbers

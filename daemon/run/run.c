@@ -16,7 +16,7 @@
  *   loop    dust_job_advance in chunks sized to take about RUN_CHUNK_S of
  *           wall time and to end exactly on the steps of step-based
  *           checkpoints and snapshots; the engine's trajectory does not
- *           depend on the slicing (core/job.c).  Between chunks: a snapshot
+ *           depend on the slicing (core/job/job.c).  Between chunks: a snapshot
  *           when due, then a checkpoint when due (every N steps and/or every
  *           T wall seconds), and the stop conditions -- SIGTERM, SIGINT or
  *           SIGUSR1 (the handler only sets a flag), --max-wall-seconds,

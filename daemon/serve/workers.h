@@ -14,7 +14,7 @@
  *
  * Chunks are sized to about WORKERS_CHUNK_S of wall time, so a command
  * takes effect within about that long; the engine's trajectory does not
- * depend on the slicing (core/job.c), so neither does the result.
+ * depend on the slicing (core/job/job.c), so neither does the result.
  *
  * Checkpoint cadence: the scene's own `checkpoint` options when it sets
  * them (every_steps, every_seconds, keep), otherwise the daemon's defaults.

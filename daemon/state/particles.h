@@ -1,7 +1,7 @@
 /*
  * particles.h -- reading the particle sets of "file" aggregates.
  *
- * The "file" aggregate method (core/aggregate_file.c) builds an aggregate
+ * The "file" aggregate method (core/aggregates/file.c) builds an aggregate
  * from a dust_particle_set in memory: core/ reads no files and needs no
  * HDF5.  This module is where a scene's "path" or "job" becomes such a set:
  *

@@ -1,4 +1,4 @@
-# tests/gpu -- the device engine (core/gpu/) against the CPU engine.
+# tests/gpu -- the device engine (core/engine/gpu/) against the CPU engine.
 #   gpu_engine_host  the device algorithms on the host: bitwise the CPU
 #                    engine's trajectories (every build; labels fast, gpu-host)
 #   gpu_engine_cuda  the CUDA engine on a GPU (label gpu): skipped, with the

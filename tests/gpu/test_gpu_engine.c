@@ -1,5 +1,5 @@
 /*
- * test_gpu_engine.c -- the device engine (core/gpu/) against the CPU
+ * test_gpu_engine.c -- the device engine (core/engine/gpu/) against the CPU
  * engine, the reference.
  *
  *   test_gpu_engine [gpu-host | cuda]        (default gpu-host)

@@ -19,7 +19,7 @@
 #include "cluster_util.h"
 #include "testlib.h"
 
-/* Slots are summed in blocks of 1024 (SIM_BLOCK, core/sim_internal.h); more
+/* Slots are summed in blocks of 1024 (SIM_BLOCK, core/engine/layout.h); more
  * than 2 blocks of contacts means the contact pass is split across threads. */
 #define SIM_BLOCK_HINT 1024
 

@@ -12,7 +12,7 @@
  *   - momentum stays zero to round-off and the energy balance of §12
  *     closes: |E_tot(end) - E_tot(0)| < 0.5% of the initial kinetic energy
  *     at h = 0.02 (with the §8 exact-drop booking of the inelastic
- *     corrections it was 5%; the trapezoid booking of sim_kernels.c brings
+ *     corrections it was 5%; the trapezoid booking of engine/contact_pass.c brings
  *     it to ~1e-3).  The residual comes from contact creation and breaking
  *     at step boundaries (§10) and is first order in dt: halving h at least
  *     1.6x smaller;

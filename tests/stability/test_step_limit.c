@@ -5,7 +5,7 @@
  * The limit is computed from the stiffest linearised mode of one contact
  * among the active effects, times 4 for a fully coordinated site, with the
  * velocity-Verlet condition dt < 2/sqrt(lambda) (docs/model.md §10: about
- * 0.3 t_c in dense regions; core/sim.c documents the model).  Here it is
+ * 0.3 t_c in dense regions; core/engine/sim.c documents the model).  Here it is
  * recomputed independently from the §2 pair constants of ice, equal spheres
  * (m, I = 0.4 m r1^2, R = r1/2):
  *     normal    2 k_n/m, divided by (sqrt(1 + zeta^2) - zeta)^2 with damping

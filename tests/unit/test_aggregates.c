@@ -189,7 +189,7 @@ static void ballistic_case(const char *method, uint64_t n, dust_spacing sp)
            method, (unsigned long long)n, sp == DUST_SPACING_TOUCHING ? "touching" : "equilibrium", ra.coordination,
            ra.radius_of_gyration / m.radius, ra.characteristic_radius / m.radius,
            dust_aggregate_radius_estimate(&p, m.radius) / m.radius, ra.filling_factor, ra.misses);
-    /* the T_R estimate (a fit of the mean R_c, aggregate.c) is within 35 % of one aggregate's R_c: the
+    /* the T_R estimate (a fit of the mean R_c, core/aggregates/registry.c) is within 35 % of one aggregate's R_c: the
      * seed-to-seed scatter of R_c is about 5 % for BPCA and 10-15 % for BCCA at these N; small N (where the
      * power law does not hold yet) is not compared */
     if (n >= 100)

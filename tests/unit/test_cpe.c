@@ -243,7 +243,7 @@ static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t
         zero &= s.material[i] == 0;
     CHECK(zero);
 
-    /* one fragment by the analysis module too */
+    /* one fragment by core/fragments.c too */
     dust_fragments f;
     CHECK(dust_fragments_compute(s.n, s.contacts, s.n_contacts, &f) == DUST_OK);
     CHECK(f.n_fragments == 1);

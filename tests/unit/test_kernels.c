@@ -1,8 +1,8 @@
 /*
  * test_kernels.c -- the contact pass gives bitwise the same results at every
- * instruction-set level (core/kernels.h) as the per-slot reference path.
+ * instruction-set level (core/engine/isa.h) as the per-slot reference path.
  *
- * The vector loops of core/sim_kernels.c must do, for each slot, the same
+ * The vector loops of core/engine/contact_pass.c must do, for each slot, the same
  * IEEE operations in the same order as slot_update(); then a run is bitwise
  * the same whichever level the CPU picks, and a checkpoint written on an
  * AVX-512 machine resumes bitwise on an SSE2 one.  Each case runs the

@@ -1,6 +1,6 @@
 /*
- * test_outcome.c -- the pieces of the stopping rule (core/outcome.c, the
- * events of core/job.c; dust.h dust_stop) on hand-made systems and tiny
+ * test_outcome.c -- the pieces of the stopping rule (core/job/outcome.c, the
+ * events of core/job/job.c; dust.h dust_stop) on hand-made systems and tiny
  * jobs.
  *
  * Proves:

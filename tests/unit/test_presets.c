@@ -1,5 +1,5 @@
 /*
- * test_presets.c -- the material presets (core/material.c) hold exactly the
+ * test_presets.c -- the material presets (core/effects/material.c) hold exactly the
  * constants docs/materials.md documents, each from its stated source, so a
  * silent change of a preset fails here (the docs' tables are checked against
  * the code by docs_current; this pins the code to the sources).

@@ -1,5 +1,5 @@
 /*
- * test_state.c -- the state export/import of core/state.c continues a run
+ * test_state.c -- the state export/import of core/engine/state.c continues a run
  * bit for bit (the basis of checkpoint/restart).
  *
  * Proves: for a collision with every effect on (sliding, rolling and

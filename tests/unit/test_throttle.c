@@ -1,8 +1,8 @@
 /*
  * test_throttle.c -- switching between the team of threads and one thread in
- * the middle of a run (the throttle of core/sim.c) does not change a bit.
+ * the middle of a run (the throttle of core/engine/sim.c) does not change a bit.
  *
- * White box: the test reaches into the simulation (sim_internal.h) to make
+ * White box: the test reaches into the simulation (engine/layout.h) to make
  * the throttle probe after every window of steps (period 1), and, in a
  * second run, to flip s->team between the pool and NULL every few steps by
  * hand.  Both runs of the determinism scene of tests/physics (two

@@ -1,6 +1,6 @@
 /*
  * backends.h -- the functions each backend of the device engine exports
- * (private to core/gpu/; gpu.c dispatches to them, gpu.h explains them).
+ * (private to core/engine/gpu/; gpu.c dispatches to them, gpu.h explains them).
  *
  * Both backends are compiled from engine.inc: gpu_host_* by the C compiler
  * (engine_host.c), gpu_cuda_* by nvcc (engine_cuda.cu, only when the build

@@ -72,7 +72,7 @@ static int dev_sort_pairs(gpu_sim *g, const uint64_t *kin, uint64_t *kout, const
 static int dev_scan(gpu_sim *g, const int32_t *in, int32_t *out, int64_t n);
 
 /* Centres closer than this fraction of r_i + r_j are coincident (as in
- * sim_kernels.c). */
+ * engine/contact_pass.c). */
 #define GPU_COINCIDENT_FRACTION 1e-3
 /* Items summed by one thread of a reduction level. */
 #define GPU_CHUNK 64
@@ -148,7 +148,7 @@ typedef struct gdev {
 } gdev;
 
 /* One list generation on the device (capacity in slots).  Per-slot
- * 3-vectors are stored by component as on the CPU (sim_internal.h):
+ * 3-vectors are stored by component as on the CPU (engine/layout.h):
  * component c of slot k at [c * stride + k], stride = cap + 1. */
 typedef struct glist {
     int64_t cap, stride;
@@ -643,7 +643,7 @@ void GPU_SYM(sim_destroy)(gpu_sim **gp)
 }
 
 /* The sticky errors of the last copy read back, as the CPU engine reports
- * them (sim.c, sim_kernels.c). */
+ * them (sim.c, engine/contact_pass.c). */
 static dust_status gpu_check_errors(gpu_sim *g, char *err, size_t errlen)
 {
     const gstat *h = &g->host;

@@ -3,7 +3,7 @@
  * the same dust_sim API (private to core/).
  *
  * A dust_sim whose engine is not DUST_ENGINE_CPU keeps its CPU structure
- * (sim_internal.h) as a host mirror and a gpu_sim that holds the same
+ * (engine/layout.h) as a host mirror and a gpu_sim that holds the same
  * state on the device: particles, the half neighbour list with its contact
  * history, the per-slot outputs and the booked energies.  Steps run on the
  * device only; the mirror is refreshed (gpu_sim_download) when something on

@@ -93,7 +93,7 @@ GPU_DEVFN int32_t gpu_neighbours(const gdev *d, int64_t i, int32_t *out)
 /* ------------------------------------------------------------ particle passes */
 
 /* Half kick, drift, squared displacement since the build (the opening pass
- * of sim_kernels.c particle_chunk, PASS_OPEN). */
+ * of engine/contact_pass.c particle_chunk, PASS_OPEN). */
 GPU_KERNEL(k_kick_drift)
 {
     int64_t p = tid;
@@ -119,7 +119,7 @@ GPU_KERNEL(k_kick_drift)
 }
 
 /* Gathers the slot forces of particle p in slot order, then the closing
- * half kick (the CPU engine's gather and PASS_CLOSE, sim_kernels.c). */
+ * half kick (the CPU engine's gather and PASS_CLOSE, engine/contact_pass.c). */
 GPU_KERNEL(k_gather)
 {
     int64_t p = tid;
@@ -175,7 +175,7 @@ GPU_KERNEL(k_gather)
 /* ------------------------------------------------------------ reductions */
 
 /* The booked energies, summed exactly as the CPU engine sums them (sim.c
- * block_sum, sim_kernels.c): per block of SIM_BLOCK slots in slot order,
+ * block_sum, engine/contact_pass.c): per block of SIM_BLOCK slots in slot order,
  * then the block sums in block order, then into the totals.  A slot that
  * books nothing adds +0.0, which leaves a sum unchanged (a sum that starts
  * at +0.0 is never -0.0 in round-to-nearest), so the totals are bitwise the
@@ -264,7 +264,7 @@ GPU_DEVFN void gpu_zero_outputs(const gdev *d, int64_t k, int TORQUE)
     }
 }
 
-/* Steps 3-6 of the time step for slot k: sim_kernels.c slot_update, the
+/* Steps 3-6 of the time step for slot k: engine/contact_pass.c slot_update, the
  * reference of the CPU engine's pass, operation for operation. */
 GPU_DEVFN void gpu_contact_slot(const gdev *d, int64_t k, const int NORMAL, const int DAMP, const int SLIDE,
                                 const int ROLL, const int TWIST)
@@ -466,7 +466,7 @@ book:
         GPU_ATOMIC_ADD(&d->st->contacts, 1LL);
 }
 
-/* One kernel per combination of effects (as sim_kernels.c). */
+/* One kernel per combination of effects (as engine/contact_pass.c). */
 #define GPU_PASS(N, D, S, R, T)                                                                                  \
     GPU_KERNEL(k_pass_##N##D##S##R##T) { gpu_contact_slot(d, tid, N, D, S, R, T); }
 #define GPU_PASS_T(N, D, S, R) GPU_PASS(N, D, S, R, 0) GPU_PASS(N, D, S, R, 1)
