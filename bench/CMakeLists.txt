@@ -6,7 +6,7 @@ target_link_libraries(bench_cpe PRIVATE dustcore)
 # Accuracy against cost (bench/accuracy.sh runs it; docs/accuracy.md).  It
 # reuses the cluster set-ups of the conservation test.
 add_executable(bench_accuracy accuracy.c)
-target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests/physics)
+target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/support)
 target_link_libraries(bench_accuracy PRIVATE dustcore m)
 # Per-step cost of each contact effect (docs/performance.md).
 add_executable(bench_effect_cost effect_cost.c)

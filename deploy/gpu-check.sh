@@ -13,7 +13,7 @@
 #
 # Environment: GPU_CHECK_BUILD (build folder, default build-gpu: an existing
 # build configured with -DDUST_CUDA=ON is reused), GPU_CHECK_BIN (a folder
-# with test_gpu_engine, bench_gpu and bench_throughput built elsewhere with
+# with core_engine_gpu, bench_gpu and bench_throughput built elsewhere with
 # DUST_CUDA=ON: no build here), GPU_CHECK_STEPS (timed
 # steps per engine in bench_gpu, default 300), GPU_CHECK_SKIP_THREADS=1 (no
 # CPU scaling table), CUDA_ARCH (default 90).
@@ -36,7 +36,7 @@ say "CPUs: $(nproc); $(lscpu 2>/dev/null | grep -m1 'Model name' | sed 's/  */ /
 
 if [ -n "${GPU_CHECK_BIN:-}" ]; then
     bin=$GPU_CHECK_BIN
-    test_bin=$bin/test_gpu_engine
+    test_bin=$bin/core_engine_gpu
     gpu_bench=$bin/bench_gpu
     thr_bench=$bin/bench_throughput
     say "== prebuilt binaries from $bin"
@@ -51,7 +51,7 @@ else
     fi
     cmake --build "$build" -j"$(nproc)" >>"$log" 2>&1 || { tail -30 "$log"; say "FAIL: build"; exit 1; }
     say "built in $(($(date +%s) - t0)) s"
-    test_bin=$build/tests/gpu/test_gpu_engine
+    test_bin=$build/tests/gpu/core_engine_gpu
     gpu_bench=$build/bench/bench_gpu
     thr_bench=$build/bench/bench_throughput
 fi

@@ -25,7 +25,7 @@ ctest --test-dir build-ci --output-on-failure -j"$jobs" $args
 if [ -z "${DUST_SKIP_CUDA:-}" ] && { command -v nvcc >/dev/null || [ -x /usr/local/cuda/bin/nvcc ]; }; then
   echo "== CUDA engine: build (core only) and the gpu tests =="
   cmake -S . -B build-cuda -DCMAKE_BUILD_TYPE=Release -DDUST_CORE_ONLY=ON -DDUST_CUDA=ON -DDUST_WERROR=ON >/dev/null
-  cmake --build build-cuda -j"$jobs" --target test_gpu_engine bench_gpu
+  cmake --build build-cuda -j"$jobs" --target core_engine_gpu bench_gpu
   ctest --test-dir build-cuda --output-on-failure -L gpu
 fi
 

@@ -1,5 +1,7 @@
 # Tests in layers, named for what they prove.  Labels:
 #   fast      unit and physics checks, seconds
+#   unit      one source file (or a few) of one folder, in process; the test name
+#             says which: core_<room>_<what>, proto_<what>, state_<what>, serve_<what>
 #   physics   validation cases of docs/model.md §13
 #   regress   end-to-end runs with stated tolerances
 #   long      minutes; registered when DUST_LONG_TESTS is ON
@@ -14,7 +16,8 @@
 function(dust_add_test name src)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${src})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  # tests/testlib.h, and support/: the scene helpers tests and bench/ share
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/support)
   # OpenMP for tests that run several simulations at once (the engine has its own threads)
   target_link_libraries(${name} PRIVATE dustcore OpenMP::OpenMP_C ${T_LIBS})
   add_test(NAME ${name} COMMAND ${name})

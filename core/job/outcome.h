@@ -1,7 +1,7 @@
 /*
  * outcome.h -- the outcome test of a collision (job/outcome.c,
  * docs/model.md §16), private to core/job/: job.c calls it; the unit tests
- * test_fragments and test_outcome reach it too.  Not part of the public API
+ * core_fragments and core_job_outcome reach it too.  Not part of the public API
  * (dust.h); every symbol keeps the dust_ prefix.  Units SI, as in dust.h.
  */
 #ifndef DUST_JOB_OUTCOME_H

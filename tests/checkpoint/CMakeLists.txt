@@ -1,15 +1,15 @@
 # tests/checkpoint -- checkpoint and restart (docs/checkpoint.md).  Labels:
-# "checkpoint" and "fast" (seconds) or "long".  test_checkpoint is the
+# "checkpoint" and "fast" (seconds) or "long".  state_checkpoint is the
 # in-process file round trip; the shell scripts drive real dustdemd
 # processes, run as `sh SCRIPT DUSTDEMD SOURCE_DIR CKPT_TOOL` (lib.sh);
 # ckpt_tool damages files in precise ways and checks XDMF sidecars.
-dust_add_test(test_checkpoint test_checkpoint.c LABELS "checkpoint;fast" LIBS duststate)
+dust_add_test(state_checkpoint test_checkpoint.c LABELS "checkpoint;fast;unit" LIBS duststate)
 # HDF5's own leak on a corrupt-file error path (lsan.supp says which)
 set(DUST_CKPT_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
-set_property(TEST test_checkpoint APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
+set_property(TEST state_checkpoint APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
 # particle sets read from snapshots, checkpoints and job folders (daemon/state/particles.c)
-dust_add_test(test_particles test_particles.c LABELS "checkpoint;fast" LIBS duststate)
-set_property(TEST test_particles APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
+dust_add_test(state_particles test_particles.c LABELS "checkpoint;fast;unit" LIBS duststate)
+set_property(TEST state_particles APPEND PROPERTY ENVIRONMENT "${DUST_CKPT_LSAN}")
 
 add_executable(ckpt_tool ckpt_tool.c)
 target_link_libraries(ckpt_tool PRIVATE hdf5::hdf5)

@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../physics/cluster_util.h"
+#include "cluster_util.h"
 #include "dust.h"
 #include "testlib.h"
 

@@ -81,5 +81,5 @@ dust_slurm_test(foreign 300)
 dust_slurm_test(queued 300)
 dust_slurm_test(listing 300)
 
-dust_add_test(test_slurm_cmd test_slurm_cmd.c LABELS "fast;daemon" LIBS dustserve TIMEOUT 60)
-target_include_directories(test_slurm_cmd PRIVATE ${PROJECT_SOURCE_DIR}/daemon/serve)
+dust_add_test(serve_slurm_cmd test_slurm_cmd.c LABELS "fast;daemon;unit" LIBS dustserve TIMEOUT 60)
+target_include_directories(serve_slurm_cmd PRIVATE ${PROJECT_SOURCE_DIR}/daemon/serve)

@@ -4,7 +4,6 @@
 # DUST_LONG_TESTS is ON).
 function(dust_stability_test name src)
   dust_add_test(${name} ${src} ${ARGN})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/physics)
 endfunction()
 
 dust_stability_test(stability_fragmentation test_fragmentation.c LABELS stability fast TIMEOUT 120)

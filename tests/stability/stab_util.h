@@ -1,7 +1,7 @@
 /*
  * stab_util.h -- helpers of the hard-case suite (tests/stability; issue 5
  * item 4).  Header-only, every function static inline; builds on the physics
- * test helpers (tests/physics/pair_util.h, cluster_util.h).
+ * test helpers (support/pair_util.h, cluster_util.h).
  *
  *   su_collision_scene  a head-on (or offset) collision scene of two equal CPE
  *                       aggregates, full model, no damping

@@ -21,6 +21,9 @@
  *                     (bisection, not the engine's Newton solver)
  *
  * Ice material of §2 throughout; SI units.
+ *
+ * In support/: shared by tests/ and bench/ (bench/accuracy.c); includes
+ * only dust.h and each other (LAYERS).
  */
 #ifndef DUST_TESTS_PAIR_UTIL_H
 #define DUST_TESTS_PAIR_UTIL_H

@@ -16,6 +16,9 @@
  *                     origin sum (m x x v + I omega), with scales
  *                     (sum m |v| and sum m |x||v| + I |omega|) for relative
  *                     comparisons
+ *
+ * In support/: shared by tests/ and bench/ (bench/accuracy.c); includes
+ * only dust.h and each other (LAYERS).
  */
 #ifndef DUST_TESTS_CLUSTER_UTIL_H
 #define DUST_TESTS_CLUSTER_UTIL_H
