@@ -3,6 +3,9 @@
  * callable from both the host and a CUDA device.  It is empty in every C
  * build; nvcc (the CUDA engine, core/engine/gpu/) sees __host__ __device__, so the
  * device runs the very same equations as the CPU engine.
+ *
+ * Room core/ (LAYERS): the bottom of core/, it includes nothing of the
+ * project; every room of core/ may use it.
  */
 #ifndef DUST_HD_H
 #define DUST_HD_H

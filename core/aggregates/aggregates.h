@@ -7,6 +7,9 @@
  *
  * Units SI (m).  Every function is deterministic: the same inputs give the
  * same outputs bit for bit, and the rng is consumed in a documented order.
+ *
+ * Room core/aggregates/ (LAYERS): includes only core/ and core/effects/;
+ * used by job/ (collision.c) and the unit tests.
  */
 #ifndef DUST_AGGREGATE_INTERNAL_H
 #define DUST_AGGREGATE_INTERNAL_H

@@ -14,6 +14,10 @@
  * combinations whose needs are not met, before the first step.  The id of
  * each chosen effect selects a kernel specialised at compile time
  * (engine/contact_pass.c): an effect that is off has no code in the step loop.
+ *
+ * Room core/effects/ (LAYERS): includes only core/; used by engine/ (and
+ * engine/gpu/), aggregates/ and job/, and by tests and bench/ for the
+ * kernel headers.
  */
 #ifndef DUST_EFFECT_H
 #define DUST_EFFECT_H

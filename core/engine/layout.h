@@ -2,7 +2,8 @@
  * layout.h -- the layout of a simulation, struct dust_sim (private to
  * core/engine/: sim, contact_pass, nlist, state, diagnostics and gpu/ read
  * it; nothing outside the engine may include it, tests/unit/test_throttle.c
- * aside).  The engine's functions are declared by sim.h and nlist.h.
+ * aside).  Room core/engine/ (LAYERS) includes core/ and core/effects/ and,
+ * of gpu/, only gpu.h; engine/gpu/ includes of the engine only this file.  The engine's functions are declared by sim.h and nlist.h.
  *
  * Particles: structure of arrays, one array per quantity, each element a
  * packed 3-vector (x[3i+0..2]).  A particle's index is its id and never

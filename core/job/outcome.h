@@ -3,6 +3,9 @@
  * docs/model.md §16), private to core/job/: job.c calls it; the unit tests
  * core_fragments and core_job_outcome reach it too.  Not part of the public API
  * (dust.h); every symbol keeps the dust_ prefix.  Units SI, as in dust.h.
+ *
+ * Room core/job/ (LAYERS): the top of core/; includes core/, effects/ and
+ * aggregates/, and reaches the engine only through dust.h's dust_sim API.
  */
 #ifndef DUST_JOB_OUTCOME_H
 #define DUST_JOB_OUTCOME_H
