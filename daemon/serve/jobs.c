@@ -41,9 +41,7 @@ static job gone_slot;
 
 static size_t id_hash(const char *id)
 {
-    uint64_t h = 1469598103934665603ULL; /* FNV-1a */
-    for (const unsigned char *p = (const unsigned char *)id; *p != '\0'; p++)
-        h = (h ^ *p) * 1099511628211ULL;
+    uint64_t h = dust_fnv1a(DUST_FNV1A_BASIS, id, strlen(id));
     return (size_t)(h ^ (h >> 29));
 }
 
