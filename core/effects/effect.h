@@ -13,11 +13,15 @@
  * The simulation sizes its per-contact storage from these flags and refuses
  * combinations whose needs are not met, before the first step.  The id of
  * each chosen effect selects a kernel specialised at compile time
- * (sim_kernels.c): an effect that is off has no code in the step loop.
+ * (engine/contact_pass.c): an effect that is off has no code in the step loop.
+ *
+ * Room core/effects/ (LAYERS): includes only core/; used by engine/ (and
+ * engine/gpu/), aggregates/ and job/, and by tests and bench/ for the
+ * kernel headers.
  */
 #ifndef DUST_EFFECT_H
 #define DUST_EFFECT_H
-#include "../dust.h"
+#include "dust.h"
 
 enum {
     EFFECT_NEEDS_POINTERS = 1u << 0,

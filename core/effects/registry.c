@@ -1,9 +1,9 @@
 /*
  * registry.c -- the table of named effects (see effect.h).  Adding an effect
  * means: a kernel header in this folder, a row here, and a branch of the
- * compile-time specialisation in sim_kernels.c.
+ * compile-time specialisation in engine/contact_pass.c.
  */
-#include "effect.h"
+#include "effects/effect.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,5 +1,5 @@
 /*
- * test_gpu_engine.c -- the device engine (core/gpu/) against the CPU
+ * test_gpu_engine.c -- the device engine (core/engine/gpu/) against the CPU
  * engine, the reference.
  *
  *   test_gpu_engine [gpu-host | cuda]        (default gpu-host)
@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../physics/cluster_util.h"
+#include "cluster_util.h"
 #include "dust.h"
 #include "testlib.h"
 

@@ -1,6 +1,6 @@
 /*
- * test_outcome.c -- the pieces of the stopping rule (core/outcome.c, the
- * events of core/job.c; dust.h dust_stop) on hand-made systems and tiny
+ * test_outcome.c -- the pieces of the stopping rule (core/job/outcome.c, the
+ * events of core/job/job.c; dust.h dust_stop) on hand-made systems and tiny
  * jobs.
  *
  * Proves:
@@ -33,7 +33,7 @@
 #include <string.h>
 
 #include "dust.h"
-#include "job_internal.h"
+#include "job/outcome.h"
 #include "testlib.h"
 
 /* Five ice spheres: 0-1 bonded (C1, target 0, projectile 1 by index with

@@ -1,8 +1,8 @@
 /*
  * test_throttle.c -- switching between the team of threads and one thread in
- * the middle of a run (the throttle of core/sim.c) does not change a bit.
+ * the middle of a run (the throttle of core/engine/sim.c) does not change a bit.
  *
- * White box: the test reaches into the simulation (sim_internal.h) to make
+ * White box: the test reaches into the simulation (engine/layout.h) to make
  * the throttle probe after every window of steps (period 1), and, in a
  * second run, to flip s->team between the pool and NULL every few steps by
  * hand.  Both runs of the determinism scene of tests/physics (two
@@ -17,7 +17,7 @@
 
 #include "cluster_util.h"
 #include "pair_util.h"
-#include "sim_internal.h"
+#include "engine/layout.h"
 #include "testlib.h"
 
 typedef struct final_state {
