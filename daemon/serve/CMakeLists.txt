@@ -16,6 +16,7 @@ add_library(dustserve STATIC
   executor.c
   executor_local.c
   executor_slurm.c
+  slurm_job.c
   slurm_cmd.c
   proc.c
 )
