@@ -91,6 +91,7 @@ endif()
 
 add_subdirectory(core)
 if(NOT DUST_CORE_ONLY)
+  add_subdirectory(cli)
   add_subdirectory(proto)
   add_subdirectory(report)
   add_subdirectory(daemon)

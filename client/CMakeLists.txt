@@ -6,4 +6,4 @@ target_include_directories(dustclient PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dustclient PUBLIC dustproto PkgConfig::ZMQ)
 
 add_executable(dustdem main.c options.c verbs_jobs.c verbs_campaigns.c print.c)
-target_link_libraries(dustdem PRIVATE dustclient dustreport)
+target_link_libraries(dustdem PRIVATE dustclient dustcli dustreport)

@@ -1,13 +1,13 @@
 /*
  * options.c -- dustdem's command line: the tables of the verb options, the
  * global options (each with its environment variable) and the verbs, and
- * the one parser that walks them (range checks, required options, usage
- * lines and `VERB --help` from the same rows, the global usage).  Used by
+ * the parser that walks them with libdustcli's (dustcli.h: range checks;
+ * here required options, usage lines and `VERB --help` from the same rows,
+ * the global usage).  Used by
  * main (main.c); declared in cli.h.
  */
 #define _POSIX_C_SOURCE 200809L
 
-#include <errno.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -16,48 +16,42 @@
 #include <string.h>
 
 #include "cli.h"
+#include "dustcli.h"
 
-typedef enum opt_kind {
-    OPT_FLAG,    /* no value: sets a bool */
-    OPT_TEXT,    /* a string (kept as the argv pointer) */
-    OPT_INT,     /* an integer in [min, max], long */
-    OPT_SECONDS, /* a number of seconds in [min, max], double */
-    OPT_STATES   /* a comma-separated list of job states, a bit set */
-} opt_kind;
+/* OPT_STATES: a comma-separated list of job states, a bit set (the only
+ * kind of libdustcli's tables this parser reads itself) */
+enum { OPT_STATES = 1 };
 
-typedef struct opt {
-    const char *name; /* "--priority" */
-    opt_kind kind;
-    double min, max;
-    size_t off;       /* member of args (verb options) or globals (global options) */
-    const char *meta; /* the value's placeholder in usage lines */
-    const char *env;  /* global options: the environment variable; NULL none */
-} opt;
+/* A row: name, how it is stored (dustcli.h), its range, the member of
+ * `args` (verb options) or `globals` (global options), the value's
+ * placeholder in usage lines, the environment variable (global options). */
+#define VERB_OPT(n, k, t, lo, hi, m, mt)                                                                       \
+    {.name = n, .kind = k, .tag = t, .min = lo, .max = hi, .off = offsetof(args, m),                          \
+     .size = sizeof(((args *)0)->m), .meta = mt}
+#define GLOBAL_OPT(n, k, lo, hi, m, mt, e)                                                                     \
+    {.name = n, .kind = k, .min = lo, .max = hi, .off = offsetof(globals, m), .size = sizeof(((globals *)0)->m), \
+     .meta = mt, .env = e}
 
-#define A(m) offsetof(args, m)
-
-static const opt verb_options[] = {
-    {"--json", OPT_FLAG, 0, 0, A(json), "", NULL},
-    {"--diagnostics", OPT_FLAG, 0, 0, A(diagnostics), "", NULL},
-    {"--wait", OPT_FLAG, 0, 0, A(wait), "", NULL},
-    {"--name", OPT_TEXT, 0, 0, A(name), "N", NULL},
-    {"--id", OPT_TEXT, 0, 0, A(id), "ID", NULL},
-    {"--priority", OPT_INT, PROTO_PRIORITY_MIN, PROTO_PRIORITY_MAX, A(priority), "P", NULL},
-    {"--interval", OPT_SECONDS, 0.05, 3600, A(interval), "S", NULL},
-    {"--state", OPT_STATES, 0, 0, A(states), "S,...", NULL},
-    {"--limit", OPT_INT, 1, PROTO_MAX_JOBS, A(limit), "N", NULL},
-    {"--out", OPT_TEXT, 0, 0, A(out), "DIR", NULL},
-    {"--no-figures", OPT_FLAG, 0, 0, A(no_figures), "", NULL},
+static const cli_opt verb_options[] = {
+    VERB_OPT("--json", CLI_FLAG, 0, 0, 0, json, ""),
+    VERB_OPT("--diagnostics", CLI_FLAG, 0, 0, 0, diagnostics, ""),
+    VERB_OPT("--wait", CLI_FLAG, 0, 0, 0, wait, ""),
+    VERB_OPT("--name", CLI_STRING, 0, 0, 0, name, "N"),
+    VERB_OPT("--id", CLI_STRING, 0, 0, 0, id, "ID"),
+    VERB_OPT("--priority", CLI_LONG, 0, PROTO_PRIORITY_MIN, PROTO_PRIORITY_MAX, priority, "P"),
+    VERB_OPT("--interval", CLI_DOUBLE, 0, 0.05, 3600, interval, "S"),
+    VERB_OPT("--state", CLI_CUSTOM, OPT_STATES, 0, 0, states, "S,..."),
+    VERB_OPT("--limit", CLI_LONG, 0, 1, PROTO_MAX_JOBS, limit, "N"),
+    VERB_OPT("--out", CLI_STRING, 0, 0, 0, out, "DIR"),
+    VERB_OPT("--no-figures", CLI_FLAG, 0, 0, 0, no_figures, ""),
 };
 
-#define G(m) offsetof(globals, m)
-
-static const opt global_options[] = {
-    {"--endpoint", OPT_TEXT, 0, 0, G(endpoint), "E", "DUSTDEM_ENDPOINT"},
-    {"--timeout", OPT_SECONDS, 0.01, 3600, G(timeout), "S", "DUSTDEM_TIMEOUT"},
-    {"--retries", OPT_INT, 0, 100, G(retries), "N", "DUSTDEM_RETRIES"},
-    {"--server-key", OPT_TEXT, 0, 0, G(server_key), "F", "DUSTDEM_SERVER_KEY"},
-    {"--key", OPT_TEXT, 0, 0, G(key), "F", "DUSTDEM_KEY"},
+static const cli_opt global_options[] = {
+    GLOBAL_OPT("--endpoint", CLI_STRING, 0, 0, endpoint, "E", "DUSTDEM_ENDPOINT"),
+    GLOBAL_OPT("--timeout", CLI_DOUBLE, 0.01, 3600, timeout, "S", "DUSTDEM_TIMEOUT"),
+    GLOBAL_OPT("--retries", CLI_LONG, 0, 100, retries, "N", "DUSTDEM_RETRIES"),
+    GLOBAL_OPT("--server-key", CLI_STRING, 0, 0, server_key, "F", "DUSTDEM_SERVER_KEY"),
+    GLOBAL_OPT("--key", CLI_STRING, 0, 0, key, "F", "DUSTDEM_KEY"),
 };
 
 #define N_VERB_OPTIONS (sizeof verb_options / sizeof verb_options[0])
@@ -133,36 +127,9 @@ void verb_usage(FILE *f, const verb_def *v)
 
 /* Stores one option's value; false (message printed) when it is bad.
  * `who` prefixes the message ("dustdem submit", or the variable name). */
-static bool set_option(const opt *o, void *base, const char *val, const char *who)
+static bool set_option(const cli_opt *o, void *base, const char *val, const char *who)
 {
-    char *at = (char *)base + o->off;
-    switch (o->kind) {
-    case OPT_FLAG:
-        *(bool *)(void *)at = true;
-        return true;
-    case OPT_TEXT:
-        memcpy(at, &val, sizeof val);
-        return true;
-    case OPT_INT:
-    case OPT_SECONDS: {
-        char *end = NULL;
-        errno = 0;
-        double v = strtod(val, &end);
-        bool whole = o->kind == OPT_SECONDS || v == floor(v);
-        if (errno != 0 || end == val || *end != '\0' || !isfinite(v) || !whole || v < o->min || v > o->max) {
-            fprintf(stderr, "%s: %s must be %s in [%g, %g], got '%s'\n", who, o->name,
-                    o->kind == OPT_INT ? "an integer" : "a number of seconds", o->min, o->max, val);
-            return false;
-        }
-        if (o->kind == OPT_INT) {
-            long iv = (long)v;
-            memcpy(at, &iv, sizeof iv);
-        } else {
-            memcpy(at, &v, sizeof v);
-        }
-        return true;
-    }
-    case OPT_STATES: {
+    if (o->kind == CLI_CUSTOM && o->tag == OPT_STATES) {
         unsigned mask = 0;
         char buf[128];
         snprintf(buf, sizeof buf, "%s", val);
@@ -174,42 +141,30 @@ static bool set_option(const opt *o, void *base, const char *val, const char *wh
             }
             mask |= 1u << s;
         }
-        memcpy(at, &mask, sizeof mask);
+        memcpy((char *)base + o->off, &mask, sizeof mask);
         return true;
     }
-    }
+    if (cli_opt_set(o, base, val) == CLI_OK)
+        return true;
+    fprintf(stderr, "%s: %s must be %s in [%g, %g], got '%s'\n", who, o->name,
+            o->kind == CLI_LONG ? "an integer" : "a number of seconds", o->min, o->max, val);
     return false;
 }
 
 /* The option row of table for argv[*i] ("--name V" or "--name=V"); sets
  * *val (advancing *i for a separate value).  NULL when no row matches;
  * *bad when a row matched but its value is missing (message printed). */
-static const opt *match_option(const opt *table, size_t n, int argc, char **argv, int *i, const char **val, bool *bad,
-                               const char *who)
+static const cli_opt *match_option(const cli_opt *table, size_t n, int argc, char **argv, int *i, const char **val,
+                                   bool *bad, const char *who)
 {
-    const char *a = argv[*i];
-    for (size_t k = 0; k < n; k++) {
-        size_t len = strlen(table[k].name);
-        if (strncmp(a, table[k].name, len) != 0 || (a[len] != '\0' && a[len] != '='))
-            continue;
-        if (table[k].kind == OPT_FLAG) {
-            if (a[len] == '=') {
-                fprintf(stderr, "%s: %s takes no value\n", who, table[k].name);
-                *bad = true;
-                return &table[k];
-            }
-            *val = "";
-        } else if (a[len] == '=') {
-            *val = a + len + 1;
-        } else if (*i + 1 < argc) {
-            *val = argv[++*i];
-        } else {
-            fprintf(stderr, "%s: %s needs a value\n", who, table[k].name);
-            *bad = true;
-        }
-        return &table[k];
-    }
-    return NULL;
+    const cli_opt *o = NULL;
+    int rc = cli_opt_next(table, n, argc, argv, i, &o, val);
+    if (rc == CLI_E_VALUE)
+        fprintf(stderr, "%s: %s takes no value\n", who, o->name);
+    else if (rc == CLI_E_NO_VALUE)
+        fprintf(stderr, "%s: %s needs a value\n", who, o->name);
+    *bad = rc == CLI_E_VALUE || rc == CLI_E_NO_VALUE;
+    return o;
 }
 
 /* Parses a verb's arguments (argv[0] is the verb's last word); returns
@@ -231,7 +186,7 @@ int parse_verb(const verb_def *v, int argc, char **argv, args *a)
         if (s[0] == '-' && s[1] != '\0') {
             const char *val = NULL;
             bool bad = false;
-            const opt *o = match_option(verb_options, N_VERB_OPTIONS, argc, argv, &i, &val, &bad, who);
+            const cli_opt *o = match_option(verb_options, N_VERB_OPTIONS, argc, argv, &i, &val, &bad, who);
             if (o == NULL || !verb_takes(v, o->name)) {
                 fprintf(stderr, "%s: unknown option '%s'\n", who, s);
                 verb_usage(stderr, v);
@@ -255,7 +210,7 @@ int parse_verb(const verb_def *v, int argc, char **argv, args *a)
     for (size_t i = 0; i < N_VERB_OPTIONS; i++) {
         bool required = false;
         const char *val = NULL;
-        if (verb_options[i].kind != OPT_TEXT || !verb_option(v, verb_options[i].name, &required) || !required)
+        if (verb_options[i].kind != CLI_STRING || !verb_option(v, verb_options[i].name, &required) || !required)
             continue;
         memcpy(&val, (const char *)a + verb_options[i].off, sizeof val);
         if (val == NULL) {
@@ -309,7 +264,7 @@ int parse_globals(int argc, char **argv, globals *g)
         }
         const char *val = NULL;
         bool bad = false;
-        const opt *o = match_option(global_options, N_GLOBAL_OPTIONS, argc, argv, &i, &val, &bad, "dustdem");
+        const cli_opt *o = match_option(global_options, N_GLOBAL_OPTIONS, argc, argv, &i, &val, &bad, "dustdem");
         if (o == NULL) {
             fprintf(stderr, "dustdem: unknown option '%s'\n", argv[i]);
             usage(stderr);

@@ -1,6 +1,6 @@
 /*
- * print.c -- what dustdem prints on stdout: numbers with thousands
- * separators and UTC times, a job's progress line, the job table of status
+ * print.c -- what dustdem prints on stdout: UTC times (thousands
+ * separators: libdustcli), a job's progress line, the job table of status
  * and list, one job in detail, a result's summary, a campaign's status
  * table, and a reply as the daemon sent it (--json).  Used by the verbs
  * (verbs_jobs.c, verbs_campaigns.c); declared in cli.h.
@@ -17,28 +17,11 @@
 #include <time.h>
 
 #include "cli.h"
+#include "dustcli.h"
 #include "campaign.h"
 #include "json.h"
 #include "report.h"
 #include "result.h"
-
-static char *thousands(char *buf, size_t cap, int64_t v)
-{
-    char digits[32], tmp[48];
-    uint64_t u = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-    snprintf(digits, sizeof digits, "%" PRIu64, u);
-    size_t nd = strlen(digits), o = 0;
-    if (v < 0)
-        tmp[o++] = '-';
-    for (size_t i = 0; i < nd; i++) {
-        if (i > 0 && (nd - i) % 3 == 0)
-            tmp[o++] = ',';
-        tmp[o++] = digits[i];
-    }
-    tmp[o] = '\0';
-    snprintf(buf, cap, "%s", tmp);
-    return buf;
-}
 
 char *when(char *buf, size_t cap, double unix_s)
 {
@@ -59,7 +42,7 @@ static const char *count_or_dash(char *buf, size_t cap, int64_t v)
         snprintf(buf, cap, "--");
         return buf;
     }
-    return thousands(buf, cap, v);
+    return cli_thousands(buf, cap, v);
 }
 
 /* The step a decision can first end a running job at, PROTO_NONE when
@@ -74,10 +57,10 @@ static int64_t decidable_step_of(const proto_job_status *j)
 void progress_text(char *buf, size_t cap, const proto_job_status *j)
 {
     char step[32], maxs[32], rate[32] = "--", eta[160], nlar[32];
-    thousands(step, sizeof step, j->step);
+    cli_thousands(step, sizeof step, j->step);
     count_or_dash(maxs, sizeof maxs, j->max_steps);
     if (!isnan(j->steps_per_s))
-        thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
+        cli_thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
     proto_format_eta(eta, sizeof eta, j->step, decidable_step_of(j), j->decidable_time, j->eta_decidable_s,
                      j->eta_s);
     count_or_dash(nlar, sizeof nlar, j->n_largest);
@@ -92,9 +75,9 @@ void print_job_table(const proto_msg *m)
     for (size_t i = 0; i < m->n_jobs; i++) {
         const proto_job_status *j = &m->jobs[i];
         char step[32], rate[32] = "--", first[32] = "--", eta[32], nlar[32];
-        thousands(step, sizeof step, j->step);
+        cli_thousands(step, sizeof step, j->step);
         if (!isnan(j->steps_per_s))
-            thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
+            cli_thousands(rate, sizeof rate, (int64_t)llround(j->steps_per_s));
         int64_t at = decidable_step_of(j);
         if (at != PROTO_NONE && j->step >= at)
             snprintf(first, sizeof first, "checking");
@@ -116,7 +99,7 @@ void print_job_detail(const proto_job_status *j)
     printf("job          %s%s%s%s\n", j->job, j->name[0] ? "  (name \"" : "", j->name, j->name[0] ? "\")" : "");
     printf("state        %s\n", line);
     printf("particles    %s   contacts %s   priority %" PRId64 "\n", count_or_dash(a, sizeof a, j->n_particles),
-           thousands(b, sizeof b, j->contacts), j->priority);
+           cli_thousands(b, sizeof b, j->contacts), j->priority);
     printf("time         %.6g s of %.6g s\n", j->time, j->max_time);
     if (j->decidable_step != PROTO_NONE) {
         char tail[64] = "";
@@ -125,15 +108,15 @@ void print_job_detail(const proto_job_status *j)
         else if (j->state == PROTO_STATE_RUNNING)
             snprintf(tail, sizeof tail, "; ETA %s", proto_format_duration(c, sizeof c, j->eta_decidable_s));
         printf("decidable    from t %.6g s (step %s), the earliest the stopping rule can decide%s\n",
-               j->decidable_time, thousands(a, sizeof a, j->decidable_step), tail);
+               j->decidable_time, cli_thousands(a, sizeof a, j->decidable_step), tail);
     }
     if (j->checkpoint_step != PROTO_NONE)
-        printf("checkpoint   step %s at %s\n", thousands(a, sizeof a, j->checkpoint_step),
+        printf("checkpoint   step %s at %s\n", cli_thousands(a, sizeof a, j->checkpoint_step),
                when(b, sizeof b, j->checkpoint_time));
     else
         printf("checkpoint   none yet\n");
     if (j->resumed_step != PROTO_NONE)
-        printf("resumed      from step %s after a daemon restart\n", thousands(a, sizeof a, j->resumed_step));
+        printf("resumed      from step %s after a daemon restart\n", cli_thousands(a, sizeof a, j->resumed_step));
     printf("submitted    %s   started %s   finished %s\n", when(a, sizeof a, j->submitted),
            when(b, sizeof b, j->started), when(c, sizeof c, j->finished));
     printf("wall time    %s\n", proto_format_duration(a, sizeof a, j->wall_seconds));
@@ -158,9 +141,9 @@ void print_result_summary(const proto_msg *m)
 {
     const proto_result_summary *r = &m->result;
     char nlar[32], ntot[32], steps[32], wall[32];
-    thousands(nlar, sizeof nlar, r->n_largest);
-    thousands(ntot, sizeof ntot, r->n_total);
-    thousands(steps, sizeof steps, r->steps);
+    cli_thousands(nlar, sizeof nlar, r->n_largest);
+    cli_thousands(ntot, sizeof ntot, r->n_total);
+    cli_thousands(steps, sizeof steps, r->steps);
     printf("job           %s\n", m->job);
     printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", proto_outcome_name(r->outcome), nlar, ntot, r->f_gro);
     printf("fragments     %" PRId64 "", r->n_fragments);

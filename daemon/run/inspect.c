@@ -16,6 +16,7 @@
 
 #include "checkpoint.h"
 #include "dust.h"
+#include "dustcli.h"
 #include "progress.h"
 #include "run.h"
 
@@ -43,10 +44,10 @@ static void print_summary(const char *path, const dust_job_state *js, const ckpt
 {
     const dust_state *st = &js->sim;
     char n[32], m[32], step[32], max[32];
-    progress_thousands(n, sizeof n, (int64_t)st->n);
-    progress_thousands(m, sizeof m, (int64_t)st->n_contacts);
-    progress_thousands(step, sizeof step, st->step);
-    progress_thousands(max, sizeof max, js->max_steps);
+    cli_thousands(n, sizeof n, (int64_t)st->n);
+    cli_thousands(m, sizeof m, (int64_t)st->n_contacts);
+    cli_thousands(step, sizeof step, st->step);
+    cli_thousands(max, sizeof max, js->max_steps);
     const dust_sim *sim = dust_job_sim(job);
     printf("file          %s (%.3f MB)\n", path, (double)info->file_bytes / 1e6);
     printf("format        dustdem checkpoint schema %d.%d, H5MD 1.1\n", (int)info->schema[0], (int)info->schema[1]);

@@ -75,6 +75,7 @@
 #include "checkpoint.h"
 #include "diagnostics.h"
 #include "dust.h"
+#include "dustcli.h"
 #include "fault.h"
 #include "hold.h"
 #include "files.h"
@@ -510,8 +511,8 @@ static void announce(runner *r)
     dust_progress p;
     dust_job_progress(r->job, &p);
     char steps[32], n[32], every[96] = "";
-    progress_thousands(steps, sizeof steps, p.max_steps);
-    progress_thousands(n, sizeof n, (int64_t)dust_sim_n(sim));
+    cli_thousands(steps, sizeof steps, p.max_steps);
+    cli_thousands(n, sizeof n, (int64_t)dust_sim_n(sim));
     size_t k = 0;
     if (r->every_steps > 0)
         k += (size_t)snprintf(every + k, sizeof every - k, "every %" PRId64 " steps", r->every_steps);
@@ -531,9 +532,9 @@ static void announce(runner *r)
 static void print_summary(const runner *r, const dust_result *res, const dust_scene *sc, double wall)
 {
     char steps[32], nlar[32], ntot[32];
-    progress_thousands(steps, sizeof steps, res->steps);
-    progress_thousands(nlar, sizeof nlar, (int64_t)res->n_largest);
-    progress_thousands(ntot, sizeof ntot, (int64_t)res->n_total);
+    cli_thousands(steps, sizeof steps, res->steps);
+    cli_thousands(nlar, sizeof nlar, (int64_t)res->n_largest);
+    cli_thousands(ntot, sizeof ntot, (int64_t)res->n_total);
     printf("outcome       %s (N_lar %s of %s, f_gro %.6g)\n", dust_outcome_name(res->outcome), nlar, ntot,
            res->f_gro);
     if (sc->kind == DUST_SETUP_PAIR)
@@ -544,8 +545,8 @@ static void print_summary(const runner *r, const dust_result *res, const dust_sc
     if (res->stopped_because != DUST_STOP_DECIDED) {
         if (res->decision.reached) {
             char dsteps[32], dnlar[32];
-            progress_thousands(dsteps, sizeof dsteps, res->decision.step);
-            progress_thousands(dnlar, sizeof dnlar, (int64_t)res->decision.n_largest);
+            cli_thousands(dsteps, sizeof dsteps, res->decision.step);
+            cli_thousands(dnlar, sizeof dnlar, (int64_t)res->decision.n_largest);
             printf("decided       at t = %.6g s after %s steps (%s, N_lar %s, f_gro %.6g); ran on\n", res->decision.time,
                    dsteps, dust_outcome_name(res->decision.outcome), dnlar, res->decision.f_gro);
         } else {
@@ -554,7 +555,7 @@ static void print_summary(const runner *r, const dust_result *res, const dust_sc
     }
     double here = progress_now() - r->t_start;
     char rate[32];
-    progress_thousands(rate, sizeof rate, here > 0 ? (int64_t)llround((double)(res->steps - r->start_step) / here) : 0);
+    cli_thousands(rate, sizeof rate, here > 0 ? (int64_t)llround((double)(res->steps - r->start_step) / here) : 0);
     printf("wall time     %.3f s%s (%s steps/s%s, %d thread%s)\n", wall, r->wall_before > 0 ? " over all processes" : "",
            rate, r->wall_before > 0 ? " in this one" : "", r->threads, r->threads == 1 ? "" : "s");
     double drift = res->energy_final.total - res->energy_initial.total;

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dustcli.h"
 #include "final.h"
 #include "run.h"
 #include "scene.h"
@@ -111,44 +112,40 @@ static void print_help(void)
 
 /* ------------------------------------------------------------ the table */
 
-typedef enum opt_kind {
-    OK_FLAG,    /* bool, no value */
-    OK_DIR,     /* const char *, non-empty */
-    OK_INT,     /* int64_t in [min, max] */
-    OK_THREADS, /* int in [1, MAX_THREADS] */
-    OK_SECONDS, /* double in [min, max], finite */
-    OK_POLICY,  /* int: a final_policy name (final.h) */
-    OK_ENGINE   /* int, a dust_engine by name */
-} opt_kind;
+/* the kinds this parser reads itself (libdustcli's CLI_CUSTOM), and the
+ * tags of the others' messages */
+enum {
+    OK_NUMBER = 0, /* "an integer" (or "a number" for a CLI_DOUBLE) */
+    OK_DIR,        /* CLI_STRING, non-empty */
+    OK_POLICY,     /* CLI_CUSTOM, int: a final_policy name (final.h) */
+    OK_ENGINE      /* CLI_CUSTOM, int: a dust_engine by name */
+};
 
-typedef struct opt {
-    const char *name;
-    opt_kind kind;
-    size_t off; /* member of run_args */
-    double min, max;
-} opt;
-
-#define A(m) offsetof(run_args, m)
-static const opt options[] = {
-    {"--out", OK_DIR, A(out_dir), 0, 0},
-    {"--resume", OK_DIR, A(resume_dir), 0, 0},
-    {"--resume-or-start", OK_FLAG, A(resume_or_start), 0, 0},
-    {"--threads", OK_THREADS, A(threads), 1, MAX_THREADS},
-    {"--checkpoint-every-steps", OK_INT, A(every_steps), 0, MAX_COUNT},
-    {"--checkpoint-every-seconds", OK_SECONDS, A(every_seconds), 0, 1e9},
-    {"--keep", OK_INT, A(keep), 1, 1000},
-    {"--stop-on-checkpoint-error", OK_FLAG, A(stop_on_error), 0, 0},
-    {"--snapshot-every-steps", OK_INT, A(snapshot_every), 0, MAX_COUNT},
-    {"--max-wall-seconds", OK_SECONDS, A(max_wall), 0, 1e9},
-    {"--stop-at-step", OK_INT, A(stop_at), 0, MAX_COUNT},
-    {"--keep-finished", OK_POLICY, A(keep_finished), 0, 0},
-    {"--wait-lock", OK_SECONDS, A(wait_lock), 0, 1e7},
-    {"--progress-every", OK_SECONDS, A(progress_every), 0, 1e7},
-    {"--engine", OK_ENGINE, A(engine), 0, 0},
-    {"--max-particles", OK_INT, A(max_particles), 1, MAX_COUNT},
-    {"--state", OK_DIR, A(state_dir), 0, 0},
-    {"--quiet", OK_FLAG, A(quiet), 0, 0},
-    {"-q", OK_FLAG, A(quiet), 0, 0},
+#define OPT(n, k, t, m, lo, hi)                                                                                        \
+    {                                                                                                                  \
+        .name = n, .kind = k, .tag = t, .min = lo, .max = hi, .off = offsetof(run_args, m),                            \
+        .size = sizeof(((run_args *)0)->m)                                                                             \
+    }
+static const cli_opt options[] = {
+    OPT("--out", CLI_STRING, OK_DIR, out_dir, 0, 0),
+    OPT("--resume", CLI_STRING, OK_DIR, resume_dir, 0, 0),
+    OPT("--resume-or-start", CLI_FLAG, 0, resume_or_start, 0, 0),
+    OPT("--threads", CLI_INT, 0, threads, 1, MAX_THREADS),
+    OPT("--checkpoint-every-steps", CLI_INT64, 0, every_steps, 0, MAX_COUNT),
+    OPT("--checkpoint-every-seconds", CLI_DOUBLE, 0, every_seconds, 0, 1e9),
+    OPT("--keep", CLI_INT64, 0, keep, 1, 1000),
+    OPT("--stop-on-checkpoint-error", CLI_FLAG, 0, stop_on_error, 0, 0),
+    OPT("--snapshot-every-steps", CLI_INT64, 0, snapshot_every, 0, MAX_COUNT),
+    OPT("--max-wall-seconds", CLI_DOUBLE, 0, max_wall, 0, 1e9),
+    OPT("--stop-at-step", CLI_INT64, 0, stop_at, 0, MAX_COUNT),
+    OPT("--keep-finished", CLI_CUSTOM, OK_POLICY, keep_finished, 0, 0),
+    OPT("--wait-lock", CLI_DOUBLE, 0, wait_lock, 0, 1e7),
+    OPT("--progress-every", CLI_DOUBLE, 0, progress_every, 0, 1e7),
+    OPT("--engine", CLI_CUSTOM, OK_ENGINE, engine, 0, 0),
+    OPT("--max-particles", CLI_INT64, 0, max_particles, 1, MAX_COUNT),
+    OPT("--state", CLI_STRING, OK_DIR, state_dir, 0, 0),
+    OPT("--quiet", CLI_FLAG, 0, quiet, 0, 0),
+    OPT("-q", CLI_FLAG, 0, quiet, 0, 0),
 };
 #define N_OPTIONS (sizeof options / sizeof options[0])
 
@@ -172,16 +169,12 @@ static int usage_error(const char *fmt, ...)
     return DUSTDEMD_EXIT_USAGE;
 }
 
-static int set_value(run_args *a, const opt *o, const char *val)
+static int set_value(run_args *a, const cli_opt *o, const char *val)
 {
     char *at = (char *)a + o->off;
-    if (o->kind == OK_DIR) {
-        if (val[0] == '\0')
-            return usage_error("%s needs a directory", o->name);
-        memcpy(at, &val, sizeof val);
-        return DUSTDEMD_EXIT_OK;
-    }
-    if (o->kind == OK_POLICY) {
+    if (o->tag == OK_DIR && val[0] == '\0')
+        return usage_error("%s needs a directory", o->name);
+    if (o->tag == OK_POLICY) {
         final_policy p;
         if (!final_policy_parse(val, &p))
             return usage_error("%s must be snapshot, checkpoint or all, got '%s'", o->name, val);
@@ -189,32 +182,19 @@ static int set_value(run_args *a, const opt *o, const char *val)
         memcpy(at, &v, sizeof v);
         return DUSTDEMD_EXIT_OK;
     }
-    if (o->kind == OK_ENGINE) {
+    if (o->tag == OK_ENGINE) {
         int e = dust_engine_parse(val);
         if (e < 0)
             return usage_error("%s must be cpu, cuda or gpu-host, got '%s'", o->name, val);
         memcpy(at, &e, sizeof e);
         return DUSTDEMD_EXIT_OK;
     }
-    char *end = NULL;
-    errno = 0;
-    double d = strtod(val, &end);
-    if (errno != 0 || end == val || *end != '\0' || !isfinite(d) || d < o->min || d > o->max ||
-        (o->kind != OK_SECONDS && d != floor(d))) {
+    if (cli_opt_set(o, a, val) != CLI_OK) {
         char range[96];
-        snprintf(range, sizeof range, "%s in [%.17g, %.17g], got", o->kind == OK_SECONDS ? "a number" : "an integer",
+        snprintf(range, sizeof range, "%s in [%.17g, %.17g], got", o->kind == CLI_DOUBLE ? "a number" : "an integer",
                  o->min, o->max);
         fprintf(stderr, "dustdemd run: %s must be %s '%s' (see dustdemd run --help)\n", o->name, range, val);
         return DUSTDEMD_EXIT_USAGE;
-    }
-    if (o->kind == OK_INT) {
-        int64_t v = (int64_t)d;
-        memcpy(at, &v, sizeof v);
-    } else if (o->kind == OK_THREADS) {
-        int v = (int)d;
-        memcpy(at, &v, sizeof v);
-    } else {
-        memcpy(at, &d, sizeof d);
     }
     return DUSTDEMD_EXIT_OK;
 }
@@ -238,23 +218,14 @@ int run_args_parse(int argc, char **argv, run_args *a)
             a->scene_path = arg;
             continue;
         }
-        const char *eq = strchr(arg, '=');
-        size_t nlen = eq ? (size_t)(eq - arg) : strlen(arg);
-        const opt *o = NULL;
-        for (size_t k = 0; k < N_OPTIONS; k++)
-            if (strlen(options[k].name) == nlen && strncmp(arg, options[k].name, nlen) == 0)
-                o = &options[k];
-        if (o == NULL)
+        const cli_opt *o = NULL;
+        const char *val = NULL;
+        int next = cli_opt_next(options, N_OPTIONS, argc, argv, &i, &o, &val);
+        if (next == CLI_E_UNKNOWN)
             return usage_error("unknown option '%s'", arg);
-        if (o->kind == OK_FLAG) {
-            if (eq)
-                return usage_error("%s takes no value", o->name);
-            bool t = true;
-            memcpy((char *)a + o->off, &t, sizeof t);
-            continue;
-        }
-        const char *val = eq ? eq + 1 : (i + 1 < argc ? argv[++i] : NULL);
-        if (val == NULL)
+        if (next == CLI_E_VALUE)
+            return usage_error("%s takes no value", o->name);
+        if (next == CLI_E_NO_VALUE)
             return usage_error("%s needs a value", o->name);
         int rc = set_value(a, o, val);
         if (rc != DUSTDEMD_EXIT_OK)

@@ -22,142 +22,116 @@
 
 #include "serve_internal.h"
 
+#include "dustcli.h"
 #include "files.h"
 #include "log.h"
 #include "exit_status.h"
 
-typedef enum opt_type { OT_PATH, OT_TEXT, OT_INT, OT_SECONDS, OT_NUMBER, OT_LEVEL, OT_KEEP } opt_type;
+/* Tags of the rows: what a message calls the number (OT_PLAIN: an integer
+ * for CLI_INT; OT_SECONDS: a number of seconds; OT_NUMBER: a number), and
+ * the two kinds this file checks itself (CLI_CUSTOM, kept as their text). */
+enum { OT_PLAIN = 0, OT_SECONDS, OT_NUMBER, OT_LEVEL, OT_KEEP };
 
-typedef struct opt_def {
-    const char *name;
-    opt_type type;
-    double min, max;
-    size_t off, size;
-    const char *dflt;
-    const char *help;
-} opt_def;
+#define OPT(n, k, t, lo, hi, m, d, h)                                                                         \
+    {.name = n, .kind = k, .tag = t, .min = lo, .max = hi, .off = offsetof(serve_config, m),                   \
+     .size = sizeof(((serve_config *)0)->m), .dflt = d, .help = h}
 
-#define C(m) offsetof(serve_config, m), sizeof(((serve_config *)0)->m)
-
-static const opt_def opts[] = {
-    {"state", OT_PATH, 0, 0, C(state), "",
-     "state directory (default $STATE_DIRECTORY, else $XDG_STATE_HOME/dustdemd or ~/.local/state/dustdemd)"},
-    {"bind", OT_TEXT, 0, 0, C(bind), "tcp://127.0.0.1:5601",
-     "endpoint: tcp://HOST:PORT (PORT * picks a free one) or ipc://PATH; beyond loopback CURVE is required"},
-    {"workers", OT_INT, 1, 256, C(workers), "1", "jobs that run at once"},
-    {"threads-per-job", OT_INT, 0, 1024, C(threads_per_job), "0",
-     "threads per job; 0: 1 below 10,000 particles, else the CPUs shared among the workers; workers x threads "
-     "may not exceed the CPUs (results do not depend on it)"},
-    {"max-queued", OT_INT, 1, 1000000, C(max_queued), "1000", "queued jobs beyond which submit is refused"},
-    {"max-particles", OT_INT, 2, 100000000, C(max_particles), "400000", "largest job accepted, particles"},
-    {"checkpoint-every", OT_SECONDS, 0, 1e7, C(checkpoint_every), "900",
-     "wall seconds between checkpoints of a running job (0: none) unless its scene sets a cadence"},
-    {"checkpoint-keep", OT_INT, 1, 1000, C(checkpoint_keep), "2", "checkpoints kept per job unless its scene says"},
-    {"stop-timeout", OT_SECONDS, 1, 86400, C(stop_timeout), "60",
-     "seconds a SIGTERM waits for running jobs to checkpoint before exiting anyway"},
-    {"status-every", OT_SECONDS, 0.1, 3600, C(status_every), "10",
-     "wall seconds between status.json updates of a running job"},
-    {"curve-secret", OT_PATH, 0, 0, C(curve_secret), "", "server secret key file (dustdem keygen): turns CURVE on"},
-    {"curve-clients", OT_PATH, 0, 0, C(curve_clients), "", "directory of allowed client public keys (*.pub)"},
-    {"log-level", OT_LEVEL, 0, 0, C(log_level), "info", "error, warning, notice, info or debug"},
-    {"keep-finished", OT_KEEP, 0, 0, C(keep_finished), "snapshot",
-     "what a finished job keeps: snapshot (its final state for ParaView; checkpoints removed), checkpoint (the "
-     "final one only) or all (the final checkpoint and snapshot, and the intermediate checkpoints)"},
-    {"retain-finished-count", OT_INT, 0, 100000000, C(retain_count), "0",
-     "finished jobs (done, failed, cancelled) kept in the job table; beyond it the longest finished are purged: "
-     "moved to STATE/archive/<id>/ with their scene, status, result and log (checkpoints and snapshots deleted); "
-     "jobs of campaigns are never purged; 0: keep every one"},
-    {"retain-finished-seconds", OT_SECONDS, 0, 1e10, C(retain_seconds), "0",
-     "seconds a finished job is kept before it is purged likewise; 0: forever"},
-    {"executor", OT_TEXT, 0, 0, C(exec.kind), "local",
-     "where jobs run: local (worker threads here) or slurm (one Slurm batch job each; the slurm-* options)"},
-    {"slurm-partition", OT_TEXT, 0, 0, C(exec.partition), "", "sbatch --partition (default: the cluster's)"},
-    {"slurm-account", OT_TEXT, 0, 0, C(exec.account), "", "sbatch --account (default: the user's)"},
-    {"slurm-time", OT_TEXT, 0, 0, C(exec.time), "auto",
-     "time limit of each Slurm job, minutes, or auto: 1.5 x the cost model's estimate (slurm-rate), capped by "
-     "slurm-time-max; a run longer than its limit checkpoints and requeues itself"},
-    {"slurm-time-max", OT_INT, 1, 5256000, C(exec.time_max), "1440", "cap of an auto time limit, minutes"},
-    {"slurm-cpus", OT_INT, 1, 1024, C(exec.cpus), "1", "sbatch --cpus-per-task, and the run's --threads"},
-    {"slurm-sbatch-args", OT_TEXT, 0, 0, C(exec.sbatch_args), "",
-     "more sbatch long options, written out in full, split at blanks, passed as they are (no shell), e.g. "
-     "\"--qos=long --mem=4G\"; only resource, scheduling, mail and environment options (README)"},
-    {"slurm-dustdemd", OT_PATH, 0, 0, C(exec.dustdemd), "", "absolute path of dustdemd on the nodes (default: this program)"},
-    {"slurm-max-jobs", OT_INT, 1, 100000, C(exec.max_jobs), "1000", "jobs handed to Slurm at once"},
-    {"slurm-poll", OT_SECONDS, 0.1, 3600, C(exec.poll), "10", "seconds between looks at squeue and the runs' progress"},
-    {"slurm-retries", OT_INT, 0, 1000, C(exec.retries), "3",
-     "Slurm jobs of one job that may end without a result and without progress before it fails"},
-    {"slurm-signal-margin", OT_SECONDS, 10, 86400, C(exec.signal_margin), "300",
-     "seconds before the time limit at which Slurm sends USR1 (the run checkpoints, the job requeues itself)"},
-    {"slurm-rate", OT_NUMBER, 1, 1e12, C(exec.rate), "3e6",
-     "particle-steps per second per CPU, for slurm-time auto (docs/performance.md)"},
-    {"engines", OT_TEXT, 0, 0, C(engines), "cpu",
-     "engines jobs may ask for with the scene key \"engine\", comma-separated: cpu, cuda (a GPU), gpu-host"},
+static const cli_opt opts[] = {
+    OPT("state", CLI_CHARS, OT_PLAIN, 0, 0, state, "",
+        "state directory (default $STATE_DIRECTORY, else $XDG_STATE_HOME/dustdemd or ~/.local/state/dustdemd)"),
+    OPT("bind", CLI_CHARS, OT_PLAIN, 0, 0, bind, "tcp://127.0.0.1:5601",
+        "endpoint: tcp://HOST:PORT (PORT * picks a free one) or ipc://PATH; beyond loopback CURVE is required"),
+    OPT("workers", CLI_INT, OT_PLAIN, 1, 256, workers, "1", "jobs that run at once"),
+    OPT("threads-per-job", CLI_INT, OT_PLAIN, 0, 1024, threads_per_job, "0",
+        "threads per job; 0: 1 below 10,000 particles, else the CPUs shared among the workers; workers x threads "
+        "may not exceed the CPUs (results do not depend on it)"),
+    OPT("max-queued", CLI_INT, OT_PLAIN, 1, 1000000, max_queued, "1000", "queued jobs beyond which submit is refused"),
+    OPT("max-particles", CLI_INT, OT_PLAIN, 2, 100000000, max_particles, "400000", "largest job accepted, particles"),
+    OPT("checkpoint-every", CLI_DOUBLE, OT_SECONDS, 0, 1e7, checkpoint_every, "900",
+        "wall seconds between checkpoints of a running job (0: none) unless its scene sets a cadence"),
+    OPT("checkpoint-keep", CLI_INT, OT_PLAIN, 1, 1000, checkpoint_keep, "2",
+        "checkpoints kept per job unless its scene says"),
+    OPT("stop-timeout", CLI_DOUBLE, OT_SECONDS, 1, 86400, stop_timeout, "60",
+        "seconds a SIGTERM waits for running jobs to checkpoint before exiting anyway"),
+    OPT("status-every", CLI_DOUBLE, OT_SECONDS, 0.1, 3600, status_every, "10",
+        "wall seconds between status.json updates of a running job"),
+    OPT("curve-secret", CLI_CHARS, OT_PLAIN, 0, 0, curve_secret, "",
+        "server secret key file (dustdem keygen): turns CURVE on"),
+    OPT("curve-clients", CLI_CHARS, OT_PLAIN, 0, 0, curve_clients, "",
+        "directory of allowed client public keys (*.pub)"),
+    OPT("log-level", CLI_CUSTOM, OT_LEVEL, 0, 0, log_level, "info", "error, warning, notice, info or debug"),
+    OPT("keep-finished", CLI_CUSTOM, OT_KEEP, 0, 0, keep_finished, "snapshot",
+        "what a finished job keeps: snapshot (its final state for ParaView; checkpoints removed), checkpoint (the "
+        "final one only) or all (the final checkpoint and snapshot, and the intermediate checkpoints)"),
+    OPT("retain-finished-count", CLI_INT, OT_PLAIN, 0, 100000000, retain_count, "0",
+        "finished jobs (done, failed, cancelled) kept in the job table; beyond it the longest finished are purged: "
+        "moved to STATE/archive/<id>/ with their scene, status, result and log (checkpoints and snapshots deleted); "
+        "jobs of campaigns are never purged; 0: keep every one"),
+    OPT("retain-finished-seconds", CLI_DOUBLE, OT_SECONDS, 0, 1e10, retain_seconds, "0",
+        "seconds a finished job is kept before it is purged likewise; 0: forever"),
+    OPT("executor", CLI_CHARS, OT_PLAIN, 0, 0, exec.kind, "local",
+        "where jobs run: local (worker threads here) or slurm (one Slurm batch job each; the slurm-* options)"),
+    OPT("slurm-partition", CLI_CHARS, OT_PLAIN, 0, 0, exec.partition, "",
+        "sbatch --partition (default: the cluster's)"),
+    OPT("slurm-account", CLI_CHARS, OT_PLAIN, 0, 0, exec.account, "", "sbatch --account (default: the user's)"),
+    OPT("slurm-time", CLI_CHARS, OT_PLAIN, 0, 0, exec.time, "auto",
+        "time limit of each Slurm job, minutes, or auto: 1.5 x the cost model's estimate (slurm-rate), capped by "
+        "slurm-time-max; a run longer than its limit checkpoints and requeues itself"),
+    OPT("slurm-time-max", CLI_INT, OT_PLAIN, 1, 5256000, exec.time_max, "1440", "cap of an auto time limit, minutes"),
+    OPT("slurm-cpus", CLI_INT, OT_PLAIN, 1, 1024, exec.cpus, "1", "sbatch --cpus-per-task, and the run's --threads"),
+    OPT("slurm-sbatch-args", CLI_CHARS, OT_PLAIN, 0, 0, exec.sbatch_args, "",
+        "more sbatch long options, written out in full, split at blanks, passed as they are (no shell), e.g. "
+        "\"--qos=long --mem=4G\"; only resource, scheduling, mail and environment options (README)"),
+    OPT("slurm-dustdemd", CLI_CHARS, OT_PLAIN, 0, 0, exec.dustdemd, "",
+        "absolute path of dustdemd on the nodes (default: this program)"),
+    OPT("slurm-max-jobs", CLI_INT, OT_PLAIN, 1, 100000, exec.max_jobs, "1000", "jobs handed to Slurm at once"),
+    OPT("slurm-poll", CLI_DOUBLE, OT_SECONDS, 0.1, 3600, exec.poll, "10",
+        "seconds between looks at squeue and the runs' progress"),
+    OPT("slurm-retries", CLI_INT, OT_PLAIN, 0, 1000, exec.retries, "3",
+        "Slurm jobs of one job that may end without a result and without progress before it fails"),
+    OPT("slurm-signal-margin", CLI_DOUBLE, OT_SECONDS, 10, 86400, exec.signal_margin, "300",
+        "seconds before the time limit at which Slurm sends USR1 (the run checkpoints, the job requeues itself)"),
+    OPT("slurm-rate", CLI_DOUBLE_WHOLE, OT_NUMBER, 1, 1e12, exec.rate, "3e6",
+        "particle-steps per second per CPU, for slurm-time auto (docs/performance.md)"),
+    OPT("engines", CLI_CHARS, OT_PLAIN, 0, 0, engines, "cpu",
+        "engines jobs may ask for with the scene key \"engine\", comma-separated: cpu, cuda (a GPU), gpu-host"),
 };
 
 #define N_OPTS (sizeof opts / sizeof opts[0])
 
-static const opt_def *find_opt(const char *name, size_t len)
+static const cli_opt *find_opt(const char *name, size_t len)
 {
-    for (size_t i = 0; i < N_OPTS; i++)
-        if (strlen(opts[i].name) == len && strncmp(opts[i].name, name, len) == 0)
-            return &opts[i];
-    return NULL;
+    return cli_opt_find(opts, N_OPTS, name, len);
 }
 
 /* Sets one option from text; -1 with err when the value is bad. */
-static int set_opt(serve_config *cfg, const opt_def *o, const char *val, char *err, size_t errlen)
+static int set_opt(serve_config *cfg, const cli_opt *o, const char *val, char *err, size_t errlen)
 {
-    char *at = (char *)cfg + o->off;
-    switch (o->type) {
-    case OT_PATH:
-    case OT_TEXT:
-        if (strlen(val) >= o->size) {
-            snprintf(err, errlen, "%s is too long (at most %zu bytes)", o->name, o->size - 1);
-            return -1;
-        }
-        memcpy(at, val, strlen(val) + 1);
-        return 0;
-    case OT_KEEP: {
+    if (o->tag == OT_KEEP) {
         final_policy p;
         if (!final_policy_parse(val, &p)) {
             snprintf(err, errlen, "keep-finished must be snapshot, checkpoint or all, got '%s'", val);
             return -1;
         }
-        snprintf(at, o->size, "%s", val);
-        return 0;
-    }
-    case OT_LEVEL: {
+    } else if (o->tag == OT_LEVEL) {
         log_level l;
         if (!log_level_parse(val, &l)) {
             snprintf(err, errlen, "log-level must be error, warning, notice, info or debug, got '%s'", val);
             return -1;
         }
-        snprintf(at, o->size, "%s", val);
+    }
+    if (o->kind == CLI_CUSTOM) { /* checked above: kept as its text */
+        snprintf((char *)cfg + o->off, o->size, "%s", val);
         return 0;
     }
-    case OT_INT:
-    case OT_NUMBER:
-    case OT_SECONDS: {
-        char *end = NULL;
-        errno = 0;
-        double v = strtod(val, &end);
-        bool whole = o->type == OT_SECONDS || v == floor(v);
-        if (errno != 0 || end == val || *end != '\0' || !isfinite(v) || !whole || v < o->min || v > o->max) {
-            snprintf(err, errlen, "%s must be %s in [%g, %g], got '%s'", o->name,
-                     o->type == OT_INT ? "an integer" : o->type == OT_NUMBER ? "a number" : "a number of seconds",
-                     o->min, o->max, val);
-            return -1;
-        }
-        if (o->type == OT_INT) {
-            int iv = (int)v;
-            memcpy(at, &iv, sizeof iv);
-        } else {
-            memcpy(at, &v, sizeof v);
-        }
-        return 0;
-    }
-    }
-    return -1;
+    int rc = cli_opt_set(o, cfg, val);
+    if (rc == CLI_E_LONG)
+        snprintf(err, errlen, "%s is too long (at most %zu bytes)", o->name, o->size - 1);
+    else if (rc != CLI_OK)
+        snprintf(err, errlen, "%s must be %s in [%g, %g], got '%s'", o->name,
+                 o->kind == CLI_INT ? "an integer" : o->tag == OT_NUMBER ? "a number" : "a number of seconds", o->min,
+                 o->max, val);
+    return rc == CLI_OK ? 0 : -1;
 }
 
 static void print_help(FILE *f)
@@ -221,7 +195,7 @@ static int read_config_file(serve_config *cfg, const char *path, char *err, size
         char *ve = v + strlen(v);
         while (ve > v && (ve[-1] == ' ' || ve[-1] == '\t' || ve[-1] == '\r'))
             *--ve = '\0';
-        const opt_def *o = find_opt(a, (size_t)(ke - a));
+        const cli_opt *o = find_opt(a, (size_t)(ke - a));
         char msg[512];
         if (o == NULL) {
             snprintf(err, errlen, "%s:%d: unknown option '%.*s'", path, lineno, (int)(ke - a), a);
@@ -298,7 +272,7 @@ int parse_args(int argc, char **argv, serve_config *cfg)
     memset(cfg, 0, sizeof *cfg);
     char err[1024];
     for (size_t i = 0; i < N_OPTS; i++)
-        if (opts[i].dflt[0] != '\0' || opts[i].type == OT_PATH)
+        if (opts[i].dflt[0] != '\0')
             set_opt(cfg, &opts[i], opts[i].dflt, err, sizeof err);
     /* the config file first, so that the command line wins */
     for (int i = 1; i < argc; i++) {
@@ -336,7 +310,7 @@ int parse_args(int argc, char **argv, serve_config *cfg)
         }
         if (nlen == 6 && strncmp(name, "config", 6) == 0)
             continue;
-        const opt_def *o = find_opt(name, nlen);
+        const cli_opt *o = find_opt(name, nlen);
         if (o == NULL) {
             fprintf(stderr, "dustdemd serve: unknown option '--%.*s' (see dustdemd serve --help)\n", (int)nlen, name);
             return DUSTDEMD_EXIT_USAGE;

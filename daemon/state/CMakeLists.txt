@@ -14,7 +14,7 @@ add_library(duststate STATIC
   diagnostics.c
 )
 target_include_directories(duststate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(duststate PUBLIC dustproto dustcore hdf5::hdf5 Threads::Threads)
+target_link_libraries(duststate PUBLIC dustcli dustproto dustcore hdf5::hdf5 Threads::Threads)
 # Provenance recorded in every checkpoint (informational, never checked).
 target_compile_definitions(duststate PRIVATE
   DUSTDEMD_BUILD_INFO="${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}, HDF5 ${HDF5_VERSION}")

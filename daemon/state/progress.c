@@ -7,6 +7,7 @@
 
 #include "progress.h"
 
+#include "dustcli.h"
 #include "json.h"
 
 #include <inttypes.h>
@@ -73,39 +74,20 @@ char *progress_duration(char *buf, size_t cap, double s)
     return proto_format_duration(buf, cap, s);
 }
 
-char *progress_thousands(char *buf, size_t cap, int64_t v)
-{
-    char digits[32];
-    uint64_t u = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-    snprintf(digits, sizeof digits, "%" PRIu64, u);
-    size_t nd = strlen(digits), o = 0;
-    char tmp[48];
-    if (v < 0)
-        tmp[o++] = '-';
-    for (size_t i = 0; i < nd; i++) {
-        if (i > 0 && (nd - i) % 3 == 0)
-            tmp[o++] = ',';
-        tmp[o++] = digits[i];
-    }
-    tmp[o] = '\0';
-    snprintf(buf, cap, "%s", tmp);
-    return buf;
-}
-
 char *progress_line(char *buf, size_t cap, const dust_progress *p, const progress_rate *r)
 {
     char step[32], rate[32], eta[160], contacts[32], nlar[32], pct[32] = "";
-    progress_thousands(step, sizeof step, p->step);
+    cli_thousands(step, sizeof step, p->step);
     if (isnan(r->ema))
         snprintf(rate, sizeof rate, "-- steps/s");
     else {
-        progress_thousands(rate, sizeof rate, (int64_t)llround(r->ema));
+        cli_thousands(rate, sizeof rate, (int64_t)llround(r->ema));
         strncat(rate, " steps/s", sizeof rate - strlen(rate) - 1);
     }
     proto_format_eta(eta, sizeof eta, p->step, progress_decidable_step(p), p->decidable_time,
                      progress_eta_decidable(r, p), progress_eta(r, p));
-    progress_thousands(contacts, sizeof contacts, p->contacts);
-    progress_thousands(nlar, sizeof nlar, (int64_t)p->n_largest);
+    cli_thousands(contacts, sizeof contacts, p->contacts);
+    cli_thousands(nlar, sizeof nlar, (int64_t)p->n_largest);
     if (p->max_time > 0 && isfinite(p->max_time))
         snprintf(pct, sizeof pct, " (%.1f%%)", 100.0 * p->time / p->max_time);
     snprintf(buf, cap, "step %s  t %.4g s%s  %s  %s  contacts %s  N_lar %s", step, p->time, pct, rate, eta,

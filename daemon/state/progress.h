@@ -63,7 +63,4 @@ char *progress_line(char *buf, size_t cap, const dust_progress *p, const progres
 /* A duration for people: "0.4s", "12s", "2m41s", "3h05m", "2d04h". */
 char *progress_duration(char *buf, size_t cap, double seconds);
 
-/* An integer with thousands separators: "12,510,000". */
-char *progress_thousands(char *buf, size_t cap, int64_t v);
-
 #endif /* DAEMON_PROGRESS_H */
