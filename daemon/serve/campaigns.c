@@ -11,7 +11,6 @@
 
 #include "campaigns.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -28,11 +27,7 @@
 int campaigns_init(campaigns *cs, const char *state_dir, char *err, size_t errlen)
 {
     memset(cs, 0, sizeof *cs);
-    if ((size_t)snprintf(cs->root, sizeof cs->root, "%s/campaigns", state_dir) >= sizeof cs->root) {
-        snprintf(err, errlen, "state directory path too long: %s", state_dir);
-        return -1;
-    }
-    return files_mkdir_p(cs->root, err, errlen);
+    return files_state_subdir(cs->root, sizeof cs->root, state_dir, "campaigns", err, errlen);
 }
 
 static void campaign_free(campaign *c)
@@ -279,30 +274,36 @@ static int by_submitted(const void *a, const void *b)
     return strcmp(x->def->name, y->def->name);
 }
 
+typedef struct load_scan {
+    campaigns *cs;
+    jobs *js;
+    size_t loaded;
+} load_scan;
+
+/* One entry of STATE/campaigns (files_scan_dir). */
+static void load_entry(const char *name, void *ctx)
+{
+    load_scan *sc = ctx;
+    char why[256];
+    if (!proto_job_id_valid(name, why, sizeof why) || strlen(name) > PROTO_CAMPAIGN_NAME_MAX) {
+        log_msg(LOG_LEVEL_WARNING, "ignoring %s/%s at start: not a campaign name", sc->cs->root, name);
+        return;
+    }
+    if (campaigns_find(sc->cs, name) == NULL)
+        sc->loaded += load_one(sc->cs, sc->js, name);
+}
+
 size_t campaigns_load(campaigns *cs, jobs *js)
 {
-    DIR *d = opendir(cs->root);
-    if (d == NULL) {
-        log_msg(LOG_LEVEL_ERROR, "cannot read %s: %s", cs->root, strerror(errno));
+    load_scan sc = {cs, js, 0};
+    char err[sizeof cs->root + 256];
+    if (files_scan_dir(cs->root, load_entry, &sc, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
         return 0;
     }
-    size_t loaded = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.')
-            continue;
-        char why[256];
-        if (!proto_job_id_valid(e->d_name, why, sizeof why) || strlen(e->d_name) > PROTO_CAMPAIGN_NAME_MAX) {
-            log_msg(LOG_LEVEL_WARNING, "ignoring %s/%s at start: not a campaign name", cs->root, e->d_name);
-            continue;
-        }
-        if (campaigns_find(cs, e->d_name) == NULL)
-            loaded += load_one(cs, js, e->d_name);
-    }
-    closedir(d);
     if (cs->n > 1)
         qsort(cs->v, cs->n, sizeof *cs->v, by_submitted);
-    return loaded;
+    return sc.loaded;
 }
 
 /* -------------------------------------------------------------- states */

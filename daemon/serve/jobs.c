@@ -10,7 +10,6 @@
 
 #include "jobs.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -27,11 +26,7 @@
 int jobs_init(jobs *js, const char *state_dir, char *err, size_t errlen)
 {
     memset(js, 0, sizeof *js);
-    if ((size_t)snprintf(js->root, sizeof js->root, "%s/jobs", state_dir) >= sizeof js->root) {
-        snprintf(err, errlen, "state directory path too long: %s", state_dir);
-        return -1;
-    }
-    return files_mkdir_p(js->root, err, errlen);
+    return files_state_subdir(js->root, sizeof js->root, state_dir, "jobs", err, errlen);
 }
 
 /* ------------------------------------------------------------ the index */
@@ -382,29 +377,33 @@ static int by_submitted(const void *a, const void *b)
     return strcmp(x->st.job, y->st.job);
 }
 
+typedef struct load_scan {
+    jobs *js;
+    size_t loaded;
+} load_scan;
+
+/* One entry of STATE/jobs (files_scan_dir). */
+static void load_entry(const char *name, void *ctx)
+{
+    load_scan *sc = ctx;
+    char why[256];
+    if (!proto_job_id_valid(name, why, sizeof why)) {
+        log_msg(LOG_LEVEL_WARNING, "ignoring %s/%s at start: %s", sc->js->root, name, why);
+        return;
+    }
+    if (jobs_find(sc->js, name) == NULL)
+        sc->loaded += load_one(sc->js, name);
+}
+
 size_t jobs_load(jobs *js)
 {
-    DIR *d = opendir(js->root);
-    if (d == NULL) {
-        log_msg(LOG_LEVEL_ERROR, "cannot read %s: %s", js->root, strerror(errno));
+    load_scan sc = {js, 0};
+    char err[sizeof js->root + 256];
+    if (files_scan_dir(js->root, load_entry, &sc, err, sizeof err) != 0) {
+        log_msg(LOG_LEVEL_ERROR, "%s", err);
         return 0;
     }
-    size_t loaded = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.')
-            continue;
-        char why[256];
-        if (!proto_job_id_valid(e->d_name, why, sizeof why)) {
-            log_msg(LOG_LEVEL_WARNING, "ignoring %s/%s at start: %s", js->root, e->d_name, why);
-            continue;
-        }
-        if (jobs_find(js, e->d_name) != NULL)
-            continue;
-        loaded += load_one(js, e->d_name);
-    }
-    closedir(d);
     if (js->n > 1)
         qsort(js->v, js->n, sizeof *js->v, by_submitted);
-    return loaded;
+    return sc.loaded;
 }

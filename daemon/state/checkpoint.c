@@ -101,24 +101,12 @@ const char *ckpt_model_id(void)
 
 void ckpt_file_name(char *buf, size_t cap, int64_t step)
 {
-    snprintf(buf, cap, CKPT_PREFIX "%0*" PRId64 CKPT_SUFFIX, CKPT_STEP_DIGITS, step);
+    files_step_name(buf, cap, CKPT_PREFIX, CKPT_STEP_DIGITS, CKPT_SUFFIX, step);
 }
 
 bool ckpt_parse_name(const char *name, int64_t *step)
 {
-    size_t plen = strlen(CKPT_PREFIX), slen = strlen(CKPT_SUFFIX);
-    if (strlen(name) != plen + CKPT_STEP_DIGITS + slen || strncmp(name, CKPT_PREFIX, plen) != 0 ||
-        strcmp(name + plen + CKPT_STEP_DIGITS, CKPT_SUFFIX) != 0)
-        return false;
-    int64_t v = 0;
-    for (size_t i = 0; i < CKPT_STEP_DIGITS; i++) {
-        char c = name[plen + i];
-        if (c < '0' || c > '9')
-            return false;
-        v = v * 10 + (c - '0');
-    }
-    *step = v;
-    return true;
+    return files_step_parse(name, CKPT_PREFIX, CKPT_STEP_DIGITS, CKPT_SUFFIX, step);
 }
 
 /* ---------------------------------------------------------- the tables */

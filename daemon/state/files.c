@@ -10,8 +10,10 @@
 
 #include "files.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -324,4 +326,50 @@ int files_lock_dir_wait(const char *dir, double wait_s, const volatile sig_atomi
         struct timespec nap = {0, FILES_LOCK_POLL_NS};
         nanosleep(&nap, NULL); /* a signal cuts it short: *stop is looked at next */
     }
+}
+
+int files_scan_dir(const char *dir, void (*fn)(const char *name, void *ctx), void *ctx, char *err, size_t errlen)
+{
+    DIR *d = opendir(dir);
+    if (d == NULL) {
+        snprintf(err, errlen, "cannot read %s: %s", dir, strerror(errno));
+        return -1;
+    }
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL)
+        if (e->d_name[0] != '.')
+            fn(e->d_name, ctx);
+    closedir(d);
+    return 0;
+}
+
+int files_state_subdir(char *root, size_t cap, const char *state_dir, const char *name, char *err, size_t errlen)
+{
+    if ((size_t)snprintf(root, cap, "%s/%s", state_dir, name) >= cap) {
+        snprintf(err, errlen, "state directory path too long: %s", state_dir);
+        return -1;
+    }
+    return files_mkdir_p(root, err, errlen);
+}
+
+void files_step_name(char *buf, size_t cap, const char *prefix, int digits, const char *suffix, int64_t step)
+{
+    snprintf(buf, cap, "%s%0*" PRId64 "%s", prefix, digits, step, suffix);
+}
+
+bool files_step_parse(const char *name, const char *prefix, size_t digits, const char *suffix, int64_t *step)
+{
+    size_t plen = strlen(prefix), slen = strlen(suffix);
+    if (strlen(name) != plen + digits + slen || strncmp(name, prefix, plen) != 0 ||
+        strcmp(name + plen + digits, suffix) != 0)
+        return false;
+    int64_t v = 0;
+    for (size_t i = 0; i < digits; i++) {
+        char c = name[plen + i];
+        if (c < '0' || c > '9')
+            return false;
+        v = v * 10 + (c - '0');
+    }
+    *step = v;
+    return true;
 }

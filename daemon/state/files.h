@@ -18,7 +18,9 @@
 #define DAEMON_FILES_H
 
 #include <signal.h>
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 /* Reads the whole file into a malloc'd buffer (*data, NUL-terminated for
  * convenience; *len excludes the NUL).  Refuses files larger than max_bytes. */
@@ -62,5 +64,21 @@ int files_lock_dir(const char *dir, int *fd, char *err, size_t errlen);
  * NULL).  Same returns: 1 when it was still held at the end. */
 int files_lock_dir_wait(const char *dir, double wait_s, const volatile sig_atomic_t *stop, int *fd, char *err,
                         size_t errlen);
+
+/* Calls fn(name, ctx) for each entry of dir whose name does not start with
+ * '.', in readdir's order; -1 with err ("cannot read DIR: ...") when dir
+ * cannot be opened. */
+int files_scan_dir(const char *dir, void (*fn)(const char *name, void *ctx), void *ctx, char *err, size_t errlen);
+
+/* root = STATE_DIR/name, created if missing (the job server's jobs/ and
+ * campaigns/); -1 with err when it does not fit in cap or cannot be made. */
+int files_state_subdir(char *root, size_t cap, const char *state_dir, const char *name, char *err, size_t errlen);
+
+/* Files named by a step, PREFIX + the step in `digits` decimal digits
+ * (leading zeros) + SUFFIX: "checkpoint-000000001200.h5",
+ * "snapshot-000000001200.h5".  files_step_name writes one into buf;
+ * files_step_parse tells whether name is one and reads its step. */
+void files_step_name(char *buf, size_t cap, const char *prefix, int digits, const char *suffix, int64_t step);
+bool files_step_parse(const char *name, const char *prefix, size_t digits, const char *suffix, int64_t *step);
 
 #endif /* DAEMON_FILES_H */

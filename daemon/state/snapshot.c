@@ -47,24 +47,12 @@ struct snap_series {
 
 bool snap_parse_name(const char *name, int64_t *step)
 {
-    size_t pl = strlen(SNAP_PREFIX), sl = strlen(SNAP_SUFFIX);
-    if (strlen(name) != pl + SNAP_DIGITS + sl || strncmp(name, SNAP_PREFIX, pl) != 0 ||
-        strcmp(name + pl + SNAP_DIGITS, SNAP_SUFFIX) != 0)
-        return false;
-    int64_t v = 0;
-    for (size_t i = 0; i < SNAP_DIGITS; i++) {
-        char c = name[pl + i];
-        if (c < '0' || c > '9')
-            return false;
-        v = v * 10 + (c - '0');
-    }
-    *step = v;
-    return true;
+    return files_step_parse(name, SNAP_PREFIX, SNAP_DIGITS, SNAP_SUFFIX, step);
 }
 
 static void snap_name(char *buf, size_t cap, int64_t step)
 {
-    snprintf(buf, cap, SNAP_PREFIX "%0*" PRId64 SNAP_SUFFIX, SNAP_DIGITS, step);
+    files_step_name(buf, cap, SNAP_PREFIX, SNAP_DIGITS, SNAP_SUFFIX, step);
 }
 
 /* Adds or replaces the entry of e.step, keeping the list sorted. */
