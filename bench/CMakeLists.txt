@@ -5,8 +5,8 @@ add_executable(bench_cpe cpe.c)
 target_link_libraries(bench_cpe PRIVATE dustcore)
 # Accuracy against cost (bench/accuracy.sh runs it; docs/accuracy.md).  It
 # reuses the cluster set-ups of the conservation test.
-add_executable(bench_accuracy accuracy.c)
-target_include_directories(bench_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests/physics)
+add_executable(bench_accuracy accuracy/table.c)
+target_include_directories(bench_accuracy PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/physics)
 target_link_libraries(bench_accuracy PRIVATE dustcore m)
 # Per-step cost of each contact effect (docs/performance.md).
 add_executable(bench_effect_cost effect_cost.c)
