@@ -5,8 +5,9 @@ add_executable(bench_cpe cpe.c)
 target_link_libraries(bench_cpe PRIVATE dustcore)
 # Accuracy against cost (bench/accuracy.sh runs it; docs/accuracy.md).  It
 # reuses the cluster set-ups of the conservation test.
-add_executable(bench_accuracy accuracy/table.c)
-target_include_directories(bench_accuracy PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/physics)
+add_executable(bench_accuracy accuracy/main.c accuracy/plan.c accuracy/runs.c accuracy/raw.c accuracy/stats.c
+                              accuracy/table.c)
+target_include_directories(bench_accuracy PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/accuracy ${PROJECT_SOURCE_DIR}/tests/physics)
 target_link_libraries(bench_accuracy PRIVATE dustcore m)
 # Per-step cost of each contact effect (docs/performance.md).
 add_executable(bench_effect_cost effect_cost.c)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # accuracy.sh -- the accuracy-against-cost table: docs/accuracy.csv,
-# docs/accuracy.md and docs/accuracy.png (see bench/accuracy.c for what each
+# docs/accuracy.md and docs/accuracy.png (see bench/accuracy/main.c for what each
 # task measures).
 #
 #   bash bench/accuracy.sh [--quick] [--no-regime] [--jobs N] [--build DIR] [--out DIR] [--resume]

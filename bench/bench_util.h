@@ -1,5 +1,5 @@
 /*
- * bench_util.h -- what the table benchmarks (accuracy.c, stopping.c) share:
+ * bench_util.h -- what the table benchmarks (accuracy/, stopping.c) share:
  * the process CPU clock, CSV splitting and the command line of their
  * list / task / table verbs.  Header-only, every function static inline.
  */
