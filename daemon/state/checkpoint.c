@@ -1169,13 +1169,8 @@ ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckp
     if (sb.st_size == 0)
         return bad(err, errlen, CKPT_EBAD, "%s is empty (a torn write)", path);
 
-    hid_t fapl = h5io_fapl();
-    hid_t file = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
-    char h5[400] = "";
-    if (file < 0)
-        h5io_error_text(h5, sizeof h5); /* before any other call clears the error stack */
-    if (fapl >= 0)
-        H5Pclose(fapl);
+    char h5[400];
+    hid_t file = h5io_open_read(path, h5, sizeof h5);
     if (file < 0)
         return bad(err, errlen, CKPT_EBAD, "%s does not open as HDF5 (truncated, torn or damaged): %s", path, h5);
     return read_and_close(file, path, js, meta, info, err, errlen);

@@ -116,6 +116,19 @@ hid_t h5io_fapl(void)
     return fapl;
 }
 
+hid_t h5io_open_read(const char *path, char *why, size_t cap)
+{
+    hid_t fapl = h5io_fapl();
+    hid_t f = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
+    if (cap > 0)
+        why[0] = '\0';
+    if (f < 0)
+        h5io_error_text(why, cap); /* before any other call clears the error stack */
+    if (fapl >= 0)
+        H5Pclose(fapl);
+    return f;
+}
+
 hid_t h5io_create_in_memory(const char *name, size_t size_hint, char *err, size_t errlen)
 {
     hid_t fapl = h5io_fapl();

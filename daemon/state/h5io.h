@@ -61,6 +61,11 @@ void h5io_error_text(char *buf, size_t cap);
  * close releases every object of the file).  Caller closes it. */
 hid_t h5io_fapl(void);
 
+/* Opens the file at path read only with h5io_fapl; on failure (a negative
+ * id) the HDF5 error stack's text goes into why (h5io_error_text), for the
+ * caller's message. */
+hid_t h5io_open_read(const char *path, char *why, size_t cap);
+
 /* A new file built in memory (the core driver without backing store, same
  * format bounds as h5io_fapl): HDF5 never touches the disk while writing,
  * so a full disk or a crash can never leave HDF5 with a half-written file

@@ -183,13 +183,8 @@ static int read_hdf5_open(hid_t f, const char *path, const void *image, size_t l
 static int read_hdf5(const char *path, dust_particle_set *out, char *err, size_t errlen)
 {
     h5io_init();
-    hid_t fapl = h5io_fapl();
-    hid_t f = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
-    char h5[400] = "";
-    if (f < 0)
-        h5io_error_text(h5, sizeof h5);
-    if (fapl >= 0)
-        H5Pclose(fapl);
+    char h5[400];
+    hid_t f = h5io_open_read(path, h5, sizeof h5);
     if (f < 0) {
         snprintf(err, errlen, "%s does not open as HDF5: %s", path, h5);
         return -1;

@@ -110,13 +110,8 @@ static int read_entry_open(hid_t f, const char *path, snap_entry *e, char *err, 
 /* Step, time and N of an existing snapshot file. */
 static int read_entry(const char *path, snap_entry *e, char *err, size_t errlen)
 {
-    hid_t fapl = h5io_fapl();
-    hid_t f = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
-    char h5[300] = "";
-    if (f < 0)
-        h5io_error_text(h5, sizeof h5); /* before any other call clears the error stack */
-    if (fapl >= 0)
-        H5Pclose(fapl);
+    char h5[300];
+    hid_t f = h5io_open_read(path, h5, sizeof h5);
     if (f < 0) {
         snprintf(err, errlen, "%s does not open: %s", path, h5);
         return -1;
