@@ -2,7 +2,8 @@
  * cli.h -- private to the dustdem command (client/: main.c, options.c,
  * verbs_jobs.c, verbs_campaigns.c, print.c): its exit statuses, the parsed
  * arguments of a verb, the table of verbs, and the functions those files
- * call in one another.  The library the verbs call is client.h.
+ * call in one another (dustdem_*, and the verbs verb_*, send_*, show_*,
+ * print_*).  The library the verbs call is client.h.
  */
 #ifndef DUSTDEM_CLI_H
 #define DUSTDEM_CLI_H
@@ -68,23 +69,22 @@ extern const verb_def verbs[];
 extern const size_t n_verbs;
 
 /* main.c: what every verb shares */
-int report(const char *verb, dustclient_status st, const proto_msg *reply, const char *err);
-int connect_client(const char *verb, dustclient **c);
-char *read_file(const char *verb, const char *path, size_t *len);
-int file_and_client(const args *a, char **text, size_t *len, dustclient **c);
+int dustdem_report(const char *verb, dustclient_status st, const proto_msg *reply, const char *err);
+int dustdem_connect(const char *verb, dustclient **c);
+int dustdem_file_and_client(const args *a, char **text, size_t *len, dustclient **c);
 
 /* options.c: the parser */
-void verb_usage(FILE *f, const verb_def *v);
-int parse_verb(const verb_def *v, int argc, char **argv, args *a);
-void usage(FILE *f);
-int parse_globals(int argc, char **argv, globals *g);
+void dustdem_verb_usage(FILE *f, const verb_def *v);
+int dustdem_parse_verb(const verb_def *v, int argc, char **argv, args *a);
+void dustdem_usage(FILE *f);
+int dustdem_parse_globals(int argc, char **argv, globals *g);
 
 /* print.c: printing */
-char *when(char *buf, size_t cap, double unix_s);
-void progress_text(char *buf, size_t cap, const proto_job_status *j);
+char *dustdem_when(char *buf, size_t cap, double unix_s);
+void dustdem_progress_text(char *buf, size_t cap, const proto_job_status *j);
 void print_job_table(const proto_msg *m);
 void print_job_detail(const proto_job_status *j);
-void print_json(const proto_msg *m);
+void dustdem_print_json(const proto_msg *m);
 void print_result_summary(const proto_msg *m);
 void print_campaign_status(const proto_msg *m);
 

@@ -62,7 +62,7 @@ dustclient_options g_opts;
 #define SCENE_MAX_BYTES (1u << 20)
 
 /* An exit status for a failed call; prints the message. */
-int report(const char *verb, dustclient_status st, const proto_msg *reply, const char *err)
+int dustdem_report(const char *verb, dustclient_status st, const proto_msg *reply, const char *err)
 {
     fprintf(stderr, "dustdem %s: %s\n", verb, err);
     switch (st) {
@@ -77,7 +77,7 @@ int report(const char *verb, dustclient_status st, const proto_msg *reply, const
     }
 }
 
-int connect_client(const char *verb, dustclient **c)
+int dustdem_connect(const char *verb, dustclient **c)
 {
     char err[1024];
     dustclient_status st = dustclient_new(c, &g_opts, err, sizeof err);
@@ -89,7 +89,7 @@ int connect_client(const char *verb, dustclient **c)
 }
 
 /* Reads a whole file (bounded, 1 MiB); NULL after printing why. */
-char *read_file(const char *verb, const char *path, size_t *len)
+static char *read_file(const char *verb, const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
     if (f == NULL) {
@@ -111,12 +111,12 @@ char *read_file(const char *verb, const char *path, size_t *len)
 }
 
 /* The file named by a verb's operand, and a client; an exit status. */
-int file_and_client(const args *a, char **text, size_t *len, dustclient **c)
+int dustdem_file_and_client(const args *a, char **text, size_t *len, dustclient **c)
 {
     *text = read_file(a->verb, a->operand[0], len);
     if (*text == NULL)
         return EXIT_USAGE;
-    int rc = connect_client(a->verb, c);
+    int rc = dustdem_connect(a->verb, c);
     if (rc != EXIT_OKAY) {
         free(*text);
         *text = NULL;
@@ -128,13 +128,13 @@ int file_and_client(const args *a, char **text, size_t *len, dustclient **c)
 static int one_request(const args *a, request_fn send, show_fn show)
 {
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
+    int rc = dustdem_connect(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[2048];
     dustclient_status st = send(c, a, &rep, err, sizeof err);
-    rc = st != DUSTCLIENT_OK ? report(a->verb, st, &rep, err) : show(a, &rep);
+    rc = st != DUSTCLIENT_OK ? dustdem_report(a->verb, st, &rep, err) : show(a, &rep);
     proto_msg_free(&rep);
     dustclient_destroy(&c);
     return rc;
@@ -150,7 +150,7 @@ static int run_verb(const verb_def *v, const args *a)
 int main(int argc, char **argv)
 {
     globals g;
-    int i = parse_globals(argc, argv, &g);
+    int i = dustdem_parse_globals(argc, argv, &g);
     if (i == -1)
         return EXIT_OKAY;
     if (i < 0)
@@ -164,7 +164,7 @@ int main(int argc, char **argv)
     if (g.retries >= 0)
         g_opts.retries = (int)g.retries;
     if (i >= argc) {
-        usage(stderr);
+        dustdem_usage(stderr);
         return EXIT_USAGE;
     }
     for (size_t k = 0; k < n_verbs; k++) {
@@ -177,7 +177,7 @@ int main(int argc, char **argv)
             continue;
         at += sp != NULL;
         args a;
-        int rc = parse_verb(&verbs[k], argc - at, argv + at, &a);
+        int rc = dustdem_parse_verb(&verbs[k], argc - at, argv + at, &a);
         if (rc < 0)
             return EXIT_OKAY;
         return rc != EXIT_OKAY ? rc : run_verb(&verbs[k], &a);
@@ -187,10 +187,10 @@ int main(int argc, char **argv)
             fprintf(stderr, "dustdem campaign: unknown sub-verb '%s'\n", argv[i + 1]);
         for (size_t k = 0; k < n_verbs; k++)
             if (strncmp(verbs[k].name, "campaign ", 9) == 0)
-                verb_usage(stderr, &verbs[k]);
+                dustdem_verb_usage(stderr, &verbs[k]);
         return EXIT_USAGE;
     }
     fprintf(stderr, "dustdem: unknown verb '%s'\n", argv[i]);
-    usage(stderr);
+    dustdem_usage(stderr);
     return EXIT_USAGE;
 }

@@ -118,7 +118,7 @@ static void option_usage(char *buf, size_t cap, const verb_def *v)
     }
 }
 
-void verb_usage(FILE *f, const verb_def *v)
+void dustdem_verb_usage(FILE *f, const verb_def *v)
 {
     char o[256];
     option_usage(o, sizeof o, v);
@@ -169,7 +169,7 @@ static const cli_opt *match_option(const cli_opt *table, size_t n, int argc, cha
 
 /* Parses a verb's arguments (argv[0] is the verb's last word); returns
  * EXIT_OKAY, EXIT_USAGE, or -1 after --help. */
-int parse_verb(const verb_def *v, int argc, char **argv, args *a)
+int dustdem_parse_verb(const verb_def *v, int argc, char **argv, args *a)
 {
     memset(a, 0, sizeof *a);
     a->verb = v->name;
@@ -179,7 +179,7 @@ int parse_verb(const verb_def *v, int argc, char **argv, args *a)
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
         if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) {
-            verb_usage(stdout, v);
+            dustdem_verb_usage(stdout, v);
             printf("%s\n", v->summary);
             return -1;
         }
@@ -189,7 +189,7 @@ int parse_verb(const verb_def *v, int argc, char **argv, args *a)
             const cli_opt *o = match_option(verb_options, N_VERB_OPTIONS, argc, argv, &i, &val, &bad, who);
             if (o == NULL || !verb_takes(v, o->name)) {
                 fprintf(stderr, "%s: unknown option '%s'\n", who, s);
-                verb_usage(stderr, v);
+                dustdem_verb_usage(stderr, v);
                 return EXIT_USAGE;
             }
             if (bad || !set_option(o, a, val, who))
@@ -198,13 +198,13 @@ int parse_verb(const verb_def *v, int argc, char **argv, args *a)
         }
         if (a->n_operands >= v->max_operands) {
             fprintf(stderr, "%s: unexpected argument '%s'\n", who, s);
-            verb_usage(stderr, v);
+            dustdem_verb_usage(stderr, v);
             return EXIT_USAGE;
         }
         a->operand[a->n_operands++] = s;
     }
     if (a->n_operands < v->min_operands) {
-        verb_usage(stderr, v);
+        dustdem_verb_usage(stderr, v);
         return EXIT_USAGE;
     }
     for (size_t i = 0; i < N_VERB_OPTIONS; i++) {
@@ -215,14 +215,14 @@ int parse_verb(const verb_def *v, int argc, char **argv, args *a)
         memcpy(&val, (const char *)a + verb_options[i].off, sizeof val);
         if (val == NULL) {
             fprintf(stderr, "%s: %s %s is required\n", who, verb_options[i].name, verb_options[i].meta);
-            verb_usage(stderr, v);
+            dustdem_verb_usage(stderr, v);
             return EXIT_USAGE;
         }
     }
     return EXIT_OKAY;
 }
 
-void usage(FILE *f)
+void dustdem_usage(FILE *f)
 {
     fprintf(f, "usage: dustdem [--endpoint E] [--timeout S] [--retries N] [--server-key F --key F] VERB [ARGS]\n"
                "       dustdem VERB --help\n\nverbs:\n");
@@ -242,7 +242,7 @@ void usage(FILE *f)
 /* The global options: environment first, then the command line up to the
  * verb.  Returns the index of the verb, -1 after --help/--version, or -2
  * on a usage error. */
-int parse_globals(int argc, char **argv, globals *g)
+int dustdem_parse_globals(int argc, char **argv, globals *g)
 {
     memset(g, 0, sizeof *g);
     g->timeout = NAN;
@@ -255,7 +255,7 @@ int parse_globals(int argc, char **argv, globals *g)
     int i = 1;
     for (; i < argc && argv[i][0] == '-'; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            usage(stdout);
+            dustdem_usage(stdout);
             return -1;
         }
         if (strcmp(argv[i], "--version") == 0) {
@@ -267,7 +267,7 @@ int parse_globals(int argc, char **argv, globals *g)
         const cli_opt *o = match_option(global_options, N_GLOBAL_OPTIONS, argc, argv, &i, &val, &bad, "dustdem");
         if (o == NULL) {
             fprintf(stderr, "dustdem: unknown option '%s'\n", argv[i]);
-            usage(stderr);
+            dustdem_usage(stderr);
             return -2;
         }
         if (bad || !set_option(o, g, val, "dustdem"))

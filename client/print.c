@@ -23,7 +23,7 @@
 #include "report.h"
 #include "result.h"
 
-char *when(char *buf, size_t cap, double unix_s)
+char *dustdem_when(char *buf, size_t cap, double unix_s)
 {
     if (!isfinite(unix_s)) {
         snprintf(buf, cap, "--");
@@ -54,7 +54,7 @@ static int64_t decidable_step_of(const proto_job_status *j)
 
 /* "running  41.7%  step 12,510/30,000  1,820 steps/s  decidable from t
  *  2.1e-07 s (ETA 1m02s), at the latest ETA 2m41s  N_lar 800" */
-void progress_text(char *buf, size_t cap, const proto_job_status *j)
+void dustdem_progress_text(char *buf, size_t cap, const proto_job_status *j)
 {
     char step[32], maxs[32], rate[32] = "--", eta[160], nlar[32];
     cli_thousands(step, sizeof step, j->step);
@@ -95,7 +95,7 @@ void print_job_table(const proto_msg *m)
 void print_job_detail(const proto_job_status *j)
 {
     char line[384], a[48], b[48], c[48];
-    progress_text(line, sizeof line, j);
+    dustdem_progress_text(line, sizeof line, j);
     printf("job          %s%s%s%s\n", j->job, j->name[0] ? "  (name \"" : "", j->name, j->name[0] ? "\")" : "");
     printf("state        %s\n", line);
     printf("particles    %s   contacts %s   priority %" PRId64 "\n", count_or_dash(a, sizeof a, j->n_particles),
@@ -112,20 +112,20 @@ void print_job_detail(const proto_job_status *j)
     }
     if (j->checkpoint_step != PROTO_NONE)
         printf("checkpoint   step %s at %s\n", cli_thousands(a, sizeof a, j->checkpoint_step),
-               when(b, sizeof b, j->checkpoint_time));
+               dustdem_when(b, sizeof b, j->checkpoint_time));
     else
         printf("checkpoint   none yet\n");
     if (j->resumed_step != PROTO_NONE)
         printf("resumed      from step %s after a daemon restart\n", cli_thousands(a, sizeof a, j->resumed_step));
-    printf("submitted    %s   started %s   finished %s\n", when(a, sizeof a, j->submitted),
-           when(b, sizeof b, j->started), when(c, sizeof c, j->finished));
+    printf("submitted    %s   started %s   finished %s\n", dustdem_when(a, sizeof a, j->submitted),
+           dustdem_when(b, sizeof b, j->started), dustdem_when(c, sizeof c, j->finished));
     printf("wall time    %s\n", proto_format_duration(a, sizeof a, j->wall_seconds));
     if (j->message[0])
         printf("note         %s\n", j->message);
 }
 
 /* Prints a reply as the daemon sent it (--json). */
-void print_json(const proto_msg *m)
+void dustdem_print_json(const proto_msg *m)
 {
     char err[512];
     size_t len;
@@ -168,7 +168,7 @@ void print_campaign_status(const proto_msg *m)
         n[m->runs[i].state]++;
     char when_s[48], label[96];
     printf("campaign %s  %s  submitted %s\n", m->campaign, proto_state_name(m->state),
-           when(when_s, sizeof when_s, m->submitted));
+           dustdem_when(when_s, sizeof when_s, m->submitted));
     printf("%zu runs: %" PRId64 " done, %" PRId64 " running, %" PRId64 " queued, %" PRId64 " failed, %" PRId64
            " cancelled\n\n",
            m->n_runs, n[PROTO_STATE_DONE], n[PROTO_STATE_RUNNING], n[PROTO_STATE_QUEUED], n[PROTO_STATE_FAILED],

@@ -23,7 +23,7 @@ int verb_campaign_submit(const args *a)
     size_t len = 0;
     char *text;
     dustclient *c;
-    int rc = file_and_client(a, &text, &len, &c);
+    int rc = dustdem_file_and_client(a, &text, &len, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
@@ -34,7 +34,7 @@ int verb_campaign_submit(const args *a)
         fprintf(stderr, "dustdem %s: %s: %s\n", a->verb, path, err);
         rc = EXIT_USAGE;
     } else if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
+        rc = dustdem_report(a->verb, st, &rep, err);
     } else {
         printf("%s\n", rep.campaign);
         fflush(stdout);
@@ -72,7 +72,7 @@ dustclient_status send_campaign_status(dustclient *c, const args *a, proto_msg *
 int show_campaign_status(const args *a, const proto_msg *rep)
 {
     if (a->json)
-        print_json(rep);
+        dustdem_print_json(rep);
     else
         print_campaign_status(rep);
     return EXIT_OKAY;
@@ -81,14 +81,14 @@ int show_campaign_status(const args *a, const proto_msg *rep)
 int verb_campaign_report(const args *a)
 {
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
+    int rc = dustdem_connect(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[2048];
     dustclient_status st = send_campaign_status(c, a, &rep, err, sizeof err);
     if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
+        rc = dustdem_report(a->verb, st, &rep, err);
         proto_msg_free(&rep);
         dustclient_destroy(&c);
         return rc;
@@ -107,7 +107,7 @@ int verb_campaign_report(const args *a)
         proto_msg res;
         st = dustclient_result(c, rep.runs[i].job, &res, err, sizeof err);
         if (st != DUSTCLIENT_OK) {
-            rc = report(a->verb, st, &res, err);
+            rc = dustdem_report(a->verb, st, &res, err);
         } else {
             texts[i] = res.result_json; /* taken from the reply */
             res.result_json = NULL;
@@ -148,7 +148,7 @@ dustclient_status send_campaign_list(dustclient *c, const args *a, proto_msg *re
 int show_campaign_list(const args *a, const proto_msg *rep)
 {
     if (a->json) {
-        print_json(rep);
+        dustdem_print_json(rep);
         return EXIT_OKAY;
     }
     printf("%-24s %-9s %6s %6s %8s %7s %7s %10s  %s\n", "CAMPAIGN", "STATE", "RUNS", "DONE", "RUNNING", "QUEUED",
@@ -158,7 +158,7 @@ int show_campaign_list(const args *a, const proto_msg *rep)
         char w[48];
         printf("%-24s %-9s %6" PRId64 " %6" PRId64 " %8" PRId64 " %7" PRId64 " %7" PRId64 " %10" PRId64 "  %s\n",
                x->campaign, proto_state_name(x->state), x->runs, x->done, x->running, x->queued, x->failed,
-               x->cancelled, when(w, sizeof w, x->submitted));
+               x->cancelled, dustdem_when(w, sizeof w, x->submitted));
     }
     return EXIT_OKAY;
 }

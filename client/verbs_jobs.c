@@ -35,7 +35,7 @@ static int watch_job(dustclient *c, const char *id, double interval, bool quiet)
         if (st != DUSTCLIENT_OK) {
             if (tty && last_len > 0)
                 fputc('\n', stderr);
-            int rc = report("watch", st, &rep, err);
+            int rc = dustdem_report("watch", st, &rep, err);
             proto_msg_free(&rep);
             return rc;
         }
@@ -56,7 +56,7 @@ static int watch_job(dustclient *c, const char *id, double interval, bool quiet)
             for (int k = 0; k < 20; k++)
                 bar[k] = k < filled ? '#' : '.';
             bar[20] = '\0';
-            progress_text(line, sizeof line, j);
+            dustdem_progress_text(line, sizeof line, j);
             if (tty) {
                 char full[448];
                 snprintf(full, sizeof full, "[%s] %s", bar, line);
@@ -89,7 +89,7 @@ int verb_result(const args *a)
 {
     const char *id = a->operand[0];
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
+    int rc = dustdem_connect(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
@@ -97,7 +97,7 @@ int verb_result(const args *a)
     dustclient_status st = a->diagnostics ? dustclient_result_diagnostics(c, id, &rep, err, sizeof err)
                                           : dustclient_result(c, id, &rep, err, sizeof err);
     if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
+        rc = dustdem_report(a->verb, st, &rep, err);
         if (st == DUSTCLIENT_ESERVER && rep.code == PROTO_E_CONFLICT)
             rc = EXIT_ENDED;
     } else if (a->diagnostics) {
@@ -125,7 +125,7 @@ int verb_submit(const args *a)
     size_t len = 0;
     char *text;
     dustclient *c;
-    int rc = file_and_client(a, &text, &len, &c);
+    int rc = dustdem_file_and_client(a, &text, &len, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
@@ -135,7 +135,7 @@ int verb_submit(const args *a)
     if (st != DUSTCLIENT_OK) {
         if (st == DUSTCLIENT_EINVAL)
             fprintf(stderr, "dustdem %s: %s: %s\n", a->verb, path, err);
-        rc = st == DUSTCLIENT_EINVAL ? EXIT_USAGE : report(a->verb, st, &rep, err);
+        rc = st == DUSTCLIENT_EINVAL ? EXIT_USAGE : dustdem_report(a->verb, st, &rep, err);
         proto_msg_free(&rep);
         dustclient_destroy(&c);
         return rc;
@@ -154,7 +154,7 @@ int verb_submit(const args *a)
             if (st == DUSTCLIENT_OK)
                 print_result_summary(&rep);
             else
-                rc = report(a->verb, st, &rep, err);
+                rc = dustdem_report(a->verb, st, &rep, err);
             proto_msg_free(&rep);
         }
     }
@@ -170,7 +170,7 @@ dustclient_status send_status(dustclient *c, const args *a, proto_msg *rep, char
 int show_status(const args *a, const proto_msg *rep)
 {
     if (a->json)
-        print_json(rep);
+        dustdem_print_json(rep);
     else if (a->n_operands > 0 && rep->n_jobs == 1)
         print_job_detail(&rep->jobs[0]);
     else
@@ -181,7 +181,7 @@ int show_status(const args *a, const proto_msg *rep)
 int verb_watch(const args *a)
 {
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
+    int rc = dustdem_connect(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     rc = watch_job(c, a->operand[0], isnan(a->interval) ? 1.0 : a->interval, false);
@@ -218,7 +218,7 @@ dustclient_status send_list(dustclient *c, const args *a, proto_msg *rep, char *
 int show_list(const args *a, const proto_msg *rep)
 {
     if (a->json)
-        print_json(rep);
+        dustdem_print_json(rep);
     else
         print_job_table(rep);
     return EXIT_OKAY;
@@ -227,7 +227,7 @@ int show_list(const args *a, const proto_msg *rep)
 int verb_ping(const args *a)
 {
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
+    int rc = dustdem_connect(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
@@ -238,9 +238,9 @@ int verb_ping(const args *a)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double ms = 1e3 * (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
+        rc = dustdem_report(a->verb, st, &rep, err);
     } else if (a->json) {
-        print_json(&rep);
+        dustdem_print_json(&rep);
     } else {
         char up[32];
         printf("dustdemd %s at %s (protocol %" PRId64 "), up %s, %.2f ms\n", rep.version, dustclient_endpoint(c),

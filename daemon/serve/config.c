@@ -241,7 +241,7 @@ static int check_thread_budget(serve_config *cfg)
 }
 
 /* The engine list of --engines: each a known engine that can run here. */
-int parse_engines(serve_config *cfg, char *err, size_t errlen)
+int serve_parse_engines(serve_config *cfg, char *err, size_t errlen)
 {
     char list[sizeof cfg->engines];
     snprintf(list, sizeof list, "%s", cfg->engines);
@@ -267,7 +267,7 @@ int parse_engines(serve_config *cfg, char *err, size_t errlen)
     return 0;
 }
 
-int parse_args(int argc, char **argv, serve_config *cfg)
+int serve_parse_args(int argc, char **argv, serve_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
     char err[1024];

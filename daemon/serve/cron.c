@@ -27,7 +27,7 @@
 
 /* --------------------------------------------------------- signals, cron */
 
-size_t running_count(const server *s)
+size_t serve_running_count(const server *s)
 {
     size_t n = 0;
     for (int i = 0; i < executor_count(s->wk); i++)
@@ -39,13 +39,13 @@ static void begin_stop(server *s, const char *why)
 {
     s->stopping = true;
     s->stop_deadline = progress_now() + s->cfg.stop_timeout;
-    size_t n = running_count(s);
+    size_t n = serve_running_count(s);
     for (int i = 0; i < executor_count(s->wk); i++)
         if (s->slot_job[i] != NULL)
             executor_stop(s->wk, i);
     log_msg(LOG_LEVEL_NOTICE, "%s: stopping; %zu running job%s checkpoint and stop (at most %g s)", why, n,
             n == 1 ? "" : "s", s->cfg.stop_timeout);
-    notify_systemd("STOPPING=1\nSTATUS=checkpointing running jobs");
+    serve_notify_systemd("STOPPING=1\nSTATUS=checkpointing running jobs");
 }
 
 void on_signal(server *s)
@@ -63,7 +63,7 @@ void on_signal(server *s)
                 s->exit_code = DUSTDEMD_EXIT_SYSTEM;
             }
         } else if (sig == SIGUSR1) {
-            log_msg(LOG_LEVEL_NOTICE, "SIGUSR1: checkpointing %zu running job(s)", running_count(s));
+            log_msg(LOG_LEVEL_NOTICE, "SIGUSR1: checkpointing %zu running job(s)", serve_running_count(s));
             for (int i = 0; i < executor_count(s->wk); i++)
                 if (s->slot_job[i] != NULL)
                     executor_checkpoint(s->wk, i);
@@ -102,7 +102,7 @@ static int by_finished(const void *a, const void *b)
  * of a campaign is never purged (its campaign's status, report and restart
  * read it), nor one with a store task in flight (a status write, a result
  * read) or still on a worker: those go at a later pass. */
-void purge_finished(server *s)
+void serve_purge_finished(server *s)
 {
     if (s->cfg.retain_count <= 0 && !(s->cfg.retain_seconds > 0))
         return;
@@ -164,40 +164,42 @@ void purge_finished(server *s)
     }
 }
 
-void cron(server *s)
+void serve_cron(server *s)
 {
     double now = progress_now();
     if (now >= s->next_purge) {
         s->next_purge = now + 1.0;
-        purge_finished(s);
+        serve_purge_finished(s);
     }
     if (now >= s->next_status) {
         s->next_status = now + s->cfg.status_every;
         for (int i = 0; i < executor_count(s->wk); i++) {
             job *j = s->slot_job[i];
             if (j != NULL && j->st.state == PROTO_STATE_RUNNING) {
-                refresh(s, j);
-                write_status(s, j, NULL, NULL);
+                serve_refresh(s, j);
+                serve_write_status(s, j, NULL, NULL);
             }
         }
-        schedule(s);
+        serve_schedule(s);
     }
     if (!s->stopping)
         return;
-    if (running_count(s) == 0 && s->store_inflight == 0) {
+    if (serve_running_count(s) == 0 && s->store_inflight == 0) {
         log_msg(LOG_LEVEL_NOTICE, "stopped cleanly (%" PRIu64 " requests served, %" PRIu64 " refused)", s->requests,
                 s->bad_requests);
         s->done = true;
         s->exit_code = DUSTDEMD_EXIT_OK;
     } else if (now >= s->stop_deadline) {
-        log_msg(LOG_LEVEL_ERROR, "stop timeout (%g s): exiting with %zu job(s) still running; they resume from "
-                                 "their previous checkpoint", s->cfg.stop_timeout, running_count(s));
+        log_msg(LOG_LEVEL_ERROR,
+                "stop timeout (%g s): exiting with %zu job(s) still running; they resume from "
+                "their previous checkpoint",
+                s->cfg.stop_timeout, serve_running_count(s));
         s->done = true;
         s->exit_code = DUSTDEMD_EXIT_SYSTEM;
     } else if (now >= s->next_extend) {
         s->next_extend = now + 5.0;
         char msg[96];
         snprintf(msg, sizeof msg, "EXTEND_TIMEOUT_USEC=%.0f", 1e6 * (s->stop_deadline - now + 10.0));
-        notify_systemd(msg);
+        serve_notify_systemd(msg);
     }
 }

@@ -36,13 +36,15 @@ static void campaign_reply(server *s, campaign *c)
     for (waiter *w = ws; w != NULL; w = w->next) {
         if (c->error[0] != '\0') {
             if (w->op == PROTO_OP_CAMPAIGN_CANCEL)
-                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store campaign '%s': %s (its jobs are "
-                                                        "cancelled; cancel it again to record the cancel)",
-                            c->def->name, c->error);
+                serve_reply_error(s, &w->r, PROTO_E_INTERNAL,
+                                  "the daemon could not store campaign '%s': %s (its jobs are "
+                                  "cancelled; cancel it again to record the cancel)",
+                                  c->def->name, c->error);
             else
-                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store campaign '%s': %s (submit it "
-                                                        "again to finish)",
-                            c->def->name, c->error);
+                serve_reply_error(s, &w->r, PROTO_E_INTERNAL,
+                                  "the daemon could not store campaign '%s': %s (submit it "
+                                  "again to finish)",
+                                  c->def->name, c->error);
             continue;
         }
         proto_msg m;
@@ -53,9 +55,9 @@ static void campaign_reply(server *s, campaign *c)
         m.n_campaign_runs = (int64_t)c->def->n_runs;
         for (size_t i = 0; i < c->def->n_runs; i++)
             m.cancelled += campaigns_run_state(c, i) == PROTO_STATE_CANCELLED;
-        send_reply(s, &w->r, &m);
+        serve_send_reply(s, &w->r, &m);
     }
-    waiters_free(ws);
+    serve_waiters_free(ws);
 }
 
 /* A campaign file (campaign.json, state.json) through the store. */
@@ -110,10 +112,10 @@ static void run_name(const campaign *c, size_t i, char *buf, size_t cap)
  * only the missing ones on a repeated submit or after a restart).  The
  * reply to a submit does not wait for the job folders: once campaign.json
  * is on disk the campaign is safe, since a restart creates the jobs still
- * missing from it (recover_campaigns); a job folder that cannot be written
+ * missing from it (serve_recover_campaigns); a job folder that cannot be written
  * is logged and its run waits for that.  The folders go to the store's
- * bulk lane (create_job), written in groups behind every other write. */
-void ensure_jobs(server *s, campaign *c)
+ * bulk lane (serve_create_job), written in groups behind every other write. */
+static void ensure_jobs(server *s, campaign *c)
 {
     /* in the order the runs are to run (round, then cost): each job is
      * scheduled as soon as its folder is written, so the first written must
@@ -128,7 +130,7 @@ void ensure_jobs(server *s, campaign *c)
         }
     }
     /* a chunk per call, so that a campaign of 10 000 runs does not hold the loop for seconds: the loop
-     * calls again at once (more_jobs) until every run has its job */
+     * calls again at once (serve_more_jobs) until every run has its job */
     size_t made = 0;
     while (c->create_at < c->def->n_runs && made < SERVE_CREATE_CHUNK && !c->cancelled && !s->stopping) {
         size_t i = c->create_order[c->create_at++];
@@ -148,8 +150,8 @@ void ensure_jobs(server *s, campaign *c)
         run_name(c, i, name, sizeof name);
         snprintf(note, sizeof note, "campaign %s, run %zu of %zu", c->def->name, i + 1, c->def->n_runs);
         char *text = strdup(r->scene_json);
-        j = text != NULL ? create_job(s, r->id, &r->scene, text, name, c->priority, c->submitted, NULL, c->def->name,
-                                      note, err, sizeof err)
+        j = text != NULL ? serve_create_job(s, r->id, &r->scene, text, name, c->priority, c->submitted, NULL,
+                                            c->def->name, note, err, sizeof err)
                          : NULL;
         made++;
         if (j == NULL) {
@@ -172,7 +174,7 @@ void ensure_jobs(server *s, campaign *c)
 
 /* Goes on creating the jobs of campaigns that still lack some (a chunk
  * each); whether any is left for the next turn. */
-bool more_jobs(server *s)
+bool serve_more_jobs(server *s)
 {
     bool left = false;
     for (size_t i = 0; i < s->camps.n; i++) {
@@ -186,7 +188,7 @@ bool more_jobs(server *s)
 }
 
 /* Asks the store for the numbers of a done campaign job's result. */
-void read_summary(server *s, job *j)
+void serve_read_summary(server *s, job *j)
 {
     store_task *t = store_task_new(STORE_READ_RESULT, j->dir, j->st.job);
     if (t == NULL)
@@ -200,21 +202,23 @@ void read_summary(server *s, job *j)
 void on_campaign_submit(server *s, const route *r, proto_msg *req)
 {
     if (s->stopping) {
-        reply_error(s, r, PROTO_E_SHUTTING_DOWN, "the daemon is stopping and takes no new campaigns; submit again later");
+        serve_reply_error(s, r, PROTO_E_SHUTTING_DOWN,
+                          "the daemon is stopping and takes no new campaigns; submit again later");
         return;
     }
     proto_campaign *def = req->definition;
     campaign *c = campaigns_find(&s->camps, def->name);
     if (c != NULL) {
         if (strcmp(c->def->text, def->text) != 0) {
-            reply_error(s, r, PROTO_E_CONFLICT, "campaign '%s' exists with another definition; submit this one "
-                                                "under another name",
-                        def->name);
+            serve_reply_error(s, r, PROTO_E_CONFLICT,
+                              "campaign '%s' exists with another definition; submit this one "
+                              "under another name",
+                              def->name);
             return;
         }
-        waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, true);
+        waiter *w = serve_waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, true);
         if (w == NULL) {
-            reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+            serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
             return;
         }
         w->next = c->waiters;
@@ -236,46 +240,49 @@ void on_campaign_submit(server *s, const route *r, proto_msg *req)
         const proto_campaign_run *run = &def->runs[i];
         job *j = jobs_find(&s->jobs, run->id);
         if (j != NULL && (j->scene_json == NULL || strcmp(j->scene_json, run->scene_json) != 0)) {
-            reply_error(s, r, PROTO_E_CONFLICT, "job id '%s' (run %zu of the campaign) is taken by another scene",
-                        run->id, i);
+            serve_reply_error(s, r, PROTO_E_CONFLICT, "job id '%s' (run %zu of the campaign) is taken by another scene",
+                              run->id, i);
             return;
         }
         fresh += j == NULL;
-        if (!engine_served(s, run->scene.engine)) {
-            reply_error(s, r, PROTO_E_INVALID_SCENE,
-                        "run %s: engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd "
-                        "serve --engines)",
-                        run->id, dust_engine_name(run->scene.engine), s->cfg.engines);
+        if (!serve_engine_served(s, run->scene.engine)) {
+            serve_reply_error(
+                s, r, PROTO_E_INVALID_SCENE,
+                "run %s: engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd "
+                "serve --engines)",
+                run->id, dust_engine_name(run->scene.engine), s->cfg.engines);
             return;
         }
         char perr[PROTO_TEXT_MAX];
         if (particles_refuse_paths(&run->scene, perr, sizeof perr) != 0) {
-            reply_error(s, r, PROTO_E_INVALID_SCENE, "run %s (run %zu of the campaign): scene refused: %s", run->id, i,
-                        perr);
+            serve_reply_error(s, r, PROTO_E_INVALID_SCENE, "run %s (run %zu of the campaign): scene refused: %s",
+                              run->id, i, perr);
             return;
         }
-        double est = submit_estimate(s, &run->scene);
+        double est = serve_submit_estimate(s, &run->scene);
         if (est > (double)s->cfg.max_particles) {
-            reply_error(s, r, PROTO_E_LIMIT, "run %s has about %.0f particles, more than this daemon's limit of %d "
-                                             "(max-particles)",
-                        run->id, est, s->cfg.max_particles);
+            serve_reply_error(s, r, PROTO_E_LIMIT,
+                              "run %s has about %.0f particles, more than this daemon's limit of %d "
+                              "(max-particles)",
+                              run->id, est, s->cfg.max_particles);
             return;
         }
     }
     size_t queued = jobs_count(&s->jobs, PROTO_STATE_QUEUED);
     if (queued + fresh > (size_t)s->cfg.max_queued) {
-        reply_error(s, r, PROTO_E_LIMIT, "the campaign's %zu new jobs would make %zu queued, more than max-queued %d",
-                    fresh, queued + fresh, s->cfg.max_queued);
+        serve_reply_error(s, r, PROTO_E_LIMIT,
+                          "the campaign's %zu new jobs would make %zu queued, more than max-queued %d", fresh,
+                          queued + fresh, s->cfg.max_queued);
         return;
     }
-    waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, false);
+    waiter *w = serve_waiter_new(r, PROTO_OP_CAMPAIGN_SUBMIT, false);
     req->definition = NULL; /* the campaign owns it now (or campaigns_add destroyed it) */
     c = w != NULL ? campaigns_add(&s->camps, def, progress_unix_now(), req->priority) : NULL;
     if (c == NULL) {
         if (w == NULL)
             proto_campaign_destroy(&def);
         free(w);
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     c->waiters = w;
@@ -291,23 +298,23 @@ void on_campaign_status(server *s, const route *r, const proto_msg *req)
 {
     campaign *c = campaigns_find(&s->camps, req->campaign);
     if (c == NULL) {
-        reply_error(s, r, PROTO_E_NOT_FOUND, "no campaign '%s'", req->campaign);
+        serve_reply_error(s, r, PROTO_E_NOT_FOUND, "no campaign '%s'", req->campaign);
         return;
     }
     for (size_t i = 0; i < c->def->n_runs; i++)
         if (c->jobs[i] != NULL)
-            refresh(s, c->jobs[i]);
+            serve_refresh(s, c->jobs[i]);
     proto_msg m;
     proto_msg_init(&m, PROTO_OP_CAMPAIGN_STATUS, true);
     if (campaigns_status(c, &s->jobs, executor_count(s->wk), &m) != 0) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     snprintf(m.campaign, sizeof m.campaign, "%s", c->def->name);
     m.state = campaigns_state(c);
     m.submitted = c->submitted;
     m.definition = c->def; /* lent: sent as its canonical text */
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
     m.definition = NULL;
     proto_msg_free(&m);
 }
@@ -316,7 +323,7 @@ void on_campaign_list(server *s, const route *r)
 {
     proto_campaign_summary *all = calloc(s->camps.n + 1, sizeof *all);
     if (all == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     size_t n = s->camps.n < PROTO_MAX_JOBS ? s->camps.n : PROTO_MAX_JOBS;
@@ -326,7 +333,7 @@ void on_campaign_list(server *s, const route *r)
     proto_msg_init(&m, PROTO_OP_CAMPAIGN_LIST, true);
     m.campaigns = all;
     m.n_campaigns = n;
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
     proto_msg_free(&m);
 }
 
@@ -334,23 +341,23 @@ void on_campaign_cancel(server *s, const route *r, const proto_msg *req)
 {
     campaign *c = campaigns_find(&s->camps, req->campaign);
     if (c == NULL) {
-        reply_error(s, r, PROTO_E_NOT_FOUND, "no campaign '%s'", req->campaign);
+        serve_reply_error(s, r, PROTO_E_NOT_FOUND, "no campaign '%s'", req->campaign);
         return;
     }
     if (!c->cancelled && campaigns_state(c) == PROTO_STATE_DONE) {
-        reply_error(s, r, PROTO_E_CONFLICT, "campaign '%s' has already ended (every run done, failed or cancelled)",
-                    c->def->name);
+        serve_reply_error(s, r, PROTO_E_CONFLICT,
+                          "campaign '%s' has already ended (every run done, failed or cancelled)", c->def->name);
         return;
     }
-    waiter *w = waiter_new(r, PROTO_OP_CAMPAIGN_CANCEL, false);
+    waiter *w = serve_waiter_new(r, PROTO_OP_CAMPAIGN_CANCEL, false);
     if (w == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     w->next = c->waiters;
     c->waiters = w;
     /* state.json first: the reply waits for it alone, and a restart cancels again whatever job of a
-     * cancelled campaign is still queued (recover_campaigns), so the jobs' own status files may follow.
+     * cancelled campaign is still queued (serve_recover_campaigns), so the jobs' own status files may follow.
      * A new store forgets the error of the last one (the reply tells of this one's); a campaign whose
      * last write failed (not stored) is written whole again, so a retried cancel records itself. */
     bool first = !c->cancelled;
@@ -365,7 +372,7 @@ void on_campaign_cancel(server *s, const route *r, const proto_msg *req)
     for (size_t i = 0; i < c->def->n_runs; i++) {
         job *j = c->jobs[i];
         if (j != NULL && (j->st.state == PROTO_STATE_QUEUED || j->st.state == PROTO_STATE_RUNNING)) {
-            cancel_job(s, j, NULL);
+            serve_cancel_job(s, j, NULL);
             n++;
         }
     }
@@ -376,7 +383,7 @@ void on_campaign_cancel(server *s, const route *r, const proto_msg *req)
 }
 
 /* What a finished store task means for its campaign. */
-void campaign_task_done(server *s, const store_task *t)
+void serve_campaign_task_done(server *s, const store_task *t)
 {
     campaign *c = campaigns_find(&s->camps, t->campaign);
     if (c == NULL)
@@ -419,7 +426,7 @@ void campaign_task_done(server *s, const store_task *t)
 /* After a restart: the jobs campaigns still lack are created, those of
  * cancelled campaigns still queued are cancelled, and the results of done
  * jobs read for the status. */
-void recover_campaigns(server *s)
+void serve_recover_campaigns(server *s)
 {
     for (size_t i = 0; i < s->camps.n; i++) {
         campaign *c = s->camps.v[i];
@@ -427,9 +434,9 @@ void recover_campaigns(server *s)
             ensure_jobs(s, c);
         for (size_t k = 0; c->cancelled && k < c->def->n_runs; k++)
             if (c->jobs[k] != NULL && c->jobs[k]->st.state == PROTO_STATE_QUEUED)
-                cancel_job(s, c->jobs[k], NULL); /* cancelled before its status file was written */
+                serve_cancel_job(s, c->jobs[k], NULL); /* cancelled before its status file was written */
         for (size_t k = 0; k < c->def->n_runs; k++)
             if (c->jobs[k] != NULL && c->jobs[k]->st.state == PROTO_STATE_DONE)
-                read_summary(s, c->jobs[k]);
+                serve_read_summary(s, c->jobs[k]);
     }
 }

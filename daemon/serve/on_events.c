@@ -21,7 +21,7 @@ static void on_store_done(server *s, store_task *t)
 {
     s->store_inflight--;
     if (t->campaign[0] != '\0')
-        campaign_task_done(s, t);
+        serve_campaign_task_done(s, t);
     waiter *ws = t->waiters;
     t->waiters = NULL;
     job *j = t->op != STORE_ARCHIVE_JOB ? jobs_find(&s->jobs, t->job) : NULL;
@@ -46,11 +46,11 @@ static void on_store_done(server *s, store_task *t)
             j->persisted = true;
             log_msg(LOG_LEVEL_INFO, "%s", t->log_line != NULL ? t->log_line : "job submitted");
             for (waiter *w = ws; w != NULL; w = w->next)
-                reply_submit(s, &w->r, j, w->existing);
-            schedule(s);
+                serve_reply_submit(s, &w->r, j, w->existing);
+            serve_schedule(s);
         } else {
             for (waiter *w = ws; w != NULL; w = w->next)
-                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store the job: %s", t->err);
+                serve_reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not store the job: %s", t->err);
             if (j != NULL && j->slot < 0) {
                 campaigns_untie(j);
                 jobs_remove(&s->jobs, j);
@@ -60,22 +60,22 @@ static void on_store_done(server *s, store_task *t)
     case STORE_WRITE_STATUS:
         for (waiter *w = ws; w != NULL; w = w->next) {
             if (t->rc != 0) {
-                reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not save the job's status: %s", t->err);
+                serve_reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not save the job's status: %s", t->err);
             } else if (j == NULL) {
-                reply_error(s, &w->r, PROTO_E_NOT_FOUND, "no job '%s'", t->job);
+                serve_reply_error(s, &w->r, PROTO_E_NOT_FOUND, "no job '%s'", t->job);
             } else {
                 proto_msg m;
                 proto_msg_init(&m, w->op, true);
                 snprintf(m.job, sizeof m.job, "%s", j->st.job);
                 m.state = j->st.state;
-                send_reply(s, &w->r, &m);
+                serve_send_reply(s, &w->r, &m);
             }
         }
         break;
     case STORE_READ_RESULT:
         for (waiter *w = ws; w != NULL; w = w->next) {
             if (t->rc != 0) {
-                reply_error(s, &w->r, PROTO_E_INTERNAL, "cannot read the result of job '%s': %s", t->job, t->err);
+                serve_reply_error(s, &w->r, PROTO_E_INTERNAL, "cannot read the result of job '%s': %s", t->job, t->err);
                 continue;
             }
             proto_msg m;
@@ -83,13 +83,13 @@ static void on_store_done(server *s, store_task *t)
             snprintf(m.job, sizeof m.job, "%s", t->job);
             m.result_json = t->result_json;
             m.diagnostics_csv = t->diagnostics_csv;
-            send_reply(s, &w->r, &m);
+            serve_send_reply(s, &w->r, &m);
             m.result_json = NULL;
             m.diagnostics_csv = NULL;
         }
         break;
     }
-    waiters_free(ws);
+    serve_waiters_free(ws);
     store_task_free(t);
 }
 
@@ -105,7 +105,7 @@ static void on_worker_end(server *s, const event *ev)
     if (j == NULL)
         return;
     j->slot = -1;
-    apply_progress(j, &ev->progress);
+    serve_apply_progress(j, &ev->progress);
     j->st.steps_per_s = NAN;
     j->st.eta_s = NAN;
     j->st.eta_decidable_s = NAN;
@@ -145,10 +145,10 @@ static void on_worker_end(server *s, const event *ev)
         break;
     }
     log_msg(LOG_LEVEL_DEBUG, "%s", line); /* the worker has logged it (daemon log and job.log) */
-    write_status(s, j, NULL, NULL);
+    serve_write_status(s, j, NULL, NULL);
     if (j->campaign != NULL && j->st.state == PROTO_STATE_DONE)
-        read_summary(s, j);
-    schedule(s);
+        serve_read_summary(s, j);
+    serve_schedule(s);
 }
 
 void on_events(server *s)
@@ -164,8 +164,8 @@ void on_events(server *s)
         case EV_CHECKPOINT: {
             job *j = jobs_find(&s->jobs, ev->job);
             if (j != NULL) {
-                apply_progress(j, &ev->progress);
-                write_status(s, j, NULL, NULL);
+                serve_apply_progress(j, &ev->progress);
+                serve_write_status(s, j, NULL, NULL);
             }
             break;
         }

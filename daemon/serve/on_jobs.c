@@ -26,7 +26,7 @@
 /* --------------------------------------------------------- job helpers */
 
 /* Copies a worker's snapshot into the job's status. */
-void apply_progress(job *j, const job_progress *p)
+void serve_apply_progress(job *j, const job_progress *p)
 {
     if (!p->built)
         return;
@@ -56,15 +56,15 @@ void apply_progress(job *j, const job_progress *p)
         snprintf(st->message, sizeof st->message, "%s", p->note);
 }
 
-void refresh(server *s, job *j)
+void serve_refresh(server *s, job *j)
 {
     job_progress p;
     if (j->slot >= 0 && executor_progress(s->wk, j->slot, &p))
-        apply_progress(j, &p);
+        serve_apply_progress(j, &p);
 }
 
 /* Queues a status.json write (with an optional waiter and log line). */
-void write_status(server *s, job *j, waiter *w, const char *log_line)
+void serve_write_status(server *s, job *j, waiter *w, const char *log_line)
 {
     char err[512];
     char *text = jobs_status_json(j, err, sizeof err);
@@ -73,8 +73,8 @@ void write_status(server *s, job *j, waiter *w, const char *log_line)
         log_msg(LOG_LEVEL_ERROR, "job=%s cannot write its status: %s", j->st.job, text == NULL ? err : "out of memory");
         free(text);
         if (w != NULL)
-            reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not save the job's status");
-        waiters_free(w);
+            serve_reply_error(s, &w->r, PROTO_E_INTERNAL, "the daemon could not save the job's status");
+        serve_waiters_free(w);
         return;
     }
     t->status_json = text;
@@ -117,10 +117,10 @@ static void start_job(server *s, int slot, job *j)
     char line[128];
     snprintf(line, sizeof line, "job=%s running (%s executor, slot %d)", j->st.job, executor_kind(s->wk), slot);
     log_msg(LOG_LEVEL_INFO, "%s", line);
-    write_status(s, j, NULL, line);
+    serve_write_status(s, j, NULL, line);
 }
 
-void schedule(server *s)
+void serve_schedule(server *s)
 {
     if (s->stopping)
         return;
@@ -151,17 +151,17 @@ void on_ping(server *s, const route *r)
     m.jobs_total = (int64_t)s->jobs.n;
     m.max_queued = s->cfg.max_queued;
     m.max_particles = s->cfg.max_particles;
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
 }
 
-void reply_submit(server *s, const route *r, const job *j, bool existing)
+void serve_reply_submit(server *s, const route *r, const job *j, bool existing)
 {
     proto_msg m;
     proto_msg_init(&m, PROTO_OP_SUBMIT, true);
     snprintf(m.job, sizeof m.job, "%s", j->st.job);
     m.existing = existing;
     m.state = j->st.state;
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
 }
 
 /* 12 characters of [a-z0-9] from the kernel's random source. */
@@ -178,14 +178,14 @@ static void new_job_id(const jobs *js, char *id, size_t cap)
  * campaign job names its campaign, so that the campaign learns of it too.
  * NULL with err on failure. */
 /* Whether jobs here may ask for engine e (--engines). */
-bool engine_served(const server *s, dust_engine e)
+bool serve_engine_served(const server *s, dust_engine e)
 {
     return (unsigned)e < 32 && (s->cfg.engine_mask & (1u << e)) != 0;
 }
 
-job *create_job(server *s, const char *id, const dust_scene *scene, char *scene_json, const char *name,
-                int64_t priority, double submitted, waiter *w, const char *campaign_id, const char *note, char *err,
-                size_t errlen)
+job *serve_create_job(server *s, const char *id, const dust_scene *scene, char *scene_json, const char *name,
+                      int64_t priority, double submitted, waiter *w, const char *campaign_id, const char *note,
+                      char *err, size_t errlen)
 {
     proto_run_options run = proto_run_options_default();
     dust_scene check, resolved = *scene;
@@ -240,9 +240,9 @@ job *create_job(server *s, const char *id, const dust_scene *scene, char *scene_
 
 /* Cancels a queued or running job; w (may be NULL) is answered once its
  * status is written. */
-void cancel_job(server *s, job *j, waiter *w)
+void serve_cancel_job(server *s, job *j, waiter *w)
 {
-    refresh(s, j);
+    serve_refresh(s, j);
     if (j->slot >= 0)
         executor_cancel(s->wk, j->slot);
     else /* queued: slurm still cancels a Slurm job of it (left running while the daemon was down) */
@@ -256,7 +256,7 @@ void cancel_job(server *s, job *j, waiter *w)
     char line[128];
     snprintf(line, sizeof line, "job=%s cancelled at step %" PRId64, j->st.job, j->st.step);
     log_msg(LOG_LEVEL_INFO, "%s", line);
-    write_status(s, j, w, line);
+    serve_write_status(s, j, w, line);
 }
 
 /* The particles a "job" remnant brings, from what this server knows of the
@@ -276,7 +276,7 @@ static double remnant_n(const server *s, const dust_aggregate_params *p)
 }
 
 /* The submit-time particle estimate, "job" remnants included. */
-double submit_estimate(const server *s, const dust_scene *sc)
+double serve_submit_estimate(const server *s, const dust_scene *sc)
 {
     double file_n[2] = {NAN, NAN};
     for (int k = 0; sc->kind == DUST_SETUP_COLLISION && k < 2; k++) {
@@ -290,7 +290,8 @@ double submit_estimate(const server *s, const dust_scene *sc)
 void on_submit(server *s, const route *r, proto_msg *req)
 {
     if (s->stopping) {
-        reply_error(s, r, PROTO_E_SHUTTING_DOWN, "the daemon is stopping and takes no new jobs; submit again later");
+        serve_reply_error(s, r, PROTO_E_SHUTTING_DOWN,
+                          "the daemon is stopping and takes no new jobs; submit again later");
         return;
     }
     char id[PROTO_JOB_ID_MAX + 1];
@@ -302,13 +303,13 @@ void on_submit(server *s, const route *r, proto_msg *req)
     job *j = jobs_find(&s->jobs, id);
     if (j != NULL) {
         if (j->scene_json == NULL || req->scene_json == NULL || strcmp(j->scene_json, req->scene_json) != 0) {
-            reply_error(s, r, PROTO_E_CONFLICT, "job id '%s' is taken by another scene", id);
+            serve_reply_error(s, r, PROTO_E_CONFLICT, "job id '%s' is taken by another scene", id);
             return;
         }
         if (j->creating != NULL) {
-            waiter *w = waiter_new(r, PROTO_OP_SUBMIT, true);
+            waiter *w = serve_waiter_new(r, PROTO_OP_SUBMIT, true);
             if (w == NULL) {
-                reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+                serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
                 return;
             }
             w->next = j->creating->waiters;
@@ -316,57 +317,59 @@ void on_submit(server *s, const route *r, proto_msg *req)
             store_promote(s->st, j->creating); /* a run of a campaign being written: answer soon */
             return;
         }
-        reply_submit(s, r, j, true);
+        serve_reply_submit(s, r, j, true);
         return;
     }
     size_t queued = jobs_count(&s->jobs, PROTO_STATE_QUEUED);
     if (queued >= (size_t)s->cfg.max_queued) {
-        reply_error(s, r, PROTO_E_LIMIT, "the queue is full: %zu jobs are queued (max-queued %d)", queued,
-                    s->cfg.max_queued);
+        serve_reply_error(s, r, PROTO_E_LIMIT, "the queue is full: %zu jobs are queued (max-queued %d)", queued,
+                          s->cfg.max_queued);
         return;
     }
     char err[PROTO_TEXT_MAX];
     /* the server reads no file a scene names, whatever runs the job */
     if (particles_refuse_paths(&req->scene, err, sizeof err) != 0) {
-        reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused: %s", err);
+        serve_reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused: %s", err);
         return;
     }
-    double est = submit_estimate(s, &req->scene);
+    double est = serve_submit_estimate(s, &req->scene);
     if (est > (double)s->cfg.max_particles) {
-        reply_error(s, r, PROTO_E_LIMIT, "the scene has about %.0f particles, more than this daemon's limit of %d "
-                                         "(max-particles)", est, s->cfg.max_particles);
+        serve_reply_error(s, r, PROTO_E_LIMIT,
+                          "the scene has about %.0f particles, more than this daemon's limit of %d "
+                          "(max-particles)",
+                          est, s->cfg.max_particles);
         return;
     }
     dust_scene resolved = req->scene;
     dust_status ds = dust_scene_resolve(&resolved, err, sizeof err);
     if (ds != DUST_OK) {
-        reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
+        serve_reply_error(s, r, PROTO_E_INVALID_SCENE, "scene refused (%s): %s", dust_strerror(ds), err);
         return;
     }
-    if (!engine_served(s, resolved.engine)) {
-        reply_error(s, r, PROTO_E_INVALID_SCENE,
-                    "engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd serve "
-                    "--engines)",
-                    dust_engine_name(resolved.engine), s->cfg.engines);
+    if (!serve_engine_served(s, resolved.engine)) {
+        serve_reply_error(s, r, PROTO_E_INVALID_SCENE,
+                          "engine: the scene asks for the %s engine, but this server runs only: %s (dustdemd serve "
+                          "--engines)",
+                          dust_engine_name(resolved.engine), s->cfg.engines);
         return;
     }
     if (req->scene_json == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "the daemon could not re-read the scene");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "the daemon could not re-read the scene");
         return;
     }
-    waiter *w = waiter_new(r, PROTO_OP_SUBMIT, false);
+    waiter *w = serve_waiter_new(r, PROTO_OP_SUBMIT, false);
     if (w == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     char *scene_json = req->scene_json;
     req->scene_json = NULL; /* the job owns it now */
     char extra[64];
     snprintf(extra, sizeof extra, "about %.0f particles", est);
-    if (create_job(s, id, &req->scene, scene_json, req->name, req->priority, progress_unix_now(), w, "", extra, err,
-                   sizeof err) == NULL) {
+    if (serve_create_job(s, id, &req->scene, scene_json, req->name, req->priority, progress_unix_now(), w, "", extra,
+                         err, sizeof err) == NULL) {
         free(w);
-        reply_error(s, r, PROTO_E_INTERNAL, "%s", err);
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "%s", err);
     }
 }
 
@@ -377,30 +380,30 @@ void on_status(server *s, const route *r, const proto_msg *req)
     if (req->job[0] != '\0') {
         job *j = jobs_find(&s->jobs, req->job);
         if (j == NULL) {
-            reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
+            serve_reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
             return;
         }
-        refresh(s, j);
+        serve_refresh(s, j);
         m.jobs = &j->st;
         m.n_jobs = 1;
-        send_reply(s, r, &m);
+        serve_send_reply(s, r, &m);
         return;
     }
     size_t n = s->jobs.n < PROTO_MAX_JOBS ? s->jobs.n : PROTO_MAX_JOBS;
     proto_job_status *all = calloc(n + 1, sizeof *all);
     if (all == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     for (size_t k = 0; k < n; k++) {
         job *j = s->jobs.v[s->jobs.n - 1 - k];
-        refresh(s, j);
+        serve_refresh(s, j);
         all[k] = j->st;
     }
     m.jobs = all;
     m.n_jobs = n;
     m.more = (int64_t)(s->jobs.n - n);
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
     free(all);
 }
 
@@ -409,7 +412,7 @@ void on_list(server *s, const route *r, const proto_msg *req)
     size_t cap = (size_t)req->limit;
     proto_job_status *sel = calloc(cap + 1, sizeof *sel);
     if (sel == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     size_t n = 0, matched = 0, plen = strlen(req->name_prefix);
@@ -421,7 +424,7 @@ void on_list(server *s, const route *r, const proto_msg *req)
             continue;
         matched++;
         if (n < cap) {
-            refresh(s, j);
+            serve_refresh(s, j);
             sel[n++] = j->st;
         }
     }
@@ -430,7 +433,7 @@ void on_list(server *s, const route *r, const proto_msg *req)
     m.jobs = sel;
     m.n_jobs = n;
     m.more = (int64_t)(matched - n);
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
     free(sel);
 }
 
@@ -438,32 +441,32 @@ void on_result(server *s, const route *r, const proto_msg *req)
 {
     job *j = jobs_find(&s->jobs, req->job);
     if (j == NULL) {
-        reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
+        serve_reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
         return;
     }
-    refresh(s, j);
+    serve_refresh(s, j);
     switch (j->st.state) {
     case PROTO_STATE_QUEUED:
     case PROTO_STATE_RUNNING:
-        reply_error(s, r, PROTO_E_NOT_FINISHED, "job '%s' is %s (step %" PRId64 ", %.1f%% of the maximum time)",
-                    j->st.job, proto_state_name(j->st.state), j->st.step, 100.0 * j->st.fraction);
+        serve_reply_error(s, r, PROTO_E_NOT_FINISHED, "job '%s' is %s (step %" PRId64 ", %.1f%% of the maximum time)",
+                          j->st.job, proto_state_name(j->st.state), j->st.step, 100.0 * j->st.fraction);
         return;
     case PROTO_STATE_FAILED:
-        reply_error(s, r, PROTO_E_CONFLICT, "job '%s' failed: %s", j->st.job, j->st.message);
+        serve_reply_error(s, r, PROTO_E_CONFLICT, "job '%s' failed: %s", j->st.job, j->st.message);
         return;
     case PROTO_STATE_CANCELLED:
-        reply_error(s, r, PROTO_E_CONFLICT, "job '%s' was cancelled", j->st.job);
+        serve_reply_error(s, r, PROTO_E_CONFLICT, "job '%s' was cancelled", j->st.job);
         return;
     case PROTO_STATE_DONE:
     case PROTO_STATE_COUNT:
         break;
     }
     store_task *t = store_task_new(STORE_READ_RESULT, j->dir, j->st.job);
-    waiter *w = waiter_new(r, PROTO_OP_RESULT, false);
+    waiter *w = serve_waiter_new(r, PROTO_OP_RESULT, false);
     if (t == NULL || w == NULL) {
         store_task_free(t);
         free(w);
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
     t->want_diagnostics = req->diagnostics;
@@ -477,7 +480,7 @@ void on_cancel(server *s, const route *r, const proto_msg *req)
 {
     job *j = jobs_find(&s->jobs, req->job);
     if (j == NULL) {
-        reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
+        serve_reply_error(s, r, PROTO_E_NOT_FOUND, "no job '%s'", req->job);
         return;
     }
     proto_msg m;
@@ -486,22 +489,22 @@ void on_cancel(server *s, const route *r, const proto_msg *req)
         proto_msg_init(&m, PROTO_OP_CANCEL, true);
         snprintf(m.job, sizeof m.job, "%s", j->st.job);
         m.state = j->st.state;
-        send_reply(s, r, &m);
+        serve_send_reply(s, r, &m);
         return;
     case PROTO_STATE_DONE:
     case PROTO_STATE_FAILED:
-        reply_error(s, r, PROTO_E_CONFLICT, "job '%s' has already ended (%s)", j->st.job,
-                    proto_state_name(j->st.state));
+        serve_reply_error(s, r, PROTO_E_CONFLICT, "job '%s' has already ended (%s)", j->st.job,
+                          proto_state_name(j->st.state));
         return;
     case PROTO_STATE_QUEUED:
     case PROTO_STATE_RUNNING:
     case PROTO_STATE_COUNT:
         break;
     }
-    waiter *w = waiter_new(r, PROTO_OP_CANCEL, false);
+    waiter *w = serve_waiter_new(r, PROTO_OP_CANCEL, false);
     if (w == NULL) {
-        reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
+        serve_reply_error(s, r, PROTO_E_INTERNAL, "out of memory");
         return;
     }
-    cancel_job(s, j, w);
+    serve_cancel_job(s, j, w);
 }

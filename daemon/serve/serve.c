@@ -79,7 +79,7 @@
 
 /* sd_notify(3) without libsystemd: one datagram to $NOTIFY_SOCKET (a no-op
  * when it is unset, as in tests and under Slurm). */
-void notify_systemd(const char *state)
+void serve_notify_systemd(const char *state)
 {
     const char *path = getenv("NOTIFY_SOCKET");
     if (path == NULL || (path[0] != '/' && path[0] != '@') || strlen(path) >= sizeof(((struct sockaddr_un *)0)->sun_path))
@@ -99,7 +99,7 @@ void notify_systemd(const char *state)
     close(fd);
 }
 
-void send_reply(server *s, const route *r, proto_msg *reply)
+void serve_send_reply(server *s, const route *r, proto_msg *reply)
 {
     memcpy(reply->req, r->req, sizeof reply->req);
     char err[512];
@@ -138,7 +138,7 @@ void send_reply(server *s, const route *r, proto_msg *reply)
     free(text);
 }
 
-void reply_error(server *s, const route *r, proto_error_code code, const char *fmt, ...)
+void serve_reply_error(server *s, const route *r, proto_error_code code, const char *fmt, ...)
 {
     char msg[PROTO_TEXT_MAX + 1];
     va_list ap;
@@ -148,11 +148,11 @@ void reply_error(server *s, const route *r, proto_error_code code, const char *f
     proto_msg m;
     proto_msg_init(&m, PROTO_OP_ERROR, true);
     proto_msg_error(&m, code, "%s", msg);
-    send_reply(s, r, &m);
+    serve_send_reply(s, r, &m);
     proto_msg_free(&m);
 }
 
-waiter *waiter_new(const route *r, proto_op op, bool existing)
+waiter *serve_waiter_new(const route *r, proto_op op, bool existing)
 {
     waiter *w = calloc(1, sizeof *w);
     if (w != NULL) {
@@ -163,7 +163,7 @@ waiter *waiter_new(const route *r, proto_op op, bool existing)
     return w;
 }
 
-void waiters_free(waiter *w)
+void serve_waiters_free(waiter *w)
 {
     while (w != NULL) {
         waiter *next = w->next;
@@ -222,10 +222,11 @@ static bool handle_one(server *s)
     if (bodies != 1) {
         s->bad_requests++;
         if (bodies == 0)
-            reply_error(s, &r, PROTO_E_BAD_REQUEST, "empty request: a request is one frame holding a JSON object");
+            serve_reply_error(s, &r, PROTO_E_BAD_REQUEST,
+                              "empty request: a request is one frame holding a JSON object");
         else
-            reply_error(s, &r, PROTO_E_BAD_REQUEST, "a request is one frame, got %d frames after the envelope",
-                        bodies);
+            serve_reply_error(s, &r, PROTO_E_BAD_REQUEST, "a request is one frame, got %d frames after the envelope",
+                              bodies);
     } else {
         const zmq_msg_t *body = &frames[body_at];
         proto_msg req;
@@ -236,7 +237,7 @@ static bool handle_one(server *s)
         if (ps != PROTO_OK) {
             s->bad_requests++;
             log_msg(LOG_LEVEL_DEBUG, "bad request (%zu bytes): %s", zmq_msg_size((zmq_msg_t *)body), err);
-            reply_error(s, &r, proto_status_code(ps), "%s", err);
+            serve_reply_error(s, &r, proto_status_code(ps), "%s", err);
         } else {
             switch (req.op) {
             case PROTO_OP_PING:
@@ -271,7 +272,7 @@ static bool handle_one(server *s)
                 break;
             case PROTO_OP_ERROR:
             case PROTO_OP_COUNT:
-                reply_error(s, &r, PROTO_E_UNKNOWN_OP, "not a request");
+                serve_reply_error(s, &r, PROTO_E_UNKNOWN_OP, "not a request");
                 break;
             }
         }
@@ -366,7 +367,7 @@ static void teardown(server *s, bool join_workers)
             while (list != NULL) {
                 event *next = list->next;
                 if (list->kind == EV_STORE) {
-                    waiters_free(list->task->waiters);
+                    serve_waiters_free(list->task->waiters);
                     store_task_free(list->task);
                 }
                 events_free(list);
@@ -411,7 +412,7 @@ int serve_main(int argc, char **argv)
     memset(&sv, 0, sizeof sv);
     server *s = &sv;
     s->sigfd = s->lock_fd = -1;
-    int rc = parse_args(argc, argv, &s->cfg);
+    int rc = serve_parse_args(argc, argv, &s->cfg);
     if (rc < 0)
         return DUSTDEMD_EXIT_OK;
     if (rc != DUSTDEMD_EXIT_OK)
@@ -422,7 +423,7 @@ int serve_main(int argc, char **argv)
     s->t_start = progress_now();
 
     char err[1024];
-    if (parse_engines(&s->cfg, err, sizeof err) != 0 || store_hold_check(err, sizeof err) != 0) {
+    if (serve_parse_engines(&s->cfg, err, sizeof err) != 0 || store_hold_check(err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "%s", err);
         return DUSTDEMD_EXIT_USAGE;
     }
@@ -500,10 +501,10 @@ int serve_main(int argc, char **argv)
                               "max-particles %d, checkpoint every %g s, engines %s",
             DUST_VERSION, where, s->cfg.threads_per_job > 0 ? "fixed" : "auto", s->cfg.max_queued,
             s->cfg.max_particles, s->cfg.checkpoint_every, s->cfg.engines);
-    recover_campaigns(s);
-    purge_finished(s); /* what the retention drops of the jobs recovered */
-    schedule(s);
-    notify_systemd("READY=1\nSTATUS=serving");
+    serve_recover_campaigns(s);
+    serve_purge_finished(s); /* what the retention drops of the jobs recovered */
+    serve_schedule(s);
+    serve_notify_systemd("READY=1\nSTATUS=serving");
 
     /* ---- loop */
     s->next_status = progress_now() + s->cfg.status_every;
@@ -528,12 +529,12 @@ int serve_main(int argc, char **argv)
         if (items[0].revents & ZMQ_POLLIN)
             for (int k = 0; k < SERVE_BATCH && handle_one(s); k++)
                 ;
-        creating = more_jobs(s);
-        cron(s);
+        creating = serve_more_jobs(s);
+        serve_cron(s);
     }
 
     /* ---- epilog */
-    bool clean = running_count(s) == 0 && s->store_inflight == 0;
+    bool clean = serve_running_count(s) == 0 && s->store_inflight == 0;
     rc = s->exit_code;
     teardown(s, clean);
     return rc;

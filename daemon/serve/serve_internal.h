@@ -4,7 +4,8 @@
  * (serve_config, filled by config.c), the envelope of a request kept to
  * reply later (route), a request waiting on a store task (waiter), the
  * server's state (server, owned by the event-loop thread), and the
- * functions those files call in one another.  Nothing outside daemon/serve/
+ * functions those files call in one another (serve_*, and the request
+ * handlers on_*).  Nothing outside daemon/serve/
  * includes it; the public entry point is serve.h.
  */
 #ifndef DAEMON_SERVE_INTERNAL_H
@@ -85,30 +86,30 @@ typedef struct server {
 } server;
 
 /* config.c: the options */
-int parse_engines(serve_config *cfg, char *err, size_t errlen);
-int parse_args(int argc, char **argv, serve_config *cfg);
+int serve_parse_engines(serve_config *cfg, char *err, size_t errlen);
+int serve_parse_args(int argc, char **argv, serve_config *cfg);
 
 /* serve.c: replies and their waiters, systemd */
-void notify_systemd(const char *state);
-void send_reply(server *s, const route *r, proto_msg *reply);
-void reply_error(server *s, const route *r, proto_error_code code, const char *fmt, ...)
+void serve_notify_systemd(const char *state);
+void serve_send_reply(server *s, const route *r, proto_msg *reply);
+void serve_reply_error(server *s, const route *r, proto_error_code code, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
-waiter *waiter_new(const route *r, proto_op op, bool existing);
-void waiters_free(waiter *w);
+waiter *serve_waiter_new(const route *r, proto_op op, bool existing);
+void serve_waiters_free(waiter *w);
 
 /* on_jobs.c: job helpers and the job requests */
-void apply_progress(job *j, const job_progress *p);
-void refresh(server *s, job *j);
-void write_status(server *s, job *j, waiter *w, const char *log_line);
-void schedule(server *s);
+void serve_apply_progress(job *j, const job_progress *p);
+void serve_refresh(server *s, job *j);
+void serve_write_status(server *s, job *j, waiter *w, const char *log_line);
+void serve_schedule(server *s);
 void on_ping(server *s, const route *r);
-void reply_submit(server *s, const route *r, const job *j, bool existing);
-bool engine_served(const server *s, dust_engine e);
-job *create_job(server *s, const char *id, const dust_scene *scene, char *scene_json, const char *name,
-                int64_t priority, double submitted, waiter *w, const char *campaign_id, const char *note, char *err,
-                size_t errlen);
-void cancel_job(server *s, job *j, waiter *w);
-double submit_estimate(const server *s, const dust_scene *sc);
+void serve_reply_submit(server *s, const route *r, const job *j, bool existing);
+bool serve_engine_served(const server *s, dust_engine e);
+job *serve_create_job(server *s, const char *id, const dust_scene *scene, char *scene_json, const char *name,
+                      int64_t priority, double submitted, waiter *w, const char *campaign_id, const char *note,
+                      char *err, size_t errlen);
+void serve_cancel_job(server *s, job *j, waiter *w);
+double serve_submit_estimate(const server *s, const dust_scene *sc);
 void on_submit(server *s, const route *r, proto_msg *req);
 void on_status(server *s, const route *r, const proto_msg *req);
 void on_list(server *s, const route *r, const proto_msg *req);
@@ -116,23 +117,22 @@ void on_result(server *s, const route *r, const proto_msg *req);
 void on_cancel(server *s, const route *r, const proto_msg *req);
 
 /* on_campaigns.c: the campaigns */
-void ensure_jobs(server *s, campaign *c);
-bool more_jobs(server *s);
-void read_summary(server *s, job *j);
+bool serve_more_jobs(server *s);
+void serve_read_summary(server *s, job *j);
 void on_campaign_submit(server *s, const route *r, proto_msg *req);
 void on_campaign_status(server *s, const route *r, const proto_msg *req);
 void on_campaign_list(server *s, const route *r);
 void on_campaign_cancel(server *s, const route *r, const proto_msg *req);
-void campaign_task_done(server *s, const store_task *t);
-void recover_campaigns(server *s);
+void serve_campaign_task_done(server *s, const store_task *t);
+void serve_recover_campaigns(server *s);
 
 /* on_events.c: the mailbox */
 void on_events(server *s);
 
 /* cron.c: signals, retention, the tick */
-size_t running_count(const server *s);
+size_t serve_running_count(const server *s);
 void on_signal(server *s);
-void purge_finished(server *s);
-void cron(server *s);
+void serve_purge_finished(server *s);
+void serve_cron(server *s);
 
 #endif /* DAEMON_SERVE_INTERNAL_H */

@@ -16,7 +16,7 @@
  * runs after every main-lane task pushed before it (campaign.json before
  * the campaign's jobs).  A task for a job whose folder is still in the bulk
  * lane must follow that folder: store_promote moves it to the main lane
- * first (write_status, on_jobs.c, does so before any other task of such a job).
+ * first (serve_write_status, on_jobs.c, does so before any other task of such a job).
  *
  * Group commit.  The thread runs the tasks it took as one group: every file
  * is written to a temporary file in its folder, the temporary files are
