@@ -93,6 +93,7 @@ add_subdirectory(core)
 # libdustsearch: the threshold search (libc + libm only), docs/search.md
 add_subdirectory(search)
 if(NOT DUST_CORE_ONLY)
+  add_subdirectory(cli)
   add_subdirectory(proto)
   add_subdirectory(report)
   add_subdirectory(daemon)

@@ -89,24 +89,12 @@ const char *ckpt_model_id(void)
 
 void ckpt_file_name(char *buf, size_t cap, int64_t step)
 {
-    snprintf(buf, cap, CKPT_PREFIX "%0*" PRId64 CKPT_SUFFIX, CKPT_STEP_DIGITS, step);
+    files_step_name(buf, cap, CKPT_PREFIX, CKPT_STEP_DIGITS, CKPT_SUFFIX, step);
 }
 
 bool ckpt_parse_name(const char *name, int64_t *step)
 {
-    size_t plen = strlen(CKPT_PREFIX), slen = strlen(CKPT_SUFFIX);
-    if (strlen(name) != plen + CKPT_STEP_DIGITS + slen || strncmp(name, CKPT_PREFIX, plen) != 0 ||
-        strcmp(name + plen + CKPT_STEP_DIGITS, CKPT_SUFFIX) != 0)
-        return false;
-    int64_t v = 0;
-    for (size_t i = 0; i < CKPT_STEP_DIGITS; i++) {
-        char c = name[plen + i];
-        if (c < '0' || c > '9')
-            return false;
-        v = v * 10 + (c - '0');
-    }
-    *step = v;
-    return true;
+    return files_step_parse(name, CKPT_PREFIX, CKPT_STEP_DIGITS, CKPT_SUFFIX, step);
 }
 
 /* ---------------------------------------------------------- the tables */
@@ -1168,13 +1156,8 @@ ckpt_status ckpt_read(const char *path, dust_job_state *js, ckpt_meta *meta, ckp
     if (sb.st_size == 0)
         return bad(err, errlen, CKPT_EBAD, "%s is empty (a torn write)", path);
 
-    hid_t fapl = h5io_fapl();
-    hid_t file = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
-    char h5[400] = "";
-    if (file < 0)
-        h5io_error_text(h5, sizeof h5); /* before any other call clears the error stack */
-    if (fapl >= 0)
-        H5Pclose(fapl);
+    char h5[400];
+    hid_t file = h5io_open_read(path, h5, sizeof h5);
     if (file < 0)
         return bad(err, errlen, CKPT_EBAD, "%s does not open as HDF5 (truncated, torn or damaged): %s", path, h5);
     return read_and_close(file, path, js, meta, info, err, errlen);

@@ -47,24 +47,12 @@ struct snap_series {
 
 bool snap_parse_name(const char *name, int64_t *step)
 {
-    size_t pl = strlen(SNAP_PREFIX), sl = strlen(SNAP_SUFFIX);
-    if (strlen(name) != pl + SNAP_DIGITS + sl || strncmp(name, SNAP_PREFIX, pl) != 0 ||
-        strcmp(name + pl + SNAP_DIGITS, SNAP_SUFFIX) != 0)
-        return false;
-    int64_t v = 0;
-    for (size_t i = 0; i < SNAP_DIGITS; i++) {
-        char c = name[pl + i];
-        if (c < '0' || c > '9')
-            return false;
-        v = v * 10 + (c - '0');
-    }
-    *step = v;
-    return true;
+    return files_step_parse(name, SNAP_PREFIX, SNAP_DIGITS, SNAP_SUFFIX, step);
 }
 
 static void snap_name(char *buf, size_t cap, int64_t step)
 {
-    snprintf(buf, cap, SNAP_PREFIX "%0*" PRId64 SNAP_SUFFIX, SNAP_DIGITS, step);
+    files_step_name(buf, cap, SNAP_PREFIX, SNAP_DIGITS, SNAP_SUFFIX, step);
 }
 
 /* Adds or replaces the entry of e.step, keeping the list sorted. */
@@ -122,13 +110,8 @@ static int read_entry_open(hid_t f, const char *path, snap_entry *e, char *err, 
 /* Step, time and N of an existing snapshot file. */
 static int read_entry(const char *path, snap_entry *e, char *err, size_t errlen)
 {
-    hid_t fapl = h5io_fapl();
-    hid_t f = fapl >= 0 ? H5Fopen(path, H5F_ACC_RDONLY, fapl) : -1;
-    char h5[300] = "";
-    if (f < 0)
-        h5io_error_text(h5, sizeof h5); /* before any other call clears the error stack */
-    if (fapl >= 0)
-        H5Pclose(fapl);
+    char h5[300];
+    hid_t f = h5io_open_read(path, h5, sizeof h5);
     if (f < 0) {
         snprintf(err, errlen, "%s does not open: %s", path, h5);
         return -1;
