@@ -13,14 +13,14 @@ int verb_plot(const args *a)
 {
     const char *id = a->operand[0];
     dustclient *c;
-    int rc = connect_client(a->verb, &c);
+    int rc = dustdem_connect(a->verb, &c);
     if (rc != EXIT_OKAY)
         return rc;
     proto_msg rep;
     char err[2048];
     dustclient_status st = dustclient_result_diagnostics(c, id, &rep, err, sizeof err);
     if (st != DUSTCLIENT_OK) {
-        rc = report(a->verb, st, &rep, err);
+        rc = dustdem_report(a->verb, st, &rep, err);
         if (st == DUSTCLIENT_ESERVER && rep.code == PROTO_E_CONFLICT)
             rc = EXIT_ENDED;
     } else if (rep.diagnostics_csv == NULL) {

@@ -254,7 +254,7 @@ void print_campaign_status(const proto_msg *m)
         n[m->runs[i].state]++;
     char when_s[48];
     printf("campaign %s  %s  submitted %s\n", m->campaign, proto_state_name(m->state),
-           when(when_s, sizeof when_s, m->submitted));
+           dustdem_when(when_s, sizeof when_s, m->submitted));
     printf("%zu runs: %" PRId64 " done, %" PRId64 " running, %" PRId64 " queued, %" PRId64 " failed, %" PRId64
            " cancelled\n\n",
            m->n_runs, n[PROTO_STATE_DONE], n[PROTO_STATE_RUNNING], n[PROTO_STATE_QUEUED], n[PROTO_STATE_FAILED],

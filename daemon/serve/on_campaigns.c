@@ -244,7 +244,7 @@ void on_campaign_submit(server *s, const route *r, proto_msg *req)
     proto_error_code code = PROTO_E_INTERNAL;
     char serr[PROTO_TEXT_MAX];
     if (def->search.on && search_check_submit(s, def, &code, serr, sizeof serr) != 0) {
-        reply_error(s, r, code, "%s", serr);
+        serve_reply_error(s, r, code, "%s", serr);
         return;
     }
     size_t fresh = 0;

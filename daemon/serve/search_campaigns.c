@@ -277,7 +277,7 @@ int search_check_submit(server *s, const proto_campaign *def, proto_error_code *
             int bad = 0;
             char perr[PROTO_TEXT_MAX];
             double est = 0;
-            if (!engine_served(s, r.scene.engine)) {
+            if (!serve_engine_served(s, r.scene.engine)) {
                 *code = PROTO_E_INVALID_SCENE;
                 snprintf(err, errlen, "group %zu: engine: the scene asks for the %s engine, but this server runs only: "
                                       "%s (dustdemd serve --engines)",
@@ -287,7 +287,7 @@ int search_check_submit(server *s, const proto_campaign *def, proto_error_code *
                 *code = PROTO_E_INVALID_SCENE;
                 snprintf(err, errlen, "group %zu: scene refused: %s", g, perr);
                 bad = 1;
-            } else if ((est = submit_estimate(s, &r.scene)) > (double)s->cfg.max_particles) {
+            } else if ((est = serve_submit_estimate(s, &r.scene)) > (double)s->cfg.max_particles) {
                 *code = PROTO_E_LIMIT;
                 snprintf(err, errlen, "group %zu at %s = %.17g has about %.0f particles, more than this daemon's "
                                       "limit of %d (max-particles)",
@@ -380,7 +380,7 @@ static void release(server *s, campaign *c, size_t i, double x)
     snprintf(note, sizeof note, "campaign %s, search slot %u of group %zu at %s = %s", c->def->name, run->run,
              run->point, c->def->search.key, proto_json_format_double(num, sizeof num, r.x));
     char *text = strdup(r.scene_json);
-    j = text != NULL ? create_job(s, r.id, &r.scene, text, name, c->priority, c->submitted, NULL, c->def->name, note,
+    j = text != NULL ? serve_create_job(s, r.id, &r.scene, text, name, c->priority, c->submitted, NULL, c->def->name, note,
                                   err, sizeof err)
                      : NULL;
     if (j == NULL) {
