@@ -651,7 +651,7 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
         sb_printf(&gp, "# figures of search campaign %s (written by libdustreport; run: gnuplot figures.gp)\n",
                   c->name);
         sb_printf(&gp, "set terminal pngcairo size 1000,680 noenhanced font 'sans,11'\n");
-        sb_printf(&gp, "set datafile missing 'NaN'\nset grid\nset key outside right top\n");
+        sb_printf(&gp, "set datafile missing 'NaN'\nset grid\nset key outside center bottom vertical maxrows 3\n");
         size_t n_png = 0;
         for (size_t p = 0; p < np; p++) {
             const sgroup *g = &gr[p];
