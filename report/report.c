@@ -34,6 +34,7 @@
 #include <cjson/cJSON.h>
 
 #include "json.h"
+#include "report_util.h"
 #include "report_search.h"
 #include "scene.h"
 #include "watch.h"
@@ -41,12 +42,6 @@
 extern char **environ;
 
 #define Z95 1.959963984540054 /* the 97.5 % quantile of the standard normal */
-
-#if defined(__GNUC__)
-#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
-#else
-#define PRINTF_LIKE(a, b)
-#endif
 
 const char *report_strerror(report_status st)
 {
@@ -144,147 +139,6 @@ const char *report_key_label(const proto_campaign_key *k, bool with_unit, char *
     return buf;
 }
 
-/* --------------------------------------------------------------- text */
-
-typedef struct sbuf {
-    char *s;
-    size_t n, cap;
-    bool failed;
-} sbuf;
-
-static void sb_printf(sbuf *b, const char *fmt, ...) PRINTF_LIKE(2, 3);
-static void sb_printf(sbuf *b, const char *fmt, ...)
-{
-    if (b->failed)
-        return;
-    for (;;) {
-        size_t room = b->cap - b->n;
-        va_list ap;
-        va_start(ap, fmt);
-        int w = b->s != NULL ? vsnprintf(b->s + b->n, room, fmt, ap) : -2;
-        va_end(ap);
-        if (w >= 0 && (size_t)w < room) {
-            b->n += (size_t)w;
-            return;
-        }
-        if (w == -1) {
-            b->failed = true;
-            return;
-        }
-        size_t need = b->n + (w > 0 ? (size_t)w : 0) + 1;
-        size_t cap = b->cap ? 2 * b->cap : 4096;
-        while (cap < need)
-            cap *= 2;
-        char *ns = realloc(b->s, cap);
-        if (ns == NULL) {
-            b->failed = true;
-            return;
-        }
-        b->s = ns;
-        b->cap = cap;
-    }
-}
-
-/* A double as the shortest text that reads back the same; "" for NaN. */
-static const char *num(char *buf, size_t cap, double v)
-{
-    if (isnan(v)) {
-        snprintf(buf, cap, "%s", "");
-        return buf;
-    }
-    return proto_json_format_double(buf, cap, v);
-}
-
-/* A CSV field: as is, or quoted (doubling quotes) when it holds , " or a newline. */
-static void csv_field(sbuf *b, const char *s, bool last)
-{
-    if (strpbrk(s, ",\"\n\r") == NULL) {
-        sb_printf(b, "%s%s", s, last ? "\n" : ",");
-        return;
-    }
-    sb_printf(b, "\"");
-    for (const char *p = s; *p; p++)
-        sb_printf(b, "%s", *p == '"' ? "\"\"" : (char[2]){*p, '\0'});
-    sb_printf(b, "\"%s", last ? "\n" : ",");
-}
-
-/* The value of key k at point p for a table: a number as the shortest
- * round-trip text, a JSON string without its quotes, anything else as JSON. */
-static const char *value_text(const proto_campaign *c, size_t p, size_t k, char *buf, size_t cap)
-{
-    double d = proto_campaign_number(c, p, k);
-    if (!isnan(d))
-        return proto_json_format_double(buf, cap, d);
-    const char *t = proto_campaign_value(c, p, k);
-    size_t n = strlen(t);
-    if (n >= 2 && t[0] == '"' && t[n - 1] == '"' && strchr(t + 1, '"') == t + n - 1 && strchr(t, '\\') == NULL)
-        snprintf(buf, cap, "%.*s", (int)(n - 2), t + 1);
-    else
-        snprintf(buf, cap, "%s", t);
-    return buf;
-}
-
-/* --------------------------------------------------------------- files */
-
-static report_status fail(char *err, size_t errlen, report_status st, const char *fmt, ...) PRINTF_LIKE(4, 5);
-static report_status fail(char *err, size_t errlen, report_status st, const char *fmt, ...)
-{
-    if (err != NULL && errlen > 0) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return st;
-}
-
-static int mkdir_p(const char *dir)
-{
-    char buf[PATH_MAX];
-    if (snprintf(buf, sizeof buf, "%s", dir) >= (int)sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    for (char *p = buf + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-            return -1;
-        *p = '/';
-    }
-    if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-        return -1;
-    struct stat st;
-    if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        errno = ENOTDIR;
-        return -1;
-    }
-    return 0;
-}
-
-/* dir/name written whole: a temporary file, then a rename. */
-static report_status write_file(const char *dir, const char *name, const sbuf *b, char *err, size_t errlen)
-{
-    if (b->failed)
-        return fail(err, errlen, REPORT_ENOMEM, "out of memory building %s", name);
-    char tmp[PATH_MAX], path[PATH_MAX];
-    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmp", dir, name) >= (int)sizeof tmp ||
-        snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
-        return fail(err, errlen, REPORT_EIO, "the path of %s/%s is too long", dir, name);
-    FILE *f = fopen(tmp, "wb");
-    if (f == NULL)
-        return fail(err, errlen, REPORT_EIO, "cannot create %s: %s", tmp, strerror(errno));
-    bool ok = (b->n == 0 || fwrite(b->s, 1, b->n, f) == b->n);
-    ok = (fclose(f) == 0) && ok;
-    if (!ok || rename(tmp, path) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return fail(err, errlen, REPORT_EIO, "cannot write %s: %s", path, strerror(e));
-    }
-    return REPORT_OK;
-}
-
 /* ---------------------------------------------------------------- runs */
 
 typedef struct run_data {
@@ -335,7 +189,7 @@ static report_status read_run(const proto_campaign_run *r, const report_run *in,
     char perr[200];
     cJSON *doc = proto_json_parse_document(in->result_json, in->result_len, "result", perr, sizeof perr);
     if (doc == NULL)
-        return fail(err, errlen, REPORT_EINVAL, "run %s: %s", r->id, perr);
+        return report_fail(err, errlen, REPORT_EINVAL, "run %s: %s", r->id, perr);
     report_status st = REPORT_OK;
     const cJSON *oc = cJSON_GetObjectItemCaseSensitive(doc, "outcome");
     if (!get_int(doc, "n_total", &d->n_total) || !get_int(doc, "n_target", &d->n_target) ||
@@ -343,7 +197,7 @@ static report_status read_run(const proto_campaign_run *r, const report_run *in,
         !get_int(doc, "steps", &d->steps) || !get_num(doc, "f_gro", &d->f_gro, true) ||
         !get_num(doc, "time", &d->time, false) || !get_num(doc, "wall_seconds", &d->wall, false) ||
         !cJSON_IsString(oc) || strlen(oc->valuestring) >= sizeof d->outcome) {
-        st = fail(err, errlen, REPORT_EINVAL, "run %s: its result.json lacks a field of a result (n_total, n_target, "
+        st = report_fail(err, errlen, REPORT_EINVAL, "run %s: its result.json lacks a field of a result (n_total, n_target, "
                                               "n_projectile, n_largest, steps, f_gro, time, wall_seconds, outcome)",
                   r->id);
     } else {
@@ -354,9 +208,9 @@ static report_status read_run(const proto_campaign_run *r, const report_run *in,
         char *want = w != NULL ? proto_json_exact_text(w, false) : NULL;
         cJSON_Delete(w);
         if (got == NULL || want == NULL)
-            st = fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
+            st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
         else if (strcmp(got, want) != 0)
-            st = fail(err, errlen, REPORT_EINVAL,
+            st = report_fail(err, errlen, REPORT_EINVAL,
                       "run %s: its result.json is the result of another scene than the run's (seed or point "
                       "differ); it was not written for this campaign",
                       r->id);
@@ -423,7 +277,7 @@ static report_status build_model(model *m, char *err, size_t errlen)
     size_t n_groups = c->group_key >= 0 ? c->keys[c->group_key].n_values : 1;
     m->groups = calloc(n_groups, sizeof *m->groups);
     if (m->runs == NULL || m->point_stats == NULL || m->groups == NULL)
-        return fail(err, errlen, REPORT_ENOMEM, "out of memory");
+        return report_fail(err, errlen, REPORT_ENOMEM, "out of memory");
     for (size_t i = 0; i < c->n_runs; i++) {
         report_status st = read_run(&c->runs[i], &m->in[i], &m->runs[i], err, errlen);
         if (st != REPORT_OK)
@@ -435,7 +289,7 @@ static report_status build_model(model *m, char *err, size_t errlen)
         m->groups[g].value = g;
         m->groups[g].points = calloc(c->n_points + 1, sizeof(size_t));
         if (m->groups[g].points == NULL)
-            return fail(err, errlen, REPORT_ENOMEM, "out of memory");
+            return report_fail(err, errlen, REPORT_ENOMEM, "out of memory");
     }
     for (size_t p = 0; p < c->n_points; p++) {
         size_t g = c->group_key >= 0 ? c->point_values[p * c->n_keys + (size_t)c->group_key] : 0;
@@ -466,7 +320,7 @@ static const char *group_title(const model *m, const group *g, char *buf, size_t
     }
     char label[80], val[64];
     report_key_label(&c->keys[c->group_key], false, label, sizeof label);
-    snprintf(buf, cap, "%s = %s", label, value_text(c, g->points[0], (size_t)c->group_key, val, sizeof val));
+    snprintf(buf, cap, "%s = %s", label, report_value_text(c, g->points[0], (size_t)c->group_key, val, sizeof val));
     return buf;
 }
 
@@ -476,26 +330,26 @@ static void write_runs_csv(const model *m, sbuf *b)
 {
     const proto_campaign *c = m->c;
     char t[128];
-    sb_printf(b, "job,point,");
+    report_sb_printf(b, "job,point,");
     for (size_t k = 0; k < c->n_keys; k++)
-        csv_field(b, c->keys[k].path, false);
-    sb_printf(b, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,steps,time,wall_seconds");
+        report_csv_field(b, c->keys[k].path, false);
+    report_sb_printf(b, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,steps,time,wall_seconds");
     watch_csv(NULL, b, true);
     for (size_t i = 0; i < c->n_runs; i++) {
         const proto_campaign_run *r = &c->runs[i];
         const run_data *d = &m->runs[i];
-        sb_printf(b, "%s,%zu,", r->id, r->point);
+        report_sb_printf(b, "%s,%zu,", r->id, r->point);
         for (size_t k = 0; k < c->n_keys; k++)
-            csv_field(b, value_text(c, r->point, k, t, sizeof t), false);
-        sb_printf(b, "%u,%" PRIu64 ",", r->run, r->seed);
-        csv_field(b, m->in[i].state != NULL ? m->in[i].state : "", false);
+            report_csv_field(b, report_value_text(c, r->point, k, t, sizeof t), false);
+        report_sb_printf(b, "%u,%" PRIu64 ",", r->run, r->seed);
+        report_csv_field(b, m->in[i].state != NULL ? m->in[i].state : "", false);
         if (d->finished) {
             char a1[40], a2[40], a3[40];
-            sb_printf(b, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%" PRId64 ",%s,%s", d->n_total, d->n_target,
-                      d->n_largest, num(a1, sizeof a1, d->f_gro), d->outcome, d->steps, num(a2, sizeof a2, d->time),
-                      num(a3, sizeof a3, d->wall));
+            report_sb_printf(b, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%" PRId64 ",%s,%s", d->n_total, d->n_target,
+                      d->n_largest, report_num(a1, sizeof a1, d->f_gro), d->outcome, d->steps, report_num(a2, sizeof a2, d->time),
+                      report_num(a3, sizeof a3, d->wall));
         } else {
-            sb_printf(b, ",,,,,,,");
+            report_sb_printf(b, ",,,,,,,");
         }
         watch_csv(d, b, false);
     }
@@ -504,45 +358,45 @@ static void write_runs_csv(const model *m, sbuf *b)
 static void stats_csv(sbuf *b, const report_stats *s)
 {
     char a[40], e[40], f[40], lo[40], hi[40];
-    sb_printf(b, "%s,%s,%zu,%s,%s,%s\n", num(a, sizeof a, s->mean), num(e, sizeof e, s->se), s->sticking,
-              num(f, sizeof f, s->fraction), num(lo, sizeof lo, s->wilson_lo), num(hi, sizeof hi, s->wilson_hi));
+    report_sb_printf(b, "%s,%s,%zu,%s,%s,%s\n", report_num(a, sizeof a, s->mean), report_num(e, sizeof e, s->se), s->sticking,
+              report_num(f, sizeof f, s->fraction), report_num(lo, sizeof lo, s->wilson_lo), report_num(hi, sizeof hi, s->wilson_hi));
 }
 
 static void write_summary_csv(const model *m, sbuf *b)
 {
     const proto_campaign *c = m->c;
     char t[128];
-    sb_printf(b, "level,");
+    report_sb_printf(b, "level,");
     for (size_t k = 0; k < c->n_keys; k++)
-        csv_field(b, c->keys[k].path, false);
-    sb_printf(b, "n_runs,n_finished,");
+        report_csv_field(b, c->keys[k].path, false);
+    report_sb_printf(b, "n_runs,n_finished,");
     for (size_t k = 1; k <= c->runs_per_point; k++)
-        sb_printf(b, "n_largest_run%zu,", k);
-    sb_printf(b, "f_gro_mean,f_gro_se,sticking,sticking_fraction,wilson_low,wilson_high\n");
+        report_sb_printf(b, "n_largest_run%zu,", k);
+    report_sb_printf(b, "f_gro_mean,f_gro_se,sticking,sticking_fraction,wilson_low,wilson_high\n");
     for (size_t g = 0; g < m->n_groups; g++) {
         const group *gr = &m->groups[g];
         for (size_t i = 0; i < gr->n_points; i++) {
             size_t p = gr->points[i];
-            sb_printf(b, "point,");
+            report_sb_printf(b, "point,");
             for (size_t k = 0; k < c->n_keys; k++)
-                csv_field(b, value_text(c, p, k, t, sizeof t), false);
-            sb_printf(b, "%zu,%zu,", c->runs_per_point, m->point_stats[p].n);
+                report_csv_field(b, report_value_text(c, p, k, t, sizeof t), false);
+            report_sb_printf(b, "%zu,%zu,", c->runs_per_point, m->point_stats[p].n);
             for (size_t k = 0; k < c->runs_per_point; k++) {
                 const run_data *d = &m->runs[p * c->runs_per_point + k];
                 if (d->finished)
-                    sb_printf(b, "%" PRId64 ",", d->n_largest);
+                    report_sb_printf(b, "%" PRId64 ",", d->n_largest);
                 else
-                    sb_printf(b, ",");
+                    report_sb_printf(b, ",");
             }
             stats_csv(b, &m->point_stats[p]);
         }
-        sb_printf(b, "%s,", c->group_key >= 0 ? "group" : "all");
+        report_sb_printf(b, "%s,", c->group_key >= 0 ? "group" : "all");
         for (size_t k = 0; k < c->n_keys; k++)
-            csv_field(b, (int)k == c->group_key && gr->n_points > 0 ? value_text(c, gr->points[0], k, t, sizeof t) : "",
+            report_csv_field(b, (int)k == c->group_key && gr->n_points > 0 ? report_value_text(c, gr->points[0], k, t, sizeof t) : "",
                       false);
-        sb_printf(b, "%zu,%zu,", gr->n_points * c->runs_per_point, gr->stats.n);
+        report_sb_printf(b, "%zu,%zu,", gr->n_points * c->runs_per_point, gr->stats.n);
         for (size_t k = 0; k < c->runs_per_point; k++)
-            sb_printf(b, ",");
+            report_sb_printf(b, ",");
         stats_csv(b, &gr->stats);
     }
 }
@@ -565,25 +419,16 @@ static void x_axis(const model *m, bool *numeric, bool *logx)
     *logx = *numeric && lo > 0 && hi >= 3 * lo;
 }
 
-/* A gnuplot single-quoted string: '' stands for '. */
-static void gp_quote(sbuf *b, const char *s)
-{
-    sb_printf(b, "'");
-    for (const char *p = s; *p; p++)
-        sb_printf(b, "%s", *p == '\'' ? "''" : (char[2]){*p, '\0'});
-    sb_printf(b, "'");
-}
-
 /* The output file, title and axis labels of one figure. */
 static void gp_figure(sbuf *b, const char *png, const char *title, const char *xlabel, const char *ylabel)
 {
     const char *keys[4] = {"set output ", "\nset title ", "\nset xlabel ", "\nset ylabel "};
     const char *vals[4] = {png, title, xlabel, ylabel};
     for (int i = 0; i < 4; i++) {
-        sb_printf(b, "%s", keys[i]);
-        gp_quote(b, vals[i]);
+        report_sb_printf(b, "%s", keys[i]);
+        report_gp_quote(b, vals[i]);
     }
-    sb_printf(b, "\n");
+    report_sb_printf(b, "\n");
 }
 
 static void write_figure_data(const model *m, sbuf *v, sbuf *r)
@@ -595,21 +440,21 @@ static void write_figure_data(const model *m, sbuf *v, sbuf *r)
     /* f_gro_vs_v.dat: one block per group (gnuplot `index g`): x, mean, each run, label */
     for (size_t g = 0; g < m->n_groups; g++) {
         const group *gr = &m->groups[g];
-        sb_printf(v, "# %s\n", group_title(m, gr, t, sizeof t));
+        report_sb_printf(v, "# %s\n", group_title(m, gr, t, sizeof t));
         for (size_t i = 0; i < gr->n_points; i++) {
             size_t p = gr->points[i];
             if (numeric)
-                sb_printf(v, "%s", num(a, sizeof a, proto_campaign_number(c, p, (size_t)c->x_key)));
+                report_sb_printf(v, "%s", report_num(a, sizeof a, proto_campaign_number(c, p, (size_t)c->x_key)));
             else
-                sb_printf(v, "%zu", i);
-            sb_printf(v, " %s", isnan(m->point_stats[p].mean) ? "NaN" : num(a, sizeof a, m->point_stats[p].mean));
+                report_sb_printf(v, "%zu", i);
+            report_sb_printf(v, " %s", isnan(m->point_stats[p].mean) ? "NaN" : report_num(a, sizeof a, m->point_stats[p].mean));
             for (size_t k = 0; k < c->runs_per_point; k++) {
                 const run_data *d = &m->runs[p * c->runs_per_point + k];
-                sb_printf(v, " %s", d->finished && !isnan(d->f_gro) ? num(a, sizeof a, d->f_gro) : "NaN");
+                report_sb_printf(v, " %s", d->finished && !isnan(d->f_gro) ? report_num(a, sizeof a, d->f_gro) : "NaN");
             }
-            sb_printf(v, "\n");
+            report_sb_printf(v, "\n");
         }
-        sb_printf(v, "\n\n");
+        report_sb_printf(v, "\n\n");
     }
     /* f_gro_mean_vs_R.dat: x, mean, se, fraction, wilson lo, hi */
     bool gnum = c->group_key >= 0;
@@ -619,14 +464,14 @@ static void write_figure_data(const model *m, sbuf *v, sbuf *r)
         const group *gr = &m->groups[g];
         const report_stats *s = &gr->stats;
         if (gnum)
-            sb_printf(r, "%s", num(a, sizeof a, proto_campaign_number(c, gr->points[0], (size_t)c->group_key)));
+            report_sb_printf(r, "%s", report_num(a, sizeof a, proto_campaign_number(c, gr->points[0], (size_t)c->group_key)));
         else
-            sb_printf(r, "%zu", g);
+            report_sb_printf(r, "%zu", g);
         char e[40], f[40], lo[40], hi[40];
-        sb_printf(r, " %s %s %s %s %s\n", isnan(s->mean) ? "NaN" : num(a, sizeof a, s->mean),
-                  isnan(s->se) ? "0" : num(e, sizeof e, s->se), isnan(s->fraction) ? "NaN" : num(f, sizeof f, s->fraction),
-                  isnan(s->wilson_lo) ? "NaN" : num(lo, sizeof lo, s->wilson_lo),
-                  isnan(s->wilson_hi) ? "NaN" : num(hi, sizeof hi, s->wilson_hi));
+        report_sb_printf(r, " %s %s %s %s %s\n", isnan(s->mean) ? "NaN" : report_num(a, sizeof a, s->mean),
+                  isnan(s->se) ? "0" : report_num(e, sizeof e, s->se), isnan(s->fraction) ? "NaN" : report_num(f, sizeof f, s->fraction),
+                  isnan(s->wilson_lo) ? "NaN" : report_num(lo, sizeof lo, s->wilson_lo),
+                  isnan(s->wilson_hi) ? "NaN" : report_num(hi, sizeof hi, s->wilson_hi));
     }
 }
 
@@ -644,49 +489,49 @@ static void write_figure_script(const model *m, sbuf *b)
     if (c->group_key >= 0 && c->keys[c->group_key].info.unit[0] == '\0' &&
         strcmp(c->keys[c->group_key].path, "setup.aggregate.radius_over_r1") == 0)
         snprintf(gl, sizeof gl, "R_agg/r1 (aggregate radius in monomer radii)");
-    sb_printf(b, "# figures of campaign %s (written by libdustreport; run: gnuplot figures.gp)\n", c->name);
-    sb_printf(b, "set terminal pngcairo size 1100,720 noenhanced font 'sans,11'\n");
-    sb_printf(b, "set datafile missing 'NaN'\nset grid\nset key outside right top\n");
-    sb_printf(b, "set yrange [-1.05:1.05]\nset offsets graph 0.04, graph 0.04, 0, 0\n");
+    report_sb_printf(b, "# figures of campaign %s (written by libdustreport; run: gnuplot figures.gp)\n", c->name);
+    report_sb_printf(b, "set terminal pngcairo size 1100,720 noenhanced font 'sans,11'\n");
+    report_sb_printf(b, "set datafile missing 'NaN'\nset grid\nset key outside right top\n");
+    report_sb_printf(b, "set yrange [-1.05:1.05]\nset offsets graph 0.04, graph 0.04, 0, 0\n");
 
     /* 1: f_gro against x */
     snprintf(t, sizeof t, "Campaign %s: growth efficiency against %s", c->name, xl);
     gp_figure(b, "f_gro_vs_v.png", t, xl, "f_gro = (N_lar - N_tar) / N_pro");
-    sb_printf(b, logx ? "set logscale x\nset autoscale xfix\n" : "unset logscale x\n");
+    report_sb_printf(b, logx ? "set logscale x\nset autoscale xfix\n" : "unset logscale x\n");
     if (logx && c->keys[c->x_key].n_values <= 15) {
         /* a log axis over less than a few decades has too few tics of its own: one per value */
         const proto_campaign_key *xk = &c->keys[c->x_key];
-        sb_printf(b, "set xtics (");
+        report_sb_printf(b, "set xtics (");
         for (size_t i = 0; i < xk->n_values; i++)
-            sb_printf(b, "%s'%.3g' %s", i ? ", " : "", xk->numbers[i], num(a, sizeof a, xk->numbers[i]));
-        sb_printf(b, ")\n");
+            report_sb_printf(b, "%s'%.3g' %s", i ? ", " : "", xk->numbers[i], report_num(a, sizeof a, xk->numbers[i]));
+        report_sb_printf(b, ")\n");
     }
     snprintf(path, sizeof path, "f_gro_vs_v.dat");
-    sb_printf(b, "plot ");
+    report_sb_printf(b, "plot ");
     for (size_t g = 0; g < m->n_groups; g++) {
         const group *gr = &m->groups[g];
         int lc = (int)g + 1;
         if (g > 0)
-            sb_printf(b, ", \\\n     ");
-        gp_quote(b, path);
-        sb_printf(b, " index %zu using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc %d title ", g, lc);
-        gp_quote(b, group_title(m, gr, t, sizeof t));
+            report_sb_printf(b, ", \\\n     ");
+        report_gp_quote(b, path);
+        report_sb_printf(b, " index %zu using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc %d title ", g, lc);
+        report_gp_quote(b, group_title(m, gr, t, sizeof t));
         for (size_t k = 0; k < c->runs_per_point; k++) {
-            sb_printf(b, ", \\\n     ");
-            gp_quote(b, path);
-            sb_printf(b, " index %zu using 1:%zu with points pt 2 ps 0.9 lc %d %s", g, k + 3, lc,
+            report_sb_printf(b, ", \\\n     ");
+            report_gp_quote(b, path);
+            report_sb_printf(b, " index %zu using 1:%zu with points pt 2 ps 0.9 lc %d %s", g, k + 3, lc,
                       g == 0 && k == 0 ? "title 'single runs'" : "notitle");
         }
         if (!isnan(gr->stats.mean)) {
             snprintf(t, sizeof t, "f_gro,mean = %.3f", gr->stats.mean);
-            sb_printf(b, ", \\\n     %s with lines dt 2 lw 1.5 lc %d title ", num(a, sizeof a, gr->stats.mean), lc);
-            gp_quote(b, t);
+            report_sb_printf(b, ", \\\n     %s with lines dt 2 lw 1.5 lc %d title ", report_num(a, sizeof a, gr->stats.mean), lc);
+            report_gp_quote(b, t);
         }
     }
-    sb_printf(b, "\n");
+    report_sb_printf(b, "\n");
 
     /* 2: f_gro,mean against the group key */
-    sb_printf(b, "unset logscale x\nset autoscale x\nset xtics autofreq\nset offsets 0, 0, 0, 0\n"
+    report_sb_printf(b, "unset logscale x\nset autoscale x\nset xtics autofreq\nset offsets 0, 0, 0, 0\n"
                  "set key inside left bottom box opaque\n");
     snprintf(t, sizeof t, "Campaign %s: sticking probability against %s", c->name, gl);
     gp_figure(b, "f_gro_mean_vs_R.png", t, gl, "f_gro,mean +- SE; sticking fraction (95 % Wilson)");
@@ -701,80 +546,24 @@ static void write_figure_script(const model *m, sbuf *b)
     }
     double pad = hi > lo ? 0.08 * (hi - lo) : 1.0, dx = hi > lo ? 0.01 * (hi - lo) : 0.05;
     char l1[40], l2[40], d1[40];
-    sb_printf(b, "set xrange [%s:%s]\n", num(l1, sizeof l1, lo - pad), num(l2, sizeof l2, hi + pad));
+    report_sb_printf(b, "set xrange [%s:%s]\n", report_num(l1, sizeof l1, lo - pad), report_num(l2, sizeof l2, hi + pad));
     if (!gnum) {
-        sb_printf(b, "set xtics (");
+        report_sb_printf(b, "set xtics (");
         for (size_t g = 0; g < m->n_groups; g++) {
             if (g > 0)
-                sb_printf(b, ", ");
-            gp_quote(b, group_title(m, &m->groups[g], t, sizeof t));
-            sb_printf(b, " %zu", g);
+                report_sb_printf(b, ", ");
+            report_gp_quote(b, group_title(m, &m->groups[g], t, sizeof t));
+            report_sb_printf(b, " %zu", g);
         }
-        sb_printf(b, ")\n");
+        report_sb_printf(b, ")\n");
     }
     snprintf(path, sizeof path, "f_gro_mean_vs_R.dat");
-    sb_printf(b, "plot ");
-    gp_quote(b, path);
-    sb_printf(b, " using 1:2:3 with yerrorlines lw 2 pt 7 ps 1.4 lc 1 title 'f_gro,mean +- SE', \\\n     ");
-    gp_quote(b, path);
-    sb_printf(b, " using ($1+%s):4:5:6 with yerrorbars pt 6 ps 1.2 lc 2 title 'sticking fraction, 95 %% Wilson interval'\n",
-              num(d1, sizeof d1, dx));
-}
-
-/* Runs gnuplot on the script; REPORT_ENOPLOT with the reason on failure. */
-static report_status run_gnuplot(const char *program, const char *absdir, char *err, size_t errlen)
-{
-    char script[PATH_MAX + 16], log[PATH_MAX + 16];
-    snprintf(script, sizeof script, "figures.gp");
-    snprintf(log, sizeof log, "%s/gnuplot.log", absdir);
-    posix_spawn_file_actions_t fa;
-    if (posix_spawn_file_actions_init(&fa) != 0)
-        return fail(err, errlen, REPORT_ENOMEM, "out of memory starting gnuplot");
-    posix_spawn_file_actions_addchdir_np(&fa, absdir); /* the script names its files relative to the folder */
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    char *argv[] = {(char *)program, script, NULL};
-    pid_t pid;
-    int rc = posix_spawnp(&pid, program, &fa, NULL, argv, environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0)
-        return fail(err, errlen, REPORT_ENOPLOT,
-                    "cannot run %s (%s): install gnuplot (Debian: gnuplot-nox) for the figures; the tables were "
-                    "written",
-                    program, strerror(rc));
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR)
-            return fail(err, errlen, REPORT_ENOPLOT, "waiting for gnuplot: %s", strerror(errno));
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-        return fail(err, errlen, REPORT_ENOPLOT,
-                    "%s was not found: install gnuplot (Debian: gnuplot-nox) for the figures; the tables were written",
-                    program);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        char line[300] = "";
-        FILE *f = fopen(log, "r");
-        if (f != NULL) {
-            char buf[300];
-            while (fgets(buf, sizeof buf, f) != NULL)
-                if (strspn(buf, " \t\r\n") < strlen(buf))
-                    snprintf(line, sizeof line, "%s", buf);
-            fclose(f);
-        }
-        line[strcspn(line, "\r\n")] = '\0';
-        return fail(err, errlen, REPORT_ENOPLOT, "gnuplot failed (%s): %s (see %s)",
-                    WIFEXITED(status) ? "exit status" : "killed", line, log);
-    }
-    const char *pngs[2] = {"f_gro_vs_v.png", "f_gro_mean_vs_R.png"};
-    for (int i = 0; i < 2; i++) {
-        char p[PATH_MAX + 32];
-        struct stat st;
-        snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);
-        if (stat(p, &st) != 0 || st.st_size == 0)
-            return fail(err, errlen, REPORT_ENOPLOT, "gnuplot wrote no %s (see %s)", p, log);
-    }
-    unlink(log);
-    return REPORT_OK;
+    report_sb_printf(b, "plot ");
+    report_gp_quote(b, path);
+    report_sb_printf(b, " using 1:2:3 with yerrorlines lw 2 pt 7 ps 1.4 lc 1 title 'f_gro,mean +- SE', \\\n     ");
+    report_gp_quote(b, path);
+    report_sb_printf(b, " using ($1+%s):4:5:6 with yerrorbars pt 6 ps 1.2 lc 2 title 'sticking fraction, 95 %% Wilson interval'\n",
+              report_num(d1, sizeof d1, dx));
 }
 
 /* ------------------------------------------------------------ report.md */
@@ -782,17 +571,17 @@ static report_status run_gnuplot(const char *program, const char *absdir, char *
 static void md_stats_row(sbuf *b, const char *title, const report_stats *s, size_t n_runs)
 {
     char lo[40], hi[40];
-    sb_printf(b, "| %s | %zu of %zu | ", title, s->n, n_runs);
+    report_sb_printf(b, "| %s | %zu of %zu | ", title, s->n, n_runs);
     if (isnan(s->mean))
-        sb_printf(b, "— | ");
+        report_sb_printf(b, "— | ");
     else if (isnan(s->se))
-        sb_printf(b, "%.3f (SE needs 2 runs) | ", s->mean);
+        report_sb_printf(b, "%.3f (SE needs 2 runs) | ", s->mean);
     else
-        sb_printf(b, "%.3f ± %.3f | ", s->mean, s->se);
+        report_sb_printf(b, "%.3f ± %.3f | ", s->mean, s->se);
     if (s->n == 0)
-        sb_printf(b, "— | — |\n");
+        report_sb_printf(b, "— | — |\n");
     else
-        sb_printf(b, "%zu/%zu = %.3f | %s – %s |\n", s->sticking, s->n, s->fraction,
+        report_sb_printf(b, "%zu/%zu = %.3f | %s – %s |\n", s->sticking, s->n, s->fraction,
                   (snprintf(lo, sizeof lo, "%.3f", s->wilson_lo), lo), (snprintf(hi, sizeof hi, "%.3f", s->wilson_hi), hi));
 }
 
@@ -800,23 +589,23 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
 {
     const proto_campaign *c = m->c;
     char t[200], t2[200];
-    sb_printf(b, "# Campaign %s\n\n", c->name);
+    report_sb_printf(b, "# Campaign %s\n\n", c->name);
     if (c->description[0])
-        sb_printf(b, "%s\n\n", c->description);
-    sb_printf(b, "%zu runs: %zu point%s", c->n_runs, c->n_points, c->n_points == 1 ? "" : "s");
+        report_sb_printf(b, "%s\n\n", c->description);
+    report_sb_printf(b, "%zu runs: %zu point%s", c->n_runs, c->n_points, c->n_points == 1 ? "" : "s");
     if (c->n_keys > 0) {
-        sb_printf(b, " (");
+        report_sb_printf(b, " (");
         for (size_t k = 0; k < c->n_keys; k++)
-            sb_printf(b, "%s%s: %zu value%s", k ? " × " : "", report_key_label(&c->keys[k], false, t, sizeof t),
+            report_sb_printf(b, "%s%s: %zu value%s", k ? " × " : "", report_key_label(&c->keys[k], false, t, sizeof t),
                       c->keys[k].n_values, c->keys[k].n_values == 1 ? "" : "s");
-        sb_printf(b, ")");
+        report_sb_printf(b, ")");
     }
-    sb_printf(b, " × %zu run%s with their own aggregates. ", c->runs_per_point, c->runs_per_point == 1 ? "" : "s");
+    report_sb_printf(b, " × %zu run%s with their own aggregates. ", c->runs_per_point, c->runs_per_point == 1 ? "" : "s");
     size_t unfinished = c->n_runs - m->finished;
-    sb_printf(b, "%zu finished", m->finished);
+    report_sb_printf(b, "%zu finished", m->finished);
     if (unfinished > 0) {
         /* counts by state, in the order they first appear */
-        sb_printf(b, "; %zu not finished and left out of the statistics (", unfinished);
+        report_sb_printf(b, "; %zu not finished and left out of the statistics (", unfinished);
         bool first = true;
         for (size_t i = 0; i < c->n_runs; i++) {
             if (m->runs[i].finished)
@@ -830,13 +619,13 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
             size_t n = 0;
             for (size_t j = i; j < c->n_runs; j++)
                 n += !m->runs[j].finished && strcmp(m->in[j].state != NULL ? m->in[j].state : "unknown", s) == 0;
-            sb_printf(b, "%s%zu %s", first ? "" : ", ", n, s);
+            report_sb_printf(b, "%s%zu %s", first ? "" : ", ", n, s);
             first = false;
         }
-        sb_printf(b, ")");
+        report_sb_printf(b, ")");
     }
-    sb_printf(b, ".\n\n");
-    sb_printf(b, "Each run's growth efficiency is f_gro = (N_lar − N_tar)/N_pro, with N_lar the particles in the "
+    report_sb_printf(b, ".\n\n");
+    report_sb_printf(b, "Each run's growth efficiency is f_gro = (N_lar − N_tar)/N_pro, with N_lar the particles in the "
                  "largest remnant. f_gro,mean is the mean over the finished runs of a group, ± its standard error "
                  "s/√n (s the sample standard deviation). A run sticks when its outcome is `sticking` "
                  "(f_gro > 0.5); the sticking fraction has a 95 %% Wilson score interval.\n\n");
@@ -844,22 +633,22 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
     /* statistics per group */
     char ghb[96];
     const char *gh = c->group_key >= 0 ? report_key_label(&c->keys[c->group_key], false, ghb, sizeof ghb) : "runs";
-    sb_printf(b, "## f_gro,mean per %s\n\n| %s | finished | f_gro,mean ± SE | sticking | 95 %% Wilson interval |\n"
+    report_sb_printf(b, "## f_gro,mean per %s\n\n| %s | finished | f_gro,mean ± SE | sticking | 95 %% Wilson interval |\n"
                  "|---|---:|---:|---:|---:|\n",
               gh, gh);
     for (size_t g = 0; g < m->n_groups; g++) {
         const group *gr = &m->groups[g];
         char v[64] = "all";
         if (c->group_key >= 0 && gr->n_points > 0)
-            value_text(c, gr->points[0], (size_t)c->group_key, v, sizeof v);
+            report_value_text(c, gr->points[0], (size_t)c->group_key, v, sizeof v);
         md_stats_row(b, v, &gr->stats, gr->n_points * c->runs_per_point);
     }
-    sb_printf(b, "\n");
+    report_sb_printf(b, "\n");
 
     /* the appendix tables */
     for (size_t g = 0; g < m->n_groups; g++) {
         const group *gr = &m->groups[g];
-        sb_printf(b, "## %s\n\n", group_title(m, gr, t, sizeof t));
+        report_sb_printf(b, "## %s\n\n", group_title(m, gr, t, sizeof t));
         /* N_tar and N_pro, when one value holds for the group */
         int64_t ntar = -1, npro = -1;
         bool one = true;
@@ -876,30 +665,30 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
                 }
             }
         if (ntar >= 0 && one)
-            sb_printf(b, "N_tar = %" PRId64 ", N_pro = %" PRId64 "; sticking collisions have N_lar = %" PRId64
+            report_sb_printf(b, "N_tar = %" PRId64 ", N_pro = %" PRId64 "; sticking collisions have N_lar = %" PRId64
                          ".\n\n",
                       ntar, npro, ntar + npro);
         /* row labels: the keys other than the group key */
-        sb_printf(b, "|");
+        report_sb_printf(b, "|");
         size_t cols = 0;
         for (size_t k = 0; k < c->n_keys; k++)
             if ((int)k != c->group_key) {
-                sb_printf(b, " %s |", report_key_label(&c->keys[k], true, t2, sizeof t2));
+                report_sb_printf(b, " %s |", report_key_label(&c->keys[k], true, t2, sizeof t2));
                 cols++;
             }
         if (cols == 0) {
-            sb_printf(b, " point |");
+            report_sb_printf(b, " point |");
             cols = 1;
         }
         for (size_t k = 1; k <= c->runs_per_point; k++)
-            sb_printf(b, " N_lar run %zu |", k);
-        sb_printf(b, " mean f_gro |\n|");
+            report_sb_printf(b, " N_lar run %zu |", k);
+        report_sb_printf(b, " mean f_gro |\n|");
         for (size_t k = 0; k < cols + c->runs_per_point + 1; k++)
-            sb_printf(b, "---:|");
-        sb_printf(b, "\n");
+            report_sb_printf(b, "---:|");
+        report_sb_printf(b, "\n");
         for (size_t i = 0; i < gr->n_points; i++) {
             size_t p = gr->points[i];
-            sb_printf(b, "|");
+            report_sb_printf(b, "|");
             bool any = false;
             for (size_t k = 0; k < c->n_keys; k++)
                 if ((int)k != c->group_key) {
@@ -908,47 +697,47 @@ static void write_report_md(const model *m, sbuf *b, const char *figures_note)
                     if (!isnan(d))
                         snprintf(v, sizeof v, "%.4g", d);
                     else
-                        value_text(c, p, k, v, sizeof v);
-                    sb_printf(b, " %s |", v);
+                        report_value_text(c, p, k, v, sizeof v);
+                    report_sb_printf(b, " %s |", v);
                     any = true;
                 }
             if (!any)
-                sb_printf(b, " %zu |", p);
+                report_sb_printf(b, " %zu |", p);
             for (size_t k = 0; k < c->runs_per_point; k++) {
                 size_t ri = p * c->runs_per_point + k;
                 const run_data *d = &m->runs[ri];
                 if (d->finished)
-                    sb_printf(b, " %" PRId64 " |", d->n_largest);
+                    report_sb_printf(b, " %" PRId64 " |", d->n_largest);
                 else
-                    sb_printf(b, " (%s) |", m->in[ri].state != NULL ? m->in[ri].state : "unknown");
+                    report_sb_printf(b, " (%s) |", m->in[ri].state != NULL ? m->in[ri].state : "unknown");
             }
             const report_stats *s = &m->point_stats[p];
             if (isnan(s->mean))
-                sb_printf(b, " — |\n");
+                report_sb_printf(b, " — |\n");
             else if (s->n < c->runs_per_point)
-                sb_printf(b, " %.3f (%zu of %zu) |\n", s->mean, s->n, c->runs_per_point);
+                report_sb_printf(b, " %.3f (%zu of %zu) |\n", s->mean, s->n, c->runs_per_point);
             else
-                sb_printf(b, " %.3f |\n", s->mean);
+                report_sb_printf(b, " %.3f |\n", s->mean);
         }
-        sb_printf(b, "\n");
+        report_sb_printf(b, "\n");
     }
 
     md_watch_tables(m, b);
 
     /* figures */
-    sb_printf(b, "## Figures\n\n");
+    report_sb_printf(b, "## Figures\n\n");
     if (figures_note != NULL) {
-        sb_printf(b, "Not drawn: %s\n", figures_note);
+        report_sb_printf(b, "Not drawn: %s\n", figures_note);
     } else {
-        sb_printf(b, "![f_gro against %s](f_gro_vs_v.png)\n\n",
+        report_sb_printf(b, "![f_gro against %s](f_gro_vs_v.png)\n\n",
                   c->x_key >= 0 ? report_key_label(&c->keys[c->x_key], false, t, sizeof t) : "the point");
-        sb_printf(b, "![f_gro,mean against %s](f_gro_mean_vs_R.png)\n", gh);
+        report_sb_printf(b, "![f_gro,mean against %s](f_gro_mean_vs_R.png)\n", gh);
     }
     double wall = 0;
     for (size_t i = 0; i < c->n_runs; i++)
         wall += m->runs[i].finished ? m->runs[i].wall : 0.0;
     char w[32];
-    sb_printf(b, "\nWall time of the finished runs, summed: %s. Every run's numbers are in runs.csv, these tables "
+    report_sb_printf(b, "\nWall time of the finished runs, summed: %s. Every run's numbers are in runs.csv, these tables "
                  "in summary.csv.\n",
               proto_format_duration(w, sizeof w, wall));
 }
@@ -979,21 +768,21 @@ static void read_watch(const report_run *in, const cJSON *doc, run_data *d)
 static void watch_csv(const run_data *d, sbuf *b, bool header)
 {
     if (header) {
-        sb_printf(b, ",max_compression_length,partition_step,kin_share,normal_share,sliding_share,rolling_share,"
+        report_sb_printf(b, ",max_compression_length,partition_step,kin_share,normal_share,sliding_share,rolling_share,"
                      "twisting_share,damping_share\n");
         return;
     }
     if (!d->finished || !d->watched) {
-        sb_printf(b, ",,,,,,,,\n");
+        report_sb_printf(b, ",,,,,,,,\n");
         return;
     }
     const double v[7] = {d->w.kin, d->w.normal, d->w.sliding, d->w.rolling, d->w.twisting, d->w.damping,
                          d->w.max_compression};
     char a[40];
-    sb_printf(b, ",%s,%" PRId64, num(a, sizeof a, v[6]), d->w.step);
+    report_sb_printf(b, ",%s,%" PRId64, report_num(a, sizeof a, v[6]), d->w.step);
     for (int i = 0; i < 6; i++)
-        sb_printf(b, ",%s", num(a, sizeof a, v[i]));
-    sb_printf(b, "\n");
+        report_sb_printf(b, ",%s", report_num(a, sizeof a, v[i]));
+    report_sb_printf(b, "\n");
 }
 
 /* Per group: each finished run with a diagnostics.csv, its maximum
@@ -1010,28 +799,28 @@ static void md_watch_tables(const model *m, sbuf *b)
                 n += m->runs[gr->points[i] * c->runs_per_point + k].watched;
         if (n == 0)
             continue;
-        sb_printf(b, "## Compression and energy partition: %s\n\n", group_title(m, gr, t, sizeof t));
-        sb_printf(b, "Maximum compression length over the run (docs/diagnostics.md); energies at the decision "
+        report_sb_printf(b, "## Compression and energy partition: %s\n\n", group_title(m, gr, t, sizeof t));
+        report_sb_printf(b, "Maximum compression length over the run (docs/diagnostics.md); energies at the decision "
                      "(the last diagnostics row at or before it; the run's end when never decided) as shares of "
                      "the initial kinetic energy.\n\n|");
         size_t cols = 0;
         for (size_t k = 0; k < c->n_keys; k++)
             if ((int)k != c->group_key) {
-                sb_printf(b, " %s |", report_key_label(&c->keys[k], true, t2, sizeof t2));
+                report_sb_printf(b, " %s |", report_key_label(&c->keys[k], true, t2, sizeof t2));
                 cols++;
             }
-        sb_printf(b, " run | outcome | max compression (µm) | kinetic | normal | sliding | rolling | twisting | "
+        report_sb_printf(b, " run | outcome | max compression (µm) | kinetic | normal | sliding | rolling | twisting | "
                      "damping |\n|");
         for (size_t k = 0; k < cols + 9; k++)
-            sb_printf(b, "---:|");
-        sb_printf(b, "\n");
+            report_sb_printf(b, "---:|");
+        report_sb_printf(b, "\n");
         for (size_t i = 0; i < gr->n_points; i++)
             for (size_t k = 0; k < c->runs_per_point; k++) {
                 size_t p = gr->points[i];
                 const run_data *d = &m->runs[p * c->runs_per_point + k];
                 if (!d->watched)
                     continue;
-                sb_printf(b, "|");
+                report_sb_printf(b, "|");
                 for (size_t q = 0; q < c->n_keys; q++)
                     if ((int)q != c->group_key) {
                         char v[64];
@@ -1039,14 +828,14 @@ static void md_watch_tables(const model *m, sbuf *b)
                         if (!isnan(x))
                             snprintf(v, sizeof v, "%.4g", x);
                         else
-                            value_text(c, p, q, v, sizeof v);
-                        sb_printf(b, " %s |", v);
+                            report_value_text(c, p, q, v, sizeof v);
+                        report_sb_printf(b, " %s |", v);
                     }
-                sb_printf(b, " %zu | %s | %.4g | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", k + 1, d->outcome,
+                report_sb_printf(b, " %zu | %s | %.4g | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", k + 1, d->outcome,
                           d->w.max_compression * 1e6, d->w.kin, d->w.normal, d->w.sliding, d->w.rolling, d->w.twisting,
                           d->w.damping);
             }
-        sb_printf(b, "\n");
+        report_sb_printf(b, "\n");
     }
 }
 
@@ -1071,25 +860,26 @@ report_status report_write(const proto_campaign *c, const report_run *runs, cons
         free_model(&m);
         return st;
     }
-    if (mkdir_p(out_dir) != 0) {
+    if (report_mkdir_p(out_dir) != 0) {
         free_model(&m);
-        return fail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
+        return report_fail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
     }
     char absdir[PATH_MAX];
+    static const char *const figure_pngs[2] = {"f_gro_vs_v.png", "f_gro_mean_vs_R.png"};
     if (realpath(out_dir, absdir) == NULL) {
         free_model(&m);
-        return fail(err, errlen, REPORT_EIO, "cannot resolve %s: %s", out_dir, strerror(errno));
+        return report_fail(err, errlen, REPORT_EIO, "cannot resolve %s: %s", out_dir, strerror(errno));
     }
     sbuf runs_csv = {0}, summary = {0}, vdat = {0}, rdat = {0}, gp = {0}, md = {0};
     write_runs_csv(&m, &runs_csv);
     write_summary_csv(&m, &summary);
     write_figure_data(&m, &vdat, &rdat);
     write_figure_script(&m, &gp);
-    if ((st = write_file(absdir, "runs.csv", &runs_csv, err, errlen)) == REPORT_OK &&
-        (st = write_file(absdir, "summary.csv", &summary, err, errlen)) == REPORT_OK &&
-        (st = write_file(absdir, "f_gro_vs_v.dat", &vdat, err, errlen)) == REPORT_OK &&
-        (st = write_file(absdir, "f_gro_mean_vs_R.dat", &rdat, err, errlen)) == REPORT_OK &&
-        (st = write_file(absdir, "figures.gp", &gp, err, errlen)) == REPORT_OK) {
+    if ((st = report_write_file(absdir, "runs.csv", &runs_csv, err, errlen)) == REPORT_OK &&
+        (st = report_write_file(absdir, "summary.csv", &summary, err, errlen)) == REPORT_OK &&
+        (st = report_write_file(absdir, "f_gro_vs_v.dat", &vdat, err, errlen)) == REPORT_OK &&
+        (st = report_write_file(absdir, "f_gro_mean_vs_R.dat", &rdat, err, errlen)) == REPORT_OK &&
+        (st = report_write_file(absdir, "figures.gp", &gp, err, errlen)) == REPORT_OK) {
         report_status fig = REPORT_OK;
         char note[600] = "";
         bool drawn = false;
@@ -1097,13 +887,14 @@ report_status report_write(const proto_campaign *c, const report_run *runs, cons
             snprintf(note, sizeof note, "figures were not asked for.");
         else if (m.finished == 0)
             snprintf(note, sizeof note, "no run has finished yet.");
-        else if ((fig = run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, note, sizeof note)) ==
+        else if ((fig = report_run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, figure_pngs, 2, note,
+                                           sizeof note)) ==
                  REPORT_OK)
             drawn = true;
         write_report_md(&m, &md, drawn ? NULL : note);
-        st = write_file(absdir, "report.md", &md, err, errlen);
+        st = report_write_file(absdir, "report.md", &md, err, errlen);
         if (st == REPORT_OK && fig != REPORT_OK)
-            st = fail(err, errlen, fig, "%s", note);
+            st = report_fail(err, errlen, fig, "%s", note);
     }
     free(runs_csv.s);
     free(summary.s);

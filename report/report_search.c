@@ -30,15 +30,10 @@
 #include <cjson/cJSON.h>
 
 #include "json.h"
+#include "report_util.h"
 #include "scene.h"
 
 extern char **environ;
-
-#if defined(__GNUC__)
-#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
-#else
-#define PRINTF_LIKE(a, b)
-#endif
 
 #define CURVE_POINTS 121 /* x values of each group's figure */
 #define POOLED_POINTS 60
@@ -66,193 +61,6 @@ void report_search_spec(const proto_campaign *c, size_t point, report_search_cos
         spec->cost = group_cost;
         spec->cost_ctx = ctx;
     }
-}
-
-/* --------------------------------------------------------------- text */
-
-typedef struct sbuf {
-    char *s;
-    size_t n, cap;
-    bool failed;
-} sbuf;
-
-static void sb_printf(sbuf *b, const char *fmt, ...) PRINTF_LIKE(2, 3);
-static void sb_printf(sbuf *b, const char *fmt, ...)
-{
-    if (b->failed)
-        return;
-    for (;;) {
-        size_t room = b->cap - b->n;
-        va_list ap;
-        va_start(ap, fmt);
-        int w = b->s != NULL ? vsnprintf(b->s + b->n, room, fmt, ap) : -2;
-        va_end(ap);
-        if (w >= 0 && (size_t)w < room) {
-            b->n += (size_t)w;
-            return;
-        }
-        if (w == -1) {
-            b->failed = true;
-            return;
-        }
-        size_t need = b->n + (w > 0 ? (size_t)w : 0) + 1;
-        size_t cap = b->cap ? 2 * b->cap : 4096;
-        while (cap < need)
-            cap *= 2;
-        char *ns = realloc(b->s, cap);
-        if (ns == NULL) {
-            b->failed = true;
-            return;
-        }
-        b->s = ns;
-        b->cap = cap;
-    }
-}
-
-static const char *num(char *buf, size_t cap, double v)
-{
-    if (isnan(v)) {
-        snprintf(buf, cap, "%s", "");
-        return buf;
-    }
-    return proto_json_format_double(buf, cap, v);
-}
-
-static void csv_field(sbuf *b, const char *s, bool last)
-{
-    if (strpbrk(s, ",\"\n\r") == NULL) {
-        sb_printf(b, "%s%s", s, last ? "\n" : ",");
-        return;
-    }
-    sb_printf(b, "\"");
-    for (const char *p = s; *p; p++)
-        sb_printf(b, "%s", *p == '"' ? "\"\"" : (char[2]){*p, '\0'});
-    sb_printf(b, "\"%s", last ? "\n" : ",");
-}
-
-static const char *value_text(const proto_campaign *c, size_t p, size_t k, char *buf, size_t cap)
-{
-    double d = proto_campaign_number(c, p, k);
-    if (!isnan(d))
-        return proto_json_format_double(buf, cap, d);
-    const char *t = proto_campaign_value(c, p, k);
-    size_t n = strlen(t);
-    if (n >= 2 && t[0] == '"' && t[n - 1] == '"' && strchr(t + 1, '"') == t + n - 1 && strchr(t, '\\') == NULL)
-        snprintf(buf, cap, "%.*s", (int)(n - 2), t + 1);
-    else
-        snprintf(buf, cap, "%s", t);
-    return buf;
-}
-
-static report_status fail(char *err, size_t errlen, report_status st, const char *fmt, ...) PRINTF_LIKE(4, 5);
-static report_status fail(char *err, size_t errlen, report_status st, const char *fmt, ...)
-{
-    if (err != NULL && errlen > 0) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return st;
-}
-
-static int mkdir_p(const char *dir)
-{
-    char buf[PATH_MAX];
-    if (snprintf(buf, sizeof buf, "%s", dir) >= (int)sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    for (char *p = buf + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-            return -1;
-        *p = '/';
-    }
-    if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-        return -1;
-    struct stat st;
-    if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        errno = ENOTDIR;
-        return -1;
-    }
-    return 0;
-}
-
-static report_status write_file(const char *dir, const char *name, const sbuf *b, char *err, size_t errlen)
-{
-    if (b->failed)
-        return fail(err, errlen, REPORT_ENOMEM, "out of memory building %s", name);
-    char tmp[PATH_MAX], path[PATH_MAX];
-    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmp", dir, name) >= (int)sizeof tmp ||
-        snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
-        return fail(err, errlen, REPORT_EIO, "the path of %s/%s is too long", dir, name);
-    FILE *f = fopen(tmp, "wb");
-    if (f == NULL)
-        return fail(err, errlen, REPORT_EIO, "cannot create %s: %s", tmp, strerror(errno));
-    bool ok = (b->n == 0 || fwrite(b->s, 1, b->n, f) == b->n);
-    ok = (fclose(f) == 0) && ok;
-    if (!ok || rename(tmp, path) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return fail(err, errlen, REPORT_EIO, "cannot write %s: %s", path, strerror(e));
-    }
-    return REPORT_OK;
-}
-
-static void gp_quote(sbuf *b, const char *s)
-{
-    sb_printf(b, "'");
-    for (const char *p = s; *p; p++)
-        sb_printf(b, "%s", *p == '\'' ? "''" : (char[2]){*p, '\0'});
-    sb_printf(b, "'");
-}
-
-/* gnuplot figures.gp in absdir; then every png of pngs[] must exist */
-static report_status run_gnuplot(const char *program, const char *absdir, char **pngs, size_t n_png, char *err,
-                                 size_t errlen)
-{
-    char log[PATH_MAX + 16];
-    snprintf(log, sizeof log, "%s/gnuplot.log", absdir);
-    posix_spawn_file_actions_t fa;
-    if (posix_spawn_file_actions_init(&fa) != 0)
-        return fail(err, errlen, REPORT_ENOMEM, "out of memory starting gnuplot");
-    posix_spawn_file_actions_addchdir_np(&fa, absdir);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    char script[] = "figures.gp";
-    char *argv[] = {(char *)program, script, NULL};
-    pid_t pid;
-    int rc = posix_spawnp(&pid, program, &fa, NULL, argv, environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0)
-        return fail(err, errlen, REPORT_ENOPLOT,
-                    "cannot run %s (%s): install gnuplot (Debian: gnuplot-nox) for the figures; the tables were "
-                    "written",
-                    program, strerror(rc));
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR)
-            return fail(err, errlen, REPORT_ENOPLOT, "waiting for gnuplot: %s", strerror(errno));
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-        return fail(err, errlen, REPORT_ENOPLOT,
-                    "%s was not found: install gnuplot (Debian: gnuplot-nox) for the figures; the tables were written",
-                    program);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-        return fail(err, errlen, REPORT_ENOPLOT, "gnuplot failed (%s; see %s)",
-                    WIFEXITED(status) ? "exit status" : "killed", log);
-    for (size_t i = 0; i < n_png; i++) {
-        char p[PATH_MAX + 64];
-        struct stat st;
-        snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);
-        if (stat(p, &st) != 0 || st.st_size == 0)
-            return fail(err, errlen, REPORT_ENOPLOT, "gnuplot wrote no %s (see %s)", p, log);
-    }
-    unlink(log);
-    return REPORT_OK;
 }
 
 /* ---------------------------------------------------------------- runs */
@@ -317,7 +125,7 @@ static report_status read_slot(const proto_campaign *c, size_t run, const char *
     char perr[300];
     cJSON *doc = proto_json_parse_document(json, len, "result", perr, sizeof perr);
     if (doc == NULL)
-        return fail(err, errlen, REPORT_EINVAL, "run %s: %s", r->id, perr);
+        return report_fail(err, errlen, REPORT_EINVAL, "run %s: %s", r->id, perr);
     report_status st = REPORT_OK;
     const cJSON *oc = cJSON_GetObjectItemCaseSensitive(doc, "outcome");
     const cJSON *scene = cJSON_GetObjectItemCaseSensitive(doc, "scene");
@@ -327,18 +135,18 @@ static report_status read_slot(const proto_campaign *c, size_t run, const char *
         !get_int(doc, "steps", &d->steps) || !get_num(doc, "f_gro", &d->f_gro, true) ||
         !get_num(doc, "time", &d->time, false) || !get_num(doc, "wall_seconds", &d->wall, false) ||
         !cJSON_IsString(oc) || strlen(oc->valuestring) >= sizeof d->outcome) {
-        st = fail(err, errlen, REPORT_EINVAL,
+        st = report_fail(err, errlen, REPORT_EINVAL,
                   "run %s: its result.json lacks a field of a result (n_total, n_target, n_projectile, n_largest, "
                   "steps, f_gro, time, wall_seconds, outcome)",
                   r->id);
     } else if (!report_search_scene_x(c, scene, &d->x)) {
-        st = fail(err, errlen, REPORT_EINVAL, "run %s: its result's scene has no number at %s", r->id, c->search.key);
+        st = report_fail(err, errlen, REPORT_EINVAL, "run %s: its result's scene has no number at %s", r->id, c->search.key);
     } else {
         snprintf(d->outcome, sizeof d->outcome, "%s", oc->valuestring);
         proto_campaign_run slot;
         char serr[600];
         if (proto_campaign_slot(c, run, d->x, &slot, serr, sizeof serr) != DUST_OK) {
-            st = fail(err, errlen, REPORT_EINVAL, "run %s: its result is at %s = %.17g, which is no slot of it: %s",
+            st = report_fail(err, errlen, REPORT_EINVAL, "run %s: its result is at %s = %.17g, which is no slot of it: %s",
                       r->id, c->search.key, d->x, serr);
         } else {
             char *got = proto_json_exact_text(scene, false);
@@ -346,9 +154,9 @@ static report_status read_slot(const proto_campaign *c, size_t run, const char *
             char *want = w != NULL ? proto_json_exact_text(w, false) : NULL;
             cJSON_Delete(w);
             if (got == NULL || want == NULL)
-                st = fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
+                st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
             else if (strcmp(got, want) != 0 || slot.x != d->x)
-                st = fail(err, errlen, REPORT_EINVAL,
+                st = report_fail(err, errlen, REPORT_EINVAL,
                           "run %s: its result.json is the result of another scene than the slot's at %s = %.17g "
                           "(seed, group or x differ); it was not written for this campaign",
                           r->id, c->search.key, d->x);
@@ -371,7 +179,7 @@ report_status report_search_result(const proto_campaign *c, size_t run, const ch
                                    dust_search_state *state, char outcome[16], char *err, size_t errlen)
 {
     if (!c->search.on || run >= c->n_runs || json == NULL)
-        return fail(err, errlen, REPORT_EINVAL, "not a result of a search slot");
+        return report_fail(err, errlen, REPORT_EINVAL, "not a result of a search slot");
     slot_data d;
     memset(&d, 0, sizeof d);
     report_status st = read_slot(c, run, json, len, &d, err, errlen);
@@ -442,14 +250,14 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
     if (err != NULL && errlen > 0)
         err[0] = '\0';
     if (!c->search.on)
-        return fail(err, errlen, REPORT_EINVAL, "campaign %s is not a threshold search", c->name);
+        return report_fail(err, errlen, REPORT_EINVAL, "campaign %s is not a threshold search", c->name);
     const size_t budget = c->search.budget, np = c->n_points;
     slot_data *sd = calloc(c->n_runs + 1, sizeof *sd);
     sgroup *gr = calloc(np + 1, sizeof *gr);
     dust_search_slot *sl = calloc(budget + 1, sizeof *sl);
     if (sd == NULL || gr == NULL || sl == NULL) {
         free(sd), free(gr), free(sl);
-        return fail(err, errlen, REPORT_ENOMEM, "out of memory");
+        return report_fail(err, errlen, REPORT_ENOMEM, "out of memory");
     }
     report_status st = REPORT_OK;
     size_t finished = 0;
@@ -494,7 +302,7 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
         }
         g->marginal = malloc(spec.n_xc * sizeof *g->marginal);
         if (g->marginal == NULL) {
-            st = fail(err, errlen, REPORT_ENOMEM, "out of memory");
+            st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory");
             break;
         }
         for (size_t i = 0; i < CURVE_POINTS; i++)
@@ -503,7 +311,7 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
         if (ss == DUST_SEARCH_OK)
             ss = dust_search_curve(&spec, sl, n, g->cx, CURVE_POINTS, 0.95, g->cm, g->clo, g->chi, msg, sizeof msg);
         if (ss != DUST_SEARCH_OK)
-            st = fail(err, errlen, ss == DUST_SEARCH_ENOMEM ? REPORT_ENOMEM : REPORT_EINVAL, "group p%zu: %s", p, msg);
+            st = report_fail(err, errlen, ss == DUST_SEARCH_ENOMEM ? REPORT_ENOMEM : REPORT_EINVAL, "group p%zu: %s", p, msg);
         g->reached = g->sum.sd <= spec.precision;
     }
     bool pooled_ok = false;
@@ -515,7 +323,7 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
         double *gv = malloc(np * sizeof *gv);
         const double **mg = malloc(np * sizeof *mg);
         if (gv == NULL || mg == NULL) {
-            st = fail(err, errlen, REPORT_ENOMEM, "out of memory");
+            st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory");
         } else {
             size_t ng = 0;
             for (size_t p = 0; p < np; p++)
@@ -536,97 +344,97 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
 
     /* 3. tables and figures' data */
     char absdir[PATH_MAX];
-    if (st == REPORT_OK && mkdir_p(out_dir) != 0)
-        st = fail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
+    if (st == REPORT_OK && report_mkdir_p(out_dir) != 0)
+        st = report_fail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
     if (st == REPORT_OK && realpath(out_dir, absdir) == NULL)
-        st = fail(err, errlen, REPORT_EIO, "cannot resolve %s: %s", out_dir, strerror(errno));
+        st = report_fail(err, errlen, REPORT_EIO, "cannot resolve %s: %s", out_dir, strerror(errno));
     sbuf rc = {0}, tc = {0}, pc = {0}, gp = {0}, md = {0}, td = {0}, pd = {0};
     sbuf *cd = calloc(np + 1, sizeof *cd), *rd = calloc(np + 1, sizeof *rd);
     char **pngs = calloc(np + 2, sizeof *pngs);
     if (st == REPORT_OK && (cd == NULL || rd == NULL || pngs == NULL))
-        st = fail(err, errlen, REPORT_ENOMEM, "out of memory");
+        st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory");
     char t[256], a1[40], a2[40], a3[40], a4[40], a5[40], a6[40];
     if (st == REPORT_OK) {
         /* runs.csv */
-        sb_printf(&rc, "job,point,");
+        report_sb_printf(&rc, "job,point,");
         for (size_t k = 0; k < c->n_keys; k++)
-            csv_field(&rc, c->keys[k].path, false);
-        csv_field(&rc, c->search.key, false);
-        sb_printf(&rc, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,success,steps,time,wall_seconds\n");
+            report_csv_field(&rc, c->keys[k].path, false);
+        report_csv_field(&rc, c->search.key, false);
+        report_sb_printf(&rc, "run,seed,state,n_total,n_target,n_largest,f_gro,outcome,success,steps,time,wall_seconds\n");
         for (size_t i = 0; i < c->n_runs; i++) {
             const proto_campaign_run *r = &c->runs[i];
             const slot_data *d = &sd[i];
-            sb_printf(&rc, "%s,%zu,", r->id, r->point);
+            report_sb_printf(&rc, "%s,%zu,", r->id, r->point);
             for (size_t k = 0; k < c->n_keys; k++)
-                csv_field(&rc, value_text(c, r->point, k, t, sizeof t), false);
-            sb_printf(&rc, "%s,%u,%" PRIu64 ",", num(a1, sizeof a1, d->x), r->run, r->seed);
-            csv_field(&rc, runs[i].state != NULL ? runs[i].state : "", false);
+                report_csv_field(&rc, report_value_text(c, r->point, k, t, sizeof t), false);
+            report_sb_printf(&rc, "%s,%u,%" PRIu64 ",", report_num(a1, sizeof a1, d->x), r->run, r->seed);
+            report_csv_field(&rc, runs[i].state != NULL ? runs[i].state : "", false);
             if (d->have_numbers)
-                sb_printf(&rc, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%s,%" PRId64 ",%s,%s\n", d->n_total,
-                          d->n_target, d->n_largest, num(a2, sizeof a2, d->f_gro), d->outcome,
+                report_sb_printf(&rc, "%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%s,%s,%" PRId64 ",%s,%s\n", d->n_total,
+                          d->n_target, d->n_largest, report_num(a2, sizeof a2, d->f_gro), d->outcome,
                           d->state == DUST_SEARCH_SUCCESS ? "1" : d->state == DUST_SEARCH_FAILURE ? "0" : "",
-                          d->steps, num(a3, sizeof a3, d->time), num(a4, sizeof a4, d->wall));
+                          d->steps, report_num(a3, sizeof a3, d->time), report_num(a4, sizeof a4, d->wall));
             else
-                sb_printf(&rc, ",,,,,,,,\n");
+                report_sb_printf(&rc, ",,,,,,,,\n");
         }
         /* threshold.csv */
-        sb_printf(&tc, "group,point,");
+        report_sb_printf(&tc, "group,point,");
         for (size_t k = 0; k < c->n_keys; k++)
-            csv_field(&tc, c->keys[k].path, false);
-        sb_printf(&tc, "x_c,sd,median,ci68_lo,ci68_hi,ci95_lo,ci95_hi,sigma,sigma_lo,sigma_hi,p_falling,runs_used,"
+            report_csv_field(&tc, c->keys[k].path, false);
+        report_sb_printf(&tc, "x_c,sd,median,ci68_lo,ci68_hi,ci95_lo,ci95_hi,sigma,sigma_lo,sigma_hi,p_falling,runs_used,"
                        "outcomes,successes,void,unfinished,precision,precision_reached,p_edge_lo,p_edge_hi\n");
         for (size_t p = 0; p < np; p++) {
             const sgroup *g = &gr[p];
             const dust_search_summary *s = &g->sum;
-            sb_printf(&tc, "%s,%zu,", group_name(c, p, t, sizeof t), p);
+            report_sb_printf(&tc, "%s,%zu,", group_name(c, p, t, sizeof t), p);
             for (size_t k = 0; k < c->n_keys; k++)
-                csv_field(&tc, value_text(c, p, k, t, sizeof t), false);
-            sb_printf(&tc, "%s,%s,%s,", num(a1, sizeof a1, s->mean), num(a2, sizeof a2, s->sd),
-                      num(a3, sizeof a3, s->median));
-            sb_printf(&tc, "%s,%s,%s,%s,", num(a1, sizeof a1, s->ci68[0]), num(a2, sizeof a2, s->ci68[1]),
-                      num(a3, sizeof a3, s->ci95[0]), num(a4, sizeof a4, s->ci95[1]));
-            sb_printf(&tc, "%s,%s,%s,%s,", num(a1, sizeof a1, s->sigma_mean), num(a2, sizeof a2, s->sigma_ci68[0]),
-                      num(a3, sizeof a3, s->sigma_ci68[1]), num(a4, sizeof a4, s->p_falling));
-            sb_printf(&tc, "%zu,%zu,%zu,%zu,%zu,%s,%d,%s,%s\n", g->chosen, g->outcomes, g->successes, g->voids,
-                      g->unfinished, num(a1, sizeof a1, c->search.precision), g->reached ? 1 : 0,
-                      num(a2, sizeof a2, s->p_edge_lo), num(a3, sizeof a3, s->p_edge_hi));
+                report_csv_field(&tc, report_value_text(c, p, k, t, sizeof t), false);
+            report_sb_printf(&tc, "%s,%s,%s,", report_num(a1, sizeof a1, s->mean), report_num(a2, sizeof a2, s->sd),
+                      report_num(a3, sizeof a3, s->median));
+            report_sb_printf(&tc, "%s,%s,%s,%s,", report_num(a1, sizeof a1, s->ci68[0]), report_num(a2, sizeof a2, s->ci68[1]),
+                      report_num(a3, sizeof a3, s->ci95[0]), report_num(a4, sizeof a4, s->ci95[1]));
+            report_sb_printf(&tc, "%s,%s,%s,%s,", report_num(a1, sizeof a1, s->sigma_mean), report_num(a2, sizeof a2, s->sigma_ci68[0]),
+                      report_num(a3, sizeof a3, s->sigma_ci68[1]), report_num(a4, sizeof a4, s->p_falling));
+            report_sb_printf(&tc, "%zu,%zu,%zu,%zu,%zu,%s,%d,%s,%s\n", g->chosen, g->outcomes, g->successes, g->voids,
+                      g->unfinished, report_num(a1, sizeof a1, c->search.precision), g->reached ? 1 : 0,
+                      report_num(a2, sizeof a2, s->p_edge_lo), report_num(a3, sizeof a3, s->p_edge_hi));
         }
         if (pooled_ok) {
-            sb_printf(&pc, "g_ref,a,a_sd,a_ci95_lo,a_ci95_hi,b,b_sd,b_ci68_lo,b_ci68_hi,b_ci95_lo,b_ci95_hi,"
+            report_sb_printf(&pc, "g_ref,a,a_sd,a_ci95_lo,a_ci95_hi,b,b_sd,b_ci68_lo,b_ci68_hi,b_ci95_lo,b_ci95_hi,"
                            "p_b_negative\n");
-            sb_printf(&pc, "%s,%s,%s,%s,%s,", num(a1, sizeof a1, po.g_ref), num(a2, sizeof a2, po.a_mean),
-                      num(a3, sizeof a3, po.a_sd), num(a4, sizeof a4, po.a_ci95[0]), num(a5, sizeof a5, po.a_ci95[1]));
-            sb_printf(&pc, "%s,%s,%s,%s,%s,%s,%s\n", num(a1, sizeof a1, po.b_mean), num(a2, sizeof a2, po.b_sd),
-                      num(a3, sizeof a3, po.b_ci68[0]), num(a4, sizeof a4, po.b_ci68[1]),
-                      num(a5, sizeof a5, po.b_ci95[0]), num(a6, sizeof a6, po.b_ci95[1]),
-                      num(t, sizeof t, po.p_b_negative));
+            report_sb_printf(&pc, "%s,%s,%s,%s,%s,", report_num(a1, sizeof a1, po.g_ref), report_num(a2, sizeof a2, po.a_mean),
+                      report_num(a3, sizeof a3, po.a_sd), report_num(a4, sizeof a4, po.a_ci95[0]), report_num(a5, sizeof a5, po.a_ci95[1]));
+            report_sb_printf(&pc, "%s,%s,%s,%s,%s,%s,%s\n", report_num(a1, sizeof a1, po.b_mean), report_num(a2, sizeof a2, po.b_sd),
+                      report_num(a3, sizeof a3, po.b_ci68[0]), report_num(a4, sizeof a4, po.b_ci68[1]),
+                      report_num(a5, sizeof a5, po.b_ci95[0]), report_num(a6, sizeof a6, po.b_ci95[1]),
+                      report_num(t, sizeof t, po.p_b_negative));
         }
         /* figure data */
         for (size_t p = 0; p < np; p++) {
             const sgroup *g = &gr[p];
-            sb_printf(&cd[p], "# x P_mean P_lo95 P_hi95\n");
+            report_sb_printf(&cd[p], "# x P_mean P_lo95 P_hi95\n");
             for (size_t i = 0; i < CURVE_POINTS; i++)
-                sb_printf(&cd[p], "%s %s %s %s\n", num(a1, sizeof a1, g->cx[i]), num(a2, sizeof a2, g->cm[i]),
-                          num(a3, sizeof a3, g->clo[i]), num(a4, sizeof a4, g->chi[i]));
-            sb_printf(&rd[p], "# x outcome(1 success, 0 not) slot\n");
+                report_sb_printf(&cd[p], "%s %s %s %s\n", report_num(a1, sizeof a1, g->cx[i]), report_num(a2, sizeof a2, g->cm[i]),
+                          report_num(a3, sizeof a3, g->clo[i]), report_num(a4, sizeof a4, g->chi[i]));
+            report_sb_printf(&rd[p], "# x outcome(1 success, 0 not) slot\n");
             for (size_t k = 0; k < budget; k++) {
                 const slot_data *d = &sd[p * budget + k];
                 if (d->state == DUST_SEARCH_SUCCESS || d->state == DUST_SEARCH_FAILURE)
-                    sb_printf(&rd[p], "%s %d %zu\n", num(a1, sizeof a1, d->x), d->state == DUST_SEARCH_SUCCESS,
+                    report_sb_printf(&rd[p], "%s %d %zu\n", report_num(a1, sizeof a1, d->x), d->state == DUST_SEARCH_SUCCESS,
                               k + 1);
             }
             if (gr[p].outcomes == 0)
-                sb_printf(&rd[p], "NaN NaN 0\n");
+                report_sb_printf(&rd[p], "NaN NaN 0\n");
         }
-        sb_printf(&td, "# g x_c ci68_lo ci68_hi ci95_lo ci95_hi (groups with outcomes)\n");
+        report_sb_printf(&td, "# g x_c ci68_lo ci68_hi ci95_lo ci95_hi (groups with outcomes)\n");
         for (size_t p = 0; p < np; p++) {
             const sgroup *g = &gr[p];
             if (g->outcomes == 0)
                 continue;
             double gx = tkey == 0 ? proto_campaign_number(c, p, 0) : (double)p;
-            sb_printf(&td, "%s %s %s %s ", num(a1, sizeof a1, gx), num(a2, sizeof a2, g->sum.mean),
-                      num(a3, sizeof a3, g->sum.ci68[0]), num(a4, sizeof a4, g->sum.ci68[1]));
-            sb_printf(&td, "%s %s\n", num(a1, sizeof a1, g->sum.ci95[0]), num(a2, sizeof a2, g->sum.ci95[1]));
+            report_sb_printf(&td, "%s %s %s %s ", report_num(a1, sizeof a1, gx), report_num(a2, sizeof a2, g->sum.mean),
+                      report_num(a3, sizeof a3, g->sum.ci68[0]), report_num(a4, sizeof a4, g->sum.ci68[1]));
+            report_sb_printf(&td, "%s %s\n", report_num(a1, sizeof a1, g->sum.ci95[0]), report_num(a2, sizeof a2, g->sum.ci95[1]));
         }
         if (pooled_ok) {
             double gmin = INFINITY, gmax = -INFINITY;
@@ -634,11 +442,11 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
                 gmin = fmin(gmin, c->keys[0].numbers[v]);
                 gmax = fmax(gmax, c->keys[0].numbers[v]);
             }
-            sb_printf(&pd, "# g a+b*ln(g/g_ref)\n");
+            report_sb_printf(&pd, "# g a+b*ln(g/g_ref)\n");
             for (int i = 0; i < POOLED_POINTS; i++) {
                 double gx = gmin * pow(gmax / gmin, (double)i / (POOLED_POINTS - 1));
-                sb_printf(&pd, "%s %s\n", num(a1, sizeof a1, gx),
-                          num(a2, sizeof a2, po.a_mean + po.b_mean * log(gx / po.g_ref)));
+                report_sb_printf(&pd, "%s %s\n", report_num(a1, sizeof a1, gx),
+                          report_num(a2, sizeof a2, po.a_mean + po.b_mean * log(gx / po.g_ref)));
             }
         }
         /* figures.gp */
@@ -648,10 +456,10 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
             proto_campaign_key k0 = c->keys[0];
             report_key_label(&k0, true, gl, sizeof gl);
         }
-        sb_printf(&gp, "# figures of search campaign %s (written by libdustreport; run: gnuplot figures.gp)\n",
+        report_sb_printf(&gp, "# figures of search campaign %s (written by libdustreport; run: gnuplot figures.gp)\n",
                   c->name);
-        sb_printf(&gp, "set terminal pngcairo size 1000,680 noenhanced font 'sans,11'\n");
-        sb_printf(&gp, "set datafile missing 'NaN'\nset grid\nset key outside center bottom vertical maxrows 3\n");
+        report_sb_printf(&gp, "set terminal pngcairo size 1000,680 noenhanced font 'sans,11'\n");
+        report_sb_printf(&gp, "set datafile missing 'NaN'\nset grid\nset key outside center bottom vertical maxrows 3\n");
         size_t n_png = 0;
         for (size_t p = 0; p < np; p++) {
             const sgroup *g = &gr[p];
@@ -661,73 +469,73 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
             if (pngs[n_png] == NULL)
                 rc.failed = true;
             n_png++;
-            sb_printf(&gp, "unset object\nunset arrow\nset output ");
-            gp_quote(&gp, png);
+            report_sb_printf(&gp, "unset object\nunset arrow\nset output ");
+            report_gp_quote(&gp, png);
             snprintf(ctitle, sizeof ctitle, "%s group p%zu (%s)", c->name, p,
                      proto_campaign_point_text(c, p, pt, sizeof pt));
-            sb_printf(&gp, "\nset title ");
-            gp_quote(&gp, ctitle);
-            sb_printf(&gp, "\nset xlabel ");
-            gp_quote(&gp, xl);
-            sb_printf(&gp, "\nset ylabel 'P(success)'\nset yrange [-0.05:1.05]\nset xrange [%s:%s]\n",
-                      num(a1, sizeof a1, c->search.lo), num(a2, sizeof a2, c->search.hi));
+            report_sb_printf(&gp, "\nset title ");
+            report_gp_quote(&gp, ctitle);
+            report_sb_printf(&gp, "\nset xlabel ");
+            report_gp_quote(&gp, xl);
+            report_sb_printf(&gp, "\nset ylabel 'P(success)'\nset yrange [-0.05:1.05]\nset xrange [%s:%s]\n",
+                      report_num(a1, sizeof a1, c->search.lo), report_num(a2, sizeof a2, c->search.hi));
             if (g->outcomes > 0) {
-                sb_printf(&gp, "set object 1 rect from %s, graph 0 to %s, graph 1 behind fc rgb '#eeeeee' fs solid "
+                report_sb_printf(&gp, "set object 1 rect from %s, graph 0 to %s, graph 1 behind fc rgb '#eeeeee' fs solid "
                                "noborder\n",
-                          num(a1, sizeof a1, g->sum.ci95[0]), num(a2, sizeof a2, g->sum.ci95[1]));
-                sb_printf(&gp, "set arrow 1 from %s, graph 0 to %s, graph 1 nohead lw 1.5 dt 2 lc rgb '#555555'\n",
-                          num(a1, sizeof a1, g->sum.mean), num(a2, sizeof a2, g->sum.mean));
+                          report_num(a1, sizeof a1, g->sum.ci95[0]), report_num(a2, sizeof a2, g->sum.ci95[1]));
+                report_sb_printf(&gp, "set arrow 1 from %s, graph 0 to %s, graph 1 nohead lw 1.5 dt 2 lc rgb '#555555'\n",
+                          report_num(a1, sizeof a1, g->sum.mean), report_num(a2, sizeof a2, g->sum.mean));
             }
             snprintf(ctitle, sizeof ctitle, "x_c = %.4g +- %.2g (runs: %zu)", g->sum.mean, g->sum.sd, g->outcomes);
-            sb_printf(&gp, "plot 'search_p%zu.dat' using 1:3:4 with filledcurves lc rgb '#9ecae1' title "
+            report_sb_printf(&gp, "plot 'search_p%zu.dat' using 1:3:4 with filledcurves lc rgb '#9ecae1' title "
                            "'95 %% band', \\\n     '' using 1:2 with lines lw 2 lc rgb '#08519c' title ",
                       p);
-            gp_quote(&gp, ctitle);
-            sb_printf(&gp, ", \\\n     'search_p%zu_runs.dat' using 1:2 with points pt 7 ps 1.3 lc rgb '#d62728' "
+            report_gp_quote(&gp, ctitle);
+            report_sb_printf(&gp, ", \\\n     'search_p%zu_runs.dat' using 1:2 with points pt 7 ps 1.3 lc rgb '#d62728' "
                            "title 'runs (1 = success)'\n",
                       p);
         }
-        sb_printf(&gp, "unset object\nunset arrow\nset output 'threshold.png'\n");
+        report_sb_printf(&gp, "unset object\nunset arrow\nset output 'threshold.png'\n");
         snprintf(t, sizeof t, "%s: threshold %s against %s", c->name, c->search.key,
                  tkey == 0 ? c->keys[0].path : "group");
-        sb_printf(&gp, "set title ");
-        gp_quote(&gp, t);
-        sb_printf(&gp, "\nset xlabel ");
-        gp_quote(&gp, gl);
-        sb_printf(&gp, "\nset ylabel ");
+        report_sb_printf(&gp, "set title ");
+        report_gp_quote(&gp, t);
+        report_sb_printf(&gp, "\nset xlabel ");
+        report_gp_quote(&gp, gl);
+        report_sb_printf(&gp, "\nset ylabel ");
         snprintf(t, sizeof t, "x_c of %s (68 %%, 95 %% intervals)", xl);
-        gp_quote(&gp, t);
-        sb_printf(&gp, "\nset autoscale x\nset offsets graph 0.05, graph 0.05, 0, 0\nset yrange [%s:%s]\n",
-                  num(a1, sizeof a1, c->search.lo), num(a2, sizeof a2, c->search.hi));
-        sb_printf(&gp, "plot 'threshold.dat' using 1:2:5:6 with yerrorbars pt 7 ps 1.2 lw 1 lc rgb '#08519c' "
+        report_gp_quote(&gp, t);
+        report_sb_printf(&gp, "\nset autoscale x\nset offsets graph 0.05, graph 0.05, 0, 0\nset yrange [%s:%s]\n",
+                  report_num(a1, sizeof a1, c->search.lo), report_num(a2, sizeof a2, c->search.hi));
+        report_sb_printf(&gp, "plot 'threshold.dat' using 1:2:5:6 with yerrorbars pt 7 ps 1.2 lw 1 lc rgb '#08519c' "
                        "title 'x_c, 95 %%', \\\n     '' using 1:2:3:4 with yerrorbars pt 7 ps 1.2 lw 3 lc rgb "
                        "'#08519c' title '68 %%'");
         if (pooled_ok) {
             snprintf(t, sizeof t, "pooled: x_c = %.4g %+.4g ln(g / %.4g), b in [%.3g, %.3g] (95 %%)", po.a_mean,
                      po.b_mean, po.g_ref, po.b_ci95[0], po.b_ci95[1]);
-            sb_printf(&gp, ", \\\n     'pooled.dat' using 1:2 with lines lw 2 dt 2 lc rgb '#d62728' title ");
-            gp_quote(&gp, t);
+            report_sb_printf(&gp, ", \\\n     'pooled.dat' using 1:2 with lines lw 2 dt 2 lc rgb '#d62728' title ");
+            report_gp_quote(&gp, t);
         }
-        sb_printf(&gp, "\n");
+        report_sb_printf(&gp, "\n");
         pngs[n_png] = strdup("threshold.png");
         if (pngs[n_png] == NULL)
             rc.failed = true;
         n_png++;
 
         /* write the tables */
-        if ((st = write_file(absdir, "runs.csv", &rc, err, errlen)) == REPORT_OK &&
-            (st = write_file(absdir, "threshold.csv", &tc, err, errlen)) == REPORT_OK &&
-            (!pooled_ok || (st = write_file(absdir, "pooled.csv", &pc, err, errlen)) == REPORT_OK) &&
-            (st = write_file(absdir, "threshold.dat", &td, err, errlen)) == REPORT_OK &&
-            (!pooled_ok || (st = write_file(absdir, "pooled.dat", &pd, err, errlen)) == REPORT_OK) &&
-            (st = write_file(absdir, "figures.gp", &gp, err, errlen)) == REPORT_OK) {
+        if ((st = report_write_file(absdir, "runs.csv", &rc, err, errlen)) == REPORT_OK &&
+            (st = report_write_file(absdir, "threshold.csv", &tc, err, errlen)) == REPORT_OK &&
+            (!pooled_ok || (st = report_write_file(absdir, "pooled.csv", &pc, err, errlen)) == REPORT_OK) &&
+            (st = report_write_file(absdir, "threshold.dat", &td, err, errlen)) == REPORT_OK &&
+            (!pooled_ok || (st = report_write_file(absdir, "pooled.dat", &pd, err, errlen)) == REPORT_OK) &&
+            (st = report_write_file(absdir, "figures.gp", &gp, err, errlen)) == REPORT_OK) {
             for (size_t p = 0; st == REPORT_OK && p < np; p++) {
                 char nm[64];
                 snprintf(nm, sizeof nm, "search_p%zu.dat", p);
-                st = write_file(absdir, nm, &cd[p], err, errlen);
+                st = report_write_file(absdir, nm, &cd[p], err, errlen);
                 snprintf(nm, sizeof nm, "search_p%zu_runs.dat", p);
                 if (st == REPORT_OK)
-                    st = write_file(absdir, nm, &rd[p], err, errlen);
+                    st = report_write_file(absdir, nm, &rd[p], err, errlen);
             }
         }
         if (st == REPORT_OK && !pooled_ok) { /* none from an earlier report of this folder */
@@ -746,33 +554,33 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
                 snprintf(note, sizeof note, "figures were not asked for.");
             else if (finished == 0)
                 snprintf(note, sizeof note, "no run has finished yet.");
-            else if ((fig = run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, pngs, n_png, note,
-                                        sizeof note)) == REPORT_OK)
+            else if ((fig = report_run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir,
+                                               (const char *const *)pngs, n_png, note, sizeof note)) == REPORT_OK)
                 drawn = true;
         }
         /* report.md */
         if (st == REPORT_OK) {
             char sn[64];
             success_names(c, sn, sizeof sn);
-            sb_printf(&md, "# Threshold search %s\n\n", c->name);
+            report_sb_printf(&md, "# Threshold search %s\n\n", c->name);
             if (c->description[0])
-                sb_printf(&md, "%s\n\n", c->description);
-            sb_printf(&md, "Search key `%s` over [%s, %s]; threshold x_c where P(success) = %s; success = %s; "
+                report_sb_printf(&md, "%s\n\n", c->description);
+            report_sb_printf(&md, "Search key `%s` over [%s, %s]; threshold x_c where P(success) = %s; success = %s; "
                            "budget %zu runs per group, %zu in flight, stop at sd(x_c) <= %s. "
                            "Model and chooser: docs/search.md (probit with a %.2g lapse, direction from the data, "
                            "grid posterior).\n\n",
-                      c->search.key, num(a1, sizeof a1, c->search.lo), num(a2, sizeof a2, c->search.hi),
-                      num(a3, sizeof a3, c->search.target), sn, c->search.budget, c->search.batch,
-                      num(a4, sizeof a4, c->search.precision), DUST_SEARCH_DEFAULT_LAPSE);
-            sb_printf(&md, "%zu of %zu slots finished with a result.\n\n", finished, c->n_runs);
-            sb_printf(&md, "## Thresholds\n\n| group | point | runs used | outcomes (successes) | void | unfinished | "
+                      c->search.key, report_num(a1, sizeof a1, c->search.lo), report_num(a2, sizeof a2, c->search.hi),
+                      report_num(a3, sizeof a3, c->search.target), sn, c->search.budget, c->search.batch,
+                      report_num(a4, sizeof a4, c->search.precision), DUST_SEARCH_DEFAULT_LAPSE);
+            report_sb_printf(&md, "%zu of %zu slots finished with a result.\n\n", finished, c->n_runs);
+            report_sb_printf(&md, "## Thresholds\n\n| group | point | runs used | outcomes (successes) | void | unfinished | "
                            "x_c | sd | 68 %% interval | 95 %% interval | sigma | P(success below x_c) | "
                            "precision reached |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
             for (size_t p = 0; p < np; p++) {
                 const sgroup *g = &gr[p];
                 const dust_search_summary *s = &g->sum;
                 char pt[256];
-                sb_printf(&md, "| p%zu | %s | %zu | %zu (%zu) | %zu | %zu | %.4g | %.2g | [%.4g, %.4g] | "
+                report_sb_printf(&md, "| p%zu | %s | %zu | %zu (%zu) | %zu | %zu | %.4g | %.2g | [%.4g, %.4g] | "
                                "[%.4g, %.4g] | %.2g | %.2f | %s |\n",
                           p, proto_campaign_point_text(c, p, pt, sizeof pt), g->chosen, g->outcomes, g->successes,
                           g->voids, g->unfinished, s->mean, s->sd, s->ci68[0], s->ci68[1], s->ci95[0], s->ci95[1],
@@ -780,43 +588,43 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
             }
             for (size_t p = 0; p < np; p++)
                 if (gr[p].outcomes > 0 && (gr[p].sum.p_edge_lo > 0.2 || gr[p].sum.p_edge_hi > 0.2))
-                    sb_printf(&md, "\nGroup p%zu: %.0f %% of the posterior lies in the %s 5 %% of the range: the "
+                    report_sb_printf(&md, "\nGroup p%zu: %.0f %% of the posterior lies in the %s 5 %% of the range: the "
                                    "threshold may lie outside it.\n",
                               p, 100 * fmax(gr[p].sum.p_edge_lo, gr[p].sum.p_edge_hi),
                               gr[p].sum.p_edge_lo > gr[p].sum.p_edge_hi ? "lowest" : "highest");
             if (pooled_ok)
-                sb_printf(&md, "\nPooled fit x_c = a + b ln(g / g_ref), g_ref = %.4g: a = %.4g +- %.2g, "
+                report_sb_printf(&md, "\nPooled fit x_c = a + b ln(g / g_ref), g_ref = %.4g: a = %.4g +- %.2g, "
                                "b = %.4g +- %.2g, 68 %% [%.4g, %.4g], 95 %% [%.4g, %.4g]; P(b < 0) = %.3f.\n",
                           po.g_ref, po.a_mean, po.a_sd, po.b_mean, po.b_sd, po.b_ci68[0], po.b_ci68[1], po.b_ci95[0],
                           po.b_ci95[1], po.p_b_negative);
             else if (c->search.pooled)
-                sb_printf(&md, "\nPooled fit asked for, %s.\n", pooled_note);
-            sb_printf(&md, "\n## Runs\n");
+                report_sb_printf(&md, "\nPooled fit asked for, %s.\n", pooled_note);
+            report_sb_printf(&md, "\n## Runs\n");
             for (size_t p = 0; p < np; p++) {
                 char pt[256];
-                sb_printf(&md, "\n### Group p%zu (%s)\n\n| slot | job | %s | state | outcome |\n|---|---|---|---|---|\n",
+                report_sb_printf(&md, "\n### Group p%zu (%s)\n\n| slot | job | %s | state | outcome |\n|---|---|---|---|---|\n",
                           p, proto_campaign_point_text(c, p, pt, sizeof pt), c->search.key);
                 for (size_t k = 0; k < budget; k++) {
                     const slot_data *d = &sd[p * budget + k];
                     if (!d->chosen)
                         continue;
                     const char *state = runs[p * budget + k].state;
-                    sb_printf(&md, "| %zu | %s | %s | %s | %s |\n", k + 1, c->runs[p * budget + k].id,
-                              isnan(d->x) ? "" : num(a1, sizeof a1, d->x), state != NULL ? state : "",
+                    report_sb_printf(&md, "| %zu | %s | %s | %s | %s |\n", k + 1, c->runs[p * budget + k].id,
+                              isnan(d->x) ? "" : report_num(a1, sizeof a1, d->x), state != NULL ? state : "",
                               d->have_numbers ? d->outcome : "");
                 }
             }
-            sb_printf(&md, "\n## Figures\n\n");
+            report_sb_printf(&md, "\n## Figures\n\n");
             if (drawn) {
                 for (size_t p = 0; p < np; p++)
-                    sb_printf(&md, "![group p%zu](search_p%zu.png)\n", p, p);
-                sb_printf(&md, "![threshold](threshold.png)\n");
+                    report_sb_printf(&md, "![group p%zu](search_p%zu.png)\n", p, p);
+                report_sb_printf(&md, "![threshold](threshold.png)\n");
             } else {
-                sb_printf(&md, "Not drawn: %s\n", note);
+                report_sb_printf(&md, "Not drawn: %s\n", note);
             }
-            st = write_file(absdir, "report.md", &md, err, errlen);
+            st = report_write_file(absdir, "report.md", &md, err, errlen);
             if (st == REPORT_OK && fig != REPORT_OK)
-                st = fail(err, errlen, fig, "%s", note);
+                st = report_fail(err, errlen, fig, "%s", note);
         }
     }
     free(rc.s), free(tc.s), free(pc.s), free(gp.s), free(md.s), free(td.s), free(pd.s);

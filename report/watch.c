@@ -8,6 +8,7 @@
 #define _GNU_SOURCE /* realpath, posix_spawn_file_actions_addchdir_np */
 
 #include "watch.h"
+#include "report_util.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -25,12 +26,6 @@
 #include <cjson/cJSON.h>
 
 extern char **environ;
-
-#if defined(__GNUC__)
-#define PRINTF_LIKE(a, b) __attribute__((format(printf, a, b)))
-#else
-#define PRINTF_LIKE(a, b)
-#endif
 
 const char *const report_diag_columns[RW_NCOL] = {
     "step",         "t",         "contacts",  "contacts_between", "coordination", "compression_length", "separation",
@@ -259,31 +254,6 @@ report_status report_watch_summarize(const report_diag *d, int64_t decision_step
 }
 
 /* ----------------------------------------------------------- the files */
-
-int report_mkdir_p(const char *dir)
-{
-    char buf[PATH_MAX];
-    if (snprintf(buf, sizeof buf, "%s", dir) >= (int)sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    for (char *p = buf + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-            return -1;
-        *p = '/';
-    }
-    if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-        return -1;
-    struct stat st;
-    if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        errno = ENOTDIR;
-        return -1;
-    }
-    return 0;
-}
 
 /* A gnuplot single-quoted string ('' stands for '). */
 static void gq(FILE *f, const char *s)
