@@ -17,6 +17,7 @@
 #define ACTIVE_REL 1e-12      /* cells lighter than this x the heaviest are left out of the chooser */
 #define EXACT_PENDING 6       /* up to this many pending points: exact sum over outcomes */
 #define FANTASIES 64          /* beyond: this many seeded joint draws */
+#define GAIN_FLOOR 0.25       /* a candidate needs this share of the best information (the cost-weighted chooser) */
 #define POOLED_NB 201         /* slope grid of the pooled fit */
 
 static void set_msg(char *msg, size_t cap, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
@@ -510,7 +511,7 @@ static dust_search_status choose(const model *m, const double *w, const double *
     const size_t nt = 2 * nb;                            /* the target (s, x_c) over the box */
     double *mc = malloc(ncombo * nt * sizeof *mc);       /* marginal of (s, x_c) per combination */
     double *m1 = malloc(nt * sizeof *m1), *m0 = malloc(nt * sizeof *m0);
-    double *score = malloc(nx * sizeof *score);
+    double *score = malloc(2 * nx * sizeof *score);           /* the gain at each candidate, then its cost */
     size_t *drawn = malloc(ncombo * sizeof *drawn);
     if (!u || !pp || !mc || !m1 || !m0 || !score || !drawn) {
         free(u), free(pp), free(mc), free(m1), free(m0), free(score), free(drawn);
@@ -610,12 +611,25 @@ static dust_search_status choose(const model *m, const double *w, const double *
                 return DUST_SEARCH_EINVAL;
             }
         }
-        score[j] = gain / cst;
+        score[j] = gain;
+        score[nx + j] = cst;
     }
-    size_t best = j0;
-    for (size_t j = j0 + cs; j < nx; j += cs)
-        if (score[j] > score[best])
+    /* the most information per unit cost among the candidates that give at
+     * least GAIN_FLOOR of the best candidate's information: without the
+     * floor a point that tells almost nothing wins where it costs almost
+     * nothing (an end of the range where the outcome is certain and the run
+     * is 400 times cheaper).  Where costs vary by less than 1 / GAIN_FLOOR
+     * across the range the floor never binds. */
+    double gmax = 0;
+    for (size_t j = j0; j < nx; j += cs)
+        gmax = score[j] > gmax ? score[j] : gmax;
+    size_t best = nx;
+    for (size_t j = j0; j < nx; j += cs) {
+        if (score[j] < GAIN_FLOOR * gmax)
+            continue;
+        if (best == nx || score[j] / score[nx + j] > score[best] / score[nx + best])
             best = j;
+    }
     *x_out = dust_search_round(m->spec, m->xc[best]);
     free(u), free(pp), free(mc), free(m1), free(m0), free(score), free(drawn);
     return DUST_SEARCH_OK;

@@ -311,6 +311,35 @@ TEST(cost_weight_moves_points)
     CHECK(strncmp(msg, "search.cost", 11) == 0);
 }
 
+TEST(cheap_certain_points_do_not_win)
+{
+    /* a sequential search against a sharp step at 0.55 whose runs cost x^-24
+     * (the high end 700 times cheaper than the low): once the high end is
+     * known to fail, a run there tells almost nothing, and the chooser must
+     * not go back to it because it is cheap (search.c's GAIN_FLOOR; without
+     * it 8 of the first 16 runs went to x = 0.699) */
+    dust_search_spec sp = spec(20, 1, 0.001);
+    double pw = -24;
+    sp.cost = cost_pow;
+    sp.cost_ctx = &pw;
+    dust_search_slot sl[20];
+    memset(sl, 0, sizeof sl);
+    unsigned n = 0, at_top = 0;
+    char msg[256];
+    for (int it = 0; it < 16; it++) {
+        dust_search_plan_out o;
+        CHECK(dust_search_plan(&sp, sl, n, &o, msg, sizeof msg) == DUST_SEARCH_OK);
+        CHECK(o.n_new == 1);
+        if (o.n_new != 1)
+            break;
+        sl[n].x = o.x[0];
+        sl[n].state = o.x[0] < 0.55 ? DUST_SEARCH_SUCCESS : DUST_SEARCH_FAILURE;
+        at_top += o.x[0] > 0.69;
+        n++;
+    }
+    CHECK(at_top <= 3);
+}
+
 TEST(bad_slot_lists)
 {
     dust_search_spec sp = spec(5, 2, 0.01);
@@ -361,6 +390,7 @@ int main(void)
     RUN(precision_stops);
     RUN(void_slots);
     RUN(cost_weight_moves_points);
+    RUN(cheap_certain_points_do_not_win);
     RUN(bad_slot_lists);
     RUN(rounding);
     return test_summary();
