@@ -5,6 +5,7 @@
  *
  *   bench_throughput [--radius R] [--velocity V] [--steps N] [--threads 1,2]
  *                    [--effects full|normal] [--skip S] [--reps K] [--fixed-threads]
+ *                    [--sort none|morton|cell|random]
  *   bench_throughput [--radius R] [--velocity V] --write-lammps FILE
  *
  * Prints particle-steps per second and contact updates per second (existing
@@ -22,6 +23,16 @@
  * steps on one thread when that is faster on a busy machine, and each line
  * says how many ("solo").  Each line carries the load average (from
  * /proc/loadavg) before the run.
+ *
+ * --sort morton renumbers the grains of each aggregate (target, projectile)
+ * in the Morton (Z) order of cells of edge 2 r (ties by the old index)
+ * before the engine sees them: a measure of what particle locality gains
+ * (docs/performance.md "Particle locality").  It is a different scene
+ * numbering, so its state hash differs from the unsorted one's; the engine
+ * keeps the order it is given.  --sort random renumbers them in a fixed
+ * pseudo-random order: the worst case, to show what locality is worth;
+ * --sort cell in row-major order of those cells (x, then y, then z), the
+ * order of the neighbour build's cell keys (engine/nlist.c).
  *
  * --write-lammps FILE writes the scene's initial state as a LAMMPS data file
  * (atom_style sphere, SI) and FILE.vars with the time step, skin and
@@ -142,13 +153,106 @@ static int write_lammps(const char *path, const dust_system *sys, const dust_sce
     return fclose(f) ? -1 : 0;
 }
 
+/* Spreads the low 21 bits of v to every third bit. */
+static uint64_t spread3(uint64_t v)
+{
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffull;
+    v = (v | v << 16) & 0x1f0000ff0000ffull;
+    v = (v | v << 8) & 0x100f00f00f00f00full;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+    v = (v | v << 2) & 0x1249249249249249ull;
+    return v;
+}
+
+typedef struct sort_key {
+    uint64_t key;
+    int32_t idx;
+} sort_key;
+
+static int cmp_sort_key(const void *a, const void *b)
+{
+    const sort_key *x = a, *y = b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    return (x->idx > y->idx) - (x->idx < y->idx);
+}
+
+/* --sort morton: renumbers the particles of [0, n_target) and of [n_target, n)
+ * each in Morton order of cells of edge 2 r_max (rowmajor: in row-major
+ * order of those cells); contacts follow.  --sort
+ * random (random != 0): a fixed pseudo-random order instead, the worst case
+ * of locality. */
+static int sort_particles(dust_system *sys, int random, int rowmajor)
+{
+    size_t n = sys->n;
+    double rmax = 0.0;
+    for (int m = 0; m < sys->n_materials; m++)
+        if (sys->materials[m].radius > rmax)
+            rmax = sys->materials[m].radius;
+    double inv = 1.0 / (2.0 * rmax);
+    sort_key *k = malloc((n + 1) * sizeof *k);
+    int32_t *newid = malloc((n + 1) * sizeof *newid);
+    double *tmp = malloc((3 * n + 1) * sizeof *tmp);
+    uint8_t *mt = malloc(n + 1);
+    if (!k || !newid || !tmp || !mt) {
+        free(k);
+        free(newid);
+        free(tmp);
+        free(mt);
+        return -1;
+    }
+    size_t bounds[3] = {0, sys->n_target ? sys->n_target : n, n};
+    for (int part = 0; part < 2; part++) {
+        size_t a = bounds[part], b = bounds[part + 1];
+        for (size_t i = a; i < b; i++) {
+            uint64_t c[3];
+            for (int d = 0; d < 3; d++)
+                c[d] = (uint64_t)((int64_t)floor(sys->x[3 * i + d] * inv) + (1 << 20));
+            k[i].key = spread3(c[0]) << 2 | spread3(c[1]) << 1 | spread3(c[2]);
+            if (rowmajor) /* the neighbour build's cell order: x, then y, then z */
+                k[i].key = c[0] << 42 | c[1] << 21 | c[2];
+            if (random) { /* splitmix64 of the index */
+                uint64_t z = (uint64_t)i + 0x9E3779B97F4A7C15ull;
+                z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+                z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+                k[i].key = z ^ (z >> 31);
+            }
+            k[i].idx = (int32_t)i;
+        }
+        if (b > a)
+            qsort(&k[a], b - a, sizeof *k, cmp_sort_key);
+    }
+    for (size_t q = 0; q < n; q++)
+        newid[k[q].idx] = (int32_t)q;
+    double *arr[3] = {sys->x, sys->v, sys->w};
+    for (int a = 0; a < 3; a++) {
+        for (size_t q = 0; q < n; q++)
+            memcpy(&tmp[3 * q], &arr[a][3 * (size_t)k[q].idx], 3 * sizeof *tmp);
+        memcpy(arr[a], tmp, 3 * n * sizeof *tmp);
+    }
+    for (size_t q = 0; q < n; q++)
+        mt[q] = sys->material[k[q].idx];
+    memcpy(sys->material, mt, n);
+    for (size_t c = 0; c < sys->n_contacts; c++) {
+        int32_t i = newid[sys->contacts[2 * c]], j = newid[sys->contacts[2 * c + 1]];
+        sys->contacts[2 * c] = i < j ? i : j;
+        sys->contacts[2 * c + 1] = i < j ? j : i;
+    }
+    free(k);
+    free(newid);
+    free(tmp);
+    free(mt);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     double radius = 30, v = 10, h = 0.05;
     long steps = 1000, skip = 0;
     int reps = 1, fixed = 0;
     char threads_list[64] = "1,2";
-    const char *effects = "full", *lammps = NULL;
+    const char *effects = "full", *lammps = NULL, *sort = "none";
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "--radius") && a + 1 < argc)
             radius = atof(argv[++a]);
@@ -166,11 +270,13 @@ int main(int argc, char **argv)
             v = atof(argv[++a]);
         else if (!strcmp(argv[a], "--fixed-threads"))
             fixed = 1;
+        else if (!strcmp(argv[a], "--sort") && a + 1 < argc)
+            sort = argv[++a];
         else if (!strcmp(argv[a], "--write-lammps") && a + 1 < argc)
             lammps = argv[++a];
         else {
             fprintf(stderr, "usage: %s [--radius R] [--velocity V] [--steps N] [--threads 1,2] "
-                            "[--effects full|normal] [--skip S] [--reps K] [--fixed-threads] [--write-lammps FILE]\n", argv[0]);
+                            "[--effects full|normal] [--skip S] [--reps K] [--fixed-threads] [--sort none|morton|cell|random] [--write-lammps FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -214,6 +320,16 @@ int main(int argc, char **argv)
         fprintf(stderr, "build: %s\n", err);
         return 1;
     }
+    if (!strcmp(sort, "morton") || !strcmp(sort, "random") || !strcmp(sort, "cell")) {
+        if (sort_particles(&sys, !strcmp(sort, "random"), !strcmp(sort, "cell"))) {
+            fprintf(stderr, "sort: out of memory\n");
+            return 1;
+        }
+    } else if (strcmp(sort, "none")) {
+        fprintf(stderr, "bad --sort %s (none, morton, cell or random)\n", sort);
+        return 2;
+    }
+    printf("particle order: %s\n", sort);
     printf("scene: R_agg/r1 = %g, v = %g m/s, h = %g, effects %s: %zu particles, %zu initial contacts "
            "(built in %.2f s)\n",
            radius, v, h, effects, sys.n, sys.n_contacts, now() - t0);
