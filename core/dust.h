@@ -466,6 +466,12 @@ typedef enum dust_spacing {
     DUST_SPACING_TOUCHING = 1     /* d_nn = 2 r1 */
 } dust_spacing;
 
+/* Which lattice sites a CPE cut keeps (docs/model.md §14.2, §18.3). */
+typedef enum dust_cpe_cut {
+    DUST_CUT_CENTRE = 0, /* the site's centre inside R_agg (default) */
+    DUST_CUT_WHOLE = 1   /* the whole grain inside: |x| + r1 <= R_agg */
+} dust_cpe_cut;
+
 /* A particle set read from a file (defined with the builders below). */
 typedef struct dust_particle_set dust_particle_set;
 
@@ -490,7 +496,7 @@ typedef enum dust_select {
 /* How one aggregate is made.  `method` names a registered method
  * (dust_aggregate_method_registered; "" means "cpe"); each reads its own
  * fields and ignores the rest:
- *   cpe   radius_over_r1, filling_factor, spacing, coordination_number (§14)
+ *   cpe   radius_over_r1, filling_factor, spacing, coordination_number, cut (§14)
  *   bpca  n_particles, spacing   (ballistic particle-cluster aggregation)
  *   bcca  n_particles, spacing   (ballistic cluster-cluster aggregation)
  *   file  path or job, select, contact_tolerance (a particle set read by
@@ -516,6 +522,7 @@ typedef struct dust_aggregate_params {
     bool material_set;        /* false: the scene's material */
     char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" */
     dust_material material;
+    dust_cpe_cut cut;         /* cpe: which sites the cut keeps (0: centre inside, the default) */
 } dust_aggregate_params;
 
 typedef struct dust_collision_setup {

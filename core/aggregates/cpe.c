@@ -11,6 +11,8 @@
  *    §2) or 2 r1 (DUST_SPACING_TOUCHING).
  * 2. Cut (§14.2).  Keep the sites with |x| <= R_agg (1 + 1e-9), tested as
  *    (i^2 + j^2 + k^2) s^2 <= (R_agg (1 + 1e-9))^2; R_agg = radius_over_r1 r1.
+ *    With cut = DUST_CUT_WHOLE the whole grain must be inside: R_agg - r1 in
+ *    place of R_agg (N is still round(phi (R_agg/r1)^3)).
  *    Regression counts for R_agg/r1 = 30..70 are listed in §14.2.
  * 3. Extraction (§14.3).  Draw a uniformly random surviving site
  *    (dust_rng_below over the list of survivors) and remove it unless that
@@ -113,6 +115,11 @@ dust_status dust_cpe_params_check(const dust_aggregate_params *p, const char *pa
                      (int)p->spacing);
         return DUST_EINVAL;
     }
+    if (p->cut != DUST_CUT_CENTRE && p->cut != DUST_CUT_WHOLE) {
+        if (err)
+            snprintf(err, errlen, "%s.cut must be centre (0) or whole (1), got %d", path, (int)p->cut);
+        return DUST_EINVAL;
+    }
     int64_t n = dust_cpe_target_n(p);
     if (n < 1) {
         if (err)
@@ -176,7 +183,9 @@ typedef struct cpe_lattice {
 static void cpe_lattice_init(const dust_aggregate_params *p, const dust_material *m, cpe_lattice *lat)
 {
     double dnn = agg_bond_length(m, p->spacing);
-    double rc = p->radius_over_r1 * m->radius * (1.0 + CPE_CUT_TOL);
+    /* the whole-grain cut keeps the centres within R_agg - r1 (the tolerance as for the centre cut) */
+    double rc = (p->cut == DUST_CUT_WHOLE ? p->radius_over_r1 - 1.0 : p->radius_over_r1) * m->radius *
+                (1.0 + CPE_CUT_TOL);
     lat->s = dnn / sqrt(2.0);
     lat->s2 = 0.5 * dnn * dnn;
     lat->rc2 = rc * rc;

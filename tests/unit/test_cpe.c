@@ -537,6 +537,57 @@ TEST(coordination_target_keeps_radial_profile)
     }
 }
 
+/* The cut rule (setup.aggregate.cut, issue 19): "whole" keeps the sites whose whole grain is
+ * inside R_agg -- exactly the sites the centre cut keeps at R_agg - r1 -- with the same N. */
+TEST(cut_whole_grain)
+{
+    dust_material m = dust_material_ice();
+    const double radii[3] = {10, 14, 30};
+    for (int k = 0; k < 3; k++) {
+        dust_aggregate_params whole = {.radius_over_r1 = radii[k], .filling_factor = 0.5, .cut = DUST_CUT_WHOLE};
+        dust_aggregate_params inner = {.radius_over_r1 = radii[k] - 1.0, .filling_factor = 0.5};
+        dust_aggregate_params centre = {.radius_over_r1 = radii[k], .filling_factor = 0.5};
+        size_t nw = dust_cpe_count_sites(&whole, &m);
+        CHECK(nw == dust_cpe_count_sites(&inner, &m));
+        CHECK(nw < dust_cpe_count_sites(&centre, &m));
+    }
+    /* the built aggregate: N as for the centre cut, fewer sites, and every grain inside R_agg
+     * about the lattice centre (the build moves the centre of mass to the origin, so the test
+     * measures from the mean of the kept sites' centres before that shift: the kept set's
+     * extent, max |x_i - x_j| <= 2 (R_agg - r1)) */
+    dust_aggregate_params p = {.radius_over_r1 = 10, .filling_factor = 0.5, .cut = DUST_CUT_WHOLE};
+    dust_aggregate_params c = {.radius_over_r1 = 10, .filling_factor = 0.5};
+    dust_rng rng;
+    dust_rng_seed(&rng, 7, 0);
+    dust_system s;
+    dust_aggregate_report rep, rep_c;
+    char err[256];
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err) == DUST_OK);
+    CHECK(rep.n == 500);
+    CHECK(rep.components == 1);
+    double far = 0.0;
+    for (size_t i = 0; i < s.n; i++)
+        for (size_t j = i + 1; j < s.n; j++) {
+            double d2 = 0.0;
+            for (int q = 0; q < 3; q++) {
+                double e = s.x[3 * i + q] - s.x[3 * j + q];
+                d2 += e * e;
+            }
+            far = fmax(far, sqrt(d2));
+        }
+    CHECK(far <= 2.0 * (10.0 - 1.0) * m.radius * (1.0 + 1e-9));
+    dust_system_free(&s);
+    dust_rng_seed(&rng, 7, 0);
+    CHECK(dust_cpe_build(&c, &m, &rng, &s, &rep_c, err, sizeof err) == DUST_OK);
+    CHECK(rep_c.n == 500 && rep_c.sites > rep.sites);
+    dust_system_free(&s);
+    /* a value that is neither is refused, naming the field */
+    p.cut = (dust_cpe_cut)2;
+    dust_rng_seed(&rng, 7, 0);
+    CHECK(dust_cpe_build(&p, &m, &rng, &s, &rep, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, ".cut must be centre (0) or whole (1), got 2") != NULL);
+}
+
 TEST(build_times)
 {
     dust_material m = dust_material_ice();
@@ -576,6 +627,7 @@ int main(void)
     RUN(orientation_isotropic);
     RUN(parameter_checks);
     RUN(coordination_target_keeps_radial_profile);
+    RUN(cut_whole_grain);
     RUN(build_times);
     return test_summary();
 }
