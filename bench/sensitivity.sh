@@ -41,7 +41,7 @@ esac
 [ -x "$dustdemd" ] || { echo "bench/sensitivity.sh: $dustdemd is not executable (build first)" >&2; exit 2; }
 
 # The order of the table: the default first, then the choices as issue 19 lists them.
-order="default damping cut_whole lattice_hcp touching_relaxed timestep"
+order="default damping cut_whole lattice_hcp touching_relaxed touching_unrelaxed timestep"
 if [ $# -gt 0 ]; then
     variants="$*"
 else
