@@ -75,7 +75,10 @@ if [ "$mode" != runs ]; then
         --md "$root/docs/sensitivity.md" --csv "$root/docs/sensitivity.csv" \
         --plot-data "$out/plot.dat" $variants
     if command -v gnuplot >/dev/null; then
-        gnuplot -e "datafile='$out/plot.dat'; outfile='$root/docs/sensitivity.png'" \
+        set -- $(awk '!/^#/ { n++; if (n == 1) { lo = $4; hi = $5 } } END { print n, lo, hi }' "$out/plot.dat")
+        phi=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["scene"]["setup"]["aggregate"]["filling_factor"])' \
+              "$campaigns/default.json")
+        gnuplot -e "datafile='$out/plot.dat'; outfile='$root/docs/sensitivity.png'; nvar=$1; band_lo=$2; band_hi=$3; phi='$phi'" \
             "$root/bench/sensitivity.gp"
     else
         echo "bench/sensitivity.sh: gnuplot missing; docs/sensitivity.png not rewritten" >&2

@@ -9,7 +9,7 @@ RUNS/VARIANT/<run-id>/ by bench/sensitivity.sh): the runs finished, the sticking
 its 95 % Wilson score interval, Fisher's exact test (two-sided) of its 2x2 table against the
 first variant (the default), the mean f_gro, the runs whose outcome differs from the default's
 run of the same index (same seed: the same aggregate pair where the variant builds them the same
-way), and the CPU time (RUNS/VARIANT/<id>/cpu_seconds, written by the bench; the result's
+way), split by direction, with the exact McNemar test of those discordant pairs, and the CPU time (RUNS/VARIANT/<id>/cpu_seconds, written by the bench; the result's
 wall_seconds where it is missing).  The table replaces the lines between
 "<!-- BEGIN generated: sensitivity table" and "<!-- END generated" of the markdown file.
 """
@@ -55,9 +55,20 @@ def fisher_two_sided(a, b, c, d):
     return min(1.0, total)
 
 
+def mcnemar_exact(b, c):
+    """The exact (binomial) McNemar test of b and c discordant pairs, two-sided:
+    2 P(X <= min(b, c)) for X ~ Binomial(b + c, 1/2), at most 1."""
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, k) for k in range(min(b, c) + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
 def self_test():
-    """Known values: Wilson intervals (closed forms and published tables), Fisher p values
-    (R's fisher.test on the same tables)."""
+    """Known values: Wilson intervals (closed forms, the textbook 5 of 10, and the defining
+    score equation solved independently), Fisher p values (exact fractions and R's fisher.test
+    on the same table), McNemar exact p values (binomial sums)."""
     failures = 0
 
     def close(name, got, want, tol):
@@ -98,6 +109,10 @@ def self_test():
     close("fisher transposed", fisher_two_sided(1, 11, 9, 3), fisher_two_sided(1, 9, 11, 3), 1e-15)
     # [[0, 24], [24, 0]]: 2 / C(48, 24)
     close("fisher extreme", fisher_two_sided(0, 24, 24, 0), 2 / math.comb(48, 24), 1e-25)
+    # McNemar exact: 1 and 9 discordant pairs: 2 * 11 / 1024; 3 and 6: 2 * 130 / 512
+    close("mcnemar(1, 9)", mcnemar_exact(1, 9), 22 / 1024, 1e-15)
+    close("mcnemar(3, 6)", mcnemar_exact(3, 6), 260 / 512, 1e-15)
+    close("mcnemar(0, 0)", mcnemar_exact(0, 0), 1.0, 0.0)
     return 1 if failures else 0
 
 
@@ -159,7 +174,7 @@ def main():
     csv_lines = ["variant,runs_planned,runs_done,sticking,fraction,wilson_lo,wilson_hi,fisher_p,"
                  "changed_vs_default,f_gro_mean,cpu_s_total,cpu_s_per_run"]
     md = ["| variant | runs | sticking | fraction | 95 % Wilson | Fisher p vs default | "
-          "outcomes changed (same seed) | mean f_gro | CPU s (per run) |",
+          "outcomes changed (same seed; ↓ stick to not, ↑ not to stick) | mean f_gro | CPU s (per run) |",
           "|---|---|---|---|---|---|---|---|---|"]
     plot = []
     notes = []
@@ -173,13 +188,16 @@ def main():
         else:
             p = fisher_two_sided(k, n - k, ref["k"], ref["n"] - ref["k"])
             p_txt, p_val = fmt_p(p), f"{p:.6g}"
-        changed = 0
+        changed = lost = 0  # lost: the default's run stuck, this one did not
         paired = 0
         for r, q in zip(t["rows"], ref["rows"]):
             if r is not None and q is not None:
                 paired += 1
-                changed += (r["outcome"] == "sticking") != (q["outcome"] == "sticking")
-        ch_txt = "—" if i == 0 else f"{changed} of {paired}"
+                rs, qs = r["outcome"] == "sticking", q["outcome"] == "sticking"
+                changed += rs != qs
+                lost += qs and not rs
+        ch_txt = ("—" if i == 0 else f"{changed} of {paired} ({lost} ↓, {changed - lost} ↑; "
+                  f"McNemar p {fmt_p(mcnemar_exact(lost, changed - lost))})")
         fg = sum(r["f_gro"] for r in done) / n if n else float("nan")
         cpu = sum(r["cpu"] for r in done)
         if any(not r["cpu_measured"] for r in done):
