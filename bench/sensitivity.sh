@@ -12,7 +12,8 @@
 # The runs go to $SENS_OUT (default out/sensitivity/VARIANT/<run-id>), are expanded with
 # `dustdemd campaign expand` and run with `dustdemd run`, at most $SENS_JOBS (2) at once,
 # under nice -n 10.  Resumable: a run with a result.json is skipped, an interrupted one resumes
-# from its checkpoint (--resume-or-start).  The table is written from whatever results exist;
+# from its checkpoint (--resume-or-start); a campaign file changed since its runs were expanded
+# is refused by the expand (use another SENS_OUT).  The table is written from whatever results exist;
 # a variant with fewer finished runs than its campaign says so.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
