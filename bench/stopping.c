@@ -11,8 +11,12 @@
  *       DIR/<R>_<PHI>_<V>_<SEED>.csv and its per-check trace to
  *       DIR/trace/<same>.csv (temporary name, then renamed: a file that
  *       exists is complete, and an interrupted set can be resumed)
- *   bench_stopping table --raw DIR --out DIR [--command TEXT] [--machine TEXT] [--revision TEXT]
- *       docs/stopping.md and docs/stopping.csv from every row of DIR
+ *   bench_stopping table --raw DIR --out DIR [--command TEXT] [--machine TEXT] [--revision TEXT] [KEEP.csv]
+ *       docs/stopping.md and docs/stopping.csv from every row of DIR, and
+ *       from the rows of KEEP.csv (an earlier stopping.csv) whose case is
+ *       not in DIR; DIR's rows are at --revision, KEEP's at their own
+ *       revision column.  OUT/stopping_runs.csv, when there, adds the
+ *       collisions run by `dustdemd run` (stopping.sh --add-run)
  *
  * One run gives both answers.  The job runs with when_decided false and
  * records its first decided check (dust_result.decision): the rule only
@@ -57,13 +61,15 @@ typedef struct bcase {
 } bcase;
 
 /* Bouncing, sticking and boundary cases: filling factors 0.5-0.65 (denser
- * aggregates bounce), R_agg/r1 = 12-20, 1-10 m/s, several seeds. */
+ * aggregates bounce), R_agg/r1 = 12-20, 1-10 m/s, several seeds; then
+ * phi = 0.4, the study's filling factor, at R_agg/r1 = 20 (issue 19). */
 static const bcase full_plan[] = {
     {12, 0.50, 3, 1},  {12, 0.55, 3, 1},  {12, 0.60, 3, 1},  {12, 0.65, 3, 1},  {12, 0.50, 5, 1},
     {12, 0.55, 5, 1},  {12, 0.60, 5, 1},  {12, 0.65, 5, 1},  {12, 0.60, 1, 2},  {12, 0.65, 10, 2},
     {12, 0.60, 10, 1}, {14, 0.65, 3, 1},  {14, 0.65, 3, 2},  {14, 0.55, 3, 2},  {14, 0.60, 3, 1},
     {14, 0.60, 3, 2},  {14, 0.60, 10, 1}, {14, 0.50, 5, 1},  {16, 0.60, 5, 1},  {16, 0.60, 5, 2},
     {16, 0.65, 10, 1}, {20, 0.60, 10, 1},
+    {20, 0.40, 10, 1}, {20, 0.40, 5, 1},   {20, 0.40, 3, 1},
 };
 static const bcase quick_plan[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
 
@@ -188,6 +194,9 @@ typedef struct case_row {
     char old_class[16];
     /* when N_lar last changed */
     double settled_t;
+    /* the source the row comes from (the table's --revision, or the kept
+     * table's column) */
+    char revision[64];
 } case_row;
 
 static const char *class_of(size_t nlar, size_t nt, size_t np)
@@ -418,6 +427,49 @@ static void row_write(FILE *out, const case_row *r)
             r->last_dissip, r->old, r->old_t, r->old_cpu, r->old_nlar, r->old_class, r->settled_t);
 }
 
+/* One data line of a row file or of stopping.csv: 29 fields, or 30 with the
+ * revision (stopping.csv). */
+static int row_parse(char *line, case_row *r)
+{
+    char *f[40];
+    int nf = bench_split(line, f, 40);
+    if (nf != 29 && nf != 30)
+        return -1;
+    memset(r, 0, sizeof *r);
+    r->c.radius = atof(f[0]);
+    r->c.phi = atof(f[1]);
+    r->c.v = atof(f[2]);
+    r->c.seed = (unsigned)atoi(f[3]);
+    r->n_total = (size_t)atoll(f[4]);
+    r->n_target = (size_t)atoll(f[5]);
+    r->n_projectile = (size_t)atoll(f[6]);
+    r->t_r = atof(f[7]);
+    r->t_touch = atof(f[8]);
+    r->t_max = atof(f[9]);
+    r->steps_full = atoll(f[10]);
+    r->cpu_full = atof(f[11]);
+    r->nlar_full = (size_t)atoll(f[12]);
+    snprintf(r->class_full, sizeof r->class_full, "%s", f[13]);
+    r->dec = atoi(f[14]);
+    r->dec_step = atoll(f[15]);
+    r->dec_t = atof(f[16]);
+    r->dec_cpu = atof(f[17]);
+    r->dec_nlar = (size_t)atoll(f[18]);
+    snprintf(r->dec_class, sizeof r->dec_class, "%s", f[19]);
+    r->last_contact = atof(f[20]);
+    r->last_stretch = atof(f[21]);
+    r->last_dissip = atof(f[22]);
+    r->old = atoi(f[23]);
+    r->old_t = atof(f[24]);
+    r->old_cpu = atof(f[25]);
+    r->old_nlar = (size_t)atoll(f[26]);
+    snprintf(r->old_class, sizeof r->old_class, "%s", f[27]);
+    r->settled_t = atof(f[28]);
+    if (nf == 30)
+        snprintf(r->revision, sizeof r->revision, "%s", f[29]);
+    return 0;
+}
+
 static int row_read(const char *path, case_row *r)
 {
     FILE *in = fopen(path, "r");
@@ -425,42 +477,8 @@ static int row_read(const char *path, case_row *r)
         return -1;
     char line[2048];
     int ok = -1;
-    if (fgets(line, sizeof line, in) && fgets(line, sizeof line, in)) {
-        char *f[40];
-        if (bench_split(line, f, 40) == 29) {
-            memset(r, 0, sizeof *r);
-            r->c.radius = atof(f[0]);
-            r->c.phi = atof(f[1]);
-            r->c.v = atof(f[2]);
-            r->c.seed = (unsigned)atoi(f[3]);
-            r->n_total = (size_t)atoll(f[4]);
-            r->n_target = (size_t)atoll(f[5]);
-            r->n_projectile = (size_t)atoll(f[6]);
-            r->t_r = atof(f[7]);
-            r->t_touch = atof(f[8]);
-            r->t_max = atof(f[9]);
-            r->steps_full = atoll(f[10]);
-            r->cpu_full = atof(f[11]);
-            r->nlar_full = (size_t)atoll(f[12]);
-            snprintf(r->class_full, sizeof r->class_full, "%s", f[13]);
-            r->dec = atoi(f[14]);
-            r->dec_step = atoll(f[15]);
-            r->dec_t = atof(f[16]);
-            r->dec_cpu = atof(f[17]);
-            r->dec_nlar = (size_t)atoll(f[18]);
-            snprintf(r->dec_class, sizeof r->dec_class, "%s", f[19]);
-            r->last_contact = atof(f[20]);
-            r->last_stretch = atof(f[21]);
-            r->last_dissip = atof(f[22]);
-            r->old = atoi(f[23]);
-            r->old_t = atof(f[24]);
-            r->old_cpu = atof(f[25]);
-            r->old_nlar = (size_t)atoll(f[26]);
-            snprintf(r->old_class, sizeof r->old_class, "%s", f[27]);
-            r->settled_t = atof(f[28]);
-            ok = 0;
-        }
-    }
+    if (fgets(line, sizeof line, in) && fgets(line, sizeof line, in))
+        ok = row_parse(line, r);
     fclose(in);
     return ok;
 }
@@ -531,8 +549,122 @@ static const char *in_tr(char *buf, size_t cap, double t, double t_r)
     return buf;
 }
 
+static int same_case(const bcase *a, const bcase *b)
+{
+    return a->radius == b->radius && a->phi == b->phi && a->v == b->v && a->seed == b->seed;
+}
+
+/* The rows of a previous stopping.csv whose case is not among rows[0..n):
+ * a table can take the rows of the cases run now and keep the others. */
+static int keep_rows(const char *path, case_row *rows, int n, int cap)
+{
+    FILE *in = fopen(path, "r");
+    if (!in) {
+        fprintf(stderr, "table: cannot read %s: %s\n", path, strerror(errno));
+        return -1;
+    }
+    char line[2048];
+    int n0 = n, lineno = 0;
+    while (fgets(line, sizeof line, in)) {
+        if (++lineno == 1)
+            continue; /* header */
+        case_row r;
+        if (row_parse(line, &r) != 0) {
+            fprintf(stderr, "table: %s:%d: not a row\n", path, lineno);
+            fclose(in);
+            return -1;
+        }
+        int dup = 0;
+        for (int i = 0; i < n0 && !dup; i++)
+            dup = same_case(&rows[i].c, &r.c);
+        if (dup)
+            continue;
+        if (n == cap) {
+            fprintf(stderr, "table: more than %d rows\n", cap);
+            fclose(in);
+            return -1;
+        }
+        if (!r.revision[0])
+            snprintf(r.revision, sizeof r.revision, "unknown");
+        rows[n++] = r;
+    }
+    fclose(in);
+    return n;
+}
+
+/* The collisions run by `dustdemd run` with when_decided off (stopping.sh
+ * --add-run writes OUT/stopping_runs.csv from their result.json): what
+ * result.json holds, the decision and the end. */
+typedef struct run_row {
+    bcase c;
+    size_t n_total, n_target, n_projectile;
+    double t_r, t_touch, t_max;
+    int64_t steps_full;
+    double wall_full;
+    size_t nlar_full;
+    char class_full[16];
+    int dec;
+    int64_t dec_step;
+    double dec_t;
+    size_t dec_nlar;
+    char dec_class[16];
+    char scene[256];
+} run_row;
+
+static const char *runs_header = "radius,phi,v,seed,n_total,n_target,n_projectile,t_r,t_touch,t_max,steps_full,"
+                                 "wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,scene";
+
+static int runs_read(const char *path, run_row *rows, int cap)
+{
+    FILE *in = fopen(path, "r");
+    if (!in)
+        return 0; /* none */
+    char line[2048];
+    int n = 0, lineno = 0;
+    while (fgets(line, sizeof line, in)) {
+        if (++lineno == 1) {
+            if (strncmp(line, runs_header, strlen(runs_header)) != 0) {
+                fprintf(stderr, "table: %s: not the header %s\n", path, runs_header);
+                fclose(in);
+                return -1;
+            }
+            continue;
+        }
+        char *f[24];
+        if (bench_split(line, f, 24) != 20 || n == cap) {
+            fprintf(stderr, "table: %s:%d: not a row\n", path, lineno);
+            fclose(in);
+            return -1;
+        }
+        run_row *r = &rows[n++];
+        memset(r, 0, sizeof *r);
+        r->c.radius = atof(f[0]);
+        r->c.phi = atof(f[1]);
+        r->c.v = atof(f[2]);
+        r->c.seed = (unsigned)atoi(f[3]);
+        r->n_total = (size_t)atoll(f[4]);
+        r->n_target = (size_t)atoll(f[5]);
+        r->n_projectile = (size_t)atoll(f[6]);
+        r->t_r = atof(f[7]);
+        r->t_touch = atof(f[8]);
+        r->t_max = atof(f[9]);
+        r->steps_full = atoll(f[10]);
+        r->wall_full = atof(f[11]);
+        r->nlar_full = (size_t)atoll(f[12]);
+        snprintf(r->class_full, sizeof r->class_full, "%s", f[13]);
+        r->dec = atoi(f[14]);
+        r->dec_step = atoll(f[15]);
+        r->dec_t = atof(f[16]);
+        r->dec_nlar = (size_t)atoll(f[17]);
+        snprintf(r->dec_class, sizeof r->dec_class, "%s", f[18]);
+        snprintf(r->scene, sizeof r->scene, "%s", f[19]);
+    }
+    fclose(in);
+    return n;
+}
+
 static int cmd_table(const char *raw, const char *outdir, int quick, const char *command, const char *machine,
-                     const char *revision)
+                     const char *revision, const char *keep)
 {
     DIR *dir = opendir(raw);
     if (!dir) {
@@ -553,11 +685,21 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             fprintf(stderr, "table: cannot read %s\n", path);
     }
     closedir(dir);
+    for (int i = 0; i < n; i++)
+        snprintf(rows[i].revision, sizeof rows[i].revision, "%s", revision[0] ? revision : "unknown");
+    int n_run = n;
+    if (keep && (n = keep_rows(keep, rows, n, 256)) < 0)
+        return -1;
     if (!n) {
         fprintf(stderr, "table: no rows in %s\n", raw);
         return -1;
     }
     qsort(rows, (size_t)n, sizeof rows[0], by_case);
+    static run_row runs[64];
+    snprintf(path, sizeof path, "%s/stopping_runs.csv", outdir);
+    int n_runs = runs_read(path, runs, 64);
+    if (n_runs < 0)
+        return -1;
 
     snprintf(path, sizeof path, "%s/stopping.csv", outdir);
     FILE *csv = fopen(path, "w");
@@ -565,17 +707,17 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
         fprintf(stderr, "table: cannot write %s\n", path);
         return -1;
     }
-    fprintf(csv, "%s\n", row_header);
+    fprintf(csv, "%s,revision\n", row_header);
     for (int i = 0; i < n; i++) {
         const case_row *r = &rows[i];
         fprintf(csv,
                 "%g,%g,%g,%u,%zu,%zu,%zu,%.6g,%.6g,%.6g,%lld,%.6g,%zu,%s,%d,%lld,%.6g,%.6g,%zu,%s,%.6g,%.6g,%.6g,%d,"
-                "%.6g,%.6g,%zu,%s,%.6g\n",
+                "%.6g,%.6g,%zu,%s,%.6g,%s\n",
                 r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total, r->n_target, r->n_projectile, r->t_r,
                 r->t_touch, r->t_max, (long long)r->steps_full, r->cpu_full, r->nlar_full, r->class_full, r->dec,
                 (long long)r->dec_step, r->dec_t, r->dec_cpu, r->dec_nlar, r->dec_class, r->last_contact,
                 r->last_stretch, r->last_dissip, r->old, r->old_t, r->old_cpu, r->old_nlar, r->old_class,
-                r->settled_t);
+                r->settled_t, r->revision);
     }
     fclose(csv);
 
@@ -622,8 +764,37 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
     strftime(date, sizeof date, "%Y-%m-%d", gmtime(&now));
     fprintf(md, "# The stopping rule against full-length runs%s\n\n",
             quick ? " (quick check, not the committed table)" : "");
-    fprintf(md, "Generated on %s%s%s%s%s by\n\n    %s\n\n", date, machine[0] ? " on " : "", machine,
-            revision[0] ? ", source at commit " : "", revision, command);
+    /* the sources of the rows, in table order: "A (the rows R = ...)" */
+    char revs[1024] = "";
+    {
+        const char *seen[16];
+        int ns = 0;
+        for (int i = 0; i < n && ns < 16; i++) {
+            int k = 0;
+            while (k < ns && strcmp(seen[k], rows[i].revision) != 0)
+                k++;
+            if (k == ns)
+                seen[ns++] = rows[i].revision;
+        }
+        for (int k = 0; k < ns; k++) {
+            size_t len = strlen(revs);
+            if (ns == 1) {
+                snprintf(revs + len, sizeof revs - len, "%s", seen[k]);
+                break;
+            }
+            int cnt = 0;
+            for (int i = 0; i < n; i++)
+                cnt += strcmp(rows[i].revision, seen[k]) == 0;
+            snprintf(revs + len, sizeof revs - len, "%s%s (%d rows)", k ? ", " : "", seen[k], cnt);
+        }
+    }
+    fprintf(md, "Generated on %s%s%s, source at commit %s, by\n\n    %s\n\n", date, machine[0] ? " on " : "",
+            machine, revs, command);
+    if (keep)
+        fprintf(md,
+                "(%d cases run by that command; the %d others kept from an earlier `stopping.csv`, each row "
+                "with the source it was run at: its `revision` column.)\n\n",
+                n_run, n - n_run);
     fprintf(md,
             "(`bench/stopping.c` measures, `bench/stopping.sh` runs the cases in parallel and writes this page and "
             "`stopping.csv`.) %d head-on collisions of two equal CPE aggregates (ice, full Wada model, no damping, "
@@ -690,6 +861,81 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             n_dec, n, agree_new, n, class_new, n, n_old, agree_old, n, class_old, n,
             100.0 * (1.0 - steps_new / steps_full), 100.0 * (1.0 - cpu_new / cpu_full), cpu_full - cpu_new,
             cpu_full, 100.0 * (1.0 - cpu_old / cpu_full));
+
+    /* phi = 0.4, the study's filling factor (issue 19), with the runs below */
+    int q = 0, q_stick = 0, q_dec = 0, q_agree = 0, q_class = 0, q_first = 0;
+    double q_latest = 0, q_rmin = INFINITY, q_rmax = 0;
+    for (int i = 0; i < n + n_runs; i++) {
+        const bcase *c = i < n ? &rows[i].c : &runs[i - n].c;
+        if (fabs(c->phi - 0.4) > 1e-9)
+            continue;
+        int dec = i < n ? rows[i].dec : runs[i - n].dec;
+        size_t dn = i < n ? rows[i].dec_nlar : runs[i - n].dec_nlar;
+        size_t fn = i < n ? rows[i].nlar_full : runs[i - n].nlar_full;
+        const char *dc = i < n ? rows[i].dec_class : runs[i - n].dec_class;
+        const char *fc = i < n ? rows[i].class_full : runs[i - n].class_full;
+        double t = i < n ? rows[i].dec_t : runs[i - n].dec_t, tr = i < n ? rows[i].t_r : runs[i - n].t_r;
+        double t0 = (i < n ? rows[i].t_touch : runs[i - n].t_touch) + 2 * tr;
+        double ci = def.stop.check_interval / dust_scene_crossing_time(&def) * tr;
+        q++;
+        q_stick += strcmp(fc, "sticking") == 0;
+        q_dec += dec;
+        q_agree += dec ? dn == fn : 1;
+        q_class += dec ? strcmp(dc, fc) == 0 : 1;
+        q_first += dec && t < t0 + 1.5 * ci;
+        if (dec)
+            q_latest = fmax(q_latest, t / tr);
+        q_rmin = fmin(q_rmin, c->radius);
+        q_rmax = fmax(q_rmax, c->radius);
+    }
+    char q_span[64];
+    if (q_rmin == q_rmax)
+        snprintf(q_span, sizeof q_span, "%g", q_rmin);
+    else
+        snprintf(q_span, sizeof q_span, "%g-%g", q_rmin, q_rmax);
+    if (q)
+        fprintf(md,
+                "\n**At phi = 0.4**, the study's filling factor (R_agg/r1 = %s, this table and the one below): "
+                "%d collisions, %d stick and %d bounce at t_max. The stronger rule decided in %d, with the "
+                "full-length N_lar in %d of %d and the class in %d of %d; %d of its decisions came at the first "
+                "check it allows (t_touch + 2 T_R: no event was seen in the 0.5 T_R before), the latest at %.2f "
+                "T_R.\n",
+                q_span, q, q_stick, q - q_stick, q_dec, q_agree, q, q_class, q, q_first, q_latest);
+
+    if (n_runs > 0) {
+        fprintf(md,
+                "\n## phi = 0.4, R_agg/r1 = 30, run by dustdemd run\n\n"
+                "The same scene (ice, full Wada model, no damping, h = 0.05, `substep` creation, gap 0.5 r1, CPE "
+                "with equilibrium spacing) run by `dustdemd run SCENE --out DIR --threads 1` with "
+                "`\"stop\": {\"when_decided\": false}` to t_max = t_touch + 10 T_R; SCENE is in "
+                "`bench/stopping_runs/`, and `bash bench/stopping.sh --add-run DIR SCENE` takes the row from "
+                "DIR/result.json into `stopping_runs.csv`. result.json holds the decision (its `decision` record) "
+                "and the end, not the per-check record, so *settled*, §16 as written and the last events are not "
+                "here; the time is the run's wall-clock time (one thread, on a machine shared with other jobs), "
+                "not its CPU time.\n\n"
+                "| R_agg/r1 | phi | v (m/s) | seed | N | at t_max | N_lar | stronger rule: decided, N_lar | class "
+                "| agrees | steps saved | wall s, full | SCENE |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        int r_agree = 0, r_dec = 0;
+        for (int i = 0; i < n_runs; i++) {
+            const run_row *r = &runs[i];
+            char newc[64];
+            if (r->dec)
+                snprintf(newc, sizeof newc, "%s, %zu", in_tr(b[1], sizeof b[1], r->dec_t, r->t_r), r->dec_nlar);
+            else
+                snprintf(newc, sizeof newc, "never");
+            int ag = r->dec_nlar == r->nlar_full && strcmp(r->dec_class, r->class_full) == 0;
+            r_dec += r->dec;
+            r_agree += r->dec ? ag : 1;
+            fprintf(md, "| %g | %g | %g | %u | %zu | %s | %zu | %s | %s | %s | %.0f %% | %.0f | `%s` |\n",
+                    r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total, r->class_full, r->nlar_full, newc,
+                    r->dec ? r->dec_class : "-", !r->dec ? "-" : ag ? "yes" : "**no**",
+                    r->dec ? 100.0 * (1.0 - (double)r->dec_step / (double)r->steps_full) : 0.0, r->wall_full,
+                    r->scene);
+        }
+        fprintf(md, "\nDecided in %d of %d; N_lar and class at the decision equal the full-length ones in %d of %d.\n",
+                r_dec, n_runs, r_agree, n_runs);
+    }
     fclose(md);
     fprintf(stderr, "table: %d cases; wrote %s/stopping.csv and %s/stopping.md\n", n, outdir, outdir);
     return 0;
@@ -700,7 +946,7 @@ static void usage(void)
     fprintf(stderr, "usage: bench_stopping list [--quick]\n"
                     "       bench_stopping task --raw DIR R PHI V SEED\n"
                     "       bench_stopping table --raw DIR --out DIR [--quick] [--command TEXT] [--machine TEXT] "
-                    "[--revision TEXT]\n");
+                    "[--revision TEXT] [KEEP.csv]\n");
 }
 
 int main(int argc, char **argv)
@@ -710,8 +956,9 @@ int main(int argc, char **argv)
         return cmd_list(a.quick);
     if (!strcmp(a.verb, "task") && a.raw)
         return cmd_task(a.raw, a.nw, a.words) ? 1 : 0;
-    if (!strcmp(a.verb, "table") && a.raw && a.outdir && a.nw == 0)
-        return cmd_table(a.raw, a.outdir, a.quick, a.command, a.machine, a.revision) ? 1 : 0;
+    if (!strcmp(a.verb, "table") && a.raw && a.outdir && a.nw <= 1)
+        return cmd_table(a.raw, a.outdir, a.quick, a.command, a.machine, a.revision, a.nw ? a.words[0] : NULL) ? 1
+                                                                                                              : 0;
     usage();
     return 2;
 }
