@@ -62,14 +62,15 @@ typedef struct bcase {
 
 /* Bouncing, sticking and boundary cases: filling factors 0.5-0.65 (denser
  * aggregates bounce), R_agg/r1 = 12-20, 1-10 m/s, several seeds; then
- * phi = 0.4, the study's filling factor, at R_agg/r1 = 20 (issue 19). */
+ * phi = 0.4, the study's filling factor, at R_agg/r1 = 20-25 (issue 19). */
 static const bcase full_plan[] = {
     {12, 0.50, 3, 1},  {12, 0.55, 3, 1},  {12, 0.60, 3, 1},  {12, 0.65, 3, 1},  {12, 0.50, 5, 1},
     {12, 0.55, 5, 1},  {12, 0.60, 5, 1},  {12, 0.65, 5, 1},  {12, 0.60, 1, 2},  {12, 0.65, 10, 2},
     {12, 0.60, 10, 1}, {14, 0.65, 3, 1},  {14, 0.65, 3, 2},  {14, 0.55, 3, 2},  {14, 0.60, 3, 1},
     {14, 0.60, 3, 2},  {14, 0.60, 10, 1}, {14, 0.50, 5, 1},  {16, 0.60, 5, 1},  {16, 0.60, 5, 2},
     {16, 0.65, 10, 1}, {20, 0.60, 10, 1},
-    {20, 0.40, 10, 1}, {20, 0.40, 5, 1},   {20, 0.40, 3, 1},
+    {20, 0.40, 10, 1}, {20, 0.40, 5, 1},  {20, 0.40, 3, 1},  {20, 0.40, 1, 1},  {25, 0.40, 10, 1},
+    {25, 0.40, 5, 1},
 };
 static const bcase quick_plan[] = {{8, 0.65, 10, 1}, {8, 0.55, 10, 1}};
 
@@ -864,7 +865,7 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
 
     /* phi = 0.4, the study's filling factor (issue 19), with the runs below */
     int q = 0, q_stick = 0, q_dec = 0, q_agree = 0, q_class = 0, q_first = 0;
-    double q_latest = 0, q_rmin = INFINITY, q_rmax = 0;
+    double q_latest = 0, q_rmin = INFINITY, q_rmax = 0, q_settled = -1;
     for (int i = 0; i < n + n_runs; i++) {
         const bcase *c = i < n ? &rows[i].c : &runs[i - n].c;
         if (fabs(c->phi - 0.4) > 1e-9)
@@ -885,6 +886,8 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
         q_first += dec && t < t0 + 1.5 * ci;
         if (dec)
             q_latest = fmax(q_latest, t / tr);
+        if (i < n)
+            q_settled = fmax(q_settled, rows[i].settled_t / tr);
         q_rmin = fmin(q_rmin, c->radius);
         q_rmax = fmax(q_rmax, c->radius);
     }
@@ -899,8 +902,17 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
                 "%d collisions, %d stick and %d bounce at t_max. The stronger rule decided in %d, with the "
                 "full-length N_lar in %d of %d and the class in %d of %d; %d of its decisions came at the first "
                 "check it allows (t_touch + 2 T_R: no event was seen in the 0.5 T_R before), the latest at %.2f "
-                "T_R.\n",
+                "T_R.",
                 q_span, q, q_stick, q - q_stick, q_dec, q_agree, q, q_class, q, q_first, q_latest);
+    if (q && q_settled >= 0)
+        fprintf(md,
+                " In the rows of this table N_lar last changed at %.2f T_R at the latest (*settled*)%s", q_settled,
+                q_settled < 2.0 ? ", before the earliest decision the rule allows (2 T_R): in none did a bridge break "
+                                  "or a fragment come off after the contact phase, the late change a decision would "
+                                  "miss."
+                                : ".");
+    if (q)
+        fprintf(md, "\n");
 
     if (n_runs > 0) {
         fprintf(md,
