@@ -26,8 +26,10 @@
 #              page's second table; a row of the same case is replaced), run
 #              no case and rewrite the page from the kept rows
 #
-# The full set (22 collisions, each to t_touch + 10 T_R) takes about 2.4 CPU
-# hours: 1.2 hours on 2 otherwise idle cores.  Processes run at nice 19.
+# The full set (27 collisions, each to t_touch + 10 T_R) takes about 5000 CPU
+# seconds by the table's own sum (the 22 at phi >= 0.5: 4140 s; the 5 at
+# phi = 0.4: 840 s); 45 minutes on 2 otherwise idle cores.  Processes run at
+# nice 19.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
