@@ -608,11 +608,12 @@ typedef struct run_row {
     double dec_t;
     size_t dec_nlar;
     char dec_class[16];
+    double between_last; /* s: the contacts between target and projectile particles last changed */
     char scene[256];
 } run_row;
 
 static const char *runs_header = "radius,phi,v,seed,n_total,n_target,n_projectile,t_r,t_touch,t_max,steps_full,"
-                                 "wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,scene";
+                                 "wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,between_last,scene";
 
 static int runs_read(const char *path, run_row *rows, int cap)
 {
@@ -631,7 +632,7 @@ static int runs_read(const char *path, run_row *rows, int cap)
             continue;
         }
         char *f[24];
-        if (bench_split(line, f, 24) != 20 || n == cap) {
+        if (bench_split(line, f, 24) != 21 || n == cap) {
             fprintf(stderr, "table: %s:%d: not a row\n", path, lineno);
             fclose(in);
             return -1;
@@ -657,7 +658,8 @@ static int runs_read(const char *path, run_row *rows, int cap)
         r->dec_t = atof(f[16]);
         r->dec_nlar = (size_t)atoll(f[17]);
         snprintf(r->dec_class, sizeof r->dec_class, "%s", f[18]);
-        snprintf(r->scene, sizeof r->scene, "%s", f[19]);
+        r->between_last = atof(f[19]);
+        snprintf(r->scene, sizeof r->scene, "%s", f[20]);
     }
     fclose(in);
     return n;
@@ -864,7 +866,7 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
 
     /* phi = 0.4, the study's filling factor (issue 19), with the runs below */
     int q = 0, q_stick = 0, q_dec = 0, q_agree = 0, q_class = 0, q_first = 0;
-    double q_latest = 0, q_rmin = INFINITY, q_rmax = 0, q_settled = -1;
+    double q_latest = 0, q_rmin = INFINITY, q_rmax = 0, q_settled = -1, q_bridges = -1;
     for (int i = 0; i < n + n_runs; i++) {
         const bcase *c = i < n ? &rows[i].c : &runs[i - n].c;
         if (fabs(c->phi - 0.4) > 1e-9)
@@ -887,6 +889,8 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             q_latest = fmax(q_latest, t / tr);
         if (i < n)
             q_settled = fmax(q_settled, rows[i].settled_t / tr);
+        else
+            q_bridges = fmax(q_bridges, runs[i - n].between_last / tr);
         q_rmin = fmin(q_rmin, c->radius);
         q_rmax = fmax(q_rmax, c->radius);
     }
@@ -910,6 +914,9 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
                                   "or a fragment come off after the contact phase, the late change a decision would "
                                   "miss."
                                 : ".");
+    if (q && q_bridges >= 0)
+        fprintf(md, " In the runs of the table below the bridges between the two aggregates settled by %.2f T_R.",
+                q_bridges);
     if (q)
         fprintf(md, "\n");
 
@@ -922,11 +929,13 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
                 "`bench/stopping_runs/`, and `bash bench/stopping.sh --add-run DIR SCENE` takes the row from "
                 "DIR/result.json into `stopping_runs.csv`. result.json holds the decision (its `decision` record) "
                 "and the end, not the per-check record, so *settled*, §16 as written and the last events are not "
-                "here; the time is the run's wall-clock time (one thread, on a machine shared with other jobs), "
+                "here; *bridges settled* is the last row of DIR/diagnostics.csv (every 0.025 T_R) at which the "
+                "count of contacts between target- and projectile-origin particles changed, a bridge made or "
+                "broken. The time is the run's wall-clock time (one thread, on a machine shared with other jobs), "
                 "not its CPU time.\n\n"
-                "| R_agg/r1 | phi | v (m/s) | seed | N | at t_max | N_lar | stronger rule: decided, N_lar | class "
-                "| agrees | steps saved | wall s, full | SCENE |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "| R_agg/r1 | phi | v (m/s) | seed | N | at t_max | N_lar | bridges settled | stronger rule: "
+                "decided, N_lar | class | agrees | steps saved | wall s, full | SCENE |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         int r_agree = 0, r_dec = 0;
         for (int i = 0; i < n_runs; i++) {
             const run_row *r = &runs[i];
@@ -938,8 +947,9 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             int ag = r->dec_nlar == r->nlar_full && strcmp(r->dec_class, r->class_full) == 0;
             r_dec += r->dec;
             r_agree += r->dec ? ag : 1;
-            fprintf(md, "| %g | %g | %g | %u | %zu | %s | %zu | %s | %s | %s | %.0f %% | %.0f | `%s` |\n",
-                    r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total, r->class_full, r->nlar_full, newc,
+            fprintf(md, "| %g | %g | %g | %u | %zu | %s | %zu | %s | %s | %s | %s | %.0f %% | %.0f | `%s` |\n",
+                    r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total, r->class_full, r->nlar_full,
+                    in_tr(b[2], sizeof b[2], r->between_last, r->t_r), newc,
                     r->dec ? r->dec_class : "-", !r->dec ? "-" : ag ? "yes" : "**no**",
                     r->dec ? 100.0 * (1.0 - (double)r->dec_step / (double)r->steps_full) : 0.0, r->wall_full,
                     r->scene);

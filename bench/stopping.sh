@@ -22,7 +22,9 @@
 #   --add-run DIR SCENE
 #              take the decision and the end of a collision run by
 #              `dustdemd run SCENE --out DIR` with "stop": {"when_decided":
-#              false} from DIR/result.json into OUT/stopping_runs.csv (the
+#              false} from DIR/result.json (and DIR/diagnostics.csv: when the
+#              contacts between the two aggregates' particles last changed)
+#              into OUT/stopping_runs.csv (the
 #              page's second table; a row of the same case is replaced), run
 #              no case and rewrite the page from the kept rows
 #
@@ -71,7 +73,7 @@ bench_build "$root" "$build" bench_stopping "$jobs"
 mkdir -p "$raw/trace" "$out"
 
 # --add-run: one row of OUT/stopping_runs.csv per run folder, from result.json
-runs_header=radius,phi,v,seed,n_total,n_target,n_projectile,t_r,t_touch,t_max,steps_full,wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,scene
+runs_header=radius,phi,v,seed,n_total,n_target,n_projectile,t_r,t_touch,t_max,steps_full,wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,between_last,scene
 if [ ${#addruns[@]} -gt 0 ]; then
     [ -n "$quick" ] && { echo "stopping: --add-run writes the full table, not --quick" >&2; exit 2; }
     runs=$out/stopping_runs.csv
@@ -79,7 +81,12 @@ if [ ${#addruns[@]} -gt 0 ]; then
     for ((i = 0; i < ${#addruns[@]}; i += 2)); do
         dir=${addruns[i]} scene=${addruns[i+1]}
         case "$scene" in "$root"/*) scene=${scene#"$root"/} ;; esac
-        row=$(jq -r --arg scene "$scene" '
+        # the last diagnostics row at which the count of contacts between
+        # target- and projectile-origin particles changed (bridges made or broken)
+        between=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) { if ($i == "t") ct = i; if ($i == "contacts_between") cb = i }; next }
+                           $cb != last { t = $ct; last = $cb } END { if (!cb) exit 1; print t }' "$dir/diagnostics.csv") ||
+            { echo "stopping: no contacts_between in $dir/diagnostics.csv" >&2; exit 1; }
+        row=$(jq -r --arg scene "$scene" --arg between "$between" '
             if .stopped_because != "max_time" or .scene.stop.when_decided != false then
                 error("not run to max_time with when_decided false") else . end
             | .scene as $s | ($s.setup.crossing_radius / $s.setup.relative_velocity) as $tr
@@ -87,7 +94,7 @@ if [ ${#addruns[@]} -gt 0 ]; then
                $s.setup.seed, .n_total, .n_target, .n_projectile, $tr, ($s.stop.min_time - 2 * $tr), $s.stop.max_time,
                .steps, .wall_seconds, .n_largest, .outcome,
                (if .decision then 1 else 0 end), (.decision.step // 0), (.decision.time // -1),
-               (.decision.n_largest // 0), (.decision.outcome // "-"), $scene]
+               (.decision.n_largest // 0), (.decision.outcome // "-"), $between, $scene]
             | map(tostring) | join(",")' "$dir/result.json") || { echo "stopping: cannot read $dir/result.json" >&2; exit 1; }
         key=$(printf '%s\n' "$row" | cut -d, -f1-4)
         { head -n 1 "$runs"; tail -n +2 "$runs" | awk -F, -v k="$key" '$1","$2","$3","$4 != k'; echo "$row"; } > "$runs.tmp"
