@@ -613,7 +613,8 @@ typedef struct run_row {
 } run_row;
 
 static const char *runs_header = "radius,phi,v,seed,n_total,n_target,n_projectile,t_r,t_touch,t_max,steps_full,"
-                                 "wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,between_last,scene";
+                                 "wall_full,nlar_full,class_full,dec,dec_step,dec_t,dec_nlar,dec_class,between_last,"
+                                 "scene";
 
 static int runs_read(const char *path, run_row *rows, int cap)
 {
