@@ -28,9 +28,9 @@
 #              page's second table; a row of the same case is replaced), run
 #              no case and rewrite the page from the kept rows
 #
-# The full set (27 collisions, each to t_touch + 10 T_R) takes about 5000 CPU
-# seconds by the table's own sum (the 22 at phi >= 0.5: 4140 s; the 5 at
-# phi = 0.4: 840 s); 45 minutes on 2 otherwise idle cores.  Processes run at
+# The full set (28 collisions, each to t_touch + 10 T_R) takes about 5500 CPU
+# seconds by the table's own sum (the 22 at phi >= 0.5: 4140 s; the 6 at
+# phi = 0.4: 1390 s); 50 minutes on 2 otherwise idle cores.  Processes run at
 # nice 19.
 set -euo pipefail
 
