@@ -56,7 +56,7 @@
  *    the graph.  (A single draw by exp(beta k) over the whole aggregate
  *    weights by depth, since surface grains have few bonds: it made a
  *    dense crust at low C* and an eroded surface at high C*; issue 19.)
- *    the graph.  beta = 0 is the random extraction of step 3 in
+ *    beta = 0 is the random extraction of step 3 in
  *    distribution.  C(beta) falls monotonically up to the noise of one
  *    aggregate; beta is found by bisection on [-CPE_BIAS_MAX, CPE_BIAS_MAX]
  *    from the same rng state for every trial (so the result depends on the
