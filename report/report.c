@@ -39,8 +39,6 @@
 #include "scene.h"
 #include "watch.h"
 
-extern char **environ;
-
 #define Z95 1.959963984540054 /* the 97.5 % quantile of the standard normal */
 
 const char *report_strerror(report_status st)
@@ -155,29 +153,6 @@ static void watch_csv(const run_data *d, sbuf *b, bool header);
 struct model;
 static void md_watch_tables(const struct model *m, sbuf *b);
 
-static bool get_int(const cJSON *o, const char *key, int64_t *out)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || v->valuedouble != floor(v->valuedouble) ||
-        fabs(v->valuedouble) > 9007199254740991.0)
-        return false;
-    *out = (int64_t)v->valuedouble;
-    return true;
-}
-
-static bool get_num(const cJSON *o, const char *key, double *out, bool nullable)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (nullable && cJSON_IsNull(v)) {
-        *out = NAN;
-        return true;
-    }
-    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble))
-        return false;
-    *out = v->valuedouble;
-    return true;
-}
-
 /* Reads the numbers of one run's result and checks that it is the result of
  * that run's scene. */
 static report_status read_run(const proto_campaign_run *r, const report_run *in, run_data *d, char *err, size_t errlen)
@@ -192,30 +167,24 @@ static report_status read_run(const proto_campaign_run *r, const report_run *in,
         return report_fail(err, errlen, REPORT_EINVAL, "run %s: %s", r->id, perr);
     report_status st = REPORT_OK;
     const cJSON *oc = cJSON_GetObjectItemCaseSensitive(doc, "outcome");
-    if (!get_int(doc, "n_total", &d->n_total) || !get_int(doc, "n_target", &d->n_target) ||
-        !get_int(doc, "n_projectile", &d->n_projectile) || !get_int(doc, "n_largest", &d->n_largest) ||
-        !get_int(doc, "steps", &d->steps) || !get_num(doc, "f_gro", &d->f_gro, true) ||
-        !get_num(doc, "time", &d->time, false) || !get_num(doc, "wall_seconds", &d->wall, false) ||
+    if (!report_json_int(doc, "n_total", &d->n_total) || !report_json_int(doc, "n_target", &d->n_target) ||
+        !report_json_int(doc, "n_projectile", &d->n_projectile) || !report_json_int(doc, "n_largest", &d->n_largest) ||
+        !report_json_int(doc, "steps", &d->steps) || !report_json_num(doc, "f_gro", &d->f_gro, true) ||
+        !report_json_num(doc, "time", &d->time, false) || !report_json_num(doc, "wall_seconds", &d->wall, false) ||
         !cJSON_IsString(oc) || strlen(oc->valuestring) >= sizeof d->outcome) {
         st = report_fail(err, errlen, REPORT_EINVAL, "run %s: its result.json lacks a field of a result (n_total, n_target, "
                                               "n_projectile, n_largest, steps, f_gro, time, wall_seconds, outcome)",
                   r->id);
     } else {
         snprintf(d->outcome, sizeof d->outcome, "%s", oc->valuestring);
-        /* the result's scene must be this run's, resolved: both are written by proto_scene_to_json */
-        char *got = proto_json_exact_text(cJSON_GetObjectItemCaseSensitive(doc, "scene"), false);
-        cJSON *w = proto_scene_to_json(&r->resolved);
-        char *want = w != NULL ? proto_json_exact_text(w, false) : NULL;
-        cJSON_Delete(w);
-        if (got == NULL || want == NULL)
-            st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
-        else if (strcmp(got, want) != 0)
+        /* the result's scene must be this run's, resolved */
+        bool same;
+        st = report_scene_is(cJSON_GetObjectItemCaseSensitive(doc, "scene"), &r->resolved, &same, err, errlen);
+        if (st == REPORT_OK && !same)
             st = report_fail(err, errlen, REPORT_EINVAL,
-                      "run %s: its result.json is the result of another scene than the run's (seed or point "
-                      "differ); it was not written for this campaign",
-                      r->id);
-        free(got);
-        free(want);
+                             "run %s: its result.json is the result of another scene than the run's (seed or point "
+                             "differ); it was not written for this campaign",
+                             r->id);
         d->finished = st == REPORT_OK;
         if (d->finished)
             read_watch(in, doc, d);
@@ -754,7 +723,7 @@ static void read_watch(const report_run *in, const cJSON *doc, run_data *d)
         return;
     int64_t step = -1;
     const cJSON *dec = cJSON_GetObjectItemCaseSensitive(doc, "decision");
-    if (cJSON_IsObject(dec) && !get_int(dec, "step", &step))
+    if (cJSON_IsObject(dec) && !report_json_int(dec, "step", &step))
         return;
     report_diag dg;
     char e[200];
@@ -887,9 +856,8 @@ report_status report_write(const proto_campaign *c, const report_run *runs, cons
             snprintf(note, sizeof note, "figures were not asked for.");
         else if (m.finished == 0)
             snprintf(note, sizeof note, "no run has finished yet.");
-        else if ((fig = report_run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, figure_pngs, 2, note,
-                                           sizeof note)) ==
-                 REPORT_OK)
+        else if ((fig = report_gnuplot_run(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, "figures.gp",
+                                           figure_pngs, 2, note, sizeof note)) == REPORT_OK)
             drawn = true;
         write_report_md(&m, &md, drawn ? NULL : note);
         st = report_write_file(absdir, "report.md", &md, err, errlen);

@@ -31,9 +31,8 @@
 
 #include "json.h"
 #include "report_util.h"
+#include "watch.h"
 #include "scene.h"
-
-extern char **environ;
 
 #define CURVE_POINTS 121 /* x values of each group's figure */
 #define POOLED_POINTS 60
@@ -95,29 +94,6 @@ typedef struct slot_data {
     char outcome[16];
 } slot_data;
 
-static bool get_int(const cJSON *o, const char *key, int64_t *out)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || v->valuedouble != floor(v->valuedouble) ||
-        fabs(v->valuedouble) > 9007199254740991.0)
-        return false;
-    *out = (int64_t)v->valuedouble;
-    return true;
-}
-
-static bool get_num(const cJSON *o, const char *key, double *out, bool nullable)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (nullable && cJSON_IsNull(v)) {
-        *out = NAN;
-        return true;
-    }
-    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble))
-        return false;
-    *out = v->valuedouble;
-    return true;
-}
-
 static report_status read_slot(const proto_campaign *c, size_t run, const char *json, size_t len, slot_data *d,
                                char *err, size_t errlen)
 {
@@ -130,10 +106,10 @@ static report_status read_slot(const proto_campaign *c, size_t run, const char *
     const cJSON *oc = cJSON_GetObjectItemCaseSensitive(doc, "outcome");
     const cJSON *scene = cJSON_GetObjectItemCaseSensitive(doc, "scene");
     int64_t n_proj = 0;
-    if (!get_int(doc, "n_total", &d->n_total) || !get_int(doc, "n_target", &d->n_target) ||
-        !get_int(doc, "n_projectile", &n_proj) || !get_int(doc, "n_largest", &d->n_largest) ||
-        !get_int(doc, "steps", &d->steps) || !get_num(doc, "f_gro", &d->f_gro, true) ||
-        !get_num(doc, "time", &d->time, false) || !get_num(doc, "wall_seconds", &d->wall, false) ||
+    if (!report_json_int(doc, "n_total", &d->n_total) || !report_json_int(doc, "n_target", &d->n_target) ||
+        !report_json_int(doc, "n_projectile", &n_proj) || !report_json_int(doc, "n_largest", &d->n_largest) ||
+        !report_json_int(doc, "steps", &d->steps) || !report_json_num(doc, "f_gro", &d->f_gro, true) ||
+        !report_json_num(doc, "time", &d->time, false) || !report_json_num(doc, "wall_seconds", &d->wall, false) ||
         !cJSON_IsString(oc) || strlen(oc->valuestring) >= sizeof d->outcome) {
         st = report_fail(err, errlen, REPORT_EINVAL,
                   "run %s: its result.json lacks a field of a result (n_total, n_target, n_projectile, n_largest, "
@@ -149,19 +125,13 @@ static report_status read_slot(const proto_campaign *c, size_t run, const char *
             st = report_fail(err, errlen, REPORT_EINVAL, "run %s: its result is at %s = %.17g, which is no slot of it: %s",
                       r->id, c->search.key, d->x, serr);
         } else {
-            char *got = proto_json_exact_text(scene, false);
-            cJSON *w = proto_scene_to_json(&slot.resolved);
-            char *want = w != NULL ? proto_json_exact_text(w, false) : NULL;
-            cJSON_Delete(w);
-            if (got == NULL || want == NULL)
-                st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading the result of run %s", r->id);
-            else if (strcmp(got, want) != 0 || slot.x != d->x)
+            bool same;
+            st = report_scene_is(scene, &slot.resolved, &same, err, errlen);
+            if (st == REPORT_OK && (!same || slot.x != d->x))
                 st = report_fail(err, errlen, REPORT_EINVAL,
-                          "run %s: its result.json is the result of another scene than the slot's at %s = %.17g "
-                          "(seed, group or x differ); it was not written for this campaign",
-                          r->id, c->search.key, d->x);
-            free(got);
-            free(want);
+                                 "run %s: its result.json is the result of another scene than the slot's at %s = %.17g "
+                                 "(seed, group or x differ); it was not written for this campaign",
+                                 r->id, c->search.key, d->x);
             proto_campaign_run_clear(&slot);
         }
     }
@@ -554,7 +524,7 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
                 snprintf(note, sizeof note, "figures were not asked for.");
             else if (finished == 0)
                 snprintf(note, sizeof note, "no run has finished yet.");
-            else if ((fig = report_run_gnuplot(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir,
+            else if ((fig = report_gnuplot_run(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, "figures.gp",
                                                (const char *const *)pngs, n_png, note, sizeof note)) == REPORT_OK)
                 drawn = true;
         }

@@ -19,7 +19,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+
 #include "json.h"
+#include "scene.h"
+#include "watch.h"
 
 extern char **environ;
 
@@ -156,6 +160,59 @@ report_status report_write_file(const char *dir, const char *name, const sbuf *b
     return REPORT_OK;
 }
 
+bool report_json_int(const cJSON *o, const char *key, int64_t *out)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || v->valuedouble != floor(v->valuedouble) ||
+        fabs(v->valuedouble) > 9007199254740991.0)
+        return false;
+    *out = (int64_t)v->valuedouble;
+    return true;
+}
+
+bool report_json_num(const cJSON *o, const char *key, double *out, bool nullable)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (nullable && cJSON_IsNull(v)) {
+        *out = NAN;
+        return true;
+    }
+    if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble))
+        return false;
+    *out = v->valuedouble;
+    return true;
+}
+
+report_status report_scene_is(const cJSON *scene, const dust_scene *resolved, bool *same, char *err, size_t errlen)
+{
+    *same = false;
+    char *got = proto_json_exact_text(scene, false);
+    if (got == NULL)
+        return report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading a result's scene");
+    /* read back and resolved by this build: a key added since the result was
+     * written takes its default, as it did then */
+    dust_scene sc;
+    char perr[256];
+    if (proto_scene_parse(got, strlen(got), &sc, perr, sizeof perr) != DUST_OK ||
+        dust_scene_resolve(&sc, perr, sizeof perr) != DUST_OK) {
+        free(got);
+        return REPORT_OK; /* not a scene this build reads: not the same */
+    }
+    free(got);
+    cJSON *a = proto_scene_to_json(&sc), *b = proto_scene_to_json(resolved);
+    char *ta = a != NULL ? proto_json_exact_text(a, false) : NULL, *tb = b != NULL ? proto_json_exact_text(b, false) : NULL;
+    cJSON_Delete(a);
+    cJSON_Delete(b);
+    report_status st = REPORT_OK;
+    if (ta == NULL || tb == NULL)
+        st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading a result's scene");
+    else
+        *same = strcmp(ta, tb) == 0;
+    free(ta);
+    free(tb);
+    return st;
+}
+
 void report_gp_quote(sbuf *b, const char *s)
 {
     report_sb_printf(b, "'");
@@ -165,36 +222,36 @@ void report_gp_quote(sbuf *b, const char *s)
 }
 
 /* Runs gnuplot on the script; REPORT_ENOPLOT with the reason on failure. */
-report_status report_run_gnuplot(const char *program, const char *absdir, const char *const *pngs, size_t n_png,
-                                 char *err, size_t errlen)
+report_status report_gnuplot_run(const char *program, const char *absdir, const char *script,
+                                 const char *const *pngs, size_t n, char *err, size_t errlen)
 {
-    char script[PATH_MAX + 16], log[PATH_MAX + 16];
-    snprintf(script, sizeof script, "figures.gp");
+    char log[PATH_MAX + 16];
     snprintf(log, sizeof log, "%s/gnuplot.log", absdir);
+    for (size_t i = 0; i < n; i++) { /* a figure left from an earlier call must not pass for a new one */
+        char p[PATH_MAX + 64];
+        snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);
+        unlink(p);
+    }
     posix_spawn_file_actions_t fa;
     if (posix_spawn_file_actions_init(&fa) != 0)
         return report_fail(err, errlen, REPORT_ENOMEM, "out of memory starting gnuplot");
-    posix_spawn_file_actions_addchdir_np(&fa, absdir); /* the script names its files relative to the folder */
+    posix_spawn_file_actions_addchdir_np(&fa, absdir);
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    char *argv[] = {(char *)program, script, NULL};
+    char *argv[] = {(char *)program, (char *)script, NULL};
     pid_t pid;
     int rc = posix_spawnp(&pid, program, &fa, NULL, argv, environ);
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0)
-        return report_fail(err, errlen, REPORT_ENOPLOT,
-                    "cannot run %s (%s): install gnuplot (Debian: gnuplot-nox) for the figures; the tables were "
-                    "written",
-                    program, strerror(rc));
+        return report_fail(err, errlen, REPORT_ENOPLOT, "cannot run %s (%s): install gnuplot (Debian: gnuplot-nox)", program,
+                     strerror(rc));
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
         if (errno != EINTR)
             return report_fail(err, errlen, REPORT_ENOPLOT, "waiting for gnuplot: %s", strerror(errno));
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-        return report_fail(err, errlen, REPORT_ENOPLOT,
-                    "%s was not found: install gnuplot (Debian: gnuplot-nox) for the figures; the tables were written",
-                    program);
+        return report_fail(err, errlen, REPORT_ENOPLOT, "%s was not found: install gnuplot (Debian: gnuplot-nox)", program);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         char line[300] = "";
         FILE *f = fopen(log, "r");
@@ -207,9 +264,9 @@ report_status report_run_gnuplot(const char *program, const char *absdir, const 
         }
         line[strcspn(line, "\r\n")] = '\0';
         return report_fail(err, errlen, REPORT_ENOPLOT, "gnuplot failed (%s): %s (see %s)",
-                    WIFEXITED(status) ? "exit status" : "killed", line, log);
+                           WIFEXITED(status) ? "exit status" : "killed", line, log);
     }
-    for (size_t i = 0; i < n_png; i++) {
+    for (size_t i = 0; i < n; i++) {
         char p[PATH_MAX + 64];
         struct stat st;
         snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);

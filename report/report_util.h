@@ -9,6 +9,9 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
+
+#include <cjson/cJSON.h>
 
 #include "campaign.h"
 #include "report.h"
@@ -52,11 +55,17 @@ report_status report_write_file(const char *dir, const char *name, const sbuf *b
 /* A gnuplot single-quoted string: '' stands for '. */
 void report_gp_quote(sbuf *b, const char *s);
 
-/* Runs `program figures.gp` in absdir (its log in absdir/gnuplot.log,
- * removed on success), then checks that each of pngs[0..n_png) exists and is
- * not empty.  REPORT_ENOPLOT with the reason (gnuplot missing, its last
- * line of output, a figure not written) on failure. */
-report_status report_run_gnuplot(const char *program, const char *absdir, const char *const *pngs, size_t n_png,
-                                 char *err, size_t errlen);
+/* A whole-number or finite-number member of a JSON object (nullable: null
+ * reads as NaN); false when it is missing or of another kind. */
+bool report_json_int(const cJSON *o, const char *key, int64_t *out);
+bool report_json_num(const cJSON *o, const char *key, double *out, bool nullable);
+
+/* Whether the scene echoed in a result.json is this resolved scene: the echo
+ * is read back and resolved by this build first, so a key added since the
+ * result was written counts with its default.  *same false also when the
+ * echo is not a scene this build reads; REPORT_ENOMEM when out of memory. */
+report_status report_scene_is(const cJSON *scene, const dust_scene *resolved, bool *same, char *err, size_t errlen);
+
+/* gnuplot runs through report_gnuplot_run (watch.h). */
 
 #endif /* REPORT_UTIL_H */

@@ -25,8 +25,6 @@
 
 #include <cjson/cJSON.h>
 
-extern char **environ;
-
 const char *const report_diag_columns[RW_NCOL] = {
     "step",         "t",         "contacts",  "contacts_between", "coordination", "compression_length", "separation",
     "e_kin",        "e_normal",  "e_sliding", "e_rolling",        "e_twisting",   "e_damping"};
@@ -418,60 +416,4 @@ report_status report_watch_plot(const char *csv, size_t len, const report_watch_
         return st;
     const char *pngs[3] = {"energy.png", "compression.png", "coordination.png"};
     return report_gnuplot_run(o->gnuplot != NULL ? o->gnuplot : "gnuplot", absdir, "plots.gp", pngs, 3, err, errlen);
-}
-
-/* -------------------------------------------------------------- gnuplot */
-
-report_status report_gnuplot_run(const char *program, const char *absdir, const char *script,
-                                 const char *const *pngs, size_t n, char *err, size_t errlen)
-{
-    char log[PATH_MAX + 16];
-    snprintf(log, sizeof log, "%s/gnuplot.log", absdir);
-    for (size_t i = 0; i < n; i++) { /* a figure left from an earlier call must not pass for a new one */
-        char p[PATH_MAX + 64];
-        snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);
-        unlink(p);
-    }
-    posix_spawn_file_actions_t fa;
-    if (posix_spawn_file_actions_init(&fa) != 0)
-        return wfail(err, errlen, REPORT_ENOMEM, "out of memory starting gnuplot");
-    posix_spawn_file_actions_addchdir_np(&fa, absdir);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    char *argv[] = {(char *)program, (char *)script, NULL};
-    pid_t pid;
-    int rc = posix_spawnp(&pid, program, &fa, NULL, argv, environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0)
-        return wfail(err, errlen, REPORT_ENOPLOT, "cannot run %s (%s): install gnuplot (Debian: gnuplot-nox)", program,
-                     strerror(rc));
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR)
-            return wfail(err, errlen, REPORT_ENOPLOT, "waiting for gnuplot: %s", strerror(errno));
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
-        return wfail(err, errlen, REPORT_ENOPLOT, "%s was not found: install gnuplot (Debian: gnuplot-nox)", program);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        char line[300] = "";
-        FILE *f = fopen(log, "r");
-        if (f != NULL) {
-            char buf[300];
-            while (fgets(buf, sizeof buf, f) != NULL)
-                if (strspn(buf, " \t\r\n") < strlen(buf))
-                    snprintf(line, sizeof line, "%s", buf);
-            fclose(f);
-        }
-        line[strcspn(line, "\r\n")] = '\0';
-        return wfail(err, errlen, REPORT_ENOPLOT, "gnuplot failed: %s (see %s)", line, log);
-    }
-    for (size_t i = 0; i < n; i++) {
-        char p[PATH_MAX + 64];
-        struct stat st;
-        snprintf(p, sizeof p, "%s/%s", absdir, pngs[i]);
-        if (stat(p, &st) != 0 || st.st_size == 0)
-            return wfail(err, errlen, REPORT_ENOPLOT, "gnuplot wrote no %s (see %s)", p, log);
-    }
-    unlink(log);
-    return REPORT_OK;
 }
