@@ -167,10 +167,10 @@ static void print_search_groups(const proto_msg *m)
     const proto_campaign_search *s = &d->search;
     char lo[40], hi[40], tg[40], pr[40];
     printf("search %s in [%s, %s]: threshold at P(success) = %s, budget %zu runs per group, batch %zu, precision "
-           "%s\n\n",
+           "%s after at least %zu runs\n\n",
            s->key, proto_json_format_double(lo, sizeof lo, s->lo), proto_json_format_double(hi, sizeof hi, s->hi),
            proto_json_format_double(tg, sizeof tg, s->target), s->budget, s->batch,
-           proto_json_format_double(pr, sizeof pr, s->precision));
+           proto_json_format_double(pr, sizeof pr, s->precision), s->min_runs);
     printf("%-5s %-28s %7s %8s %10s %20s %8s  %s\n", "group", "point", "runs", "finished", "x_c", "68 % interval",
            "sd", "state");
     for (size_t g = 0; g < m->n_groups; g++) {

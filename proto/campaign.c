@@ -460,10 +460,10 @@ static dust_status read_vary(ctx *x, const cJSON *v)
 
 /* --------------------------------------------------------------- search */
 
-static const char *const search_keys[] = {"key", "range", "target", "budget", "batch", "precision", "success",
-                                          "pooled"};
+static const char *const search_keys[] = {"key",      "range",   "target",  "budget", "batch",
+                                          "precision", "min_runs", "success", "pooled"};
 #define N_SEARCH_KEYS (sizeof search_keys / sizeof search_keys[0])
-#define SEARCH_KNOWN "key, range, target, budget, batch, precision, success, pooled"
+#define SEARCH_KNOWN "key, range, target, budget, batch, precision, min_runs, success, pooled"
 
 static const char *const outcome_names[] = {"sticking", "bouncing", "fragmentation"}; /* dust_outcome order */
 #define N_OUTCOMES (sizeof outcome_names / sizeof outcome_names[0])
@@ -677,6 +677,10 @@ static dust_status read_search(ctx *x, const cJSON *v)
         return fail(x, "campaign.search.precision: must be a number in (0, %s) (0 to the width of the range), got %s",
                     proto_json_format_double(w, sizeof w, width), number_or_type(num, sizeof num, p));
     s->precision = p->valuedouble;
+    size_t min_dflt = s->budget < PROTO_CAMPAIGN_SEARCH_MIN_RUNS ? s->budget : PROTO_CAMPAIGN_SEARCH_MIN_RUNS;
+    if ((st = search_integer(x, cJSON_GetObjectItemCaseSensitive(v, "min_runs"), "min_runs", 0, s->budget, false,
+                             min_dflt, "", &s->min_runs)) != DUST_OK)
+        return st;
     if ((st = search_success(x, cJSON_GetObjectItemCaseSensitive(v, "success"))) != DUST_OK ||
         (st = search_pooled(x, cJSON_GetObjectItemCaseSensitive(v, "pooled"))) != DUST_OK)
         return st;

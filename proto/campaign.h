@@ -84,6 +84,11 @@
  *           min(budget, PROTO_CAMPAIGN_SEARCH_MAX_BATCH)]; default 1.
  * precision stop a group once the posterior sd of its threshold is at or
  *           below it: a number in (0, hi - lo) (required).
+ * min_runs  the precision rule stops a group only once it has at least this
+ *           many outcomes (success or failure): an integer in [0, budget];
+ *           default min(PROTO_CAMPAIGN_SEARCH_MIN_RUNS, budget).  A few
+ *           outcomes that happen to be separable make a wide transition look
+ *           sharp (docs/search.md).
  * success   the outcome classes counted as a success (1), a non-empty list
  *           of distinct names from "sticking", "bouncing", "fragmentation",
  *           not all three; default ["sticking"] (a fragmentation is then not
@@ -136,6 +141,7 @@ extern "C" {
 #define PROTO_CAMPAIGN_TEXT_MAX 512          /* description */
 #define PROTO_CAMPAIGN_SEARCH_MAX_BUDGET PROTO_CAMPAIGN_MAX_RUNS_PER_POINT /* runs per group of a search */
 #define PROTO_CAMPAIGN_SEARCH_MAX_BATCH 32 /* search slots of a group in flight (DUST_SEARCH_MAX_BATCH) */
+#define PROTO_CAMPAIGN_SEARCH_MIN_RUNS 16 /* default of search.min_runs (DUST_SEARCH_DEFAULT_MIN_RUNS) */
 #define PROTO_CAMPAIGN_SEARCH_QUANTUM 1e-9 /* a chosen x is rounded to lo + n (hi - lo) this */
 
 /* One varied key and its values. */
@@ -170,6 +176,7 @@ typedef struct proto_campaign_search {
     double target;
     size_t budget, batch;
     double precision;
+    size_t min_runs;               /* the precision rule needs this many outcomes */
     unsigned success;              /* bit (1u << dust_outcome) per outcome class counted as a success */
     bool pooled;
 } proto_campaign_search;

@@ -997,6 +997,34 @@ cJSON *proto_scene_to_json(const dust_scene *sc)
     return root;
 }
 
+static char *canonical_run_text(const dust_scene *sc, bool *resolved)
+{
+    dust_scene w = *sc;
+    w.engine = DUST_ENGINE_CPU;
+    *resolved = dust_scene_resolve(&w, NULL, 0) == DUST_OK;
+    if (!*resolved)
+        return NULL;
+    cJSON *o = proto_scene_to_json(&w);
+    char *t = o != NULL ? cJSON_PrintUnformatted(o) : NULL;
+    cJSON_Delete(o);
+    return t;
+}
+
+dust_status proto_scene_same_run(const dust_scene *a, const dust_scene *b, bool *same)
+{
+    *same = false;
+    bool ra, rb;
+    char *ta = canonical_run_text(a, &ra), *tb = canonical_run_text(b, &rb);
+    dust_status st = DUST_OK;
+    if ((ra && ta == NULL) || (rb && tb == NULL))
+        st = DUST_ENOMEM;
+    else if (ra && rb)
+        *same = strcmp(ta, tb) == 0;
+    cJSON_free(ta);
+    cJSON_free(tb);
+    return st;
+}
+
 /* ------------------------------------------------------------ key lookup */
 
 bool proto_scene_key_find(const char *path, proto_scene_key *out)

@@ -112,6 +112,20 @@ dust_status proto_scene_parse_run(const char *json, size_t len, dust_scene *out,
  * Returns NULL when out of memory.  Free with cJSON_Delete. */
 cJSON *proto_scene_to_json(const dust_scene *sc);
 
+/* Whether two scenes are the same run: the one test of scene identity
+ * (`dustdemd run --resume-or-start` against a checkpoint or a finished
+ * result, the job server's recovery of a job's checkpoints, a campaign
+ * report's results).  Both are resolved again by this build
+ * (dust_scene_resolve is idempotent), so a scene read back from a
+ * checkpoint or result of an older build takes this build's default for a
+ * key added since; the engine is set aside (not physics: a checkpoint of
+ * one engine continues on another); then their canonical texts
+ * (proto_scene_to_json) are compared.  A scene with a "file" aggregate must
+ * come resolved with its particle set (dust_scene_resolve_loaded), as both
+ * sides of every caller do.  *same is false when either does not resolve.
+ * DUST_ENOMEM when out of memory (then *same is false). */
+dust_status proto_scene_same_run(const dust_scene *a, const dust_scene *b, bool *same);
+
 /* What a dotted scene path is, read from the field table (campaign files
  * vary scene keys by path and must know which ones exist). */
 typedef enum proto_scene_key_type {

@@ -54,6 +54,7 @@ void report_search_spec(const proto_campaign *c, size_t point, report_search_cos
     spec->budget = (unsigned)c->search.budget;
     spec->batch = (unsigned)c->search.batch;
     spec->precision = c->search.precision;
+    spec->min_runs = (unsigned)c->search.min_runs;
     if (ctx != NULL) {
         ctx->c = c;
         ctx->point = point;
@@ -536,12 +537,12 @@ report_status report_search_write(const proto_campaign *c, const report_run *run
             if (c->description[0])
                 report_sb_printf(&md, "%s\n\n", c->description);
             report_sb_printf(&md, "Search key `%s` over [%s, %s]; threshold x_c where P(success) = %s; success = %s; "
-                           "budget %zu runs per group, %zu in flight, stop at sd(x_c) <= %s. "
+                           "budget %zu runs per group, %zu in flight, stop at sd(x_c) <= %s after at least %zu outcomes. "
                            "Model and chooser: docs/search.md (probit with a %.2g lapse, direction from the data, "
                            "grid posterior).\n\n",
                       c->search.key, report_num(a1, sizeof a1, c->search.lo), report_num(a2, sizeof a2, c->search.hi),
                       report_num(a3, sizeof a3, c->search.target), sn, c->search.budget, c->search.batch,
-                      report_num(a4, sizeof a4, c->search.precision), DUST_SEARCH_DEFAULT_LAPSE);
+                      report_num(a4, sizeof a4, c->search.precision), c->search.min_runs, DUST_SEARCH_DEFAULT_LAPSE);
             report_sb_printf(&md, "%zu of %zu slots finished with a result.\n\n", finished, c->n_runs);
             report_sb_printf(&md, "## Thresholds\n\n| group | point | runs used | outcomes (successes) | void | unfinished | "
                            "x_c | sd | 68 %% interval | 95 %% interval | sigma | P(success below x_c) | "

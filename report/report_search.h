@@ -55,7 +55,7 @@ typedef struct report_search_cost {
 } report_search_cost;
 
 /* The spec of group `point` of search campaign c: lo, hi, target, budget,
- * batch, precision from c->search, every other field the default of
+ * batch, precision, min_runs from c->search, every other field the default of
  * dust_search_spec_init, and the cost of a run at x from the server's cost
  * model (particles x steps of the slot's scene, proto_campaign_search_cost)
  * through *ctx, which must outlive the spec.  Pass ctx NULL for no cost

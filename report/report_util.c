@@ -189,28 +189,18 @@ report_status report_scene_is(const cJSON *scene, const dust_scene *resolved, bo
     char *got = proto_json_exact_text(scene, false);
     if (got == NULL)
         return report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading a result's scene");
-    /* read back and resolved by this build: a key added since the result was
-     * written takes its default, as it did then */
+    /* read back by this build and compared by proto_scene_same_run: a key
+     * added since the result was written takes its default, as it did then */
     dust_scene sc;
     char perr[256];
-    if (proto_scene_parse(got, strlen(got), &sc, perr, sizeof perr) != DUST_OK ||
-        dust_scene_resolve(&sc, perr, sizeof perr) != DUST_OK) {
+    if (proto_scene_parse(got, strlen(got), &sc, perr, sizeof perr) != DUST_OK) {
         free(got);
         return REPORT_OK; /* not a scene this build reads: not the same */
     }
     free(got);
-    cJSON *a = proto_scene_to_json(&sc), *b = proto_scene_to_json(resolved);
-    char *ta = a != NULL ? proto_json_exact_text(a, false) : NULL, *tb = b != NULL ? proto_json_exact_text(b, false) : NULL;
-    cJSON_Delete(a);
-    cJSON_Delete(b);
-    report_status st = REPORT_OK;
-    if (ta == NULL || tb == NULL)
-        st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading a result's scene");
-    else
-        *same = strcmp(ta, tb) == 0;
-    free(ta);
-    free(tb);
-    return st;
+    if (proto_scene_same_run(&sc, resolved, same) != DUST_OK)
+        return report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading a result's scene");
+    return REPORT_OK;
 }
 
 void report_gp_quote(sbuf *b, const char *s)

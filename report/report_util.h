@@ -61,8 +61,8 @@ bool report_json_int(const cJSON *o, const char *key, int64_t *out);
 bool report_json_num(const cJSON *o, const char *key, double *out, bool nullable);
 
 /* Whether the scene echoed in a result.json is this resolved scene: the echo
- * is read back and resolved by this build first, so a key added since the
- * result was written counts with its default.  *same false also when the
+ * is read back by this build and compared by proto_scene_same_run, so a key
+ * added since the result was written counts with its default.  *same false also when the
  * echo is not a scene this build reads; REPORT_ENOMEM when out of memory. */
 report_status report_scene_is(const cJSON *scene, const dust_scene *resolved, bool *same, char *err, size_t errlen);
 

@@ -58,6 +58,7 @@ void dust_search_spec_init(dust_search_spec *spec)
     spec->p_falling = 0.5;
     spec->n_xc = DUST_SEARCH_DEFAULT_NXC;
     spec->n_sigma = DUST_SEARCH_DEFAULT_NSIGMA;
+    spec->min_runs = DUST_SEARCH_DEFAULT_MIN_RUNS;
     spec->cost = NULL;
     spec->cost_ctx = NULL;
 }
@@ -91,6 +92,10 @@ dust_search_status dust_search_check(const dust_search_spec *s, char *msg, size_
     }
     if (!(s->precision > 0.0) || !isfinite(s->precision)) {
         set_msg(msg, cap, "search.precision: must be > 0 and finite, got %.17g", s->precision);
+        return DUST_SEARCH_EINVAL;
+    }
+    if (s->min_runs > DUST_SEARCH_MAX_BUDGET) {
+        set_msg(msg, cap, "search.min_runs: must be 0 to %d, got %u", DUST_SEARCH_MAX_BUDGET, s->min_runs);
         return DUST_SEARCH_EINVAL;
     }
     if (!(s->p_falling > 0.0 && s->p_falling < 1.0)) {
@@ -698,7 +703,10 @@ dust_search_status dust_search_plan(const dust_search_spec *spec, const dust_sea
         if (wait)
             break;
         posterior_weights(&m, all, (size_t)mcount, w);
-        if (mcount >= 1) {
+        unsigned outcomes = 0;
+        for (long i = 0; i < mcount; i++)
+            outcomes += all[i].state == DUST_SEARCH_SUCCESS || all[i].state == DUST_SEARCH_FAILURE;
+        if (mcount >= 1 && outcomes >= spec->min_runs) {
             double *marg = malloc(m.nx * sizeof *marg);
             if (!marg) {
                 st = DUST_SEARCH_ENOMEM;

@@ -38,8 +38,13 @@
  *   so every chosen x is a function of outcomes only, whatever the order in
  *   which runs finish, and a search resumes from its finished slots alone;
  *   - the group stops (chooses nothing more) at the first m >= 1 at which
- *     the posterior of slots 1..m (all finished) has sd(x_c) <= precision,
- *     or when the next slot would exceed budget.  Slots chosen before the
+ *     slots 1..m (all finished) hold at least min_runs outcomes (success or
+ *     failure) and their posterior has sd(x_c) <= precision, or when the
+ *     next slot would exceed budget.  min_runs guards the precision rule
+ *     against a few outcomes that happen to be separable (every success on
+ *     one side of every failure): the posterior then puts sigma at the
+ *     bottom of its grid and the gap between the outcomes becomes the
+ *     interval, however wide the true transition is (docs/search.md).  Slots chosen before the
  *     stop still run; their outcomes enter the final posterior.
  * A "void" slot (a run that failed or was cancelled) is finished without
  * an outcome: it contributes nothing and still uses budget.
@@ -80,6 +85,7 @@ extern "C" {
 #define DUST_SEARCH_DEFAULT_LAPSE 0.02
 #define DUST_SEARCH_DEFAULT_NXC 201
 #define DUST_SEARCH_DEFAULT_NSIGMA 24
+#define DUST_SEARCH_DEFAULT_MIN_RUNS 16
 
 typedef enum dust_search_status {
     DUST_SEARCH_OK = 0,
@@ -100,6 +106,9 @@ typedef struct dust_search_spec {
     unsigned budget;      /* "search.budget": slots, 1 .. DUST_SEARCH_MAX_BUDGET */
     unsigned batch;       /* "search.batch": slots in flight, 1 .. min(budget, DUST_SEARCH_MAX_BATCH); default 1 */
     double precision;     /* "search.precision": stop at sd(x_c) <= precision; > 0 */
+    unsigned min_runs;    /* "search.min_runs": the precision rule needs at least this many outcomes,
+                             0 .. DUST_SEARCH_MAX_BUDGET (above budget: only the budget stops);
+                             default 16 */
     double lapse;         /* "search.lapse": [0, 0.5); default 0.02; the model uses
                              min(lapse, target, 1 - target) */
     double p_falling;     /* "search.p_falling": prior P(s = +1, success below x_c), (0, 1); default 0.5 */
@@ -176,6 +185,7 @@ void dust_search_spec_init(dust_search_spec *spec);
 
 /* Checks every field (msg names the first bad one: "search.range",
  * "search.target", "search.budget", "search.batch", "search.precision",
+ * "search.min_runs",
  * "search.lapse", "search.p_falling", "search.sigma_min",
  * "search.sigma_max", "search.n_xc", "search.n_sigma"). */
 dust_search_status dust_search_check(const dust_search_spec *spec, char *msg, size_t cap);

@@ -570,15 +570,6 @@ static void print_summary(const runner *r, const dust_result *res, const dust_sc
 
 /* ----------------------------------------------------------- starting */
 
-/* The resolved scene as compact JSON (for comparing scenes); malloc'd. */
-static char *scene_json(const dust_scene *sc)
-{
-    cJSON *j = proto_scene_to_json(sc);
-    char *t = j ? cJSON_PrintUnformatted(j) : NULL;
-    cJSON_Delete(j);
-    return t;
-}
-
 /* Reads the checkpoints of dir, newest first, until one passes every check
  * and imports.  *found tells whether dir holds checkpoint files at all.
  * Returns an exit status; on success *job, *meta and *name are set. */
@@ -864,14 +855,12 @@ static int start_resumed(runner *r, const char *dir)
                              ? dust_scene_resolve_loaded(&file_scene, loaded, err, sizeof err)
                              : DUST_EINVAL;
         particles_free_scene(sets);
-        /* the engine is not physics: a checkpoint of one engine continues on another */
-        dust_scene a_scene = file_scene, b_scene = js.scene;
-        a_scene.engine = b_scene.engine = DUST_ENGINE_CPU;
-        char *a = st == DUST_OK ? scene_json(&a_scene) : NULL;
-        char *b = scene_json(&b_scene);
-        bool same = a != NULL && b != NULL && strcmp(a, b) == 0;
-        free(a);
-        free(b);
+        bool same = false;
+        if (st == DUST_OK && proto_scene_same_run(&file_scene, &js.scene, &same) != DUST_OK) {
+            dust_job_state_free(&js);
+            say(r, "%s: out of memory comparing scenes", dir);
+            return DUSTDEMD_EXIT_SYSTEM;
+        }
         if (!same) {
             dust_job_state_free(&js);
             say(r, "%s holds checkpoints of another scene than %s%s%s; refusing to mix them", dir, r->a.scene_path,
@@ -1094,16 +1083,19 @@ static bool already_finished(runner *r)
         proto_run_options o = proto_run_options_default();
         cJSON *doc = cJSON_ParseWithLength(text, len);
         cJSON *got = cJSON_GetObjectItemCaseSensitive(doc, "scene");
-        if (cJSON_IsObject(got) && load_scene(r, r->a.scene_path, &sc, &o) == DUSTDEMD_EXIT_OK &&
-            dust_scene_resolve(&sc, err, sizeof err) == DUST_OK) {
-            /* both sides as the canonical text of the resolved scene */
-            char *want = scene_json(&sc), *g = proto_json_exact_text(got, false), *have = NULL;
+        if (cJSON_IsObject(got) && load_scene(r, r->a.scene_path, &sc, &o) == DUSTDEMD_EXIT_OK) {
+            /* the scene file resolved as a run resolves it (with the particle
+             * sets of its "file" aggregates), against the result's echo */
+            dust_particle_set sets[2];
+            const dust_particle_set *loaded[2];
+            bool ok = load_sets(r, r->a.scene_path, &sc, sets, loaded, err, sizeof err) == 0 &&
+                      dust_scene_resolve_loaded(&sc, loaded, err, sizeof err) == DUST_OK;
+            particles_free_scene(sets);
+            char *g = ok ? proto_json_exact_text(got, false) : NULL;
             dust_scene gs;
-            if (g != NULL && proto_scene_parse(g, strlen(g), &gs, err, sizeof err) == DUST_OK)
-                have = scene_json(&gs);
-            done = want != NULL && have != NULL && strcmp(want, have) == 0;
-            free(want);
-            free(have);
+            if (g != NULL && proto_scene_parse(g, strlen(g), &gs, err, sizeof err) == DUST_OK &&
+                proto_scene_same_run(&sc, &gs, &done) != DUST_OK)
+                done = false;
             free(g);
         }
         cJSON_Delete(doc);

@@ -247,7 +247,6 @@ static dust_job *resume(run_ctx *c)
     /* The resolved scene of this job, to recognise its own checkpoints (a
      * "file" target needs its particle set for that: read it again). */
     dust_scene want = wj->scene;
-    char *want_text = NULL;
     char state_dir[STORE_PATH_MAX];
     job_state_dir(wj, state_dir, sizeof state_dir);
     dust_particle_set sets[2];
@@ -260,11 +259,6 @@ static dust_job *resume(run_ctx *c)
     }
     dust_status rs = dust_scene_resolve_loaded(&want, loaded, err, sizeof err);
     particles_free_scene(sets);
-    if (rs == DUST_OK) {
-        cJSON *o = proto_scene_to_json(&want);
-        want_text = o != NULL ? cJSON_PrintUnformatted(o) : NULL;
-        cJSON_Delete(o);
-    }
     dust_job *job = NULL;
     for (size_t i = 0; i < n && job == NULL; i++) {
         char path[STORE_PATH_MAX + CKPT_NAME_MAX + 2];
@@ -273,11 +267,9 @@ static dust_job *resume(run_ctx *c)
         ckpt_meta meta;
         ckpt_status cs = ckpt_read(path, &js, &meta, NULL, err, sizeof err);
         if (cs == CKPT_OK) {
-            cJSON *o = proto_scene_to_json(&js.scene);
-            char *got = o != NULL ? cJSON_PrintUnformatted(o) : NULL;
-            cJSON_Delete(o);
-            bool same = want_text != NULL && got != NULL && strcmp(want_text, got) == 0;
-            cJSON_free(got);
+            bool same = false;
+            if (rs == DUST_OK && proto_scene_same_run(&want, &js.scene, &same) != DUST_OK)
+                same = false;
             if (!same) {
                 snprintf(err, sizeof err, "it holds another scene than this job's");
                 cs = CKPT_EBAD;
@@ -306,7 +298,6 @@ static dust_job *resume(run_ctx *c)
                 log_job(LOG_LEVEL_WARNING, wj->dir, "job=%s set %s aside as %s", wj->job, list[i].name, aside);
         }
     }
-    cJSON_free(want_text);
     free(list);
     return job;
 }

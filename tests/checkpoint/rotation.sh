@@ -3,7 +3,10 @@
 # checkpoint cadence is used; a new run into a directory of an unfinished
 # run is refused (nothing changed), one of a finished run moves its
 # checkpoints to DIR/previous/ (nothing deleted); --resume-or-start starts,
-# resumes, and refuses a directory of another scene.
+# resumes, and refuses a directory of another scene; a finished run is
+# whose checkpoints --keep-finished removed is recognised as done, also
+# when its aggregate is read from a file (whose crossing radius only the
+# particle set resolves: before, such a run started again from step 0).
 . "$(dirname "$0")/lib.sh"
 
 write_scene "$TMP/s.json"
@@ -60,6 +63,22 @@ expect_rc 4 "other scene, stop" "$DUSTDEMD" run "$TMP/s.json" --out "$TMP/ros3" 
 sed 's/"seed": 3/"seed": 4/' "$TMP/s.json" > "$TMP/other.json"
 expect_rc 2 "resume-or-start, another scene" "$DUSTDEMD" run "$TMP/other.json" --out "$TMP/ros3" --resume-or-start --quiet
 grep -q "holds checkpoints of another scene" "$LAST_ERR" || fail "another scene: $(cat "$LAST_ERR")"
+
+# a finished run of a scene with a "file" aggregate: nothing to do
+ck=$(ls "$TMP/ref"/checkpoint-*.h5 | tail -n 1)
+cat > "$TMP/file.json" <<J
+{ "setup": { "kind": "collision", "relative_velocity": 5,
+             "aggregate": { "method": "file", "path": "$ck", "select": "largest" } },
+  "stop": { "max_time": 2e-9 } }
+J
+expect_rc 0 "file aggregate, first run" "$DUSTDEMD" run "$TMP/file.json" --out "$TMP/fa" --keep-finished snapshot \
+    --quiet
+cp "$TMP/fa/result.json" "$TMP/fa_result.json"
+expect_rc 0 "file aggregate, resume-or-start" "$DUSTDEMD" run "$TMP/file.json" --out "$TMP/fa" --resume-or-start \
+    --keep-finished snapshot
+grep -q "holds the result of this scene already; nothing to do" "$LAST_ERR" ||
+    fail "a finished file-aggregate run was not recognised: $(cat "$LAST_ERR")"
+cmp -s "$TMP/fa/result.json" "$TMP/fa_result.json" || fail "the finished run's result.json was written again"
 
 # usage
 expect_rc 2 "--resume with a scene" "$DUSTDEMD" run "$TMP/s.json" --resume "$TMP/ros2"

@@ -86,6 +86,7 @@ TEST(issue_example_parses)
     CHECK(s->on && strcmp(s->key, "setup.aggregate.filling_factor") == 0);
     CHECK(s->lo == 0.40 && s->hi == 0.70 && s->target == 0.5 && s->budget == 40 && s->batch == 2);
     CHECK(s->precision == 0.02 && s->success == (1u << DUST_OUTCOME_STICKING) && !s->pooled);
+    CHECK(s->min_runs == PROTO_CAMPAIGN_SEARCH_MIN_RUNS && PROTO_CAMPAIGN_SEARCH_MIN_RUNS == 16);
     CHECK(c->n_points == 4 && c->runs_per_point == 40 && c->n_runs == 160);
     CHECK(c->point_scenes != NULL);
     uint64_t base = proto_campaign_hash("phi-crit");
@@ -153,6 +154,7 @@ TEST(pair_search_without_vary)
     if (c == NULL)
         return;
     CHECK(c->n_keys == 0 && c->n_points == 1 && c->n_runs == 6 && c->search.batch == 3 && c->search.target == 0.3);
+    CHECK(c->search.min_runs == 6); /* the default, min(16, budget) */
     CHECK(proto_campaign_search_outcome(c, "fragmentation") == 1 && proto_campaign_search_outcome(c, "bouncing") == 0);
     for (size_t i = 0; i < 6; i++) {
         char id[40];
@@ -225,6 +227,8 @@ TEST(bad_blocks_are_refused)
             "campaign.search.budget: must be an integer", NULL);
     refused(S("\"key\":\"setup.relative_velocity\",\"range\":[1,50],\"precision\":1"),
             "campaign.search.budget is required", NULL);
+    refused(S(OKS ",\"min_runs\":11"), "campaign.search.min_runs: must be an integer in [0, 10], got 11", NULL);
+    refused(S(OKS ",\"min_runs\":-1"), "campaign.search.min_runs: must be an integer in [0, 10], got -1", NULL);
     refused(S(OKS ",\"batch\":11"), "campaign.search.batch: must be an integer in [1, 10], got 11", NULL);
     refused(S(OKS ",\"batch\":0"), "campaign.search.batch: must be an integer in [1, 10], got 0", NULL);
     refused(S("\"key\":\"setup.relative_velocity\",\"range\":[1,50],\"budget\":100,\"precision\":1,\"batch\":33"),

@@ -3,7 +3,8 @@
  * the chooser's determinism: the same outcomes choose the same points,
  * whatever the order in which pending runs finish; a search resumed from
  * its finished slots alone chooses what it chose before; the edge cases
- * (budget, precision, void slots, batch = budget, malformed slot lists).
+ * (budget, precision, void slots, batch = budget, malformed slot lists),
+ * and the min_runs guard of the precision rule.
  */
 #include <math.h>
 #include <stdint.h>
@@ -24,6 +25,7 @@ static dust_search_spec spec(unsigned budget, unsigned batch, double precision)
     sp.precision = precision;
     sp.n_xc = 121;
     sp.n_sigma = 12;
+    sp.min_runs = 0; /* the slot rule alone; min_runs has its own test */
     return sp;
 }
 
@@ -253,6 +255,65 @@ TEST(precision_stops)
     CHECK(n < 40);
 }
 
+/* The R_agg/r1 = 10 group of the real phi_crit search (docs/search.md):
+ * its first 10 slots, as chosen and as they came out -- every run at
+ * phi <= 0.4963 stuck, every run at phi >= 0.5022 bounced.  Separable
+ * outcomes put sigma at its floor, and the precision rule stopped there
+ * (sd 0.015 <= 0.02); 24 + 24 later runs at phi 0.50 and 0.52 stuck 17 of
+ * 24 each, so the transition is wide.  min_runs (default 16) keeps such a
+ * group searching. */
+static const double r10_x[10] = {0.4007462686, 0.5380597014999999, 0.6156716419, 0.46641791050000003, 0.4962686566,
+                                  0.5171641792, 0.5320895521,       0.502238806,  0.49029850750000004, 0.47835820900000003};
+static const int r10_stuck[10] = {1, 0, 0, 1, 1, 0, 0, 0, 1, 1};
+
+TEST(min_runs_guards_separable_outcomes)
+{
+    dust_search_spec sp;
+    dust_search_spec_init(&sp);
+    CHECK(sp.min_runs == DUST_SEARCH_DEFAULT_MIN_RUNS && DUST_SEARCH_DEFAULT_MIN_RUNS == 16);
+    sp.lo = 0.40, sp.hi = 0.70, sp.budget = 40, sp.batch = 2, sp.precision = 0.02;
+    dust_search_slot sl[40];
+    memset(sl, 0, sizeof sl);
+    for (int k = 0; k < 10; k++)
+        sl[k] = (dust_search_slot){r10_x[k], r10_stuck[k] ? DUST_SEARCH_SUCCESS : DUST_SEARCH_FAILURE};
+    dust_search_summary s;
+    CHECK(dust_search_posterior(&sp, sl, 10, &s, NULL, NULL, 0) == DUST_SEARCH_OK);
+    CHECK(s.sd <= sp.precision); /* what fooled the rule */
+    dust_search_plan_out o;
+    /* without the guard: stopped on precision, as the real search did */
+    sp.min_runs = 0;
+    CHECK(dust_search_plan(&sp, sl, 10, &o, NULL, 0) == DUST_SEARCH_OK);
+    CHECK(o.phase == DUST_SEARCH_STOP_PRECISION && o.done && o.n_new == 0);
+    /* with it: two more slots, chosen from the same outcomes */
+    sp.min_runs = 16;
+    CHECK(dust_search_plan(&sp, sl, 10, &o, NULL, 0) == DUST_SEARCH_OK);
+    CHECK(o.phase == DUST_SEARCH_SEARCHING && !o.done && o.n_new == 2 && o.first_new == 10);
+    CHECK(o.x[0] > 0.45 && o.x[0] < 0.55); /* near the gap between the outcomes */
+    /* the guard counts outcomes, not slots: void slots do not count */
+    dust_search_spec sv = spec(30, 1, 0.3 / sqrt(12.0) * 0.999);
+    sv.p_falling = 0.9;
+    sv.min_runs = 3;
+    dust_search_slot v[4] = {{0.5, DUST_SEARCH_SUCCESS}, {0.6, DUST_SEARCH_VOID}, {0.55, DUST_SEARCH_VOID}};
+    CHECK(dust_search_plan(&sv, v, 3, &o, NULL, 0) == DUST_SEARCH_OK);
+    CHECK(o.phase == DUST_SEARCH_SEARCHING && o.n_new == 1 && o.first_new == 3);
+    v[3] = (dust_search_slot){o.x[0], DUST_SEARCH_FAILURE};
+    dust_search_slot w[5];
+    memcpy(w, v, sizeof v);
+    CHECK(dust_search_plan(&sv, w, 4, &o, NULL, 0) == DUST_SEARCH_OK);
+    CHECK(o.phase == DUST_SEARCH_SEARCHING && o.n_new == 1); /* 2 outcomes of 3 */
+    w[4] = (dust_search_slot){o.x[0], DUST_SEARCH_SUCCESS};
+    CHECK(dust_search_plan(&sv, w, 5, &o, NULL, 0) == DUST_SEARCH_OK);
+    CHECK(o.phase == DUST_SEARCH_STOP_PRECISION && o.stop_m == 5 && o.done);
+    /* min_runs above the budget: only the budget stops */
+    sv = spec(4, 1, 0.3 / sqrt(12.0) * 0.999);
+    sv.p_falling = 0.9;
+    sv.min_runs = 1000;
+    CHECK(dust_search_check(&sv, NULL, 0) == DUST_SEARCH_OK);
+    double xs[4];
+    dust_search_plan_out last;
+    CHECK(run_search(&sv, 0, 0, xs, &last) == 4 && last.phase == DUST_SEARCH_STOP_BUDGET);
+}
+
 TEST(void_slots)
 {
     /* with voids: still deterministic over finish orders, and budget-bound */
@@ -388,6 +449,7 @@ int main(void)
     RUN(first_batch_from_prior);
     RUN(budget_stops);
     RUN(precision_stops);
+    RUN(min_runs_guards_separable_outcomes);
     RUN(void_slots);
     RUN(cost_weight_moves_points);
     RUN(cheap_certain_points_do_not_win);

@@ -90,6 +90,7 @@ TEST(each_field)
     BAD("search.budget", sp.budget = DUST_SEARCH_MAX_BUDGET + 1);
     BAD("search.batch", sp.batch = 0);
     BAD("search.batch", sp.batch = 41); /* above budget */
+    BAD("search.min_runs", sp.min_runs = DUST_SEARCH_MAX_BUDGET + 1);
     BAD("search.batch", (sp.budget = 100, sp.batch = DUST_SEARCH_MAX_BATCH + 1));
     BAD("search.precision", sp.precision = 0);
     BAD("search.precision", sp.precision = -0.01);
