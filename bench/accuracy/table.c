@@ -36,7 +36,7 @@ static int sens_section(FILE *md, const plan *pl)
                                 "between steps above were run again at their steps with the velocity changed "
                                 "by a relative K x %g (K = 1..n; K = 0 is the run above), the size of the "
                                 "default step's own error on the two-particle sticking threshold (0.012 %%, "
-                                "above; a change of 1e-12 changed nothing, bench/accuracy.c): where the "
+                                "above; a change of 1e-12 changed nothing, bench/accuracy/plan.c): where the "
                                 "steps finer than the default themselves give both classes, the case sits on the "
                                 "boundary within their own differences, one run's class there cannot tell steps "
                                 "apart, and the sticking fraction of the runs is what can be compared between "
@@ -414,7 +414,7 @@ int cmd_table(const plan *pl, const char *raw, const char *outdir, const char *c
     fprintf(md, "Generated on %s%s%s%s%s by\n\n    %s\n\n", date, machine[0] ? " on " : "", machine,
             revision[0] ? ", source at commit " : "", revision, command);
     fprintf(md,
-            "(`bench/accuracy.c` measures, `bench/accuracy.sh` runs the tasks in parallel, writes this page, "
+            "(`bench/accuracy/` (bench_accuracy) measures, `bench/accuracy.sh` runs the tasks in parallel, writes this page, "
             "`accuracy.csv` and the plot `accuracy.png`.) Every number below is measured by that command; "
             "h = dt/t_c with t_c = 2.736e-10 s for ice (model.md §10). Two contact-creation schemes: "
             "`boundary` (the reference scheme of model.md §11: a contact exists from the step boundary at "
