@@ -365,12 +365,6 @@ typedef struct cost_model {
     double fraction; /* predicted steps / max_steps of a run */
 } cost_model;
 
-static bool usable(const job *j)
-{
-    return j->st.state == PROTO_STATE_DONE && j->st.n_particles > 0 && j->st.step > 0 && j->st.wall_seconds > 0 &&
-           j->st.max_steps > 0;
-}
-
 static void calibrate(const jobs *js, const campaign *c, cost_model *m)
 {
     double wall = 0, work = 0, f_all = 0, f_own = 0;
@@ -378,7 +372,7 @@ static void calibrate(const jobs *js, const campaign *c, cost_model *m)
     m->n = 0;
     for (size_t i = 0; i < js->n; i++) {
         const job *j = js->v[i];
-        if (!usable(j))
+        if (!jobs_cost_usable(j))
             continue;
         wall += j->st.wall_seconds;
         work += (double)j->st.n_particles * (double)j->st.step;

@@ -75,8 +75,11 @@ static const cli_opt opts[] = {
         "sbatch --partition (default: the cluster's)"),
     OPT("slurm-account", CLI_CHARS, OT_PLAIN, 0, 0, exec.account, "", "sbatch --account (default: the user's)"),
     OPT("slurm-time", CLI_CHARS, OT_PLAIN, 0, 0, exec.time, "auto",
-        "time limit of each Slurm job, minutes, or auto: 1.5 x the cost model's estimate (slurm-rate), capped by "
-        "slurm-time-max; a run longer than its limit checkpoints and requeues itself"),
+        "time limit of each Slurm job, minutes, or auto: 1.5 x the job's particles x steps to max_time over the "
+        "rate measured on this server's finished jobs (particle-steps per wall second, as the campaign cost model "
+        "measures it; the fixed slurm-rate x slurm-cpus until 3 jobs have finished), plus twice "
+        "slurm-signal-margin and 5 minutes, capped by slurm-time-max; each submission logs the rate it used; a run "
+        "longer than its limit checkpoints and requeues itself"),
     OPT("slurm-time-max", CLI_INT, OT_PLAIN, 1, 5256000, exec.time_max, "1440", "cap of an auto time limit, minutes"),
     OPT("slurm-cpus", CLI_INT, OT_PLAIN, 1, 1024, exec.cpus, "1", "sbatch --cpus-per-task, and the run's --threads"),
     OPT("slurm-sbatch-args", CLI_CHARS, OT_PLAIN, 0, 0, exec.sbatch_args, "",
@@ -92,7 +95,7 @@ static const cli_opt opts[] = {
     OPT("slurm-signal-margin", CLI_DOUBLE, OT_SECONDS, 10, 86400, exec.signal_margin, "300",
         "seconds before the time limit at which Slurm sends USR1 (the run checkpoints, the job requeues itself)"),
     OPT("slurm-rate", CLI_DOUBLE_WHOLE, OT_NUMBER, 1, 1e12, exec.rate, "3e6",
-        "particle-steps per second per CPU, for slurm-time auto (docs/performance.md)"),
+        "particle-steps per second per CPU, for slurm-time auto until 3 jobs have finished (docs/performance.md)"),
     OPT("engines", CLI_CHARS, OT_PLAIN, 0, 0, engines, "cpu",
         "engines jobs may ask for with the scene key \"engine\", comma-separated: cpu, cuda (a GPU), gpu-host"),
 };

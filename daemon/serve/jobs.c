@@ -405,3 +405,25 @@ size_t jobs_load(jobs *js)
         qsort(js->v, js->n, sizeof *js->v, by_submitted);
     return sc.loaded;
 }
+
+bool jobs_cost_usable(const job *j)
+{
+    return j->st.state == PROTO_STATE_DONE && j->st.n_particles > 0 && j->st.step > 0 && j->st.wall_seconds > 0 &&
+           j->st.max_steps > 0;
+}
+
+double jobs_measured_rate(const jobs *js, size_t *n)
+{
+    double wall = 0, work = 0;
+    size_t used = 0;
+    for (size_t i = 0; i < js->n; i++) {
+        const job *j = js->v[i];
+        if (!jobs_cost_usable(j))
+            continue;
+        wall += j->st.wall_seconds;
+        work += (double)j->st.n_particles * (double)j->st.step;
+        used++;
+    }
+    *n = used;
+    return used > 0 && wall > 0 ? work / wall : NAN;
+}

@@ -100,6 +100,16 @@ job *jobs_next(const jobs *js);
 
 size_t jobs_count(const jobs *js, proto_job_state state);
 
+/* Whether a job counts for the cost model: done, with its particles, steps,
+ * max_steps and wall seconds known. */
+bool jobs_cost_usable(const job *j);
+
+/* The rate of the jobs done on this server, particle-steps per wall second
+ * of one job: the sum of their N x steps over the sum of their wall seconds
+ * (the inverse of the campaign cost model's k, campaigns.h); NaN when none.
+ * *n: how many jobs it was measured on. */
+double jobs_measured_rate(const jobs *js, size_t *n);
+
 /* status.json text for j (a status reply holding this one job); NULL with
  * err on failure. */
 char *jobs_status_json(const job *j, char *err, size_t errlen);

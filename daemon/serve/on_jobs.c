@@ -102,6 +102,7 @@ static void start_job(server *s, int slot, job *j)
     wj.wall_before = j->st.wall_seconds;
     final_policy_parse(s->cfg.keep_finished, &wj.keep_finished);
     wj.max_particles = s->cfg.max_particles;
+    wj.measured_rate = jobs_measured_rate(&s->jobs, &wj.measured_on); /* the Slurm executor's auto time limit */
     char err[256];
     if (executor_start(s->wk, slot, &wj, err, sizeof err) != 0) {
         log_msg(LOG_LEVEL_ERROR, "job=%s cannot start: %s", j->st.job, err);

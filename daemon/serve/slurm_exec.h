@@ -22,6 +22,7 @@
 #define SLURM_MAX_ARGS 96
 #define SLURM_WARN_EVERY_S 60.0   /* a failing squeue is logged at most this often */
 #define SLURM_MIN_LIMIT_MIN 5     /* "auto" never asks for less, minutes */
+#define SLURM_CALIBRATE_MIN 3     /* finished jobs before "auto" uses their measured rate */
 #define SLURM_DUP_MEMORY 4        /* extra Slurm jobs of one job whose scancel a slot remembers */
 #define SLURM_FORGET_ASK 8        /* scontrol look-ups of forgotten jobs a round */
 
@@ -109,5 +110,18 @@ void slurm_exec_judge_end(slurm_exec *x, int i, const slurm_listing *L, const sl
 
 /* executor_slurm.c */
 void slurm_exec_forget_add(slurm_exec *x, const forget_entry *from, const char *job_id, const char *dir, bool now);
+
+/* The time limit of one Slurm job, minutes: --slurm-time, or "auto": 1.5
+ * times the wall time of work particle-steps at the rate measured on the
+ * server's finished jobs (measured_rate, particle-steps per wall second of
+ * one job: jobs_measured_rate, the campaign cost model's calibration) once
+ * measured_on >= SLURM_CALIBRATE_MIN of them have finished, before that at
+ * the fixed --slurm-rate x --slurm-cpus; plus the signal margin twice and 5
+ * minutes; at least SLURM_MIN_LIMIT_MIN, at most --slurm-time-max (also
+ * for work < 0: unknown).  why: a line saying which rate it used.  A run
+ * longer than its limit is no failure: it checkpoints and requeues itself,
+ * window after window.  (Pure: tests/slurm/test_slurm_cmd.c.) */
+int slurm_time_limit(const executor_config *cfg, double work, double measured_rate, size_t measured_on, char *why,
+                     size_t cap);
 
 #endif /* DAEMON_SLURM_EXEC_H */

@@ -30,26 +30,46 @@
 
 /* ------------------------------------------------------------- time limit */
 
-/* The time limit of one Slurm job of this scene, minutes: --slurm-time, or
- * "auto": 1.5 times the cost model's wall time (particles x steps over
- * --slurm-rate x CPUs) plus the signal margin twice and 5 minutes, capped
- * at --slurm-time-max.  A run longer than its limit is no failure: it
- * checkpoints and requeues itself, window after window. */
-static int time_limit(const slurm_exec *x, const dust_scene *scene)
+/* The time limit of one Slurm job of work particle-steps, minutes (see
+ * slurm_exec.h). */
+int slurm_time_limit(const executor_config *cfg, double work, double measured_rate, size_t measured_on, char *why,
+                     size_t cap)
 {
-    if (strcmp(x->cfg.time, "auto") != 0)
-        return atoi(x->cfg.time);
-    dust_scene r = *scene;
-    char err[256];
-    if (dust_scene_resolve(&r, err, sizeof err) != DUST_OK)
-        return x->cfg.time_max;
-    double dt = r.time_step * dust_time_unit(&r.material);
-    double steps = dt > 0 ? r.stop.max_time / dt : 1e12;
-    double est = jobs_estimate_particles(scene) * steps / (x->cfg.rate * (double)x->cfg.cpus);
-    double minutes = ceil((1.5 * est + 2.0 * x->cfg.signal_margin + 300.0) / 60.0);
-    if (!(minutes < (double)x->cfg.time_max))
-        return x->cfg.time_max;
+    if (strcmp(cfg->time, "auto") != 0) {
+        snprintf(why, cap, "--slurm-time %s", cfg->time);
+        return atoi(cfg->time);
+    }
+    double rate;
+    if (measured_on >= SLURM_CALIBRATE_MIN && isfinite(measured_rate) && measured_rate > 0) {
+        rate = measured_rate;
+        snprintf(why, cap, "auto: %.3g particle-steps/s measured on %zu finished jobs", rate, measured_on);
+    } else {
+        rate = cfg->rate * (double)cfg->cpus;
+        snprintf(why, cap, "auto: the fixed --slurm-rate %.3g x %d CPU%s until %d jobs have finished (%zu so far)",
+                 cfg->rate, cfg->cpus, cfg->cpus == 1 ? "" : "s", SLURM_CALIBRATE_MIN, measured_on);
+    }
+    if (!(work >= 0))
+        return cfg->time_max;
+    double minutes = ceil((1.5 * work / rate + 2.0 * cfg->signal_margin + 300.0) / 60.0);
+    if (!(minutes < (double)cfg->time_max))
+        return cfg->time_max;
     return minutes < SLURM_MIN_LIMIT_MIN ? SLURM_MIN_LIMIT_MIN : (int)minutes;
+}
+
+/* The time limit of one Slurm job of this slot's scene: its work is its
+ * particles x the steps to its max_time (a scene that does not resolve
+ * gets --slurm-time-max). */
+static int time_limit(const slurm_exec *x, const sslot *s, char *why, size_t cap)
+{
+    dust_scene r = s->w.scene;
+    char err[256];
+    double work = -1;
+    if (dust_scene_resolve(&r, err, sizeof err) == DUST_OK) {
+        double dt = r.time_step * dust_time_unit(&r.material);
+        double steps = dt > 0 ? r.stop.max_time / dt : 1e12;
+        work = jobs_estimate_particles(&s->w.scene) * steps;
+    }
+    return slurm_time_limit(&x->cfg, work, s->w.measured_rate, s->w.measured_on, why, cap);
 }
 
 /* USR1 this many seconds before the limit: the margin, at most half the
@@ -281,7 +301,8 @@ static int save_record(sslot *s)
 void slurm_exec_submit(slurm_exec *x, int i)
 {
     sslot *s = &x->slots[i];
-    int limit = time_limit(x, &s->w.scene);
+    char why[160];
+    int limit = time_limit(x, s, why, sizeof why);
     int margin = signal_margin(x, limit);
     char name[PROTO_JOB_ID_MAX + 32], comment[SLURM_TOKEN_MAX + 16], chdir[PATH_MAX + 16], output[PATH_MAX + 32];
     char signal[48], time[32], cpus[32], partition[160], account[160], extra[sizeof x->cfg.sbatch_args];
@@ -393,8 +414,8 @@ void slurm_exec_submit(slurm_exec *x, int i)
     char from[64] = "";
     if (s->rec.step_at_submit >= 0)
         snprintf(from, sizeof from, ", resumes from its checkpoint of step %" PRId64, s->rec.step_at_submit);
-    log_job(LOG_LEVEL_INFO, s->w.dir, "job=%s submitted to Slurm as job %s (attempt %d, --time=%d min, %d CPU%s%s)",
-            s->w.job, id, s->rec.attempt, limit, x->cfg.cpus, x->cfg.cpus == 1 ? "" : "s", from);
+    log_job(LOG_LEVEL_INFO, s->w.dir, "job=%s submitted to Slurm as job %s (attempt %d, --time=%d min [%s], %d CPU%s%s)",
+            s->w.job, id, s->rec.attempt, limit, why, x->cfg.cpus, x->cfg.cpus == 1 ? "" : "s", from);
     snprintf(s->tp.note, sizeof s->tp.note, "Slurm job %s submitted", id);
     publish(x, s);
 }

@@ -56,6 +56,8 @@ typedef struct worker_job {
     double wall_before;           /* wall seconds of earlier sessions */
     final_policy keep_finished;   /* what a finished job keeps (final.h) */
     int64_t max_particles;        /* the built scene's N may not exceed it (max-particles; 0: no limit) */
+    double measured_rate;         /* particle-steps per wall s of the server's finished jobs (NaN: none) */
+    size_t measured_on;           /* how many finished jobs it was measured on (jobs_measured_rate) */
 } worker_job;
 
 typedef struct workers workers;

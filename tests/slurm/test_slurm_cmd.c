@@ -4,14 +4,23 @@
  * options written out in full: no getopt abbreviation, no bundle of short
  * options reaches an option the executor sets), the squeue listing (an id
  * listed with another job's comment is not ours) and scontrol's job record
- * (the comment, the user, the state of the first record).
+ * (the comment, the user, the state of the first record); and the time
+ * limit of --slurm-time auto: the rate measured on the server's finished
+ * jobs (recorded wall seconds, particles and steps fed in, no timing) once
+ * SLURM_CALIBRATE_MIN have finished, the fixed --slurm-rate before.
  */
+#define _GNU_SOURCE
+
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "executor_ops.h"
+#include "jobs.h"
 #include "slurm_cmd.h"
+#include "slurm_exec.h"
 #include "testlib.h"
 
 /* executor_slurm_check with only sbatch_args set: 0 accepted, -1 refused */
@@ -190,6 +199,107 @@ TEST(show_parse_record)
     CHECK(d.id[0] == '\0' && d.state[0] == '\0');
 }
 
+static executor_config auto_cfg(void)
+{
+    executor_config c;
+    memset(&c, 0, sizeof c);
+    snprintf(c.time, sizeof c.time, "auto");
+    c.time_max = 1440;
+    c.cpus = 2;
+    c.signal_margin = 300;
+    c.rate = 3e6;
+    return c;
+}
+
+/* the limit of "auto" from a given rate: ceil((1.5 work / rate + 2 margin + 300 s) / 60) */
+static int expected_minutes(double work, double rate, double margin)
+{
+    return (int)ceil((1.5 * work / rate + 2.0 * margin + 300.0) / 60.0);
+}
+
+TEST(time_limit_auto_follows_measured_rate)
+{
+    executor_config c = auto_cfg();
+    char why[160];
+    double work = 2.0e5 * 1.0e6; /* 2e11 particle-steps */
+    /* fewer than SLURM_CALIBRATE_MIN finished: the fixed rate x CPUs, said */
+    int fixed = slurm_time_limit(&c, work, 1.0e7, SLURM_CALIBRATE_MIN - 1, why, sizeof why);
+    CHECK(fixed == expected_minutes(work, 3e6 * 2, 300));
+    CHECK(strstr(why, "fixed --slurm-rate") != NULL);
+    /* enough: the measured rate of one job (not times the CPUs again) */
+    int measured = slurm_time_limit(&c, work, 1.0e7, SLURM_CALIBRATE_MIN, why, sizeof why);
+    CHECK(measured == expected_minutes(work, 1.0e7, 300));
+    CHECK(strstr(why, "measured on 3 finished jobs") != NULL);
+    CHECK(measured < fixed);
+    int slow = slurm_time_limit(&c, work, 4.0e6, 10, why, sizeof why);
+    CHECK(slow == expected_minutes(work, 4.0e6, 300) && slow > fixed);
+    /* a NaN or zero measured rate counts as none */
+    CHECK(slurm_time_limit(&c, work, NAN, 10, why, sizeof why) == fixed);
+    CHECK(slurm_time_limit(&c, work, 0.0, 10, why, sizeof why) == fixed);
+    /* bounded: never under SLURM_MIN_LIMIT_MIN, never over --slurm-time-max, unknown work gets the cap */
+    c.signal_margin = 10;
+    int least = slurm_time_limit(&c, 1.0, 1.0e9, 10, why, sizeof why);
+    CHECK(least == expected_minutes(1.0, 1.0e9, 10) && least >= SLURM_MIN_LIMIT_MIN);
+    c.signal_margin = 300;
+    CHECK(slurm_time_limit(&c, 1e15, 1.0e3, 10, why, sizeof why) == 1440);
+    CHECK(slurm_time_limit(&c, -1.0, 1.0e7, 10, why, sizeof why) == 1440);
+    /* a fixed --slurm-time is taken as it is */
+    snprintf(c.time, sizeof c.time, "90");
+    CHECK(slurm_time_limit(&c, work, 1.0e7, 10, why, sizeof why) == 90);
+}
+
+/* a job of the table done with recorded particles, steps and wall seconds */
+static job *done_job(jobs *js, const char *id, int64_t n, int64_t steps, double wall)
+{
+    dust_scene sc;
+    memset(&sc, 0, sizeof sc);
+    job *j = jobs_add(js, id, &sc, NULL, NULL);
+    if (j == NULL)
+        return NULL;
+    j->st.state = PROTO_STATE_DONE;
+    j->st.n_particles = n;
+    j->st.step = steps;
+    j->st.max_steps = 2 * steps;
+    j->st.wall_seconds = wall;
+    return j;
+}
+
+TEST(measured_rate_from_finished_jobs)
+{
+    char dir[] = "/tmp/dustdem-test-rate-XXXXXX";
+    CHECK(mkdtemp(dir) != NULL);
+    jobs js;
+    char err[256];
+    CHECK(jobs_init(&js, dir, err, sizeof err) == 0);
+    size_t n = 99;
+    CHECK(isnan(jobs_measured_rate(&js, &n)) && n == 0);
+    /* 1e4 x 1e4 in 10 s and 2e4 x 1e4 in 30 s: 3e8 particle-steps in 40 s */
+    CHECK(done_job(&js, "a", 10000, 10000, 10.0) != NULL);
+    CHECK(done_job(&js, "b", 20000, 10000, 30.0) != NULL);
+    job *q = done_job(&js, "c", 50000, 10000, 1.0);
+    CHECK(q != NULL);
+    q->st.state = PROTO_STATE_RUNNING; /* not finished: does not count */
+    job *f = done_job(&js, "d", 50000, 10000, 1.0);
+    CHECK(f != NULL);
+    f->st.state = PROTO_STATE_FAILED;
+    double r = jobs_measured_rate(&js, &n);
+    CHECK(n == 2 && fabs(r - 3e8 / 40.0) < 1e-6 * r);
+    /* two jobs: still the fixed rate; a third at the same rate: the measured one */
+    executor_config c = auto_cfg();
+    char why[160];
+    double work = 1e11;
+    CHECK(slurm_time_limit(&c, work, r, n, why, sizeof why) == expected_minutes(work, 6e6, 300));
+    CHECK(done_job(&js, "e", 30000, 10000, 40.0) != NULL); /* 3e8 in 40 s as well */
+    r = jobs_measured_rate(&js, &n);
+    CHECK(n == 3 && fabs(r - 7.5e6) < 1e-6 * r);
+    CHECK(slurm_time_limit(&c, work, r, n, why, sizeof why) == expected_minutes(work, 7.5e6, 300));
+    jobs_free(&js);
+    char jobs_dir[sizeof dir + 8];
+    snprintf(jobs_dir, sizeof jobs_dir, "%s/jobs", dir);
+    rmdir(jobs_dir);
+    rmdir(dir);
+}
+
 int main(void)
 {
     RUN(sbatch_args_usual_options_pass);
@@ -199,5 +309,7 @@ int main(void)
     RUN(sbatch_args_split_words);
     RUN(listing_foreign_comment_not_ours);
     RUN(show_parse_record);
+    RUN(time_limit_auto_follows_measured_rate);
+    RUN(measured_rate_from_finished_jobs);
     return test_summary();
 }
