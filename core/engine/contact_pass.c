@@ -535,9 +535,17 @@ static inline __attribute__((always_inline)) void gather_range(struct dust_sim *
                 M[2] += stj[2 * st + k];
             }
         }
-        memcpy(&f[3 * p], F, sizeof F);
-        if (TORQUE)
-            memcpy(&t[3 * p], M, sizeof M);
+        /* element by element: a memcpy of the three sums becomes a 16-byte
+         * load of two 8-byte stores to the stack, which the store buffer
+         * cannot forward (a stall per particle, a third of the gather) */
+        f[3 * p] = F[0];
+        f[3 * p + 1] = F[1];
+        f[3 * p + 2] = F[2];
+        if (TORQUE) {
+            t[3 * p] = M[0];
+            t[3 * p + 1] = M[1];
+            t[3 * p + 2] = M[2];
+        }
     }
 }
 static NO_VECTORISE void gather_range_force(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 0); }

@@ -34,30 +34,6 @@
 #define KEY_OFF (1LL << (KEY_BITS - 1))
 #define KEY_MASK ((1LL << KEY_BITS) - 1)
 
-typedef struct cell_entry {
-    int64_t key; /* -1 = empty */
-    int32_t first, count;
-} cell_entry;
-
-static inline uint64_t hash_key(int64_t key)
-{
-    uint64_t h = (uint64_t)key * 0x9E3779B97F4A7C15ull;
-    return h ^ (h >> 29);
-}
-
-static inline const cell_entry *cell_lookup(const cell_entry *tab, uint64_t mask, int64_t key)
-{
-    uint64_t h = hash_key(key) & mask;
-    for (;;) {
-        const cell_entry *e = &tab[h];
-        if (e->key == key)
-            return e;
-        if (e->key < 0)
-            return NULL;
-        h = (h + 1) & mask;
-    }
-}
-
 /* Stable LSD radix sort of order[] by keys[order[]], 16 bits per pass. */
 static int radix_sort(const int64_t *keys, int32_t *order, size_t n)
 {
@@ -166,56 +142,58 @@ static inline void move_history(const slot_arrays *o, size_t ko, slot_arrays *nw
         nw->fdp[k] = o->fdp[ko];
 }
 
-static inline void cell_of(const double *x, double inv_edge, int64_t c[3])
-{
-    for (int a = 0; a < 3; a++)
-        c[a] = (int64_t)floor(x[a] * inv_edge);
-}
-
 static inline int64_t pack_key(int64_t cx, int64_t cy, int64_t cz)
 {
     return ((cx + KEY_OFF) << (2 * KEY_BITS)) | ((cy + KEY_OFF) << KEY_BITS) | (cz + KEY_OFF);
 }
 
 /* What a neighbour query needs: positions, materials, cutoffs, the sorted
- * particle order and the cell table. */
+ * particle order and the keys in that order. */
 typedef struct nlist_grid {
     const double *x;
     const uint8_t *mat;
     const pair_kernel *pk;
     int nm;
     const int32_t *order;
-    const cell_entry *tab;
-    uint64_t mask;
-    double inv_edge;
+    const int64_t *skey; /* skey[q] = key of particle order[q], nondecreasing */
+    size_t n;
 } nlist_grid;
 
-/* The occupied cells among the 27 around cell c (at most 27). */
-static int cells_around(const nlist_grid *g, const int64_t c[3], const cell_entry **out)
+/* The nine columns (dx, dy) of the 27 cells around a cell of key K: keys
+ * K + COL(t) - 1 .. K + COL(t) + 1 (no carry: keys stay 2 cells from the
+ * ends of their range, key_chunk). */
+#define NCOL 9
+static inline int64_t col_offset(int t)
 {
-    int k = 0;
-    for (int dx = -1; dx <= 1; dx++)
-        for (int dy = -1; dy <= 1; dy++)
-            for (int dz = -1; dz <= 1; dz++) {
-                const cell_entry *e = cell_lookup(g->tab, g->mask, pack_key(c[0] + dx, c[1] + dy, c[2] + dz));
-                if (e)
-                    out[k++] = e;
-            }
-    return k;
+    int64_t dx = t / 3 - 1, dy = t % 3 - 1;
+    return dx * (1LL << (2 * KEY_BITS)) + dy * (1LL << KEY_BITS);
 }
 
-/* Appends the j > i within the pair cutoff of i, from the given cells,
- * sorted by j, to buf (growing it); returns their count, or -1 when out of
- * memory. */
-static int32_t neighbours_into(const nlist_grid *g, size_t i, const cell_entry *const *cells, int ncells,
-                               int32_t **buf, size_t *len, size_t *cap)
+/* The first position q with skey[q] >= v (n if none). */
+static size_t key_lower_bound(const nlist_grid *g, int64_t v)
+{
+    size_t lo = 0, hi = g->n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (g->skey[mid] < v)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* Appends the j > i within the pair cutoff of i, from the positions
+ * lo[t] .. hi[t] - 1 of the sorted order, sorted by j, to buf (growing it);
+ * returns their count, or -1 when out of memory. */
+static int32_t neighbours_into(const nlist_grid *g, size_t i, const size_t *lo, const size_t *hi, int32_t **buf,
+                               size_t *len, size_t *cap)
 {
     const double *x = g->x;
     const pair_kernel *row = &g->pk[g->mat[i] * g->nm];
     size_t base = *len;
-    for (int c = 0; c < ncells; c++) {
-        const cell_entry *e = cells[c];
-        for (int32_t q = e->first; q < e->first + e->count; q++) {
+    for (int t = 0; t < NCOL; t++) {
+        for (size_t q = lo[t]; q < hi[t]; q++) {
             size_t j = (size_t)g->order[q];
             if (j <= i)
                 continue;
@@ -306,23 +284,33 @@ static void search_chunk(void *ctx, size_t ch)
     const search_pass *sp = ctx;
     const nlist_grid *g = sp->g;
     size_t n = sp->s->n, q0 = ch * SIM_PARTICLE_CHUNK, q1 = q0 + SIM_PARTICLE_CHUNK < n ? q0 + SIM_PARTICLE_CHUNK : n;
-    const int64_t *key = sp->s->cell_key;
-    const cell_entry *cells[27];
-    int ncells = 0;
-    int64_t cur = -1;
+    size_t lo[NCOL], hi[NCOL];
+    int64_t cur = 0;
     sp->len[ch] = 0;
     sp->nomem[ch] = 0;
     for (size_t q = q0; q < q1; q++) {
         size_t i = (size_t)g->order[q];
-        if (key[i] != cur) {
-            int64_t c[3];
-            cell_of(&g->x[3 * i], g->inv_edge, c);
-            ncells = cells_around(g, c, cells);
-            cur = key[i];
+        int64_t key = g->skey[q];
+        if (q == q0 || key != cur) {
+            for (int t = 0; t < NCOL; t++) {
+                int64_t first = key + col_offset(t) - 1, last = key + col_offset(t) + 1;
+                if (q == q0) {
+                    lo[t] = key_lower_bound(g, first);
+                    hi[t] = key_lower_bound(g, last + 1);
+                } else { /* keys grow along the walk: the ranges only move on */
+                    while (lo[t] < n && g->skey[lo[t]] < first)
+                        lo[t]++;
+                    if (hi[t] < lo[t])
+                        hi[t] = lo[t];
+                    while (hi[t] < n && g->skey[hi[t]] <= last)
+                        hi[t]++;
+                }
+            }
+            cur = key;
         }
         sp->pos[i] = (int32_t)q;
         sp->off[i] = (int32_t)sp->len[ch];
-        int32_t k = neighbours_into(g, i, cells, ncells, &sp->buf[ch], &sp->len[ch], &sp->cap[ch]);
+        int32_t k = neighbours_into(g, i, lo, hi, &sp->buf[ch], &sp->len[ch], &sp->cap[ch]);
         if (k < 0) {
             sp->nomem[ch] = 1;
             return;
@@ -405,44 +393,23 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     if (radix_sort(s->cell_key, s->cell_order, n))
         return DUST_ENOMEM;
 
-    /* occupied cells */
-    size_t ncells = 0;
-    for (size_t k = 0; k < n; k++)
-        if (k == 0 || s->cell_key[s->cell_order[k]] != s->cell_key[s->cell_order[k - 1]])
-            ncells++;
-    size_t tsize = 16;
-    while (tsize < 2 * ncells)
-        tsize <<= 1;
-    uint64_t mask = tsize - 1;
-    cell_entry *tab = malloc(tsize * sizeof *tab);
+    /* the keys in sorted order */
+    int64_t *skey = malloc((n + 1) * sizeof *skey);
     int32_t *count = malloc((n + 1) * sizeof *count);
-    if (!tab || !count) {
-        free(tab);
+    if (!skey || !count) {
+        free(skey);
         free(count);
         return DUST_ENOMEM;
     }
-    for (size_t k = 0; k < tsize; k++)
-        tab[k].key = -1;
-    for (size_t k = 0; k < n;) {
-        int64_t key = s->cell_key[s->cell_order[k]];
-        size_t e = k + 1;
-        while (e < n && s->cell_key[s->cell_order[e]] == key)
-            e++;
-        uint64_t h = hash_key(key) & mask;
-        while (tab[h].key >= 0)
-            h = (h + 1) & mask;
-        tab[h].key = key;
-        tab[h].first = (int32_t)k;
-        tab[h].count = (int32_t)(e - k);
-        k = e;
-    }
+    for (size_t k = 0; k < n; k++)
+        skey[k] = s->cell_key[s->cell_order[k]];
 
     const uint8_t *mat = s->mat;
     const pair_kernel *pk = s->pk;
     const int32_t *order = s->cell_order;
 
     /* the search: every particle's j > i within the cutoff */
-    nlist_grid g = {x, mat, pk, nm, order, tab, mask, inv_edge};
+    nlist_grid g = {x, mat, pk, nm, order, skey, n};
     search_pass sp = {s, &g, count, malloc(n * sizeof(int32_t)), malloc(n * sizeof(int32_t)),
                       calloc(nch, sizeof(int32_t *)), calloc(nch, sizeof(size_t)), calloc(nch, sizeof(size_t)),
                       calloc(nch, sizeof(int)), NULL, NULL, malloc(2 * nch * sizeof(int64_t))};
@@ -453,7 +420,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
         nomem |= sp.nomem[c];
     if (nomem) {
         search_free(&sp, nch);
-        free(tab);
+        free(skey);
         free(count);
         return DUST_ENOMEM;
     }
@@ -463,7 +430,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
         m += (size_t)count[i];
     if (m > (size_t)INT32_MAX) {
         search_free(&sp, nch);
-        free(tab);
+        free(skey);
         free(count);
         if (err && errlen)
             snprintf(err, errlen, "neighbour list too large (%zu pairs)", m);
@@ -475,7 +442,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
         !(nw.start = malloc((n + 1) * sizeof *nw.start))) {
         slot_arrays_free(&nw);
         search_free(&sp, nch);
-        free(tab);
+        free(skey);
         free(count);
         return DUST_ENOMEM;
     }
@@ -496,7 +463,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
             lost_j = sp.lost_at[2 * c + 1];
         }
     search_free(&sp, nch);
-    free(tab);
+    free(skey);
     free(count);
     if (lost) {
         slot_arrays_free(&nw);
