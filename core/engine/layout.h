@@ -96,6 +96,7 @@ typedef struct sim_throttle {
     double ema[2];    /* seconds per step of each mode (0: not measured) */
     int probe;        /* windows left in a probe of the other mode */
     int since, period; /* windows since the last probe, and between probes */
+    int warm;         /* windows still to run before the first measurement counts */
     int64_t solo_steps; /* steps it ran on one thread */
 } sim_throttle;
 

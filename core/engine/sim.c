@@ -57,6 +57,8 @@
 #define THROTTLE_PERIOD_MAX 1024 /* ... up to 16384 steps while the choice holds */
 #define THROTTLE_PROBE 2         /* windows per probe; the first (warming up) is not counted */
 
+static void throttle_reset(struct dust_sim *s, int fixed);
+
 #define SET_ERR(...)                                                                                             \
     do {                                                                                                         \
         if (err && errlen)                                                                                       \
@@ -385,10 +387,7 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
         dust_sim_destroy(&s);
         return DUST_ENOMEM;
     }
-    s->team = s->pool;
-    s->thr.on = s->pool != NULL && !p->fixed_threads;
-    s->thr.home = s->thr.cur = 1;
-    s->thr.period = THROTTLE_PERIOD_MIN;
+    throttle_reset(s, p->fixed_threads);
     memcpy(s->x, sys->x, 3 * n * sizeof(double));
     memcpy(s->v, sys->v, 3 * n * sizeof(double));
     memcpy(s->w, sys->w, 3 * n * sizeof(double));
@@ -631,6 +630,26 @@ static void throttle_use(struct dust_sim *s, int team)
     s->team = team ? s->pool : NULL;
 }
 
+/* The throttle from the start: with fixed threads (or no team) the team
+ * whenever there is one; else it starts on one thread and probes the team
+ * at once -- one window to warm up, one measured window of one thread, then
+ * the team's probe (a window to warm up, one measured) and the choice, so a
+ * busy machine costs the team's slower steps for two windows, not for the
+ * THROTTLE_PERIOD_MIN windows before a first probe. */
+static void throttle_reset(struct dust_sim *s, int fixed)
+{
+    sim_throttle *t = &s->thr;
+    int64_t solo = t->solo_steps;
+    memset(t, 0, sizeof *t);
+    t->solo_steps = solo;
+    t->on = s->pool != NULL && !fixed;
+    t->period = THROTTLE_PERIOD_MIN;
+    t->home = t->on ? 0 : 1;
+    t->since = t->period - 1; /* the first measured window ends in the probe */
+    t->warm = 1;
+    throttle_use(s, t->home);
+}
+
 /* Books one step's wall time; at the end of a window, probes or decides.  A
  * probe switches to the other mode for THROTTLE_PROBE windows; then the
  * faster mode is kept (the team must be 5 % slower to lose it), and the next
@@ -645,6 +664,10 @@ static void throttle_step(struct dust_sim *s, double secs)
     double w = t->sum / t->steps, prev = t->ema[t->cur];
     t->sum = 0.0;
     t->steps = 0;
+    if (t->warm > 0) { /* caches and pages still cold: not a measurement */
+        t->warm--;
+        return;
+    }
     if (t->probe > 0) {
         if (t->probe-- < THROTTLE_PROBE)
             t->ema[t->cur] = w; /* the probe's second window */
@@ -738,14 +761,7 @@ size_t dust_sim_n(const dust_sim *s) { return s->n; }
 int dust_sim_threads(const dust_sim *s) { return s->threads; }
 const char *dust_sim_simd(const dust_sim *s) { return kernels_isa_name(s->isa); }
 int64_t dust_sim_solo_steps(const dust_sim *s) { return s->thr.solo_steps; }
-void dust_sim_set_fixed_threads(dust_sim *s, int fixed)
-{
-    s->thr.on = s->pool != NULL && !fixed;
-    s->thr.home = 1;
-    s->thr.probe = s->thr.since = s->thr.steps = 0;
-    s->thr.sum = 0.0;
-    throttle_use(s, 1);
-}
+void dust_sim_set_fixed_threads(dust_sim *s, int fixed) { throttle_reset(s, fixed); }
 const dust_effects *dust_sim_effects(const dust_sim *s) { return &s->effects; }
 const double *dust_sim_positions(const dust_sim *s) { return sim_host(s)->x; }
 const double *dust_sim_velocities(const dust_sim *s) { return sim_host(s)->v; }

@@ -118,8 +118,38 @@ TEST(switching_mid_run_changes_nothing)
     drop(&flip);
 }
 
+/* The start needs no timing to check: the throttle begins on one thread
+ * (a window to warm up, one measured) and then probes the team (two
+ * windows), so by the end of the fourth window it has chosen; before, it
+ * began on the team and probed one thread only after THROTTLE_PERIOD_MIN
+ * windows, which on a busy machine cost the team's slow steps all that
+ * while (bench/shared_machine.sh: the first 2-thread round lost). */
+TEST(starts_on_one_thread_and_probes_the_team_at_once)
+{
+    dust_sim *s = make(2);
+    CHECK(s != NULL && s->pool != NULL && s->thr.on);
+    if (!s)
+        return;
+    CHECK(s->team == NULL && s->thr.cur == 0);
+    const int64_t window = 16; /* THROTTLE_WINDOW of sim.c */
+    CHECK(pu_step(s, (int)(2 * window)) == 0);
+    CHECK(dust_sim_solo_steps(s) == 2 * window); /* both windows on one thread */
+    CHECK(s->thr.cur == 1 && s->thr.probe > 0);  /* now probing the team */
+    CHECK(pu_step(s, (int)(2 * window)) == 0);
+    CHECK(dust_sim_solo_steps(s) == 2 * window);
+    CHECK(s->thr.probe == 0 && s->thr.since == 0); /* chosen, whichever was faster */
+    CHECK(s->team == (s->thr.home ? s->pool : NULL));
+    /* fixed threads: the team from the first step */
+    dust_sim_set_fixed_threads(s, 1);
+    CHECK(s->team == s->pool && !s->thr.on);
+    dust_sim_set_fixed_threads(s, 0);
+    CHECK(s->team == NULL && s->thr.on && s->thr.cur == 0);
+    dust_sim_destroy(&s);
+}
+
 int main(void)
 {
     RUN(switching_mid_run_changes_nothing);
+    RUN(starts_on_one_thread_and_probes_the_team_at_once);
     return test_summary();
 }
