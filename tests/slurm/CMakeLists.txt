@@ -33,6 +33,9 @@
 #               stopped server) scancels that Slurm job
 #   listing     a blank squeue listing submits nothing twice (scontrol
 #               confirms); a second live Slurm job of a job is cancelled
+#   calibrate   --slurm-time auto: the fixed rate until 3 jobs are done, then
+#               the rate measured on them (the limit sbatch gets, from the
+#               recorded figures)
 #   search      a threshold-search campaign: each chosen run a Slurm job, the
 #               same runs, x and outcomes as through the local executor
 # Without a cluster (label fast): test_slurm_cmd, the checker of
@@ -83,6 +86,7 @@ dust_slurm_test(foreign 300)
 dust_slurm_test(queued 300)
 dust_slurm_test(listing 300)
 dust_slurm_test(search 300)
+dust_slurm_test(calibrate 400)
 
 dust_add_test(serve_slurm_cmd test_slurm_cmd.c LABELS "fast;daemon;unit" LIBS dustserve TIMEOUT 60)
 target_include_directories(serve_slurm_cmd PRIVATE ${PROJECT_SOURCE_DIR}/daemon/serve)
