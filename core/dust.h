@@ -472,6 +472,15 @@ typedef enum dust_cpe_cut {
     DUST_CUT_WHOLE = 1   /* the whole grain inside: |x| + r1 <= R_agg */
 } dust_cpe_cut;
 
+/* The close-packed lattice a CPE aggregate is extracted from (docs/model.md
+ * §14.1, §18.3): both have 12 nearest neighbours at d_nn and a site at the
+ * centre; they differ from the third neighbour shell on (fcc: ABC stacking
+ * of triangular layers, hcp: ABAB). */
+typedef enum dust_cpe_lattice {
+    DUST_LATTICE_FCC = 0, /* face-centred cubic (default) */
+    DUST_LATTICE_HCP = 1  /* hexagonal close packing */
+} dust_cpe_lattice;
+
 /* A particle set read from a file (defined with the builders below). */
 typedef struct dust_particle_set dust_particle_set;
 
@@ -496,7 +505,7 @@ typedef enum dust_select {
 /* How one aggregate is made.  `method` names a registered method
  * (dust_aggregate_method_registered; "" means "cpe"); each reads its own
  * fields and ignores the rest:
- *   cpe   radius_over_r1, filling_factor, spacing, coordination_number, cut (§14)
+ *   cpe   radius_over_r1, filling_factor, spacing, coordination_number, cut, lattice (§14)
  *   bpca  n_particles, spacing   (ballistic particle-cluster aggregation)
  *   bcca  n_particles, spacing   (ballistic cluster-cluster aggregation)
  *   file  path or job, select, contact_tolerance (a particle set read by
@@ -523,6 +532,7 @@ typedef struct dust_aggregate_params {
     char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" */
     dust_material material;
     dust_cpe_cut cut;         /* cpe: which sites the cut keeps (0: centre inside, the default) */
+    dust_cpe_lattice lattice; /* cpe: fcc (0, the default) or hcp */
 } dust_aggregate_params;
 
 typedef struct dust_collision_setup {

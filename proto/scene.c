@@ -90,7 +90,15 @@ enum {
 
 /* Choice lists (FT_CHOICE).  `store` says which typed member receives the
  * value, so that no enum is written through an int pointer. */
-typedef enum choice_store { CS_SETUP_KIND, CS_SPACING, CS_CREATION, CS_SELECT, CS_ENGINE, CS_CUT } choice_store;
+typedef enum choice_store {
+    CS_SETUP_KIND,
+    CS_SPACING,
+    CS_CREATION,
+    CS_SELECT,
+    CS_ENGINE,
+    CS_CUT,
+    CS_LATTICE
+} choice_store;
 
 typedef struct choice_list {
     choice_store store;
@@ -104,6 +112,7 @@ static const choice_list choice_kind = {CS_SETUP_KIND, 2, {"pair", "collision"},
 static const choice_list choice_spacing = {CS_SPACING, 2, {"equilibrium", "touching"},
                                            {DUST_SPACING_EQUILIBRIUM, DUST_SPACING_TOUCHING}};
 static const choice_list choice_cut = {CS_CUT, 2, {"centre", "whole"}, {DUST_CUT_CENTRE, DUST_CUT_WHOLE}};
+static const choice_list choice_lattice = {CS_LATTICE, 2, {"fcc", "hcp"}, {DUST_LATTICE_FCC, DUST_LATTICE_HCP}};
 static const choice_list choice_select = {CS_SELECT, 2, {"all", "largest"},
                                           {DUST_SELECT_ALL, DUST_SELECT_LARGEST}};
 static const choice_list choice_creation = {CS_CREATION, 2, {"boundary", "substep"},
@@ -164,6 +173,9 @@ typedef struct field {
     {prefix ".cut", FT_CHOICE, W_AGG_CPE, 0, "", 0, 0, OFF(collision.member.cut), &choice_cut, 0,         \
      "\"centre\" (keep the lattice sites whose centre is inside R_agg; \"whole\": whose whole grain is, "  \
      "|x| + r1 <= R_agg; N = round(phi (R_agg/r1)^3) either way)"},                                       \
+    {prefix ".lattice", FT_CHOICE, W_AGG_CPE, 0, "", 0, 0, OFF(collision.member.lattice), &choice_lattice, \
+     0, "\"fcc\" (the close packing the sites are extracted from; \"hcp\": hexagonal, ABAB stacking; both "   \
+     "with 12 neighbours at the bond length and a site at the centre)"},                                  \
     {prefix ".path", FT_STRING, W_AGG_FILE, 0, "", 0, DUST_SOURCE_PATH_MAX - 1, OFF(collision.member.path),\
      NULL, 0,                                                                                              \
      "none (path or job is required): a CSV file (x, y, z[, r]), a dustdem H5MD snapshot or checkpoint, "  \
@@ -542,6 +554,9 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
             break;
         case CS_CUT:
             *(dust_cpe_cut *)(void *)((char *)&c->w + f->offset) = (dust_cpe_cut)cl->values[i];
+            break;
+        case CS_LATTICE:
+            *(dust_cpe_lattice *)(void *)((char *)&c->w + f->offset) = (dust_cpe_lattice)cl->values[i];
             break;
         }
         return DUST_OK;
@@ -933,6 +948,8 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
             value = (int)s->engine;
         else if (cl->store == CS_CUT)
             value = (int)*(const dust_cpe_cut *)(const void *)at;
+        else if (cl->store == CS_LATTICE)
+            value = (int)*(const dust_cpe_lattice *)(const void *)at;
         for (int i = 0; i < cl->n; i++)
             if (cl->values[i] == value)
                 return cJSON_AddStringToObject(obj, key, cl->names[i]) != NULL;

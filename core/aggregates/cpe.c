@@ -3,17 +3,33 @@
  * (docs/model.md §14; the recipe follows Wada et al. 2011, ApJ 737, 36, with the
  * project decisions of §14).
  *
- * 1. Lattice (§14.1).  fcc with a site at the centre: the sites are the
- *    integer points (i, j, k) with i + j + k even, at positions s (i, j, k),
- *    s = d_nn / sqrt(2).  The 12 nearest neighbours of a site are the offsets
- *    (+-1, +-1, 0) and their permutations, at distance d_nn.  d_nn = 2 r1 -
- *    delta_0 (DUST_SPACING_EQUILIBRIUM; delta_0 of the material with itself,
- *    §2) or 2 r1 (DUST_SPACING_TOUCHING).
+ * 1. Lattice (§14.1; p->lattice, a cpe_lattice below).  Either lattice is
+ *    integer site coordinates (i, j, k), a site at the centre (0, 0, 0), the
+ *    squared distance from the centre as an exact integer key (|x|^2 =
+ *    key unit2), and per site class the 12 offsets of its nearest neighbours,
+ *    all at d_nn.  d_nn = 2 r1 - delta_0 (DUST_SPACING_EQUILIBRIUM; delta_0
+ *    of the material with itself, §2) or 2 r1 (DUST_SPACING_TOUCHING).
+ *    fcc (DUST_LATTICE_FCC, the default): the integer points with i + j + k
+ *    even, at positions s (i, j, k), s = d_nn / sqrt(2); one class, the
+ *    offsets (+-1, +-1, 0) and their permutations; key = i^2 + j^2 + k^2,
+ *    unit2 = s^2.
+ *    hcp (DUST_LATTICE_HCP): i is the layer (height i d_nn sqrt(2/3)), (j, k)
+ *    the point (j + sigma/3) a1 + (k + sigma/3) a2 of the layer's triangular
+ *    lattice, a1 = d_nn (1, 0), a2 = d_nn (1/2, sqrt 3/2), sigma = i mod 2:
+ *    the A layers (even i, one through the centre) and the B layers (odd i,
+ *    shifted to the centres of the A triangles), ABAB.  Two classes, by
+ *    sigma: the six in-layer offsets (0, +-1, 0), (0, 0, +-1), (0, 1, -1),
+ *    (0, -1, 1), and three in each of the layers i +- 1, the same three above
+ *    and below (which makes it hcp, not fcc): (+-1, 0, 0), (+-1, -1, 0),
+ *    (+-1, 0, -1) from A, (+-1, 0, 0), (+-1, 1, 0), (+-1, 0, 1) from B.
+ *    key = 3 (j^2 + j k + k^2 + sigma (j + k)) + sigma + 2 i^2, unit2 =
+ *    d_nn^2 / 3.  Both lattices fill space at pi / sqrt(18) = 0.7405; they
+ *    differ from the third shell on (hcp has 2 sites at sqrt(8/3) d_nn).
  * 2. Cut (§14.2).  Keep the sites with |x| <= R_agg (1 + 1e-9), tested as
- *    (i^2 + j^2 + k^2) s^2 <= (R_agg (1 + 1e-9))^2; R_agg = radius_over_r1 r1.
+ *    key unit2 <= (R_agg (1 + 1e-9))^2; R_agg = radius_over_r1 r1.
  *    With cut = DUST_CUT_WHOLE the whole grain must be inside: R_agg - r1 in
  *    place of R_agg (N is still round(phi (R_agg/r1)^3)).
- *    Regression counts for R_agg/r1 = 30..70 are listed in §14.2.
+ *    Regression counts for R_agg/r1 = 30..70 (fcc) are listed in §14.2.
  * 3. Extraction (§14.3).  Draw a uniformly random surviving site
  *    (dust_rng_below over the list of survivors) and remove it unless that
  *    would disconnect the bond graph; repeat until exactly
@@ -27,11 +43,14 @@
  *    has exhausted its component of G - v).  The work is bounded by about
  *    (number of neighbours) x (size of the smaller side).  Sites live in an
  *    integer index grid padded by one layer, so a neighbour lookup is one
- *    array read; "visited" is an epoch stamp per site, never cleared.
+ *    array read (with the offsets of the site's class); "visited" is an
+ *    epoch stamp per site, never cleared.
  * 4. Contacts (§14.4).  Exactly the lattice bonds between kept sites, from
  *    the integer neighbour table (no floating-point distance test).
- *    Particles are numbered in lattice order; contacts are stored with
- *    i < j in ascending (i, j) order.
+ *    Particles are numbered in lattice order (i major, then j, then k: the
+ *    grid order); contacts are stored with i < j in ascending (i, j) order.
+ *    On both lattices six of a site's twelve grid offsets point to later
+ *    sites (hcp: the three of layer i + 1 and three in the layer).
  * 5. Orientation (§14.5).  A uniform random rotation (unit quaternion by
  *    Shoemake's method, K. Shoemake 1992, Graphics Gems III, "Uniform random
  *    rotations") about the centre of mass; then the positions are shifted so
@@ -46,8 +65,9 @@
  *    decision).  The filling factor fixes N, so C = 2 E/N is set by how many
  *    bonds E the kept sites share.  The extraction is biased by the current
  *    bond count k of a site, in two stages so that the radial profile stays
- *    that of the random extraction: a cell (a sixth, by cube face, of the
- *    sites at one distance from the centre) is drawn in proportion to its
+ *    that of the random extraction: a cell (a sixth, by cube face, of a
+ *    radial shell: the sites with one value of floor(|x|^2 / d_nn^2), on fcc
+ *    the sites at one distance from the centre) is drawn in proportion to its
  *    drawable survivors, then a site of that cell with weight exp(beta k)
  *    (beta > 0 removes well-bonded sites first and lowers C, beta < 0
  *    removes poorly bonded ones first and raises it), still skipping
@@ -120,6 +140,11 @@ dust_status dust_cpe_params_check(const dust_aggregate_params *p, const char *pa
             snprintf(err, errlen, "%s.cut must be centre (0) or whole (1), got %d", path, (int)p->cut);
         return DUST_EINVAL;
     }
+    if (p->lattice != DUST_LATTICE_FCC && p->lattice != DUST_LATTICE_HCP) {
+        if (err)
+            snprintf(err, errlen, "%s.lattice must be fcc (0) or hcp (1), got %d", path, (int)p->lattice);
+        return DUST_EINVAL;
+    }
     int64_t n = dust_cpe_target_n(p);
     if (n < 1) {
         if (err)
@@ -173,12 +198,31 @@ dust_status agg_cpe_check(const dust_aggregate_params *p, const dust_material *m
 
 /* ------------------------------------------------------------- lattice */
 
+/* A lattice (step 1 of the header): integer site coordinates (i, j, k) in a
+ * box |i|, |j|, |k| <= L, a site filter (fcc: i + j + k even), the squared
+ * distance from the centre as an exact integer key times unit2, the
+ * position of a site, and the 12 neighbour offsets of each site class (fcc:
+ * one class; hcp: two, the A and B layers, by the parity of i). */
 typedef struct cpe_lattice {
-    double s;   /* lattice unit d_nn / sqrt(2), m */
-    double s2;  /* s^2 */
-    double rc2; /* (R_agg (1 + tol))^2 */
-    long L;     /* |i|, |j|, |k| <= L for every site inside the cut */
+    dust_cpe_lattice kind;
+    double dnn;   /* nearest-neighbour distance d_nn, m */
+    double s;     /* fcc: lattice unit d_nn / sqrt(2), m */
+    double unit2; /* |x|^2 = key unit2: fcc s^2 = d_nn^2 / 2, hcp d_nn^2 / 3 */
+    double rc2;   /* (R_agg (1 + tol))^2 */
+    long L;       /* |i|, |j|, |k| <= L for every site inside the cut */
+    int n_classes;
+    int nb[2][12][3]; /* neighbour offsets (di, dj, dk) per class */
 } cpe_lattice;
+
+static const int cpe_nb_fcc[12][3] = {{1, 1, 0},  {1, -1, 0},  {-1, 1, 0}, {-1, -1, 0}, {1, 0, 1},  {1, 0, -1},
+                                      {-1, 0, 1}, {-1, 0, -1}, {0, 1, 1},  {0, 1, -1},  {0, -1, 1}, {0, -1, -1}};
+/* hcp, i the layer: the six in-layer neighbours, then three in each of the
+ * layers i +- 1 (the same three for both: ABAB stacking). */
+static const int cpe_nb_hcp[2][12][3] = {
+    {{0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, 1, -1}, {0, -1, 1},
+     {1, 0, 0}, {1, -1, 0}, {1, 0, -1}, {-1, 0, 0}, {-1, -1, 0}, {-1, 0, -1}},
+    {{0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, 1, -1}, {0, -1, 1},
+     {1, 0, 0}, {1, 1, 0}, {1, 0, 1}, {-1, 0, 0}, {-1, 1, 0}, {-1, 0, 1}}};
 
 static void cpe_lattice_init(const dust_aggregate_params *p, const dust_material *m, cpe_lattice *lat)
 {
@@ -186,30 +230,103 @@ static void cpe_lattice_init(const dust_aggregate_params *p, const dust_material
     /* the whole-grain cut keeps the centres within R_agg - r1 (the tolerance as for the centre cut) */
     double rc = (p->cut == DUST_CUT_WHOLE ? p->radius_over_r1 - 1.0 : p->radius_over_r1) * m->radius *
                 (1.0 + CPE_CUT_TOL);
-    lat->s = dnn / sqrt(2.0);
-    lat->s2 = 0.5 * dnn * dnn;
+    memset(lat, 0, sizeof *lat);
+    lat->kind = p->lattice;
+    lat->dnn = dnn;
     lat->rc2 = rc * rc;
-    lat->L = (long)floor(sqrt(lat->rc2 / lat->s2)) + 1;
+    if (p->lattice == DUST_LATTICE_HCP) {
+        /* layers d_nn sqrt(2/3) apart: |i| <= sqrt(3/2) R / d_nn; in a layer
+         * |j + sigma/3|, |k + sigma/3| <= (2 / sqrt 3) R / d_nn, which is less */
+        lat->unit2 = dnn * dnn / 3.0;
+        lat->L = (long)floor(sqrt(1.5) * sqrt(lat->rc2) / dnn) + 2;
+        lat->n_classes = 2;
+        memcpy(lat->nb, cpe_nb_hcp, sizeof cpe_nb_hcp);
+    } else {
+        lat->s = dnn / sqrt(2.0);
+        lat->unit2 = 0.5 * dnn * dnn;
+        lat->L = (long)floor(sqrt(lat->rc2 / lat->unit2)) + 1;
+        lat->n_classes = 1;
+        memcpy(lat->nb[0], cpe_nb_fcc, sizeof cpe_nb_fcc);
+    }
 }
 
-/* The cut predicate of §14.2 on the squared integer radius n2. */
-static int cpe_inside(const cpe_lattice *lat, long n2)
+/* The class of the sites of layer i: 0, or for hcp 1 on the B layers (odd i). */
+static int cpe_class(const cpe_lattice *lat, long i)
 {
-    return (double)n2 * lat->s2 <= lat->rc2;
+    return lat->kind == DUST_LATTICE_HCP ? (int)(i & 1) : 0;
 }
 
-/* Largest k >= 0 with (n2 + k^2) inside the cut, or -1 if there is none. */
+/* |x|^2 / unit2 of site (i, j, k), an integer.  hcp: a layer of class sigma
+ * holds the points (j + sigma/3) a1 + (k + sigma/3) a2 of the triangular
+ * lattice a1 = d_nn (1, 0), a2 = d_nn (1/2, sqrt(3)/2) at height
+ * i d_nn sqrt(2/3), so 3 |x|^2 / d_nn^2 = 3 (j^2 + j k + k^2 + sigma (j + k))
+ * + sigma + 2 i^2. */
+static long cpe_key(const cpe_lattice *lat, long i, long j, long k)
+{
+    if (lat->kind != DUST_LATTICE_HCP)
+        return i * i + j * j + k * k;
+    long sg = i & 1;
+    return 3 * (j * j + j * k + k * k + sg * (j + k)) + sg + 2 * i * i;
+}
+
+/* The cut predicate of §14.2 on the key. */
+static int cpe_inside(const cpe_lattice *lat, long key)
+{
+    return (double)key * lat->unit2 <= lat->rc2;
+}
+
+/* The position of site (i, j, k) about the lattice centre, m. */
+static void cpe_position(const cpe_lattice *lat, long i, long j, long k, double x[3])
+{
+    if (lat->kind != DUST_LATTICE_HCP) {
+        x[0] = lat->s * (double)i;
+        x[1] = lat->s * (double)j;
+        x[2] = lat->s * (double)k;
+        return;
+    }
+    double sg = (double)(i & 1);
+    x[0] = lat->dnn * sqrt(2.0 / 3.0) * (double)i;
+    x[1] = lat->dnn * ((double)j + 0.5 * (double)k + 0.5 * sg);
+    x[2] = lat->dnn * (0.5 * sqrt(3.0)) * ((double)k + sg / 3.0);
+}
+
+/* fcc: the largest k >= 0 with (n2 + k^2) inside the cut, or -1 if there is none. */
 static long cpe_kmax(const cpe_lattice *lat, long n2)
 {
     if (!cpe_inside(lat, n2))
         return -1;
-    double rem = lat->rc2 / lat->s2 - (double)n2;
+    double rem = lat->rc2 / lat->unit2 - (double)n2;
     long k = rem > 0.0 ? (long)floor(sqrt(rem)) : 0;
     while (cpe_inside(lat, n2 + (k + 1) * (k + 1)))
         k++;
     while (k > 0 && !cpe_inside(lat, n2 + k * k))
         k--;
     return k;
+}
+
+/* The sites of row (i, j): k in [*lo, *hi] (fcc: those with i + j + k even).
+ * False when the row holds none.  hcp: the key is a convex quadratic in k,
+ * smallest at k = -(j + sigma)/2, so the sites inside form one interval
+ * about the integer nearest that vertex. */
+static bool cpe_row(const cpe_lattice *lat, long i, long j, long *lo, long *hi)
+{
+    if (lat->kind != DUST_LATTICE_HCP) {
+        long km = cpe_kmax(lat, i * i + j * j);
+        *lo = -km;
+        *hi = km;
+        return km >= 0;
+    }
+    long k0 = -(j + (i & 1)) / 2;
+    if (!cpe_inside(lat, cpe_key(lat, i, j, k0)))
+        return false;
+    long a = k0, b = k0;
+    while (a - 1 >= -lat->L && cpe_inside(lat, cpe_key(lat, i, j, a - 1)))
+        a--;
+    while (b + 1 <= lat->L && cpe_inside(lat, cpe_key(lat, i, j, b + 1)))
+        b++;
+    *lo = a;
+    *hi = b;
+    return true;
 }
 
 size_t dust_cpe_count_sites(const dust_aggregate_params *p, const dust_material *m)
@@ -219,14 +336,15 @@ size_t dust_cpe_count_sites(const dust_aggregate_params *p, const dust_material 
     size_t count = 0;
     for (long i = -lat.L; i <= lat.L; i++) {
         for (long j = -lat.L; j <= lat.L; j++) {
-            long km = cpe_kmax(&lat, i * i + j * j);
-            if (km < 0)
+            long lo, hi;
+            if (!cpe_row(&lat, i, j, &lo, &hi))
                 continue;
-            /* k in [-km, km] with i + j + k even */
-            if (((i + j) & 1) == 0)
-                count += (size_t)(2 * (km / 2) + 1);
+            if (lat.kind == DUST_LATTICE_HCP)
+                count += (size_t)(hi - lo + 1);
+            else if (((i + j) & 1) == 0) /* fcc: k in [-km, km] with i + j + k even */
+                count += (size_t)(2 * (hi / 2) + 1);
             else
-                count += (size_t)(2 * ((km + 1) / 2));
+                count += (size_t)(2 * ((hi + 1) / 2));
         }
     }
     return count;
@@ -245,8 +363,15 @@ typedef struct cpe_work {
     uint8_t *owner;     /* search id of the visit */
     int32_t *next;      /* FIFO links of the searches */
     uint32_t epoch;
-    ptrdiff_t off[12];  /* neighbour offsets in the grid, ascending */
+    uint8_t *cls;       /* class of every site (hcp: its layer's parity); NULL: all class 0 */
+    ptrdiff_t off[2][12]; /* neighbour offsets in the grid per class, ascending: 6 negative, 6 positive */
 } cpe_work;
+
+/* The 12 grid offsets of site v's neighbours. */
+static inline const ptrdiff_t *cpe_off(const cpe_work *w, int32_t v)
+{
+    return w->off[w->cls ? w->cls[v] : 0];
+}
 
 static void cpe_work_free(cpe_work *w)
 {
@@ -256,6 +381,7 @@ static void cpe_work_free(cpe_work *w)
     free(w->stamp);
     free(w->owner);
     free(w->next);
+    free(w->cls);
     memset(w, 0, sizeof *w);
 }
 
@@ -265,14 +391,26 @@ static int cpe_cmp_ptrdiff(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static void cpe_neighbour_offsets(cpe_work *w)
+/* The grid offsets of every class's neighbours, sorted ascending.  Each
+ * neighbour set is that of a lattice with the bond relation symmetric, and
+ * on both lattices six of the twelve point to a later site in grid order
+ * (hcp: the three of layer i + 1 and three in the layer; i is the major
+ * index), so off[c][6..11] are the partners later in lattice order. */
+static dust_status cpe_neighbour_offsets(const cpe_lattice *lat, cpe_work *w, char *err, size_t errlen)
 {
-    static const int nb[12][3] = {{1, 1, 0},  {1, -1, 0},  {-1, 1, 0}, {-1, -1, 0}, {1, 0, 1},  {1, 0, -1},
-                                  {-1, 0, 1}, {-1, 0, -1}, {0, 1, 1},  {0, 1, -1},  {0, -1, 1}, {0, -1, -1}};
     ptrdiff_t D = (ptrdiff_t)w->D;
-    for (int q = 0; q < 12; q++)
-        w->off[q] = (ptrdiff_t)nb[q][0] * D * D + (ptrdiff_t)nb[q][1] * D + (ptrdiff_t)nb[q][2];
-    qsort(w->off, 12, sizeof w->off[0], cpe_cmp_ptrdiff);
+    for (int c = 0; c < lat->n_classes; c++) {
+        for (int q = 0; q < 12; q++)
+            w->off[c][q] = (ptrdiff_t)lat->nb[c][q][0] * D * D + (ptrdiff_t)lat->nb[c][q][1] * D +
+                           (ptrdiff_t)lat->nb[c][q][2];
+        qsort(w->off[c], 12, sizeof w->off[c][0], cpe_cmp_ptrdiff);
+        if (!(w->off[c][5] < 0 && w->off[c][6] > 0)) {
+            if (err)
+                snprintf(err, errlen, "aggregate: lattice class %d does not have six later neighbours", c);
+            return DUST_EINTERNAL;
+        }
+    }
+    return DUST_OK;
 }
 
 /* Fills the grid and the site table with every site inside the cut, in
@@ -291,7 +429,9 @@ static dust_status cpe_fill_lattice(const cpe_lattice *lat, cpe_work *w, size_t 
     }
     w->grid = malloc(cells * sizeof *w->grid);
     w->site_g = malloc((expected ? expected : 1) * sizeof *w->site_g);
-    if (!w->grid || !w->site_g) {
+    if (lat->n_classes > 1)
+        w->cls = malloc(expected ? expected : 1);
+    if (!w->grid || !w->site_g || (lat->n_classes > 1 && !w->cls)) {
         if (err)
             snprintf(err, errlen, "aggregate: out of memory for a lattice of %zu sites", expected);
         return DUST_ENOMEM;
@@ -299,11 +439,14 @@ static dust_status cpe_fill_lattice(const cpe_lattice *lat, cpe_work *w, size_t 
     for (size_t c = 0; c < cells; c++)
         w->grid[c] = -1;
     size_t n = 0;
+    const bool fcc = lat->kind != DUST_LATTICE_HCP;
     for (long i = -lat->L; i <= lat->L; i++) {
         for (long j = -lat->L; j <= lat->L; j++) {
-            long km = cpe_kmax(lat, i * i + j * j);
-            for (long k = -km; k <= km; k++) {
-                if (((i + j + k) & 1) != 0)
+            long lo, hi;
+            if (!cpe_row(lat, i, j, &lo, &hi))
+                continue;
+            for (long k = lo; k <= hi; k++) {
+                if (fcc && ((i + j + k) & 1) != 0)
                     continue;
                 size_t g = ((size_t)(i + w->P) * D + (size_t)(j + w->P)) * D + (size_t)(k + w->P);
                 if (n >= expected) {
@@ -313,6 +456,8 @@ static dust_status cpe_fill_lattice(const cpe_lattice *lat, cpe_work *w, size_t 
                 }
                 w->grid[g] = (int32_t)n;
                 w->site_g[n] = g;
+                if (w->cls)
+                    w->cls[n] = (uint8_t)cpe_class(lat, i);
                 n++;
             }
         }
@@ -323,6 +468,61 @@ static dust_status cpe_fill_lattice(const cpe_lattice *lat, cpe_work *w, size_t 
         return DUST_EINTERNAL;
     }
     w->n_sites = n;
+    return DUST_OK;
+}
+
+dust_status dust_cpe_sites(const dust_aggregate_params *p, const dust_material *m, double **x, size_t *n,
+                           int32_t **bonds, size_t *n_bonds, char *err, size_t errlen)
+{
+    *x = NULL;
+    *bonds = NULL;
+    *n = *n_bonds = 0;
+    dust_status st = dust_cpe_params_check(p, "aggregate", err, errlen);
+    if (st != DUST_OK)
+        return st;
+    cpe_lattice lat;
+    cpe_lattice_init(p, m, &lat);
+    size_t ns = dust_cpe_count_sites(p, m);
+    cpe_work w;
+    memset(&w, 0, sizeof w);
+    st = cpe_fill_lattice(&lat, &w, ns, err, errlen);
+    if (st == DUST_OK)
+        st = cpe_neighbour_offsets(&lat, &w, err, errlen);
+    double *xs = NULL;
+    int32_t *bs = NULL;
+    if (st == DUST_OK) {
+        xs = malloc((ns ? ns : 1) * 3 * sizeof *xs);
+        bs = malloc((ns ? ns : 1) * 12 * sizeof *bs); /* at most 6 later partners per site */
+        if (!xs || !bs) {
+            if (err)
+                snprintf(err, errlen, "aggregate: out of memory for %zu sites", ns);
+            st = DUST_ENOMEM;
+        }
+    }
+    if (st != DUST_OK) {
+        free(xs);
+        free(bs);
+        cpe_work_free(&w);
+        return st;
+    }
+    size_t D = (size_t)w.D, nb = 0;
+    for (size_t v = 0; v < ns; v++) {
+        size_t g = w.site_g[v];
+        cpe_position(&lat, (long)(g / (D * D)) - w.P, (long)((g / D) % D) - w.P, (long)(g % D) - w.P, xs + 3 * v);
+        for (int q = 6; q < 12; q++) {
+            int32_t o = w.grid[(ptrdiff_t)g + cpe_off(&w, (int32_t)v)[q]];
+            if (o < 0)
+                continue;
+            bs[2 * nb] = (int32_t)v;
+            bs[2 * nb + 1] = o;
+            nb++;
+        }
+    }
+    cpe_work_free(&w);
+    *x = xs;
+    *n = ns;
+    *bonds = bs;
+    *n_bonds = nb;
     return DUST_OK;
 }
 
@@ -342,8 +542,9 @@ static bool cpe_is_cut_vertex(cpe_work *w, int32_t v)
     int32_t start[12];
     int k = 0;
     size_t gv = w->site_g[v];
+    const ptrdiff_t *ov = cpe_off(w, v);
     for (int q = 0; q < 12; q++) {
-        int32_t u = w->grid[(ptrdiff_t)gv + w->off[q]];
+        int32_t u = w->grid[(ptrdiff_t)gv + ov[q]];
         if (u >= 0)
             start[k++] = u;
     }
@@ -380,8 +581,9 @@ static bool cpe_is_cut_vertex(cpe_work *w, int32_t v)
             if (head[s] < 0)
                 tail[s] = -1;
             size_t gu = w->site_g[u];
+            const ptrdiff_t *ou = cpe_off(w, u);
             for (int q = 0; q < 12; q++) {
-                int32_t x = w->grid[(ptrdiff_t)gu + w->off[q]];
+                int32_t x = w->grid[(ptrdiff_t)gu + ou[q]];
                 if (x < 0)
                     continue;
                 if (w->stamp[x] != ep) {
@@ -453,20 +655,37 @@ static dust_status cpe_extract(cpe_work *w, size_t n_keep, dust_rng *rng, size_t
 }
 
 /* The cell of lattice site (i, j, k) for the biased extraction of step 7:
- * its radial shell -- the sites at one distance from the centre, one value
- * of n2 = i^2 + j^2 + k^2 (even on this lattice) -- split in six by the
- * face of the cube its direction points through (the axis of its largest
- * |coordinate|, ties to the first, and that coordinate's sign; the centre
- * site is cell 0). */
-static size_t cpe_cell_of(long i, long j, long k)
+ * its radial shell, the shell index floor(|x|^2 / d_nn^2) -- on fcc exactly
+ * the sites at one distance from the centre (|x|^2 / d_nn^2 = n2 / 2, n2 =
+ * i^2 + j^2 + k^2 even there); on hcp, whose distances are finer
+ * (|x|^2 = key d_nn^2 / 3), the sites of three consecutive keys, so that a
+ * shell spans the same width in |x|^2 on both lattices and holds as many
+ * sites to choose among -- split in six by the face of the cube its
+ * direction points through (the axis of its largest |coordinate|, ties to
+ * the first, and that coordinate's sign; the centre site is cell 0).  fcc
+ * compares the integer coordinates, hcp the Cartesian ones of cpe_position
+ * (no two of them are equal but for zeros, their ratios being irrational). */
+static size_t cpe_cell_of(const cpe_lattice *lat, long i, long j, long k)
 {
-    long c[3] = {i, j, k};
+    size_t face;
+    long key = cpe_key(lat, i, j, k);
+    if (lat->kind != DUST_LATTICE_HCP) {
+        long c[3] = {i, j, k};
+        int a = 0;
+        for (int d = 1; d < 3; d++)
+            if (labs(c[d]) > labs(c[a]))
+                a = d;
+        face = c[a] == 0 ? 0 : (size_t)(2 * a + (c[a] < 0));
+        return (size_t)(key / 2) * 6 + face;
+    }
+    double x[3];
+    cpe_position(lat, i, j, k, x);
     int a = 0;
     for (int d = 1; d < 3; d++)
-        if (labs(c[d]) > labs(c[a]))
+        if (fabs(x[d]) > fabs(x[a]))
             a = d;
-    size_t face = c[a] == 0 ? 0 : (size_t)(2 * a + (c[a] < 0));
-    return (size_t)((i * i + j * j + k * k) / 2) * 6 + face;
+    face = x[a] == 0.0 ? 0 : (size_t)(2 * a + (x[a] < 0.0));
+    return (size_t)(key / 3) * 6 + face;
 }
 
 /* Fenwick tree over the cells' drawable counts: add, and find the cell
@@ -510,8 +729,8 @@ static size_t cpe_fen_find(const int64_t *f, size_t n, int64_t r)
  * the drawable total (stage 1, a Fenwick tree over the cells), u = uniform
  * * W over the cell's 13 buckets in order k = 0..12, then dust_rng_below
  * within the bucket. */
-static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, dust_rng *rng, size_t *skips,
-                                      char *err, size_t errlen)
+static dust_status cpe_extract_biased(const cpe_lattice *lat, cpe_work *w, size_t n_keep, double beta, dust_rng *rng,
+                                      size_t *skips, char *err, size_t errlen)
 {
     size_t ns = w->n_sites;
     size_t D = (size_t)w->D;
@@ -534,7 +753,7 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         for (size_t v = 0; v < ns; v++) {
             size_t g = w->site_g[v];
             long li = (long)(g / (D * D)) - w->P, lj = (long)((g / D) % D) - w->P, lk = (long)(g % D) - w->P;
-            size_t sh = cpe_cell_of(li, lj, lk);
+            size_t sh = cpe_cell_of(lat, li, lj, lk);
             cell[v] = (uint32_t)sh;
             if (sh + 1 > n_cells)
                 n_cells = sh + 1;
@@ -566,7 +785,7 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
     for (size_t v = 0; v < ns; v++) {
         int k = 0;
         for (int q = 0; q < 12; q++)
-            k += w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]] >= 0;
+            k += w->grid[(ptrdiff_t)w->site_g[v] + cpe_off(w, (int32_t)v)[q]] >= 0;
         deg[v] = (uint8_t)k;
         pos[v] = (int32_t)COUNT(cell[v], k);
         BUCKET(cell[v], k)[COUNT(cell[v], k)++] = (int32_t)v;
@@ -621,7 +840,7 @@ static dust_status cpe_extract_biased(cpe_work *w, size_t n_keep, double beta, d
         w->grid[w->site_g[v]] = -1;
         n_alive--;
         for (int q = 0; q < 12; q++) {
-            int32_t x = w->grid[(ptrdiff_t)w->site_g[v] + w->off[q]];
+            int32_t x = w->grid[(ptrdiff_t)w->site_g[v] + cpe_off(w, v)[q]];
             if (x < 0)
                 continue;
             if (!blocked[x]) { /* move x from bucket deg to deg - 1 of its cell */
@@ -734,9 +953,11 @@ static dust_status cpe_build_one(const dust_aggregate_params *p, const dust_mate
     st = cpe_fill_lattice(&lat, &w, n_sites, err, errlen);
     if (st != DUST_OK)
         goto fail;
-    cpe_neighbour_offsets(&w);
+    st = cpe_neighbour_offsets(&lat, &w, err, errlen);
+    if (st != DUST_OK)
+        goto fail;
     size_t skips = 0;
-    st = biased ? cpe_extract_biased(&w, n_keep, beta, rng, &skips, err, errlen)
+    st = biased ? cpe_extract_biased(&lat, &w, n_keep, beta, rng, &skips, err, errlen)
                 : cpe_extract(&w, n_keep, rng, &skips, err, errlen);
     if (st != DUST_OK)
         goto fail;
@@ -757,7 +978,7 @@ static dust_status cpe_build_one(const dust_aggregate_params *p, const dust_mate
         }
         newidx[site] = (int32_t)n++;
         for (int q = 6; q < 12; q++) /* the six positive offsets: partners later in lattice order */
-            if (w.grid[(ptrdiff_t)w.site_g[site] + w.off[q]] >= 0)
+            if (w.grid[(ptrdiff_t)w.site_g[site] + cpe_off(&w, (int32_t)site)[q]] >= 0)
                 n_contacts++;
     }
     if (n != n_keep) {
@@ -798,11 +1019,9 @@ static dust_status cpe_build_one(const dust_aggregate_params *p, const dust_mate
         long li = (long)(g / (D * D)) - w.P;
         long lj = (long)((g / D) % D) - w.P;
         long lk = (long)(g % D) - w.P;
-        sys->x[3 * (size_t)i] = lat.s * (double)li;
-        sys->x[3 * (size_t)i + 1] = lat.s * (double)lj;
-        sys->x[3 * (size_t)i + 2] = lat.s * (double)lk;
+        cpe_position(&lat, li, lj, lk, sys->x + 3 * (size_t)i);
         for (int q = 6; q < 12; q++) {
-            int32_t other = w.grid[(ptrdiff_t)g + w.off[q]];
+            int32_t other = w.grid[(ptrdiff_t)g + cpe_off(&w, (int32_t)site)[q]];
             if (other < 0)
                 continue;
             sys->contacts[2 * c] = i;

@@ -95,16 +95,18 @@ cmp -s "$TMP/rep/runs.csv" "$TMP/rep-noplot/runs.csv" || fail "without gnuplot t
 grep -q "Not drawn" "$TMP/rep-noplot/report.md" || fail "report.md does not say the figures were not drawn"
 [ ! -e "$TMP/rep-noplot/f_gro_vs_v.png" ] || fail "a figure without gnuplot"
 
-# ---- results written before a scene key existed (their scene echo lacks it; here setup.*.cut, whose
-#      default "centre" is what they ran): still this campaign's runs, the same report
+# ---- results written before a scene key existed (their scene echo lacks it; here setup.*.cut and
+#      setup.*.lattice, whose defaults "centre" and "fcc" are what they ran): still this campaign's
+#      runs, the same report
 cp -r "$TMP/exp" "$TMP/older"
-python3 - "$TMP/older" <<'PY' || fail "could not strip the cut key"
+python3 - "$TMP/older" <<'PY' || fail "could not strip the cut and lattice keys"
 import glob, json, sys
 n = 0
 for f in glob.glob(sys.argv[1] + "/*/result.json"):
     d = json.load(open(f))
     for side in ("aggregate", "projectile"):
-        n += d["scene"]["setup"].get(side, {}).pop("cut", None) is not None
+        for key in ("cut", "lattice"):
+            n += d["scene"]["setup"].get(side, {}).pop(key, None) is not None
     json.dump(d, open(f, "w"), indent=1)
 sys.exit(0 if n > 0 else 1)
 PY

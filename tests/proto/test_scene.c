@@ -47,7 +47,7 @@ static int same_double(double a, double b)
 static int same_cpe(const dust_aggregate_params *a, const dust_aggregate_params *b)
 {
     return same_double(a->radius_over_r1, b->radius_over_r1) && same_double(a->filling_factor, b->filling_factor) &&
-           a->spacing == b->spacing && a->cut == b->cut;
+           a->spacing == b->spacing && a->cut == b->cut && a->lattice == b->lattice;
 }
 
 /* Field-by-field bitwise equality (struct padding is not compared). */
@@ -232,10 +232,12 @@ TEST(awkward_doubles_round_trip)
     const char *coll = "{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"seed\": 9007199254740991,"
                        " \"aggregate\": {\"radius_over_r1\": 10, \"filling_factor\": 0.4},"
                        " \"projectile\": {\"radius_over_r1\": 6, \"filling_factor\": 0.35,"
-                       " \"spacing\": \"touching\", \"cut\": \"whole\"}}}";
+                       " \"spacing\": \"touching\", \"cut\": \"whole\", \"lattice\": \"hcp\"}}}";
     CHECK(parse_str(coll, &sc, err, sizeof err) == DUST_OK);
     CHECK(sc.collision.aggregate.cut == DUST_CUT_CENTRE); /* the default */
     CHECK(sc.collision.projectile.cut == DUST_CUT_WHOLE);
+    CHECK(sc.collision.aggregate.lattice == DUST_LATTICE_FCC); /* the default */
+    CHECK(sc.collision.projectile.lattice == DUST_LATTICE_HCP);
     CHECK(sc.collision.seed == 9007199254740991ull);
     CHECK(sc.collision.projectile_differs);
     CHECK(sc.collision.projectile.radius_over_r1 == 6.0);
@@ -353,6 +355,16 @@ static const bad_case bad_cases[] = {
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"method\": \"bpca\","
      " \"n_particles\": 10, \"cut\": \"whole\"}}}",
      "scene.setup.aggregate.cut does not apply to method 'bpca'"},
+    {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"radius_over_r1\": 10,"
+     " \"filling_factor\": 0.4, \"lattice\": \"bcc\"}}}",
+     "scene.setup.aggregate.lattice must be one of \"fcc\", \"hcp\", got 'bcc'"},
+    {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"radius_over_r1\": 10,"
+     " \"filling_factor\": 0.4}, \"projectile\": {\"radius_over_r1\": 10, \"filling_factor\": 0.4,"
+     " \"lattice\": \"HCP\"}}}",
+     "scene.setup.projectile.lattice must be one of \"fcc\", \"hcp\", got 'HCP'"},
+    {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"method\": \"bpca\","
+     " \"n_particles\": 10, \"lattice\": \"hcp\"}}}",
+     "scene.setup.aggregate.lattice does not apply to method 'bpca'"},
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"method\": \"dla\","
      " \"radius_over_r1\": 10, \"filling_factor\": 0.4}}}",
      "scene.setup.aggregate.method: unknown method 'dla' (known: cpe, bpca, bcca, file)"},

@@ -11,7 +11,12 @@
  * origin; isotropy of the random orientation; parameter checks with messages
  * naming the field; with a coordination target, the radial profile (five
  * equal-volume shells) and phi(R_c) of the random extraction, and the
- * target met (issue 19).  Also times the builds of R_agg/r1 = 30 and 70.
+ * target met (issue 19).  The hcp lattice (setup.aggregate.lattice, issue 19):
+ * 12 neighbours at d_nn, 6 at sqrt(2) d_nn and 2 at sqrt(8/3) d_nn (fcc: 0)
+ * for every site whose neighbourhood is inside, the bond table exactly the
+ * pairs at d_nn, the site count against a direct count of the hexagonal
+ * Bravais lattice, and the aggregate checks above on hcp.  Also times the
+ * builds of R_agg/r1 = 30 and 70.
  */
 #include <math.h>
 #include <stdint.h>
@@ -130,12 +135,12 @@ TEST(site_counts_regression)
     }
 }
 
-/* Full structural checks of one aggregate. */
-static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t seed, size_t want_sites,
-                            dust_aggregate_report *rep_out)
+/* Full structural checks of one aggregate on lattice lt. */
+static void check_aggregate_on(dust_cpe_lattice lt, double radius, double phi, dust_spacing sp, uint64_t seed,
+                               size_t want_sites, dust_aggregate_report *rep_out)
 {
     dust_material m = dust_material_ice();
-    dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = sp};
+    dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = sp, .lattice = lt};
     dust_rng rng;
     dust_rng_seed(&rng, seed, 0);
     dust_system s;
@@ -254,6 +259,12 @@ static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t
     dust_system_free(&s);
 }
 
+static void check_aggregate(double radius, double phi, dust_spacing sp, uint64_t seed, size_t want_sites,
+                            dust_aggregate_report *rep_out)
+{
+    check_aggregate_on(DUST_LATTICE_FCC, radius, phi, sp, seed, want_sites, rep_out);
+}
+
 TEST(aggregate_r30_equilibrium)
 {
     dust_aggregate_report rep;
@@ -309,13 +320,20 @@ TEST(aggregate_small_and_dense_cases)
     check_aggregate(12, 0.4, DUST_SPACING_TOUCHING, 5, 0, NULL);
 }
 
-static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system *s, dust_aggregate_report *rep)
+static int build_seed_on(dust_cpe_lattice lt, uint64_t seed, uint64_t stream, double radius, dust_system *s,
+                         dust_aggregate_report *rep)
 {
     dust_material m = dust_material_ice();
-    dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM};
+    dust_aggregate_params p = {
+        .radius_over_r1 = radius, .filling_factor = 0.4, .spacing = DUST_SPACING_EQUILIBRIUM, .lattice = lt};
     dust_rng rng;
     dust_rng_seed(&rng, seed, stream);
     return dust_cpe_build(&p, &m, &rng, s, rep, NULL, 0) == DUST_OK;
+}
+
+static int build_seed(uint64_t seed, uint64_t stream, double radius, dust_system *s, dust_aggregate_report *rep)
+{
+    return build_seed_on(DUST_LATTICE_FCC, seed, stream, radius, s, rep);
 }
 
 TEST(aggregate_reproducible_bitwise)
@@ -351,18 +369,20 @@ TEST(aggregate_reproducible_bitwise)
     dust_system_free(&c);
 }
 
-TEST(orientation_isotropic)
+/* The bond directions of an unrotated fcc lattice have <e_x^4> averaged
+ * over axes of 1/6; a uniform random orientation gives 1/5.  Average the
+ * fourth moment of every bond over many small aggregates.  (The first bond
+ * of an unrotated hcp aggregate lies in a layer or between two: 1/3 or
+ * about 0.26.) */
+static void check_isotropic(dust_cpe_lattice lt)
 {
-    /* The bond directions of an unrotated fcc lattice have <e_x^4> averaged
-     * over axes of 1/6; a uniform random orientation gives 1/5.  Average the
-     * fourth moment of every bond over many small aggregates. */
     const int n_agg = 1500;
     double s4 = 0.0, s2 = 0.0;
     double sxy = 0.0;
     long nb = 0;
     for (int k = 0; k < n_agg; k++) {
         dust_system s;
-        if (!build_seed((uint64_t)k + 100, 0, 2.5, &s, NULL)) {
+        if (!build_seed_on(lt, (uint64_t)k + 100, 0, 2.5, &s, NULL)) {
             CHECK(0);
             return;
         }
@@ -384,11 +404,16 @@ TEST(orientation_isotropic)
         dust_system_free(&s);
     }
     double m2 = s2 / (3.0 * (double)nb), m4 = s4 / (3.0 * (double)nb), mxy = sxy / (double)nb;
-    printf("orientation: <u^2> %.4f (1/3), <u^4> %.4f (uniform 0.2, unrotated lattice 0.1667), <u_x u_y> %.4f\n", m2,
-           m4, mxy);
+    printf("orientation (%s): <u^2> %.4f (1/3), <u^4> %.4f (uniform 0.2, unrotated fcc 0.1667), <u_x u_y> %.4f\n",
+           lt == DUST_LATTICE_HCP ? "hcp" : "fcc", m2, m4, mxy);
     CHECK_NEAR(m2, 1.0 / 3.0, 1e-12); /* unit vectors: exact */
     CHECK_NEAR(m4, 0.2, 0.012);       /* standard error about 0.004 */
     CHECK_NEAR(mxy, 0.0, 0.025);
+}
+
+TEST(orientation_isotropic)
+{
+    check_isotropic(DUST_LATTICE_FCC);
 }
 
 TEST(parameter_checks)
@@ -459,8 +484,9 @@ static void shell_counts(const dust_system *s, double R, double q[5])
  * = 2.6; 4 sigma = 10.5 grains (10 comparisons: a false alarm about 1 in
  * 1600).  The extraction biased by k over the whole aggregate missed this
  * by 40-90 grains (outer shell 182 at C* = 4.9, 56 at C* = 7.3, against
- * 141).  Also phi(R_c) within 0.02 of phi and C within 0.1 of C*. */
-TEST(coordination_target_keeps_radial_profile)
+ * 141).  Also phi(R_c) within 0.02 of phi and C within 0.1 of C*.  The same on the hcp
+ * lattice (its shells of the bias are its own distances from the centre). */
+static void check_coordination_profile(dust_cpe_lattice lt)
 {
     dust_material m = dust_material_ice();
     const double radius = 12.0, phi = 0.4;
@@ -468,7 +494,7 @@ TEST(coordination_target_keeps_radial_profile)
     const double targets[2] = {4.9, 7.3};
     const double R = radius * m.radius;
     dust_aggregate_params p = {.radius_over_r1 = radius, .filling_factor = phi, .spacing = DUST_SPACING_EQUILIBRIUM,
-                         .coordination_number = NAN};
+                         .coordination_number = NAN, .lattice = lt};
     const double n = (double)dust_cpe_target_n(&p);
     const double tol = 4.0 * sqrt(n * 0.2 * 0.8) * sqrt(2.0 / S);
 
@@ -486,7 +512,7 @@ TEST(coordination_target_keeps_radial_profile)
         CHECK(strstr(err, "aggregate.coordination_number 12 is out of reach") != NULL);
         CHECK(strstr(err, "] without a radial bias") != NULL);
         CHECK(at != NULL && sscanf(at, "reaches C in [%lf, %lf]", &c_lo, &c_hi) == 2);
-        printf("R = 12 r1, phi = 0.4: reachable C in [%.3f, %.3f]\n", c_lo, c_hi);
+        printf("%s, R = 12 r1, phi = 0.4: reachable C in [%.3f, %.3f]\n", lt ? "hcp" : "fcc", c_lo, c_hi);
         CHECK(targets[0] - c_lo < 0.4 && c_hi - targets[1] < 0.6);
     }
 
@@ -521,8 +547,8 @@ TEST(coordination_target_keeps_radial_profile)
                 CHECK(fabs(rep.coordination - targets[t]) <= 0.1);
             dust_system_free(&s);
         }
-        printf("C* %-4s: R_c/R_agg %.3f, phi(R_c) %.3f, shells %.1f %.1f %.1f %.1f %.1f (tolerance %.1f)\n",
-               t < 0 ? "none" : (t == 0 ? "4.9" : "7.3"), rc, phic, mean[0], mean[1], mean[2], mean[3], mean[4],
+        printf("%s C* %-4s: R_c/R_agg %.3f, phi(R_c) %.3f, shells %.1f %.1f %.1f %.1f %.1f (tolerance %.1f)\n",
+               lt ? "hcp" : "fcc", t < 0 ? "none" : (t == 0 ? "4.9" : "7.3"), rc, phic, mean[0], mean[1], mean[2], mean[3], mean[4],
                tol);
         if (t < 0) {
             memcpy(ref, mean, sizeof ref);
@@ -535,6 +561,16 @@ TEST(coordination_target_keeps_radial_profile)
         CHECK(fabs(phic - phi) <= 0.02);
         CHECK(fabs(rc - rc_ref) <= 0.02 && fabs(phic - phi_ref) <= 0.02);
     }
+}
+
+TEST(coordination_target_keeps_radial_profile)
+{
+    check_coordination_profile(DUST_LATTICE_FCC);
+}
+
+TEST(hcp_coordination_target)
+{
+    check_coordination_profile(DUST_LATTICE_HCP);
 }
 
 /* The cut rule (setup.aggregate.cut, issue 19): "whole" keeps the sites whose whole grain is
@@ -588,6 +624,204 @@ TEST(cut_whole_grain)
     CHECK(strstr(err, ".cut must be centre (0) or whole (1), got 2") != NULL);
 }
 
+/* ------------------------------------------------------ the hcp lattice */
+
+/* setup.aggregate.lattice = "hcp" (issue 19): the lattice before extraction.  Every site
+ * whose neighbourhood lies inside the cut has exactly 12 sites at d_nn, 6 at sqrt(2) d_nn
+ * and none closer; the next shell tells the stackings apart: hcp (ABAB) has the 2 sites
+ * straight above and below two layers away at sqrt(8/3) d_nn, fcc (ABC) none there.  The
+ * integer neighbour table's bonds are exactly the pairs at d_nn, and there is a site at the
+ * centre. */
+TEST(hcp_lattice_neighbours)
+{
+    dust_material m = dust_material_ice();
+    for (int lt = 0; lt < 2; lt++) {
+        for (int sp = 0; sp < 2; sp++) {
+            dust_aggregate_params p = {.radius_over_r1 = 7.3, .filling_factor = 0.4, .spacing = (dust_spacing)sp,
+                                       .lattice = (dust_cpe_lattice)lt};
+            const double dnn = nn_distance(&m, (dust_spacing)sp), R = p.radius_over_r1 * m.radius;
+            double *x = NULL;
+            int32_t *b = NULL;
+            size_t n = 0, nb = 0;
+            char err[256];
+            CHECK(dust_cpe_sites(&p, &m, &x, &n, &b, &nb, err, sizeof err) == DUST_OK);
+            CHECK(n == dust_cpe_count_sites(&p, &m));
+            size_t *deg = calloc(n, sizeof *deg), *geo = calloc(n, sizeof *geo);
+            int bonds_ok = 1, centre = 0, near_ok = 1, interior_ok = 1;
+            size_t n_interior = 0, pairs_at_d = 0;
+            for (size_t c = 0; c < nb; c++) {
+                int32_t i = b[2 * c], j = b[2 * c + 1];
+                double d2 = 0.0;
+                for (int q = 0; q < 3; q++)
+                    d2 += (x[3 * (size_t)i + q] - x[3 * (size_t)j + q]) * (x[3 * (size_t)i + q] - x[3 * (size_t)j + q]);
+                bonds_ok &= i < j && fabs(sqrt(d2) / dnn - 1.0) < 1e-12;
+                deg[i]++;
+                deg[j]++;
+            }
+            for (size_t i = 0; i < n; i++) {
+                const double *xi = x + 3 * i;
+                double ri = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+                centre += ri == 0.0;
+                size_t at1 = 0, at2 = 0, at83 = 0;
+                for (size_t j = 0; j < n; j++) {
+                    if (j == i)
+                        continue;
+                    double d2 = 0.0;
+                    for (int q = 0; q < 3; q++)
+                        d2 += (xi[q] - x[3 * j + q]) * (xi[q] - x[3 * j + q]);
+                    double u = d2 / (dnn * dnn);
+                    near_ok &= u > 1.0 - 1e-9;
+                    at1 += fabs(u - 1.0) < 1e-9;
+                    at2 += fabs(u - 2.0) < 1e-9;
+                    at83 += fabs(u - 8.0 / 3.0) < 1e-9;
+                }
+                geo[i] = at1;
+                if (ri + 1.7 * dnn <= R) {
+                    n_interior++;
+                    interior_ok &= at1 == 12 && at2 == 6 && at83 == (lt == DUST_LATTICE_HCP ? 2u : 0u);
+                }
+                pairs_at_d += at1;
+            }
+            int deg_ok = 1;
+            for (size_t i = 0; i < n; i++)
+                deg_ok &= deg[i] == geo[i] && deg[i] <= 12;
+            printf("%s, spacing %s, R/r1 = 7.3: %zu sites, %zu bonds, %zu interior sites\n", lt ? "hcp" : "fcc",
+                   sp ? "2 r1" : "2 r1 - delta_0", n, nb, n_interior);
+            CHECK(n_interior >= 20);
+            CHECK(centre == 1);
+            CHECK(bonds_ok);
+            CHECK(near_ok);
+            CHECK(interior_ok);
+            CHECK(deg_ok);
+            CHECK(2 * nb == pairs_at_d);
+            free(deg);
+            free(geo);
+            free(x);
+            free(b);
+        }
+    }
+}
+
+/* The hcp site count against a direct count of the hexagonal lattice built another way
+ * (Bravais vectors a1 = d (1, 0, 0), a2 = d (1/2, sqrt 3/2, 0), a3 = d (0, 0, sqrt(8/3))
+ * with the two-site basis 0 and (a1 + a2)/3 + a3/2), inside R (1 + 1e-9), for both
+ * spacings and both cuts; and hcp and fcc, two close packings, hold the same number of
+ * sites to within the surface's share. */
+TEST(hcp_site_count_direct)
+{
+    dust_material m = dust_material_ice();
+    const double radii[4] = {3, 7.5, 10, 22};
+    for (int k = 0; k < 4; k++)
+        for (int sp = 0; sp < 2; sp++)
+            for (int cut = 0; cut < 2; cut++) {
+                dust_aggregate_params p = {.radius_over_r1 = radii[k], .filling_factor = 0.4,
+                                           .spacing = (dust_spacing)sp, .cut = (dust_cpe_cut)cut,
+                                           .lattice = DUST_LATTICE_HCP};
+                const double d = nn_distance(&m, (dust_spacing)sp);
+                const double rc = (cut ? radii[k] - 1.0 : radii[k]) * m.radius * (1.0 + 1e-9);
+                const long M = (long)ceil(2.0 * rc / d) + 2;
+                const double c3 = d * sqrt(8.0 / 3.0);
+                size_t direct = 0;
+                for (long n1 = -M; n1 <= M; n1++)
+                    for (long n2 = -M; n2 <= M; n2++)
+                        for (long n3 = -M; n3 <= M; n3++)
+                            for (int basis = 0; basis < 2; basis++) {
+                                double f = basis ? 1.0 / 3.0 : 0.0;
+                                double x = d * ((double)n1 + f) + 0.5 * d * ((double)n2 + f);
+                                double y = 0.5 * sqrt(3.0) * d * ((double)n2 + f);
+                                double z = c3 * ((double)n3 + 0.5 * (double)basis);
+                                direct += x * x + y * y + z * z <= rc * rc;
+                            }
+                size_t got = dust_cpe_count_sites(&p, &m);
+                if (got != direct)
+                    printf("R/r1 = %g spacing %d cut %d: counted %zu, direct %zu\n", radii[k], sp, cut, got, direct);
+                CHECK(got == direct);
+                if (k == 3 && cut == 0) {
+                    p.lattice = DUST_LATTICE_FCC;
+                    size_t fcc = dust_cpe_count_sites(&p, &m);
+                    printf("R/r1 = 22, spacing %s: hcp %zu sites, fcc %zu\n", sp ? "2 r1" : "2 r1 - delta_0", got, fcc);
+                    CHECK(fabs((double)got / (double)fcc - 1.0) < 0.01);
+                }
+            }
+}
+
+/* hcp aggregates: the structural checks of every CPE aggregate (N exact, one component,
+ * the contacts exactly the bonds at d_nn, sorted; centre of mass at the origin), for both
+ * spacings and cuts; bitwise reproducible per seed; phi(R_c) near phi; a uniform random
+ * orientation; the whole-grain cut is the centre cut at R_agg - r1; a bad value refused
+ * naming the field. */
+TEST(hcp_aggregates)
+{
+    dust_material m = dust_material_ice();
+    dust_aggregate_report rep;
+    check_aggregate_on(DUST_LATTICE_HCP, 10, 0.52, DUST_SPACING_EQUILIBRIUM, 1, 0, &rep);
+    printf("hcp R/r1 = 10, phi 0.52: N %zu, sites %zu, C %.3f, phi(R_c) %.3f\n", rep.n, rep.sites, rep.coordination,
+           rep.filling_factor);
+    check_aggregate_on(DUST_LATTICE_HCP, 12, 0.4, DUST_SPACING_TOUCHING, 2, 0, NULL);
+    check_aggregate_on(DUST_LATTICE_HCP, 5, 0.6, DUST_SPACING_TOUCHING, 3, 0, NULL);
+    check_aggregate_on(DUST_LATTICE_HCP, 3, 0.4, DUST_SPACING_EQUILIBRIUM, 4, 0, NULL);
+    check_aggregate_on(DUST_LATTICE_HCP, 30, 0.4, DUST_SPACING_EQUILIBRIUM, 5, 0, &rep);
+    printf("hcp R/r1 = 30, phi 0.4: N %zu, sites %zu, C %.3f, C_interior %.3f, phi(R_c) %.3f\n", rep.n, rep.sites,
+           rep.coordination, rep.coordination_interior, rep.filling_factor);
+    CHECK(rep.coordination >= 5.9 && rep.coordination <= 6.5);
+    CHECK_NEAR(rep.coordination_interior, 12.0 * (double)rep.n / (double)rep.sites, 0.15);
+    CHECK(fabs(rep.filling_factor - 0.4) <= 0.02);
+
+    /* reproducible, and another seed gives another aggregate */
+    dust_system a, b, c;
+    dust_aggregate_report ra, rb, rc;
+    CHECK(build_seed_on(DUST_LATTICE_HCP, 9, 0, 15, &a, &ra));
+    CHECK(build_seed_on(DUST_LATTICE_HCP, 9, 0, 15, &b, &rb));
+    CHECK(build_seed_on(DUST_LATTICE_HCP, 10, 0, 15, &c, &rc));
+    CHECK(a.n == b.n && a.n_contacts == b.n_contacts && a.n == c.n);
+    CHECK(memcmp(a.x, b.x, 3 * a.n * sizeof *a.x) == 0);
+    CHECK(memcmp(a.contacts, b.contacts, 2 * a.n_contacts * sizeof *a.contacts) == 0);
+    CHECK(memcmp(&ra, &rb, sizeof ra) == 0);
+    CHECK(memcmp(a.x, c.x, 3 * a.n * sizeof *a.x) != 0);
+    /* not the fcc aggregate of the same seed */
+    dust_system f;
+    CHECK(build_seed(9, 0, 15, &f, NULL));
+    CHECK(f.n == a.n && (f.n_contacts != a.n_contacts || memcmp(f.x, a.x, 3 * a.n * sizeof *a.x) != 0));
+    dust_system_free(&a);
+    dust_system_free(&b);
+    dust_system_free(&c);
+    dust_system_free(&f);
+
+    /* phi(R_c) near phi: the mean over 16 seeds at R/r1 = 12, phi = 0.4 */
+    double phic = 0.0;
+    for (int seed = 1; seed <= 16; seed++) {
+        dust_system s;
+        dust_aggregate_report r;
+        CHECK(build_seed_on(DUST_LATTICE_HCP, (uint64_t)seed, 0, 12, &s, &r));
+        phic += r.filling_factor / 16.0;
+        dust_system_free(&s);
+    }
+    printf("hcp R/r1 = 12, phi 0.4: mean phi(R_c) %.4f over 16 seeds\n", phic);
+    CHECK(fabs(phic - 0.4) <= 0.02);
+
+    check_isotropic(DUST_LATTICE_HCP);
+
+    /* the whole-grain cut */
+    dust_aggregate_params whole = {.radius_over_r1 = 10, .filling_factor = 0.5, .cut = DUST_CUT_WHOLE,
+                                   .lattice = DUST_LATTICE_HCP};
+    dust_aggregate_params inner = {.radius_over_r1 = 9, .filling_factor = 0.5, .lattice = DUST_LATTICE_HCP};
+    CHECK(dust_cpe_count_sites(&whole, &m) == dust_cpe_count_sites(&inner, &m));
+    dust_rng rng;
+    dust_rng_seed(&rng, 7, 0);
+    dust_system s;
+    char err[256];
+    CHECK(dust_cpe_build(&whole, &m, &rng, &s, &rep, err, sizeof err) == DUST_OK);
+    CHECK(rep.n == 500 && rep.components == 1 && rep.sites == dust_cpe_count_sites(&inner, &m));
+    dust_system_free(&s);
+
+    /* a value that is neither is refused, naming the field, and builds nothing */
+    whole.lattice = (dust_cpe_lattice)2;
+    CHECK(dust_cpe_build(&whole, &m, &rng, &s, &rep, err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "aggregate.lattice must be fcc (0) or hcp (1), got 2") != NULL);
+    CHECK(dust_cpe_params_check(&whole, "scene.setup.projectile", err, sizeof err) == DUST_EINVAL);
+    CHECK(strstr(err, "scene.setup.projectile.lattice must be") != NULL);
+}
+
 TEST(build_times)
 {
     dust_material m = dust_material_ice();
@@ -628,6 +862,10 @@ int main(void)
     RUN(parameter_checks);
     RUN(coordination_target_keeps_radial_profile);
     RUN(cut_whole_grain);
+    RUN(hcp_lattice_neighbours);
+    RUN(hcp_site_count_direct);
+    RUN(hcp_aggregates);
+    RUN(hcp_coordination_target);
     RUN(build_times);
     return test_summary();
 }
