@@ -924,10 +924,11 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
 
     if (n_runs > 0) {
         fprintf(md,
-                "\n## phi = 0.4, R_agg/r1 = 30, run by dustdemd run\n\n"
+                "\n## phi = 0.4, R_agg/r1 >= 30, run by dustdemd run\n\n"
                 "The same scene (ice, full Wada model, no damping, h = 0.05, `substep` creation, gap 0.5 r1, CPE "
                 "with equilibrium spacing) run by `dustdemd run SCENE --out DIR --threads 1` with "
-                "`\"stop\": {\"when_decided\": false}` to t_max = t_touch + 10 T_R; SCENE is in "
+                "`\"stop\": {\"when_decided\": false}` to its t_max (t_touch + 10 T_R unless the row says less: "
+                "*t_max*, in T_R); SCENE is in "
                 "`bench/stopping_runs/`, and `bash bench/stopping.sh --add-run DIR SCENE` takes the row from "
                 "DIR/result.json into `stopping_runs.csv`. result.json holds the decision (its `decision` record) "
                 "and the end, not the per-check record, so *settled*, §16 as written and the last events are not "
@@ -935,9 +936,9 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
                 "count of contacts between target- and projectile-origin particles changed, a bridge made or "
                 "broken. The time is the run's wall-clock time (one thread, on a machine shared with other jobs), "
                 "not its CPU time.\n\n"
-                "| R_agg/r1 | phi | v (m/s) | seed | N | at t_max | N_lar | bridges settled | stronger rule: "
+                "| R_agg/r1 | phi | v (m/s) | seed | N | t_max | at t_max | N_lar | bridges settled | stronger rule: "
                 "decided, N_lar | class | agrees | steps saved | wall s, full | SCENE |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         int r_agree = 0, r_dec = 0;
         for (int i = 0; i < n_runs; i++) {
             const run_row *r = &runs[i];
@@ -949,8 +950,9 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             int ag = r->dec_nlar == r->nlar_full && strcmp(r->dec_class, r->class_full) == 0;
             r_dec += r->dec;
             r_agree += r->dec ? ag : 1;
-            fprintf(md, "| %g | %g | %g | %u | %zu | %s | %zu | %s | %s | %s | %s | %.0f %% | %.0f | `%s` |\n",
-                    r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total, r->class_full, r->nlar_full,
+            fprintf(md, "| %g | %g | %g | %u | %zu | %s | %s | %zu | %s | %s | %s | %s | %.0f %% | %.0f | `%s` |\n",
+                    r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total,
+                    in_tr(b[3], sizeof b[3], r->t_max, r->t_r), r->class_full, r->nlar_full,
                     in_tr(b[2], sizeof b[2], r->between_last, r->t_r), newc,
                     r->dec ? r->dec_class : "-", !r->dec ? "-" : ag ? "yes" : "**no**",
                     r->dec ? 100.0 * (1.0 - (double)r->dec_step / (double)r->steps_full) : 0.0, r->wall_full,

@@ -558,9 +558,22 @@ typedef struct dust_collision_setup {
  * bridge); a check interval whose inelastic work (sliding, rolling,
  * twisting) exceeds dissipation_rate E_kin(0) (interval / T_R) (a contact
  * network still yielding at its limits creates and deletes no contacts).
+ * `events` says which contact events count: every contact created or
+ * deleted anywhere (DUST_EVENTS_ALL, the default), or only those that can
+ * change the outcome (DUST_EVENTS_OUTCOME): a change of the set of
+ * contacts between a target grain and a projectile grain, or of the
+ * fragments (their number, or the size of the largest).  In a large
+ * undamped aggregate some internal contact is made or broken somewhere
+ * every fraction of T_R, which holds an ALL decision back although nothing
+ * that decides the outcome moves (docs/stopping.md).
  * A job records the first check at which the outcome was decided
  * (dust_result.decision) whether or not it stops there: a run with
  * when_decided false gives both the decided and the full-length answer. */
+typedef enum dust_stop_events {
+    DUST_EVENTS_ALL = 0,    /* every contact created or deleted (default) */
+    DUST_EVENTS_OUTCOME = 1 /* contacts between target and projectile grains, and the fragments */
+} dust_stop_events;
+
 typedef struct dust_stop {
     double max_time;        /* s; NaN: t_touch + 10 T_R */
     bool when_decided;      /* stop as soon as the outcome is decided (§16) */
@@ -570,6 +583,7 @@ typedef struct dust_stop {
     double separation_gap;  /* m; NaN: 0.5 r1 */
     double stretch_tolerance; /* m; NaN: 0.05 r1; +inf: no stretch test */
     double dissipation_rate;  /* 1 (E_kin(0) per T_R); NaN: 0.05; +inf: no dissipation test */
+    dust_stop_events events;  /* which contact events count (above); default ALL */
 } dust_stop;
 
 typedef struct dust_scene {

@@ -97,7 +97,8 @@ typedef enum choice_store {
     CS_SELECT,
     CS_ENGINE,
     CS_CUT,
-    CS_LATTICE
+    CS_LATTICE,
+    CS_EVENTS
 } choice_store;
 
 typedef struct choice_list {
@@ -113,6 +114,7 @@ static const choice_list choice_spacing = {CS_SPACING, 2, {"equilibrium", "touch
                                            {DUST_SPACING_EQUILIBRIUM, DUST_SPACING_TOUCHING}};
 static const choice_list choice_cut = {CS_CUT, 2, {"centre", "whole"}, {DUST_CUT_CENTRE, DUST_CUT_WHOLE}};
 static const choice_list choice_lattice = {CS_LATTICE, 2, {"fcc", "hcp"}, {DUST_LATTICE_FCC, DUST_LATTICE_HCP}};
+static const choice_list choice_events = {CS_EVENTS, 2, {"all", "outcome"}, {DUST_EVENTS_ALL, DUST_EVENTS_OUTCOME}};
 static const choice_list choice_select = {CS_SELECT, 2, {"all", "largest"},
                                           {DUST_SELECT_ALL, DUST_SELECT_LARGEST}};
 static const choice_list choice_creation = {CS_CREATION, 2, {"boundary", "substep"},
@@ -261,6 +263,9 @@ static const field fields[] = {
      "0.05 r1"},
     {"stop.dissipation_rate", FT_NUMBER, W_ALWAYS, 0, "", 0, 1e9, OFF(stop.dissipation_rate), NULL, 0,
      "0.05 (inelastic work per T_R, in units of E_kin(0))"},
+    {"stop.events", FT_CHOICE, W_ALWAYS, 0, "", 0, 0, OFF(stop.events), &choice_events, 0,
+     "\"all\" (every contact made or broken is an event; \"outcome\": only a change of the contacts between "
+     "target and projectile grains or of the fragments, docs/stopping.md)"},
 
     /* Run options (scene.h: proto_run_options): how the run is driven, not what it simulates. */
     {"checkpoint", FT_OBJECT, W_ALWAYS, F_RUN, "", 0, 0, 0, NULL, 0, "every 900 s of wall time, keep 2"},
@@ -557,6 +562,9 @@ static dust_status set_choice(ctx *c, const field *f, const char *where, const c
             break;
         case CS_LATTICE:
             *(dust_cpe_lattice *)(void *)((char *)&c->w + f->offset) = (dust_cpe_lattice)cl->values[i];
+            break;
+        case CS_EVENTS:
+            c->w.stop.events = (dust_stop_events)cl->values[i];
             break;
         }
         return DUST_OK;
@@ -950,6 +958,8 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
             value = (int)*(const dust_cpe_cut *)(const void *)at;
         else if (cl->store == CS_LATTICE)
             value = (int)*(const dust_cpe_lattice *)(const void *)at;
+        else if (cl->store == CS_EVENTS)
+            value = (int)s->stop.events;
         for (int i = 0; i < cl->n; i++)
             if (cl->values[i] == value)
                 return cJSON_AddStringToObject(obj, key, cl->names[i]) != NULL;

@@ -54,7 +54,7 @@ struct dust_job {
     int64_t max_steps;
     int64_t check_every; /* K steps between checks */
     int64_t next_check;  /* step number of the next check */
-    int64_t seen_events; /* created + deleted at the last check */
+    int64_t seen_events; /* the contact events' signature at the last check (job_events) */
     double t_last_event; /* s; -inf before the first contact event */
     double t_last_stretch, stretch_low;   /* s, m (outcome.c: events) */
     double t_last_dissipation, inel_prev; /* s, J */
@@ -91,11 +91,40 @@ const char *dust_stop_reason_name(dust_stop_reason r)
     return "unknown";
 }
 
-static int64_t job_events(const dust_sim *s)
+/* The contact events' signature (dust_stop.events): a value that changes
+ * at every event.  ALL: created + deleted, the cumulative counters.
+ * OUTCOME: FNV-1a over the contacts between a target grain (index <
+ * n_target) and a projectile grain, in canonical order, then the number of
+ * fragments and the size of the largest (f, of the same state); the top
+ * bit cleared so that it never equals a counter sum's sign.  A pass over
+ * the contacts per check: O(contacts), like the fragments. */
+static dust_status job_events(const dust_job *j, const dust_fragments *f, int64_t *sig)
 {
-    dust_counters c;
-    dust_sim_counters(s, &c);
-    return c.created + c.deleted;
+    if (j->scene.stop.events != DUST_EVENTS_OUTCOME) {
+        dust_counters c;
+        dust_sim_counters(j->sim, &c);
+        *sig = c.created + c.deleted;
+        return DUST_OK;
+    }
+    size_t n = dust_sim_contacts(j->sim, NULL, 0);
+    int32_t *pairs = n ? malloc(2 * n * sizeof *pairs) : NULL;
+    if (n && !pairs)
+        return DUST_ENOMEM;
+    n = dust_sim_contacts(j->sim, pairs, n);
+    uint64_t h = DUST_FNV1A_BASIS;
+    const int32_t nt = (int32_t)j->n_target;
+    uint64_t between = 0;
+    for (size_t k = 0; k < n; k++) {
+        if ((pairs[2 * k] < nt) == (pairs[2 * k + 1] < nt))
+            continue;
+        h = dust_fnv1a(h, &pairs[2 * k], 2 * sizeof *pairs);
+        between++;
+    }
+    free(pairs);
+    uint64_t tail[3] = {between, (uint64_t)f->n_fragments, (uint64_t)(f->n_fragments ? f->sizes[0] : 0)};
+    h = dust_fnv1a(h, tail, sizeof tail);
+    *sig = (int64_t)(h >> 1);
+    return DUST_OK;
 }
 
 /* Inelastic work so far (J): what the sliding, rolling and twisting
@@ -118,18 +147,24 @@ static dust_status job_check(dust_job *j, bool last_step, char *err, size_t errl
 {
     const double t = dust_sim_time(j->sim);
     const dust_stop *stop = &j->scene.stop;
-    int64_t ev = job_events(j->sim);
-    bool contact_event = ev != j->seen_events;
-    if (contact_event) {
-        j->seen_events = ev;
-        j->t_last_event = t;
-    }
     dust_fragments f;
     dust_status st = dust_sim_fragments(j->sim, &f);
     if (st != DUST_OK) {
         if (err)
             snprintf(err, errlen, "outcome check: cannot compute fragments (%s)", dust_strerror(st));
         return st;
+    }
+    int64_t ev;
+    if ((st = job_events(j, &f, &ev)) != DUST_OK) {
+        dust_fragments_free(&f);
+        if (err)
+            snprintf(err, errlen, "outcome check: %s", dust_strerror(st));
+        return st;
+    }
+    bool contact_event = ev != j->seen_events;
+    if (contact_event) {
+        j->seen_events = ev;
+        j->t_last_event = t;
     }
     j->n_fragments = f.n_fragments;
     j->n_largest = f.n_fragments ? f.sizes[0] : 0;
@@ -259,7 +294,6 @@ dust_status dust_job_new_loaded(dust_job **out, const dust_scene *sc, const dust
         k = (double)j->max_steps;
     j->check_every = (int64_t)k;
     j->next_check = j->check_every;
-    j->seen_events = job_events(j->sim);
     j->t_last_event = -INFINITY;
     j->t_last_stretch = -INFINITY;
     j->stretch_low = NAN;
@@ -280,7 +314,15 @@ dust_status dust_job_new_loaded(dust_job **out, const dust_scene *sc, const dust
     }
     j->n_fragments = f.n_fragments;
     j->n_largest = f.n_fragments ? f.sizes[0] : 0;
+    st = job_events(j, &f, &j->seen_events);
     dust_fragments_free(&f);
+    if (st != DUST_OK) {
+        if (err)
+            snprintf(err, errlen, "dust_job_new: %s", dust_strerror(st));
+        dust_sim_destroy(&j->sim);
+        free(j);
+        return st;
+    }
     *out = j;
     return DUST_OK;
 }

@@ -101,6 +101,7 @@ dust_scene dust_scene_default(void)
     sc.stop.separation_gap = NAN;
     sc.stop.stretch_tolerance = NAN;
     sc.stop.dissipation_rate = NAN;
+    sc.stop.events = DUST_EVENTS_ALL;
     return sc;
 }
 
@@ -366,6 +367,11 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
         st = scene_nonnegative(sp->dissipation_rate, "stop.dissipation_rate", err, errlen);
     if (st != DUST_OK)
         return st;
+    if (sp->events != DUST_EVENTS_ALL && sp->events != DUST_EVENTS_OUTCOME) {
+        if (err)
+            snprintf(err, errlen, "stop.events: must be \"all\" or \"outcome\", got %d", (int)sp->events);
+        return DUST_EINVAL;
+    }
     if (!isnan(sp->max_time) && sp->max_time / dt > 1e15) {
         if (err)
             snprintf(err, errlen, "stop.max_time %g s is %g steps of %g s: too many", sp->max_time,

@@ -22,6 +22,14 @@
  * the decision step, and its exported state must hash (dust_state_hash)
  * to the early run's final state: one run to max_time gives both answers.
  * The runs are independent jobs and are spread over two threads.
+ *
+ * stop.events = "outcome" (only a change of the contacts between target
+ * and projectile grains, or of the fragments, is a contact event): every
+ * collision case again to max_time with it.  The trajectory does not
+ * depend on the rule (the final state hashes equal the "all" runs'); its
+ * decision must give the full-length N_lar and class; and a run exported
+ * half-way to its decision and imported again (the signature of the events
+ * is the job state's seen_events) decides at the same step, bit for bit.
  */
 #include <stdio.h>
 #include <string.h>
@@ -87,17 +95,34 @@ static dust_scene case_scene(const es_case *c)
     return sc;
 }
 
-/* Runs a case (to the end, or to exactly `until` steps when > 0). */
-static void run_one(const es_case *c, bool when_decided, int64_t until, es_run *out)
+/* Runs a case (to the end, or to exactly `until` steps when > 0) with the
+ * given contact events; with split > 0 the job is exported at that step,
+ * destroyed and imported again (a checkpoint in memory). */
+static void run_events(const es_case *c, bool when_decided, int64_t until, dust_stop_events events, int64_t split,
+                       es_run *out)
 {
     memset(out, 0, sizeof *out);
     dust_scene sc = case_scene(c);
     sc.stop.when_decided = when_decided;
+    sc.stop.events = events;
     dust_job *job = NULL;
     out->st = dust_job_new(&job, &sc, 1, out->err, sizeof out->err);
     if (out->st != DUST_OK)
         return;
     bool fin = false;
+    if (split > 0) {
+        out->st = dust_job_advance(job, split, &fin, out->err, sizeof out->err);
+        dust_job_state js;
+        if (out->st == DUST_OK)
+            out->st = dust_job_export(job, &js);
+        dust_job_destroy(&job);
+        if (out->st == DUST_OK) {
+            out->st = dust_job_import(&job, &js, 1, out->err, sizeof out->err);
+            dust_job_state_free(&js);
+        }
+        if (out->st != DUST_OK)
+            return;
+    }
     while (!fin && out->st == DUST_OK) {
         int64_t left = until > 0 ? until - dust_sim_steps(dust_job_sim(job)) : 50000;
         if (left <= 0)
@@ -131,9 +156,15 @@ static void run_one(const es_case *c, bool when_decided, int64_t until, es_run *
     dust_job_destroy(&job);
 }
 
+static void run_one(const es_case *c, bool when_decided, int64_t until, es_run *out)
+{
+    run_events(c, when_decided, until, DUST_EVENTS_ALL, 0, out);
+}
+
+static es_run runs[2 * N_CASES]; /* [2c]: early, [2c + 1]: to max_time; events "all" */
+
 TEST(early_stop_matches_max_time)
 {
-    static es_run runs[2 * N_CASES];
     const int n_runs = (int)(2 * N_CASES);
     /* longest first: the max_time runs (odd k) of the slow cases */
 #pragma omp parallel for schedule(dynamic, 1) num_threads(2)
@@ -190,8 +221,58 @@ TEST(early_stop_matches_max_time)
     CHECK(2 * decided >= (int)N_CASES);
 }
 
+TEST(outcome_events_decide_the_full_length_answer)
+{
+    static es_run out[N_CASES];
+    int n = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(2)
+    for (int k = 0; k < (int)N_CASES; k++)
+        if (cases[k].kind == DUST_SETUP_COLLISION)
+            run_events(&cases[k], false, 0, DUST_EVENTS_OUTCOME, 0, &out[k]);
+    int decided = 0, earlier = 0, resumed = 0;
+    for (size_t c = 0; c < N_CASES; c++) {
+        if (cases[c].kind != DUST_SETUP_COLLISION)
+            continue;
+        n++;
+        const es_run *o = &out[c], *f = &runs[2 * c + 1];
+        CHECK(o->st == DUST_OK && f->st == DUST_OK);
+        if (o->st != DUST_OK || f->st != DUST_OK) {
+            fprintf(stderr, "  case %zu failed: %s\n", c, o->err);
+            continue;
+        }
+        CHECK(o->hash == f->hash); /* the rule only reads the state */
+        CHECK(o->n_largest == f->n_largest && o->outcome == f->outcome);
+        const dust_decision *d = &o->decision;
+        printf("collision %zu: outcome events decide %s at %.2f T_R (N_lar %zu), all events %s at %.2f T_R; "
+               "full length %s, N_lar %zu\n",
+               c, d->reached ? dust_outcome_name(d->outcome) : "never", d->reached ? d->time / o->t_r : 0.0,
+               d->n_largest, f->decision.reached ? dust_outcome_name(f->decision.outcome) : "never",
+               f->decision.reached ? f->decision.time / f->t_r : 0.0, dust_outcome_name(o->outcome), o->n_largest);
+        if (!d->reached)
+            continue;
+        decided++;
+        CHECK(d->n_largest == o->n_largest && d->outcome == o->outcome);
+        if (f->decision.reached && d->step < f->decision.step)
+            earlier++;
+        if (!resumed) {
+            es_run r;
+            run_events(&cases[c], true, 0, DUST_EVENTS_OUTCOME, d->step / 2, &r);
+            CHECK(r.st == DUST_OK && r.reason == DUST_STOP_DECIDED && r.steps == d->step);
+            CHECK(memcmp(&r.decision.time, &d->time, sizeof d->time) == 0 && r.n_largest == d->n_largest);
+            printf("  exported at step %lld and imported: decided at step %lld (to max_time: %lld)\n",
+                   (long long)(d->step / 2), (long long)r.steps, (long long)d->step);
+            resumed = 1;
+        }
+    }
+    CHECK(resumed);
+    printf("%d of %d collisions decided with outcome events, %d of them earlier than with all events\n", decided, n,
+           earlier);
+    CHECK(2 * decided >= n);
+}
+
 int main(void)
 {
     RUN(early_stop_matches_max_time);
+    RUN(outcome_events_decide_the_full_length_answer);
     return test_summary();
 }
