@@ -21,6 +21,8 @@ add_library(dustcore STATIC
   aggregates/bpca.c
   aggregates/bcca.c
   aggregates/file.c
+  aggregates/relax.c
+  aggregates/compressed.c
   job/collision.c
   job/scene.c
   job/outcome.c

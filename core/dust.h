@@ -501,7 +501,11 @@ typedef enum dust_select {
  *   bcca  n_particles, spacing   (ballistic cluster-cluster aggregation)
  *   file  path or job, select, contact_tolerance (a particle set read by
  *         the caller, see dust_particle_set)
- * and every method the material: material_set ? material : the scene's.
+ *   compressed  from_method, from_n_particles, from_spacing (the fluffy
+ *         bpca or bcca aggregate), filling_factor (the target phi(R_c)),
+ *         wall_speed (aggregates/compressed.c)
+ * and every method the material: material_set ? material : the scene's,
+ * and relax (dust_aggregate_relax after the build).
  * The first three members keep their order, so {R, phi, spacing} still
  * initialises a CPE parameter set. */
 typedef struct dust_aggregate_params {
@@ -523,6 +527,15 @@ typedef struct dust_aggregate_params {
     char material_name[DUST_MATERIAL_NAME_MAX]; /* a preset name or "custom" */
     dust_material material;
     dust_cpe_cut cut;         /* cpe: which sites the cut keeps (0: centre inside, the default) */
+    /* Appended (issue 24); zero (memset) means the default everywhere. */
+    bool relax;               /* any method: relax the built aggregate to rest (dust_aggregate_relax)
+                                 before the collision; false (default): as built */
+    char from_method[DUST_AGGREGATE_NAME_MAX]; /* compressed: the fluffy aggregate, "bpca" or "bcca" */
+    uint64_t from_n_particles; /* compressed: its N (the N of the result) */
+    dust_spacing from_spacing; /* compressed: its bond length */
+    double wall_speed;        /* compressed: inward speed of the spherical wall, m/s; NaN or 0: the
+                                 default DUST_COMPRESS_WALL_SPEED */
+    /* compressed: filling_factor (above) is the target phi(R_c), in (0, 0.64] */
 } dust_aggregate_params;
 
 typedef struct dust_collision_setup {
@@ -652,6 +665,9 @@ uint64_t dust_rng_below(dust_rng *r, uint64_t n);  /* [0, n), unbiased */
  *   the radial profile: counts and filling factors in five equal-volume
  *        shells of radius R_p about X (a uniform sphere of radius R_p has
  *        equal counts). */
+#define DUST_COMPRESS_ROWS 16       /* rows of a compressed aggregate's P(phi) table */
+#define DUST_COMPRESS_WALL_SPEED 1.0 /* m/s, the default wall speed of "compressed" */
+#define DUST_COMPRESS_PHI_MAX 0.64   /* random close packing: the highest target */
 typedef struct dust_aggregate_report {
     size_t n;                 /* particles */
     size_t sites;             /* cpe: lattice sites inside the cut */
@@ -674,7 +690,56 @@ typedef struct dust_aggregate_report {
                                  their sticking point came within 2 r1 of a second grain) */
     size_t source_particles;  /* file: particles read, before select */
     uint64_t source_hash;     /* file: dust_particle_set_hash of what was read */
+    /* relax (any method with "relax": true; compressed always) */
+    size_t relax_steps;       /* steps of the last relaxation to rest; 0: not relaxed */
+    double relax_kinetic;     /* its final kinetic energy per grain / (F_c delta_c) */
+    /* compressed: the compression (aggregates/compressed.c) */
+    double source_filling_factor;  /* phi(R_c) of the fluffy aggregate before compression */
+    size_t compress_passes;   /* wall passes (each followed by a relaxation) */
+    size_t compress_steps;    /* engine steps of all passes, relaxations included */
+    size_t compress_rows;     /* rows of the P(phi) table used (<= DUST_COMPRESS_ROWS) */
+    double compress_phi[DUST_COMPRESS_ROWS];      /* filling factor inside the wall, sum r^3 / R_w^3 */
+    double compress_phi_rc[DUST_COMPRESS_ROWS];   /* phi(R_c) of the grains at the same time */
+    double compress_pressure[DUST_COMPRESS_ROWS]; /* wall pressure sum |F_wall| / (4 pi R_w^2), Pa */
 } dust_aggregate_report;
+
+/* ------------------------------------------------------- relaxation */
+
+/* Relaxation to rest (aggregates/relax.c): the aggregate alone through
+ * dust_sim_new/dust_sim_step with the full model of Wada et al. (2007)
+ * plus viscous normal damping (effects.damping "viscous", ratio
+ * damping_ratio) and a drag on every grain's velocity and spin, v <- v
+ * exp(-dt / tau) after each step (tau = drag_time t_c; it damps the
+ * rolling, sliding and twisting modes that normal damping does not reach),
+ * until the kinetic energy per grain, (translational + rotational) / N,
+ * is below kinetic_fraction F_c delta_c of the pair of materials[0],
+ * checked every check_every steps.  Past max_steps it fails (DUST_EINVAL,
+ * a message with the energy reached).  Then sys gets the positions, zero
+ * velocities and spins and the contacts existing then (dust_sim_contacts),
+ * recentred on the centre of mass.  Fields <= 0 or NaN take the defaults. */
+typedef struct dust_relax_params {
+    double damping_ratio;     /* zeta; default 0.3 */
+    double drag_time;         /* tau / t_c; default 200 */
+    double kinetic_fraction;  /* default 1e-6 (v_rms about 4 mm/s for 0.1 um ice) */
+    double time_step;         /* h = dt / t_c; default 0.05 */
+    int64_t check_every;      /* default 200 */
+    int64_t max_steps;        /* default 2000000 */
+} dust_relax_params;
+
+typedef struct dust_relax_report {
+    int64_t steps;            /* steps run */
+    double kinetic_per_grain; /* J, at the end */
+    double energy_scale;      /* F_c delta_c, J */
+    size_t contacts_before, contacts_after;
+} dust_relax_report;
+
+/* The defaults of dust_relax_params. */
+dust_relax_params dust_relax_defaults(void);
+
+/* Relaxes sys in place (see dust_relax_params); p NULL: the defaults;
+ * rep may be NULL.  On failure sys is unchanged. */
+dust_status dust_aggregate_relax(dust_system *sys, const dust_relax_params *p, dust_relax_report *rep, char *err,
+                                 size_t errlen);
 
 /* A particle set read from a file, for the "file" aggregate method.
  * core/ reads no files: the caller fills this (daemon/state/particles.c

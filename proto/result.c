@@ -93,6 +93,17 @@ static cJSON *aggregate_json(const dust_scene *sc, int which, const dust_aggrega
                  proto_json_add_number(o, "extraction_bias", c->extraction_bias);
     } else if (ok && (strcmp(method, "bpca") == 0 || strcmp(method, "bcca") == 0)) {
         ok = proto_json_add_uint(o, "misses", c->misses);
+    } else if (ok && strcmp(method, "compressed") == 0) {
+        size_t nr = c->compress_rows <= DUST_COMPRESS_ROWS ? c->compress_rows : DUST_COMPRESS_ROWS;
+        cJSON *t = NULL;
+        ok = proto_json_add_uint(o, "misses", c->misses) &&
+             proto_json_add_number(o, "source_filling_factor", c->source_filling_factor) &&
+             proto_json_add_uint(o, "compress_passes", c->compress_passes) &&
+             proto_json_add_uint(o, "compress_steps", c->compress_steps) &&
+             (t = proto_json_add(o, "compression", cJSON_CreateObject())) != NULL &&
+             proto_json_add(t, "phi_wall", proto_json_number_array(c->compress_phi, nr)) &&
+             proto_json_add(t, "phi_rc", proto_json_number_array(c->compress_phi_rc, nr)) &&
+             proto_json_add(t, "pressure", proto_json_number_array(c->compress_pressure, nr));
     } else if (ok && strcmp(method, "file") == 0) {
         char hash[24];
         snprintf(hash, sizeof hash, "%016llx", (unsigned long long)c->source_hash);
@@ -101,6 +112,9 @@ static cJSON *aggregate_json(const dust_scene *sc, int which, const dust_aggrega
              proto_json_add_uint(o, "source_particles", c->source_particles) &&
              cJSON_AddStringToObject(o, "source_hash", hash);
     }
+    if (ok && (p->relax || strcmp(method, "compressed") == 0))
+        ok = proto_json_add_uint(o, "relax_steps", c->relax_steps) &&
+             proto_json_add_number(o, "relax_kinetic", c->relax_kinetic);
     if (!ok) {
         cJSON_Delete(o);
         return NULL;

@@ -28,7 +28,11 @@
  *     cpe also sites, coordination_interior, removal_skips (§14.6) and, with
  *     a coordination target, coordination_target and extraction_bias;
  *     bpca and bcca misses; file path or job, select, source_particles and
- *     source_hash (16 hex digits of dust_particle_set_hash),
+ *     source_hash (16 hex digits of dust_particle_set_hash); compressed
+ *     misses, source_filling_factor, compress_passes, compress_steps and
+ *     compression {phi_wall [], phi_rc [], pressure []} (the P(phi) table,
+ *     Pa); relaxed aggregates ("relax": true, and compressed) relax_steps and
+ *     relax_kinetic (E_kin per grain / (F_c delta_c)),
  *   energy {initial {...}, final {...}, drift} with the terms of §12:
  *     kinetic_translational, kinetic_rotational, u_normal, u_sliding,
  *     u_rolling, u_twisting, formed, broken, inelastic_sliding,

@@ -75,7 +75,8 @@ typedef enum field_when {
     W_AGG_CPE,       /* "cpe" */
     W_AGG_BALLISTIC, /* "bpca" or "bcca" */
     W_AGG_BUILT,     /* "cpe", "bpca" or "bcca" */
-    W_AGG_FILE       /* "file" */
+    W_AGG_FILE,      /* "file" */
+    W_AGG_COMPRESSED /* "compressed" (also its "from" object's rows) */
 } field_when;
 
 enum {
@@ -85,7 +86,9 @@ enum {
     F_HI_OPEN = 1 << 3,    /* range excludes max */
     F_PROJECTILE = 1 << 4, /* presence sets collision.projectile_differs */
     F_RUN = 1 << 5,        /* a run option: stored in proto_run_options, never encoded */
-    F_JOB_ID = 1 << 6      /* FT_STRING: a job id, [A-Za-z0-9_-] only */
+    F_JOB_ID = 1 << 6,     /* FT_STRING: a job id, [A-Za-z0-9_-] only */
+    F_SPARSE = 1 << 7      /* FT_BOOL: encoded only when true (a key added later: scenes without it
+                              encode, and hash, as before) */
 };
 
 /* Choice lists (FT_CHOICE).  `store` says which typed member receives the
@@ -177,6 +180,23 @@ typedef struct field {
      OFF(collision.member.contact_tolerance), NULL, 0,                                                    \
      "0.1 delta_c of the pair (0.99 delta_c for a snapshot): pairs nearer than r_i + r_j + tolerance are " \
      "contacts when the file lists none"},                                                                \
+    {prefix ".filling_factor", FT_NUMBER, W_AGG_COMPRESSED, F_REQUIRED | F_LO_OPEN, "", 0,                \
+     DUST_COMPRESS_PHI_MAX, OFF(collision.member.filling_factor), NULL, 0,                                \
+     "compressed: the target phi(R_c), reached within 0.01; above the fluffy aggregate's own, at most "     \
+     "random close packing"},                                                                             \
+    {prefix ".from", FT_OBJECT, W_AGG_COMPRESSED, F_REQUIRED, "", 0, 0, 0, NULL, 0,                       \
+     "compressed: the fluffy aggregate that is compressed"},                                              \
+    {prefix ".from.method", FT_METHOD, W_AGG_COMPRESSED, F_REQUIRED | F_SELECTOR, "", 0, 0,               \
+     OFF(collision.member.from_method), NULL, 0, "\"bpca\" or \"bcca\""},                                 \
+    {prefix ".from.n_particles", FT_INTEGER, W_AGG_COMPRESSED, F_REQUIRED, "", 2, 1048576,                \
+     OFF(collision.member.from_n_particles), NULL, 0, "N, exactly (the compressed aggregate's too)"},     \
+    {prefix ".from.spacing", FT_CHOICE, W_AGG_COMPRESSED, 0, "", 0, 0, OFF(collision.member.from_spacing), \
+     &choice_spacing, 0, "\"equilibrium\" (bonds 2 r1 - delta_0)"},                                       \
+    {prefix ".wall_speed", FT_NUMBER, W_AGG_COMPRESSED, F_LO_OPEN, "m/s", 0, 100,                         \
+     OFF(collision.member.wall_speed), NULL, 0,                                                           \
+     "1 (the spherical wall's inward speed; docs/aggregates.md, Compressed aggregates)"},                 \
+    {prefix ".relax", FT_BOOL, W_COLLISION, F_SPARSE, "", 0, 0, OFF(collision.member.relax), NULL, 0,     \
+     "false (true: relaxed to rest with damping before the collision, docs/aggregates.md)"},             \
     {prefix ".material", FT_MATERIAL, W_COLLISION, 0, "", 0, 0, OFF(collision.member.material), NULL, 0,  \
      "the scene's material"},                                                                             \
     MATERIAL_ROWS(prefix ".material", collision.member.material, W_COLLISION)
@@ -325,6 +345,8 @@ static bool when_holds(const ctx *c, const field *f)
         return coll && (method_is(a, "cpe") || method_is(a, "bpca") || method_is(a, "bcca"));
     case W_AGG_FILE:
         return coll && method_is(a, "file");
+    case W_AGG_COMPRESSED:
+        return coll && method_is(a, "compressed");
     }
     return false;
 }
@@ -431,7 +453,7 @@ static const char *effect_list(char *buf, size_t cap, dust_effect_kind k)
     return name_list(buf, cap, effect_at, &k);
 }
 
-/* The registered aggregate methods: "cpe, bpca, bcca, file". */
+/* The registered aggregate methods: "cpe, bpca, bcca, compressed, file". */
 static const char *method_list(char *buf, size_t cap)
 {
     return name_list(buf, cap, method_at, NULL);
@@ -909,6 +931,8 @@ static bool emit_field(const ctx *c, cJSON *obj, const field *f)
     case FT_BOOL: {
         bool v;
         memcpy(&v, at, sizeof v);
+        if (!v && (f->flags & F_SPARSE))
+            return true;
         return cJSON_AddBoolToObject(obj, key, v) != NULL;
     }
     case FT_VEC3: {
@@ -1119,6 +1143,8 @@ static const char *when_text(field_when w)
         return " (method cpe, bpca, bcca)";
     case W_AGG_FILE:
         return " (method file)";
+    case W_AGG_COMPRESSED:
+        return " (method compressed)";
     }
     return "";
 }

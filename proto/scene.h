@@ -19,11 +19,15 @@
  *                spin_j? }
  *            | { "kind": "collision", relative_velocity, impact_parameter?,
  *                gap?, crossing_radius?, seed?,
- *                aggregate: { method? ("cpe" | "bpca" | "bcca" | "file"),
+ *                aggregate: { method? ("cpe" | "bpca" | "bcca" | "compressed" | "file"),
  *                             cpe: radius_over_r1, filling_factor,
  *                                  coordination_number?, spacing?
  *                             bpca, bcca: n_particles, spacing?
  *                             file: path | job, select?, contact_tolerance?
+ *                             compressed: from { method ("bpca" | "bcca"),
+ *                                  n_particles, spacing? }, filling_factor,
+ *                                  wall_speed?
+ *                             relax? (any method; encoded only when true)
  *                             material? (as the scene's material) },
  *                projectile? (same keys as aggregate; absent: the aggregate) }
  *              (the keys of an aggregate depend on its method, a selector

@@ -54,6 +54,40 @@ dust_status agg_file_build(const dust_aggregate_params *p, const dust_material *
 dust_status agg_file_check(const dust_aggregate_params *p, const dust_material *m, const char *path, char *err,
                            size_t errlen);
 
+dust_status agg_compressed_build(const dust_aggregate_params *p, const dust_material *m,
+                                 const dust_particle_set *loaded, dust_rng *rng, dust_system *sys,
+                                 dust_aggregate_report *rep, char *err, size_t errlen);
+dust_status agg_compressed_check(const dust_aggregate_params *p, const dust_material *m, const char *path,
+                                 char *err, size_t errlen);
+
+/* ------------------------------------------------- set-up simulations */
+/* (aggregates/relax.c; used by relax and compressed) */
+
+/* p with its unset fields (<= 0, NaN) replaced by dust_relax_defaults(). */
+void agg_relax_resolve(const dust_relax_params *in, dust_relax_params *out);
+
+/* The engine parameters of a set-up run: the full model with viscous
+ * normal damping of ratio zeta, step h, one thread, SUBSTEP creation, CPU. */
+void agg_setup_sim_params(dust_sim_params *sp, double damping_ratio, double time_step);
+
+/* F_c delta_c of two grains of material m, J (the relaxation's energy scale). */
+double agg_energy_scale(const dust_material *m);
+
+/* Kinetic energy (translational + rotational) of a simulation, J. */
+double agg_sim_kinetic(const dust_sim *s);
+
+/* Multiplies every velocity and spin by factor (the drag of relax.c). */
+void agg_sim_drag(dust_sim *s, double factor);
+
+/* Runs s until at rest by p (resolved) with energy scale E_s (J);
+ * fills rep->steps, kinetic_per_grain, energy_scale. */
+dust_status agg_relax_sim(dust_sim *s, const dust_relax_params *p, double energy_scale, dust_relax_report *rep,
+                          char *err, size_t errlen);
+
+/* Replaces sys (same n, materials) by the state of s: positions, zero
+ * velocities and spins, its current contacts; centred. */
+dust_status agg_sim_writeback(const dust_sim *s, dust_system *sys);
+
 /* Largest N a ballistic method builds (registry.c checks it). */
 #define AGG_BALLISTIC_MAX_N (1u << 20)
 

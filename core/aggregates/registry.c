@@ -48,6 +48,9 @@ static const agg_method methods[] = {
     {"bcca", agg_bcca_build, agg_ballistic_check, false,
      "ballistic cluster-cluster aggregation: equal clusters from random directions stick where they first "
      "touch (fractal dimension about 1.9-2.0)"},
+    {"compressed", agg_compressed_build, agg_compressed_check, false,
+     "a bpca or bcca aggregate compressed by a spherical wall closing in at a slow speed, with the full "
+     "contact model running, released and relaxed, to a target filling factor phi(R_c) within 0.01"},
     {"file", agg_file_build, agg_file_check, true,
      "positions (and radii, species, contacts) read from a CSV file, an H5MD snapshot or a checkpoint, "
      "optionally only the largest connected cluster (a remnant)"},
@@ -137,7 +140,32 @@ dust_status dust_aggregate_build(const dust_aggregate_params *p, const dust_mate
     dust_aggregate_report local;
     dust_aggregate_report *r = rep ? rep : &local;
     memset(r, 0, sizeof *r);
-    return am->build(p, m, am->needs_file ? loaded : NULL, rng, sys, r, err, errlen);
+    dust_status st = am->build(p, m, am->needs_file ? loaded : NULL, rng, sys, r, err, errlen);
+    if (st != DUST_OK || !p->relax)
+        return st;
+    /* "relax": true (any method): to rest, then the structure measured again
+     * (cpe keeps its profile radius R_agg; the method's own numbers stay) */
+    dust_relax_report rr;
+    char sub[400];
+    st = dust_aggregate_relax(sys, NULL, &rr, sub, sizeof sub);
+    if (st == DUST_OK) {
+        double rp = strcmp(am->name, "cpe") == 0 ? r->profile_radius : 0.0;
+        st = agg_report_structure(sys, r);
+        if (st == DUST_OK)
+            agg_report_profile(sys, rp, r);
+        if (st == DUST_OK && r->components != 1) {
+            snprintf(sub, sizeof sub, "aggregate: the relaxation left %zu connected components", r->components);
+            st = DUST_EINVAL;
+        }
+        r->relax_steps = (size_t)rr.steps;
+        r->relax_kinetic = rr.energy_scale > 0.0 ? rr.kinetic_per_grain / rr.energy_scale : 0.0;
+    }
+    if (st != DUST_OK) {
+        dust_system_free(sys);
+        if (err)
+            snprintf(err, errlen, "%s (relax)", sub);
+    }
+    return st;
 }
 
 /* Measured fits of the characteristic radius (tests/unit/test_ballistic.c
@@ -160,6 +188,8 @@ double dust_aggregate_radius_estimate(const dust_aggregate_params *p, double r1)
         return AGG_BPCA_RC_A * r1 * pow(n, 1.0 / AGG_BPCA_RC_D);
     if (strcmp(am->name, "bcca") == 0)
         return AGG_BCCA_RC_A * r1 * pow(n, 1.0 / AGG_BCCA_RC_D);
+    if (strcmp(am->name, "compressed") == 0 && p->filling_factor > 0.0)
+        return r1 * cbrt((double)p->from_n_particles / p->filling_factor); /* phi(R_c) = N (r1/R_c)^3 */
     return 0.0;
 }
 

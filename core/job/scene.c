@@ -141,6 +141,8 @@ double dust_scene_particle_estimate_files(const dust_scene *sc, const double fil
         }
         if (strcmp(p->method, "bpca") == 0 || strcmp(p->method, "bcca") == 0)
             n += (double)p->n_particles;
+        else if (strcmp(p->method, "compressed") == 0)
+            n += (double)p->from_n_particles;
         else
             n += (double)dust_cpe_target_n(p);
     }
@@ -311,6 +313,12 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
                                       err, errlen);
         if (st != DUST_OK)
             return st;
+        /* the compressed method's wall speed, recorded in the resolved scene */
+        for (int k = 0; k < 2; k++) {
+            dust_aggregate_params *ap = k == 0 ? &cs->aggregate : &cs->projectile;
+            if (strcmp(ap->method, "compressed") == 0 && !(ap->wall_speed > 0.0))
+                ap->wall_speed = DUST_COMPRESS_WALL_SPEED;
+        }
     } else {
         dust_pair_setup *ps = &sc->pair;
         st = scene_positive(ps->relative_velocity, "setup.relative_velocity", err, errlen);

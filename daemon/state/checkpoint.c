@@ -138,7 +138,20 @@ typedef struct real_col {
         {p ".profile.3", C_SIZE, JS(aggregates[k].profile[3])},                                                    \
         {p ".profile.4", C_SIZE, JS(aggregates[k].profile[4])},                                                    \
         {p ".source_particles", C_SIZE, JS(aggregates[k].source_particles)},                                       \
-        {p ".source_hash", C_U64, JS(aggregates[k].source_hash)}
+        {p ".source_hash", C_U64, JS(aggregates[k].source_hash)},                                                 \
+        {p ".relax_steps", C_SIZE, JS(aggregates[k].relax_steps)},                                                 \
+        {p ".compress_passes", C_SIZE, JS(aggregates[k].compress_passes)},                                         \
+        {p ".compress_steps", C_SIZE, JS(aggregates[k].compress_steps)},                                           \
+        {p ".compress_rows", C_SIZE, JS(aggregates[k].compress_rows)}
+/* the 16 rows (DUST_COMPRESS_ROWS) of a compressed aggregate's P(phi) table */
+#define COMP_ROW(k, p, m, name, i) {p ".compression." name "." #i, JS(aggregates[k].m[i])}
+#define COMP_ROWS(k, p, m, name)                                                                                   \
+    COMP_ROW(k, p, m, name, 0), COMP_ROW(k, p, m, name, 1), COMP_ROW(k, p, m, name, 2), COMP_ROW(k, p, m, name, 3),   \
+        COMP_ROW(k, p, m, name, 4), COMP_ROW(k, p, m, name, 5), COMP_ROW(k, p, m, name, 6),                        \
+        COMP_ROW(k, p, m, name, 7), COMP_ROW(k, p, m, name, 8), COMP_ROW(k, p, m, name, 9),                        \
+        COMP_ROW(k, p, m, name, 10), COMP_ROW(k, p, m, name, 11), COMP_ROW(k, p, m, name, 12),                     \
+        COMP_ROW(k, p, m, name, 13), COMP_ROW(k, p, m, name, 14), COMP_ROW(k, p, m, name, 15)
+_Static_assert(DUST_COMPRESS_ROWS == 16, "COMP_ROWS lists 16 rows");
 #define AGG_REALS(k, p)                                                                                            \
     {p ".coordination", JS(aggregates[k].coordination)},                                                           \
         {p ".coordination_interior", JS(aggregates[k].coordination_interior)},                                     \
@@ -151,7 +164,11 @@ typedef struct real_col {
         {p ".profile_filling_factor.1", JS(aggregates[k].profile_filling[1])},                                     \
         {p ".profile_filling_factor.2", JS(aggregates[k].profile_filling[2])},                                     \
         {p ".profile_filling_factor.3", JS(aggregates[k].profile_filling[3])},                                     \
-        {p ".profile_filling_factor.4", JS(aggregates[k].profile_filling[4])}
+        {p ".profile_filling_factor.4", JS(aggregates[k].profile_filling[4])},                                     \
+        {p ".relax_kinetic", JS(aggregates[k].relax_kinetic)},                                                     \
+        {p ".source_filling_factor", JS(aggregates[k].source_filling_factor)},                                     \
+        COMP_ROWS(k, p, compress_phi, "phi_wall"), COMP_ROWS(k, p, compress_phi_rc, "phi_rc"),                     \
+        COMP_ROWS(k, p, compress_pressure, "pressure")
 
 static const int_col int_cols[] = {
     {"step", C_I64, JS(sim.step)},

@@ -355,7 +355,7 @@ static const bad_case bad_cases[] = {
      "scene.setup.aggregate.cut does not apply to method 'bpca'"},
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"method\": \"dla\","
      " \"radius_over_r1\": 10, \"filling_factor\": 0.4}}}",
-     "scene.setup.aggregate.method: unknown method 'dla' (known: cpe, bpca, bcca, file)"},
+     "scene.setup.aggregate.method: unknown method 'dla' (known: cpe, bpca, bcca, compressed, file)"},
     {"{" PAIR ", \"effects\": {\"rolling\": \"foo\"}}", "scene.effects.rolling: unknown effect 'foo' (known: "},
     {"{" PAIR ", \"effects\": {\"damping\": \"sticky\"}}", "scene.effects.damping: unknown effect 'sticky'"},
     {"{" PAIR ", \"effects\": {\"damping\": {\"model\": \"sticky\"}}}",

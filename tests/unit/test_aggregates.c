@@ -140,18 +140,18 @@ static int same_system(const dust_system *a, const dust_system *b)
 
 TEST(registry_lists_the_methods)
 {
-    const char *want[] = {"cpe", "bpca", "bcca", "file"};
+    const char *want[] = {"cpe", "bpca", "bcca", "compressed", "file"};
     int i = 0;
     for (; dust_aggregate_method_registered(i) != NULL; i++) {
-        CHECK(i < 4 && strcmp(dust_aggregate_method_registered(i), want[i]) == 0);
+        CHECK(i < 5 && strcmp(dust_aggregate_method_registered(i), want[i]) == 0);
         CHECK(dust_aggregate_method_description(dust_aggregate_method_registered(i)) != NULL);
     }
-    CHECK(i == 4);
+    CHECK(i == 5);
     dust_aggregate_params p = params("dla");
     dust_material m = ice();
     char err[256] = "";
     CHECK(dust_aggregate_check(&p, &m, "setup.aggregate", err, sizeof err) == DUST_EINVAL);
-    CHECK(strstr(err, "setup.aggregate.method: unknown method 'dla' (known: cpe bpca bcca file)") != NULL);
+    CHECK(strstr(err, "setup.aggregate.method: unknown method 'dla' (known: cpe bpca bcca compressed file)") != NULL);
     dust_aggregate_params f = params("file");
     CHECK(dust_aggregate_needs_file(&f) && !dust_aggregate_needs_file(&p));
     dust_system s;
