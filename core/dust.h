@@ -712,14 +712,14 @@ typedef struct dust_aggregate_report {
  * exp(-dt / tau) after each step (tau = drag_time t_c; it damps the
  * rolling, sliding and twisting modes that normal damping does not reach),
  * until the kinetic energy per grain, (translational + rotational) / N,
- * is below kinetic_fraction F_c delta_c of the pair of materials[0],
- * checked every check_every steps.  Past max_steps it fails (DUST_EINVAL,
+ * is below kinetic_fraction F_c delta_c of the pair of materials[0] at
+ * two checks in a row (every check_every steps, the first after one interval).  Past max_steps it fails (DUST_EINVAL,
  * a message with the energy reached).  Then sys gets the positions, zero
  * velocities and spins and the contacts existing then (dust_sim_contacts),
  * recentred on the centre of mass.  Fields <= 0 or NaN take the defaults. */
 typedef struct dust_relax_params {
     double damping_ratio;     /* zeta; default 0.3 */
-    double drag_time;         /* tau / t_c; default 200 */
+    double drag_time;         /* tau / t_c; default 50 */
     double kinetic_fraction;  /* default 1e-6 (v_rms about 4 mm/s for 0.1 um ice) */
     double time_step;         /* h = dt / t_c; default 0.05 */
     int64_t check_every;      /* default 200 */

@@ -12,8 +12,9 @@
  *   - a drag on every grain, applied between steps (operator splitting: one
  *     engine step, then the exact solution of dv/dt = -v / tau over dt):
  *         v_i <- v_i exp(-dt / tau),   w_i <- w_i exp(-dt / tau),
- *     tau = drag_time t_c (default 200 t_c, ten periods of the slowest
- *     contact mode, rolling at 21.65 t_c; docs/model.md §10).  The normal
+ *     tau = drag_time t_c (default 50 t_c, about two periods of the slowest
+ *     contact mode, rolling at 21.65 t_c, docs/model.md §10: a weak drag
+ *     on every mode, the kinetic energy decaying as exp(-2 t / tau)).  The normal
  *     damping reaches only the normal modes; a tree-like aggregate's rolling
  *     and sliding modes keep their energy without this drag.
  * Rest: every check_every steps the kinetic energy per grain,
@@ -46,7 +47,7 @@ dust_relax_params dust_relax_defaults(void)
 {
     dust_relax_params p;
     p.damping_ratio = 0.3;
-    p.drag_time = 200.0;
+    p.drag_time = 50.0;
     p.kinetic_fraction = 1e-6;
     p.time_step = 0.05;
     p.check_every = 200;
@@ -125,7 +126,10 @@ dust_status agg_relax_sim(dust_sim *s, const dust_relax_params *p, double energy
     const double limit = p->kinetic_fraction * energy_scale * (double)n;
     int64_t steps = 0;
     double ek = agg_sim_kinetic(s);
-    while (!(ek < limit)) {
+    /* at rest: below the limit at two checks in a row, the first after one
+     * interval at least (a state released at rest is not yet at rest) */
+    int below = 0;
+    while (below < 2) {
         if (steps >= p->max_steps) {
             if (err)
                 snprintf(err, errlen,
@@ -142,6 +146,7 @@ dust_status agg_relax_sim(dust_sim *s, const dust_relax_params *p, double energy
         }
         steps += p->check_every;
         ek = agg_sim_kinetic(s);
+        below = ek < limit ? below + 1 : 0;
     }
     if (rep) {
         rep->steps = steps;

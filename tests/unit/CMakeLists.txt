@@ -11,3 +11,6 @@ dust_add_test(core_effects_presets test_presets.c LABELS "fast;unit" TIMEOUT 30)
 dust_add_test(core_engine_isa test_kernels.c LABELS "fast;unit" TIMEOUT 300)
 # the throttle switching between the team and one thread changes no bit
 dust_add_test(core_engine_throttle test_throttle.c LABELS "fast;unit" TIMEOUT 300)
+# the relaxation to rest and the compressed method (issue 24), with the state hash of
+# scenes without the new keys pinned to the build before them
+dust_add_test(core_aggregates_compressed test_compressed.c LABELS "fast;unit" LIBS dustproto TIMEOUT 120)
