@@ -533,8 +533,8 @@ typedef struct dust_aggregate_params {
     char from_method[DUST_AGGREGATE_NAME_MAX]; /* compressed: the fluffy aggregate, "bpca" or "bcca" */
     uint64_t from_n_particles; /* compressed: its N (the N of the result) */
     dust_spacing from_spacing; /* compressed: its bond length */
-    double wall_speed;        /* compressed: inward speed of the spherical wall, m/s; NaN or 0: the
-                                 default DUST_COMPRESS_WALL_SPEED */
+    double wall_speed;        /* compressed: inward speed of the spherical wall, m/s, in [0.01, 100];
+                                 NaN or 0: the default DUST_COMPRESS_WALL_SPEED */
     /* compressed: filling_factor (above) is the target phi(R_c), in (0, 0.64] */
 } dust_aggregate_params;
 

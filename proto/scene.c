@@ -192,7 +192,7 @@ typedef struct field {
      OFF(collision.member.from_n_particles), NULL, 0, "N, exactly (the compressed aggregate's too)"},     \
     {prefix ".from.spacing", FT_CHOICE, W_AGG_COMPRESSED, 0, "", 0, 0, OFF(collision.member.from_spacing), \
      &choice_spacing, 0, "\"equilibrium\" (bonds 2 r1 - delta_0)"},                                       \
-    {prefix ".wall_speed", FT_NUMBER, W_AGG_COMPRESSED, F_LO_OPEN, "m/s", 0, 100,                         \
+    {prefix ".wall_speed", FT_NUMBER, W_AGG_COMPRESSED, 0, "m/s", 0.01, 100,                              \
      OFF(collision.member.wall_speed), NULL, 0,                                                           \
      "1 (the spherical wall's inward speed; docs/aggregates.md, Compressed aggregates)"},                 \
     {prefix ".relax", FT_BOOL, W_COLLISION, F_SPARSE, "", 0, 0, OFF(collision.member.relax), NULL, 0,     \

@@ -74,7 +74,8 @@
 #define COMP_WALL_PERIOD 5.0  /* 2 pi sqrt(m_1 / k_w) in t_c */
 #define COMP_AIM 0.005        /* passes go on while phi < target - COMP_AIM */
 #define COMP_TOL 0.01         /* the result's tolerance */
-#define COMP_WALL_MAX 100.0   /* m/s, the largest wall speed accepted */
+#define COMP_WALL_MIN 0.01    /* m/s, the slowest wall accepted (bounds the steps) */
+#define COMP_WALL_MAX 100.0   /* m/s, the fastest */
 #define COMP_PHI_W_MAX 0.74   /* the wall never closes past close packing */
 
 static const double comp_pi = 3.14159265358979323846;
@@ -114,9 +115,11 @@ dust_status agg_compressed_check(const dust_aggregate_params *p, const dust_mate
                      DUST_COMPRESS_PHI_MAX, p->filling_factor);
         return DUST_EINVAL;
     }
-    if (!(isnan(p->wall_speed) || (p->wall_speed >= 0.0 && p->wall_speed <= COMP_WALL_MAX))) {
+    if (!(isnan(p->wall_speed) || p->wall_speed == 0.0 ||
+          (p->wall_speed >= COMP_WALL_MIN && p->wall_speed <= COMP_WALL_MAX))) {
         if (err)
-            snprintf(err, errlen, "%s.wall_speed must be in (0, %g] m/s, got %g", path, COMP_WALL_MAX, p->wall_speed);
+            snprintf(err, errlen, "%s.wall_speed must be in [%g, %g] m/s, got %g", path, COMP_WALL_MIN, COMP_WALL_MAX,
+                     p->wall_speed);
         return DUST_EINVAL;
     }
     return DUST_OK;

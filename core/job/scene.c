@@ -87,6 +87,7 @@ dust_scene dust_scene_default(void)
     sc.collision.aggregate.spacing = DUST_SPACING_EQUILIBRIUM;
     sc.collision.aggregate.coordination_number = NAN;
     sc.collision.aggregate.contact_tolerance = NAN;
+    sc.collision.aggregate.wall_speed = NAN; /* compressed: DUST_COMPRESS_WALL_SPEED */
     snprintf(sc.collision.aggregate.method, sizeof sc.collision.aggregate.method, "%s", "cpe");
     sc.collision.projectile_differs = false;
     sc.collision.projectile = sc.collision.aggregate;

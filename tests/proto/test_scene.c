@@ -138,7 +138,7 @@ static int round_trips(const dust_scene *sc)
 }
 
 static const char *examples[] = {"pair_8ms.json", "collision_small.json", "collision_r30_10ms.json",
-                                 "collision_damped.json"};
+                                 "collision_damped.json", "collision_compressed.json"};
 
 /* --------------------------------------------------------- round trips */
 

@@ -293,6 +293,8 @@ TEST(bad_parameters_are_refused_naming_the_field)
     refused(p, "wall_speed");
     p.wall_speed = 1000.0;
     refused(p, "wall_speed");
+    p.wall_speed = 1e-3;
+    refused(p, "wall_speed");
 
     /* the fluffy aggregate's own phi is known only once built */
     p = compressed("bpca", 300, 0.11);
