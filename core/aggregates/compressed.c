@@ -7,14 +7,16 @@
  *   {"method": "compressed", "from": {"method": "bpca", "n_particles": 2048},
  *    "filling_factor": 0.30, "wall_speed": 1.0}
  *
- * The procedure.  Static compression of fluffy aggregates is done in the
- * literature in a periodic box shrinking slowly (Kataoka et al. 2013, A&A
- * 554, A4; Tatsuuma et al. 2023, ApJ 953, 6) or between walls (Paszun &
- * Dominik 2008).  Here a spherical wall of radius R_w about the aggregate's
- * centre of mass (the origin) closes in at the constant speed v_w
- * (wall_speed, default 1 m/s), which keeps the compression quasi-static: v_w
- * is a fifth of the monomers' sticking speed (about 5 m/s for ice, docs/model.md
- * §9) and the wall needs about 10^5 steps to cross a few R_c.
+ * The procedure.  The static compression of fluffy aggregates in the
+ * literature shrinks a periodic box slowly, with the full contact model
+ * running, and records the pressure against the filling factor (Kataoka et
+ * al. 2013, A&A 554, A4; Tatsuuma et al. 2023, arXiv:2306.09259, ApJ).  The
+ * engine has no periodic boundary, so here a spherical wall of radius R_w
+ * about the aggregate's centre of mass (the origin) closes in at the
+ * constant speed v_w (wall_speed, default 1 m/s, in [0.01, 100]): a sixth
+ * of the sticking speed of two ice monomers (5.95 m/s, docs/model.md §9),
+ * 10^5 to 3 10^5 steps for N = 10^2 to 10^4.  The pressure it measures
+ * changes by 13-37 % between 0.5 and 2 m/s (docs/aggregates.md).
  *
  *   1. Build the fluffy aggregate (from.method, from.n_particles,
  *      from.spacing) from the rng stream the method is given; phi_0 =
