@@ -666,7 +666,7 @@ uint64_t dust_rng_below(dust_rng *r, uint64_t n);  /* [0, n), unbiased */
  *        shells of radius R_p about X (a uniform sphere of radius R_p has
  *        equal counts). */
 #define DUST_COMPRESS_ROWS 16       /* rows of a compressed aggregate's P(phi) table */
-#define DUST_COMPRESS_WALL_SPEED 1.0 /* m/s, the default wall speed of "compressed" */
+#define DUST_COMPRESS_WALL_SPEED 2.0 /* m/s, the default wall speed of "compressed" */
 #define DUST_COMPRESS_PHI_MAX 0.64   /* random close packing: the highest target */
 typedef struct dust_aggregate_report {
     size_t n;                 /* particles */

@@ -194,7 +194,7 @@ typedef struct field {
      &choice_spacing, 0, "\"equilibrium\" (bonds 2 r1 - delta_0)"},                                       \
     {prefix ".wall_speed", FT_NUMBER, W_AGG_COMPRESSED, 0, "m/s", 0.01, 100,                              \
      OFF(collision.member.wall_speed), NULL, 0,                                                           \
-     "1 (the spherical wall's inward speed; docs/aggregates.md, Compressed aggregates)"},                 \
+     "2 (the spherical wall's inward speed; docs/aggregates.md, Compressed aggregates)"},                 \
     {prefix ".relax", FT_BOOL, W_COLLISION, F_SPARSE, "", 0, 0, OFF(collision.member.relax), NULL, 0,     \
      "false (true: relaxed to rest with damping before the collision, docs/aggregates.md)"},             \
     {prefix ".material", FT_MATERIAL, W_COLLISION, 0, "", 0, 0, OFF(collision.member.material), NULL, 0,  \

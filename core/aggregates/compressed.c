@@ -13,10 +13,11 @@
  * al. 2013, A&A 554, A4; Tatsuuma et al. 2023, arXiv:2306.09259, ApJ).  The
  * engine has no periodic boundary, so here a spherical wall of radius R_w
  * about the aggregate's centre of mass (the origin) closes in at the
- * constant speed v_w (wall_speed, default 1 m/s, in [0.01, 100]): a sixth
+ * constant speed v_w (wall_speed, default 2 m/s, in [0.01, 100]): a third
  * of the sticking speed of two ice monomers (5.95 m/s, docs/model.md §9),
- * 10^5 to 3 10^5 steps for N = 10^2 to 10^4.  The pressure it measures
- * changes by 13-37 % between 0.5 and 2 m/s (docs/aggregates.md).
+ * 0.6 10^5 to 1.4 10^5 steps for N = 10^2 to 10^4.  The pressure it
+ * measures changes by 13-37 % between 0.5 and 2 m/s at N = 10^3 and hardly
+ * between 1 and 2 m/s at N = 10^4 (docs/aggregates.md).
  *
  *   1. Build the fluffy aggregate (from.method, from.n_particles,
  *      from.spacing) from the rng stream the method is given; phi_0 =

@@ -2,7 +2,7 @@
  * checkpoint.h -- a whole job (dust_job_state) in one self-checking HDF5
  * file, written crash-safely, and the directory of a run's checkpoints.
  *
- * File layout (schema 3.0; H5MD 1.1 at the skeleton so generic tools read
+ * File layout (schema 4.0; H5MD 1.1 at the skeleton so generic tools read
  * the particles, private and versioned below /dustdem).
  * N particles, M contacts; every dataset chunked with fletcher32; the
  * integer datasets also shuffle + deflate(1).  Units SI (H5MD units module).
@@ -90,7 +90,7 @@
 #include "dust.h"
 #include "scene.h"
 
-#define CKPT_SCHEMA_MAJOR 3
+#define CKPT_SCHEMA_MAJOR 4
 #define CKPT_SCHEMA_MINOR 0
 #define CKPT_TMP_NAME ".checkpoint.h5.tmp"
 #define CKPT_NAME_MAX 48

@@ -55,7 +55,7 @@ truncate_half() { size=$(wc -c < "$1"); head -c $((size / 2)) "$1" > "$1.cut" &&
 truncate_tail() { size=$(wc -c < "$1"); head -c $((size - 1)) "$1" > "$1.cut" && mv "$1.cut" "$1"; }
 drop_dataset() { "$TOOL" delete "$1" /dustdem/restart/x_ref; }
 drop_history() { "$TOOL" delete "$1" /dustdem/restart/contacts/twist_angle; }
-schema_4() { "$TOOL" set-i32 "$1" /dustdem/restart schema_version 4 0; }
+schema_5() { "$TOOL" set-i32 "$1" /dustdem/restart schema_version 5 0; }
 other_model() { "$TOOL" set-str "$1" /dustdem/restart model_id m0123456789abcdef; }
 other_version() { "$TOOL" set-str "$1" /dustdem/restart dust_version 9.9.9; }
 not_hdf5() { echo "not an HDF5 file" > "$1"; }
@@ -68,7 +68,7 @@ damage truncated-half "does not open as HDF5" truncate_half
 damage truncated-tail "does not open as HDF5" truncate_tail
 damage missing-dataset "dataset /dustdem/restart/x_ref is missing" drop_dataset
 damage missing-history "dataset /dustdem/restart/contacts/twist_angle is missing" drop_history
-damage schema "schema version 4.0; this build reads schema 3.x only: refused" schema_4
+damage schema "schema version 5.0; this build reads schema 4.x only: refused" schema_5
 damage model "model m0123456789abcdef); this is dustdem [0-9.]* (model $model): refused" other_model
 damage version "written by dustdem 9.9.9 .*: refused" other_version
 damage not-hdf5 "does not open as HDF5" not_hdf5
@@ -109,7 +109,7 @@ d="$TMP/allbad"
 cp -r "$TMP/base" "$d"
 "$TOOL" flip-chunk "$d/checkpoint-000000000900.h5" /particles/all/velocity > /dev/null || fail "flip"
 truncate_half "$d/checkpoint-000000000600.h5"
-schema_4 "$d/checkpoint-000000000300.h5" || fail "schema"
+schema_5 "$d/checkpoint-000000000300.h5" || fail "schema"
 for s in 300 600 900; do cp "$d/checkpoint-000000000$s.h5" "$TMP/allbad-$s.h5"; done
 expect_rc 2 "all bad" "$DUSTDEMD" run --resume "$d" --quiet
 grep -q "no valid checkpoint: all 3 refused" "$LAST_ERR" || fail "all bad: $(cat "$LAST_ERR")"

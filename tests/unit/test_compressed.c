@@ -15,7 +15,7 @@
  *    factor of LIT_FACTOR of the relation of Tatsuuma et al. (2023),
  *    P = (E_roll / r1^3) (1/phi - 1/0.74)^-3, E_roll = 6 pi^2 gamma R xi_crit,
  *    at phi = phi(R_c) for the rows with phi(R_c) >= 0.25 (measured ratio
- *    0.4-0.75 at N = 400, docs/aggregates.md);
+ *    0.46-0.80 at N = 400 and the default 2 m/s, docs/aggregates.md);
  *  - relax: a BPCA aggregate with touching bonds (every contact starts at
  *    -(8/9) F_c) ends with kinetic energy per grain below 1e-6 F_c delta_c,
  *    N unchanged, one cluster, at rest; the step cap fails with a message
