@@ -713,7 +713,10 @@ typedef struct dust_aggregate_report {
  * rolling, sliding and twisting modes that normal damping does not reach),
  * until the kinetic energy per grain, (translational + rotational) / N,
  * is below kinetic_fraction F_c delta_c of the pair of materials[0] at
- * two checks in a row (every check_every steps, the first after one interval).  Past max_steps it fails (DUST_EINVAL,
+ * two checks in a row (every check_every steps, the first after one interval);
+ * then the tangential springs are reset (as the engine resets initial
+ * contacts) and the aggregate relaxed again, at most 4 rounds, until no
+ * contact overlaps by more than 2.9 delta_0.  Past max_steps it fails (DUST_EINVAL,
  * a message with the energy reached).  Then sys gets the positions, zero
  * velocities and spins and the contacts existing then (dust_sim_contacts),
  * recentred on the centre of mass.  Fields <= 0 or NaN take the defaults. */

@@ -84,6 +84,25 @@ void agg_sim_drag(dust_sim *s, double factor);
 dust_status agg_relax_sim(dust_sim *s, const dust_relax_params *p, double energy_scale, dust_relax_report *rep,
                           char *err, size_t errlen);
 
+/* Sets every contact's tangential springs unstrained (pointers along the
+ * bond, twist 0), as dust_sim_new starts the initial contacts, keeping
+ * positions, velocities and the normal state: an export, the edit, an
+ * import (*s replaced). */
+dust_status agg_sim_reset_springs(dust_sim **s, char *err, size_t errlen);
+
+/* The largest overlap r_i + r_j - d of the existing contacts, m. */
+double agg_sim_max_overlap(const dust_sim *s);
+
+/* The relaxation of a write-back: agg_relax_sim, then (springs reset,
+ * agg_relax_sim again) until at least one reset is done and no contact
+ * overlaps by more than AGG_RELAX_OVERLAP delta_0 (the engine refuses
+ * initial contacts beyond 3 delta_0), at most AGG_RELAX_CYCLES rounds;
+ * rep->steps is the total.  m: the material of the energy scale. */
+#define AGG_RELAX_CYCLES 4
+#define AGG_RELAX_OVERLAP 2.9
+dust_status agg_relax_cycles(dust_sim **s, const dust_relax_params *p, const dust_material *m, dust_relax_report *rep,
+                             char *err, size_t errlen);
+
 /* Replaces sys (same n, materials) by the state of s: positions, zero
  * velocities and spins, its current contacts; centred. */
 dust_status agg_sim_writeback(const dust_sim *s, dust_system *sys);

@@ -38,8 +38,12 @@
  *      wall force, the engine untouched (a scene that does not ask for a
  *      compressed aggregate runs no wall code at all).  Every 20 steps
  *      phi(R_c) of the grains is measured; the wall stops once it reaches
- *      the pass's goal (first pass: the target).
- *   3. The wall is removed and the aggregate relaxed to rest in the same
+ *      the pass's goal (first pass: the target).  Then it moves out again at
+ *      the same speed (unloading) until no grain has touched it for 20
+ *      steps: released at once, the grains pressed against a wall under
+ *      high pressure spring off and tear the aggregate apart (a BPCA 500
+ *      compressed to 0.60 came apart in 34 pieces that way).
+ *   3. The wall is gone and the aggregate relaxed to rest in the same
  *      simulation (agg_relax_sim: drag and the kinetic-energy criterion of
  *      relax.c), so its tangential springs keep their state; then written
  *      back (positions, the contacts existing then, centred, at rest).
@@ -235,15 +239,16 @@ static dust_status compress_pass(dust_system *sys, double vw, double goal, doubl
         vol += r * r * r;
         rw = fmax(rw, sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]) + r);
     }
-    const double rw_min = cbrt(vol / COMP_PHI_W_MAX);
+    const double rw_min = cbrt(vol / COMP_PHI_W_MAX), rw0 = rw;
     double fsum = 0.0, top = 0.0;
     int64_t steps = 0;
+    bool unloading = false; /* the goal is reached: the wall moves out again */
     for (;;) {
         st = dust_sim_step(s, 1, sub, sizeof sub);
         if (st != DUST_OK)
             break;
         steps++;
-        rw -= vw * dt;
+        rw += unloading ? vw * dt : -vw * dt;
         const double *x = dust_sim_positions(s);
         double *v = dust_sim_velocities_mut(s);
         for (size_t i = 0; i < n; i++) {
@@ -259,6 +264,14 @@ static dust_status compress_pass(dust_system *sys, double vw, double goal, doubl
         }
         if (steps % COMP_CHECK != 0)
             continue;
+        if (unloading) {
+            /* released once no grain touched the wall for COMP_CHECK steps */
+            bool free = fsum == 0.0;
+            fsum = 0.0;
+            if (free || rw > rw0)
+                break;
+            continue;
+        }
         double phi_rc = sim_phi_rc(s), phi_w = vol / (rw * rw * rw);
         comp_sample smp = {phi_w, phi_rc, fsum / COMP_CHECK / (4.0 * comp_pi * rw * rw)};
         fsum = 0.0;
@@ -268,8 +281,10 @@ static dust_status compress_pass(dust_system *sys, double vw, double goal, doubl
             snprintf(sub, sizeof sub, "out of memory");
             break;
         }
-        if (phi_rc >= goal)
-            break;
+        if (phi_rc >= goal) {
+            unloading = true;
+            continue;
+        }
         if (rw < rw_min) {
             st = DUST_EINVAL;
             snprintf(sub, sizeof sub,
@@ -281,7 +296,7 @@ static dust_status compress_pass(dust_system *sys, double vw, double goal, doubl
     dust_relax_report rr;
     memset(&rr, 0, sizeof rr);
     if (st == DUST_OK) {
-        st = agg_relax_sim(s, &rp, agg_energy_scale(&sys->materials[0]), &rr, sub, sizeof sub);
+        st = agg_relax_cycles(&s, &rp, &sys->materials[0], &rr, sub, sizeof sub);
         if (st == DUST_OK)
             st = agg_sim_writeback(s, sys);
     }
