@@ -87,6 +87,7 @@ dust_scene dust_scene_default(void)
     sc.collision.aggregate.spacing = DUST_SPACING_EQUILIBRIUM;
     sc.collision.aggregate.coordination_number = NAN;
     sc.collision.aggregate.contact_tolerance = NAN;
+    sc.collision.aggregate.wall_speed = NAN; /* compressed: DUST_COMPRESS_WALL_SPEED */
     snprintf(sc.collision.aggregate.method, sizeof sc.collision.aggregate.method, "%s", "cpe");
     sc.collision.projectile_differs = false;
     sc.collision.projectile = sc.collision.aggregate;
@@ -142,6 +143,8 @@ double dust_scene_particle_estimate_files(const dust_scene *sc, const double fil
         }
         if (strcmp(p->method, "bpca") == 0 || strcmp(p->method, "bcca") == 0)
             n += (double)p->n_particles;
+        else if (strcmp(p->method, "compressed") == 0)
+            n += (double)p->from_n_particles;
         else
             n += (double)dust_cpe_target_n(p);
     }
@@ -312,6 +315,12 @@ dust_status dust_scene_resolve(dust_scene *sc, char *err, size_t errlen)
                                       err, errlen);
         if (st != DUST_OK)
             return st;
+        /* the compressed method's wall speed, recorded in the resolved scene */
+        for (int k = 0; k < 2; k++) {
+            dust_aggregate_params *ap = k == 0 ? &cs->aggregate : &cs->projectile;
+            if (strcmp(ap->method, "compressed") == 0 && !(ap->wall_speed > 0.0))
+                ap->wall_speed = DUST_COMPRESS_WALL_SPEED;
+        }
     } else {
         dust_pair_setup *ps = &sc->pair;
         st = scene_positive(ps->relative_velocity, "setup.relative_velocity", err, errlen);

@@ -138,7 +138,7 @@ static int round_trips(const dust_scene *sc)
 }
 
 static const char *examples[] = {"pair_8ms.json", "collision_small.json", "collision_r30_10ms.json",
-                                 "collision_damped.json"};
+                                 "collision_damped.json", "collision_compressed.json"};
 
 /* --------------------------------------------------------- round trips */
 
@@ -367,7 +367,7 @@ static const bad_case bad_cases[] = {
      "scene.setup.aggregate.lattice does not apply to method 'bpca'"},
     {"{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5, \"aggregate\": {\"method\": \"dla\","
      " \"radius_over_r1\": 10, \"filling_factor\": 0.4}}}",
-     "scene.setup.aggregate.method: unknown method 'dla' (known: cpe, bpca, bcca, file)"},
+     "scene.setup.aggregate.method: unknown method 'dla' (known: cpe, bpca, bcca, compressed, file)"},
     {"{" PAIR ", \"effects\": {\"rolling\": \"foo\"}}", "scene.effects.rolling: unknown effect 'foo' (known: "},
     {"{" PAIR ", \"effects\": {\"damping\": \"sticky\"}}", "scene.effects.damping: unknown effect 'sticky'"},
     {"{" PAIR ", \"effects\": {\"damping\": {\"model\": \"sticky\"}}}",
