@@ -160,4 +160,16 @@ grep -q "Pooled fit x_c = a + b ln(g / g_ref)" "$TMP/rep/report.md" || fail "rep
 "$DUSTDEMD" campaign report "$TMP/V" --out "$TMP/repV" --no-figures >"$TMP/repV.out" 2>&1 ||
     fail "partial report: $(cat "$TMP/repV.out")"
 python3 "$HERE/check_search.py" "$TMP/s.json" "$TMP/V" "$TMP/repV" || fail "the partial report's numbers"
+
+# ---- bench/search_run.sh: the same rounds driven to the end (a real, tiny search: pairs)
+bd=$(dirname "$(dirname "$DUSTDEMD")")
+bash "$SRC/bench/search_run.sh" "$SRC/examples/campaigns/pair-stick-search.json" "$TMP/P" --jobs 2 --build "$bd" \
+    >"$TMP/P.out" 2>&1 || fail "search_run: $(tail -5 "$TMP/P.out")"
+grep -q "search done" "$TMP/P/next.log" || fail "search_run stopped before the search was done"
+[ "$(grep -c '^p[01],' "$TMP/P-report/threshold.csv")" = 2 ] || fail "search_run: no report of both groups"
+n1=$(ls -d "$TMP"/P/pair-stick-p*-r*/ | wc -l)
+[ "$n1" -ge 32 ] || fail "search_run: $n1 runs, fewer than min_runs (16) per group"
+bash "$SRC/bench/search_run.sh" "$SRC/examples/campaigns/pair-stick-search.json" "$TMP/P" --build "$bd" \
+    >"$TMP/P2.out" 2>&1 || fail "search_run again: $(tail -5 "$TMP/P2.out")"
+[ "$(ls -d "$TMP"/P/pair-stick-p*-r*/ | wc -l)" = "$n1" ] || fail "search_run again ran new slots"
 note "search_offline: passed"
