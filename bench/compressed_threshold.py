@@ -8,21 +8,24 @@ coordination number (docs/compressed_threshold.md).
 
 Each argument is one threshold search: a label, its run folder (the slots'
 result.json files), its `dustdemd campaign report` folder (threshold.csv,
-search_p<g>.dat) and the group (default 0) of a campaign with several.  Writes DIR/compressed_threshold.csv (one row per finished
+search_p<g>.dat) and the group (default 0) of a campaign with several.
+Writes DIR/compressed_threshold.csv (one row per finished
 run: label, the searched key's value, the measured phi(R_c) and coordination
 number C of the target and projectile, outcome), prints per search the
 threshold x_c with its 95 % interval (threshold.csv) and, where the key is
 the filling factor, the coordination number there from a least-squares line
-C(phi) through that search's runs; and writes DIR/compressed_threshold.gp
-and .png (gnuplot): P(stick) against phi and against C, the runs as points,
+C(phi) through that search's runs; and draws DIR/compressed_threshold.png
+(gnuplot): P(stick) against phi and against C, the runs as points,
 each search's posterior mean and 95 % band.
 """
 import csv
 import glob
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
 
 def runs_of(folder, group):
@@ -78,12 +81,14 @@ def main(argv):
             for part in s["key"].split(".")[2:]:
                 x = x[part]
             r["x"] = x
-    pts = os.path.join(out, "compressed_threshold_runs.dat")
+    work = tempfile.mkdtemp(prefix="compressed_threshold.")
+    pts = os.path.join(work, "runs.dat")
     with open(pts, "w") as f:
-        f.write("# search key_value coordination stick (labels without blanks)\n")
+        f.write("# search phi (the key's value for a search in phi, else the measured phi(R_c)) C stick\n")
         for s in searches:
+            phi_key = s["key"].endswith("filling_factor")
             for r in s["runs"]:
-                f.write("%s %.6f %.4f %d\n" % (s["label"], r["x"], r["c"], r["stick"]))
+                f.write("%s %.6f %.4f %d\n" % (s["label"], r["x"] if phi_key else r["phi"], r["c"], r["stick"]))
     with open(os.path.join(out, "compressed_threshold.csv"), "w") as f:
         f.write("search,job,key,x,method,n,phi_rc,coordination,outcome\n")
         for s in searches:
@@ -109,16 +114,17 @@ def main(argv):
             float(th["ci95_hi"]), float(th["sigma"]), "yes" if th["precision_reached"] == "1" else "no",
             c_at, phi_at))
     # the figure
-    gp = os.path.join(out, "compressed_threshold.gp")
+    gp = os.path.join(work, "figure.gp")
     with open(gp, "w") as f:
         f.write("set terminal pngcairo size 1200,480 font ',11'\nset output '%s'\n" %
                 os.path.join(out, "compressed_threshold.png"))
         f.write("set multiplot layout 1,2\nset yrange [-0.1:1.15]\nset key right center\n")
         f.write("set ylabel 'P(stick), runs at 1 (stick) and 0'\n")
         colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"]
-        for panel, col, xl in (("phi", 2, "filling factor (the searched key: target phi(R_c) of compressed, N/R^3 of CPE)"),
+        for panel, col, xl in (("phi", 2, "filling factor (searched: target phi(R_c) of compressed, N/R^3 of CPE)"),
                                ("c", 3, "coordination number C (measured)")):
             f.write("set xlabel '%s'\n" % xl)
+            f.write("set xrange [0.28:0.72]\n" if panel == "phi" else "set xrange [*:*]\n")
             plots = []
             for i, s in enumerate(searches):
                 c = colours[i % len(colours)]
@@ -139,6 +145,7 @@ def main(argv):
         subprocess.run(["gnuplot", gp], check=True)
     except (OSError, subprocess.CalledProcessError) as e:
         print("compressed_threshold: no figure (%s)" % e, file=sys.stderr)
+    shutil.rmtree(work, ignore_errors=True)
     return 0
 
 
