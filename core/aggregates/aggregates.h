@@ -66,9 +66,11 @@ dust_status agg_compressed_check(const dust_aggregate_params *p, const dust_mate
 /* p with its unset fields (<= 0, NaN) replaced by dust_relax_defaults(). */
 void agg_relax_resolve(const dust_relax_params *in, dust_relax_params *out);
 
-/* The engine parameters of a set-up run: the full model with viscous
- * normal damping of ratio zeta, step h, one thread, SUBSTEP creation, CPU. */
-void agg_setup_sim_params(dust_sim_params *sp, double damping_ratio, double time_step);
+/* The simulation of a set-up run of sys: the full model with viscous
+ * normal damping of p's ratio, p's step, one thread, SUBSTEP creation,
+ * CPU.  On failure err says "aggregate: <what>: " and the engine's reason. */
+dust_status agg_setup_sim_new(const dust_system *sys, const dust_relax_params *p, const char *what, dust_sim **s,
+                              char *err, size_t errlen);
 
 /* F_c delta_c of two grains of material m, J (the relaxation's energy scale). */
 double agg_energy_scale(const dust_material *m);

@@ -218,16 +218,11 @@ static dust_status compress_pass(dust_system *sys, double vw, double goal, doubl
 {
     dust_relax_params rp;
     agg_relax_resolve(NULL, &rp);
-    dust_sim_params sp;
-    agg_setup_sim_params(&sp, rp.damping_ratio, rp.time_step);
     dust_sim *s = NULL;
-    char sub[400];
-    dust_status st = dust_sim_new(&s, sys, &sp, sub, sizeof sub);
-    if (st != DUST_OK) {
-        if (err)
-            snprintf(err, errlen, "aggregate: compression: %s", sub);
+    dust_status st = agg_setup_sim_new(sys, &rp, "compression", &s, err, errlen);
+    if (st != DUST_OK)
         return st;
-    }
+    char sub[400] = "";
     const size_t n = sys->n;
     const double dt = dust_sim_dt(s), tc = dust_sim_t_c(s);
     const double om = 2.0 * comp_pi / (COMP_WALL_PERIOD * tc);

@@ -81,17 +81,24 @@ void agg_relax_resolve(const dust_relax_params *in, dust_relax_params *out)
         out->max_steps = in->max_steps;
 }
 
-void agg_setup_sim_params(dust_sim_params *sp, double damping_ratio, double time_step)
+dust_status agg_setup_sim_new(const dust_system *sys, const dust_relax_params *p, const char *what, dust_sim **s,
+                              char *err, size_t errlen)
 {
-    memset(sp, 0, sizeof *sp);
-    sp->effects = dust_effects_default();
-    snprintf(sp->effects.name[DUST_KIND_DAMPING], DUST_EFFECT_NAME_MAX, "%s", "viscous");
-    sp->effects.damping_ratio = damping_ratio;
-    sp->time_step = time_step;
-    sp->threads = 1;
-    sp->fixed_threads = 1;
-    sp->creation = DUST_CREATION_SUBSTEP;
-    sp->engine = DUST_ENGINE_CPU;
+    dust_sim_params sp;
+    memset(&sp, 0, sizeof sp);
+    sp.effects = dust_effects_default();
+    snprintf(sp.effects.name[DUST_KIND_DAMPING], DUST_EFFECT_NAME_MAX, "%s", "viscous");
+    sp.effects.damping_ratio = p->damping_ratio;
+    sp.time_step = p->time_step;
+    sp.threads = 1;
+    sp.fixed_threads = 1;
+    sp.creation = DUST_CREATION_SUBSTEP;
+    sp.engine = DUST_ENGINE_CPU;
+    char sub[400];
+    dust_status st = dust_sim_new(s, sys, &sp, sub, sizeof sub);
+    if (st != DUST_OK && err)
+        snprintf(err, errlen, "aggregate: %s: %s", what, sub);
+    return st;
 }
 
 double agg_energy_scale(const dust_material *m)
@@ -285,16 +292,10 @@ dust_status dust_aggregate_relax(dust_system *sys, const dust_relax_params *pin,
     }
     dust_relax_params p;
     agg_relax_resolve(pin, &p);
-    dust_sim_params sp;
-    agg_setup_sim_params(&sp, p.damping_ratio, p.time_step);
     dust_sim *s = NULL;
-    char sub[400];
-    dust_status st = dust_sim_new(&s, sys, &sp, sub, sizeof sub);
-    if (st != DUST_OK) {
-        if (err)
-            snprintf(err, errlen, "aggregate: relaxation: %s", sub);
+    dust_status st = agg_setup_sim_new(sys, &p, "relaxation", &s, err, errlen);
+    if (st != DUST_OK)
         return st;
-    }
     dust_relax_report r;
     memset(&r, 0, sizeof r);
     r.contacts_before = sys->n_contacts;
