@@ -15,7 +15,6 @@
 #include <limits.h>
 #include <math.h>
 #include <spawn.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,18 +27,6 @@
 const char *const report_diag_columns[RW_NCOL] = {
     "step",         "t",         "contacts",  "contacts_between", "coordination", "compression_length", "separation",
     "e_kin",        "e_normal",  "e_sliding", "e_rolling",        "e_twisting",   "e_damping"};
-
-static report_status wfail(char *err, size_t errlen, report_status st, const char *fmt, ...) PRINTF_LIKE(4, 5);
-static report_status wfail(char *err, size_t errlen, report_status st, const char *fmt, ...)
-{
-    if (err != NULL && errlen > 0) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return st;
-}
 
 /* ------------------------------------------------------------- parsing */
 
@@ -82,7 +69,7 @@ report_status report_diag_parse(const char *csv, size_t len, report_diag *out, c
 {
     memset(out, 0, sizeof *out);
     if (csv == NULL)
-        return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv: no text");
+        return report_fail(err, errlen, REPORT_EINVAL, "diagnostics.csv: no text");
     const char *p = csv, *end = csv + len, *next;
     size_t maxline = 0;
     for (const char *q = p; q < end;) {
@@ -92,13 +79,14 @@ report_status report_diag_parse(const char *csv, size_t len, report_diag *out, c
     }
     char *buf = malloc(maxline + 1);
     if (buf == NULL)
-        return wfail(err, errlen, REPORT_ENOMEM, "out of memory reading diagnostics.csv");
+        return report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading diagnostics.csv");
     char *field[RW_MAX_FIELDS];
     size_t l = next_line(p, end, &next);
     int nf = split(p, l, buf, field);
     if (len == 0 || nf < 0) {
         free(buf);
-        return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv line 1: %s", len == 0 ? "empty file, no header" : "too many columns");
+        return report_fail(err, errlen, REPORT_EINVAL,
+                           "diagnostics.csv line 1: %s", len == 0 ? "empty file, no header" : "too many columns");
     }
     int col[RW_NCOL];
     for (int c = 0; c < RW_NCOL; c++) {
@@ -108,7 +96,7 @@ report_status report_diag_parse(const char *csv, size_t len, report_diag *out, c
                 col[c] = k;
         if (col[c] < 0) {
             free(buf);
-            return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv line 1: no column '%s' in the header",
+            return report_fail(err, errlen, REPORT_EINVAL, "diagnostics.csv line 1: no column '%s' in the header",
                          report_diag_columns[c]);
         }
     }
@@ -121,7 +109,8 @@ report_status report_diag_parse(const char *csv, size_t len, report_diag *out, c
             break;
         int m = split(p, l, buf, field);
         if (m != nf) {
-            st = wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv line %zu: %d fields, the header has %d", line_no,
+            st = report_fail(err, errlen, REPORT_EINVAL,
+                             "diagnostics.csv line %zu: %d fields, the header has %d", line_no,
                        m < 0 ? RW_MAX_FIELDS + 1 : m, nf);
             break;
         }
@@ -129,7 +118,7 @@ report_status report_diag_parse(const char *csv, size_t len, report_diag *out, c
             size_t nc = cap ? 2 * cap : 256;
             void *r = realloc(out->row, nc * sizeof *out->row);
             if (r == NULL) {
-                st = wfail(err, errlen, REPORT_ENOMEM, "out of memory reading diagnostics.csv");
+                st = report_fail(err, errlen, REPORT_ENOMEM, "out of memory reading diagnostics.csv");
                 break;
             }
             out->row = r;
@@ -142,14 +131,16 @@ report_status report_diag_parse(const char *csv, size_t len, report_diag *out, c
             errno = 0;
             double v = strtod(s, &e);
             if (*s == '\0' || *e != '\0' || errno == ERANGE) {
-                st = wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv line %zu, column %s: '%.40s' is not a number",
+                st = report_fail(err, errlen, REPORT_EINVAL,
+                                 "diagnostics.csv line %zu, column %s: '%.40s' is not a number",
                            line_no, report_diag_columns[c], s);
                 break;
             }
             row[c] = v;
         }
         if (st == REPORT_OK && (!isfinite(row[RW_STEP]) || (out->n > 0 && row[RW_STEP] <= out->row[out->n - 1][RW_STEP])))
-            st = wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv line %zu, column step: %.17g does not follow %.17g",
+            st = report_fail(err, errlen, REPORT_EINVAL,
+                             "diagnostics.csv line %zu, column step: %.17g does not follow %.17g",
                        line_no, row[RW_STEP], out->n > 0 ? out->row[out->n - 1][RW_STEP] : -1.0);
         if (st == REPORT_OK)
             out->n++;
@@ -187,17 +178,19 @@ report_status report_watch_info_from_result(const char *result_json, size_t len,
     out->r1 = NAN;
     cJSON *r = cJSON_ParseWithLength(result_json, len);
     if (r == NULL)
-        return wfail(err, errlen, REPORT_EINVAL, "result.json does not parse as JSON");
+        return report_fail(err, errlen, REPORT_EINVAL, "result.json does not parse as JSON");
     const cJSON *setup = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(r, "scene"), "setup");
     const cJSON *kind = cJSON_GetObjectItemCaseSensitive(setup, "kind");
     double rc = NAN, v = NAN;
     report_status st = REPORT_OK;
     if (!cJSON_IsString(kind) || strcmp(kind->valuestring, "collision") != 0)
-        st = wfail(err, errlen, REPORT_EINVAL, "result.json: scene.setup.kind is not \"collision\"");
+        st = report_fail(err, errlen, REPORT_EINVAL, "result.json: scene.setup.kind is not \"collision\"");
     else if (!json_num(setup, "crossing_radius", &rc) || !(rc > 0))
-        st = wfail(err, errlen, REPORT_EINVAL, "result.json: scene.setup.crossing_radius is not a positive number");
+        st = report_fail(err, errlen, REPORT_EINVAL,
+                         "result.json: scene.setup.crossing_radius is not a positive number");
     else if (!json_num(setup, "relative_velocity", &v) || !(v > 0))
-        st = wfail(err, errlen, REPORT_EINVAL, "result.json: scene.setup.relative_velocity is not a positive number");
+        st = report_fail(err, errlen, REPORT_EINVAL,
+                         "result.json: scene.setup.relative_velocity is not a positive number");
     if (st == REPORT_OK) {
         out->t_r = rc / v;
         const cJSON *m = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(r, "materials"), 0);
@@ -226,10 +219,10 @@ report_status report_watch_summarize(const report_diag *d, int64_t decision_step
 {
     memset(out, 0, sizeof *out);
     if (d->n == 0)
-        return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv has no rows");
+        return report_fail(err, errlen, REPORT_EINVAL, "diagnostics.csv has no rows");
     double e0 = d->row[0][RW_E_KIN];
     if (!(e0 > 0))
-        return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv: the first row's e_kin is not positive");
+        return report_fail(err, errlen, REPORT_EINVAL, "diagnostics.csv: the first row's e_kin is not positive");
     out->max_compression = 0.0;
     size_t at = 0, approach = report_diag_closest(d);
     out->closest_step = (int64_t)d->row[approach][RW_STEP];
@@ -285,7 +278,7 @@ static report_status close_rename(FILE *f, const char *tmp, const char *dir, con
     if (!ok || rename(tmp, path) != 0) {
         int e = errno;
         unlink(tmp);
-        return wfail(err, errlen, REPORT_EIO, "cannot write %s: %s", path, strerror(e));
+        return report_fail(err, errlen, REPORT_EIO, "cannot write %s: %s", path, strerror(e));
     }
     return REPORT_OK;
 }
@@ -381,23 +374,23 @@ report_status report_watch_plot(const char *csv, size_t len, const report_watch_
     if (o == NULL)
         o = &def;
     if (info == NULL || !(info->t_r > 0) || !isfinite(info->t_r))
-        return wfail(err, errlen, REPORT_EINVAL, "T_R must be a positive number");
+        return report_fail(err, errlen, REPORT_EINVAL, "T_R must be a positive number");
     report_diag d;
     report_status st = report_diag_parse(csv, len, &d, err, errlen);
     if (st != REPORT_OK)
         return st;
     if (d.n == 0) {
         report_diag_free(&d);
-        return wfail(err, errlen, REPORT_EINVAL, "diagnostics.csv has a header and no rows: nothing to plot");
+        return report_fail(err, errlen, REPORT_EINVAL, "diagnostics.csv has a header and no rows: nothing to plot");
     }
     char absdir[PATH_MAX], tmp[PATH_MAX + 64];
     if (report_mkdir_p(out_dir) != 0 || realpath(out_dir, absdir) == NULL) {
         report_diag_free(&d);
-        return wfail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
+        return report_fail(err, errlen, REPORT_EIO, "cannot create %s: %s", out_dir, strerror(errno));
     }
     FILE *f = open_tmp(absdir, "diagnostics.dat", tmp, sizeof tmp);
     if (f == NULL)
-        st = wfail(err, errlen, REPORT_EIO, "cannot write in %s: %s", absdir, strerror(errno));
+        st = report_fail(err, errlen, REPORT_EIO, "cannot write in %s: %s", absdir, strerror(errno));
     else {
         write_data(f, &d, info);
         st = close_rename(f, tmp, absdir, "diagnostics.dat", err, errlen);
@@ -405,7 +398,7 @@ report_status report_watch_plot(const char *csv, size_t len, const report_watch_
     if (st == REPORT_OK) {
         f = open_tmp(absdir, "plots.gp", tmp, sizeof tmp);
         if (f == NULL)
-            st = wfail(err, errlen, REPORT_EIO, "cannot write in %s: %s", absdir, strerror(errno));
+            st = report_fail(err, errlen, REPORT_EIO, "cannot write in %s: %s", absdir, strerror(errno));
         else {
             write_script(f, &d, info);
             st = close_rename(f, tmp, absdir, "plots.gp", err, errlen);
