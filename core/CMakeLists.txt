@@ -9,6 +9,7 @@ add_library(dustcore STATIC
   effects/material.c
   effects/registry.c
   engine/pool.c
+  engine/mem.c
   engine/nlist.c
   engine/sim.c
   engine/isa.c

@@ -646,12 +646,15 @@ static void particle_chunk_any(struct dust_sim *s, size_t c, int mode)
 }
 const particle_chunk_fn KERNELS_PARTICLES(KERNELS_ISA) = particle_chunk_any;
 
-/* One function per combination of effects: the pass runs its blocks on the
- * simulation's team (pool.h), each block's sums into its own block_acc. */
+/* One function per combination of effects: the pass runs a range of blocks
+ * on the simulation's team (pool.h), each block's sums into its own
+ * block_acc; sim.c runs all of them at once on a team, and on one thread
+ * a range before each particle chunk (the one-sweep step). */
 typedef struct kernel_pass {
     struct dust_sim *s;
     double dt_book;
     block_acc *acc;
+    size_t b0; /* the first block of the range */
 } kernel_pass;
 
 #define PASS(N, D, S, R, T)                                                                                      \
@@ -663,12 +666,13 @@ typedef struct kernel_pass {
     static void block_##N##D##S##R##T(void *ctx, size_t b)                                                       \
     {                                                                                                            \
         const kernel_pass *kp = ctx;                                                                             \
-        contact_block(kp->s, kp->dt_book, &kp->acc[b], b, slot_##N##D##S##R##T, N, D, S, R, T);                  \
+        contact_block(kp->s, kp->dt_book, &kp->acc[kp->b0 + b], kp->b0 + b, slot_##N##D##S##R##T, N, D, S, R, T); \
     }                                                                                                            \
-    static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc)                         \
+    static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc, size_t b0, size_t b1)   \
     {                                                                                                            \
-        kernel_pass kp = {s, dt_book, acc};                                                                      \
-        pool_for(s->team, (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK, block_##N##D##S##R##T, &kp);                \
+        kernel_pass kp = {s, dt_book, acc, b0};                                                                  \
+        if (b1 > b0)                                                                                             \
+            pool_for(s->team, b1 - b0, block_##N##D##S##R##T, &kp);                                              \
     }
 #define PASS_T(N, D, S, R) PASS(N, D, S, R, 0) PASS(N, D, S, R, 1)
 #define PASS_R(N, D, S) PASS_T(N, D, S, 0) PASS_T(N, D, S, 1)

@@ -22,7 +22,9 @@
 
 struct dust_sim;
 struct block_acc;
-typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc);
+/* The contact pass over the slot blocks [b0, b1) (SIM_BLOCK slots each),
+ * block b's sums into acc[b]; on the simulation's team, or inline without one. */
+typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc, size_t b0, size_t b1);
 /* One chunk of a particle pass of the given mode (engine/layout.h). */
 typedef void (*particle_chunk_fn)(struct dust_sim *s, size_t chunk, int mode);
 

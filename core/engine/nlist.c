@@ -28,6 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/mem.h"
 #include "engine/nlist.h"
 
 #define KEY_BITS 21
@@ -100,21 +101,21 @@ static int slot_arrays_alloc(slot_arrays *a, size_t m, unsigned flags, int jkr)
     memset(a, 0, sizeof *a);
     size_t mm = (m + 8) & ~(size_t)7; /* > m, a multiple of 8 doubles */
     a->stride = mm;
-    a->si = malloc(mm * sizeof *a->si);
-    a->sj = malloc(mm * sizeof *a->sj);
-    a->in_contact = calloc(mm, 1);
-    a->sf = malloc(3 * mm * sizeof *a->sf);
+    a->si = engine_malloc(mm, sizeof *a->si);
+    a->sj = engine_malloc(mm, sizeof *a->sj);
+    a->in_contact = engine_calloc(mm, 1);
+    a->sf = engine_malloc(3 * mm, sizeof *a->sf);
     int ok = a->si && a->sj && a->in_contact && a->sf;
     if (jkr)
-        ok = ok && (a->sq = calloc(mm, sizeof *a->sq)) != NULL;
+        ok = ok && (a->sq = engine_calloc(mm, sizeof *a->sq)) != NULL;
     if (flags & EFFECT_NEEDS_POINTERS)
-        ok = ok && (a->ni = calloc(3 * mm, sizeof *a->ni)) && (a->nj = calloc(3 * mm, sizeof *a->nj));
+        ok = ok && (a->ni = engine_calloc(3 * mm, sizeof *a->ni)) && (a->nj = engine_calloc(3 * mm, sizeof *a->nj));
     if (flags & EFFECT_NEEDS_TWIST)
-        ok = ok && (a->phi = calloc(mm, sizeof *a->phi)) && (a->ncp = calloc(3 * mm, sizeof *a->ncp));
+        ok = ok && (a->phi = engine_calloc(mm, sizeof *a->phi)) && (a->ncp = engine_calloc(3 * mm, sizeof *a->ncp));
     if (flags & EFFECT_NEEDS_FORCE_HISTORY)
-        ok = ok && (a->fdp = calloc(mm, sizeof *a->fdp)) != NULL;
+        ok = ok && (a->fdp = engine_calloc(mm, sizeof *a->fdp)) != NULL;
     if (flags & EFFECT_TORQUE)
-        ok = ok && (a->sti = malloc(3 * mm * sizeof *a->sti)) && (a->stj = malloc(3 * mm * sizeof *a->stj));
+        ok = ok && (a->sti = engine_malloc(3 * mm, sizeof *a->sti)) && (a->stj = engine_malloc(3 * mm, sizeof *a->stj));
     if (!ok) {
         slot_arrays_free(a);
         return -1;
@@ -477,7 +478,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
 
     /* reverse index, in slot order */
     int32_t *rev_start = calloc(n + 2, sizeof *rev_start);
-    int32_t *rev_slot = malloc((m + 1) * sizeof *rev_slot);
+    int32_t *rev_slot = engine_malloc(m + 1, sizeof *rev_slot);
     if (!rev_start || !rev_slot) {
         free(rev_start);
         free(rev_slot);

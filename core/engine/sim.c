@@ -42,6 +42,7 @@
 #include "effects/sliding_wada.h"
 #include "effects/twisting_wada.h"
 #include "engine/gpu/gpu.h"
+#include "engine/mem.h"
 #include "engine/nlist.h"
 #include "engine/sim.h"
 #include "vec3.h"
@@ -194,10 +195,12 @@ static void block_sum(struct dust_sim *s, block_acc *tot)
     }
 }
 
-/* Runs the contact pass and books its sums; reports coincident centres. */
-static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *err, size_t errlen)
+static size_t slot_blocks(const struct dust_sim *s) { return (s->n_slots + SIM_BLOCK - 1) / SIM_BLOCK; }
+
+/* Books the sums of a contact pass over every block; reports coincident
+ * centres. */
+static dust_status book_contact_pass(struct dust_sim *s, char *err, size_t errlen)
 {
-    s->contact_pass(s, dt_book, s->blocks);
     block_acc t;
     block_sum(s, &t);
     s->e_formed += t.formed;
@@ -219,6 +222,13 @@ static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *er
         return DUST_ECOINCIDENT;
     }
     return DUST_OK;
+}
+
+/* Runs the contact pass and books its sums; reports coincident centres. */
+static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *err, size_t errlen)
+{
+    s->contact_pass(s, dt_book, s->blocks, 0, slot_blocks(s));
+    return book_contact_pass(s, err, errlen);
 }
 
 /* The particle passes (modes in engine/layout.h; the chunk kernels in
@@ -252,6 +262,43 @@ static int particle_pass_run(struct dust_sim *s, int mode, int *rebuild)
         bad |= s->chunk_bad[c];
         moved |= s->chunk_moved[c];
     }
+    if (rebuild)
+        *rebuild = moved;
+    return bad;
+}
+
+/* One step's contact pass and particle pass as one sweep over the particle
+ * chunks, on one thread: before chunk c, the contact blocks up to the end
+ * of the slots of its particles' rows; then chunk c's gather, kicks and
+ * drift.  By then every slot that involves a particle of c has been
+ * computed (slot (i, j) has i < j and lies in row i, and rows are in
+ * particle order), and no slot still to come reads a particle of c (its
+ * row and partner are both beyond c), so each slot and each particle gets
+ * the same inputs and the same numbers as in the two passes one after the
+ * other; only the memory traffic differs: chunk c's slot outputs and
+ * particles are still in the cache when the particle pass reads them
+ * (docs/performance.md, "One sweep").  Returns what particle_pass_run
+ * returns; the contact pass's sums are booked by the caller. */
+static int sweep_run(struct dust_sim *s, double dt_book, int mode, int *rebuild)
+{
+    size_t nc = particle_chunks(s), nb = slot_blocks(s), b = 0;
+    int bad = 0, moved = 0;
+    for (size_t c = 0; c < nc; c++) {
+        size_t p1 = (c + 1) * SIM_PARTICLE_CHUNK < s->n ? (c + 1) * SIM_PARTICLE_CHUNK : s->n;
+        size_t end = (size_t)s->slot_start[p1];
+        size_t b1 = (end + SIM_BLOCK - 1) / SIM_BLOCK;
+        if (b1 > nb)
+            b1 = nb;
+        if (b1 > b) {
+            s->contact_pass(s, dt_book, s->blocks, b, b1);
+            b = b1;
+        }
+        s->particle_chunk(s, c, mode);
+        bad |= s->chunk_bad[c];
+        moved |= s->chunk_moved[c];
+    }
+    if (b < nb) /* none: the last row ends the slots */
+        s->contact_pass(s, dt_book, s->blocks, b, nb);
     if (rebuild)
         *rebuild = moved;
     return bad;
@@ -366,12 +413,12 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
 
     size_t n = sys->n;
     s->n = n;
-    s->x = malloc(3 * n * sizeof(double));
-    s->v = malloc(3 * n * sizeof(double));
-    s->w = malloc(3 * n * sizeof(double));
-    s->f = calloc(3 * n, sizeof(double));
-    s->t = calloc(3 * n, sizeof(double));
-    s->x_ref = malloc(3 * n * sizeof(double));
+    s->x = engine_malloc(3 * n, sizeof(double));
+    s->v = engine_malloc(3 * n, sizeof(double));
+    s->w = engine_malloc(3 * n, sizeof(double));
+    s->f = engine_calloc(3 * n, sizeof(double));
+    s->t = engine_calloc(3 * n, sizeof(double));
+    s->x_ref = engine_malloc(3 * n, sizeof(double));
     s->mat = malloc(n);
     s->cell_key = malloc(n * sizeof(int64_t));
     s->cell_order = malloc(n * sizeof(int32_t));
@@ -729,10 +776,18 @@ dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
         dust_status st;
         if (rebuild && (st = nlist_build(s, err, errlen)))
             return st;
-        if ((st = run_contact_pass(s, s->dt, err, errlen)))
-            return st;
         int last = it == nsteps - 1;
-        int bad = particle_pass_run(s, last ? PASS_GATHER | PASS_CLOSE : PASS_GATHER | PASS_CLOSE | PASS_OPEN, &rebuild);
+        int mode = last ? PASS_GATHER | PASS_CLOSE : PASS_GATHER | PASS_CLOSE | PASS_OPEN;
+        int bad;
+        if (s->team == NULL) { /* one thread: one sweep, the same numbers */
+            bad = sweep_run(s, s->dt, mode, &rebuild);
+            if ((st = book_contact_pass(s, err, errlen)))
+                return st;
+        } else {
+            if ((st = run_contact_pass(s, s->dt, err, errlen)))
+                return st;
+            bad = particle_pass_run(s, mode, &rebuild);
+        }
         if (bad & 1) {
             SET_ERR("non-finite force or velocity at step %lld", (long long)s->step + 1);
             return DUST_ENONFINITE;

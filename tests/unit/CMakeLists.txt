@@ -14,3 +14,5 @@ dust_add_test(core_engine_throttle test_throttle.c LABELS "fast;unit" TIMEOUT 30
 # the relaxation to rest and the compressed method (issue 24), with the state hash of
 # scenes without the new keys pinned to the build before them
 dust_add_test(core_aggregates_compressed test_compressed.c LABELS "fast;unit" LIBS dustproto TIMEOUT 120)
+# the large-array allocator of the engine (huge pages): sizes, alignment, zeroing, overflow
+dust_add_test(core_engine_mem test_mem.c LABELS "fast;unit" TIMEOUT 60)
