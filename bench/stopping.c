@@ -428,6 +428,31 @@ static void row_write(FILE *out, const case_row *r)
             r->last_dissip, r->old, r->old_t, r->old_cpu, r->old_nlar, r->old_class, r->settled_t);
 }
 
+/* The fields a case row (stopping.csv) and a run row (stopping_runs.csv)
+ * share, at the same columns: the case, sizes, times, the full run's steps,
+ * N_lar and class (columns 0-10 and 12-13), and the decision's flag, step and
+ * time (14-16).  A macro, as the two rows are different structures with
+ * these members of the same names. */
+#define ROW_PARSE_COMMON(r, f)                                                                                   \
+    do {                                                                                                         \
+        (r)->c.radius = atof((f)[0]);                                                                            \
+        (r)->c.phi = atof((f)[1]);                                                                               \
+        (r)->c.v = atof((f)[2]);                                                                                 \
+        (r)->c.seed = (unsigned)atoi((f)[3]);                                                                    \
+        (r)->n_total = (size_t)atoll((f)[4]);                                                                    \
+        (r)->n_target = (size_t)atoll((f)[5]);                                                                   \
+        (r)->n_projectile = (size_t)atoll((f)[6]);                                                               \
+        (r)->t_r = atof((f)[7]);                                                                                 \
+        (r)->t_touch = atof((f)[8]);                                                                             \
+        (r)->t_max = atof((f)[9]);                                                                               \
+        (r)->steps_full = atoll((f)[10]);                                                                        \
+        (r)->nlar_full = (size_t)atoll((f)[12]);                                                                 \
+        snprintf((r)->class_full, sizeof (r)->class_full, "%s", (f)[13]);                                        \
+        (r)->dec = atoi((f)[14]);                                                                                \
+        (r)->dec_step = atoll((f)[15]);                                                                          \
+        (r)->dec_t = atof((f)[16]);                                                                              \
+    } while (0)
+
 /* One data line of a row file or of stopping.csv: 29 fields, or 30 with the
  * revision (stopping.csv). */
 static int row_parse(char *line, case_row *r)
@@ -437,23 +462,8 @@ static int row_parse(char *line, case_row *r)
     if (nf != 29 && nf != 30)
         return -1;
     memset(r, 0, sizeof *r);
-    r->c.radius = atof(f[0]);
-    r->c.phi = atof(f[1]);
-    r->c.v = atof(f[2]);
-    r->c.seed = (unsigned)atoi(f[3]);
-    r->n_total = (size_t)atoll(f[4]);
-    r->n_target = (size_t)atoll(f[5]);
-    r->n_projectile = (size_t)atoll(f[6]);
-    r->t_r = atof(f[7]);
-    r->t_touch = atof(f[8]);
-    r->t_max = atof(f[9]);
-    r->steps_full = atoll(f[10]);
+    ROW_PARSE_COMMON(r, f);
     r->cpu_full = atof(f[11]);
-    r->nlar_full = (size_t)atoll(f[12]);
-    snprintf(r->class_full, sizeof r->class_full, "%s", f[13]);
-    r->dec = atoi(f[14]);
-    r->dec_step = atoll(f[15]);
-    r->dec_t = atof(f[16]);
     r->dec_cpu = atof(f[17]);
     r->dec_nlar = (size_t)atoll(f[18]);
     snprintf(r->dec_class, sizeof r->dec_class, "%s", f[19]);
@@ -641,23 +651,8 @@ static int runs_read(const char *path, run_row *rows, int cap)
         }
         run_row *r = &rows[n++];
         memset(r, 0, sizeof *r);
-        r->c.radius = atof(f[0]);
-        r->c.phi = atof(f[1]);
-        r->c.v = atof(f[2]);
-        r->c.seed = (unsigned)atoi(f[3]);
-        r->n_total = (size_t)atoll(f[4]);
-        r->n_target = (size_t)atoll(f[5]);
-        r->n_projectile = (size_t)atoll(f[6]);
-        r->t_r = atof(f[7]);
-        r->t_touch = atof(f[8]);
-        r->t_max = atof(f[9]);
-        r->steps_full = atoll(f[10]);
+        ROW_PARSE_COMMON(r, f);
         r->wall_full = atof(f[11]);
-        r->nlar_full = (size_t)atoll(f[12]);
-        snprintf(r->class_full, sizeof r->class_full, "%s", f[13]);
-        r->dec = atoi(f[14]);
-        r->dec_step = atoll(f[15]);
-        r->dec_t = atof(f[16]);
         r->dec_nlar = (size_t)atoll(f[17]);
         snprintf(r->dec_class, sizeof r->dec_class, "%s", f[18]);
         r->between_last = atof(f[19]);
