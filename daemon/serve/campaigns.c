@@ -365,26 +365,25 @@ typedef struct cost_model {
     double fraction; /* predicted steps / max_steps of a run */
 } cost_model;
 
+/* The rate is the Slurm executor's (jobs_measured_rate); the fraction of
+ * max_steps a run takes is the campaign's own done runs', else every done
+ * job's. */
 static void calibrate(const jobs *js, const campaign *c, cost_model *m)
 {
-    double wall = 0, work = 0, f_all = 0, f_own = 0;
+    double rate = jobs_measured_rate(js, &m->n), f_all = 0, f_own = 0;
     size_t n_own = 0;
-    m->n = 0;
+    m->k = rate > 0 && isfinite(rate) ? 1.0 / rate : NAN;
     for (size_t i = 0; i < js->n; i++) {
         const job *j = js->v[i];
         if (!jobs_cost_usable(j))
             continue;
-        wall += j->st.wall_seconds;
-        work += (double)j->st.n_particles * (double)j->st.step;
         double f = (double)j->st.step / (double)j->st.max_steps;
         f_all += f;
-        m->n++;
         if (j->campaign == c) {
             f_own += f;
             n_own++;
         }
     }
-    m->k = m->n > 0 && work > 0 ? wall / work : NAN;
     m->fraction = n_own > 0 ? f_own / (double)n_own : (m->n > 0 ? f_all / (double)m->n : 1.0);
 }
 
