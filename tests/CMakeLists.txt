@@ -14,6 +14,15 @@
 #   gpu-host  the device engine's algorithms on the host (with fast)
 #   gpu       the CUDA engine on a GPU; skipped where none is visible
 #   layering  every #include against the table LAYERS (with fast)
+# A test's TIMEOUT guards against a hang; it never asserts a speed.  A build
+# with the sanitizers runs five to ten times slower, so there every timeout
+# is DUST_TIMEOUT_SCALE times the one a test states (the Release value).
+if(DUST_SANITIZE)
+  set(DUST_TIMEOUT_SCALE 4)
+else()
+  set(DUST_TIMEOUT_SCALE 1)
+endif()
+
 function(dust_add_test name src)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${src})
@@ -25,6 +34,7 @@ function(dust_add_test name src)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${DUST_TIMEOUT_SCALE}")
   # Sleeping (not spinning) OpenMP waits for the tests' own OpenMP loops: the
   # test machine's cores are shared with other tests.
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}

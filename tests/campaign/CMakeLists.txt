@@ -21,7 +21,8 @@ function(dust_campaign_test name labels timeout)
   add_test(NAME campaign_${name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdemd> $<TARGET_FILE:dustdem>
                    ${PROJECT_SOURCE_DIR})
-  set_tests_properties(campaign_${name} PROPERTIES LABELS "campaign;${labels}" TIMEOUT ${timeout}
+  math(EXPR scaled "${timeout} * ${DUST_TIMEOUT_SCALE}")
+  set_tests_properties(campaign_${name} PROPERTIES LABELS "campaign;${labels}" TIMEOUT ${scaled}
                        ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()
 

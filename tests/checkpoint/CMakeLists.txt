@@ -32,6 +32,7 @@ set(DUST_CHECKPOINT_SCRIPTS
   diagnostics:fast
   paraview:long
 )
+math(EXPR DUST_CKPT_TIMEOUT "300 * ${DUST_TIMEOUT_SCALE}")
 foreach(entry ${DUST_CHECKPOINT_SCRIPTS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 t)
@@ -47,6 +48,6 @@ foreach(entry ${DUST_CHECKPOINT_SCRIPTS})
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:dustdemd> ${PROJECT_SOURCE_DIR}
                    $<TARGET_FILE:ckpt_tool>)
   # 77: skipped (a tool the test needs, e.g. pvpython, is not installed)
-  set_tests_properties(checkpoint_${t} PROPERTIES LABELS "${labels}" TIMEOUT 300 SKIP_RETURN_CODE 77
+  set_tests_properties(checkpoint_${t} PROPERTIES LABELS "${labels}" TIMEOUT ${DUST_CKPT_TIMEOUT} SKIP_RETURN_CODE 77
                        ENVIRONMENT "OMP_WAIT_POLICY=passive;${DUST_CKPT_LSAN}")
 endforeach()

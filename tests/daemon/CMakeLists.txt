@@ -37,7 +37,8 @@ function(dust_daemon_test name labels timeout)
   add_test(NAME daemon_${name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdemd> $<TARGET_FILE:dustdem>
                    ${PROJECT_SOURCE_DIR} ${ARGN})
-  set_tests_properties(daemon_${name} PROPERTIES LABELS "daemon;${labels}" TIMEOUT ${timeout}
+  math(EXPR scaled "${timeout} * ${DUST_TIMEOUT_SCALE}")
+  set_tests_properties(daemon_${name} PROPERTIES LABELS "daemon;${labels}" TIMEOUT ${scaled}
                        ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()
 

@@ -11,10 +11,11 @@ set(DUST_INTEGRATION_SCRIPTS
   engines
   watch
 )
+math(EXPR DUST_INTEGRATION_TIMEOUT "300 * ${DUST_TIMEOUT_SCALE}")
 foreach(t ${DUST_INTEGRATION_SCRIPTS})
   add_test(NAME integration_${t}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:dustdemd> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(integration_${t} PROPERTIES LABELS integration TIMEOUT 300)
+  set_tests_properties(integration_${t} PROPERTIES LABELS integration TIMEOUT ${DUST_INTEGRATION_TIMEOUT})
 endforeach()
 # docs/scene.md and docs/materials.md hold what dustdemd prints (docs/generate.sh): stale docs fail
 add_test(NAME docs_current COMMAND sh ${PROJECT_SOURCE_DIR}/docs/generate.sh --check $<TARGET_FILE:dustdemd>)
