@@ -919,7 +919,7 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
 
     if (n_runs > 0) {
         fprintf(md,
-                "\n## phi = 0.4, R_agg/r1 >= 30, run by dustdemd run\n\n"
+                "\n## R_agg/r1 >= 30, run by dustdemd run\n\n"
                 "The same scene (ice, full Wada model, no damping, h = 0.05, `substep` creation, gap 0.5 r1, CPE "
                 "with equilibrium spacing) run by `dustdemd run SCENE --out DIR --threads 1` with "
                 "`\"stop\": {\"when_decided\": false}` to its t_max (t_touch + 10 T_R unless the row says less: "
@@ -935,6 +935,7 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
                 "decided, N_lar | class | agrees | steps saved | wall s, full | SCENE |\n"
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         int r_agree = 0, r_dec = 0;
+        double r_latest = 0;
         for (int i = 0; i < n_runs; i++) {
             const run_row *r = &runs[i];
             char newc[64];
@@ -945,6 +946,8 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
             int ag = r->dec_nlar == r->nlar_full && strcmp(r->dec_class, r->class_full) == 0;
             r_dec += r->dec;
             r_agree += r->dec ? ag : 1;
+            if (r->dec)
+                r_latest = fmax(r_latest, r->dec_t / r->t_r);
             fprintf(md, "| %g | %g | %g | %u | %zu | %s | %s | %zu | %s | %s | %s | %s | %.0f %% | %.0f | `%s` |\n",
                     r->c.radius, r->c.phi, r->c.v, r->c.seed, r->n_total,
                     in_tr(b[3], sizeof b[3], r->t_max, r->t_r), r->class_full, r->nlar_full,
@@ -953,8 +956,10 @@ static int cmd_table(const char *raw, const char *outdir, int quick, const char 
                     r->dec ? 100.0 * (1.0 - (double)r->dec_step / (double)r->steps_full) : 0.0, r->wall_full,
                     r->scene);
         }
-        fprintf(md, "\nDecided in %d of %d; N_lar and class at the decision equal the full-length ones in %d of %d.\n",
-                r_dec, n_runs, r_agree, n_runs);
+        fprintf(md,
+                "\nDecided in %d of %d, the latest at %.2f T_R; N_lar and class at the decision equal the full-length "
+                "ones in %d of %d.\n",
+                r_dec, n_runs, r_latest, r_agree, n_runs);
     }
     fclose(md);
     fprintf(stderr, "table: %d cases; wrote %s/stopping.csv and %s/stopping.md\n", n, outdir, outdir);
