@@ -91,23 +91,31 @@ static inline double approach_rate(const double *v, size_t i, size_t j, const do
              (v[3 * i + 2] - v[3 * j + 2]) * nc[2]);
 }
 
-/* No force, no torque from slot k. */
-static inline void zero_outputs(struct dust_sim *s, size_t k, int torque)
+/* Scratch of one sub-block of SUB slots (below): what P1 and P2 hand to P3
+ * and P4, and every slot's outputs -- the force on i (rows 0-2), the torque
+ * on i (3-5) and the torque on j (6-8) -- until the block's output stage
+ * stores or adds them. */
+typedef struct sub_scratch {
+    double d[SUB], inv_d[SUB], nc[3][SUB];
+    double D[SUB], up[SUB], sq[SUB]; /* JKR: delta/delta_0, the root's bound, the iterate */
+    double dw[SUB];                  /* damping work of the step */
+    int64_t ev[SUB];                 /* 1: this slot goes through slot_update() */
+    int64_t act[SUB];                /* JKR: still iterating */
+    double out[9][SUB];              /* outputs, by component */
+} sub_scratch;
+
+/* No force, no torque from the slot whose outputs are column q of o. */
+static inline void zero_outputs(double (*o)[SUB], size_t q, int torque)
 {
-    const size_t st = s->stride;
-    for (int c = 0; c < 3; c++) {
-        s->sf[c * st + k] = 0.0;
-        if (torque) {
-            s->sti[c * st + k] = 0.0;
-            s->stj[c * st + k] = 0.0;
-        }
-    }
+    for (int c = 0; c < (torque ? 9 : 3); c++)
+        o[c][q] = 0.0;
 }
 
 /* Steps 3-6 for slot k, every case: the reference of both paths. */
 static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s, double dt_book, size_t k,
-                                                              block_acc *acc, const int NORMAL, const int DAMP,
-                                                              const int SLIDE, const int ROLL, const int TWIST)
+                                                              block_acc *acc, double (*o)[SUB], size_t q,
+                                                              const int NORMAL, const int DAMP, const int SLIDE,
+                                                              const int ROLL, const int TWIST)
 {
     const int PTR = SLIDE || ROLL;
     const int TORQUE = SLIDE || ROLL || TWIST;
@@ -121,14 +129,14 @@ static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s
     double d2 = v3_norm2(dx);
     int state = s->in_contact[k];
     if (!state && !(d2 < pk->touch2)) {
-        zero_outputs(s, k, TORQUE);
+        zero_outputs(o, q, TORQUE);
         return;
     }
     double d = sqrt(d2);
     if (!(d > COINCIDENT_FRACTION * pk->sumr)) {
         if (acc->bad_slot < 0)
             acc->bad_slot = (int64_t)k;
-        zero_outputs(s, k, TORQUE);
+        zero_outputs(o, q, TORQUE);
         return;
     }
     double inv_d = 1.0 / d;
@@ -180,7 +188,7 @@ static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s
             A.broken += e;
             A.deleted++;
             s->in_contact[k] = 0;
-            zero_outputs(s, k, TORQUE);
+            zero_outputs(o, q, TORQUE);
             *acc = A;
             return;
         }
@@ -288,25 +296,19 @@ static inline __attribute__((always_inline)) void slot_update(struct dust_sim *s
         slot_store3(ni_a, st, k, ni);
         slot_store3(nj_a, st, k, nj);
     }
-    slot_store3(s->sf, st, k, fi);
-    if (TORQUE) {
-        slot_store3(s->sti, st, k, mi);
-        slot_store3(s->stj, st, k, mj);
+    for (int c = 0; c < 3; c++) {
+        o[c][q] = fi[c];
+        if (TORQUE) {
+            o[3 + c][q] = mi[c];
+            o[6 + c][q] = mj[c];
+        }
     }
     A.contacts++;
     *acc = A;
 }
 
-/* Scratch of one sub-block: what P1 and P2 hand to P3 and P4. */
-typedef struct sub_scratch {
-    double d[SUB], inv_d[SUB], nc[3][SUB];
-    double D[SUB], up[SUB], sq[SUB]; /* JKR: delta/delta_0, the root's bound, the iterate */
-    double dw[SUB];                  /* damping work of the step */
-    int64_t ev[SUB];                 /* 1: this slot goes through slot_update() */
-    int64_t act[SUB];                /* JKR: still iterating */
-} sub_scratch;
-
-/* P1-P3 for the slots k0 .. k0 + nq - 1 of a one-material scene. */
+/* P1-P3 for the slots k0 .. k0 + nq - 1 of a one-material scene; the
+ * outputs into S->out. */
 static inline __attribute__((always_inline)) void
 sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scratch *S, const int NORMAL,
               const int DAMP, const int SLIDE, const int ROLL, const int TWIST)
@@ -324,7 +326,6 @@ sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scra
     const uint8_t *in_contact = s->in_contact + k0;
     double *sq = s->sq + k0, *phi_a = s->phi + k0, *fdp_a = s->fdp + k0;
     double *ni_a = s->ni + k0, *nj_a = s->nj + k0, *ncp_a = s->ncp + k0;
-    double *sf = s->sf + k0, *sti = s->sti + k0, *stj = s->stj + k0;
 
     /* P1: geometry and events */
     VEC_LOOP
@@ -449,57 +450,116 @@ sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scra
             }
         if (NORMAL)
             sq[q] = ev ? sq[q] : sqn;
-        slot_store3(sf, st, q, fi);
-        if (TORQUE) {
-            slot_store3(sti, st, q, mi);
-            slot_store3(stj, st, q, mj);
+        for (int c = 0; c < 3; c++) {
+            S->out[c][q] = fi[c];
+            if (TORQUE) {
+                S->out[3 + c][q] = mi[c];
+                S->out[6 + c][q] = mj[c];
+            }
         }
         S->ev[q] = ev;
     }
 }
 
 /* The per-slot path of one combination of effects, as a function (it is
- * called for events only, or for every slot at the reference level). */
-typedef void (*slot_fn)(struct dust_sim *s, double dt_book, size_t k, block_acc *acc);
+ * called for events only, or for every slot at the reference level); its
+ * outputs go to column q of o. */
+typedef void (*slot_fn)(struct dust_sim *s, double dt_book, size_t k, block_acc *acc, double (*o)[SUB], size_t q);
 
-/* Block b of the pass: slots b SIM_BLOCK .. (b + 1) SIM_BLOCK - 1 into acc. */
+/* The output stage of the slots k0 .. k0 + nq - 1, whose outputs are the
+ * columns of o (modes CP_STORE, CP_ADD: engine/layout.h).  CP_STORE writes
+ * them to the per-slot outputs sf, sti, stj for the gather.  CP_ADD adds
+ * them, slot after slot, to the particles' sums f and t: for particle p the
+ * additions come in slot order, the slots where p is j (rows i < p) first,
+ * then p's own -- the order of the gather (gather_range), so both give the
+ * same bits. */
+static inline __attribute__((always_inline)) void outputs_stage(struct dust_sim *s, size_t k0, size_t nq,
+                                                                 double (*o)[SUB], int out, const int TORQUE)
+{
+    const size_t st = s->stride;
+    if (out & CP_STORE) {
+        for (int c = 0; c < 3; c++) {
+            double *sf = s->sf + c * st + k0;
+            VEC_LOOP
+            for (size_t q = 0; q < nq; q++)
+                sf[q] = o[c][q];
+            if (TORQUE) {
+                double *sti = s->sti + c * st + k0, *stj = s->stj + c * st + k0;
+                VEC_LOOP
+                for (size_t q = 0; q < nq; q++) {
+                    sti[q] = o[3 + c][q];
+                    stj[q] = o[6 + c][q];
+                }
+            }
+        }
+    }
+    if (out & CP_ADD) {
+        double *f = s->f, *t = s->t;
+        const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
+        for (size_t q = 0; q < nq; q++) {
+            size_t i = (size_t)si[q], j = (size_t)sj[q];
+            f[3 * i] += o[0][q];
+            f[3 * i + 1] += o[1][q];
+            f[3 * i + 2] += o[2][q];
+            f[3 * j] -= o[0][q];
+            f[3 * j + 1] -= o[1][q];
+            f[3 * j + 2] -= o[2][q];
+            if (TORQUE) {
+                t[3 * i] += o[3][q];
+                t[3 * i + 1] += o[4][q];
+                t[3 * i + 2] += o[5][q];
+                t[3 * j] += o[6][q];
+                t[3 * j + 1] += o[7][q];
+                t[3 * j + 2] += o[8][q];
+            }
+        }
+    }
+}
+
+/* Block b of the pass: slots b SIM_BLOCK .. (b + 1) SIM_BLOCK - 1 into acc,
+ * their outputs by the modes out. */
 static inline __attribute__((always_inline)) void
-contact_block(struct dust_sim *s, double dt_book, block_acc *acc, size_t b, slot_fn one, const int NORMAL,
+contact_block(struct dust_sim *s, double dt_book, block_acc *acc, size_t b, int out, slot_fn one, const int NORMAL,
               const int DAMP, const int SLIDE, const int ROLL, const int TWIST)
 {
+    const int TORQUE = SLIDE || ROLL || TWIST;
     block_acc A;
     memset(&A, 0, sizeof A);
     A.bad_slot = -1;
     const size_t m = s->n_slots;
     const size_t k0 = b * SIM_BLOCK, k1 = k0 + SIM_BLOCK < m ? k0 + SIM_BLOCK : m;
-    if (s->isa == KERNELS_REFERENCE || s->n_materials != 1) {
-        for (size_t k = k0; k < k1; k++)
-            one(s, dt_book, k, &A);
-        *acc = A;
-        return;
-    }
+    const int per_slot = s->isa == KERNELS_REFERENCE || s->n_materials != 1;
     sub_scratch S;
     for (size_t kb = k0; kb < k1; kb += SUB) {
         size_t nq = k1 - kb < SUB ? k1 - kb : SUB;
-        sub_block_vec(s, dt_book, kb, nq, &S, NORMAL, DAMP, SLIDE, ROLL, TWIST);
-        /* P4, in slot order: the bookings do not depend on the vector width */
-        for (size_t q = 0; q < nq; q++) {
-            if (S.ev[q]) {
-                one(s, dt_book, kb + q, &A);
-            } else {
-                if (DAMP)
-                    A.damp += S.dw[q];
-                A.contacts++;
+        if (per_slot) {
+            for (size_t q = 0; q < nq; q++)
+                one(s, dt_book, kb + q, &A, S.out, q);
+        } else {
+            sub_block_vec(s, dt_book, kb, nq, &S, NORMAL, DAMP, SLIDE, ROLL, TWIST);
+            /* P4, in slot order: the bookings do not depend on the vector width */
+            for (size_t q = 0; q < nq; q++) {
+                if (S.ev[q]) {
+                    one(s, dt_book, kb + q, &A, S.out, q);
+                } else {
+                    if (DAMP)
+                        A.damp += S.dw[q];
+                    A.contacts++;
+                }
             }
         }
+        outputs_stage(s, kb, nq, S.out, out, TORQUE);
     }
     *acc = A;
 }
 
 /* ------------------------------------------------------- particle passes */
 
-/* The gather of particles p0 .. p1 - 1 into f (and t).  Its loops run over
- * the three or so slots of one particle: vectorising them only adds checks. */
+/* The gather of particles p0 .. p1 - 1 into f (and t): for each particle
+ * the slots where it is j (in slot order), then its own (in slot order) --
+ * slot order throughout, so that adding the outputs slot by slot (CP_ADD)
+ * gives the same sums.  Its loops run over the three or so slots of one
+ * particle: vectorising them only adds checks. */
 #if defined(__GNUC__) && !defined(__clang__)
 #define NO_VECTORISE __attribute__((noinline, optimize("no-tree-vectorize")))
 #else
@@ -514,16 +574,6 @@ static inline __attribute__((always_inline)) void gather_range(struct dust_sim *
     const size_t st = s->stride;
     for (size_t p = p0; p < p1; p++) {
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-        for (int32_t k = start[p]; k < start[p + 1]; k++) {
-            F[0] += sf[k];
-            F[1] += sf[st + k];
-            F[2] += sf[2 * st + k];
-            if (TORQUE) {
-                M[0] += sti[k];
-                M[1] += sti[st + k];
-                M[2] += sti[2 * st + k];
-            }
-        }
         for (int32_t r = rev_start[p]; r < rev_start[p + 1]; r++) {
             size_t k = (size_t)rev_slot[r];
             F[0] -= sf[k];
@@ -533,6 +583,16 @@ static inline __attribute__((always_inline)) void gather_range(struct dust_sim *
                 M[0] += stj[k];
                 M[1] += stj[st + k];
                 M[2] += stj[2 * st + k];
+            }
+        }
+        for (int32_t k = start[p]; k < start[p + 1]; k++) {
+            F[0] += sf[k];
+            F[1] += sf[st + k];
+            F[2] += sf[2 * st + k];
+            if (TORQUE) {
+                M[0] += sti[k];
+                M[1] += sti[st + k];
+                M[2] += sti[2 * st + k];
             }
         }
         /* element by element: a memcpy of the three sums becomes a 16-byte
@@ -552,8 +612,8 @@ static NO_VECTORISE void gather_range_force(struct dust_sim *s, size_t p0, size_
 static NO_VECTORISE void gather_range_torque(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 1); }
 
 /* One chunk of a particle pass (the modes: engine/layout.h).  The gather sums
- * each particle's slots in fixed order (its own slots, then those where it is
- * j, each in slot order); the kicks and the drift are a loop over the chunk's
+ * each particle's slots in fixed order (those where it is j, then its own,
+ * each in slot order); the kicks and the drift are a loop over the chunk's
  * particles that the compiler vectorises; it also flags a particle that moved
  * more than skin/2 since the neighbour build. */
 static inline __attribute__((always_inline)) void particle_chunk(struct dust_sim *s, size_t c, const int MODE,
@@ -580,6 +640,11 @@ static inline __attribute__((always_inline)) void particle_chunk(struct dust_sim
                 if (TORQUE) {
                     M[c3] = t[3 * p + c3];
                     W[c3] = w[3 * p + c3];
+                }
+                if (MODE & PASS_ZERO) { /* ready for the next step's CP_ADD */
+                    f[3 * p + c3] = 0.0;
+                    if (TORQUE)
+                        t[3 * p + c3] = 0.0;
                 }
             }
             if (MODE & PASS_CLOSE) {
@@ -622,10 +687,12 @@ static inline __attribute__((always_inline)) void particle_chunk(struct dust_sim
 #define PCHUNK(MODE, TQ)                                                                                         \
     static void pchunk_##MODE##TQ(struct dust_sim *s, size_t c) { particle_chunk(s, c, MODE, TQ); }
 #define PCHUNK_M(MODE) PCHUNK(MODE, 0) PCHUNK(MODE, 1)
-PCHUNK_M(1) /* PASS_GATHER */
-PCHUNK_M(3) /* PASS_GATHER | PASS_CLOSE */
-PCHUNK_M(4) /* PASS_OPEN */
-PCHUNK_M(7) /* PASS_GATHER | PASS_CLOSE | PASS_OPEN */
+PCHUNK_M(1)  /* PASS_GATHER */
+PCHUNK_M(2)  /* PASS_CLOSE (the sums added by the contact pass) */
+PCHUNK_M(3)  /* PASS_GATHER | PASS_CLOSE */
+PCHUNK_M(4)  /* PASS_OPEN */
+PCHUNK_M(7)  /* PASS_GATHER | PASS_CLOSE | PASS_OPEN */
+PCHUNK_M(14) /* PASS_CLOSE | PASS_OPEN | PASS_ZERO */
 
 static void particle_chunk_any(struct dust_sim *s, size_t c, int mode)
 {
@@ -636,9 +703,11 @@ static void particle_chunk_any(struct dust_sim *s, size_t c, int mode)
         break;
     switch (mode) {
         PCASE(1)
+        PCASE(2)
         PCASE(3)
         PCASE(4)
         PCASE(7)
+        PCASE(14)
     default:
         break;
     }
@@ -655,22 +724,25 @@ typedef struct kernel_pass {
     double dt_book;
     block_acc *acc;
     size_t b0; /* the first block of the range */
+    int out;   /* CP_STORE, CP_ADD */
 } kernel_pass;
 
 #define PASS(N, D, S, R, T)                                                                                      \
     static __attribute__((noinline)) void slot_##N##D##S##R##T(struct dust_sim *s, double dt_book, size_t k,      \
-                                                                block_acc *acc)                                  \
+                                                                block_acc *acc, double (*o)[SUB], size_t q)      \
     {                                                                                                            \
-        slot_update(s, dt_book, k, acc, N, D, S, R, T);                                                          \
+        slot_update(s, dt_book, k, acc, o, q, N, D, S, R, T);                                                    \
     }                                                                                                            \
     static void block_##N##D##S##R##T(void *ctx, size_t b)                                                       \
     {                                                                                                            \
         const kernel_pass *kp = ctx;                                                                             \
-        contact_block(kp->s, kp->dt_book, &kp->acc[kp->b0 + b], kp->b0 + b, slot_##N##D##S##R##T, N, D, S, R, T); \
+        contact_block(kp->s, kp->dt_book, &kp->acc[kp->b0 + b], kp->b0 + b, kp->out, slot_##N##D##S##R##T, N, D, \
+                      S, R, T);                                                                                  \
     }                                                                                                            \
-    static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc, size_t b0, size_t b1)   \
+    static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc, size_t b0, size_t b1,   \
+                                     int out)                                                                    \
     {                                                                                                            \
-        kernel_pass kp = {s, dt_book, acc, b0};                                                                  \
+        kernel_pass kp = {s, dt_book, acc, b0, out};                                                             \
         if (b1 > b0)                                                                                             \
             pool_for(s->team, b1 - b0, block_##N##D##S##R##T, &kp);                                              \
     }

@@ -23,8 +23,10 @@
 struct dust_sim;
 struct block_acc;
 /* The contact pass over the slot blocks [b0, b1) (SIM_BLOCK slots each),
- * block b's sums into acc[b]; on the simulation's team, or inline without one. */
-typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc, size_t b0, size_t b1);
+ * block b's sums into acc[b], the slots' outputs by the modes out (CP_STORE,
+ * CP_ADD: engine/layout.h); on the simulation's team, or inline without one. */
+typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc, size_t b0, size_t b1,
+                                int out);
 /* One chunk of a particle pass of the given mode (engine/layout.h). */
 typedef void (*particle_chunk_fn)(struct dust_sim *s, size_t chunk, int mode);
 

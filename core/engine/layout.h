@@ -28,11 +28,15 @@
  * a[c * stride + k] (slot_load3/slot_store3), so the contact pass reads and
  * writes each component of consecutive slots with unit stride.
  *
- * Forces: the contact pass writes each slot's force on i and torques on i
- * and j into per-slot outputs; the particle pass then gathers, for each
- * particle, its own slots (as i) in order and then the slots where it is j
- * (reverse index, in slot order).  Every sum has a fixed order, independent
- * of the thread count: results are bitwise identical for any thread count.
+ * Forces: on a team the contact pass writes each slot's force on i and
+ * torques on i and j into per-slot outputs; the particle pass then gathers,
+ * for each particle, the slots where it is j (reverse index, in slot order)
+ * and then its own slots (as i) in order -- that is, all of its slots in
+ * slot order.  On one thread the contact pass adds the outputs into the
+ * particles' sums directly, slot by slot in slot order (CP_ADD below): the
+ * same additions in the same order.  Every sum has a fixed order,
+ * independent of the thread count: results are bitwise identical for any
+ * thread count.
  * Scalar sums over contacts (booked energies, counters) go through fixed
  * blocks of SIM_BLOCK slots, summed serially in block order.
  */
@@ -53,8 +57,18 @@
 /* Modes of a particle pass (sim.c): PASS_GATHER sums each particle's slot
  * forces and torques into f and t; PASS_CLOSE closes a step with the half
  * kick by them; PASS_OPEN opens the next one: half kick, drift, this step's
- * rotation matrix, the displacement since the neighbour build. */
-enum { PASS_GATHER = 1, PASS_CLOSE = 2, PASS_OPEN = 4 };
+ * rotation matrix, the displacement since the neighbour build; PASS_ZERO
+ * zeroes f and t once read, for the next contact pass to add into. */
+enum { PASS_GATHER = 1, PASS_CLOSE = 2, PASS_OPEN = 4, PASS_ZERO = 8 };
+
+/* Where the contact pass puts each slot's force and torques: CP_STORE into
+ * the per-slot outputs sf, sti, stj (read by the gather, and by
+ * dust_sim_contact_info); CP_ADD straight into the particles' sums f and t,
+ * slot by slot in slot order, which gives the gather's bits (its order:
+ * engine/contact_pass.c) without writing and reading back the 72 bytes of
+ * outputs per slot.  CP_ADD needs f and t zero before, and the slots in slot
+ * order: one thread. */
+enum { CP_STORE = 1, CP_ADD = 2 };
 
 /* Below this many particles the passes run on one thread even when more are
  * configured: a step then takes tens of microseconds, less than the cost of

@@ -9,7 +9,8 @@
  *                          displacement since the neighbour build
  *   [neighbour rebuild when a particle moved more than skin/2]
  *   contact pass        3.-6. pointers, lifecycle, inelastic corrections,
- *                          forces into per-slot outputs (engine/contact_pass.c)
+ *                          forces into per-slot outputs (engine/contact_pass.c),
+ *                          or on one thread added into the particles' sums
  *   pass C (particles)  gather each particle's slot forces in fixed order
  *                       7. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
  *
@@ -227,7 +228,7 @@ static dust_status book_contact_pass(struct dust_sim *s, char *err, size_t errle
 /* Runs the contact pass and books its sums; reports coincident centres. */
 static dust_status run_contact_pass(struct dust_sim *s, double dt_book, char *err, size_t errlen)
 {
-    s->contact_pass(s, dt_book, s->blocks, 0, slot_blocks(s));
+    s->contact_pass(s, dt_book, s->blocks, 0, slot_blocks(s), CP_STORE);
     return book_contact_pass(s, err, errlen);
 }
 
@@ -269,20 +270,37 @@ static int particle_pass_run(struct dust_sim *s, int mode, int *rebuild)
 
 /* One step's contact pass and particle pass as one sweep over the particle
  * chunks, on one thread: before chunk c, the contact blocks up to the end
- * of the slots of its particles' rows; then chunk c's gather, kicks and
- * drift.  By then every slot that involves a particle of c has been
+ * of the slots of its particles' rows; then chunk c's kicks and drift.  The
+ * contact pass adds each slot's force and torques straight into f and t
+ * (CP_ADD: in slot order, the gather's order), so no gather runs.  By the
+ * time chunk c is kicked every slot that involves a particle of c has been
  * computed (slot (i, j) has i < j and lies in row i, and rows are in
- * particle order), and no slot still to come reads a particle of c (its
- * row and partner are both beyond c), so each slot and each particle gets
- * the same inputs and the same numbers as in the two passes one after the
- * other; only the memory traffic differs: chunk c's slot outputs and
- * particles are still in the cache when the particle pass reads them
- * (docs/performance.md, "One sweep").  Returns what particle_pass_run
- * returns; the contact pass's sums are booked by the caller. */
-static int sweep_run(struct dust_sim *s, double dt_book, int mode, int *rebuild)
+ * particle order), and no slot still to come reads or adds to a particle of
+ * c (its row and partner are both beyond c), so each slot and each particle
+ * gets the same inputs and the same numbers as in the two passes one after
+ * the other; only the memory traffic differs: the per-slot outputs are
+ * neither written nor read back, and chunk c's particles are still in the
+ * cache when the kicks read them (docs/performance.md, "One sweep").
+ *
+ * f and t must be zero on entry when *zeroed is set, else they are zeroed
+ * here.  last: the step ends the call -- the per-slot outputs are stored as
+ * well (dust_sim_contact_info reads them) and f and t keep the forces;
+ * otherwise the kicks zero f and t once read and *zeroed is set.  Returns
+ * what particle_pass_run returns; the contact pass's sums are booked by the
+ * caller. */
+static int sweep_run(struct dust_sim *s, double dt_book, int last, int *zeroed, int *rebuild)
 {
     size_t nc = particle_chunks(s), nb = slot_blocks(s), b = 0;
     int bad = 0, moved = 0;
+    int torque = (s->flags & EFFECT_TORQUE) != 0;
+    int out = last ? CP_ADD | CP_STORE : CP_ADD;
+    int mode = last ? PASS_CLOSE : PASS_CLOSE | PASS_OPEN | PASS_ZERO;
+    if (!*zeroed) {
+        memset(s->f, 0, 3 * s->n * sizeof *s->f);
+        if (torque)
+            memset(s->t, 0, 3 * s->n * sizeof *s->t);
+    }
+    *zeroed = 0;
     for (size_t c = 0; c < nc; c++) {
         size_t p1 = (c + 1) * SIM_PARTICLE_CHUNK < s->n ? (c + 1) * SIM_PARTICLE_CHUNK : s->n;
         size_t end = (size_t)s->slot_start[p1];
@@ -290,7 +308,7 @@ static int sweep_run(struct dust_sim *s, double dt_book, int mode, int *rebuild)
         if (b1 > nb)
             b1 = nb;
         if (b1 > b) {
-            s->contact_pass(s, dt_book, s->blocks, b, b1);
+            s->contact_pass(s, dt_book, s->blocks, b, b1, out);
             b = b1;
         }
         s->particle_chunk(s, c, mode);
@@ -298,7 +316,8 @@ static int sweep_run(struct dust_sim *s, double dt_book, int mode, int *rebuild)
         moved |= s->chunk_moved[c];
     }
     if (b < nb) /* none: the last row ends the slots */
-        s->contact_pass(s, dt_book, s->blocks, b, nb);
+        s->contact_pass(s, dt_book, s->blocks, b, nb, out);
+    *zeroed = !last;
     if (rebuild)
         *rebuild = moved;
     return bad;
@@ -772,6 +791,7 @@ dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
         return DUST_ENONFINITE;
     }
     double t0 = s->thr.on ? monotonic() : 0.0;
+    int zeroed = 0; /* f and t are zero (the last step ran sweep_run and zeroed them) */
     for (int64_t it = 0; it < nsteps; it++) {
         dust_status st;
         if (rebuild && (st = nlist_build(s, err, errlen)))
@@ -780,10 +800,11 @@ dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
         int mode = last ? PASS_GATHER | PASS_CLOSE : PASS_GATHER | PASS_CLOSE | PASS_OPEN;
         int bad;
         if (s->team == NULL) { /* one thread: one sweep, the same numbers */
-            bad = sweep_run(s, s->dt, mode, &rebuild);
+            bad = sweep_run(s, s->dt, last, &zeroed, &rebuild);
             if ((st = book_contact_pass(s, err, errlen)))
                 return st;
         } else {
+            zeroed = 0;
             if ((st = run_contact_pass(s, s->dt, err, errlen)))
                 return st;
             bad = particle_pass_run(s, mode, &rebuild);

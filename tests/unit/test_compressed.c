@@ -364,10 +364,14 @@ TEST(a_compressed_scene_decodes_encodes_and_collides)
 }
 
 /* Measured with this program's run_pinned linked against main's
- * libdustcore before issue 24 (commit 0abc4d2). */
-#define PINNED_CPE 0x6671719a56437b21ull
-#define PINNED_BPCA 0xea847590eb0e0666ull
-#define PINNED_BCCA 0xfff5a4e37566fb8bull
+ * libdustcore before issue 24 (commit 0abc4d2): 6671719a56437b21,
+ * ea847590eb0e0666, fff5a4e37566fb8b.  Pinned again when the engine came to
+ * sum each particle's slots in slot order (the slots where it is j first;
+ * issue 22, docs/performance.md "Slot outputs added in slot order"), which
+ * moves results at round-off; nothing of the set-up changed then. */
+#define PINNED_CPE 0x68d5a332ed20446aull
+#define PINNED_BPCA 0x59599b6be1b49631ull
+#define PINNED_BCCA 0xc60054e9e8bb9d39ull
 
 static uint64_t run_pinned(const char *method)
 {
@@ -394,11 +398,20 @@ static uint64_t run_pinned(const char *method)
     return h;
 }
 
+static int pinned_is(const char *method, uint64_t want)
+{
+    uint64_t got = run_pinned(method);
+    if (got != want)
+        fprintf(stderr, "%s: state hash %016llx, pinned %016llx\n", method, (unsigned long long)got,
+                (unsigned long long)want);
+    return got == want;
+}
+
 TEST(scenes_without_the_new_keys_are_unchanged)
 {
-    CHECK(run_pinned("cpe") == PINNED_CPE);
-    CHECK(run_pinned("bpca") == PINNED_BPCA);
-    CHECK(run_pinned("bcca") == PINNED_BCCA);
+    CHECK(pinned_is("cpe", PINNED_CPE));
+    CHECK(pinned_is("bpca", PINNED_BPCA));
+    CHECK(pinned_is("bcca", PINNED_BCCA));
     const char *js = "{\"setup\": {\"kind\": \"collision\", \"relative_velocity\": 5,"
                      " \"aggregate\": {\"method\": \"bpca\", \"n_particles\": 64}}}";
     dust_scene sc;

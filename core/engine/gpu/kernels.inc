@@ -118,7 +118,8 @@ GPU_KERNEL(k_kick_drift)
     d->d2[p] = isfinite(d2) ? d2 : INFINITY;
 }
 
-/* Gathers the slot forces of particle p in slot order, then the closing
+/* Gathers the slot forces of particle p in slot order (the slots where it
+ * is j, then its own), then the closing
  * half kick (the CPU engine's gather and PASS_CLOSE, engine/contact_pass.c). */
 GPU_KERNEL(k_gather)
 {
@@ -126,30 +127,30 @@ GPU_KERNEL(k_gather)
     const int64_t ss = d->ss;
     const double *sf = d->sf, *sti = d->sti, *stj = d->stj;
     double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-    for (int32_t k = d->start[p]; k < d->start[p + 1]; k++) {
-        F[0] += sf[k];
-        F[1] += sf[ss + k];
-        F[2] += sf[2 * ss + k];
-    }
     for (int32_t r = d->rev_start[p]; r < d->rev_start[p + 1]; r++) {
         int64_t k = d->rev_slot[r];
         F[0] -= sf[k];
         F[1] -= sf[ss + k];
         F[2] -= sf[2 * ss + k];
     }
+    for (int32_t k = d->start[p]; k < d->start[p + 1]; k++) {
+        F[0] += sf[k];
+        F[1] += sf[ss + k];
+        F[2] += sf[2 * ss + k];
+    }
     for (int c = 0; c < 3; c++)
         d->f[3 * p + c] = F[c];
     if (d->torque) {
-        for (int32_t k = d->start[p]; k < d->start[p + 1]; k++) {
-            M[0] += sti[k];
-            M[1] += sti[ss + k];
-            M[2] += sti[2 * ss + k];
-        }
         for (int32_t r = d->rev_start[p]; r < d->rev_start[p + 1]; r++) {
             int64_t k = d->rev_slot[r];
             M[0] += stj[k];
             M[1] += stj[ss + k];
             M[2] += stj[2 * ss + k];
+        }
+        for (int32_t k = d->start[p]; k < d->start[p + 1]; k++) {
+            M[0] += sti[k];
+            M[1] += sti[ss + k];
+            M[2] += sti[2 * ss + k];
         }
         for (int c = 0; c < 3; c++)
             d->t[3 * p + c] = M[c];
