@@ -6,8 +6,8 @@
  * twisting history, viscous damping) exported at a step while contacts are
  * created and broken, a simulation imported from the export -- with another
  * thread count -- ends after further steps in exactly the state (memcmp of
- * positions, velocities, spins, forces, torques, every contact's history,
- * energies and counters) of the run that never stopped; the content hash is
+ * positions, velocities, spins, forces, torques, every contact's history
+ * and outputs, energies and counters) of the run that never stopped; the content hash is
  * stable, changes with any bit, and a damaged state is refused.
  */
 #include <stdlib.h>
@@ -87,6 +87,18 @@ static void continuation(const char *damping)
     CHECK(dust_sim_export(ref, &sr) == DUST_OK);
     CHECK(dust_sim_export(b, &sb) == DUST_OK);
     CHECK(states_equal(&sr, &sb));
+    /* the per-contact outputs too: on one thread the contact pass adds the
+     * slot forces into the sums and stores them only on the last step of a
+     * call; on the team it stores them for the gather */
+    size_t nct = dust_sim_contacts(ref, NULL, 0), bad_ci = 0;
+    CHECK(nct > 0 && nct == dust_sim_contacts(b, NULL, 0));
+    for (size_t q = 0; q < nct; q++) {
+        dust_contact_info ca, cb;
+        if (dust_sim_contact_info(ref, q, &ca) != DUST_OK || dust_sim_contact_info(b, q, &cb) != DUST_OK ||
+            memcmp(&ca, &cb, sizeof ca) != 0)
+            bad_ci++;
+    }
+    CHECK(bad_ci == 0);
     dust_energy er, eb;
     dust_sim_energy(ref, &er);
     dust_sim_energy(b, &eb);
