@@ -57,7 +57,7 @@
 #define THROTTLE_WINDOW 16       /* steps per measurement */
 #define THROTTLE_PERIOD_MIN 32   /* windows between probes: 512 steps ... */
 #define THROTTLE_PERIOD_MAX 1024 /* ... up to 16384 steps while the choice holds */
-#define THROTTLE_PROBE 2         /* windows per probe; the first (warming up) is not counted */
+#define THROTTLE_PROBE 1         /* windows per probe, the last one measured */
 
 static void throttle_reset(struct dust_sim *s, int fixed);
 
@@ -699,9 +699,12 @@ static void throttle_use(struct dust_sim *s, int team)
 /* The throttle from the start: with fixed threads (or no team) the team
  * whenever there is one; else it starts on one thread and probes the team
  * at once -- one window to warm up, one measured window of one thread, then
- * the team's probe (a window to warm up, one measured) and the choice, so a
- * busy machine costs the team's slower steps for two windows, not for the
- * THROTTLE_PERIOD_MIN windows before a first probe. */
+ * the team's probe (one measured window) and the choice, so a busy machine
+ * costs the team's slower steps for one window, not for the
+ * THROTTLE_PERIOD_MIN windows before a first probe.  (A probe had a window
+ * to warm up as well until the one-thread step got faster than the team's
+ * per thread; beside a CPU-bound process that second window cost 2-4 % of a
+ * 1000-step run: docs/performance.md.) */
 static void throttle_reset(struct dust_sim *s, int fixed)
 {
     sim_throttle *t = &s->thr;
@@ -717,8 +720,8 @@ static void throttle_reset(struct dust_sim *s, int fixed)
 }
 
 /* Books one step's wall time; at the end of a window, probes or decides.  A
- * probe switches to the other mode for THROTTLE_PROBE windows; then the
- * faster mode is kept (the team must be 5 % slower to lose it), and the next
+ * probe switches to the other mode for THROTTLE_PROBE windows, the last of
+ * them measured; then the faster mode is kept (the team must be 5 % slower to lose it), and the next
  * probe comes twice as late if the choice did not change, soonest if it did
  * or if the team suddenly got 50 % slower. */
 static void throttle_step(struct dust_sim *s, double secs)
@@ -735,10 +738,9 @@ static void throttle_step(struct dust_sim *s, double secs)
         return;
     }
     if (t->probe > 0) {
-        if (t->probe-- < THROTTLE_PROBE)
-            t->ema[t->cur] = w; /* the probe's second window */
-        if (t->probe > 0)
+        if (--t->probe > 0)
             return;
+        t->ema[t->cur] = w; /* the probe's last window */
         int best = t->ema[0] < 0.95 * t->ema[1] ? 0 : 1;
         t->period = best == t->home ? (t->period < THROTTLE_PERIOD_MAX ? 2 * t->period : THROTTLE_PERIOD_MAX)
                                     : THROTTLE_PERIOD_MIN;

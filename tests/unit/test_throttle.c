@@ -119,8 +119,8 @@ TEST(switching_mid_run_changes_nothing)
 }
 
 /* The start needs no timing to check: the throttle begins on one thread
- * (a window to warm up, one measured) and then probes the team (two
- * windows), so by the end of the fourth window it has chosen; before, it
+ * (a window to warm up, one measured) and then probes the team (one
+ * window), so by the end of the third window it has chosen; before, it
  * began on the team and probed one thread only after THROTTLE_PERIOD_MIN
  * windows, which on a busy machine cost the team's slow steps all that
  * while (bench/shared_machine.sh: the first 2-thread round lost). */
@@ -135,9 +135,10 @@ TEST(starts_on_one_thread_and_probes_the_team_at_once)
     CHECK(pu_step(s, (int)(2 * window)) == 0);
     CHECK(dust_sim_solo_steps(s) == 2 * window); /* both windows on one thread */
     CHECK(s->thr.cur == 1 && s->thr.probe > 0);  /* now probing the team */
-    CHECK(pu_step(s, (int)(2 * window)) == 0);
+    CHECK(pu_step(s, (int)window) == 0);
     CHECK(dust_sim_solo_steps(s) == 2 * window);
     CHECK(s->thr.probe == 0 && s->thr.since == 0); /* chosen, whichever was faster */
+    CHECK(s->thr.ema[0] > 0.0 && s->thr.ema[1] > 0.0); /* both measured */
     CHECK(s->team == (s->thr.home ? s->pool : NULL));
     /* fixed threads: the team from the first step */
     dust_sim_set_fixed_threads(s, 1);
