@@ -35,6 +35,10 @@
  *      that are not events;
  *   P4 in slot order: events through slot_update(), the others book their
  *      damping work and count.
+ * Both paths leave a slot's force and torques in the sub-block's scratch;
+ * the output stage then stores them into the per-slot outputs for the
+ * gather (CP_STORE) or adds them, in slot order, into the particles' sums
+ * (CP_ADD, one thread: engine/layout.h).
  * The loops use the same inline helpers in the same order as slot_update(),
  * with every quotient formed and then selected rather than branched around,
  * so a slot gets bitwise the same numbers on either path and at any vector

@@ -721,9 +721,9 @@ static void throttle_reset(struct dust_sim *s, int fixed)
 
 /* Books one step's wall time; at the end of a window, probes or decides.  A
  * probe switches to the other mode for THROTTLE_PROBE windows, the last of
- * them measured; then the faster mode is kept (the team must be 5 % slower to lose it), and the next
- * probe comes twice as late if the choice did not change, soonest if it did
- * or if the team suddenly got 50 % slower. */
+ * them measured; then the faster mode is kept (the team must be 5 % slower
+ * to lose it), and the next probe comes twice as late if the choice did not
+ * change, soonest if it did or if the team suddenly got 50 % slower. */
 static void throttle_step(struct dust_sim *s, double secs)
 {
     sim_throttle *t = &s->thr;
