@@ -497,6 +497,45 @@ static inline __attribute__((always_inline)) void outputs_stage(struct dust_sim 
             }
         }
     }
+    if (out & CP_SPLIT) {
+        /* a team's domain (sim.c, team_sweep_run): add into the sums of its
+         * interior particles, store the slot for the gather of a boundary one */
+        double *f = s->f, *t = s->t;
+        const uint8_t *bnd = s->bnd;
+        const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
+        for (size_t q = 0; q < nq; q++) {
+            size_t i = (size_t)si[q], j = (size_t)sj[q];
+            int bi = bnd[i], bj = bnd[j];
+            if (!bi) {
+                f[3 * i] += o[0][q];
+                f[3 * i + 1] += o[1][q];
+                f[3 * i + 2] += o[2][q];
+                if (TORQUE) {
+                    t[3 * i] += o[3][q];
+                    t[3 * i + 1] += o[4][q];
+                    t[3 * i + 2] += o[5][q];
+                }
+            }
+            if (!bj) {
+                f[3 * j] -= o[0][q];
+                f[3 * j + 1] -= o[1][q];
+                f[3 * j + 2] -= o[2][q];
+                if (TORQUE) {
+                    t[3 * j] += o[6][q];
+                    t[3 * j + 1] += o[7][q];
+                    t[3 * j + 2] += o[8][q];
+                }
+            }
+            if (bi | bj)
+                for (int c = 0; c < 3; c++) {
+                    s->sf[c * st + k0 + q] = o[c][q];
+                    if (TORQUE) {
+                        s->sti[c * st + k0 + q] = o[3 + c][q];
+                        s->stj[c * st + k0 + q] = o[6 + c][q];
+                    }
+                }
+        }
+    }
     if (out & CP_ADD) {
         double *f = s->f, *t = s->t;
         const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
@@ -615,15 +654,15 @@ static inline __attribute__((always_inline)) void gather_range(struct dust_sim *
 static NO_VECTORISE void gather_range_force(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 0); }
 static NO_VECTORISE void gather_range_torque(struct dust_sim *s, size_t p0, size_t p1) { gather_range(s, p0, p1, 1); }
 
-/* One chunk of a particle pass (the modes: engine/layout.h).  The gather sums
+/* A particle pass over p0 .. p1 - 1 (the modes: engine/layout.h); returns
+ * its flags (PART_BAD_KICK, PART_BAD_DRIFT, PART_MOVED).  The gather sums
  * each particle's slots in fixed order (those where it is j, then its own,
  * each in slot order); the kicks and the drift are a loop over the chunk's
  * particles that the compiler vectorises; it also flags a particle that moved
  * more than skin/2 since the neighbour build. */
-static inline __attribute__((always_inline)) void particle_chunk(struct dust_sim *s, size_t c, const int MODE,
-                                                                 const int TORQUE)
+static inline __attribute__((always_inline)) int particle_range(struct dust_sim *s, size_t p0, size_t p1,
+                                                                const int MODE, const int TORQUE)
 {
-    const size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
     const double dt = s->dt, hdt = 0.5 * s->dt;
     double *f = s->f, *t = s->t, *x = s->x, *v = s->v, *w = s->w;
     if (MODE & PASS_GATHER)
@@ -684,12 +723,14 @@ static inline __attribute__((always_inline)) void particle_chunk(struct dust_sim
             }
         }
     }
-    s->chunk_moved[c] = moved > 0;
-    s->chunk_bad[c] = (int)bad;
+    return (int)bad | (moved > 0 ? PART_MOVED : 0);
 }
 
 #define PCHUNK(MODE, TQ)                                                                                         \
-    static void pchunk_##MODE##TQ(struct dust_sim *s, size_t c) { particle_chunk(s, c, MODE, TQ); }
+    static int pchunk_##MODE##TQ(struct dust_sim *s, size_t p0, size_t p1)                                      \
+    {                                                                                                            \
+        return particle_range(s, p0, p1, MODE, TQ);                                                              \
+    }
 #define PCHUNK_M(MODE) PCHUNK(MODE, 0) PCHUNK(MODE, 1)
 PCHUNK_M(1)  /* PASS_GATHER */
 PCHUNK_M(2)  /* PASS_CLOSE (the sums added by the contact pass) */
@@ -697,14 +738,14 @@ PCHUNK_M(3)  /* PASS_GATHER | PASS_CLOSE */
 PCHUNK_M(4)  /* PASS_OPEN */
 PCHUNK_M(7)  /* PASS_GATHER | PASS_CLOSE | PASS_OPEN */
 PCHUNK_M(14) /* PASS_CLOSE | PASS_OPEN | PASS_ZERO */
+PCHUNK_M(15) /* PASS_GATHER | PASS_CLOSE | PASS_OPEN | PASS_ZERO */
 
-static void particle_chunk_any(struct dust_sim *s, size_t c, int mode)
+static int particle_range_any(struct dust_sim *s, size_t p0, size_t p1, int mode)
 {
     int tq = (s->flags & EFFECT_TORQUE) != 0;
 #define PCASE(MODE)                                                                                              \
     case MODE:                                                                                                   \
-        (tq ? pchunk_##MODE##1 : pchunk_##MODE##0)(s, c);                                                        \
-        break;
+        return (tq ? pchunk_##MODE##1 : pchunk_##MODE##0)(s, p0, p1);
     switch (mode) {
         PCASE(1)
         PCASE(2)
@@ -712,12 +753,13 @@ static void particle_chunk_any(struct dust_sim *s, size_t c, int mode)
         PCASE(4)
         PCASE(7)
         PCASE(14)
+        PCASE(15)
     default:
-        break;
+        return 0;
     }
 #undef PCASE
 }
-const particle_chunk_fn KERNELS_PARTICLES(KERNELS_ISA) = particle_chunk_any;
+const particle_range_fn KERNELS_PARTICLES(KERNELS_ISA) = particle_range_any;
 
 /* One function per combination of effects: the pass runs a range of blocks
  * on the simulation's team (pool.h), each block's sums into its own
@@ -748,7 +790,7 @@ typedef struct kernel_pass {
     {                                                                                                            \
         kernel_pass kp = {s, dt_book, acc, b0, out};                                                             \
         if (b1 > b0)                                                                                             \
-            pool_for(s->team, b1 - b0, block_##N##D##S##R##T, &kp);                                              \
+            pool_for((out & CP_INLINE) ? NULL : s->team, b1 - b0, block_##N##D##S##R##T, &kp);                   \
     }
 #define PASS_T(N, D, S, R) PASS(N, D, S, R, 0) PASS(N, D, S, R, 1)
 #define PASS_R(N, D, S) PASS_T(N, D, S, 0) PASS_T(N, D, S, 1)

@@ -9,10 +9,10 @@
 #include <string.h>
 
 extern const kernels_table kernels_table_baseline;
-extern const particle_chunk_fn kernels_particles_baseline;
+extern const particle_range_fn kernels_particles_baseline;
 #if defined(DUST_KERNELS_X86)
 extern const kernels_table kernels_table_avx2, kernels_table_avx512;
-extern const particle_chunk_fn kernels_particles_avx2, kernels_particles_avx512;
+extern const particle_range_fn kernels_particles_avx2, kernels_particles_avx512;
 #endif
 
 const char *kernels_isa_name(kernels_isa isa)
@@ -106,7 +106,7 @@ contact_pass_fn kernels_select(kernels_isa isa, int normal, int damping, int sli
     return f ? f : kernels_table_baseline[normal][damping][sliding][rolling][twisting];
 }
 
-particle_chunk_fn kernels_select_particles(kernels_isa isa)
+particle_range_fn kernels_select_particles(kernels_isa isa)
 {
 #if defined(DUST_KERNELS_X86)
     if (isa == KERNELS_AVX2)

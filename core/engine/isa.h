@@ -27,8 +27,9 @@ struct block_acc;
  * CP_ADD: engine/layout.h); on the simulation's team, or inline without one. */
 typedef void (*contact_pass_fn)(struct dust_sim *s, double dt_book, struct block_acc *acc, size_t b0, size_t b1,
                                 int out);
-/* One chunk of a particle pass of the given mode (engine/layout.h). */
-typedef void (*particle_chunk_fn)(struct dust_sim *s, size_t chunk, int mode);
+/* A particle pass of the given mode over the particles [p0, p1)
+ * (engine/layout.h); returns its flags (PART_*). */
+typedef int (*particle_range_fn)(struct dust_sim *s, size_t p0, size_t p1, int mode);
 
 typedef enum kernels_isa {
     KERNELS_REFERENCE, /* the per-slot path for every slot (no vector loops) */
@@ -59,5 +60,5 @@ int kernels_isa_choose(kernels_isa *out, char *err, size_t errlen);
 contact_pass_fn kernels_select(kernels_isa isa, int normal, int damping, int sliding, int rolling, int twisting);
 
 /* The particle passes at a level. */
-particle_chunk_fn kernels_select_particles(kernels_isa isa);
+particle_range_fn kernels_select_particles(kernels_isa isa);
 #endif

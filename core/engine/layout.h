@@ -60,6 +60,9 @@
  * rotation matrix, the displacement since the neighbour build; PASS_ZERO
  * zeroes f and t once read, for the next contact pass to add into. */
 enum { PASS_GATHER = 1, PASS_CLOSE = 2, PASS_OPEN = 4, PASS_ZERO = 8 };
+/* What a particle pass reports: a non-finite value after the closing kick
+ * or after the drift; a particle moved more than skin/2 since the build. */
+enum { PART_BAD_KICK = 1, PART_BAD_DRIFT = 2, PART_MOVED = 4 };
 
 /* Where the contact pass puts each slot's force and torques: CP_STORE into
  * the per-slot outputs sf, sti, stj (read by the gather, and by
@@ -68,7 +71,11 @@ enum { PASS_GATHER = 1, PASS_CLOSE = 2, PASS_OPEN = 4, PASS_ZERO = 8 };
  * engine/contact_pass.c) without writing and reading back the 72 bytes of
  * outputs per slot.  CP_ADD needs f and t zero before, and the slots in slot
  * order: one thread. */
-enum { CP_STORE = 1, CP_ADD = 2 };
+enum { CP_STORE = 1, CP_ADD = 2, CP_SPLIT = 4, CP_INLINE = 8 };
+/* CP_SPLIT is CP_ADD for one domain of a team (sim.c, team_sweep_run): the
+ * sums of the domain's interior particles are added to, and a slot with a
+ * boundary particle (bnd) is stored for its gather.  CP_INLINE runs the
+ * pass on the calling thread, not on the team. */
 
 /* Below this many particles the passes run on one thread even when more are
  * configured: a step then takes tens of microseconds, less than the cost of
@@ -133,7 +140,7 @@ struct dust_sim {
     double radius[DUST_MAX_MATERIALS];
     pair_kernel pk[DUST_MAX_MATERIALS * DUST_MAX_MATERIALS];
     contact_pass_fn contact_pass;
-    particle_chunk_fn particle_chunk; /* the particle passes at the same level */
+    particle_range_fn particle_range; /* the particle passes at the same level */
     kernels_isa isa;          /* the compilation of the contact pass it runs (engine/isa.h) */
 
     /* clock */
@@ -159,6 +166,17 @@ struct dust_sim {
     double *sf, *sti, *stj;   /* outputs: force on i, torque on i, torque on j */
     int32_t *rev_start;       /* n + 1: slots in which particle p is j */
     int32_t *rev_slot;
+    int64_t nlist_gen;        /* neighbour builds of this object (not part of the state) */
+
+    /* a team's domains for adding slot outputs into the sums (sim.c,
+     * team_sweep_run), valid while dom_gen == nlist_gen */
+    int n_dom;                /* domains: the team's threads */
+    int64_t dom_gen;
+    size_t *dom_b, *dom_p;    /* n_dom + 1: first block and first particle of each */
+    uint8_t *bnd;             /* n: 1 for a boundary particle (slots in two domains) */
+    int32_t *bnd_list;        /* the boundary particles, ascending */
+    size_t n_bnd;
+    int *dom_flags;           /* n_dom + BND_GROUPS: PART_* of each task */
 
     /* bookkeeping */
     block_acc *blocks;

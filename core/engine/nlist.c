@@ -523,6 +523,7 @@ dust_status nlist_build(struct dust_sim *s, char *err, size_t errlen)
     s->stride = nw.stride;
     memcpy(s->x_ref, s->x, 3 * n * sizeof(double));
     s->cnt.nlist_builds++;
+    s->nlist_gen++;
 
     size_t nb = (m + SIM_BLOCK - 1) / SIM_BLOCK + 1;
     if (nb > s->cap_blocks) {

@@ -244,10 +244,19 @@ typedef struct particle_pass {
 
 static size_t particle_chunks(const struct dust_sim *s) { return (s->n + SIM_PARTICLE_CHUNK - 1) / SIM_PARTICLE_CHUNK; }
 
+/* Chunk c of a particle pass, its flags into chunk_bad and chunk_moved. */
+static void particle_chunk_run(struct dust_sim *s, size_t c, int mode)
+{
+    size_t p0 = c * SIM_PARTICLE_CHUNK, p1 = p0 + SIM_PARTICLE_CHUNK < s->n ? p0 + SIM_PARTICLE_CHUNK : s->n;
+    int fl = s->particle_range(s, p0, p1, mode);
+    s->chunk_bad[c] = fl & (PART_BAD_KICK | PART_BAD_DRIFT);
+    s->chunk_moved[c] = (fl & PART_MOVED) != 0;
+}
+
 static void particle_pass_chunk(void *ctx, size_t c)
 {
     const particle_pass *pp = ctx;
-    pp->s->particle_chunk(pp->s, c, pp->mode);
+    particle_chunk_run(pp->s, c, pp->mode);
 }
 
 /* Runs a particle pass; returns its flags of non-finite values (bit 0: the
@@ -311,7 +320,7 @@ static int sweep_run(struct dust_sim *s, double dt_book, int last, int *zeroed, 
             s->contact_pass(s, dt_book, s->blocks, b, b1, out);
             b = b1;
         }
-        s->particle_chunk(s, c, mode);
+        particle_chunk_run(s, c, mode);
         bad |= s->chunk_bad[c];
         moved |= s->chunk_moved[c];
     }
@@ -321,6 +330,157 @@ static int sweep_run(struct dust_sim *s, double dt_book, int last, int *zeroed, 
     if (rebuild)
         *rebuild = moved;
     return bad;
+}
+
+/* The same on a team (team_sweep_run), for a step that does not end the
+ * call.  The slot blocks are cut into one contiguous range per thread, a
+ * domain, and the particles follow their rows: domain t holds the
+ * particles whose rows start in its blocks.  A particle is interior to its
+ * domain when all of its slots (its row and the slots where it is j) lie in
+ * the domain's blocks, else it is a boundary particle.  Phase 1, one task
+ * per domain: the domain's blocks in order, as the one-thread sweep does
+ * (CP_SPLIT: the slots' outputs are added into the sums of interior
+ * particles and stored where a boundary particle is involved), and after
+ * the blocks up to the end of each run of rows the kicks and drift of its
+ * interior particles.  Each interior particle's sums get every addition of
+ * its slots in slot order, on one thread; no other domain reads or adds to
+ * it, and nothing in its own domain reads it after its kick.  Phase 2,
+ * once every domain is done: the boundary particles, each gathered in slot
+ * order from the stored outputs, kicked and drifted.  So every particle
+ * gets its slots' additions in slot order (the gather's and the one-thread
+ * sweep's) and every slot block is run whole by one thread: the same bits
+ * for any thread count, and the boundary particles -- a lattice layer or
+ * so at each of the few cuts -- are all that still go through the stored
+ * outputs and the gather. */
+#define BND_GROUP 256 /* boundary particles per task of phase 2 */
+
+/* Cuts the domains for the current neighbour list; 0, or -1 when out of
+ * memory (the caller then runs the two passes). */
+static int domains_build(struct dust_sim *s)
+{
+    if (s->dom_gen == s->nlist_gen && s->dom_b)
+        return 0;
+    const int T = s->threads;
+    const size_t n = s->n, nb = slot_blocks(s);
+    if (!s->dom_b) {
+        s->dom_b = malloc((size_t)(T + 1) * sizeof *s->dom_b);
+        s->dom_p = malloc((size_t)(T + 1) * sizeof *s->dom_p);
+        s->bnd = malloc(n);
+        s->bnd_list = malloc(n * sizeof *s->bnd_list);
+        s->dom_flags = malloc(((size_t)T + n / BND_GROUP + 1) * sizeof *s->dom_flags);
+        if (!s->dom_b || !s->dom_p || !s->bnd || !s->bnd_list || !s->dom_flags) {
+            free(s->dom_b), free(s->dom_p), free(s->bnd), free(s->bnd_list), free(s->dom_flags);
+            s->dom_b = s->dom_p = NULL, s->bnd = NULL, s->bnd_list = NULL, s->dom_flags = NULL;
+            return -1;
+        }
+        s->n_dom = T;
+    }
+    const int32_t *start = s->slot_start;
+    size_t p = 0;
+    for (int t = 0; t <= T; t++) {
+        s->dom_b[t] = nb * (size_t)t / (size_t)T;
+        size_t first = s->dom_b[t] * SIM_BLOCK;
+        while (p < n && (size_t)start[p] < first)
+            p++;
+        s->dom_p[t] = t == 0 ? 0 : (t == T ? n : p);
+    }
+    s->n_bnd = 0;
+    for (int t = 0; t < T; t++) {
+        size_t lo = s->dom_b[t] * SIM_BLOCK, hi = s->dom_b[t + 1] * SIM_BLOCK;
+        for (size_t q = s->dom_p[t]; q < s->dom_p[t + 1]; q++) {
+            int32_t r0 = s->rev_start[q], r1 = s->rev_start[q + 1];
+            int b = (size_t)start[q + 1] > hi || (r1 > r0 && (size_t)s->rev_slot[r0] < lo);
+            s->bnd[q] = (uint8_t)b;
+            if (b)
+                s->bnd_list[s->n_bnd++] = (int32_t)q;
+        }
+    }
+    s->dom_gen = s->nlist_gen;
+    return 0;
+}
+
+typedef struct team_sweep {
+    struct dust_sim *s;
+    double dt_book;
+} team_sweep;
+
+/* Phase 1 for domain t. */
+static void domain_task(void *ctx, size_t t)
+{
+    const team_sweep *ts = ctx;
+    struct dust_sim *s = ts->s;
+    const size_t bB = s->dom_b[t + 1], pB = s->dom_p[t + 1];
+    const int mode = PASS_CLOSE | PASS_OPEN | PASS_ZERO, out = CP_SPLIT | CP_INLINE;
+    size_t b = s->dom_b[t];
+    int fl = 0;
+    for (size_t q0 = s->dom_p[t]; q0 < pB; q0 += SIM_PARTICLE_CHUNK) {
+        size_t q1 = q0 + SIM_PARTICLE_CHUNK < pB ? q0 + SIM_PARTICLE_CHUNK : pB;
+        size_t b1 = ((size_t)s->slot_start[q1] + SIM_BLOCK - 1) / SIM_BLOCK;
+        if (b1 > bB)
+            b1 = bB;
+        if (b1 > b) {
+            s->contact_pass(s, ts->dt_book, s->blocks, b, b1, out);
+            b = b1;
+        }
+        for (size_t r = q0; r < q1;) { /* the runs of interior particles */
+            while (r < q1 && s->bnd[r])
+                r++;
+            size_t e = r;
+            while (e < q1 && !s->bnd[e])
+                e++;
+            if (e > r)
+                fl |= s->particle_range(s, r, e, mode);
+            r = e;
+        }
+    }
+    if (b < bB)
+        s->contact_pass(s, ts->dt_book, s->blocks, b, bB, out);
+    s->dom_flags[t] = fl;
+}
+
+/* Phase 2 for the boundary particles of group g, by runs of consecutive ones. */
+static void boundary_task(void *ctx, size_t g)
+{
+    struct dust_sim *s = ((const team_sweep *)ctx)->s;
+    const int mode = PASS_GATHER | PASS_CLOSE | PASS_OPEN | PASS_ZERO;
+    size_t a = g * BND_GROUP, z = a + BND_GROUP < s->n_bnd ? a + BND_GROUP : s->n_bnd;
+    int fl = 0;
+    while (a < z) {
+        size_t e = a + 1;
+        while (e < z && s->bnd_list[e] == s->bnd_list[e - 1] + 1)
+            e++;
+        fl |= s->particle_range(s, (size_t)s->bnd_list[a], (size_t)s->bnd_list[e - 1] + 1, mode);
+        a = e;
+    }
+    s->dom_flags[(size_t)s->n_dom + g] = fl;
+}
+
+/* The team's step that does not end the call (above): f and t must be zero
+ * on entry when *zeroed is set, else they are zeroed here; they are zero
+ * after it (*zeroed set).  Returns what particle_pass_run returns, or -1
+ * (nothing done) when the domains could not be cut. */
+static int team_sweep_run(struct dust_sim *s, double dt_book, int *zeroed, int *rebuild)
+{
+    if (domains_build(s))
+        return -1;
+    int torque = (s->flags & EFFECT_TORQUE) != 0;
+    if (!*zeroed) {
+        memset(s->f, 0, 3 * s->n * sizeof *s->f);
+        if (torque)
+            memset(s->t, 0, 3 * s->n * sizeof *s->t);
+    }
+    *zeroed = 0;
+    team_sweep ts = {s, dt_book};
+    pool_for(s->team, (size_t)s->n_dom, domain_task, &ts);
+    size_t groups = (s->n_bnd + BND_GROUP - 1) / BND_GROUP;
+    pool_for(s->team, groups, boundary_task, &ts);
+    int fl = 0;
+    for (size_t k = 0; k < (size_t)s->n_dom + groups; k++)
+        fl |= s->dom_flags[k];
+    *zeroed = 1;
+    if (rebuild)
+        *rebuild = (fl & PART_MOVED) != 0;
+    return fl & (PART_BAD_KICK | PART_BAD_DRIFT);
 }
 
 /* Checks the configuration of sys and p, allocates the simulation and copies
@@ -405,7 +565,8 @@ dust_status sim_create(struct dust_sim **out, const dust_system *sys, const dust
     }
     s->contact_pass =
         kernels_select(s->isa, s->id_normal, s->id_damping, s->id_sliding, s->id_rolling, s->id_twisting);
-    s->particle_chunk = kernels_select_particles(s->isa);
+    s->particle_range = kernels_select_particles(s->isa);
+    s->dom_gen = -1;
     s->threads = p->threads > 0 ? p->threads : 1;
     s->creation = p->creation;
     s->parallel = s->threads > 1 && sys->n >= (p->parallel_min ? p->parallel_min : SIM_PARALLEL_MIN);
@@ -651,6 +812,11 @@ void dust_sim_destroy(dust_sim **sp)
     pool_destroy(&s->pool);
     free(s->chunk_moved);
     free(s->chunk_bad);
+    free(s->dom_b);
+    free(s->dom_p);
+    free(s->bnd);
+    free(s->bnd_list);
+    free(s->dom_flags);
     free(s->x);
     free(s->v);
     free(s->w);
@@ -803,6 +969,10 @@ dust_status dust_sim_step(dust_sim *s, int64_t nsteps, char *err, size_t errlen)
         int bad;
         if (s->team == NULL) { /* one thread: one sweep, the same numbers */
             bad = sweep_run(s, s->dt, last, &zeroed, &rebuild);
+            if ((st = book_contact_pass(s, err, errlen)))
+                return st;
+        } else if (!last && (bad = team_sweep_run(s, s->dt, &zeroed, &rebuild)) >= 0) {
+            /* the team: the same sweep by domains */
             if ((st = book_contact_pass(s, err, errlen)))
                 return st;
         } else {
