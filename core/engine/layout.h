@@ -28,15 +28,16 @@
  * a[c * stride + k] (slot_load3/slot_store3), so the contact pass reads and
  * writes each component of consecutive slots with unit stride.
  *
- * Forces: on a team the contact pass writes each slot's force on i and
- * torques on i and j into per-slot outputs; the particle pass then gathers,
- * for each particle, the slots where it is j (reverse index, in slot order)
- * and then its own slots (as i) in order -- that is, all of its slots in
- * slot order.  On one thread the contact pass adds the outputs into the
- * particles' sums directly, slot by slot in slot order (CP_ADD below): the
- * same additions in the same order.  Every sum has a fixed order,
- * independent of the thread count: results are bitwise identical for any
- * thread count.
+ * Forces: the contact pass can write each slot's force on i and torques on
+ * i and j into per-slot outputs; the particle pass then gathers, for each
+ * particle, the slots where it is j (reverse index, in slot order) and then
+ * its own slots (as i) in order -- that is, all of its slots in slot order.
+ * In most steps the contact pass instead adds the outputs into the
+ * particles' sums directly, slot by slot in slot order (CP_ADD below, one
+ * thread; on a team CP_SPLIT, by domains, with only the particles on a
+ * domain's boundary gathered): the same additions in the same order.  Every
+ * sum has a fixed order, independent of the thread count: results are
+ * bitwise identical for any thread count.
  * Scalar sums over contacts (booked energies, counters) go through fixed
  * blocks of SIM_BLOCK slots, summed serially in block order.
  */
@@ -70,7 +71,7 @@ enum { PART_BAD_KICK = 1, PART_BAD_DRIFT = 2, PART_MOVED = 4 };
  * slot by slot in slot order, which gives the gather's bits (its order:
  * engine/contact_pass.c) without writing and reading back the 72 bytes of
  * outputs per slot.  CP_ADD needs f and t zero before, and the slots in slot
- * order: one thread. */
+ * order: one thread (sim.c, sweep_run). */
 enum { CP_STORE = 1, CP_ADD = 2, CP_SPLIT = 4, CP_INLINE = 8 };
 /* CP_SPLIT is CP_ADD for one domain of a team (sim.c, team_sweep_run): the
  * sums of the domain's interior particles are added to, and a slot with a

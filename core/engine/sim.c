@@ -10,7 +10,8 @@
  *   [neighbour rebuild when a particle moved more than skin/2]
  *   contact pass        3.-6. pointers, lifecycle, inelastic corrections,
  *                          forces into per-slot outputs (engine/contact_pass.c),
- *                          or on one thread added into the particles' sums
+ *                          or added into the particles' sums in slot order
+ *                          (sweep_run, team_sweep_run)
  *   pass C (particles)  gather each particle's slot forces in fixed order
  *                       7. v += dt/2 F/m, omega += dt/2 M/I     (half kick)
  *
