@@ -95,6 +95,32 @@ static inline double approach_rate(const double *v, size_t i, size_t j, const do
              (v[3 * i + 2] - v[3 * j + 2]) * nc[2]);
 }
 
+/* Where within a page the scratch below starts.  The vector loops read and
+ * write its arrays (SUB doubles, 1 kB each) at the same index as the
+ * per-slot arrays, which start at (or 16 bytes past) a page boundary, and
+ * whose 3-vector components lie whole pages apart (nlist.c).  A load whose
+ * address matches that of an earlier store in bits 0-11 waits for the store
+ * ("4K aliasing"): a scratch at the same place within a page as the arrays
+ * made the pass up to a third slower, by where the stack happened to lie.
+ * Half a kilobyte away, no index near the one being stored aliases. */
+#define SCRATCH_PAGE_OFFSET 512u
+
+/* The same holds for the registers the vector loops spill to the stack:
+ * the block's worker runs in a frame moved to a fixed place within a page,
+ * FRAME_PAGE_OFFSET bytes above a page boundary (a stack allocation of the
+ * difference before the call), so its speed does not depend on where the
+ * stack lies -- which before depended on the length of the program's path
+ * and environment. */
+#ifndef FRAME_PAGE_OFFSET
+#define FRAME_PAGE_OFFSET 2048u
+#endif
+#define FRAME_PAGE_ALIGN()                                                                                       \
+    do {                                                                                                         \
+        volatile unsigned char *pad_ =                                                                           \
+            __builtin_alloca((((uintptr_t)__builtin_frame_address(0) - FRAME_PAGE_OFFSET) & 4095) + 16);         \
+        pad_[0] = 0;                                                                                             \
+    } while (0)
+
 /* Scratch of one sub-block of SUB slots (below): what P1 and P2 hand to P3
  * and P4, and every slot's outputs -- the force on i (rows 0-2), the torque
  * on i (3-5) and the torque on j (6-8) -- until the block's output stage
@@ -572,7 +598,9 @@ contact_block(struct dust_sim *s, double dt_book, block_acc *acc, size_t b, int 
     const size_t m = s->n_slots;
     const size_t k0 = b * SIM_BLOCK, k1 = k0 + SIM_BLOCK < m ? k0 + SIM_BLOCK : m;
     const int per_slot = s->isa == KERNELS_REFERENCE || s->n_materials != 1;
-    sub_scratch S;
+    unsigned char raw[sizeof(sub_scratch) + 4096];
+    sub_scratch *Sp = (sub_scratch *)(raw + ((SCRATCH_PAGE_OFFSET - (uintptr_t)raw) & 4095));
+#define S (*Sp)
     for (size_t kb = k0; kb < k1; kb += SUB) {
         size_t nq = k1 - kb < SUB ? k1 - kb : SUB;
         if (per_slot) {
@@ -593,6 +621,7 @@ contact_block(struct dust_sim *s, double dt_book, block_acc *acc, size_t b, int 
         }
         outputs_stage(s, kb, nq, S.out, out, TORQUE);
     }
+#undef S
     *acc = A;
 }
 
@@ -779,11 +808,15 @@ typedef struct kernel_pass {
     {                                                                                                            \
         slot_update(s, dt_book, k, acc, o, q, N, D, S, R, T);                                                    \
     }                                                                                                            \
-    static void block_##N##D##S##R##T(void *ctx, size_t b)                                                       \
+    static __attribute__((noinline)) void block_in_##N##D##S##R##T(const kernel_pass *kp, size_t b)             \
     {                                                                                                            \
-        const kernel_pass *kp = ctx;                                                                             \
         contact_block(kp->s, kp->dt_book, &kp->acc[kp->b0 + b], kp->b0 + b, kp->out, slot_##N##D##S##R##T, N, D, \
                       S, R, T);                                                                                  \
+    }                                                                                                            \
+    static void block_##N##D##S##R##T(void *ctx, size_t b)                                                       \
+    {                                                                                                            \
+        FRAME_PAGE_ALIGN();                                                                                      \
+        block_in_##N##D##S##R##T(ctx, b);                                                                        \
     }                                                                                                            \
     static void pass_##N##D##S##R##T(struct dust_sim *s, double dt_book, block_acc *acc, size_t b0, size_t b1,   \
                                      int out)                                                                    \

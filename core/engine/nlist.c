@@ -99,7 +99,11 @@ static void slot_arrays_free(slot_arrays *a)
 static int slot_arrays_alloc(slot_arrays *a, size_t m, unsigned flags, int jkr)
 {
     memset(a, 0, sizeof *a);
-    size_t mm = (m + 8) & ~(size_t)7; /* > m, a multiple of 8 doubles */
+    /* > m, a multiple of 512: the components of a 3-vector then lie whole
+     * pages apart (a multiple of 4096 bytes), at the same place within a page
+     * as every other per-slot array, which the contact pass's scratch avoids
+     * (SCRATCH_PAGE_OFFSET, engine/contact_pass.c) */
+    size_t mm = (m + 512) & ~(size_t)511;
     a->stride = mm;
     a->si = engine_malloc(mm, sizeof *a->si);
     a->sj = engine_malloc(mm, sizeof *a->sj);
