@@ -111,9 +111,7 @@ static inline double approach_rate(const double *v, size_t i, size_t j, const do
  * difference before the call), so its speed does not depend on where the
  * stack lies -- which before depended on the length of the program's path
  * and environment. */
-#ifndef FRAME_PAGE_OFFSET
 #define FRAME_PAGE_OFFSET 2048u
-#endif
 #define FRAME_PAGE_ALIGN()                                                                                       \
     do {                                                                                                         \
         volatile unsigned char *pad_ =                                                                           \
@@ -496,6 +494,21 @@ sub_block_vec(struct dust_sim *s, double dt_book, size_t k0, size_t nq, sub_scra
  * outputs go to column q of o. */
 typedef void (*slot_fn)(struct dust_sim *s, double dt_book, size_t k, block_acc *acc, double (*o)[SUB], size_t q);
 
+/* Adds column q of the outputs o to the sums of particle p: as i (the force
+ * on i, the torque on i) or as j (minus the force, the torque on j). */
+static inline __attribute__((always_inline)) void add_to(double *f, double *t, size_t p, double (*o)[SUB], size_t q,
+                                                         const int AS_I, const int TORQUE)
+{
+    for (int c = 0; c < 3; c++) {
+        if (AS_I)
+            f[3 * p + c] += o[c][q];
+        else
+            f[3 * p + c] -= o[c][q];
+        if (TORQUE)
+            t[3 * p + c] += o[(AS_I ? 3 : 6) + c][q];
+    }
+}
+
 /* The output stage of the slots k0 .. k0 + nq - 1, whose outputs are the
  * columns of o (modes CP_STORE, CP_ADD: engine/layout.h).  CP_STORE writes
  * them to the per-slot outputs sf, sti, stj for the gather.  CP_ADD adds
@@ -523,35 +536,24 @@ static inline __attribute__((always_inline)) void outputs_stage(struct dust_sim 
             }
         }
     }
+    const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
+    if (out & CP_ADD)
+        for (size_t q = 0; q < nq; q++) {
+            add_to(s->f, s->t, (size_t)si[q], o, q, 1, TORQUE);
+            add_to(s->f, s->t, (size_t)sj[q], o, q, 0, TORQUE);
+        }
     if (out & CP_SPLIT) {
-        /* a team's domain (sim.c, team_sweep_run): add into the sums of its
-         * interior particles, store the slot for the gather of a boundary one */
-        double *f = s->f, *t = s->t;
+        /* a team's domain (sim.c, team_sweep_run): only the sums of its
+         * interior particles, and the slot stored for the gather of a
+         * boundary one */
         const uint8_t *bnd = s->bnd;
-        const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
         for (size_t q = 0; q < nq; q++) {
             size_t i = (size_t)si[q], j = (size_t)sj[q];
             int bi = bnd[i], bj = bnd[j];
-            if (!bi) {
-                f[3 * i] += o[0][q];
-                f[3 * i + 1] += o[1][q];
-                f[3 * i + 2] += o[2][q];
-                if (TORQUE) {
-                    t[3 * i] += o[3][q];
-                    t[3 * i + 1] += o[4][q];
-                    t[3 * i + 2] += o[5][q];
-                }
-            }
-            if (!bj) {
-                f[3 * j] -= o[0][q];
-                f[3 * j + 1] -= o[1][q];
-                f[3 * j + 2] -= o[2][q];
-                if (TORQUE) {
-                    t[3 * j] += o[6][q];
-                    t[3 * j + 1] += o[7][q];
-                    t[3 * j + 2] += o[8][q];
-                }
-            }
+            if (!bi)
+                add_to(s->f, s->t, i, o, q, 1, TORQUE);
+            if (!bj)
+                add_to(s->f, s->t, j, o, q, 0, TORQUE);
             if (bi | bj)
                 for (int c = 0; c < 3; c++) {
                     s->sf[c * st + k0 + q] = o[c][q];
@@ -560,27 +562,6 @@ static inline __attribute__((always_inline)) void outputs_stage(struct dust_sim 
                         s->stj[c * st + k0 + q] = o[6 + c][q];
                     }
                 }
-        }
-    }
-    if (out & CP_ADD) {
-        double *f = s->f, *t = s->t;
-        const int32_t *si = s->slot_i + k0, *sj = s->slot_j + k0;
-        for (size_t q = 0; q < nq; q++) {
-            size_t i = (size_t)si[q], j = (size_t)sj[q];
-            f[3 * i] += o[0][q];
-            f[3 * i + 1] += o[1][q];
-            f[3 * i + 2] += o[2][q];
-            f[3 * j] -= o[0][q];
-            f[3 * j + 1] -= o[1][q];
-            f[3 * j + 2] -= o[2][q];
-            if (TORQUE) {
-                t[3 * i] += o[3][q];
-                t[3 * i + 1] += o[4][q];
-                t[3 * i + 2] += o[5][q];
-                t[3 * j] += o[6][q];
-                t[3 * j + 1] += o[7][q];
-                t[3 * j + 2] += o[8][q];
-            }
         }
     }
 }

@@ -177,7 +177,7 @@ struct dust_sim {
     uint8_t *bnd;             /* n: 1 for a boundary particle (slots in two domains) */
     int32_t *bnd_list;        /* the boundary particles, ascending */
     size_t n_bnd;
-    int *dom_flags;           /* n_dom + BND_GROUPS: PART_* of each task */
+    int *dom_flags;           /* PART_* of each task: n_dom domains, then the boundary groups */
 
     /* bookkeeping */
     block_acc *blocks;

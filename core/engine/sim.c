@@ -278,6 +278,19 @@ static int particle_pass_run(struct dust_sim *s, int mode, int *rebuild)
     return bad;
 }
 
+/* Makes f and t zero for a contact pass that adds into them, unless *zeroed
+ * says they are; clears *zeroed (the sweep sets it again once it zeroed
+ * them itself). */
+static void sums_zero(struct dust_sim *s, int *zeroed)
+{
+    if (!*zeroed) {
+        memset(s->f, 0, 3 * s->n * sizeof *s->f);
+        if (s->flags & EFFECT_TORQUE)
+            memset(s->t, 0, 3 * s->n * sizeof *s->t);
+    }
+    *zeroed = 0;
+}
+
 /* One step's contact pass and particle pass as one sweep over the particle
  * chunks, on one thread: before chunk c, the contact blocks up to the end
  * of the slots of its particles' rows; then chunk c's kicks and drift.  The
@@ -302,15 +315,9 @@ static int sweep_run(struct dust_sim *s, double dt_book, int last, int *zeroed, 
 {
     size_t nc = particle_chunks(s), nb = slot_blocks(s), b = 0;
     int bad = 0, moved = 0;
-    int torque = (s->flags & EFFECT_TORQUE) != 0;
     int out = last ? CP_ADD | CP_STORE : CP_ADD;
     int mode = last ? PASS_CLOSE : PASS_CLOSE | PASS_OPEN | PASS_ZERO;
-    if (!*zeroed) {
-        memset(s->f, 0, 3 * s->n * sizeof *s->f);
-        if (torque)
-            memset(s->t, 0, 3 * s->n * sizeof *s->t);
-    }
-    *zeroed = 0;
+    sums_zero(s, zeroed);
     for (size_t c = 0; c < nc; c++) {
         size_t p1 = (c + 1) * SIM_PARTICLE_CHUNK < s->n ? (c + 1) * SIM_PARTICLE_CHUNK : s->n;
         size_t end = (size_t)s->slot_start[p1];
@@ -464,13 +471,7 @@ static int team_sweep_run(struct dust_sim *s, double dt_book, int *zeroed, int *
 {
     if (domains_build(s))
         return -1;
-    int torque = (s->flags & EFFECT_TORQUE) != 0;
-    if (!*zeroed) {
-        memset(s->f, 0, 3 * s->n * sizeof *s->f);
-        if (torque)
-            memset(s->t, 0, 3 * s->n * sizeof *s->t);
-    }
-    *zeroed = 0;
+    sums_zero(s, zeroed);
     team_sweep ts = {s, dt_book};
     pool_for(s->team, (size_t)s->n_dom, domain_task, &ts);
     size_t groups = (s->n_bnd + BND_GROUP - 1) / BND_GROUP;
